@@ -1,0 +1,111 @@
+// Scene files (TOML) checked at the door: every value read with its allowed range and unit, and
+// every key that no part of the program asked for rejected as unknown, with file and line.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace cosim {
+
+// An allowed interval for a number; open or closed at each end.
+struct Range {
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+  bool min_inclusive = true;
+  bool max_inclusive = true;
+  static Range positive() { return {0.0, std::numeric_limits<double>::infinity(), false, true}; }
+  static Range non_negative() { return {0.0, std::numeric_limits<double>::infinity(), true, true}; }
+  static Range closed(double lo, double hi) { return {lo, hi, true, true}; }
+  static Range any() { return {}; }
+  bool contains(double value) const;
+  std::string describe() const;  // "(0, inf)", "[0, 1]"
+};
+
+class Scene;
+
+// One [table] of a scene. Reading a key marks it as known; Scene::check_all_keys_known() then
+// reports every key nobody read. Errors are cosim::InputError "file:line: what".
+class SceneSection {
+ public:
+  bool has(std::string_view key) const;
+  // A required number (int or float in the file) in `unit` (SI) within `range`.
+  double number(std::string_view key, std::string_view unit, Range range) const;
+  // An optional number with a default used when the key is absent.
+  double number(std::string_view key, std::string_view unit, Range range, double fallback) const;
+  std::int64_t integer(std::string_view key, std::int64_t min, std::int64_t max) const;
+  std::int64_t integer(std::string_view key, std::int64_t min, std::int64_t max,
+                       std::int64_t fallback) const;
+  bool boolean(std::string_view key) const;
+  bool boolean(std::string_view key, bool fallback) const;
+  std::string string(std::string_view key) const;
+  std::string string(std::string_view key, std::string_view fallback) const;
+  // A string that must be one of `choices`.
+  std::string choice(std::string_view key, const std::vector<std::string>& choices) const;
+  std::string choice(std::string_view key, const std::vector<std::string>& choices,
+                     std::string_view fallback) const;
+  // An array of numbers, each within range; `length` 0 means any length.
+  std::vector<double> numbers(std::string_view key, std::string_view unit, Range range,
+                              std::size_t length = 0) const;
+  // A sub-table; required unless optional_section is used.
+  SceneSection section(std::string_view key) const;
+  std::optional<SceneSection> optional_section(std::string_view key) const;
+  // An array of tables ([[probe]] ...).
+  std::vector<SceneSection> sections(std::string_view key) const;
+  // The names of the keys of this table (for tables keyed by user-given names).
+  std::vector<std::string> keys() const;
+
+  // "fem.time" for messages; "" at the root.
+  const std::string& path() const noexcept { return path_; }
+  // "file:line" of this table (or of one of its keys), for messages.
+  std::string where(std::string_view key = {}) const;
+  [[noreturn]] void fail(std::string_view key, const std::string& message) const;
+
+ private:
+  friend class Scene;
+  SceneSection(const Scene* scene, const void* table, std::string path)
+      : scene_(scene), table_(table), path_(std::move(path)) {}
+  std::string full_key(std::string_view key) const;
+  void mark(std::string_view key) const;
+  const Scene* scene_;
+  const void* table_;  // a toml::table, kept opaque so toml++ stays out of this header
+  std::string path_;
+};
+
+class Scene {
+ public:
+  // Parses a scene file; a syntax error is an InputError with the file, line and column.
+  static Scene from_file(const std::string& file);
+  static Scene from_string(std::string_view text, std::string source_name);
+  ~Scene();
+  Scene(Scene&&) noexcept;
+  Scene& operator=(Scene&&) noexcept;
+
+  // Applies "dotted.key=value" (value in TOML syntax; bare words are taken as strings), before
+  // any key is read. Throws InputError naming the override.
+  void apply_override(std::string_view assignment);
+
+  SceneSection root() const;
+  // Throws InputError listing every key present in the file that no part of the program read.
+  void check_all_keys_known() const;
+  // The scene in canonical form (keys sorted, one format) and its FNV-1a 64-bit hash, so two
+  // processes can check they run the same scene.
+  std::string canonical_text() const;
+  std::uint64_t canonical_hash() const;
+  const std::string& source_name() const noexcept;
+
+ private:
+  friend class SceneSection;
+  Scene();
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+// FNV-1a 64-bit hash of bytes (stable across machines and builds).
+std::uint64_t fnv1a64(std::string_view bytes) noexcept;
+
+}  // namespace cosim

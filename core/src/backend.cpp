@@ -1,0 +1,160 @@
+// Backend selection and the CUDA stream and device query behind a Backend handle.
+#include "cosim/core/backend.hpp"
+
+#include <omp.h>
+#include <spdlog/spdlog.h>
+
+#include <fstream>
+#include <string>
+
+#include "cosim/core/cuda_check.hpp"
+#include "cosim/core/errors.hpp"
+
+#if defined(COSIM_HAVE_CUDA)
+#include <cuda_runtime_api.h>
+#endif
+
+namespace cosim {
+
+#if defined(COSIM_HAVE_CUDA)
+namespace detail {
+void throw_cuda_error(cudaError_t status, const char* expression, const char* file, int line) {
+  throw InternalError(std::string("CUDA error ") + cudaGetErrorName(status) + " (" +
+                      cudaGetErrorString(status) + ") in " + expression + " at " + file + ":" +
+                      std::to_string(line));
+}
+}  // namespace detail
+#endif
+
+struct Backend::StreamHolder {
+#if defined(COSIM_HAVE_CUDA)
+  cudaStream_t stream = nullptr;
+  int device = 0;
+  ~StreamHolder() {
+    if (stream) {
+      cudaSetDevice(device);
+      cudaStreamDestroy(stream);
+    }
+  }
+#endif
+};
+
+bool cuda_compiled() noexcept {
+#if defined(COSIM_HAVE_CUDA)
+  return true;
+#else
+  return false;
+#endif
+}
+
+int cuda_device_count() noexcept {
+#if defined(COSIM_HAVE_CUDA)
+  int count = 0;
+  if (cudaGetDeviceCount(&count) != cudaSuccess) {
+    cudaGetLastError();  // clear the sticky "no driver" error
+    return 0;
+  }
+  return count;
+#else
+  return 0;
+#endif
+}
+
+namespace {
+std::string cpu_model_name() {
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(cpuinfo, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos && colon + 2 <= line.size()) return line.substr(colon + 2);
+    }
+  }
+  return "unknown CPU";
+}
+}  // namespace
+
+Backend Backend::cpu() {
+  Backend backend;
+  backend.kind_ = BackendKind::cpu;
+  backend.device_ = -1;
+  static const std::string name = cpu_model_name();
+  backend.device_name_ = name;
+  backend.description_ = "cpu (OpenMP, " + std::to_string(omp_get_max_threads()) + " threads)";
+  return backend;
+}
+
+Backend Backend::cuda(int device) {
+#if defined(COSIM_HAVE_CUDA)
+  const int count = cuda_device_count();
+  if (count == 0) throw InputError("backend cuda requested, but no CUDA device is present");
+  if (device < 0 || device >= count)
+    throw InputError("CUDA device " + std::to_string(device) + " requested, but only " +
+                     std::to_string(count) + " device(s) are visible (0.." +
+                     std::to_string(count - 1) + ")");
+  COSIM_CUDA_CHECK(cudaSetDevice(device));
+  cudaDeviceProp properties{};
+  COSIM_CUDA_CHECK(cudaGetDeviceProperties(&properties, device));
+  Backend backend;
+  backend.kind_ = BackendKind::cuda;
+  backend.device_ = device;
+  backend.device_name_ = properties.name;
+  backend.description_ = "cuda:" + std::to_string(device) + " (" + properties.name + ", sm_" +
+                         std::to_string(properties.major) + std::to_string(properties.minor) + ")";
+  backend.stream_ = std::make_shared<StreamHolder>();
+  backend.stream_->device = device;
+  COSIM_CUDA_CHECK(cudaStreamCreateWithFlags(&backend.stream_->stream, cudaStreamNonBlocking));
+  return backend;
+#else
+  (void)device;
+  throw InputError("backend cuda requested, but this build has no CUDA backend (configure with "
+                   "nvcc present, or use --backend cpu)");
+#endif
+}
+
+void* Backend::stream() const noexcept {
+#if defined(COSIM_HAVE_CUDA)
+  return stream_ ? static_cast<void*>(stream_->stream) : nullptr;
+#else
+  return nullptr;
+#endif
+}
+
+void Backend::synchronize() const {
+#if defined(COSIM_HAVE_CUDA)
+  if (is_cuda()) COSIM_CUDA_CHECK(cudaStreamSynchronize(stream_->stream));
+#endif
+}
+
+const char* to_string(BackendKind kind) noexcept { return kind == BackendKind::cuda ? "cuda" : "cpu"; }
+
+Backend select_backend(std::string_view request, int device) {
+  if (request == "cpu") {
+    Backend backend = Backend::cpu();
+    spdlog::info("backend: {} (requested cpu)", backend.description());
+    return backend;
+  }
+  if (request == "cuda") {
+    Backend backend = Backend::cuda(device);
+    spdlog::info("backend: {} (requested cuda)", backend.description());
+    return backend;
+  }
+  if (request == "auto") {
+    if (!cuda_compiled()) {
+      Backend backend = Backend::cpu();
+      spdlog::info("backend: {} (auto: this build has no CUDA backend)", backend.description());
+      return backend;
+    }
+    if (cuda_device_count() == 0) {
+      Backend backend = Backend::cpu();
+      spdlog::info("backend: {} (auto: no CUDA device found)", backend.description());
+      return backend;
+    }
+    Backend backend = Backend::cuda(device);
+    spdlog::info("backend: {} (auto: CUDA device found)", backend.description());
+    return backend;
+  }
+  throw InputError("unknown backend '" + std::string(request) + "': allowed values are cpu, cuda, auto");
+}
+
+}  // namespace cosim

@@ -1,0 +1,353 @@
+// Scene files checked at the door: typed, ranged reads with file:line errors, unknown-key rejection.
+#include "cosim/core/scene.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "cosim/core/errors.hpp"
+
+namespace cosim {
+
+namespace {
+const toml::table& as_table(const void* table) { return *static_cast<const toml::table*>(table); }
+
+std::string format_number(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+}  // namespace
+
+bool Range::contains(double value) const {
+  if (!std::isfinite(value)) return false;
+  const bool above = min_inclusive ? value >= min : value > min;
+  const bool below = max_inclusive ? value <= max : value < max;
+  return above && below;
+}
+
+std::string Range::describe() const {
+  auto bound = [](double v) { return std::isinf(v) ? std::string(v < 0 ? "-inf" : "inf") : format_number(v); };
+  return std::string(min_inclusive && !std::isinf(min) ? "[" : "(") + bound(min) + ", " + bound(max) +
+         (max_inclusive && !std::isinf(max) ? "]" : ")");
+}
+
+struct Scene::State {
+  std::string source_name;
+  toml::table root;
+  mutable std::set<std::string> read_keys;  // full dotted paths that the program asked for
+};
+
+Scene::Scene() : state_(std::make_unique<State>()) {}
+Scene::~Scene() = default;
+Scene::Scene(Scene&&) noexcept = default;
+Scene& Scene::operator=(Scene&&) noexcept = default;
+
+Scene Scene::from_string(std::string_view text, std::string source_name) {
+  Scene scene;
+  scene.state_->source_name = source_name;
+  try {
+    scene.state_->root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& error) {
+    const auto& begin = error.source().begin;
+    throw InputError(source_name + ":" + std::to_string(begin.line) + ":" +
+                     std::to_string(begin.column) + ": " + std::string(error.description()));
+  }
+  return scene;
+}
+
+Scene Scene::from_file(const std::string& file) {
+  std::ifstream stream(file);
+  if (!stream) throw InputError(file + ": cannot open the scene file");
+  std::stringstream text;
+  text << stream.rdbuf();
+  return from_string(text.str(), file);
+}
+
+const std::string& Scene::source_name() const noexcept { return state_->source_name; }
+
+SceneSection Scene::root() const { return SceneSection(this, &state_->root, ""); }
+
+void Scene::apply_override(std::string_view assignment) {
+  const auto equals = assignment.find('=');
+  const std::string origin = "--set " + std::string(assignment);
+  if (equals == std::string_view::npos || equals == 0)
+    throw InputError(origin + ": expected key=value (for example fem.time.dt=1e-6)");
+  const std::string key(assignment.substr(0, equals));
+  const std::string value_text(assignment.substr(equals + 1));
+  toml::table parsed;
+  try {
+    parsed = toml::parse("value = " + value_text);
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{{"value", value_text}};  // a bare word: take it as a string
+  }
+  toml::table* table = &state_->root;
+  std::string_view rest = key;
+  while (true) {
+    const auto dot = rest.find('.');
+    const std::string part(rest.substr(0, dot));
+    if (part.empty()) throw InputError(origin + ": empty key component");
+    if (dot == std::string_view::npos) {
+      table->insert_or_assign(part, *parsed.get("value"));
+      return;
+    }
+    toml::node* child = table->get(part);
+    if (!child) {
+      table->insert(part, toml::table{});
+      child = table->get(part);
+    }
+    if (!child->is_table()) throw InputError(origin + ": '" + part + "' is not a table in the scene");
+    table = child->as_table();
+    rest = rest.substr(dot + 1);
+  }
+}
+
+namespace {
+void collect_unread(const toml::table& table, const std::string& prefix,
+                    const std::set<std::string>& read, const std::string& file,
+                    std::vector<std::string>& problems) {
+  for (const auto& [key, node] : table) {
+    const std::string full = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
+    if (!read.count(full)) {
+      const auto line = node.source().begin.line;
+      problems.push_back(file + ":" + (line ? std::to_string(line) : std::string("?")) +
+                         ": unknown key '" + full + "'");
+      continue;
+    }
+    if (const auto* sub = node.as_table()) collect_unread(*sub, full, read, file, problems);
+    if (const auto* array = node.as_array()) {
+      for (std::size_t i = 0; i < array->size(); ++i)
+        if (const auto* element = array->get(i)->as_table())
+          collect_unread(*element, full + "[" + std::to_string(i) + "]", read, file, problems);
+    }
+  }
+}
+}  // namespace
+
+void Scene::check_all_keys_known() const {
+  std::vector<std::string> problems;
+  collect_unread(state_->root, "", state_->read_keys, state_->source_name, problems);
+  if (problems.empty()) return;
+  std::string message;
+  for (const auto& problem : problems) message += (message.empty() ? "" : "\n") + problem;
+  throw InputError(message + "\n(see the scene reference in the README; misspelt keys are errors)");
+}
+
+std::string Scene::canonical_text() const {
+  std::ostringstream out;
+  out << toml::toml_formatter(state_->root, toml::format_flags::none);
+  return out.str();
+}
+
+std::uint64_t Scene::canonical_hash() const { return fnv1a64(canonical_text()); }
+
+std::uint64_t fnv1a64(std::string_view bytes) noexcept {
+  std::uint64_t hash = 14695981039346656037ull;
+  for (const unsigned char byte : bytes) {
+    hash ^= byte;
+    hash *= 1099511628211ull;
+  }
+  return hash;
+}
+
+// --- SceneSection ---------------------------------------------------------------------------
+
+std::string SceneSection::full_key(std::string_view key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+}
+
+void SceneSection::mark(std::string_view key) const { scene_->state_->read_keys.insert(full_key(key)); }
+
+bool SceneSection::has(std::string_view key) const {
+  mark(key);
+  return as_table(table_).contains(key);
+}
+
+std::string SceneSection::where(std::string_view key) const {
+  const auto& table = as_table(table_);
+  toml::source_position position = table.source().begin;
+  if (!key.empty())
+    if (const toml::node* node = table.get(key)) position = node->source().begin;
+  return scene_->source_name() + ":" + (position.line ? std::to_string(position.line) : std::string("?"));
+}
+
+void SceneSection::fail(std::string_view key, const std::string& message) const {
+  throw InputError(where(key) + ": " + full_key(key) + ": " + message);
+}
+
+namespace {
+const toml::node* find(const void* table, std::string_view key) { return as_table(table).get(key); }
+}  // namespace
+
+double SceneSection::number(std::string_view key, std::string_view unit, Range range) const {
+  mark(key);
+  const toml::node* node = find(table_, key);
+  if (!node) fail(key, "required number [" + std::string(unit) + "] is missing, allowed range " + range.describe());
+  double value;
+  if (auto as_float = node->value_exact<double>())
+    value = *as_float;
+  else if (auto as_integer = node->value_exact<std::int64_t>())
+    value = double(*as_integer);
+  else
+    fail(key, "expected a number [" + std::string(unit) + "]");
+  if (!range.contains(value))
+    fail(key, "value " + format_number(value) + " " + std::string(unit) + " is outside the allowed range " +
+                  range.describe() + " " + std::string(unit));
+  return value;
+}
+
+double SceneSection::number(std::string_view key, std::string_view unit, Range range, double fallback) const {
+  if (!find(table_, key)) {
+    mark(key);
+    return fallback;
+  }
+  return number(key, unit, range);
+}
+
+std::int64_t SceneSection::integer(std::string_view key, std::int64_t min, std::int64_t max) const {
+  mark(key);
+  const toml::node* node = find(table_, key);
+  if (!node) fail(key, "required integer is missing, allowed range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+  auto value = node->value_exact<std::int64_t>();
+  if (!value) fail(key, "expected an integer");
+  if (*value < min || *value > max)
+    fail(key, "value " + std::to_string(*value) + " is outside the allowed range [" + std::to_string(min) + ", " +
+                  std::to_string(max) + "]");
+  return *value;
+}
+
+std::int64_t SceneSection::integer(std::string_view key, std::int64_t min, std::int64_t max,
+                                   std::int64_t fallback) const {
+  if (!find(table_, key)) {
+    mark(key);
+    return fallback;
+  }
+  return integer(key, min, max);
+}
+
+bool SceneSection::boolean(std::string_view key) const {
+  mark(key);
+  const toml::node* node = find(table_, key);
+  if (!node) fail(key, "required boolean (true/false) is missing");
+  auto value = node->value_exact<bool>();
+  if (!value) fail(key, "expected true or false");
+  return *value;
+}
+
+bool SceneSection::boolean(std::string_view key, bool fallback) const {
+  if (!find(table_, key)) {
+    mark(key);
+    return fallback;
+  }
+  return boolean(key);
+}
+
+std::string SceneSection::string(std::string_view key) const {
+  mark(key);
+  const toml::node* node = find(table_, key);
+  if (!node) fail(key, "required string is missing");
+  auto value = node->value_exact<std::string>();
+  if (!value) fail(key, "expected a string");
+  return *value;
+}
+
+std::string SceneSection::string(std::string_view key, std::string_view fallback) const {
+  if (!find(table_, key)) {
+    mark(key);
+    return std::string(fallback);
+  }
+  return string(key);
+}
+
+namespace {
+std::string join(const std::vector<std::string>& words) {
+  std::string out;
+  for (const auto& word : words) out += (out.empty() ? "" : ", ") + word;
+  return out;
+}
+}  // namespace
+
+std::string SceneSection::choice(std::string_view key, const std::vector<std::string>& choices) const {
+  const std::string value = string(key);
+  if (std::find(choices.begin(), choices.end(), value) == choices.end())
+    fail(key, "'" + value + "' is not allowed; allowed values: " + join(choices));
+  return value;
+}
+
+std::string SceneSection::choice(std::string_view key, const std::vector<std::string>& choices,
+                                 std::string_view fallback) const {
+  if (!find(table_, key)) {
+    mark(key);
+    return std::string(fallback);
+  }
+  return choice(key, choices);
+}
+
+std::vector<double> SceneSection::numbers(std::string_view key, std::string_view unit, Range range,
+                                          std::size_t length) const {
+  mark(key);
+  const toml::node* node = find(table_, key);
+  if (!node) fail(key, "required array of numbers [" + std::string(unit) + "] is missing");
+  const toml::array* array = node->as_array();
+  if (!array) fail(key, "expected an array of numbers [" + std::string(unit) + "]");
+  if (length && array->size() != length)
+    fail(key, "expected " + std::to_string(length) + " numbers, found " + std::to_string(array->size()));
+  std::vector<double> values;
+  for (std::size_t i = 0; i < array->size(); ++i) {
+    const toml::node& element = *array->get(i);
+    double value;
+    if (auto f = element.value_exact<double>())
+      value = *f;
+    else if (auto n = element.value_exact<std::int64_t>())
+      value = double(*n);
+    else
+      fail(key, "element " + std::to_string(i) + " is not a number");
+    if (!range.contains(value))
+      fail(key, "element " + std::to_string(i) + " = " + format_number(value) + " " + std::string(unit) +
+                    " is outside the allowed range " + range.describe());
+    values.push_back(value);
+  }
+  return values;
+}
+
+SceneSection SceneSection::section(std::string_view key) const {
+  auto found = optional_section(key);
+  if (!found) fail(key, "required table [" + full_key(key) + "] is missing");
+  return *found;
+}
+
+std::optional<SceneSection> SceneSection::optional_section(std::string_view key) const {
+  mark(key);
+  const toml::node* node = find(table_, key);
+  if (!node) return std::nullopt;
+  const toml::table* table = node->as_table();
+  if (!table) fail(key, "expected a table");
+  return SceneSection(scene_, table, full_key(key));
+}
+
+std::vector<SceneSection> SceneSection::sections(std::string_view key) const {
+  mark(key);
+  std::vector<SceneSection> result;
+  const toml::node* node = find(table_, key);
+  if (!node) return result;
+  const toml::array* array = node->as_array();
+  if (!array) fail(key, "expected an array of tables ([[" + full_key(key) + "]])");
+  for (std::size_t i = 0; i < array->size(); ++i) {
+    const toml::table* table = array->get(i)->as_table();
+    if (!table) fail(key, "element " + std::to_string(i) + " is not a table");
+    result.push_back(SceneSection(scene_, table, full_key(key) + "[" + std::to_string(i) + "]"));
+  }
+  return result;
+}
+
+std::vector<std::string> SceneSection::keys() const {
+  std::vector<std::string> names;
+  for (const auto& [key, node] : as_table(table_)) names.emplace_back(key.str());
+  return names;
+}
+
+}  // namespace cosim

@@ -1,0 +1,74 @@
+// forall and DeviceArray: every index visited once, copies checked, on each backend.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "backend_params.hpp"
+#include "cosim/core/device_array.hpp"
+#include "cosim/core/errors.hpp"
+#include "cosim/core/forall.hpp"
+
+namespace cosim {
+namespace {
+
+class Forall : public testing::OnEachBackend {};
+
+TEST_P(Forall, VisitsEveryIndexOnceForAnySize) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Backend b = backend();
+  for (std::size_t n : {0ul, 1ul, 255ul, 256ul, 257ul, 100001ul, 20000001ul}) {
+    DeviceArray<std::uint32_t> counts(b, n);
+    counts.set_zero();
+    std::uint32_t* data = counts.data();
+    forall(b, n, [=] COSIM_LAMBDA(std::size_t i) { data[i] += 1u + std::uint32_t(i % 7); });
+    b.synchronize();
+    const auto host = counts.to_host();
+    for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(host[i], 1u + i % 7) << "n=" << n << " i=" << i;
+  }
+}
+
+TEST_P(Forall, DaxpyInDoubleIsExactAcrossBackends) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Backend b = backend();
+  const std::size_t n = 12345;
+  std::vector<double> x(n), y(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = 0.1 * double(i);
+    y[i] = 1.0 / double(i + 1);
+  }
+  DeviceArray<double> dx(b, x), dy(b, y);
+  const double a = 2.5;
+  const double* px = dx.data();
+  double* py = dy.data();
+  forall(b, n, [=] COSIM_LAMBDA(std::size_t i) { py[i] = a * px[i] + py[i]; });
+  const auto result = dy.to_host();
+  for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(result[i], a * x[i] + y[i]);
+}
+
+TEST_P(Forall, CopiesRejectSizeMismatch) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Backend b = backend();
+  DeviceArray<double> array(b, 10);
+  std::vector<double> wrong(9);
+  EXPECT_THROW(array.copy_from_host(wrong), InternalError);
+  EXPECT_THROW(array.copy_to_host(wrong), InternalError);
+  DeviceArray<double> other(b, 11);
+  EXPECT_THROW(array.copy_from(other), InternalError);
+}
+
+TEST_P(Forall, MovedArrayOwnsTheMemory) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Backend b = backend();
+  std::vector<int> values = {1, 2, 3};
+  DeviceArray<int> first(b, std::span<const int>(values));
+  DeviceArray<int> second = std::move(first);
+  EXPECT_EQ(first.size(), 0u);
+  EXPECT_EQ(first.data(), nullptr);
+  EXPECT_EQ(second.to_host(), values);
+}
+
+COSIM_INSTANTIATE_ON_EACH_BACKEND(Forall);
+
+}  // namespace
+}  // namespace cosim

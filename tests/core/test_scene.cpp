@@ -1,0 +1,116 @@
+// Scene files checked at the door: ranges, units, unknown keys, overrides, canonical hash.
+#include <gtest/gtest.h>
+
+#include "cosim/core/errors.hpp"
+#include "cosim/core/scene.hpp"
+
+namespace cosim {
+namespace {
+
+std::string error_of(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const InputError& error) {
+    return error.what();
+  }
+  return "(no error)";
+}
+
+const char* text = R"(name = "block"
+[time]
+dt = 1e-6
+steps = 100
+scheme = "backward_euler"
+[material]
+conductivity = 88.0
+density = 15250
+[[probe]]
+name = "A"
+position = [1.0e-4, 2.0e-4]
+)";
+
+TEST(Scene, ReadsTypedValuesWithRanges) {
+  Scene scene = Scene::from_string(text, "block.toml");
+  const auto root = scene.root();
+  EXPECT_EQ(root.string("name"), "block");
+  const auto time = root.section("time");
+  EXPECT_DOUBLE_EQ(time.number("dt", "s", Range::positive()), 1e-6);
+  EXPECT_EQ(time.integer("steps", 1, 1000000), 100);
+  EXPECT_EQ(time.choice("scheme", {"forward_euler", "backward_euler", "crank_nicolson"}), "backward_euler");
+  const auto material = root.section("material");
+  EXPECT_DOUBLE_EQ(material.number("density", "kg/m3", Range::positive()), 15250.0);  // int accepted
+  EXPECT_DOUBLE_EQ(material.number("conductivity", "W/(m K)", Range::positive()), 88.0);
+  EXPECT_DOUBLE_EQ(material.number("specific_heat", "J/(kg K)", Range::positive(), 292.0), 292.0);
+  const auto probes = root.sections("probe");
+  ASSERT_EQ(probes.size(), 1u);
+  EXPECT_EQ(probes[0].string("name"), "A");
+  EXPECT_EQ(probes[0].numbers("position", "m", Range::any(), 2), (std::vector<double>{1e-4, 2e-4}));
+  EXPECT_NO_THROW(scene.check_all_keys_known());
+}
+
+TEST(Scene, OutOfRangeNamesFileLineKeyAndRange) {
+  Scene scene = Scene::from_string(text, "block.toml");
+  const auto message = error_of([&] { scene.root().section("time").number("dt", "s", Range::closed(0, 1e-7)); });
+  EXPECT_NE(message.find("block.toml:3"), std::string::npos) << message;
+  EXPECT_NE(message.find("time.dt"), std::string::npos) << message;
+  EXPECT_NE(message.find("[0, 1e-07]"), std::string::npos) << message;
+}
+
+TEST(Scene, UnknownKeysAreRejectedWithTheirLines) {
+  Scene scene = Scene::from_string(text, "block.toml");
+  const auto root = scene.root();
+  root.string("name");
+  root.section("time").number("dt", "s", Range::positive());
+  const auto message = error_of([&] { scene.check_all_keys_known(); });
+  EXPECT_NE(message.find("block.toml:4: unknown key 'time.steps'"), std::string::npos) << message;
+  EXPECT_NE(message.find("unknown key 'material'"), std::string::npos) << message;
+  EXPECT_NE(message.find("unknown key 'probe'"), std::string::npos) << message;
+}
+
+TEST(Scene, WrongTypesAndBadChoicesAreErrors) {
+  Scene scene = Scene::from_string("a = \"x\"\nb = 1.5\nc = \"implicit\"\n", "t.toml");
+  const auto root = scene.root();
+  EXPECT_NE(error_of([&] { root.number("a", "m", Range::any()); }).find("expected a number"), std::string::npos);
+  EXPECT_NE(error_of([&] { root.integer("b", 0, 10); }).find("expected an integer"), std::string::npos);
+  EXPECT_NE(error_of([&] { root.choice("c", {"explicit", "backward_euler"}); }).find("explicit, backward_euler"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { root.number("missing", "m", Range::any()); }).find("missing"), std::string::npos);
+}
+
+TEST(Scene, SyntaxErrorNamesLineAndColumn) {
+  const auto message = error_of([] { Scene::from_string("a = 1\nb = = 2\n", "bad.toml"); });
+  EXPECT_NE(message.find("bad.toml:2:"), std::string::npos) << message;
+}
+
+TEST(Scene, MissingFileIsAnInputError) {
+  EXPECT_NE(error_of([] { Scene::from_file("/nonexistent/scene.toml"); }).find("cannot open"), std::string::npos);
+}
+
+TEST(Scene, OverridesReplaceAndCreateValues) {
+  Scene scene = Scene::from_string(text, "block.toml");
+  scene.apply_override("time.dt=2e-6");
+  scene.apply_override("time.scheme=crank_nicolson");  // bare word: a string
+  scene.apply_override("output.every=5");
+  const auto root = scene.root();
+  EXPECT_DOUBLE_EQ(root.section("time").number("dt", "s", Range::positive()), 2e-6);
+  EXPECT_EQ(root.section("time").string("scheme"), "crank_nicolson");
+  EXPECT_EQ(root.section("output").integer("every", 1, 100), 5);
+  EXPECT_THROW(scene.apply_override("novalue"), InputError);
+  EXPECT_THROW(scene.apply_override("name.sub=1"), InputError);  // name is not a table
+}
+
+TEST(Scene, CanonicalHashIgnoresLayoutButNotValues) {
+  const auto a = Scene::from_string("x = 1\n[t]\ndt = 1e-6\n", "a");
+  const auto b = Scene::from_string("# comment\n[t]\ndt   = 0.000001\n\n[t2]\n", "b");
+  const auto c = Scene::from_string("x = 1\n[t]\ndt = 2e-6\n", "c");
+  const auto d = Scene::from_string("[t]\ndt = 1e-6\n\nx = 1\n", "d");
+  (void)b;
+  EXPECT_EQ(a.canonical_hash(), Scene::from_string("x=1\n[t]\n  dt = 1.0e-6", "e").canonical_hash());
+  EXPECT_NE(a.canonical_hash(), c.canonical_hash());
+  EXPECT_NE(a.canonical_text(), d.canonical_text());  // d has x inside [t]
+  EXPECT_EQ(fnv1a64(""), 14695981039346656037ull);     // FNV-1a offset basis
+  EXPECT_EQ(fnv1a64("a"), 0xaf63dc4c8601ec8cull);    // published FNV-1a 64 test vector
+}
+
+}  // namespace
+}  // namespace cosim
