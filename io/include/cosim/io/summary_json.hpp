@@ -1,0 +1,30 @@
+// summary.json: a run's one-file record (scene, backends, steps, timings, energy, headline
+// results).
+//
+//   nlohmann::json summary = cosim::io::summary_header("fem_solver", scene_name, scene_hash);
+//   summary["steps"] = 1000;  summary["time_per_step_s"] = 2.1e-6;
+//   cosim::io::write_json_file(out / "summary.json", summary);
+//
+// Convention: every number's key ends with its unit ("wall_time_s", "peak_temperature_K",
+// "heat_into_tool_J_per_m"), since JSON has no place for one.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace cosim::io {
+
+// The fields every summary starts with: program, scene name, scene hash (16 hex digits),
+// and the UTC time of writing (ISO 8601).
+nlohmann::json summary_header(const std::string& program, const std::string& scene_name,
+                              std::uint64_t scene_hash);
+
+// The scene hash as the summary and the logs write it: 16 lower-case hex digits.
+std::string hash_hex(std::uint64_t hash);
+
+// Writes `value` pretty-printed to `path`, atomically (a temporary file renamed into place),
+// so a reader never sees half a file. Throws cosim::InputError naming the file on failure.
+void write_json_file(const std::string& path, const nlohmann::json& value);
+
+}  // namespace cosim::io

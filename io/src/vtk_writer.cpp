@@ -1,0 +1,187 @@
+// VTK XML writers (ASCII .vtu for triangle meshes and point clouds, .pvd time series).
+#include "cosim/io/vtk_writer.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <utility>
+
+#include "cosim/core/errors.hpp"
+
+namespace cosim::io {
+
+namespace {
+
+struct FileCloser {
+  void operator()(std::FILE* file) const { std::fclose(file); }
+};
+using File = std::unique_ptr<std::FILE, FileCloser>;
+
+// Writes to `path + ".tmp"` and renames into place when done, so readers never see half a file.
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::string path) : path_(std::move(path)), temporary_(path_ + ".tmp") {
+    file_.reset(std::fopen(temporary_.c_str(), "w"));
+    if (!file_) throw InputError("cannot open " + temporary_ + " for writing");
+  }
+  std::FILE* get() const { return file_.get(); }
+  void commit() {
+    const bool failed = std::ferror(file_.get()) != 0;
+    file_.reset();
+    if (failed) throw InputError("cannot write " + temporary_);
+    std::error_code error;
+    std::filesystem::rename(temporary_, path_, error);
+    if (error) throw InputError("cannot rename " + temporary_ + " to " + path_);
+  }
+
+ private:
+  std::string path_, temporary_;
+  File file_;
+};
+
+std::string xml_escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+void check_fields(const std::vector<PointField>& fields, std::size_t points) {
+  for (const auto& field : fields) {
+    const int c = field.components;
+    if (c != 1 && c != 2 && c != 3 && c != 4 && c != 9)
+      throw InternalError("VTK field '" + field.name + "' has " + std::to_string(c) +
+                          " components; allowed: 1, 2, 3, 4, 9");
+    if (field.values.size() != std::size_t(c) * points)
+      throw InternalError("VTK field '" + field.name + "' has " +
+                          std::to_string(field.values.size()) + " values for " +
+                          std::to_string(points) + " points of " + std::to_string(c) +
+                          " components");
+    if (field.unit.empty())
+      throw InternalError("VTK field '" + field.name + "' has no unit (use \"1\")");
+  }
+}
+
+void write_points(std::FILE* f, std::span<const double> x, std::span<const double> y) {
+  std::fprintf(f,
+               "      <Points>\n        <DataArray type=\"Float64\" Name=\"Points [m]\" "
+               "NumberOfComponents=\"3\" format=\"ascii\">\n");
+  for (std::size_t i = 0; i < x.size(); ++i) std::fprintf(f, "%.17g %.17g 0\n", x[i], y[i]);
+  std::fprintf(f, "        </DataArray>\n      </Points>\n");
+}
+
+void write_point_data(std::FILE* f, const std::vector<PointField>& fields, std::size_t points) {
+  std::fprintf(f, "      <PointData>\n");
+  for (const auto& field : fields) {
+    const int stored = field.components == 2 ? 3 : field.components;
+    std::fprintf(f,
+                 "        <DataArray type=\"Float64\" Name=\"%s [%s]\" NumberOfComponents=\"%d\" "
+                 "format=\"ascii\">\n",
+                 xml_escape(field.name).c_str(), xml_escape(field.unit).c_str(), stored);
+    for (std::size_t i = 0; i < points; ++i) {
+      for (int c = 0; c < field.components; ++c)
+        std::fprintf(f, c ? " %.17g" : "%.17g", field.values[i * field.components + c]);
+      std::fprintf(f, field.components == 2 ? " 0\n" : "\n");
+    }
+    std::fprintf(f, "        </DataArray>\n");
+  }
+  std::fprintf(f, "      </PointData>\n");
+}
+
+// Cells given as `per_cell` point indices each, all of VTK type `cell_type`.
+void write_unstructured(const std::string& path, std::span<const double> x,
+                        std::span<const double> y, std::span<const std::uint32_t> connectivity,
+                        int per_cell, int cell_type, const std::vector<PointField>& fields) {
+  if (x.size() != y.size())
+    throw InternalError("VTK output " + path + ": x and y differ in length");
+  const std::size_t points = x.size();
+  const std::size_t cells = connectivity.size() / per_cell;
+  for (std::uint32_t index : connectivity)
+    if (index >= points)
+      throw InternalError("VTK output " + path + ": cell refers to point " + std::to_string(index) +
+                          " of " + std::to_string(points));
+  check_fields(fields, points);
+  AtomicFile file(path);
+  std::FILE* f = file.get();
+  std::fprintf(f,
+               "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
+               "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <UnstructuredGrid>\n"
+               "    <Piece NumberOfPoints=\"%zu\" NumberOfCells=\"%zu\">\n",
+               points, cells);
+  write_points(f, x, y);
+  write_point_data(f, fields, points);
+  std::fprintf(f,
+               "      <Cells>\n        <DataArray type=\"Int64\" Name=\"connectivity\" "
+               "format=\"ascii\">\n");
+  for (std::size_t c = 0; c < cells; ++c) {
+    for (int k = 0; k < per_cell; ++k)
+      std::fprintf(f, k ? " %u" : "%u", unsigned(connectivity[c * per_cell + k]));
+    std::fputc('\n', f);
+  }
+  std::fprintf(f,
+               "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" "
+               "format=\"ascii\">\n");
+  for (std::size_t c = 0; c < cells; ++c) std::fprintf(f, "%zu\n", (c + 1) * per_cell);
+  std::fprintf(f,
+               "        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" "
+               "format=\"ascii\">\n");
+  for (std::size_t c = 0; c < cells; ++c) std::fprintf(f, "%d\n", cell_type);
+  std::fprintf(f,
+               "        </DataArray>\n      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n"
+               "</VTKFile>\n");
+  file.commit();
+}
+
+constexpr int vtk_vertex = 1;
+constexpr int vtk_triangle = 5;
+
+}  // namespace
+
+void write_triangle_mesh_vtu(const std::string& path, std::span<const double> x,
+                             std::span<const double> y, std::span<const std::uint32_t> triangles,
+                             const std::vector<PointField>& fields) {
+  if (triangles.size() % 3 != 0)
+    throw InternalError("VTK output " + path + ": triangle index count not a multiple of 3");
+  write_unstructured(path, x, y, triangles, 3, vtk_triangle, fields);
+}
+
+void write_point_cloud_vtu(const std::string& path, std::span<const double> x,
+                           std::span<const double> y, const std::vector<PointField>& fields) {
+  std::vector<std::uint32_t> vertices(x.size());
+  for (std::size_t i = 0; i < vertices.size(); ++i) vertices[i] = std::uint32_t(i);
+  write_unstructured(path, x, y, vertices, 1, vtk_vertex, fields);
+}
+
+PvdSeries::PvdSeries(std::string path) : path_(std::move(path)) {}
+
+void PvdSeries::add(double time, const std::string& relative_file) {
+  frames_.push_back({time, relative_file});
+  AtomicFile file(path_);
+  std::FILE* f = file.get();
+  std::fprintf(f,
+               "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n"
+               "  <Collection>\n");
+  for (const auto& frame : frames_)
+    std::fprintf(f, "    <DataSet timestep=\"%.17g\" part=\"0\" file=\"%s\"/>\n", frame.time,
+                 xml_escape(frame.file).c_str());
+  std::fprintf(f, "  </Collection>\n</VTKFile>\n");
+  file.commit();
+}
+
+}  // namespace cosim::io
