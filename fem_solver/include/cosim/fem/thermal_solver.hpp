@@ -1,0 +1,79 @@
+// The tool's transient heat conduction on a backend: M dT/dt + (K + H) T = F + G, by forward
+// Euler with lumped M (stability bound checked) or the theta scheme (backward Euler,
+// Crank-Nicolson) solved by PCG (CPU or CUDA, one source) or Eigen's sparse Cholesky (CPU).
+// The contact terms H, F, G come each window as a coupling::WorkpieceToTool.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cosim/core/backend.hpp"
+#include "cosim/coupling/interface_data.hpp"
+#include "cosim/fem/assembly.hpp"
+#include "cosim/fem/mesh.hpp"
+
+namespace cosim::fem {
+
+enum class TimeScheme { forward_euler, backward_euler, crank_nicolson };
+enum class MassMatrix { lumped, consistent };
+enum class LinearSolverKind { cg, direct };
+
+struct TimeOptions {
+  TimeScheme scheme = TimeScheme::forward_euler;
+  MassMatrix mass = MassMatrix::lumped;  // forward Euler always uses the lumped mass
+  LinearSolverKind solver = LinearSolverKind::cg;
+  double time_step = 1e-3;     // [s]
+  double cg_tolerance = 1e-12; // [1] relative residual
+  int cg_max_iterations = 2000;
+  int cg_check_every = 8;      // iterations between host checks of the residual
+  bool cuda_graphs = true;     // capture repeated work into CUDA graphs on the GPU
+};
+
+double theta_of(TimeScheme scheme);
+const char* to_string(TimeScheme scheme);
+
+class ThermalSolver {
+ public:
+  ThermalSolver(const Backend& backend, const TriangleMesh& mesh, const AssembledSystem& system,
+                const ToolInterface& interface, const TimeOptions& options,
+                double initial_temperature);
+  ~ThermalSolver();
+  ThermalSolver(const ThermalSolver&) = delete;
+  ThermalSolver& operator=(const ThermalSolver&) = delete;
+
+  // Takes the interface data of a window: updates the contact rows of H and the loads F + G on
+  // the backend (and refactors for the direct solver). For forward Euler, a time step above the
+  // stability bound with these terms is refused (InputError giving the bound).
+  void set_interface_data(const coupling::WorkpieceToTool& data);
+
+  // Advances `steps` time steps of options().time_step.
+  void advance(std::size_t steps);
+
+  // The forward-Euler stability bound [s] for the current H: 2 / max_i sum_j |A_ij| / m_i over
+  // the free rows (Gershgorin: every eigenvalue of M_L^-1 A lies below that maximum).
+  double explicit_stability_bound() const;
+
+  std::vector<double> temperature() const;           // [K] per node
+  std::vector<double> boundary_temperature() const;  // [K] per interface node
+  double internal_energy() const;  // [J/m] int rho cp T dA (lumped: sum m_i T_i), T_ref = 0 K
+  // [J/m] heat that entered through the contact terms since the last call (then restarts at 0).
+  double take_heat_in();
+  double time() const noexcept { return time_; }
+  std::uint64_t steps_done() const noexcept { return steps_; }
+  // Total PCG iterations so far (0 for explicit or direct).
+  std::uint64_t linear_iterations() const noexcept { return linear_iterations_; }
+  const TimeOptions& options() const noexcept { return options_; }
+  const Backend& backend() const noexcept;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+  TimeOptions options_;
+  double time_ = 0;
+  std::uint64_t steps_ = 0;
+  std::uint64_t linear_iterations_ = 0;
+};
+
+}  // namespace cosim::fem

@@ -1,0 +1,360 @@
+// Time integration of the tool's heat equation on a backend (one source for CPU and CUDA).
+#include "cosim/fem/thermal_solver.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <span>
+#include <string>
+
+#include "cosim/core/device_array.hpp"
+#include "cosim/core/errors.hpp"
+#include "cosim/core/forall.hpp"
+#include "cosim/core/primitives.hpp"
+#include "cosim/fem/direct_solver.hpp"
+#include "cosim/fem/pcg.hpp"
+
+#if defined(__CUDACC__)
+#include <cuda_runtime.h>
+
+#include "cosim/core/cuda_check.hpp"
+#endif
+
+namespace cosim::fem {
+
+double theta_of(TimeScheme scheme) {
+  switch (scheme) {
+    case TimeScheme::forward_euler: return 0.0;
+    case TimeScheme::backward_euler: return 1.0;
+    case TimeScheme::crank_nicolson: return 0.5;
+  }
+  return 0.0;
+}
+
+const char* to_string(TimeScheme scheme) {
+  switch (scheme) {
+    case TimeScheme::forward_euler: return "forward_euler";
+    case TimeScheme::backward_euler: return "backward_euler";
+    case TimeScheme::crank_nicolson: return "crank_nicolson";
+  }
+  return "?";
+}
+
+namespace {
+template <class T>
+DeviceArray<T> upload(const Backend& backend, const std::vector<T>& host) {
+  return DeviceArray<T>(backend, std::span<const T>(host.data(), host.size()));
+}
+}  // namespace
+
+struct ThermalSolver::State {
+  Backend backend;
+  std::size_t n = 0, nnz = 0, segments = 0, interface_nodes = 0, contact_entries = 0;
+  std::vector<std::int32_t> host_row_start, host_column;
+  std::vector<double> host_lumped_mass;
+  std::vector<std::uint8_t> host_dirichlet;
+  DeviceArray<std::int32_t> row_start, column;
+  DeviceArray<double> operator_fixed, operator_values, consistent_mass, lumped_mass;
+  DeviceArray<double> load_fixed, load;
+  DeviceArray<std::uint8_t> dirichlet;
+  DeviceArray<double> dirichlet_temperature;
+  DeviceArray<std::int32_t> contact_position, term_start, term_index, load_start, load_index;
+  DeviceArray<std::uint32_t> boundary_node, segment_a, segment_b;
+  DeviceArray<double> segment_terms, segment_heat;
+  DeviceArray<double> temperature, next_temperature, scratch;
+  // Implicit: system S = M/dt + theta A (Dirichlet rows and columns eliminated), right-hand
+  // side matrix B = M/dt - (1 - theta) A, lifting of the eliminated columns, Jacobi diagonal.
+  DeviceArray<double> system_values, rhs_values, lift, inverse_diagonal, rhs;
+  std::unique_ptr<PcgSolver> pcg;
+  std::unique_ptr<DirectSolver> direct;
+#if defined(__CUDACC__)
+  cudaGraphExec_t explicit_pair = nullptr;
+  ~State() {
+    if (explicit_pair) cudaGraphExecDestroy(explicit_pair);
+  }
+#endif
+
+  // Heat into the tool through the contact terms at temperature T, times weight, added per segment.
+  void accumulate_heat(const double* T, double weight) {
+    const double* terms = segment_terms.data();
+    const std::uint32_t *a = segment_a.data(), *b = segment_b.data();
+    double* heat = segment_heat.data();
+    forall(backend, segments, [=] COSIM_LAMBDA(std::size_t s) {
+      const double* t = terms + 7 * s;
+      const double ta = T[a[s]], tb = T[b[s]];
+      const double q = (t[3] + t[4] + t[5] + t[6]) - (t[0] * ta + t[1] * tb) - (t[1] * ta + t[2] * tb);
+      heat[s] += weight * q;
+    });
+  }
+
+  // One forward-Euler step from `from` to `to` (lumped mass), and its heat books.
+  void explicit_step(const double* from, double* to, double dt) {
+    accumulate_heat(from, dt);
+    const std::int32_t *rs = row_start.data(), *col = column.data();
+    const double *A = operator_values.data(), *m = lumped_mass.data(), *F = load.data();
+    const double* Td = dirichlet_temperature.data();
+    const std::uint8_t* fixed = dirichlet.data();
+    forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
+      if (fixed[i]) {
+        to[i] = Td[i];
+        return;
+      }
+      double flux = F[i];
+      for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) flux -= A[k] * from[col[k]];
+      to[i] = from[i] + dt * flux / m[i];
+    });
+  }
+};
+
+ThermalSolver::ThermalSolver(const Backend& backend, const TriangleMesh& mesh,
+                             const AssembledSystem& system, const ToolInterface& interface,
+                             const TimeOptions& options, double initial_temperature)
+    : state_(std::make_unique<State>()), options_(options) {
+  State& s = *state_;
+  s.backend = backend;
+  s.n = mesh.node_count();
+  s.nnz = system.pattern.nonzeros();
+  s.segments = interface.segment_count();
+  s.interface_nodes = interface.boundary_node.size();
+  s.contact_entries = interface.contact_position.size();
+  s.host_row_start = system.pattern.row_start;
+  s.host_column = system.pattern.column;
+  s.host_lumped_mass = system.lumped_mass;
+  s.host_dirichlet = system.dirichlet;
+  s.row_start = upload(backend, system.pattern.row_start);
+  s.column = upload(backend, system.pattern.column);
+  std::vector<double> fixed(s.nnz);
+  for (std::size_t k = 0; k < s.nnz; ++k) fixed[k] = system.stiffness[k] + system.convection[k];
+  s.operator_fixed = upload(backend, fixed);
+  s.operator_values = upload(backend, fixed);
+  s.consistent_mass = upload(backend, system.consistent_mass);
+  s.lumped_mass = upload(backend, system.lumped_mass);
+  s.load_fixed = upload(backend, system.convection_load);
+  s.load = upload(backend, system.convection_load);
+  s.dirichlet = upload(backend, system.dirichlet);
+  s.dirichlet_temperature = upload(backend, system.dirichlet_temperature);
+  s.contact_position = upload(backend, interface.contact_position);
+  s.term_start = upload(backend, interface.term_start);
+  s.term_index = upload(backend, interface.term_index);
+  s.load_start = upload(backend, interface.load_start);
+  s.load_index = upload(backend, interface.load_index);
+  s.boundary_node = upload(backend, interface.boundary_node);
+  s.segment_a = upload(backend, interface.segment_a);
+  s.segment_b = upload(backend, interface.segment_b);
+  s.segment_terms = DeviceArray<double>(backend, s.segments * segment_term_count);
+  s.segment_terms.set_zero();
+  s.segment_heat = DeviceArray<double>(backend, s.segments);
+  s.segment_heat.set_zero();
+  std::vector<double> initial(s.n, initial_temperature);
+  for (std::size_t i = 0; i < s.n; ++i)
+    if (system.dirichlet[i]) initial[i] = system.dirichlet_temperature[i];
+  s.temperature = upload(backend, initial);
+  s.next_temperature = upload(backend, initial);
+  s.scratch = DeviceArray<double>(backend, s.n);
+  if (options.scheme != TimeScheme::forward_euler) {
+    if (options.solver == LinearSolverKind::direct && backend.is_cuda())
+      throw InputError("the direct solver (Eigen sparse Cholesky) runs on the CPU only; use "
+                       "solver = \"cg\" with the CUDA backend");
+    s.system_values = DeviceArray<double>(backend, s.nnz);
+    s.rhs_values = DeviceArray<double>(backend, s.nnz);
+    s.lift = DeviceArray<double>(backend, s.n);
+    s.inverse_diagonal = DeviceArray<double>(backend, s.n);
+    s.rhs = DeviceArray<double>(backend, s.n);
+    if (options.solver == LinearSolverKind::cg)
+      s.pcg = std::make_unique<PcgSolver>(backend, s.row_start.data(), s.column.data(), s.n,
+                                          options.cg_check_every, options.cuda_graphs);
+    else
+      s.direct = std::make_unique<DirectSolver>();
+  }
+  set_interface_data(empty_interface_data(interface));
+}
+
+ThermalSolver::~ThermalSolver() = default;
+
+const Backend& ThermalSolver::backend() const noexcept { return state_->backend; }
+
+void ThermalSolver::set_interface_data(const coupling::WorkpieceToTool& data) {
+  State& s = *state_;
+  // Terms are checked on the host (sizes, finite, conductances >= 0), then gathered on the device.
+  const std::vector<double> terms = pack_segment_terms(s.segments, data);
+  s.segment_terms.copy_from_host(terms);
+  const double* t = s.segment_terms.data();
+  {
+    const double* fixed = s.operator_fixed.data();
+    double* A = s.operator_values.data();
+    forall(s.backend, s.nnz, [=] COSIM_LAMBDA(std::size_t k) { A[k] = fixed[k]; });
+    const std::int32_t *position = s.contact_position.data(), *start = s.term_start.data(),
+                       *index = s.term_index.data();
+    forall(s.backend, s.contact_entries, [=] COSIM_LAMBDA(std::size_t c) {
+      double h = 0;
+      for (std::int32_t k = start[c]; k < start[c + 1]; ++k) h += t[index[k]];
+      A[position[c]] += h;
+    });
+    const double* load_fixed = s.load_fixed.data();
+    double* F = s.load.data();
+    forall(s.backend, s.n, [=] COSIM_LAMBDA(std::size_t i) { F[i] = load_fixed[i]; });
+    const std::int32_t *load_start = s.load_start.data(), *load_index = s.load_index.data();
+    const std::uint32_t* node = s.boundary_node.data();
+    forall(s.backend, s.interface_nodes, [=] COSIM_LAMBDA(std::size_t k) {
+      double f = 0;
+      for (std::int32_t j = load_start[k]; j < load_start[k + 1]; ++j) f += t[load_index[j]];
+      F[node[k]] += f;
+    });
+  }
+  const double dt = options_.time_step;
+  if (options_.scheme == TimeScheme::forward_euler) {
+    const double bound = explicit_stability_bound();
+    if (dt > bound) {
+      char message[400];
+      std::snprintf(message, sizeof message,
+                    "time step %.6g s exceeds the forward-Euler stability bound %.6g s of this "
+                    "mesh and contact data (window %llu); choose dt <= %.6g s or an implicit "
+                    "scheme (backward_euler, crank_nicolson)",
+                    dt, bound, static_cast<unsigned long long>(data.window_index), bound);
+      throw InputError(message);
+    }
+    return;
+  }
+  // Implicit: rebuild S, B, the lifting and the Jacobi diagonal from A (one pass over rows).
+  const double theta = theta_of(options_.scheme);
+  const bool consistent = options_.mass == MassMatrix::consistent;
+  const std::int32_t *rs = s.row_start.data(), *col = s.column.data();
+  const double *A = s.operator_values.data(), *Mc = s.consistent_mass.data(),
+               *mL = s.lumped_mass.data(), *Td = s.dirichlet_temperature.data();
+  const std::uint8_t* fixed = s.dirichlet.data();
+  double *S = s.system_values.data(), *B = s.rhs_values.data(), *lift = s.lift.data(),
+         *inv_diag = s.inverse_diagonal.data();
+  forall(s.backend, s.n, [=] COSIM_LAMBDA(std::size_t i) {
+    double lifted = 0, diagonal = 1;
+    for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
+      const std::size_t j = std::size_t(col[k]);
+      if (fixed[i]) {
+        S[k] = j == i ? 1.0 : 0.0;
+        B[k] = 0;
+        continue;
+      }
+      const double mass = consistent ? Mc[k] : (j == i ? mL[i] : 0.0);
+      const double system = mass / dt + theta * A[k];
+      B[k] = mass / dt - (1 - theta) * A[k];
+      if (fixed[j]) {
+        lifted += system * Td[j];
+        S[k] = 0;
+      } else {
+        S[k] = system;
+        if (j == i) diagonal = system;
+      }
+    }
+    lift[i] = lifted;
+    inv_diag[i] = 1.0 / diagonal;
+  });
+  if (s.direct) {
+    const std::vector<double> host_system = s.system_values.to_host();
+    s.direct->factor(s.host_row_start, s.host_column, host_system);
+  }
+}
+
+double ThermalSolver::explicit_stability_bound() const {
+  const State& s = *state_;
+  const std::vector<double> A = s.operator_values.to_host();
+  double rate = 0;  // max over free rows of sum_j |A_ij| / m_i, free columns only
+  for (std::size_t i = 0; i < s.n; ++i) {
+    if (s.host_dirichlet[i]) continue;
+    double row = 0;
+    for (std::int32_t k = s.host_row_start[i]; k < s.host_row_start[i + 1]; ++k)
+      if (!s.host_dirichlet[s.host_column[k]]) row += std::abs(A[k]);
+    rate = std::max(rate, row / s.host_lumped_mass[i]);
+  }
+  return rate > 0 ? 2.0 / rate : INFINITY;
+}
+
+void ThermalSolver::advance(std::size_t steps) {
+  State& s = *state_;
+  const double dt = options_.time_step;
+  if (options_.scheme == TimeScheme::forward_euler) {
+    double* a = s.temperature.data();
+    double* b = s.next_temperature.data();
+    std::size_t pairs = steps / 2;
+#if defined(__CUDACC__)
+    if (s.backend.is_cuda() && options_.cuda_graphs && pairs > 0) {
+      auto stream = static_cast<cudaStream_t>(s.backend.stream());
+      if (!s.explicit_pair) {
+        cudaGraph_t graph = nullptr;
+        COSIM_CUDA_CHECK(cudaStreamBeginCapture(stream, cudaStreamCaptureModeThreadLocal));
+        s.explicit_step(a, b, dt);
+        s.explicit_step(b, a, dt);
+        COSIM_CUDA_CHECK(cudaStreamEndCapture(stream, &graph));
+        COSIM_CUDA_CHECK(cudaGraphInstantiate(&s.explicit_pair, graph, 0));
+        COSIM_CUDA_CHECK(cudaGraphDestroy(graph));
+      }
+      for (; pairs > 0; --pairs) COSIM_CUDA_CHECK(cudaGraphLaunch(s.explicit_pair, stream));
+    }
+#endif
+    for (; pairs > 0; --pairs) {
+      s.explicit_step(a, b, dt);
+      s.explicit_step(b, a, dt);
+    }
+    if (steps % 2 == 1) {
+      s.explicit_step(a, b, dt);
+      s.temperature.copy_from(s.next_temperature);
+    }
+  } else {
+    const double theta = theta_of(options_.scheme);
+    for (std::size_t step = 0; step < steps; ++step) {
+      s.accumulate_heat(s.temperature.data(), (1 - theta) * dt);
+      const std::int32_t *rs = s.row_start.data(), *col = s.column.data();
+      const double *B = s.rhs_values.data(), *F = s.load.data(), *lift = s.lift.data(),
+                   *Td = s.dirichlet_temperature.data(), *T = s.temperature.data();
+      const std::uint8_t* fixed = s.dirichlet.data();
+      double* rhs = s.rhs.data();
+      forall(s.backend, s.n, [=] COSIM_LAMBDA(std::size_t i) {
+        if (fixed[i]) {
+          rhs[i] = Td[i];
+          return;
+        }
+        double value = F[i] - lift[i];
+        for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) value += B[k] * T[col[k]];
+        rhs[i] = value;
+      });
+      if (s.direct) {
+        s.backend.synchronize();
+        s.direct->solve(std::span<const double>(s.rhs.data(), s.n),
+                        std::span<double>(s.temperature.data(), s.n));
+      } else {
+        const PcgResult result =
+            s.pcg->solve(s.system_values.data(), s.inverse_diagonal.data(), s.rhs.data(),
+                         s.temperature.data(), options_.cg_tolerance, options_.cg_max_iterations);
+        linear_iterations_ += std::uint64_t(result.iterations);
+      }
+      s.accumulate_heat(s.temperature.data(), theta * dt);
+    }
+  }
+  steps_ += steps;
+  time_ += double(steps) * dt;
+}
+
+std::vector<double> ThermalSolver::temperature() const { return state_->temperature.to_host(); }
+
+std::vector<double> ThermalSolver::boundary_temperature() const {
+  const State& s = *state_;
+  const std::vector<double> T = s.temperature.to_host();
+  const std::vector<std::uint32_t> nodes = s.boundary_node.to_host();
+  std::vector<double> out(nodes.size());
+  for (std::size_t k = 0; k < nodes.size(); ++k) out[k] = T[nodes[k]];
+  return out;
+}
+
+double ThermalSolver::internal_energy() const {
+  State& s = *state_;
+  const double *m = s.lumped_mass.data(), *T = s.temperature.data();
+  double* product = s.scratch.data();
+  forall(s.backend, s.n, [=] COSIM_LAMBDA(std::size_t i) { product[i] = m[i] * T[i]; });
+  return reduce_sum(s.backend, product, s.n);
+}
+
+double ThermalSolver::take_heat_in() {
+  State& s = *state_;
+  const double heat = reduce_sum(s.backend, s.segment_heat.data(), s.segments);
+  s.segment_heat.set_zero();
+  return heat;
+}
+
+}  // namespace cosim::fem
