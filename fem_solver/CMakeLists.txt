@@ -6,10 +6,18 @@ add_library(cosim_fem
   src/assembly.cpp
   src/direct_solver.cpp
   src/pcg.cpp
-  src/thermal_solver.cpp)
+  src/thermal_solver.cpp
+  src/fem_config.cpp
+  src/tool_model.cpp
+  src/run_outputs.cpp
+  src/standalone_run.cpp)
 cosim_kernel_sources(src/pcg.cpp src/thermal_solver.cpp)
 cosim_target_defaults(cosim_fem)
 target_include_directories(cosim_fem PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_SOURCE_DIR}/coupling/include)
-target_link_libraries(cosim_fem PUBLIC cosim_core PRIVATE Eigen3::Eigen spdlog::spdlog)
+target_link_libraries(cosim_fem PUBLIC cosim_core cosim_io PRIVATE Eigen3::Eigen spdlog::spdlog)
+
+add_executable(fem_solver app/fem_solver_main.cpp)
+cosim_target_defaults(fem_solver)
+target_link_libraries(fem_solver PRIVATE cosim_fem cosim_core CLI11::CLI11 spdlog::spdlog)

@@ -118,10 +118,10 @@ std::string tool_geo_script(const ToolGeometry& g) {
     << "Field[1] = Distance;\n"
     << "Field[1].PointsList = {2, 3};\n"
     << (sharp ? "" : "Field[1].CurvesList = {2};\n")
-    << "Field[1].Sampling = 50;\n"
+    << "Field[1].NumPointsPerCurve = 50;\n"
     << "Field[2] = MathEval;\n"
-    << "Field[2].F = Sprintf(\"Min(" << g.mesh_size_edge << " + " << g.mesh_grading
-    << " * F1, " << g.mesh_size_far << ")\");\n"
+    << "Field[2].F = \"Min(" << g.mesh_size_edge << " + " << g.mesh_grading
+    << " * F1, " << g.mesh_size_far << ")\";\n"
     << "Background Field = 2;\n"
     << "Mesh.MeshSizeExtendFromBoundary = 0;\n"
     << "Mesh.MeshSizeFromPoints = 0;\n"

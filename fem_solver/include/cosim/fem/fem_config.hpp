@@ -1,0 +1,72 @@
+// What a scene asks of the FEM tool solver, read and checked at the door: tool geometry or mesh,
+// material, boundary roles of the mesh's groups, time integration, prescribed contact data
+// (standalone runs), probes and outputs.
+//
+// Tables read (units in brackets; see launch/scenes/fem_ibvp.toml for a full example):
+//   [tool]  rake_angle [deg], clearance_angle [deg], edge_radius [m], height [m], width [m],
+//           mesh_size_edge [m], mesh_size_far [m], mesh_grading [1], mesh (a .msh file instead),
+//           mesh_cache (folder), initial_temperature [K], initial_position [m, m], velocity [m/s, m/s]
+//   [tool.material] density [kg/m3], specific_heat [J/(kg K)], conductivity [W/(m K)]
+//   [fem]   backend, scheme, mass, solver, time_step [s], end_time [s], cg_tolerance [1],
+//           cg_max_iterations, cuda_graphs, output_interval [s], frame_interval [s]
+//   [fem.boundary] contact = [groups], dirichlet = [groups], dirichlet_temperature [K]
+//   [[fem.boundary.convection]] groups, coefficient [W/(m2 K)], ambient_temperature [K]
+//   [[fem.prescribed_contact]] groups, conductance [W/(m2 K)], workpiece_temperature [K],
+//                              friction_flux [W/m2]
+//   [[fem.probe]] name, position [m, m] (tool frame)
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "cosim/core/scene.hpp"
+#include "cosim/fem/assembly.hpp"
+#include "cosim/fem/thermal_solver.hpp"
+#include "cosim/fem/tool_mesh.hpp"
+
+namespace cosim::fem {
+
+struct ConvectionConfig {
+  std::vector<std::string> groups;
+  double coefficient = 0;          // [W/(m2 K)]
+  double ambient_temperature = 0;  // [K]
+};
+
+struct PrescribedContactConfig {
+  std::vector<std::string> groups;
+  double conductance = 0;            // [W/(m2 K)]
+  double workpiece_temperature = 0;  // [K]
+  double friction_flux = 0;          // [W/m2] into the tool
+};
+
+struct ProbeConfig {
+  std::string name;
+  double x = 0, y = 0;  // [m] tool frame
+};
+
+struct FemConfig {
+  std::string scene_name;
+  std::string where;  // scene file, for messages
+  ToolGeometry geometry;
+  std::string mesh_file;   // a user's mesh; empty: generate from geometry
+  std::string mesh_cache;  // generated meshes
+  ThermalMaterial material;
+  double initial_temperature = 300;  // [K]
+  double initial_position[2] = {0, 0};
+  double velocity[2] = {0, 0};
+  std::string backend = "auto";
+  TimeOptions time;
+  double end_time = 0;         // [s] standalone run length
+  double output_interval = 0;  // [s] between probes.csv/energy.csv rows (0: every step)
+  double frame_interval = 0;   // [s] between .vtu frames (0: first and last only)
+  std::vector<std::string> contact_groups, dirichlet_groups;
+  double dirichlet_temperature = 300;  // [K]
+  std::vector<ConvectionConfig> convection;
+  std::vector<PrescribedContactConfig> prescribed_contact;
+  std::vector<ProbeConfig> probes;
+};
+
+// Reads the tables above from the scene (every value checked, InputError with file:line).
+FemConfig read_fem_config(const Scene& scene);
+
+}  // namespace cosim::fem

@@ -1,0 +1,18 @@
+// The two ways fem_solver runs: standalone (prescribed contact data from the scene) and as the
+// tool partner of the coupling protocol (one solve per window of the workpiece's data).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "cosim/core/backend.hpp"
+#include "cosim/core/scene.hpp"
+#include "cosim/fem/tool_model.hpp"
+
+namespace cosim::fem {
+
+// Runs [0, end_time] with the scene's prescribed contact; writes the outputs into out_dir.
+int run_standalone(const ToolModel& model, const Backend& backend, const std::string& out_dir,
+                   std::uint64_t scene_hash);
+
+}  // namespace cosim::fem

@@ -1,0 +1,134 @@
+// Reading the FEM part of a scene, every value with its unit and range.
+#include "cosim/fem/fem_config.hpp"
+
+#include <numbers>
+
+#include "cosim/core/errors.hpp"
+
+namespace cosim::fem {
+
+namespace {
+
+std::vector<std::string> string_list(const SceneSection& section, std::string_view key,
+                                     std::vector<std::string> fallback) {
+  if (!section.has(key)) return fallback;
+  // Strings are read one by one as a sub-array of strings through the numbers-free path:
+  // the scene API has no string arrays, so a list is a comma-separated string "a, b, c".
+  const std::string text = section.string(key);
+  std::vector<std::string> out;
+  std::string item;
+  for (char c : text + ",") {
+    if (c == ',') {
+      const auto first = item.find_first_not_of(' '), last = item.find_last_not_of(' ');
+      if (first == std::string::npos) section.fail(key, "empty group name in the list");
+      out.push_back(item.substr(first, last - first + 1));
+      item.clear();
+    } else {
+      item += c;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+FemConfig read_fem_config(const Scene& scene) {
+  FemConfig c;
+  const SceneSection root = scene.root();
+  c.scene_name = root.string("name", "unnamed");
+  c.where = scene.source_name();
+  const double degree = std::numbers::pi / 180;
+  const SceneSection tool = root.section("tool");
+  ToolGeometry& g = c.geometry;
+  g.rake_angle = tool.number("rake_angle", "deg", Range::closed(-45, 45), 0.0) * degree;
+  g.clearance_angle = tool.number("clearance_angle", "deg", Range::closed(0, 45), 11.0) * degree;
+  g.edge_radius = tool.number("edge_radius", "m", Range::closed(0, 1e-3), 5e-6);
+  g.height = tool.number("height", "m", Range{1e-5, 1.0}, 1e-3);
+  g.width = tool.number("width", "m", Range{1e-5, 1.0}, 1e-3);
+  g.mesh_size_edge = tool.number("mesh_size_edge", "m", Range{1e-8, 1e-2}, 10e-6);
+  g.mesh_size_far = tool.number("mesh_size_far", "m", Range{1e-8, 1e-1}, 100e-6);
+  g.mesh_grading = tool.number("mesh_grading", "1", Range{0.01, 2.0}, 0.25);
+  c.mesh_file = tool.string("mesh", "");
+  c.mesh_cache = tool.string("mesh_cache", "");
+  if (c.mesh_file.empty()) check_tool_geometry(g, tool.where());
+  c.initial_temperature = tool.number("initial_temperature", "K", Range::positive(), 300.0);
+  if (tool.has("initial_position")) {
+    const auto p = tool.numbers("initial_position", "m", Range::any(), 2);
+    c.initial_position[0] = p[0];
+    c.initial_position[1] = p[1];
+  }
+  if (tool.has("velocity")) {
+    const auto v = tool.numbers("velocity", "m/s", Range::any(), 2);
+    c.velocity[0] = v[0];
+    c.velocity[1] = v[1];
+  }
+  if (auto material = tool.optional_section("material")) {
+    c.material.density = material->number("density", "kg/m3", Range::positive(), 15250.0);
+    c.material.specific_heat = material->number("specific_heat", "J/(kg K)", Range::positive(), 292.0);
+    c.material.conductivity = material->number("conductivity", "W/(m K)", Range::positive(), 88.0);
+  }
+
+  const SceneSection fem = root.section("fem");
+  c.backend = fem.choice("backend", {"cpu", "cuda", "auto"}, "auto");
+  const std::string scheme =
+      fem.choice("scheme", {"forward_euler", "backward_euler", "crank_nicolson"}, "forward_euler");
+  c.time.scheme = scheme == "forward_euler"    ? TimeScheme::forward_euler
+                  : scheme == "backward_euler" ? TimeScheme::backward_euler
+                                               : TimeScheme::crank_nicolson;
+  c.time.mass = fem.choice("mass", {"lumped", "consistent"}, "lumped") == "lumped"
+                    ? MassMatrix::lumped
+                    : MassMatrix::consistent;
+  if (c.time.scheme == TimeScheme::forward_euler && c.time.mass == MassMatrix::consistent)
+    fem.fail("mass", "forward_euler needs the lumped mass (mass = \"lumped\")");
+  c.time.solver =
+      fem.choice("solver", {"cg", "direct"}, "cg") == "cg" ? LinearSolverKind::cg : LinearSolverKind::direct;
+  c.time.time_step = fem.number("time_step", "s", Range{0.0, 1e3, false, true});
+  c.time.cg_tolerance = fem.number("cg_tolerance", "1", Range{1e-16, 1e-2}, 1e-12);
+  c.time.cg_max_iterations = int(fem.integer("cg_max_iterations", 1, 1000000, 5000));
+  c.time.cuda_graphs = fem.boolean("cuda_graphs", true);
+  c.end_time = fem.number("end_time", "s", Range::non_negative(), 0.0);
+  c.output_interval = fem.number("output_interval", "s", Range::non_negative(), 0.0);
+  c.frame_interval = fem.number("frame_interval", "s", Range::non_negative(), 0.0);
+
+  const auto boundary = fem.optional_section("boundary");
+  c.contact_groups = {"rake", "edge", "flank"};
+  c.dirichlet_groups = {"top", "back"};
+  if (boundary) {
+    c.contact_groups = string_list(*boundary, "contact", c.contact_groups);
+    c.dirichlet_groups = string_list(*boundary, "dirichlet", c.dirichlet_groups);
+    c.dirichlet_temperature =
+        boundary->number("dirichlet_temperature", "K", Range::positive(), c.initial_temperature);
+    for (const SceneSection& face : boundary->sections("convection")) {
+      ConvectionConfig conv;
+      conv.groups = string_list(face, "groups", {});
+      if (conv.groups.empty()) face.fail("groups", "required list of groups is missing");
+      conv.coefficient = face.number("coefficient", "W/(m2 K)", Range::non_negative());
+      conv.ambient_temperature = face.number("ambient_temperature", "K", Range::positive());
+      c.convection.push_back(conv);
+    }
+  } else {
+    c.dirichlet_temperature = c.initial_temperature;
+  }
+  for (const SceneSection& contact : fem.sections("prescribed_contact")) {
+    PrescribedContactConfig p;
+    p.groups = string_list(contact, "groups", {});
+    if (p.groups.empty()) contact.fail("groups", "required list of groups is missing");
+    p.conductance = contact.number("conductance", "W/(m2 K)", Range::closed(0, 1e12));
+    p.workpiece_temperature = contact.number("workpiece_temperature", "K", Range::positive(), 300.0);
+    p.friction_flux = contact.number("friction_flux", "W/m2", Range::closed(-1e12, 1e12), 0.0);
+    c.prescribed_contact.push_back(p);
+  }
+  for (const SceneSection& probe : fem.sections("probe")) {
+    ProbeConfig p;
+    p.name = probe.string("name");
+    if (p.name.empty() || p.name.find_first_of(",[]\" ") != std::string::npos)
+      probe.fail("name", "probe name must be non-empty, without spaces, commas, brackets or quotes");
+    const auto position = probe.numbers("position", "m", Range::any(), 2);
+    p.x = position[0];
+    p.y = position[1];
+    c.probes.push_back(p);
+  }
+  return c;
+}
+
+}  // namespace cosim::fem

@@ -1,0 +1,70 @@
+// Writing probes.csv, energy.csv, .vtu/.pvd frames and summary.json of a tool run.
+#include "cosim/fem/run_outputs.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include "cosim/core/errors.hpp"
+#include "cosim/io/summary_json.hpp"
+
+namespace cosim::fem {
+
+namespace {
+std::string make_folder(const std::string& out_dir) {
+  std::error_code error;
+  std::filesystem::create_directories(out_dir, error);
+  if (error) throw InputError("cannot create the output folder " + out_dir + ": " + error.message());
+  return out_dir;
+}
+
+std::vector<io::Column> probe_columns(const ToolModel& model) {
+  std::vector<io::Column> columns = {{"time", "s"}};
+  for (const auto& probe : model.probes) columns.push_back({probe.name, "K"});
+  columns.push_back({"peak_tool_temperature", "K"});
+  return columns;
+}
+}  // namespace
+
+RunOutputs::RunOutputs(const ToolModel& model, const std::string& out_dir, double initial_energy)
+    : model_(model),
+      folder_(make_folder(out_dir)),
+      initial_energy_(initial_energy),
+      probes_(folder_ + "/probes.csv", probe_columns(model)),
+      energy_(folder_ + "/energy.csv",
+              {{"time", "s"},
+               {"heat_into_tool", "J/m"},
+               {"friction_heat_to_tool", "J/m"},
+               {"tool_internal_energy", "J/m"},
+               {"tool_internal_energy_change", "J/m"},
+               {"heat_through_other_faces", "J/m"}}),
+      series_(folder_ + "/tool.pvd") {}
+
+void RunOutputs::record(const ThermalSolver& solver, const std::vector<double>& temperature,
+                        double heat_into_tool, double friction_heat_to_tool) {
+  std::vector<double> row = {solver.time()};
+  for (const auto& probe : model_.probes) row.push_back(probe.value(temperature));
+  row.push_back(*std::max_element(temperature.begin(), temperature.end()));
+  probes_.write_row(row);
+  const double energy = solver.internal_energy();
+  const double change = energy - initial_energy_;
+  // Dirichlet and convection faces: what the contact did not bring, by difference.
+  energy_.write_row(
+      {solver.time(), heat_into_tool, friction_heat_to_tool, energy, change, change - heat_into_tool});
+  probes_.flush();
+  energy_.flush();
+}
+
+void RunOutputs::frame(const ThermalSolver& solver, const std::vector<double>& temperature) {
+  char name[32];
+  std::snprintf(name, sizeof name, "tool_%05zu.vtu", frames_++);
+  io::write_triangle_mesh_vtu(folder_ + "/" + name, model_.mesh.x, model_.mesh.y,
+                              model_.mesh.triangles, {{"temperature", "K", 1, temperature}});
+  series_.add(solver.time(), name);
+}
+
+void RunOutputs::write_summary(const nlohmann::json& extra) const {
+  io::write_json_file(folder_ + "/summary.json", extra);
+}
+
+}  // namespace cosim::fem
