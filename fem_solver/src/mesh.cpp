@@ -143,7 +143,7 @@ TriangleMesh make_mesh(std::string source, std::vector<double> x, std::vector<do
   return mesh;
 }
 
-TriangleMesh structured_rectangle(double lx, double ly, int nx, int ny) {
+TriangleMesh structured_rectangle(double lx, double ly, int nx, int ny, bool alternate_diagonals) {
   std::vector<double> x, y;
   for (int j = 0; j <= ny; ++j)
     for (int i = 0; i <= nx; ++i) {
@@ -155,7 +155,7 @@ TriangleMesh structured_rectangle(double lx, double ly, int nx, int ny) {
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       // Alternate the diagonal so the mesh has no preferred direction.
-      if ((i + j) % 2 == 0) {
+      if (!alternate_diagonals || (i + j) % 2 == 0) {
         triangles.insert(triangles.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1)});
         triangles.insert(triangles.end(), {id(i, j), id(i + 1, j + 1), id(i, j + 1)});
       } else {

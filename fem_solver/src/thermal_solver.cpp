@@ -331,6 +331,21 @@ void ThermalSolver::advance(std::size_t steps) {
   time_ += double(steps) * dt;
 }
 
+void ThermalSolver::set_temperature(const std::vector<double>& temperature) {
+  State& s = *state_;
+  if (temperature.size() != s.n)
+    throw InternalError("set_temperature: " + std::to_string(temperature.size()) +
+                        " values for " + std::to_string(s.n) + " nodes");
+  s.temperature.copy_from_host(temperature);
+  const double* Td = s.dirichlet_temperature.data();
+  const std::uint8_t* fixed = s.dirichlet.data();
+  double* T = s.temperature.data();
+  forall(s.backend, s.n, [=] COSIM_LAMBDA(std::size_t i) {
+    if (fixed[i]) T[i] = Td[i];
+  });
+  s.next_temperature.copy_from(s.temperature);
+}
+
 std::vector<double> ThermalSolver::temperature() const { return state_->temperature.to_host(); }
 
 std::vector<double> ThermalSolver::boundary_temperature() const {

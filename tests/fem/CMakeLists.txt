@@ -2,3 +2,7 @@
 cosim_add_test(NAME io_tests LABEL fem
   SOURCES test_io.cpp
   LIBRARIES cosim_io)
+
+cosim_add_test(NAME fem_tests LABEL fem
+  SOURCES fem_cases.cpp test_rectangle.cpp
+  LIBRARIES cosim_fem Eigen3::Eigen)

@@ -48,6 +48,9 @@ TriangleMesh make_mesh(std::string source, std::vector<double> x, std::vector<do
 
 // A rectangle [0, lx] x [0, ly] cut into nx x ny cells, each split into two right triangles
 // (non-obtuse: its stiffness matrix is an M-matrix). Groups "bottom", "right", "top", "left".
-TriangleMesh structured_rectangle(double lx, double ly, int nx, int ny);
+// alternate_diagonals: the cells' diagonals alternate (no preferred direction); otherwise all
+// run the same way (every interior node then has six triangles and the same lumped mass).
+TriangleMesh structured_rectangle(double lx, double ly, int nx, int ny,
+                                  bool alternate_diagonals = true);
 
 }  // namespace cosim::fem

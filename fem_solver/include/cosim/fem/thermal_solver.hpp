@@ -55,6 +55,8 @@ class ThermalSolver {
   // the free rows (Gershgorin: every eigenvalue of M_L^-1 A lies below that maximum).
   double explicit_stability_bound() const;
 
+  // Replaces the nodal temperatures (n values [K]; Dirichlet nodes keep their prescribed value).
+  void set_temperature(const std::vector<double>& temperature);
   std::vector<double> temperature() const;           // [K] per node
   std::vector<double> boundary_temperature() const;  // [K] per interface node
   double internal_energy() const;  // [J/m] int rho cp T dA (lumped: sum m_i T_i), T_ref = 0 K

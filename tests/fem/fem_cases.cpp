@@ -1,0 +1,113 @@
+// Test helper for the FEM verification cases (see fem_cases.hpp).
+#include "fem_cases.hpp"
+
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <cmath>
+
+namespace cosim::fem::testing {
+
+namespace {
+// Dunavant's 7-point rule on a triangle, exact for polynomials of degree 5: barycentric
+// coordinates and weights (summing to 1).
+constexpr double a1 = 0.059715871789770, b1 = 0.470142064105115, w1 = 0.132394152788506;
+constexpr double a2 = 0.797426985353087, b2 = 0.101286507323456, w2 = 0.125939180544827;
+constexpr double quadrature_points[7][3] = {{1.0 / 3, 1.0 / 3, 1.0 / 3}, {a1, b1, b1}, {b1, a1, b1},
+                                            {b1, b1, a1}, {a2, b2, b2}, {b2, a2, b2}, {b2, b2, a2}};
+constexpr double quadrature_weights[7] = {0.225, w1, w1, w1, w2, w2, w2};
+
+double triangle_area(const TriangleMesh& mesh, const std::uint32_t* v) {
+  return 0.5 * ((mesh.x[v[1]] - mesh.x[v[0]]) * (mesh.y[v[2]] - mesh.y[v[0]]) -
+                (mesh.x[v[2]] - mesh.x[v[0]]) * (mesh.y[v[1]] - mesh.y[v[0]]));
+}
+}  // namespace
+
+Case make_case(TriangleMesh mesh, const ThermalMaterial& material,
+               const std::vector<std::string>& dirichlet, double dirichlet_temperature,
+               const std::vector<std::string>& contact, const std::vector<std::string>& convection,
+               double coefficient, double ambient) {
+  Case c;
+  c.mesh = std::move(mesh);
+  std::vector<int> dirichlet_groups, contact_groups;
+  for (const auto& name : dirichlet) dirichlet_groups.push_back(c.mesh.require_group(name));
+  for (const auto& name : contact) contact_groups.push_back(c.mesh.require_group(name));
+  std::vector<ConvectionFace> faces;
+  for (const auto& name : convection) faces.push_back({c.mesh.require_group(name), coefficient, ambient});
+  c.system = assemble(c.mesh, material, dirichlet_groups, dirichlet_temperature, faces);
+  c.interface = make_interface(c.mesh, c.system.pattern, contact_groups);
+  return c;
+}
+
+double l2_error(const TriangleMesh& mesh, const std::vector<double>& nodal, const Field& exact) {
+  double sum = 0;
+  for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+    const std::uint32_t* v = &mesh.triangles[3 * t];
+    const double area = triangle_area(mesh, v);
+    for (int q = 0; q < 7; ++q) {
+      double x = 0, y = 0, value = 0;
+      for (int k = 0; k < 3; ++k) {
+        x += quadrature_points[q][k] * mesh.x[v[k]];
+        y += quadrature_points[q][k] * mesh.y[v[k]];
+        value += quadrature_points[q][k] * nodal[v[k]];
+      }
+      const double e = value - exact(x, y);
+      sum += quadrature_weights[q] * area * e * e;
+    }
+  }
+  return std::sqrt(sum);
+}
+
+std::vector<double> l2_projection(const Case& c, const Field& f, double boundary_value) {
+  const auto& s = c.system;
+  const std::size_t n = c.mesh.node_count();
+  // Load int f phi_i by the same degree-5 rule, assembled per triangle.
+  std::vector<double> load(n, 0.0);  // int f phi_i
+  double area_sum = 0;
+  for (std::size_t t = 0; t < c.mesh.triangle_count(); ++t) {
+    const std::uint32_t* v = &c.mesh.triangles[3 * t];
+    const double area = triangle_area(c.mesh, v);
+    area_sum += area;
+    for (int q = 0; q < 7; ++q) {
+      double x = 0, y = 0;
+      for (int k = 0; k < 3; ++k) {
+        x += quadrature_points[q][k] * c.mesh.x[v[k]];
+        y += quadrature_points[q][k] * c.mesh.y[v[k]];
+      }
+      const double fq = f(x, y);
+      for (int k = 0; k < 3; ++k)
+        load[v[k]] += quadrature_weights[q] * area * fq * quadrature_points[q][k];
+    }
+  }
+  // The assembled M carries rho cp: divide it out (total mass / total area).
+  double mass_sum = 0;
+  for (double m : s.lumped_mass) mass_sum += m;
+  const double capacity = mass_sum / area_sum;
+  std::vector<int> free_index(n, -1);
+  int free_count = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!s.dirichlet[i]) free_index[i] = free_count++;
+  std::vector<Eigen::Triplet<double>> entries;
+  Eigen::VectorXd rhs(free_count);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (free_index[i] < 0) continue;
+    rhs[free_index[i]] = load[i];
+    for (std::int32_t k = s.pattern.row_start[i]; k < s.pattern.row_start[i + 1]; ++k) {
+      const std::size_t j = std::size_t(s.pattern.column[k]);
+      const double m = s.consistent_mass[k] / capacity;
+      if (free_index[j] >= 0)
+        entries.emplace_back(free_index[i], free_index[j], m);
+      else
+        rhs[free_index[i]] -= m * boundary_value;
+    }
+  }
+  Eigen::SparseMatrix<double> mass(free_count, free_count);
+  mass.setFromTriplets(entries.begin(), entries.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(mass);
+  const Eigen::VectorXd u = ldlt.solve(rhs);
+  std::vector<double> out(n, boundary_value);
+  for (std::size_t i = 0; i < n; ++i)
+    if (free_index[i] >= 0) out[i] = u[free_index[i]];
+  return out;
+}
+
+}  // namespace cosim::fem::testing
