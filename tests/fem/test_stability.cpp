@@ -1,0 +1,147 @@
+// Stability: forward Euler just above its computed bound is refused (the bound in the message),
+// the bound is safe and not far from the true limit 2 / lambda_max (power iteration, here), and
+// backward Euler at 1000x the bound keeps the discrete maximum principle on a non-obtuse mesh
+// with lumped mass and a lumped contact term: every temperature within the data's bounds.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "cosim/core/backend.hpp"
+#include "cosim/core/errors.hpp"
+#include "cosim/fem/thermal_solver.hpp"
+#include "fem_cases.hpp"
+
+using namespace cosim::fem;
+using namespace cosim::fem::testing;
+
+namespace {
+
+constexpr double cold = 300, hot_workpiece = 800;  // [K]
+
+Case plate() {
+  return make_case(structured_rectangle(1e-3, 1e-3, 16, 16), tungsten_carbide, {"top"}, cold,
+                   {"bottom"});
+}
+
+// A contact with conductance hc on the bottom edges, lumped (no a-b coupling): a legitimate
+// interface message whose H keeps the system an M-matrix.
+cosim::coupling::WorkpieceToTool lumped_contact(const Case& c, double hc) {
+  auto data = empty_interface_data(c.interface);
+  const int bottom = c.mesh.require_group("bottom");
+  for (std::size_t s = 0; s < c.interface.segment_count(); ++s) {
+    if (c.mesh.boundary[s].group != bottom) continue;
+    const std::uint32_t a = c.interface.segment_a[s], b = c.interface.segment_b[s];
+    const double length = std::hypot(c.mesh.x[b] - c.mesh.x[a], c.mesh.y[b] - c.mesh.y[a]);
+    data.conductance_aa[s] = data.conductance_bb[s] = hc * length / 2;
+    data.weighted_temperature_a[s] = data.weighted_temperature_b[s] = hc * hot_workpiece * length / 2;
+  }
+  return data;
+}
+
+TimeOptions explicit_options(double dt) {
+  return {TimeScheme::forward_euler, MassMatrix::lumped, LinearSolverKind::cg, dt};
+}
+
+// 2 / lambda_max of M_L^-1 A on the free nodes, by power iteration on M_L^-1/2 A M_L^-1/2,
+// from the assembled K and the message's terms, independently of the solver. (Power iteration
+// approaches lambda_max from below, so this is an upper estimate of the true limit.)
+double power_iteration_limit(const Case& c, const cosim::coupling::WorkpieceToTool& data) {
+  const auto& s = c.system;
+  std::vector<double> A = s.stiffness;
+  for (std::size_t k = 0; k < c.interface.segment_count(); ++k) {
+    const std::uint32_t a = c.interface.segment_a[k], b = c.interface.segment_b[k];
+    A[s.pattern.position(a, a)] += data.conductance_aa[k];
+    A[s.pattern.position(a, b)] += data.conductance_ab[k];
+    A[s.pattern.position(b, a)] += data.conductance_ab[k];
+    A[s.pattern.position(b, b)] += data.conductance_bb[k];
+  }
+  const std::size_t n = c.mesh.node_count();
+  std::vector<double> v(n), w(n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = s.dirichlet[i] ? 0.0 : 1.0 + double(i % 7) / 7;
+  double lambda = 0;
+  for (int iteration = 0; iteration < 3000; ++iteration) {
+    double norm = 0;
+    for (double x : v) norm += x * x;
+    norm = std::sqrt(norm);
+    for (double& x : v) x /= norm;
+    lambda = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      w[i] = 0;
+      if (s.dirichlet[i]) continue;
+      for (std::int32_t k = s.pattern.row_start[i]; k < s.pattern.row_start[i + 1]; ++k) {
+        const std::size_t j = std::size_t(s.pattern.column[k]);
+        if (!s.dirichlet[j])
+          w[i] += A[k] * v[j] / std::sqrt(s.lumped_mass[i] * s.lumped_mass[j]);
+      }
+      lambda += v[i] * w[i];
+    }
+    v.swap(w);
+  }
+  return 2 / lambda;
+}
+
+}  // namespace
+
+TEST(Stability, ExplicitAboveTheBoundIsRefusedWithTheBound) {
+  const Case c = plate();
+  const auto data = lumped_contact(c, 1e7);
+  ThermalSolver probe(cosim::Backend::cpu(), c.mesh, c.system, c.interface, explicit_options(1e-12), cold);
+  probe.set_interface_data(data);
+  const double bound = probe.explicit_stability_bound();
+  const double limit = power_iteration_limit(c, data);
+  std::printf("forward-Euler bound %.6g s, power-iteration limit %.6g s\n", bound, limit);
+  EXPECT_LE(bound, limit * (1 + 1e-9)) << "the bound must be safe";
+  EXPECT_GE(bound, 0.5 * limit) << "the bound should not be needlessly small";
+
+  ThermalSolver above(cosim::Backend::cpu(), c.mesh, c.system, c.interface,
+                      explicit_options(bound * 1.001), cold);
+  try {
+    above.set_interface_data(data);
+    FAIL() << "a time step above the bound was accepted";
+  } catch (const cosim::InputError& error) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.6g s", bound);
+    EXPECT_NE(std::string(error.what()).find(text), std::string::npos) << error.what();
+  }
+  // Just below: accepted, and the run stays bounded (the energy norm does not grow).
+  ThermalSolver below(cosim::Backend::cpu(), c.mesh, c.system, c.interface,
+                      explicit_options(bound * 0.999), cold);
+  below.set_interface_data(data);
+  below.advance(4000);
+  for (double t : below.temperature()) {
+    EXPECT_GE(t, cold - 200);
+    EXPECT_LE(t, hot_workpiece + 200);
+  }
+}
+
+class ImplicitMaximumPrinciple : public ::testing::TestWithParam<LinearSolverKind> {};
+
+TEST_P(ImplicitMaximumPrinciple, BackwardEulerAt1000TimesTheBoundStaysWithinTheData) {
+  const Case c = plate();
+  const auto data = lumped_contact(c, 1e7);
+  ThermalSolver probe(cosim::Backend::cpu(), c.mesh, c.system, c.interface, explicit_options(1e-12), cold);
+  probe.set_interface_data(data);
+  const double dt = 1000 * probe.explicit_stability_bound();
+  TimeOptions options{TimeScheme::backward_euler, MassMatrix::lumped, GetParam(), dt};
+  options.cg_tolerance = 1e-14;
+  ThermalSolver solver(cosim::Backend::cpu(), c.mesh, c.system, c.interface, options, cold);
+  solver.set_interface_data(data);
+  double highest = cold;
+  for (int step = 0; step < 50; ++step) {
+    solver.advance(1);
+    for (double t : solver.temperature()) {
+      ASSERT_GE(t, cold - 1e-9) << "step " << step;
+      ASSERT_LE(t, hot_workpiece + 1e-9) << "step " << step;
+      highest = std::max(highest, t);
+    }
+  }
+  EXPECT_GT(highest, 0.5 * (cold + hot_workpiece)) << "the plate should have heated";
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, ImplicitMaximumPrinciple,
+                         ::testing::Values(LinearSolverKind::cg, LinearSolverKind::direct),
+                         [](const auto& info) {
+                           return std::string(info.param == LinearSolverKind::cg ? "cg" : "direct");
+                         });
