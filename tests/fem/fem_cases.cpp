@@ -3,11 +3,22 @@
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#include <omp.h>
+
 #include <cmath>
+#include <cstdlib>
 
 namespace cosim::fem::testing {
 
 namespace {
+// These cases are small (a few hundred nodes): on a shared 2-core machine an OpenMP barrier per
+// loop costs more than the loop (measured here: 300 us against 5 us per explicit step under
+// load), so the FEM tests run the CPU backend on one thread unless OMP_NUM_THREADS says otherwise.
+const bool serial_by_default = [] {
+  if (std::getenv("OMP_NUM_THREADS") == nullptr) omp_set_num_threads(1);
+  return true;
+}();
+
 // Dunavant's 7-point rule on a triangle, exact for polynomials of degree 5: barycentric
 // coordinates and weights (summing to 1).
 constexpr double a1 = 0.059715871789770, b1 = 0.470142064105115, w1 = 0.132394152788506;

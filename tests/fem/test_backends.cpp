@@ -1,0 +1,96 @@
+// The paper's Appendix A1 IBVP, rebuilt (its figure's geometry and boundary values did not
+// survive text extraction): a 10 mm WC square, bottom edge held at 500 K, the other edges
+// insulated, 300 K initially, forward Euler with lumped mass, dt = 1 ms, node A the top-left
+// corner. Each backend is compared over 1,000 steps with a plain serial loop written here
+// (T += dt / m (F - A T), from the assembled K), to 1e-12 relative; and Crank-Nicolson by PCG
+// on each backend with the CPU's direct solve, to the CG tolerance.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "backend_params.hpp"
+#include "cosim/fem/thermal_solver.hpp"
+#include "fem_cases.hpp"
+
+using namespace cosim::fem;
+using namespace cosim::fem::testing;
+
+namespace {
+
+constexpr double side = 10e-3, initial = 300, heated = 500;
+
+Case a1_case() {
+  Case c = make_case(structured_rectangle(side, side, 20, 20), tungsten_carbide, {"bottom"}, heated, {});
+  return c;
+}
+
+std::size_t node_a(const Case& c) {
+  for (std::size_t i = 0; i < c.mesh.node_count(); ++i)
+    if (c.mesh.x[i] == 0 && c.mesh.y[i] == side) return i;
+  return 0;
+}
+
+double max_relative_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  double diff = 0, scale = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    diff = std::max(diff, std::abs(a[i] - b[i]));
+    scale = std::max(scale, std::abs(b[i]));
+  }
+  return diff / scale;
+}
+
+}  // namespace
+
+class A1Backends : public cosim::testing::OnEachBackend {};
+
+TEST_P(A1Backends, ForwardEulerMatchesASerialLoopTo1e12) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Case c = a1_case();
+  const double dt = 1e-3;
+  TimeOptions options{TimeScheme::forward_euler, MassMatrix::lumped, LinearSolverKind::cg, dt};
+  ThermalSolver solver(backend(), c.mesh, c.system, c.interface, options, initial);
+  solver.advance(1000);
+  const std::vector<double> T = solver.temperature();
+
+  // Serial reference.
+  const auto& s = c.system;
+  std::vector<double> ref(c.mesh.node_count(), initial), next(ref.size());
+  for (std::size_t i = 0; i < ref.size(); ++i)
+    if (s.dirichlet[i]) ref[i] = heated;
+  for (int step = 0; step < 1000; ++step) {
+    for (std::size_t i = 0; i < ref.size(); ++i) {
+      if (s.dirichlet[i]) {
+        next[i] = heated;
+        continue;
+      }
+      double flux = 0;
+      for (std::int32_t k = s.pattern.row_start[i]; k < s.pattern.row_start[i + 1]; ++k)
+        flux -= s.stiffness[k] * ref[s.pattern.column[k]];
+      next[i] = ref[i] + dt * flux / s.lumped_mass[i];
+    }
+    ref.swap(next);
+  }
+  EXPECT_LT(max_relative_difference(T, ref), 1e-12);
+  const std::size_t a = node_a(c);
+  EXPECT_GT(T[a], initial + 1e-3) << "node A should have warmed after 1 s";
+  std::printf("%s: node A at t = 1 s: %.9f K (serial %.9f K)\n", backend().description().c_str(),
+              T[a], ref[a]);
+}
+
+TEST_P(A1Backends, CrankNicolsonByCgMatchesTheDirectSolve) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Case c = a1_case();
+  TimeOptions cg{TimeScheme::crank_nicolson, MassMatrix::consistent, LinearSolverKind::cg, 20e-3};
+  cg.cg_tolerance = 1e-12;
+  TimeOptions direct = cg;
+  direct.solver = LinearSolverKind::direct;
+  ThermalSolver on_backend(backend(), c.mesh, c.system, c.interface, cg, initial);
+  ThermalSolver reference(cosim::Backend::cpu(), c.mesh, c.system, c.interface, direct, initial);
+  on_backend.advance(100);
+  reference.advance(100);
+  EXPECT_LT(max_relative_difference(on_backend.temperature(), reference.temperature()), 1e-10);
+  EXPECT_GT(on_backend.linear_iterations(), 0u);
+}
+
+COSIM_INSTANTIATE_ON_EACH_BACKEND(A1Backends);

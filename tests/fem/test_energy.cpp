@@ -1,0 +1,94 @@
+// Energy with insulated faces: the heat stored in the tool, int rho cp (T - T0) (lumped
+// quadrature, computed here from the triangle areas), equals the heat put in through the
+// contact faces, summed here from the interface data and the boundary temperatures of every
+// step, to 1e-10 relative; for forward Euler, backward Euler (direct) and Crank-Nicolson (CG).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cosim/core/backend.hpp"
+#include "cosim/fem/thermal_solver.hpp"
+#include "fem_cases.hpp"
+
+using namespace cosim::fem;
+using namespace cosim::fem::testing;
+
+namespace {
+
+constexpr double start_temperature = 300;  // [K]
+
+// Heat rate into the tool [W/m] from the message and nodal temperatures T.
+double contact_heat_rate(const Case& c, const cosim::coupling::WorkpieceToTool& d,
+                         const std::vector<double>& T) {
+  double q = 0;
+  for (std::size_t s = 0; s < c.interface.segment_count(); ++s) {
+    const double ta = T[c.interface.segment_a[s]], tb = T[c.interface.segment_b[s]];
+    q += d.weighted_temperature_a[s] + d.weighted_temperature_b[s] + d.friction_heat_a[s] +
+         d.friction_heat_b[s] - (d.conductance_aa[s] * ta + d.conductance_ab[s] * tb) -
+         (d.conductance_ab[s] * ta + d.conductance_bb[s] * tb);
+  }
+  return q;
+}
+
+double stored_heat(const Case& c, const std::vector<double>& T) {
+  const double capacity = tungsten_carbide.density * tungsten_carbide.specific_heat;
+  double e = 0;
+  for (std::size_t t = 0; t < c.mesh.triangle_count(); ++t) {
+    const std::uint32_t* v = &c.mesh.triangles[3 * t];
+    const double area = 0.5 * ((c.mesh.x[v[1]] - c.mesh.x[v[0]]) * (c.mesh.y[v[2]] - c.mesh.y[v[0]]) -
+                               (c.mesh.x[v[2]] - c.mesh.x[v[0]]) * (c.mesh.y[v[1]] - c.mesh.y[v[0]]));
+    for (int k = 0; k < 3; ++k) e += capacity * area / 3 * (T[v[k]] - start_temperature);
+  }
+  return e;
+}
+
+}  // namespace
+
+class EnergyBalance : public ::testing::TestWithParam<TimeScheme> {};
+
+TEST_P(EnergyBalance, StoredHeatEqualsContactHeat) {
+  // An unstructured-looking mesh is not needed: the balance is exact on any mesh.
+  const Case c = make_case(structured_rectangle(1e-3, 0.6e-3, 20, 12), tungsten_carbide, {},
+                           start_temperature, {"bottom", "left"});
+  auto data = empty_interface_data(c.interface);
+  add_prescribed_contact(c.mesh, c.interface, c.mesh.require_group("bottom"), 1e6, 900, 1e7, data);
+  add_prescribed_contact(c.mesh, c.interface, c.mesh.require_group("left"), 3e5, 700, 0, data);
+  TimeOptions options{GetParam(), MassMatrix::consistent, LinearSolverKind::cg, 0};
+  if (GetParam() == TimeScheme::forward_euler) options.mass = MassMatrix::lumped;
+  if (GetParam() == TimeScheme::backward_euler) options.solver = LinearSolverKind::direct;
+  options.cg_tolerance = 1e-15;
+  {
+    TimeOptions probe_options = options;
+    probe_options.scheme = TimeScheme::forward_euler;
+    probe_options.time_step = 1e-15;
+    ThermalSolver probe(cosim::Backend::cpu(), c.mesh, c.system, c.interface, probe_options,
+                        start_temperature);
+    probe.set_interface_data(data);
+    options.time_step = 0.9 * probe.explicit_stability_bound() *
+                        (GetParam() == TimeScheme::forward_euler ? 1 : 20);
+  }
+  ThermalSolver solver(cosim::Backend::cpu(), c.mesh, c.system, c.interface, options, start_temperature);
+  solver.set_interface_data(data);
+  const double theta = theta_of(GetParam());
+  double heat_in = 0;
+  std::vector<double> before = solver.temperature();
+  for (int step = 0; step < 300; ++step) {
+    solver.advance(1);
+    const std::vector<double> after = solver.temperature();
+    heat_in += options.time_step * ((1 - theta) * contact_heat_rate(c, data, before) +
+                                    theta * contact_heat_rate(c, data, after));
+    before = after;
+  }
+  const double stored = stored_heat(c, before);
+  EXPECT_GT(stored, 0);
+  EXPECT_NEAR(stored, heat_in, 1e-10 * std::abs(heat_in)) << "stored " << stored << " J/m";
+  EXPECT_NEAR(solver.take_heat_in(), heat_in, 1e-12 * std::abs(heat_in));
+  const double capacity_total = tungsten_carbide.density * tungsten_carbide.specific_heat * 1e-3 * 0.6e-3;
+  EXPECT_NEAR(solver.internal_energy() - capacity_total * start_temperature, stored,
+              1e-10 * std::abs(heat_in));
+}
+
+INSTANTIATE_TEST_SUITE_P(Schemes, EnergyBalance,
+                         ::testing::Values(TimeScheme::forward_euler, TimeScheme::backward_euler,
+                                           TimeScheme::crank_nicolson),
+                         [](const auto& info) { return std::string(to_string(info.param)); });
