@@ -5,5 +5,11 @@ cosim_add_test(NAME io_tests LABEL fem
 
 cosim_add_test(NAME fem_tests LABEL fem
   SOURCES fem_cases.cpp test_rectangle.cpp test_slab.cpp test_stability.cpp
-          test_energy.cpp test_backends.cpp
+          test_energy.cpp test_backends.cpp test_mesh.cpp
   LIBRARIES cosim_fem Eigen3::Eigen)
+
+cosim_add_test(NAME fem_cli_tests LABEL fem
+  SOURCES test_cli.cpp
+  LIBRARIES nlohmann_json::nlohmann_json)
+target_compile_definitions(fem_cli_tests PRIVATE FEM_SOLVER_PATH="$<TARGET_FILE:fem_solver>")
+add_dependencies(fem_cli_tests fem_solver)

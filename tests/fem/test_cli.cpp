@@ -1,0 +1,114 @@
+// The fem_solver executable: bad scenes and command lines exit with code 2 and a message naming
+// the problem; a small standalone run exits 0 and writes the output contract's files.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch() {
+  fs::path dir = fs::temp_directory_path() / ("cosim_fem_cli_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir;
+}
+
+struct ProcessResult {
+  int code = -1;
+  std::string output;
+};
+
+ProcessResult run(const std::string& arguments) {
+  // One OpenMP thread: these meshes are tiny and the test machine is shared (see fem_cases.cpp).
+  const std::string command = "OMP_NUM_THREADS=1 " + std::string(FEM_SOLVER_PATH) + " " + arguments + " 2>&1";
+  ProcessResult result;
+  std::FILE* pipe = ::popen(command.c_str(), "r");
+  char buffer[512];
+  while (std::fgets(buffer, sizeof buffer, pipe)) result.output += buffer;
+  const int status = ::pclose(pipe);
+  result.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+// A coarse tool (quick to mesh), prescribed heating on the rake face; `extra` appended to [fem].
+std::string scene(const std::string& fem_extra, const std::string& tail = "") {
+  return "name = \"cli_test\"\n"
+         "[tool]\nmesh_size_edge = 20e-6\nmesh_size_far = 150e-6\nmesh_cache = \"" +
+         (scratch() / "cache").string() +
+         "\"\n"
+         "[fem]\nbackend = \"cpu\"\nend_time = 2e-5\noutput_interval = 5e-6\n" +
+         fem_extra + "\n[[fem.prescribed_contact]]\ngroups = \"rake, edge\"\nconductance = 1e6\n"
+                     "workpiece_temperature = 900.0\n"
+                     "[[fem.probe]]\nname = \"rake_50um\"\nposition = [-1e-6, 50e-6]\n" + tail;
+}
+
+std::string write_scene(const std::string& name, const std::string& text) {
+  const fs::path file = scratch() / name;
+  std::ofstream(file) << text;
+  return file.string();
+}
+
+bool have_gmsh() { return std::system("gmsh --version > /dev/null 2>&1") == 0; }
+
+}  // namespace
+
+TEST(FemSolverCli, BadScenesExitWithCode2) {
+  const ProcessResult missing = run("--scene /nonexistent/scene.toml");
+  EXPECT_EQ(missing.code, 2) << missing.output;
+
+  const ProcessResult no_scene = run("--out /tmp");
+  EXPECT_EQ(no_scene.code, 2) << no_scene.output;
+
+  const ProcessResult unknown = run("--scene " + write_scene("unknown.toml", scene("time_step = 1e-7\nspeed = 3")));
+  EXPECT_EQ(unknown.code, 2) << unknown.output;
+  EXPECT_NE(unknown.output.find("speed"), std::string::npos) << unknown.output;
+
+  const ProcessResult negative = run("--scene " + write_scene("negative.toml", scene("time_step = -1e-7")));
+  EXPECT_EQ(negative.code, 2) << negative.output;
+  EXPECT_NE(negative.output.find("time_step"), std::string::npos) << negative.output;
+
+  const ProcessResult bad_choice = run("--scene " + write_scene("choice.toml", scene("time_step = 1e-7\nscheme = \"rk4\"")));
+  EXPECT_EQ(bad_choice.code, 2) << bad_choice.output;
+}
+
+TEST(FemSolverCli, ExplicitAboveTheBoundExitsWithCode2AndTheBound) {
+  if (!have_gmsh()) GTEST_SKIP() << "gmsh not installed";
+  const ProcessResult r = run("--scene " + write_scene("unstable.toml", scene("time_step = 1e-5")));
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("stability bound"), std::string::npos) << r.output;
+}
+
+TEST(FemSolverCli, MissingGroupExitsWithCode2) {
+  if (!have_gmsh()) GTEST_SKIP() << "gmsh not installed";
+  const std::string text = scene("time_step = 1e-7\n[fem.boundary]\ndirichlet = \"top, bottom\"");
+  const ProcessResult r = run("--scene " + write_scene("group.toml", text));
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("'bottom'"), std::string::npos) << r.output;
+}
+
+TEST(FemSolverCli, StandaloneRunWritesTheOutputs) {
+  if (!have_gmsh()) GTEST_SKIP() << "gmsh not installed";
+  const fs::path out = scratch() / "out";
+  const ProcessResult r = run("--scene " + write_scene("good.toml", scene("scheme = \"backward_euler\"\ntime_step = 1e-6")) +
+                    " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* file : {"summary.json", "probes.csv", "energy.csv", "tool.pvd", "tool_00000.vtu"})
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+  std::ifstream summary_file(out / "summary.json");
+  const auto summary = nlohmann::json::parse(summary_file);
+  EXPECT_EQ(summary["steps"], 20);
+  EXPECT_EQ(summary["scheme"], "backward_euler");
+  EXPECT_GT(summary["peak_tool_temperature_K"].get<double>(), 300.0);
+  std::ifstream probes(out / "probes.csv");
+  std::string header;
+  std::getline(probes, header);
+  EXPECT_EQ(header, "time [s],rake_50um [K],peak_tool_temperature [K]");
+}
