@@ -15,7 +15,7 @@
 
 namespace cosim::fem {
 
-namespace {
+namespace pcg_detail {
 // Elements (or pairs of partials) summed by one thread; the last level is summed by one thread.
 constexpr std::size_t chunk = 16;
 constexpr std::size_t last_level_max = 512;
@@ -33,7 +33,27 @@ enum Scalar : int {
   iterations,    // iterations that changed x
   scalar_count
 };
-}  // namespace
+
+// What the kernels read: raw pointers and sizes (nvcc's extended lambdas may not live in private
+// member functions, so the kernels are free functions over this view).
+struct View {
+  Backend backend;
+  const std::int32_t* row_start;
+  const std::int32_t* column;
+  std::size_t n;
+  double *r, *z, *p, *q, *partials, *scalars;
+  const std::size_t* level_offset;
+  const std::size_t* level_size;
+  std::size_t levels;
+};
+
+void reduce_levels(const View& v);
+void initialise(const View& v, const double* values, const double* inverse_diagonal,
+                const double* b, double* x, double tolerance);
+void iterate(const View& v, const double* values, const double* inverse_diagonal, double* x);
+}  // namespace pcg_detail
+
+using namespace pcg_detail;
 
 struct PcgSolver::Graph {
 #if defined(__CUDACC__)
@@ -76,13 +96,20 @@ PcgSolver::PcgSolver(const Backend& backend, const std::int32_t* row_start,
 
 PcgSolver::~PcgSolver() = default;
 
+PcgSolver::View PcgSolver::view() {
+  return {backend_,        row_start_,           column_,    n_,
+          r_.data(),       z_.data(),            p_.data(),  q_.data(),
+          partials_.data(), scalars_.data(),     level_offset_.data(), level_size_.data(),
+          level_offset_.size()};
+}
+
 // Sums the pairs of level 0 down to the last level (which the scalar kernels finish).
-void PcgSolver::reduce_levels(double* partials) {
-  for (std::size_t level = 1; level < level_offset_.size(); ++level) {
-    const double* in = partials + 2 * level_offset_[level - 1];
-    double* out = partials + 2 * level_offset_[level];
-    const std::size_t in_size = level_size_[level - 1];
-    forall(backend_, level_size_[level], [=] COSIM_LAMBDA(std::size_t c) {
+void pcg_detail::reduce_levels(const View& v) {
+  for (std::size_t level = 1; level < v.levels; ++level) {
+    const double* in = v.partials + 2 * v.level_offset[level - 1];
+    double* out = v.partials + 2 * v.level_offset[level];
+    const std::size_t in_size = v.level_size[level - 1];
+    forall(v.backend, v.level_size[level], [=] COSIM_LAMBDA(std::size_t c) {
       double s0 = 0, s1 = 0;
       const std::size_t end = (c + 1) * chunk < in_size ? (c + 1) * chunk : in_size;
       for (std::size_t k = c * chunk; k < end; ++k) {
@@ -95,17 +122,15 @@ void PcgSolver::reduce_levels(double* partials) {
   }
 }
 
-void PcgSolver::initialise(const double* values, const double* inverse_diagonal, const double* b,
-                           double* x, double tolerance) {
-  const std::int32_t* row_start = row_start_;
-  const std::int32_t* column = column_;
-  double *r = r_.data(), *z = z_.data(), *p = p_.data(), *partials = partials_.data();
-  double* s = scalars_.data();
-  const std::size_t n = n_;
-  const double* last = partials + 2 * level_offset_.back();
-  const std::size_t last_size = level_size_.back();
+void pcg_detail::initialise(const View& v, const double* values, const double* inverse_diagonal,
+                            const double* b, double* x, double tolerance) {
+  const std::int32_t *row_start = v.row_start, *column = v.column;
+  double *r = v.r, *z = v.z, *p = v.p, *partials = v.partials, *s = v.scalars;
+  const std::size_t n = v.n;
+  const double* last = partials + 2 * v.level_offset[v.levels - 1];
+  const std::size_t last_size = v.level_size[v.levels - 1];
   // r = b - A x, z = D^-1 r, p = z; partial sums of r.r and b.b.
-  forall(backend_, level_size_[0], [=] COSIM_LAMBDA(std::size_t c) {
+  forall(v.backend, v.level_size[0], [=] COSIM_LAMBDA(std::size_t c) {
     double s0 = 0, s1 = 0;
     const std::size_t end = (c + 1) * chunk < n ? (c + 1) * chunk : n;
     for (std::size_t i = c * chunk; i < end; ++i) {
@@ -120,8 +145,8 @@ void PcgSolver::initialise(const double* values, const double* inverse_diagonal,
     partials[2 * c] = s0;
     partials[2 * c + 1] = s1;
   });
-  reduce_levels(partials);
-  forall(backend_, 1, [=] COSIM_LAMBDA(std::size_t) {
+  reduce_levels(v);
+  forall(v.backend, 1, [=] COSIM_LAMBDA(std::size_t) {
     double s0 = 0, s1 = 0;
     for (std::size_t k = 0; k < last_size; ++k) {
       s0 += last[2 * k];
@@ -134,31 +159,30 @@ void PcgSolver::initialise(const double* values, const double* inverse_diagonal,
     s[iterations] = 0;
   });
   // r . z
-  forall(backend_, level_size_[0], [=] COSIM_LAMBDA(std::size_t c) {
+  forall(v.backend, v.level_size[0], [=] COSIM_LAMBDA(std::size_t c) {
     double s0 = 0;
     const std::size_t end = (c + 1) * chunk < n ? (c + 1) * chunk : n;
     for (std::size_t i = c * chunk; i < end; ++i) s0 += r[i] * z[i];
     partials[2 * c] = s0;
     partials[2 * c + 1] = 0;
   });
-  reduce_levels(partials);
-  forall(backend_, 1, [=] COSIM_LAMBDA(std::size_t) {
+  reduce_levels(v);
+  forall(v.backend, 1, [=] COSIM_LAMBDA(std::size_t) {
     double s0 = 0;
     for (std::size_t k = 0; k < last_size; ++k) s0 += last[2 * k];
     s[rz] = s0;
   });
 }
 
-void PcgSolver::iterate(const double* values, const double* inverse_diagonal, double* x) {
-  const std::int32_t* row_start = row_start_;
-  const std::int32_t* column = column_;
-  double *r = r_.data(), *z = z_.data(), *p = p_.data(), *q = q_.data();
-  double *partials = partials_.data(), *s = scalars_.data();
-  const std::size_t n = n_;
-  const double* last = partials + 2 * level_offset_.back();
-  const std::size_t last_size = level_size_.back();
+void pcg_detail::iterate(const View& v, const double* values, const double* inverse_diagonal,
+                         double* x) {
+  const std::int32_t *row_start = v.row_start, *column = v.column;
+  double *r = v.r, *z = v.z, *p = v.p, *q = v.q, *partials = v.partials, *s = v.scalars;
+  const std::size_t n = v.n;
+  const double* last = partials + 2 * v.level_offset[v.levels - 1];
+  const std::size_t last_size = v.level_size[v.levels - 1];
   // q = A p and p . q.
-  forall(backend_, level_size_[0], [=] COSIM_LAMBDA(std::size_t c) {
+  forall(v.backend, v.level_size[0], [=] COSIM_LAMBDA(std::size_t c) {
     double s0 = 0;
     const std::size_t end = (c + 1) * chunk < n ? (c + 1) * chunk : n;
     for (std::size_t i = c * chunk; i < end; ++i) {
@@ -170,8 +194,8 @@ void PcgSolver::iterate(const double* values, const double* inverse_diagonal, do
     partials[2 * c] = s0;
     partials[2 * c + 1] = 0;
   });
-  reduce_levels(partials);
-  forall(backend_, 1, [=] COSIM_LAMBDA(std::size_t) {
+  reduce_levels(v);
+  forall(v.backend, 1, [=] COSIM_LAMBDA(std::size_t) {
     double s0 = 0;
     for (std::size_t k = 0; k < last_size; ++k) s0 += last[2 * k];
     s[pq] = s0;
@@ -179,7 +203,7 @@ void PcgSolver::iterate(const double* values, const double* inverse_diagonal, do
     s[alpha] = (s[converged] != 0 || !(s0 > 0)) ? 0.0 : s[rz] / s0;
   });
   // x += alpha p, r -= alpha q, z = D^-1 r; r . z and r . r.
-  forall(backend_, level_size_[0], [=] COSIM_LAMBDA(std::size_t c) {
+  forall(v.backend, v.level_size[0], [=] COSIM_LAMBDA(std::size_t c) {
     const double a = s[alpha];
     double s0 = 0, s1 = 0;
     const std::size_t end = (c + 1) * chunk < n ? (c + 1) * chunk : n;
@@ -193,8 +217,8 @@ void PcgSolver::iterate(const double* values, const double* inverse_diagonal, do
     partials[2 * c] = s0;
     partials[2 * c + 1] = s1;
   });
-  reduce_levels(partials);
-  forall(backend_, 1, [=] COSIM_LAMBDA(std::size_t) {
+  reduce_levels(v);
+  forall(v.backend, 1, [=] COSIM_LAMBDA(std::size_t) {
     double s0 = 0, s1 = 0;
     for (std::size_t k = 0; k < last_size; ++k) {
       s0 += last[2 * k];
@@ -211,12 +235,13 @@ void PcgSolver::iterate(const double* values, const double* inverse_diagonal, do
     s[rz] = s0;
     if (s1 <= s[threshold]) s[converged] = 1;
   });
-  forall(backend_, n, [=] COSIM_LAMBDA(std::size_t i) { p[i] = z[i] + s[beta] * p[i]; });
+  forall(v.backend, n, [=] COSIM_LAMBDA(std::size_t i) { p[i] = z[i] + s[beta] * p[i]; });
 }
 
 PcgResult PcgSolver::solve(const double* values, const double* inverse_diagonal, const double* b,
                            double* x, double tolerance, int max_iterations) {
-  initialise(values, inverse_diagonal, b, x, tolerance);
+  const View v = view();
+  initialise(v, values, inverse_diagonal, b, x, tolerance);
   double host[scalar_count];
   for (int done = 0;;) {
     bool launched = false;
@@ -229,7 +254,7 @@ PcgResult PcgSolver::solve(const double* values, const double* inverse_diagonal,
         g.exec = nullptr;
         cudaGraph_t graph = nullptr;
         COSIM_CUDA_CHECK(cudaStreamBeginCapture(stream, cudaStreamCaptureModeThreadLocal));
-        for (int k = 0; k < check_every_; ++k) iterate(values, inverse_diagonal, x);
+        for (int k = 0; k < check_every_; ++k) iterate(v, values, inverse_diagonal, x);
         COSIM_CUDA_CHECK(cudaStreamEndCapture(stream, &graph));
         COSIM_CUDA_CHECK(cudaGraphInstantiate(&g.exec, graph, 0));
         COSIM_CUDA_CHECK(cudaGraphDestroy(graph));
@@ -242,7 +267,7 @@ PcgResult PcgSolver::solve(const double* values, const double* inverse_diagonal,
     }
 #endif
     if (!launched)
-      for (int k = 0; k < check_every_; ++k) iterate(values, inverse_diagonal, x);
+      for (int k = 0; k < check_every_; ++k) iterate(v, values, inverse_diagonal, x);
     done += check_every_;
     scalars_.copy_to_host(std::span<double>(host, scalar_count));
     if (host[converged] != 0 || done >= max_iterations) {

@@ -39,6 +39,40 @@ const char* to_string(TimeScheme scheme) {
   return "?";
 }
 
+// The kernels as free functions over raw pointers (nvcc's extended lambdas may not be defined
+// in members of a private nested class).
+namespace thermal_detail {
+
+// Heat into the tool through the contact terms at temperature T, times weight, added per segment.
+void accumulate_heat(const Backend& backend, std::size_t segments, const double* terms,
+                     const std::uint32_t* a, const std::uint32_t* b, double* heat, const double* T,
+                     double weight) {
+  forall(backend, segments, [=] COSIM_LAMBDA(std::size_t s) {
+    const double* t = terms + 7 * s;
+    const double ta = T[a[s]], tb = T[b[s]];
+    const double q = (t[3] + t[4] + t[5] + t[6]) - (t[0] * ta + t[1] * tb) - (t[1] * ta + t[2] * tb);
+    heat[s] += weight * q;
+  });
+}
+
+// One forward-Euler step from `from` to `to` with the lumped mass m.
+void explicit_step(const Backend& backend, std::size_t n, const std::int32_t* rs,
+                   const std::int32_t* col, const double* A, const double* m, const double* F,
+                   const double* Td, const std::uint8_t* fixed, const double* from, double* to,
+                   double dt) {
+  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
+    if (fixed[i]) {
+      to[i] = Td[i];
+      return;
+    }
+    double flux = F[i];
+    for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) flux -= A[k] * from[col[k]];
+    to[i] = from[i] + dt * flux / m[i];
+  });
+}
+
+}  // namespace thermal_detail
+
 namespace {
 template <class T>
 DeviceArray<T> upload(const Backend& backend, const std::vector<T>& host) {
@@ -73,35 +107,15 @@ struct ThermalSolver::State {
   }
 #endif
 
-  // Heat into the tool through the contact terms at temperature T, times weight, added per segment.
   void accumulate_heat(const double* T, double weight) {
-    const double* terms = segment_terms.data();
-    const std::uint32_t *a = segment_a.data(), *b = segment_b.data();
-    double* heat = segment_heat.data();
-    forall(backend, segments, [=] COSIM_LAMBDA(std::size_t s) {
-      const double* t = terms + 7 * s;
-      const double ta = T[a[s]], tb = T[b[s]];
-      const double q = (t[3] + t[4] + t[5] + t[6]) - (t[0] * ta + t[1] * tb) - (t[1] * ta + t[2] * tb);
-      heat[s] += weight * q;
-    });
+    thermal_detail::accumulate_heat(backend, segments, segment_terms.data(), segment_a.data(),
+                                    segment_b.data(), segment_heat.data(), T, weight);
   }
-
-  // One forward-Euler step from `from` to `to` (lumped mass), and its heat books.
   void explicit_step(const double* from, double* to, double dt) {
     accumulate_heat(from, dt);
-    const std::int32_t *rs = row_start.data(), *col = column.data();
-    const double *A = operator_values.data(), *m = lumped_mass.data(), *F = load.data();
-    const double* Td = dirichlet_temperature.data();
-    const std::uint8_t* fixed = dirichlet.data();
-    forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
-      if (fixed[i]) {
-        to[i] = Td[i];
-        return;
-      }
-      double flux = F[i];
-      for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) flux -= A[k] * from[col[k]];
-      to[i] = from[i] + dt * flux / m[i];
-    });
+    thermal_detail::explicit_step(backend, n, row_start.data(), column.data(),
+                                  operator_values.data(), lumped_mass.data(), load.data(),
+                                  dirichlet_temperature.data(), dirichlet.data(), from, to, dt);
   }
 };
 

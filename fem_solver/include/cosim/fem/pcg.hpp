@@ -13,6 +13,10 @@
 
 namespace cosim::fem {
 
+namespace pcg_detail {
+struct View;
+}
+
 struct PcgResult {
   int iterations = 0;
   double relative_residual = 0;  // ||b - A x|| / ||b||
@@ -34,10 +38,8 @@ class PcgSolver {
                   double* x, double tolerance, int max_iterations);
 
  private:
-  void initialise(const double* values, const double* inverse_diagonal, const double* b,
-                  double* x, double tolerance);
-  void iterate(const double* values, const double* inverse_diagonal, double* x);
-  void reduce_levels(double* first_partials);
+  using View = pcg_detail::View;
+  View view();
 
   Backend backend_;
   const std::int32_t* row_start_;

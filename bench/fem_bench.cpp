@@ -1,0 +1,167 @@
+// FEM benchmark: time per step of the tool's heat equation, explicit (forward Euler) and implicit
+// (Crank-Nicolson by PCG; Eigen's Cholesky on the CPU), on the paper's tool mesh size (about
+// 2,700 nodes) and meshes 10x and 100x finer, CPU and GPU on the same mesh in the same run; and
+// optionally the Appendix A1 square for many increments.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "cosim/core/app.hpp"
+#include "cosim/core/backend.hpp"
+#include "cosim/fem/assembly.hpp"
+#include "cosim/fem/mesh.hpp"
+#include "cosim/fem/thermal_solver.hpp"
+#include "cosim/fem/tool_mesh.hpp"
+
+using namespace cosim;
+using namespace cosim::fem;
+
+namespace {
+
+struct Problem {
+  std::string name;
+  TriangleMesh mesh;
+  AssembledSystem system;
+  ToolInterface interface;
+  coupling::WorkpieceToTool data;
+};
+
+// The paper's tool (gamma 0, alpha 11 deg, r 5 um, 1 mm x 1 mm), element sizes divided by
+// sqrt(refinement) so the node count grows about `refinement` times.
+Problem tool_problem(double refinement, const std::string& cache) {
+  ToolGeometry g;
+  g.clearance_angle = 11 * std::numbers::pi / 180;
+  g.mesh_size_edge = 4e-6 / std::sqrt(refinement);
+  g.mesh_size_far = 25e-6 / std::sqrt(refinement);
+  g.mesh_grading = 0.1;
+  Problem p;
+  p.name = "tool x" + std::to_string(int(refinement));
+  p.mesh = read_msh41(generate_tool_mesh(g, cache));
+  const ThermalMaterial wc;
+  p.system = assemble(p.mesh, wc, {p.mesh.require_group("top"), p.mesh.require_group("back")}, 300, {});
+  p.interface = make_interface(p.mesh, p.system.pattern,
+                               {p.mesh.require_group("rake"), p.mesh.require_group("edge"),
+                                p.mesh.require_group("flank")});
+  p.data = empty_interface_data(p.interface);
+  for (const char* group : {"rake", "edge"})
+    add_prescribed_contact(p.mesh, p.interface, p.mesh.require_group(group), 1e6, 900, 2e7, p.data);
+  return p;
+}
+
+struct Timing {
+  double seconds_per_step = 0;
+  double iterations_per_step = 0;
+};
+
+Timing time_steps(const Backend& backend, const Problem& p, TimeOptions options, std::size_t steps) {
+  ThermalSolver solver(backend, p.mesh, p.system, p.interface, options, 300);
+  solver.set_interface_data(p.data);
+  solver.advance(std::max<std::size_t>(2, steps / 10));  // warm-up (and CUDA graph capture)
+  backend.synchronize();
+  const std::uint64_t iterations_before = solver.linear_iterations();
+  const auto start = std::chrono::steady_clock::now();
+  solver.advance(steps);
+  backend.synchronize();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return {seconds / double(steps), double(solver.linear_iterations() - iterations_before) / double(steps)};
+}
+
+double explicit_bound(const Problem& p) {
+  TimeOptions probe{TimeScheme::forward_euler, MassMatrix::lumped, LinearSolverKind::cg, 1e-15};
+  ThermalSolver solver(Backend::cpu(), p.mesh, p.system, p.interface, probe, 300);
+  solver.set_interface_data(p.data);
+  return solver.explicit_stability_bound();
+}
+
+void a1_run(const Backend& backend, std::size_t increments) {
+  const double side = 10e-3;
+  const TriangleMesh mesh = structured_rectangle(side, side, 20, 20);
+  const AssembledSystem system = assemble(mesh, ThermalMaterial{}, {mesh.require_group("bottom")}, 500, {});
+  const ToolInterface interface = make_interface(mesh, system.pattern, {});
+  TimeOptions options{TimeScheme::forward_euler, MassMatrix::lumped, LinearSolverKind::cg, 1e-3};
+  ThermalSolver solver(backend, mesh, system, interface, options, 300);
+  const auto start = std::chrono::steady_clock::now();
+  solver.advance(increments);
+  backend.synchronize();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const std::vector<double> T = solver.temperature();
+  std::size_t a = 0;
+  for (std::size_t i = 0; i < mesh.node_count(); ++i)
+    if (mesh.x[i] == 0 && mesh.y[i] == side) a = i;
+  std::printf("A1 IBVP (10 mm WC square, 441 nodes, dt = 1 ms), %zu increments on %s: "
+              "T(node A) = %.9f K at t = %.0f s, %.3f s wall, %.3f us per increment\n",
+              increments, backend.description().c_str(), T[a], solver.time(), seconds,
+              1e6 * seconds / double(increments));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return run_guarded("fem_bench", [&]() -> int {
+    CLI::App app{"fem_bench: time per step of the FEM tool solver, CPU against GPU"};
+    std::string backends = "auto", cache = default_mesh_cache();
+    std::vector<double> refinements = {1, 10, 100};
+    std::size_t explicit_steps = 2000, implicit_steps = 200, a1_increments = 0;
+    double implicit_factor = 100;
+    app.add_option("--backends", backends, "cpu, cuda, or auto (cpu, and cuda when present)");
+    app.add_option("--refinements", refinements, "node-count factors over the paper's tool mesh");
+    app.add_option("--explicit-steps", explicit_steps, "timed forward-Euler steps per case");
+    app.add_option("--implicit-steps", implicit_steps, "timed Crank-Nicolson steps per case");
+    app.add_option("--implicit-dt-factor", implicit_factor, "implicit dt in units of the explicit bound");
+    app.add_option("--a1-increments", a1_increments, "also run the A1 square for this many increments");
+    app.add_option("--mesh-cache", cache, "folder of generated meshes");
+    CLI11_PARSE(app, argc, argv);
+    setup_logging("fem_bench", "warn");
+    std::vector<Backend> list;
+    if (backends != "cuda") list.push_back(Backend::cpu());
+    if (backends == "cuda" || (backends == "auto" && cuda_compiled() && cuda_device_count() > 0))
+      list.push_back(Backend::cuda(0));
+    for (const auto& b : list) std::printf("backend %s: %s\n", to_string(b.kind()), b.description().c_str());
+    std::printf("\n%-10s %8s %9s  %-22s %-5s %14s %10s\n", "mesh", "nodes", "nonzeros", "scheme",
+                "on", "time/step [us]", "CG it/step");
+    for (double refinement : refinements) {
+      const Problem p = tool_problem(refinement, cache);
+      const double bound = explicit_bound(p);
+      struct Case {
+        const char* label;
+        TimeOptions options;
+        std::size_t steps;
+        bool cpu_only;
+      };
+      TimeOptions fe{TimeScheme::forward_euler, MassMatrix::lumped, LinearSolverKind::cg, 0.9 * bound};
+      TimeOptions cn{TimeScheme::crank_nicolson, MassMatrix::consistent, LinearSolverKind::cg,
+                     implicit_factor * bound};
+      cn.cg_tolerance = 1e-10;
+      TimeOptions direct = cn;
+      direct.solver = LinearSolverKind::direct;
+      const Case cases[] = {{"forward Euler", fe, explicit_steps, false},
+                            {"Crank-Nicolson, PCG", cn, implicit_steps, false},
+                            {"Crank-Nicolson, Cholesky", direct, implicit_steps, true}};
+      for (const Case& c : cases) {
+        std::vector<double> per_backend;
+        for (const Backend& backend : list) {
+          if (c.cpu_only && backend.is_cuda()) continue;
+          const Timing t = time_steps(backend, p, c.options, c.steps);
+          per_backend.push_back(t.seconds_per_step);
+          std::printf("%-10s %8zu %9zu  %-22s %-5s %14.3f %10.1f\n", p.name.c_str(), p.mesh.node_count(),
+                      p.system.pattern.nonzeros(), c.label, to_string(backend.kind()),
+                      1e6 * t.seconds_per_step, t.iterations_per_step);
+        }
+        if (per_backend.size() == 2)
+          std::printf("%-10s %8s %9s  %-22s %-5s %13.2fx\n", "", "", "", c.label, "cpu/gpu",
+                      per_backend[0] / per_backend[1]);
+      }
+      std::printf("%-10s explicit stability bound %.4g s; implicit dt = %.4g s\n", "", bound,
+                  implicit_factor * bound);
+    }
+    if (a1_increments > 0)
+      for (const Backend& backend : list) a1_run(backend, a1_increments);
+    return 0;
+  });
+}
