@@ -33,16 +33,20 @@ struct Problem {
 };
 
 // The paper's tool (gamma 0, alpha 11 deg, r 5 um, 1 mm x 1 mm), element sizes divided by
-// sqrt(refinement) so the node count grows about `refinement` times.
-Problem tool_problem(double refinement, const std::string& cache) {
+// sqrt(refinement) so the node count grows about `refinement` times (2,716 nodes at 1).
+ToolGeometry bench_geometry(double refinement) {
   ToolGeometry g;
   g.clearance_angle = 11 * std::numbers::pi / 180;
-  g.mesh_size_edge = 4e-6 / std::sqrt(refinement);
-  g.mesh_size_far = 25e-6 / std::sqrt(refinement);
+  g.mesh_size_edge = 3.5e-6 / std::sqrt(refinement);
+  g.mesh_size_far = 20.5e-6 / std::sqrt(refinement);
   g.mesh_grading = 0.1;
+  return g;
+}
+
+Problem tool_problem(double refinement, const std::string& cache) {
   Problem p;
   p.name = "tool x" + std::to_string(int(refinement));
-  p.mesh = read_msh41(generate_tool_mesh(g, cache));
+  p.mesh = read_msh41(generate_tool_mesh(bench_geometry(refinement), cache));
   const ThermalMaterial wc;
   p.system = assemble(p.mesh, wc, {p.mesh.require_group("top"), p.mesh.require_group("back")}, 300, {});
   p.interface = make_interface(p.mesh, p.system.pattern,
@@ -116,8 +120,16 @@ int main(int argc, char** argv) {
     app.add_option("--implicit-dt-factor", implicit_factor, "implicit dt in units of the explicit bound");
     app.add_option("--a1-increments", a1_increments, "also run the A1 square for this many increments");
     app.add_option("--mesh-cache", cache, "folder of generated meshes");
+    bool generate_only = false;
+    app.add_flag("--generate-only", generate_only,
+                 "only mesh the tools into --mesh-cache (run where gmsh is, then carry the folder)");
     CLI11_PARSE(app, argc, argv);
     setup_logging("fem_bench", "warn");
+    if (generate_only) {
+      for (double refinement : refinements)
+        std::printf("%s\n", generate_tool_mesh(bench_geometry(refinement), cache).c_str());
+      return 0;
+    }
     std::vector<Backend> list;
     if (backends != "cuda") list.push_back(Backend::cpu());
     if (backends == "cuda" || (backends == "auto" && cuda_compiled() && cuda_device_count() > 0))
