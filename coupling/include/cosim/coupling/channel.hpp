@@ -1,0 +1,84 @@
+// The transport under the coupling protocol: one ZeroMQ PAIR socket over ipc:// or tcp://, with a
+// deadline on every receive, ZeroMQ heartbeats, LINGER 0, a socket monitor that notices a lost
+// partner at once, and the security rules (loopback unless the scene names an address, CURVE
+// off-machine, no wildcard listening without CURVE). Messages are whole byte buffers.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+
+namespace cosim {
+class SceneSection;
+}
+
+namespace cosim::coupling {
+
+enum class ChannelRole { bind, connect };
+
+// ZeroMQ CURVE key files (Z85 text, 40 characters; written by the `coupling_keygen` tool).
+struct CurveKeys {
+  std::string secret_key_file;          // our secret key (the public key is derived from it)
+  std::string partner_public_key_file;  // the partner's public key: required when connecting
+                                        // (the server's); when binding, only that client is let in
+};
+
+struct ChannelOptions {
+  std::string endpoint;  // "ipc:///tmp/cosim.sock" or "tcp://127.0.0.1:5555"
+  ChannelRole role = ChannelRole::bind;
+  // Time allowed for the partner to appear and complete the handshake.
+  std::chrono::milliseconds connect_deadline{10000};
+  // Time allowed for every later receive (must exceed the partner's compute time per window).
+  std::chrono::milliseconds receive_deadline{5000};
+  // ZeroMQ heartbeats (ZMQ_HEARTBEAT_IVL / _TIMEOUT): a silent connection is dropped.
+  std::chrono::milliseconds heartbeat_interval{500};
+  std::chrono::milliseconds heartbeat_timeout{2000};
+  // Largest message accepted [bytes] (ZMQ_MAXMSGSIZE): bounds the memory a partner can make us use.
+  std::int64_t max_message_bytes = 256 << 20;
+  // True when the scene file itself named the endpoint's address: only then may a tcp endpoint
+  // leave loopback (and then CURVE is required).
+  bool address_named_by_scene = false;
+  std::optional<CurveKeys> curve;
+};
+
+// Reads [coupling.channel] of a scene: endpoint, connect_deadline [s], receive_deadline [s],
+// heartbeat_interval [s], heartbeat_timeout [s], max_message_bytes, curve_secret_key_file,
+// curve_partner_public_key_file. The role is not in the scene (both sides read the same scene);
+// it is given by the caller.
+ChannelOptions channel_options_from_scene(const SceneSection& channel, ChannelRole role);
+
+// Throws cosim::InputError (exit 2) when the endpoint is malformed or breaks the security rules.
+void check_endpoint_security(const ChannelOptions& options);
+
+// One connection to one partner. Not thread-safe; one per process side.
+class Channel {
+ public:
+  explicit Channel(ChannelOptions options);  // binds or connects; throws InputError/PartnerError
+  ~Channel();                                // closes (LINGER 0), removes a stale ipc file
+  Channel(const Channel&) = delete;
+  Channel& operator=(const Channel&) = delete;
+
+  // Sends one message (one ZeroMQ frame). Throws PartnerGone when the connection is lost.
+  void send(std::span<const std::byte> bytes);
+  // Waits up to `deadline` for one message; the returned view is 8-byte aligned (copied into an
+  // aligned buffer when ZeroMQ's was not) and valid until the next receive. Throws PartnerTimeout
+  // (naming `waiting_for`) or PartnerGone.
+  std::span<const std::byte> receive(std::chrono::milliseconds deadline,
+                                     const std::string& waiting_for);
+  // Lets the last sent messages leave (bounded linger) before the socket is closed.
+  void flush_on_close(std::chrono::milliseconds linger);
+
+  const ChannelOptions& options() const noexcept { return options_; }
+  bool partner_connected() const noexcept;
+
+ private:
+  struct State;
+  ChannelOptions options_;
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace cosim::coupling
