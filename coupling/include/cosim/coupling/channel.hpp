@@ -64,6 +64,8 @@ class Channel {
 
   // Sends one message (one ZeroMQ frame). Throws PartnerGone when the connection is lost.
   void send(std::span<const std::byte> bytes);
+  // Best effort within `deadline` (used for abort messages); false when it could not be queued.
+  bool try_send(std::span<const std::byte> bytes, std::chrono::milliseconds deadline) noexcept;
   // Waits up to `deadline` for one message; the returned view is 8-byte aligned (copied into an
   // aligned buffer when ZeroMQ's was not) and valid until the next receive. Throws PartnerTimeout
   // (naming `waiting_for`) or PartnerGone.
@@ -75,8 +77,9 @@ class Channel {
   const ChannelOptions& options() const noexcept { return options_; }
   bool partner_connected() const noexcept;
 
+  struct State;  // (public only so that the implementation's helpers can name it)
+
  private:
-  struct State;
   ChannelOptions options_;
   std::unique_ptr<State> state_;
 };

@@ -86,6 +86,8 @@ class ToolSession {
   void abort(const std::string& reason) noexcept;
 
   const InterfaceDefinition& interface_definition() const;
+  // For mocks and tests only: the raw channel, to send messages that bypass every check.
+  Channel& channel();
 
  private:
   struct State;
@@ -111,6 +113,8 @@ class WorkpieceSession {
   // Ends the run: sends finish and waits for the acknowledgement.
   void finish();
   void abort(const std::string& reason) noexcept;
+  // For mocks and tests only: the raw channel, to send messages that bypass every check.
+  Channel& channel();
 
  private:
   struct State;

@@ -1,0 +1,426 @@
+// The ZeroMQ PAIR channel: endpoint security rules, CURVE keys, heartbeats, a socket monitor for
+// partner loss, receives with deadlines into aligned memory, and clean-up of ipc socket files.
+#include "cosim/coupling/channel.hpp"
+
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+#include <zmq.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "cosim/core/errors.hpp"
+#include "cosim/core/scene.hpp"
+#include "cosim/coupling/protocol_errors.hpp"
+
+namespace cosim::coupling {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+
+struct ParsedEndpoint {
+  bool ipc = false;
+  std::string path;  // ipc
+  std::string host;  // tcp
+  int port = 0;
+};
+
+ParsedEndpoint parse_endpoint(const std::string& endpoint) {
+  ParsedEndpoint parsed;
+  auto bad = [&](const std::string& why) -> InputError {
+    return InputError("coupling endpoint '" + endpoint + "': " + why +
+                      " (expected ipc:///absolute/path.sock or tcp://host:port)");
+  };
+  if (endpoint.rfind("ipc://", 0) == 0) {
+    parsed.ipc = true;
+    parsed.path = endpoint.substr(6);
+    if (parsed.path.empty() || parsed.path[0] != '/') throw bad("the ipc path must be absolute");
+    if (parsed.path.size() >= sizeof(sockaddr_un::sun_path))
+      throw bad("the ipc path is longer than " + std::to_string(sizeof(sockaddr_un::sun_path) - 1) +
+                " characters");
+    return parsed;
+  }
+  if (endpoint.rfind("tcp://", 0) != 0) throw bad("only ipc:// and tcp:// are supported");
+  const std::string rest = endpoint.substr(6);
+  const auto colon = rest.rfind(':');
+  if (colon == std::string::npos || colon == 0) throw bad("missing host or port");
+  parsed.host = rest.substr(0, colon);
+  const std::string port = rest.substr(colon + 1);
+  if (port.empty() || port.size() > 5 ||
+      !std::all_of(port.begin(), port.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    throw bad("the port must be a number");
+  parsed.port = std::stoi(port);
+  if (parsed.port < 1 || parsed.port > 65535) throw bad("the port must be in [1, 65535]");
+  return parsed;
+}
+
+bool is_loopback(const std::string& host) {
+  return host == "localhost" || host == "::1" || host == "[::1]" || host.rfind("127.", 0) == 0;
+}
+bool is_wildcard(const std::string& host) {
+  return host == "*" || host == "0.0.0.0" || host == "::" || host == "[::]";
+}
+
+// A Z85 key file: 40 printable characters, surrounding whitespace ignored.
+std::string read_key_file(const std::string& file, const char* what) {
+  std::ifstream in(file);
+  if (!in) throw InputError("cannot read the CURVE " + std::string(what) + " file '" + file + "'");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string key = text.str();
+  key.erase(std::remove_if(key.begin(), key.end(), [](unsigned char c) { return std::isspace(c); }),
+            key.end());
+  std::uint8_t binary[32];
+  if (key.size() != 40 || zmq_z85_decode(binary, key.c_str()) == nullptr)
+    throw InputError("the CURVE " + std::string(what) + " file '" + file +
+                     "' does not hold a 40-character Z85 key (write keys with coupling_keygen)");
+  return key;
+}
+
+void set_int(void* socket, int option, int value) {
+  if (zmq_setsockopt(socket, option, &value, sizeof value) != 0)
+    throw InternalError(std::string("zmq_setsockopt: ") + zmq_strerror(zmq_errno()));
+}
+
+// True when `path` is a socket file nobody listens on (left by a killed process).
+bool is_stale_socket_file(const std::string& path) {
+  struct stat info {};
+  if (::lstat(path.c_str(), &info) != 0 || !S_ISSOCK(info.st_mode)) return false;
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  if (fd < 0) return false;
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::strncpy(address.sun_path, path.c_str(), sizeof(address.sun_path) - 1);
+  const bool refused = ::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0 &&
+                       errno == ECONNREFUSED;
+  ::close(fd);
+  return refused;
+}
+
+std::atomic<int> monitor_counter{0};
+
+}  // namespace
+
+void check_endpoint_security(const ChannelOptions& options) {
+  const ParsedEndpoint parsed = parse_endpoint(options.endpoint);
+  if (parsed.ipc) return;  // a local socket file: protected by file permissions
+  const bool curve = options.curve.has_value();
+  if (is_wildcard(parsed.host)) {
+    if (options.role == ChannelRole::connect)
+      throw InputError("coupling endpoint '" + options.endpoint +
+                       "': cannot connect to a wildcard address; name the partner's host");
+    if (!curve || !options.address_named_by_scene)
+      throw InputError("coupling endpoint '" + options.endpoint +
+                       "' would listen on all interfaces" +
+                       (curve ? std::string(" but the scene does not name it")
+                              : std::string(" without CURVE encryption")) +
+                       ": refused; bind to 127.0.0.1, or name the address in the scene's "
+                       "[coupling.channel] endpoint together with curve_secret_key_file and "
+                       "curve_partner_public_key_file");
+    return;
+  }
+  if (is_loopback(parsed.host)) return;
+  if (!options.address_named_by_scene)
+    throw InputError("coupling endpoint '" + options.endpoint +
+                     "' leaves this machine but the scene does not name that address: refused; "
+                     "use 127.0.0.1 or set [coupling.channel] endpoint in the scene");
+  if (!curve)
+    throw InputError("coupling endpoint '" + options.endpoint +
+                     "' leaves this machine without CURVE encryption: refused; set "
+                     "curve_secret_key_file and curve_partner_public_key_file in "
+                     "[coupling.channel]");
+}
+
+ChannelOptions channel_options_from_scene(const SceneSection& channel, ChannelRole role) {
+  ChannelOptions options;
+  options.role = role;
+  options.endpoint = channel.string("endpoint");
+  options.address_named_by_scene = true;
+  auto seconds = [&](const char* key, milliseconds fallback) {
+    const double value = channel.number(key, "s", Range::closed(1e-3, 86400.0),
+                                        static_cast<double>(fallback.count()) / 1000.0);
+    return milliseconds(static_cast<long long>(value * 1000.0 + 0.5));
+  };
+  options.connect_deadline = seconds("connect_deadline", options.connect_deadline);
+  options.receive_deadline = seconds("receive_deadline", options.receive_deadline);
+  options.heartbeat_interval = seconds("heartbeat_interval", options.heartbeat_interval);
+  options.heartbeat_timeout = seconds("heartbeat_timeout", options.heartbeat_timeout);
+  options.max_message_bytes =
+      channel.integer("max_message_bytes", 1024, std::int64_t(1) << 34, options.max_message_bytes);
+  const bool has_secret = channel.has("curve_secret_key_file");
+  const bool has_partner = channel.has("curve_partner_public_key_file");
+  if (has_secret || has_partner) {
+    if (!has_secret || !has_partner)
+      channel.fail(has_secret ? "curve_partner_public_key_file" : "curve_secret_key_file",
+                   "CURVE needs both curve_secret_key_file and curve_partner_public_key_file");
+    options.curve = CurveKeys{channel.string("curve_secret_key_file"),
+                              channel.string("curve_partner_public_key_file")};
+  }
+  try {
+    check_endpoint_security(options);
+  } catch (const InputError& error) {
+    channel.fail("endpoint", error.what());
+  }
+  return options;
+}
+
+// --------------------------------------------------------------------------------- channel
+
+struct Channel::State {
+  void* context = nullptr;
+  void* socket = nullptr;
+  void* monitor = nullptr;
+  zmq_msg_t message;
+  bool message_open = false;
+  std::vector<std::uint64_t> aligned;
+  ParsedEndpoint endpoint;
+  int partner_fd = -1;  // the fd of the first connection whose ZMTP handshake succeeded
+  bool partner_lost = false;
+  std::string handshake_failure;
+  // ZAP (CURVE client authentication) on the binding side.
+  std::thread zap_thread;
+  std::atomic<bool> zap_stop{false};
+  std::string allowed_client_key;  // Z85
+
+  ~State() {
+    if (message_open) zmq_msg_close(&message);
+    if (monitor != nullptr) zmq_close(monitor);
+    if (socket != nullptr) zmq_close(socket);
+    zap_stop = true;
+    if (zap_thread.joinable()) zap_thread.join();
+    if (context != nullptr) zmq_ctx_term(context);
+    // A binding socket removes its own file; a file whose listener was killed is removed here.
+    if (endpoint.ipc && is_stale_socket_file(endpoint.path)) ::unlink(endpoint.path.c_str());
+  }
+
+  void drain_monitor() {
+    for (;;) {
+      zmq_msg_t frame;
+      zmq_msg_init(&frame);
+      if (zmq_msg_recv(&frame, monitor, ZMQ_DONTWAIT) < 0) {
+        zmq_msg_close(&frame);
+        return;
+      }
+      std::uint16_t event = 0;
+      std::uint32_t value = 0;
+      if (zmq_msg_size(&frame) >= 6) {
+        std::memcpy(&event, zmq_msg_data(&frame), 2);
+        std::memcpy(&value, static_cast<char*>(zmq_msg_data(&frame)) + 2, 4);
+      }
+      const bool more = zmq_msg_more(&frame);
+      zmq_msg_close(&frame);
+      while (more) {  // the endpoint frame
+        zmq_msg_t rest;
+        zmq_msg_init(&rest);
+        const int rc = zmq_msg_recv(&rest, monitor, 0);
+        const bool again = rc >= 0 && zmq_msg_more(&rest);
+        zmq_msg_close(&rest);
+        if (!again) break;
+      }
+      const int fd = static_cast<int>(value);
+      if (event == ZMQ_EVENT_HANDSHAKE_SUCCEEDED && partner_fd < 0) partner_fd = fd;
+      if (event == ZMQ_EVENT_DISCONNECTED && partner_fd >= 0 && fd == partner_fd)
+        partner_lost = true;
+      if (event == ZMQ_EVENT_HANDSHAKE_FAILED_AUTH)
+        handshake_failure = "the CURVE keys were not accepted (authentication failed, ZAP status " +
+                            std::to_string(value) + ")";
+      if (event == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL || event == ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL)
+        if (handshake_failure.empty())
+          handshake_failure = "the ZeroMQ security handshake failed (CURVE keys or mechanism differ)";
+    }
+  }
+
+  // Serves ZAP requests on `zap` (bound before the data socket, so no client slips in first).
+  void run_zap(void* zap) {
+    std::uint8_t allowed[32];
+    zmq_z85_decode(allowed, allowed_client_key.c_str());
+    while (!zap_stop.load()) {
+      zmq_pollitem_t item{zap, 0, ZMQ_POLLIN, 0};
+      if (zmq_poll(&item, 1, 100) <= 0) continue;
+      std::vector<std::string> frames;
+      for (;;) {
+        zmq_msg_t frame;
+        zmq_msg_init(&frame);
+        if (zmq_msg_recv(&frame, zap, 0) < 0) {
+          zmq_msg_close(&frame);
+          break;
+        }
+        frames.emplace_back(static_cast<char*>(zmq_msg_data(&frame)), zmq_msg_size(&frame));
+        const bool more = zmq_msg_more(&frame);
+        zmq_msg_close(&frame);
+        if (!more) break;
+      }
+      // version, request id, domain, address, routing id, mechanism, credentials...
+      const bool ok = frames.size() >= 7 && frames[5] == "CURVE" && frames[6].size() == 32 &&
+                      std::memcmp(frames[6].data(), allowed, 32) == 0;
+      const std::string reply[] = {"1.0", frames.size() > 1 ? frames[1] : "", ok ? "200" : "400",
+                                   ok ? "OK" : "client key not allowed", "", ""};
+      for (int i = 0; i < 6; ++i)
+        zmq_send(zap, reply[i].data(), reply[i].size(), i < 5 ? ZMQ_SNDMORE : 0);
+    }
+    zmq_close(zap);
+  }
+};
+
+Channel::Channel(ChannelOptions options) : options_(std::move(options)), state_(std::make_unique<State>()) {
+  check_endpoint_security(options_);
+  auto& s = *state_;
+  s.endpoint = parse_endpoint(options_.endpoint);
+  s.context = zmq_ctx_new();
+  s.socket = zmq_socket(s.context, ZMQ_PAIR);
+  set_int(s.socket, ZMQ_LINGER, 0);
+  set_int(s.socket, ZMQ_HEARTBEAT_IVL, static_cast<int>(options_.heartbeat_interval.count()));
+  set_int(s.socket, ZMQ_HEARTBEAT_TIMEOUT, static_cast<int>(options_.heartbeat_timeout.count()));
+  set_int(s.socket, ZMQ_HEARTBEAT_TTL, static_cast<int>(options_.heartbeat_timeout.count()));
+  const std::int64_t max_bytes = options_.max_message_bytes;
+  zmq_setsockopt(s.socket, ZMQ_MAXMSGSIZE, &max_bytes, sizeof max_bytes);
+  if (options_.curve) {
+    const std::string secret = read_key_file(options_.curve->secret_key_file, "secret key");
+    const std::string partner = read_key_file(options_.curve->partner_public_key_file, "partner public key");
+    char public_key[41];
+    zmq_curve_public(public_key, secret.c_str());
+    if (options_.role == ChannelRole::bind) {
+      set_int(s.socket, ZMQ_CURVE_SERVER, 1);
+      zmq_setsockopt(s.socket, ZMQ_CURVE_SECRETKEY, secret.c_str(), 40);
+      s.allowed_client_key = partner;
+      void* zap = zmq_socket(s.context, ZMQ_REP);
+      set_int(zap, ZMQ_LINGER, 0);
+      if (zmq_bind(zap, "inproc://zeromq.zap.01") != 0)
+        throw InternalError(std::string("cannot start the CURVE authenticator: ") +
+                            zmq_strerror(zmq_errno()));
+      s.zap_thread = std::thread([&s, zap] { s.run_zap(zap); });
+      zmq_setsockopt(s.socket, ZMQ_ZAP_DOMAIN, "cosim", 5);
+    } else {
+      zmq_setsockopt(s.socket, ZMQ_CURVE_SERVERKEY, partner.c_str(), 40);
+      zmq_setsockopt(s.socket, ZMQ_CURVE_PUBLICKEY, public_key, 40);
+      zmq_setsockopt(s.socket, ZMQ_CURVE_SECRETKEY, secret.c_str(), 40);
+    }
+  }
+  const std::string monitor_endpoint =
+      "inproc://cosim-monitor-" + std::to_string(monitor_counter.fetch_add(1));
+  zmq_socket_monitor(s.socket, monitor_endpoint.c_str(),
+                     ZMQ_EVENT_HANDSHAKE_SUCCEEDED | ZMQ_EVENT_DISCONNECTED |
+                         ZMQ_EVENT_HANDSHAKE_FAILED_AUTH | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
+                         ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL);
+  s.monitor = zmq_socket(s.context, ZMQ_PAIR);
+  set_int(s.monitor, ZMQ_LINGER, 0);
+  zmq_connect(s.monitor, monitor_endpoint.c_str());
+  const int rc = options_.role == ChannelRole::bind ? zmq_bind(s.socket, options_.endpoint.c_str())
+                                                    : zmq_connect(s.socket, options_.endpoint.c_str());
+  if (rc != 0) {
+    const std::string why = zmq_strerror(zmq_errno());
+    const bool in_use = zmq_errno() == EADDRINUSE;
+    state_.reset();  // closes what was opened
+    const std::string text = std::string("cannot ") +
+                             (options_.role == ChannelRole::bind ? "bind" : "connect") +
+                             " the coupling endpoint '" + options_.endpoint + "': " + why;
+    if (in_use) throw PartnerError(text + " (another run uses it?)");
+    throw InputError(text);
+  }
+}
+
+Channel::~Channel() = default;
+
+bool Channel::partner_connected() const noexcept {
+  state_->drain_monitor();
+  return state_->partner_fd >= 0 && !state_->partner_lost;
+}
+
+void Channel::send(std::span<const std::byte> bytes) {
+  auto& s = *state_;
+  s.drain_monitor();
+  if (s.partner_lost)
+    throw PartnerGone("the connection to the partner was lost before sending (the partner ended "
+                      "or stopped answering ZeroMQ heartbeats)");
+  const milliseconds deadline =
+      s.partner_fd >= 0 ? options_.receive_deadline : options_.connect_deadline;
+  set_int(s.socket, ZMQ_SNDTIMEO, static_cast<int>(deadline.count()));
+  if (zmq_send(s.socket, bytes.data(), bytes.size(), 0) < 0) {
+    if (zmq_errno() == EAGAIN) {
+      s.drain_monitor();
+      if (s.partner_fd < 0) throw PartnerTimeout("partner connection on " + options_.endpoint, deadline);
+      throw PartnerTimeout("room in the send queue (the partner does not read)", deadline);
+    }
+    throw PartnerGone(std::string("sending to the partner failed: ") + zmq_strerror(zmq_errno()));
+  }
+}
+
+bool Channel::try_send(std::span<const std::byte> bytes, milliseconds deadline) noexcept {
+  auto& s = *state_;
+  s.drain_monitor();
+  if (s.partner_lost || s.partner_fd < 0) return false;
+  const int timeout = static_cast<int>(deadline.count());
+  zmq_setsockopt(s.socket, ZMQ_SNDTIMEO, &timeout, sizeof timeout);
+  return zmq_send(s.socket, bytes.data(), bytes.size(), 0) >= 0;
+}
+
+std::span<const std::byte> Channel::receive(milliseconds deadline, const std::string& waiting_for) {
+  auto& s = *state_;
+  if (s.message_open) zmq_msg_close(&s.message);
+  s.message_open = false;
+  // Takes one waiting message, in aligned memory (copied when ZeroMQ's buffer is not aligned).
+  auto take = [&s](std::span<const std::byte>& view) {
+    zmq_msg_init(&s.message);
+    if (zmq_msg_recv(&s.message, s.socket, ZMQ_DONTWAIT) < 0) {
+      const int error = zmq_errno();
+      zmq_msg_close(&s.message);
+      if (error != EAGAIN)
+        throw PartnerGone(std::string("receiving from the partner failed: ") + zmq_strerror(error));
+      return false;
+    }
+    s.message_open = true;
+    const auto* data = static_cast<const std::byte*>(zmq_msg_data(&s.message));
+    const std::size_t size = zmq_msg_size(&s.message);
+    if (reinterpret_cast<std::uintptr_t>(data) % 8 == 0) {
+      view = {data, size};
+    } else {
+      s.aligned.resize((size + 7) / 8);
+      if (size != 0) std::memcpy(s.aligned.data(), data, size);
+      view = {reinterpret_cast<const std::byte*>(s.aligned.data()), size};
+    }
+    return true;
+  };
+  const auto end = Clock::now() + deadline;
+  std::span<const std::byte> view;
+  for (;;) {
+    if (take(view)) return view;
+    s.drain_monitor();
+    if (!s.handshake_failure.empty())
+      throw PartnerError("the partner on " + options_.endpoint + " could not connect: " +
+                         s.handshake_failure);
+    if (s.partner_lost) {
+      // A message that arrived just before the connection closed is still delivered first.
+      if (take(view)) return view;
+      throw PartnerGone("the connection to the partner was lost while waiting for " + waiting_for +
+                        " (the partner process ended, or stopped answering ZeroMQ heartbeats for " +
+                        std::to_string(options_.heartbeat_timeout.count()) + " ms)");
+    }
+    const auto now = Clock::now();
+    if (now >= end) {
+      if (s.partner_fd < 0)
+        throw PartnerTimeout(waiting_for + " (the partner never connected to " +
+                                 options_.endpoint + ")",
+                             deadline);
+      throw PartnerTimeout(waiting_for + " (the partner is connected but stopped answering)",
+                           deadline);
+    }
+    const auto left = std::chrono::duration_cast<milliseconds>(end - now).count() + 1;
+    zmq_pollitem_t items[] = {{s.socket, 0, ZMQ_POLLIN, 0}, {s.monitor, 0, ZMQ_POLLIN, 0}};
+    zmq_poll(items, 2, static_cast<long>(std::min<long long>(left, 1000)));
+  }
+}
+
+void Channel::flush_on_close(milliseconds linger) {
+  set_int(state_->socket, ZMQ_LINGER, static_cast<int>(linger.count()));
+}
+
+}  // namespace cosim::coupling

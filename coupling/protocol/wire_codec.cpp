@@ -1,0 +1,377 @@
+// FlatBuffers encoding and the checked decoder of coupling messages (schemas/coupling.fbs):
+// Verifier and identifier first, then required fields, lengths and finite values, copying out.
+#include "cosim/coupling/wire_codec.hpp"
+
+#include <flatbuffers/flatbuffers.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <unordered_set>
+#include <vector>
+
+#include "coupling_generated.h"
+#include "cosim/coupling/protocol_errors.hpp"
+
+namespace cosim::coupling {
+namespace wire = cosim::wire;
+
+namespace {
+
+std::string number_text(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", value);
+  return text;
+}
+
+std::string indexed(const char* field, std::size_t i) {
+  return std::string(field) + "[" + std::to_string(i) + "]";
+}
+
+void require_finite(const char* field, double value) {
+  if (!std::isfinite(value)) throw ProtocolError(field, "a finite number", number_text(value));
+}
+
+// Copies a vector of scalars out of the buffer; null or a wrong length is an error.
+template <typename T>
+void copy_vector(const flatbuffers::Vector<T>* source, const char* field, std::size_t expected,
+                 std::vector<T>& out) {
+  if (source == nullptr) throw ProtocolError(field, "an array", "no such field");
+  if (expected != 0 && source->size() != expected)
+    throw ProtocolError(std::string(field) + ".length", std::to_string(expected),
+                        std::to_string(source->size()));
+  out.resize(source->size());
+  if (!out.empty()) std::memcpy(out.data(), source->data(), out.size() * sizeof(T));
+}
+
+// As copy_vector, then every value must be finite (and, with `positive`, > 0).
+void copy_finite(const flatbuffers::Vector<double>* source, const char* field,
+                 std::size_t expected, std::vector<double>& out, bool positive = false) {
+  copy_vector(source, field, expected, out);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if (!std::isfinite(out[i]) || (positive && !(out[i] > 0)))
+      throw ProtocolError(indexed(field, i), positive ? "a finite number > 0" : "a finite number",
+                          number_text(out[i]));
+  }
+}
+
+void require_length(const char* field, std::size_t expected, std::size_t received) {
+  if (expected != received)
+    throw ProtocolError(std::string(field) + ".length", std::to_string(expected),
+                        std::to_string(received));
+}
+
+void check_finite(const char* field, const std::vector<double>& values, bool positive = false) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (!std::isfinite(values[i]) || (positive && !(values[i] > 0)))
+      throw ProtocolError(indexed(field, i),
+                          positive ? "a finite number > 0" : "a finite number",
+                          number_text(values[i]));
+  }
+}
+
+std::string string_or_empty(const flatbuffers::String* text) {
+  return text == nullptr ? std::string() : text->str();
+}
+
+void decode_hello(const wire::Hello& hello, SolverIdentity& out) {
+  out.major = hello.protocol_major();
+  out.minor = hello.protocol_minor();
+  out.solver_name = string_or_empty(hello.solver_name());
+  out.solver_version = string_or_empty(hello.solver_version());
+  switch (hello.role()) {
+    case wire::Role::Workpiece: out.role = SolverRole::workpiece; break;
+    case wire::Role::Tool: out.role = SolverRole::tool; break;
+    default:
+      throw ProtocolError("hello.role", "Workpiece (1) or Tool (2)",
+                          std::to_string(static_cast<int>(hello.role())));
+  }
+  out.scene_hash = hello.scene_hash();
+  out.units = string_or_empty(hello.units());
+  out.capabilities.clear();
+  if (hello.capabilities() != nullptr)
+    for (const auto* capability : *hello.capabilities()) out.capabilities.push_back(string_or_empty(capability));
+}
+
+void decode_interface(const wire::InterfaceDefinition& in, InterfaceDefinition& out) {
+  copy_vector(in.node_ids(), "interface.node_ids", 0, out.node_ids);
+  const std::size_t nodes = out.node_ids.size();
+  if (nodes < 2) throw ProtocolError("interface.node_ids.length", "at least 2", std::to_string(nodes));
+  copy_finite(in.node_x(), "interface.node_x", nodes, out.node_x);
+  copy_finite(in.node_y(), "interface.node_y", nodes, out.node_y);
+  copy_vector(in.segment_nodes(), "interface.segment_nodes", 0, out.segment_nodes);
+  copy_vector(in.segment_may_contact(), "interface.segment_may_contact", 0,
+              out.segment_may_contact);
+  out.initial_position[0] = in.initial_position_x();
+  out.initial_position[1] = in.initial_position_y();
+  out.velocity[0] = in.velocity_x();
+  out.velocity[1] = in.velocity_y();
+  out.initial_temperature = in.initial_temperature();
+  check_interface_definition(out);
+}
+
+void decode_loads(const wire::WorkpieceToTool& in, const InterfaceSize& size, WorkpieceToTool& out) {
+  out.window_index = in.window_index();
+  out.start_time = in.start_time();
+  out.length = in.length();
+  out.tool_position[0] = in.tool_position_x();
+  out.tool_position[1] = in.tool_position_y();
+  std::size_t segments = size.segments;
+  if (segments == 0 && in.conductance_aa() != nullptr) segments = in.conductance_aa()->size();
+  copy_finite(in.conductance_aa(), "window.conductance_aa", segments, out.conductance_aa);
+  copy_finite(in.conductance_ab(), "window.conductance_ab", segments, out.conductance_ab);
+  copy_finite(in.conductance_bb(), "window.conductance_bb", segments, out.conductance_bb);
+  copy_finite(in.weighted_temperature_a(), "window.weighted_temperature_a", segments,
+              out.weighted_temperature_a);
+  copy_finite(in.weighted_temperature_b(), "window.weighted_temperature_b", segments,
+              out.weighted_temperature_b);
+  copy_finite(in.friction_heat_a(), "window.friction_heat_a", segments, out.friction_heat_a);
+  copy_finite(in.friction_heat_b(), "window.friction_heat_b", segments, out.friction_heat_b);
+  out.heat_out_of_workpiece = in.heat_out_of_workpiece();
+  out.friction_heat_to_tool = in.friction_heat_to_tool();
+  require_finite("window.start_time", out.start_time);
+  require_finite("window.length", out.length);
+  if (!(out.length > 0)) throw ProtocolError("window.length", "> 0 s", number_text(out.length));
+  require_finite("window.tool_position_x", out.tool_position[0]);
+  require_finite("window.tool_position_y", out.tool_position[1]);
+  require_finite("window.heat_out_of_workpiece", out.heat_out_of_workpiece);
+  require_finite("window.friction_heat_to_tool", out.friction_heat_to_tool);
+}
+
+void decode_result(const wire::ToolToWorkpiece& in, const InterfaceSize& size, ToolToWorkpiece& out) {
+  out.window_index = in.window_index();
+  copy_finite(in.boundary_temperature(), "result.boundary_temperature", size.nodes,
+              out.boundary_temperature, true);
+  out.heat_into_tool = in.heat_into_tool();
+  out.tool_internal_energy = in.tool_internal_energy();
+  require_finite("result.heat_into_tool", out.heat_into_tool);
+  require_finite("result.tool_internal_energy", out.tool_internal_energy);
+}
+
+void decode_control(const wire::Control& in, Control& out) {
+  switch (in.kind()) {
+    case wire::ControlKind::Checkpoint: out.kind = ControlKind::checkpoint; break;
+    case wire::ControlKind::Finish: out.kind = ControlKind::finish; break;
+    case wire::ControlKind::Abort: out.kind = ControlKind::abort; break;
+    default:
+      throw ProtocolError("control.kind", "Checkpoint (1), Finish (2) or Abort (3)",
+                          std::to_string(static_cast<int>(in.kind())));
+  }
+  out.window_index = in.window_index();
+  out.reason = string_or_empty(in.reason());
+}
+
+}  // namespace
+
+const char* to_string(MessageKind kind) noexcept {
+  switch (kind) {
+    case MessageKind::hello: return "Hello";
+    case MessageKind::interface_definition: return "InterfaceDefinition";
+    case MessageKind::workpiece_to_tool: return "WorkpieceToTool";
+    case MessageKind::tool_to_workpiece: return "ToolToWorkpiece";
+    case MessageKind::control: return "Control";
+  }
+  return "?";
+}
+
+void check_interface_definition(const InterfaceDefinition& d) {
+  const std::size_t nodes = d.node_ids.size();
+  if (nodes < 2) throw ProtocolError("interface.node_ids.length", "at least 2", std::to_string(nodes));
+  require_length("interface.node_x", nodes, d.node_x.size());
+  require_length("interface.node_y", nodes, d.node_y.size());
+  check_finite("interface.node_x", d.node_x);
+  check_finite("interface.node_y", d.node_y);
+  if (d.segment_nodes.empty() || d.segment_nodes.size() % 2 != 0)
+    throw ProtocolError("interface.segment_nodes.length", "an even number > 0",
+                        std::to_string(d.segment_nodes.size()));
+  const std::size_t segments = d.segment_nodes.size() / 2;
+  require_length("interface.segment_may_contact", segments, d.segment_may_contact.size());
+  std::unordered_set<std::uint32_t> ids;
+  for (std::size_t k = 0; k < nodes; ++k)
+    if (!ids.insert(d.node_ids[k]).second)
+      throw ProtocolError(indexed("interface.node_ids", k), "a node id not used before",
+                          std::to_string(d.node_ids[k]));
+  for (std::size_t s = 0; s < segments; ++s) {
+    const std::uint32_t a = d.segment_nodes[2 * s], b = d.segment_nodes[2 * s + 1];
+    for (std::uint32_t node : {a, b})
+      if (node >= nodes)
+        throw ProtocolError(indexed("interface.segment_nodes", 2 * s + (node == b ? 1 : 0)),
+                            "a boundary node index < " + std::to_string(nodes),
+                            std::to_string(node));
+    if (d.node_x[a] == d.node_x[b] && d.node_y[a] == d.node_y[b])
+      throw ProtocolError(indexed("interface.segment_nodes", 2 * s), "a segment of length > 0",
+                          "nodes " + std::to_string(a) + " and " + std::to_string(b) +
+                              " at the same point");
+    if (d.segment_may_contact[s] > 1)
+      throw ProtocolError(indexed("interface.segment_may_contact", s), "0 or 1",
+                          std::to_string(d.segment_may_contact[s]));
+  }
+  require_finite("interface.initial_position_x", d.initial_position[0]);
+  require_finite("interface.initial_position_y", d.initial_position[1]);
+  require_finite("interface.velocity_x", d.velocity[0]);
+  require_finite("interface.velocity_y", d.velocity[1]);
+  if (!std::isfinite(d.initial_temperature) || !(d.initial_temperature > 0))
+    throw ProtocolError("interface.initial_temperature", "a finite temperature > 0 K",
+                        number_text(d.initial_temperature));
+}
+
+void check_workpiece_to_tool(const WorkpieceToTool& w, const InterfaceSize& size) {
+  const std::size_t n = size.segments != 0 ? size.segments : w.conductance_aa.size();
+  const std::pair<const char*, const std::vector<double>*> arrays[] = {
+      {"window.conductance_aa", &w.conductance_aa},
+      {"window.conductance_ab", &w.conductance_ab},
+      {"window.conductance_bb", &w.conductance_bb},
+      {"window.weighted_temperature_a", &w.weighted_temperature_a},
+      {"window.weighted_temperature_b", &w.weighted_temperature_b},
+      {"window.friction_heat_a", &w.friction_heat_a},
+      {"window.friction_heat_b", &w.friction_heat_b}};
+  for (const auto& [field, values] : arrays) {
+    require_length(field, n, values->size());
+    check_finite(field, *values);
+  }
+  require_finite("window.start_time", w.start_time);
+  if (!std::isfinite(w.length) || !(w.length > 0))
+    throw ProtocolError("window.length", "a finite length > 0 s", number_text(w.length));
+  require_finite("window.tool_position_x", w.tool_position[0]);
+  require_finite("window.tool_position_y", w.tool_position[1]);
+  require_finite("window.heat_out_of_workpiece", w.heat_out_of_workpiece);
+  require_finite("window.friction_heat_to_tool", w.friction_heat_to_tool);
+}
+
+void check_tool_to_workpiece(const ToolToWorkpiece& r, const InterfaceSize& size) {
+  if (size.nodes != 0) require_length("result.boundary_temperature", size.nodes, r.boundary_temperature.size());
+  check_finite("result.boundary_temperature", r.boundary_temperature, true);
+  require_finite("result.heat_into_tool", r.heat_into_tool);
+  require_finite("result.tool_internal_energy", r.tool_internal_energy);
+}
+
+void decode_message(std::span<const std::byte> bytes, const InterfaceSize& size,
+                    DecodedMessage& out) {
+  const auto* data = reinterpret_cast<const std::uint8_t*>(bytes.data());
+  if (reinterpret_cast<std::uintptr_t>(data) % 8 != 0)
+    throw ProtocolError("buffer", "8-byte aligned memory", "a misaligned buffer",
+                        "a bug: use decode_unaligned");
+  if (bytes.size() < 8)
+    throw ProtocolError("buffer", "a FlatBuffers message of at least 8 bytes",
+                        std::to_string(bytes.size()) + " bytes");
+  if (!wire::MessageBufferHasIdentifier(data)) {
+    std::string got;
+    for (int i = 4; i < 8; ++i) {
+      const auto c = static_cast<unsigned char>(data[i]);
+      got += (c >= 32 && c < 127) ? static_cast<char>(c) : '?';
+    }
+    throw ProtocolError("buffer.file_identifier", "\"CSM1\"", "\"" + got + "\"");
+  }
+  flatbuffers::Verifier verifier(data, bytes.size(), /*max_depth=*/16, /*max_tables=*/64);
+  if (!wire::VerifyMessageBuffer(verifier))
+    throw ProtocolError("buffer", "a well-formed coupling Message (FlatBuffers Verifier)",
+                        "a malformed or truncated buffer of " + std::to_string(bytes.size()) +
+                            " bytes");
+  const wire::Message* message = wire::GetMessage(data);
+  switch (message->payload_type()) {
+    case wire::Payload::Hello:
+      out.kind = MessageKind::hello;
+      decode_hello(*message->payload_as_Hello(), out.hello);
+      return;
+    case wire::Payload::InterfaceDefinition:
+      out.kind = MessageKind::interface_definition;
+      decode_interface(*message->payload_as_InterfaceDefinition(), out.interface_definition);
+      return;
+    case wire::Payload::WorkpieceToTool:
+      out.kind = MessageKind::workpiece_to_tool;
+      decode_loads(*message->payload_as_WorkpieceToTool(), size, out.workpiece_to_tool);
+      return;
+    case wire::Payload::ToolToWorkpiece:
+      out.kind = MessageKind::tool_to_workpiece;
+      decode_result(*message->payload_as_ToolToWorkpiece(), size, out.tool_to_workpiece);
+      return;
+    case wire::Payload::Control:
+      out.kind = MessageKind::control;
+      decode_control(*message->payload_as_Control(), out.control);
+      return;
+    default: break;
+  }
+  throw ProtocolError("message.payload", "Hello, InterfaceDefinition, WorkpieceToTool, "
+                      "ToolToWorkpiece or Control",
+                      "payload type " + std::to_string(static_cast<int>(message->payload_type())));
+}
+
+void decode_unaligned(std::span<const std::byte> bytes, const InterfaceSize& size,
+                      DecodedMessage& out) {
+  std::vector<std::uint64_t> aligned((bytes.size() + 7) / 8);
+  if (!bytes.empty()) std::memcpy(aligned.data(), bytes.data(), bytes.size());
+  decode_message({reinterpret_cast<const std::byte*>(aligned.data()), bytes.size()}, size, out);
+}
+
+// ---------------------------------------------------------------------------------- encoding
+
+struct Encoder::State {
+  flatbuffers::FlatBufferBuilder builder{1 << 16};
+
+  template <typename Table>
+  std::span<const std::byte> finish(wire::Payload type, flatbuffers::Offset<Table> payload) {
+    const auto message = wire::CreateMessage(builder, type, payload.Union());
+    wire::FinishMessageBuffer(builder, message);
+    return {reinterpret_cast<const std::byte*>(builder.GetBufferPointer()), builder.GetSize()};
+  }
+};
+
+Encoder::Encoder() : state_(std::make_unique<State>()) {}
+Encoder::~Encoder() = default;
+
+std::span<const std::byte> Encoder::hello(const SolverIdentity& id) {
+  auto& b = state_->builder;
+  b.Clear();
+  std::vector<flatbuffers::Offset<flatbuffers::String>> capabilities;
+  for (const auto& capability : id.capabilities) capabilities.push_back(b.CreateString(capability));
+  const auto hello = wire::CreateHello(
+      b, id.major, id.minor, b.CreateString(id.solver_name), b.CreateString(id.solver_version),
+      id.role == SolverRole::tool ? wire::Role::Tool : wire::Role::Workpiece, id.scene_hash,
+      b.CreateString(id.units), b.CreateVector(capabilities));
+  return state_->finish(wire::Payload::Hello, hello);
+}
+
+std::span<const std::byte> Encoder::interface_definition(const InterfaceDefinition& d) {
+  auto& b = state_->builder;
+  b.Clear();
+  const auto definition = wire::CreateInterfaceDefinition(
+      b, b.CreateVector(d.node_ids), b.CreateVector(d.node_x), b.CreateVector(d.node_y),
+      b.CreateVector(d.segment_nodes), b.CreateVector(d.segment_may_contact),
+      d.initial_position[0], d.initial_position[1], d.velocity[0], d.velocity[1],
+      d.initial_temperature);
+  return state_->finish(wire::Payload::InterfaceDefinition, definition);
+}
+
+std::span<const std::byte> Encoder::workpiece_to_tool(const WorkpieceToTool& w) {
+  auto& b = state_->builder;
+  b.Clear();
+  const auto loads = wire::CreateWorkpieceToTool(
+      b, w.window_index, w.start_time, w.length, w.tool_position[0], w.tool_position[1],
+      b.CreateVector(w.conductance_aa), b.CreateVector(w.conductance_ab),
+      b.CreateVector(w.conductance_bb), b.CreateVector(w.weighted_temperature_a),
+      b.CreateVector(w.weighted_temperature_b), b.CreateVector(w.friction_heat_a),
+      b.CreateVector(w.friction_heat_b), w.heat_out_of_workpiece, w.friction_heat_to_tool);
+  return state_->finish(wire::Payload::WorkpieceToTool, loads);
+}
+
+std::span<const std::byte> Encoder::tool_to_workpiece(const ToolToWorkpiece& r) {
+  auto& b = state_->builder;
+  b.Clear();
+  const auto result = wire::CreateToolToWorkpiece(
+      b, r.window_index, b.CreateVector(r.boundary_temperature), r.heat_into_tool,
+      r.tool_internal_energy);
+  return state_->finish(wire::Payload::ToolToWorkpiece, result);
+}
+
+std::span<const std::byte> Encoder::control(const Control& c) {
+  auto& b = state_->builder;
+  b.Clear();
+  const wire::ControlKind kind = c.kind == ControlKind::checkpoint ? wire::ControlKind::Checkpoint
+                                 : c.kind == ControlKind::finish   ? wire::ControlKind::Finish
+                                                                   : wire::ControlKind::Abort;
+  const auto control = wire::CreateControl(b, kind, c.window_index, b.CreateString(c.reason));
+  return state_->finish(wire::Payload::Control, control);
+}
+
+}  // namespace cosim::coupling
