@@ -184,6 +184,7 @@ struct Channel::State {
   std::vector<std::uint64_t> aligned;
   ParsedEndpoint endpoint;
   int partner_fd = -1;  // the fd of the first connection whose ZMTP handshake succeeded
+  int last_fd = -1;     // the fd of the latest connection made
   bool partner_lost = false;
   std::string handshake_failure;
   // ZAP (CURVE client authentication) on the binding side.
@@ -227,7 +228,9 @@ struct Channel::State {
         if (!again) break;
       }
       const int fd = static_cast<int>(value);
-      if (event == ZMQ_EVENT_HANDSHAKE_SUCCEEDED && partner_fd < 0) partner_fd = fd;
+      // CONNECTED / ACCEPTED carry the connection's fd; HANDSHAKE_SUCCEEDED (value 0) follows.
+      if (event == ZMQ_EVENT_CONNECTED || event == ZMQ_EVENT_ACCEPTED) last_fd = fd;
+      if (event == ZMQ_EVENT_HANDSHAKE_SUCCEEDED && partner_fd < 0) partner_fd = last_fd;
       if (event == ZMQ_EVENT_DISCONNECTED && partner_fd >= 0 && fd == partner_fd)
         partner_lost = true;
       if (event == ZMQ_EVENT_HANDSHAKE_FAILED_AUTH)
@@ -308,7 +311,8 @@ Channel::Channel(ChannelOptions options) : options_(std::move(options)), state_(
   const std::string monitor_endpoint =
       "inproc://cosim-monitor-" + std::to_string(monitor_counter.fetch_add(1));
   zmq_socket_monitor(s.socket, monitor_endpoint.c_str(),
-                     ZMQ_EVENT_HANDSHAKE_SUCCEEDED | ZMQ_EVENT_DISCONNECTED |
+                     ZMQ_EVENT_CONNECTED | ZMQ_EVENT_ACCEPTED |
+                         ZMQ_EVENT_HANDSHAKE_SUCCEEDED | ZMQ_EVENT_DISCONNECTED |
                          ZMQ_EVENT_HANDSHAKE_FAILED_AUTH | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
                          ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL);
   s.monitor = zmq_socket(s.context, ZMQ_PAIR);
@@ -347,8 +351,10 @@ void Channel::send(std::span<const std::byte> bytes) {
   if (zmq_send(s.socket, bytes.data(), bytes.size(), 0) < 0) {
     if (zmq_errno() == EAGAIN) {
       s.drain_monitor();
-      if (s.partner_fd < 0) throw PartnerTimeout("partner connection on " + options_.endpoint, deadline);
-      throw PartnerTimeout("room in the send queue (the partner does not read)", deadline);
+      if (s.partner_fd < 0)
+        throw PartnerTimeout("a partner to connect to " + options_.endpoint, deadline,
+                             "the partner never connected");
+      throw PartnerTimeout("room in the send queue", deadline, "the partner does not read");
     }
     throw PartnerGone(std::string("sending to the partner failed: ") + zmq_strerror(zmq_errno()));
   }
@@ -407,11 +413,9 @@ std::span<const std::byte> Channel::receive(milliseconds deadline, const std::st
     const auto now = Clock::now();
     if (now >= end) {
       if (s.partner_fd < 0)
-        throw PartnerTimeout(waiting_for + " (the partner never connected to " +
-                                 options_.endpoint + ")",
-                             deadline);
-      throw PartnerTimeout(waiting_for + " (the partner is connected but stopped answering)",
-                           deadline);
+        throw PartnerTimeout(waiting_for, deadline,
+                             "the partner never connected to " + options_.endpoint);
+      throw PartnerTimeout(waiting_for, deadline, "the partner is connected but stopped answering");
     }
     const auto left = std::chrono::duration_cast<milliseconds>(end - now).count() + 1;
     zmq_pollitem_t items[] = {{s.socket, 0, ZMQ_POLLIN, 0}, {s.monitor, 0, ZMQ_POLLIN, 0}};

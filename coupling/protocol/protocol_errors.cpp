@@ -23,9 +23,11 @@ ProtocolError::ProtocolError(std::string field, std::string expected, std::strin
       expected_(std::move(expected)),
       received_(std::move(received)) {}
 
-PartnerTimeout::PartnerTimeout(const std::string& waiting_for, std::chrono::milliseconds deadline)
-    : PartnerError("partner timeout: no " + waiting_for + " within the deadline of " +
-                   std::to_string(deadline.count() / 1000.0).substr(0, 5) + " s") {}
+PartnerTimeout::PartnerTimeout(const std::string& waiting_for, std::chrono::milliseconds deadline,
+                               const std::string& detail)
+    : PartnerError("partner timeout: waited " + std::to_string(deadline.count() / 1000.0).substr(0, 5) +
+                   " s (the deadline) for " + waiting_for + ": nothing came" +
+                   (detail.empty() ? std::string() : "; " + detail)) {}
 
 PartnerAborted::PartnerAborted(std::string reason)
     : PartnerError("the partner aborted: " + reason), reason_(std::move(reason)) {}

@@ -28,7 +28,8 @@ class ProtocolError : public PartnerError {
 // No message within the deadline (the partner never connected, or stopped answering).
 class PartnerTimeout : public PartnerError {
  public:
-  PartnerTimeout(const std::string& waiting_for, std::chrono::milliseconds deadline);
+  PartnerTimeout(const std::string& waiting_for, std::chrono::milliseconds deadline,
+                 const std::string& detail = {});
 };
 
 // The connection to the partner was lost (the partner process died, or ZeroMQ heartbeats
