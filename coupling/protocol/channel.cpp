@@ -7,6 +7,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 #include <zmq.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <atomic>
@@ -187,6 +188,7 @@ struct Channel::State {
   int last_fd = -1;     // the fd of the latest connection made
   bool partner_lost = false;
   std::string handshake_failure;
+  bool handshake_failure_logged = false;
   // ZAP (CURVE client authentication) on the binding side.
   std::thread zap_thread;
   std::atomic<bool> zap_stop{false};
@@ -400,9 +402,16 @@ std::span<const std::byte> Channel::receive(milliseconds deadline, const std::st
   for (;;) {
     if (take(view)) return view;
     s.drain_monitor();
-    if (!s.handshake_failure.empty())
-      throw PartnerError("the partner on " + options_.endpoint + " could not connect: " +
-                         s.handshake_failure);
+    if (!s.handshake_failure.empty()) {
+      // A connecting side was refused by the partner: no use waiting. A binding side keeps
+      // waiting for the rightful partner (a stranger must not end the run) and says so.
+      if (options_.role == ChannelRole::connect)
+        throw PartnerError("the partner on " + options_.endpoint + " refused the connection: " +
+                           s.handshake_failure);
+      if (!s.handshake_failure_logged)
+        spdlog::warn("a connection attempt on {} failed: {}", options_.endpoint, s.handshake_failure);
+      s.handshake_failure_logged = true;
+    }
     if (s.partner_lost) {
       // A message that arrived just before the connection closed is still delivered first.
       if (take(view)) return view;
@@ -414,7 +423,10 @@ std::span<const std::byte> Channel::receive(milliseconds deadline, const std::st
     if (now >= end) {
       if (s.partner_fd < 0)
         throw PartnerTimeout(waiting_for, deadline,
-                             "the partner never connected to " + options_.endpoint);
+                             "the partner never connected to " + options_.endpoint +
+                                 (s.handshake_failure.empty()
+                                      ? std::string()
+                                      : "; a connection attempt failed: " + s.handshake_failure));
       throw PartnerTimeout(waiting_for, deadline, "the partner is connected but stopped answering");
     }
     const auto left = std::chrono::duration_cast<milliseconds>(end - now).count() + 1;

@@ -1,0 +1,261 @@
+// The message codec alone: every field survives a round trip bit for bit, and every kind of
+// malformed buffer (truncated at any length, corrupt, wrong identifier, wrong lengths, NaN, bad
+// indices, unknown kinds) is refused with a ProtocolError naming the field, never a crash.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+#include "coupling_generated.h"
+#include "cosim/coupling/wire_codec.hpp"
+#include "mock_partner.hpp"
+
+namespace cosim::coupling {
+namespace {
+
+constexpr double nan_value = std::numeric_limits<double>::quiet_NaN();
+
+std::vector<std::byte> copy_of(std::span<const std::byte> bytes) {
+  return {bytes.begin(), bytes.end()};
+}
+
+DecodedMessage decode(const std::vector<std::byte>& bytes, InterfaceSize size = {}) {
+  DecodedMessage out;
+  decode_unaligned(bytes, size, out);
+  return out;
+}
+
+// Decoding must fail with a ProtocolError whose field starts with `field`.
+void expect_refused(const std::vector<std::byte>& bytes, const std::string& field,
+                    InterfaceSize size = {}) {
+  try {
+    decode(bytes, size);
+    ADD_FAILURE() << "accepted a message that should be refused at " << field;
+  } catch (const ProtocolError& error) {
+    EXPECT_EQ(error.field().rfind(field, 0), 0u) << error.what();
+    EXPECT_EQ(error.exit_code(), 3);
+  }
+}
+
+TEST(Codec, HelloRoundTripKeepsEveryField) {
+  SolverIdentity id;
+  id.major = 7;
+  id.minor = 9;
+  id.solver_name = "fem_solver";
+  id.solver_version = "0.1.0-gpu";
+  id.role = SolverRole::workpiece;
+  id.scene_hash = 0xfedcba9876543210ULL;
+  id.units = "SI";
+  id.capabilities = {"serial-explicit", "checkpoint", "x"};
+  Encoder encoder;
+  const auto got = decode(copy_of(encoder.hello(id)));
+  ASSERT_EQ(got.kind, MessageKind::hello);
+  EXPECT_EQ(got.hello.major, 7);
+  EXPECT_EQ(got.hello.minor, 9);
+  EXPECT_EQ(got.hello.solver_name, "fem_solver");
+  EXPECT_EQ(got.hello.solver_version, "0.1.0-gpu");
+  EXPECT_EQ(got.hello.role, SolverRole::workpiece);
+  EXPECT_EQ(got.hello.scene_hash, 0xfedcba9876543210ULL);
+  EXPECT_EQ(got.hello.units, "SI");
+  EXPECT_EQ(got.hello.capabilities, id.capabilities);
+}
+
+TEST(Codec, InterfaceAndWindowRoundTripsAreBitExact) {
+  const InterfaceDefinition ring = mock::ring_interface(37);
+  Encoder encoder;
+  const auto got = decode(copy_of(encoder.interface_definition(ring)));
+  ASSERT_EQ(got.kind, MessageKind::interface_definition);
+  const auto& d = got.interface_definition;
+  EXPECT_EQ(d.node_ids, ring.node_ids);
+  EXPECT_EQ(d.node_x, ring.node_x);
+  EXPECT_EQ(d.node_y, ring.node_y);
+  EXPECT_EQ(d.segment_nodes, ring.segment_nodes);
+  EXPECT_EQ(d.segment_may_contact, ring.segment_may_contact);
+  EXPECT_EQ(d.initial_position[0], ring.initial_position[0]);
+  EXPECT_EQ(d.initial_position[1], ring.initial_position[1]);
+  EXPECT_EQ(d.velocity[0], ring.velocity[0]);
+  EXPECT_EQ(d.velocity[1], ring.velocity[1]);
+  EXPECT_EQ(d.initial_temperature, ring.initial_temperature);
+
+  WorkpieceToTool loads = mock::prescribed_loads(12, 37, 2.5e-6);
+  loads.conductance_ab[5] = std::numeric_limits<double>::denorm_min();  // extremes survive too
+  loads.friction_heat_b[6] = -0.0;
+  loads.weighted_temperature_a[7] = std::numeric_limits<double>::max();
+  const auto w = decode(copy_of(encoder.workpiece_to_tool(loads)), {37, 37});
+  ASSERT_EQ(w.kind, MessageKind::workpiece_to_tool);
+  const auto& in = w.workpiece_to_tool;
+  EXPECT_EQ(in.window_index, 12u);
+  EXPECT_EQ(in.start_time, loads.start_time);
+  EXPECT_EQ(in.length, 2.5e-6);
+  EXPECT_EQ(in.tool_position[0], loads.tool_position[0]);
+  EXPECT_EQ(in.tool_position[1], loads.tool_position[1]);
+  EXPECT_EQ(in.conductance_aa, loads.conductance_aa);
+  EXPECT_EQ(in.conductance_ab, loads.conductance_ab);
+  EXPECT_EQ(in.conductance_bb, loads.conductance_bb);
+  EXPECT_EQ(in.weighted_temperature_a, loads.weighted_temperature_a);
+  EXPECT_EQ(in.weighted_temperature_b, loads.weighted_temperature_b);
+  EXPECT_EQ(in.friction_heat_a, loads.friction_heat_a);
+  EXPECT_EQ(in.friction_heat_b, loads.friction_heat_b);
+  EXPECT_TRUE(std::signbit(in.friction_heat_b[6]));
+  EXPECT_EQ(in.heat_out_of_workpiece, loads.heat_out_of_workpiece);
+  EXPECT_EQ(in.friction_heat_to_tool, loads.friction_heat_to_tool);
+
+  ToolToWorkpiece result;
+  result.window_index = 12;
+  result.boundary_temperature.assign(37, 0);
+  for (std::size_t j = 0; j < 37; ++j) result.boundary_temperature[j] = 300.0 + 1.0 / (3.0 + j);
+  result.heat_into_tool = -1.25e-3;
+  result.tool_internal_energy = 4.5e6;
+  const auto r = decode(copy_of(encoder.tool_to_workpiece(result)), {37, 37});
+  ASSERT_EQ(r.kind, MessageKind::tool_to_workpiece);
+  EXPECT_EQ(r.tool_to_workpiece.window_index, 12u);
+  EXPECT_EQ(r.tool_to_workpiece.boundary_temperature, result.boundary_temperature);
+  EXPECT_EQ(r.tool_to_workpiece.heat_into_tool, -1.25e-3);
+  EXPECT_EQ(r.tool_to_workpiece.tool_internal_energy, 4.5e6);
+
+  const auto c = decode(copy_of(encoder.control({ControlKind::abort, 44, "mesh exploded"})));
+  ASSERT_EQ(c.kind, MessageKind::control);
+  EXPECT_EQ(c.control.kind, ControlKind::abort);
+  EXPECT_EQ(c.control.window_index, 44u);
+  EXPECT_EQ(c.control.reason, "mesh exploded");
+}
+
+TEST(Codec, EveryTruncationIsRefused) {
+  Encoder encoder;
+  const auto whole = copy_of(encoder.workpiece_to_tool(mock::prescribed_loads(1, 5, 1e-6)));
+  for (std::size_t size = 0; size < whole.size(); ++size) {
+    const std::vector<std::byte> cut(whole.begin(), whole.begin() + static_cast<long>(size));
+    EXPECT_THROW(decode(cut, {5, 5}), ProtocolError) << "truncated to " << size << " bytes";
+  }
+}
+
+TEST(Codec, EveryByteFlipIsRefusedOrDecodesToCheckedValues) {
+  // A flipped byte in a double may still make a valid message; it must then pass every check
+  // (finite values, right lengths); anything else must be a ProtocolError, never a crash.
+  Encoder encoder;
+  const auto whole = copy_of(encoder.tool_to_workpiece({3, {301.0, 302.0, 303.0, 304.0}, 1, 2}));
+  int refused = 0;
+  for (std::size_t i = 0; i < whole.size(); ++i) {
+    for (const unsigned char mask : {0x01, 0x80, 0xff}) {
+      auto spoiled = whole;
+      spoiled[i] ^= std::byte{mask};
+      try {
+        const auto got = decode(spoiled, {4, 4});
+        EXPECT_NO_THROW(check_tool_to_workpiece(got.tool_to_workpiece, {4, 4}));
+      } catch (const ProtocolError&) {
+        ++refused;
+      }
+    }
+  }
+  EXPECT_GT(refused, 0);
+}
+
+TEST(Codec, WrongIdentifierIsNamed) {
+  Encoder encoder;
+  auto bytes = copy_of(encoder.control({ControlKind::finish, 0, {}}));
+  std::memcpy(bytes.data() + 4, "CSM2", 4);
+  expect_refused(bytes, "buffer.file_identifier");
+}
+
+TEST(Codec, WrongArrayLengthsAreNamed) {
+  Encoder encoder;
+  WorkpieceToTool loads = mock::prescribed_loads(0, 8, 1e-6);
+  expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.conductance_aa.length", {9, 9});
+  loads.friction_heat_b.pop_back();
+  expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.friction_heat_b.length", {8, 8});
+  expect_refused(copy_of(encoder.tool_to_workpiece({0, {300, 300}, 0, 0})),
+                 "result.boundary_temperature.length", {3, 3});
+}
+
+TEST(Codec, NonFiniteValuesAreNamedWithTheirIndex) {
+  Encoder encoder;
+  for (const double bad : {nan_value, std::numeric_limits<double>::infinity()}) {
+    WorkpieceToTool loads = mock::prescribed_loads(0, 8, 1e-6);
+    loads.conductance_ab[6] = bad;
+    expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.conductance_ab[6]", {8, 8});
+    loads = mock::prescribed_loads(0, 8, 1e-6);
+    loads.heat_out_of_workpiece = bad;
+    expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.heat_out_of_workpiece", {8, 8});
+    expect_refused(copy_of(encoder.tool_to_workpiece({0, {300, bad, 300}, 0, 0})),
+                   "result.boundary_temperature[1]", {3, 3});
+  }
+  // A temperature must be above absolute zero; a window must have a length.
+  expect_refused(copy_of(encoder.tool_to_workpiece({0, {300, -1, 300}, 0, 0})),
+                 "result.boundary_temperature[1]", {3, 3});
+  WorkpieceToTool loads = mock::prescribed_loads(0, 8, 1e-6);
+  loads.length = 0;
+  expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.length", {8, 8});
+}
+
+TEST(Codec, BrokenInterfacesAreNamed) {
+  Encoder encoder;
+  auto ring = mock::ring_interface(6);
+  ring.node_ids[4] = ring.node_ids[1];
+  expect_refused(copy_of(encoder.interface_definition(ring)), "interface.node_ids[4]");
+  ring = mock::ring_interface(6);
+  ring.segment_nodes[7] = 6;
+  expect_refused(copy_of(encoder.interface_definition(ring)), "interface.segment_nodes[7]");
+  ring = mock::ring_interface(6);
+  ring.segment_nodes[3] = ring.segment_nodes[2];
+  expect_refused(copy_of(encoder.interface_definition(ring)), "interface.segment_nodes[2]");
+  ring = mock::ring_interface(6);
+  ring.segment_nodes.pop_back();
+  expect_refused(copy_of(encoder.interface_definition(ring)), "interface.segment_nodes.length");
+  ring = mock::ring_interface(6);
+  ring.node_y.pop_back();
+  expect_refused(copy_of(encoder.interface_definition(ring)), "interface.node_y.length");
+  ring = mock::ring_interface(6);
+  ring.node_x[2] = nan_value;
+  expect_refused(copy_of(encoder.interface_definition(ring)), "interface.node_x[2]");
+  ring = mock::ring_interface(6);
+  ring.segment_may_contact[1] = 2;
+  expect_refused(copy_of(encoder.interface_definition(ring)), "interface.segment_may_contact[1]");
+  ring = mock::ring_interface(6);
+  ring.initial_temperature = 0;
+  expect_refused(copy_of(encoder.interface_definition(ring)), "interface.initial_temperature");
+}
+
+TEST(Codec, UnknownKindsAndMissingArraysAreRefused) {
+  flatbuffers::FlatBufferBuilder builder;
+  builder.Finish(wire::CreateMessage(builder), wire::MessageIdentifier());  // payload NONE
+  const auto* data = reinterpret_cast<const std::byte*>(builder.GetBufferPointer());
+  expect_refused({data, data + builder.GetSize()}, "message.payload");
+
+  builder.Clear();
+  const auto control = wire::CreateControl(builder, static_cast<wire::ControlKind>(9), 0);
+  builder.Finish(wire::CreateMessage(builder, wire::Payload::Control, control.Union()),
+                 wire::MessageIdentifier());
+  data = reinterpret_cast<const std::byte*>(builder.GetBufferPointer());
+  expect_refused({data, data + builder.GetSize()}, "control.kind");
+
+  builder.Clear();
+  const auto result = wire::CreateToolToWorkpiece(builder, 0);  // no temperatures at all
+  builder.Finish(wire::CreateMessage(builder, wire::Payload::ToolToWorkpiece, result.Union()),
+                 wire::MessageIdentifier());
+  data = reinterpret_cast<const std::byte*>(builder.GetBufferPointer());
+  expect_refused({data, data + builder.GetSize()}, "result.boundary_temperature", {3, 3});
+
+  builder.Clear();
+  const auto hello = wire::CreateHello(builder, 1, 0, 0, 0, static_cast<wire::Role>(7));
+  builder.Finish(wire::CreateMessage(builder, wire::Payload::Hello, hello.Union()),
+                 wire::MessageIdentifier());
+  data = reinterpret_cast<const std::byte*>(builder.GetBufferPointer());
+  expect_refused({data, data + builder.GetSize()}, "hello.role");
+}
+
+TEST(Codec, MisalignedInputIsCopiedNotRead) {
+  Encoder encoder;
+  const auto bytes = copy_of(encoder.tool_to_workpiece({0, {300, 301, 302}, 0, 0}));
+  std::vector<std::byte> shifted(bytes.size() + 1);
+  std::memcpy(shifted.data() + 1, bytes.data(), bytes.size());
+  const std::span<const std::byte> odd{shifted.data() + 1, bytes.size()};
+  DecodedMessage out;
+  EXPECT_THROW(decode_message(odd, {3, 3}, out), ProtocolError);  // refuses to read misaligned
+  decode_unaligned(odd, {3, 3}, out);
+  EXPECT_EQ(out.tool_to_workpiece.boundary_temperature, (std::vector<double>{300, 301, 302}));
+}
+
+}  // namespace
+}  // namespace cosim::coupling

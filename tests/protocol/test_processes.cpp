@@ -1,0 +1,322 @@
+// The protocol between real processes (mock_fem and mock_sph): a long happy path over ipc, tcp
+// and tcp with CURVE; refusals that name the field; a partner that never connects, goes silent,
+// is slow, or is killed with SIGKILL; every malformed message. Each run must end within its
+// deadline with exit code 3, leaving no process and no socket file behind.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "child_process.hpp"
+#include "cosim/coupling/interface_data.hpp"
+#include "mock_partner.hpp"
+
+namespace cosim::coupling {
+namespace {
+
+using std::chrono::milliseconds;
+using testing::ChildProcess;
+namespace fs = std::filesystem;
+
+constexpr const char* mock_fem = COSIM_MOCK_FEM;
+constexpr const char* mock_sph = COSIM_MOCK_SPH;
+constexpr const char* keygen = COSIM_KEYGEN;
+
+// A scratch folder per test, removed at the end.
+class Processes : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string(info->test_suite_name()) + "-" + info->name();
+    for (char& c : name)
+      if (!std::isalnum(static_cast<unsigned char>(c))) c = '-';
+    dir_ = fs::temp_directory_path() / ("cosim-" + std::to_string(::getpid()) + "-" + name);
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    socket_file_ = (dir_ / "c.sock").string();
+    ipc_ = "ipc://" + socket_file_;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::vector<std::string> common(const std::string& endpoint, const char* connect_deadline = "3") const {
+    return {"--endpoint", endpoint, "--connect-deadline", connect_deadline, "--receive-deadline", "1",
+            "--heartbeat-timeout", "1", "--nodes", "2000"};
+  }
+  std::unique_ptr<ChildProcess> start(const char* program, std::vector<std::string> arguments,
+                                      const std::vector<std::string>& extra, const char* log) {
+    arguments.insert(arguments.end(), extra.begin(), extra.end());
+    auto child = std::make_unique<ChildProcess>(program, arguments, (dir_ / log).string());
+    EXPECT_TRUE(child->started()) << program;
+    return child;
+  }
+  std::unique_ptr<ChildProcess> fem(const std::vector<std::string>& extra = {}) {
+    return start(mock_fem, common(ipc_), extra, "fem.log");
+  }
+  std::unique_ptr<ChildProcess> sph(const std::vector<std::string>& extra = {}) {
+    return start(mock_sph, common(ipc_), extra, "sph.log");
+  }
+  // Both must end within `limit`; then no process is left (reaped) and no socket file.
+  static void expect_ends(ChildProcess& child, milliseconds limit, int code, const char* who) {
+    ASSERT_TRUE(child.wait_for(limit)) << who << " still running after " << limit.count() << " ms";
+    EXPECT_EQ(child.exit_code(), code) << who << " said:\n" << child.output();
+  }
+  void expect_no_socket_file() const {
+    EXPECT_FALSE(fs::exists(fs::symlink_status(socket_file_))) << socket_file_ << " left behind";
+  }
+  static void expect_said(const ChildProcess& child, const std::string& text, const char* who) {
+    EXPECT_NE(child.output().find(text), std::string::npos)
+        << who << " should say \"" << text << "\", said:\n" << child.output();
+  }
+
+  fs::path dir_;
+  std::string socket_file_, ipc_;
+};
+
+int free_tcp_port() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address);
+  socklen_t length = sizeof address;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length);
+  ::close(fd);
+  return ntohs(address.sin_port);
+}
+
+// The windows.csv of mock_sph, against values computed here from the prescribed loads.
+void expect_windows_file(const fs::path& file, std::size_t windows) {
+  std::ifstream in(file);
+  ASSERT_TRUE(in) << file;
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("window_index,start_time [s],heat_into_tool [J/m]", 0), 0u) << line;
+  std::size_t rows = 0;
+  while (std::getline(in, line)) {
+    std::uint64_t k = 0;
+    double start = 0, heat = 0, energy = 0, temperature = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lu,%lf,%lf,%lf,%lf", &k, &start, &heat, &energy, &temperature), 5);
+    EXPECT_EQ(k, rows);
+    const WorkpieceToTool loads = mock::prescribed_loads(k, 2000, 1e-5);
+    double friction = 0;
+    for (std::size_t s = 0; s < 2000; ++s) friction += loads.friction_heat_a[s] + loads.friction_heat_b[s];
+    const double wanted = loads.heat_out_of_workpiece + loads.friction_heat_to_tool + loads.length * friction;
+    EXPECT_NEAR(heat, wanted, 1e-12 * wanted) << "window " << k;
+    EXPECT_NEAR(start, static_cast<double>(k) * 1e-5, 1e-20);
+    ++rows;
+  }
+  if (windows != 0) {
+    EXPECT_EQ(rows, windows);
+  }
+}
+
+TEST_F(Processes, HappyPathOverIpcChecksEveryValue) {
+  auto tool = fem();
+  auto workpiece = sph({"--windows", "300", "--checkpoint-every", "100", "--out", (dir_ / "out").string()});
+  expect_ends(*workpiece, milliseconds(20000), 0, "mock_sph");
+  expect_ends(*tool, milliseconds(3000), 0, "mock_fem");
+  expect_said(*workpiece, "300 windows of 2000 boundary nodes exchanged, every value checked", "mock_sph");
+  expect_said(*tool, "checkpoint before window 200", "mock_fem");
+  expect_said(*tool, "finished after 300 windows", "mock_fem");
+  expect_windows_file(dir_ / "out" / "windows.csv", 300);
+  expect_no_socket_file();
+}
+
+TEST_F(Processes, HappyPathOverTcp) {
+  const std::string endpoint = "tcp://127.0.0.1:" + std::to_string(free_tcp_port());
+  auto tool = start(mock_fem, common(endpoint), {}, "fem.log");
+  auto workpiece = start(mock_sph, common(endpoint), {"--windows", "100"}, "sph.log");
+  expect_ends(*workpiece, milliseconds(20000), 0, "mock_sph");
+  expect_ends(*tool, milliseconds(3000), 0, "mock_fem");
+}
+
+TEST_F(Processes, HappyPathOverTcpWithCurveAndAStrangerRefused) {
+  for (const char* name : {"fem", "sph", "stranger"}) {
+    ChildProcess make(keygen, {(dir_ / name).string()}, (dir_ / "keygen.log").string());
+    ASSERT_TRUE(make.wait_for(milliseconds(5000)));
+    ASSERT_EQ(make.exit_code(), 0) << make.output();
+  }
+  const auto key = [&](const char* file) { return (dir_ / file).string(); };
+  const std::string endpoint = "tcp://127.0.0.1:" + std::to_string(free_tcp_port());
+  auto tool = start(mock_fem, common(endpoint),
+                    {"--curve-secret-key", key("fem.key"), "--curve-partner-key", key("sph.pub")},
+                    "fem.log");
+  // A client with keys the tool does not know is refused, and the tool keeps waiting.
+  auto stranger = start(mock_sph, common(endpoint),
+                        {"--curve-secret-key", key("stranger.key"), "--curve-partner-key",
+                         key("fem.pub")},
+                        "stranger.log");
+  expect_ends(*stranger, milliseconds(5000), 3, "stranger");
+  expect_said(*stranger, "refused the connection", "stranger");
+  auto workpiece = start(mock_sph, common(endpoint),
+                         {"--windows", "50", "--curve-secret-key", key("sph.key"),
+                          "--curve-partner-key", key("fem.pub")},
+                         "sph.log");
+  expect_ends(*workpiece, milliseconds(20000), 0, "mock_sph");
+  expect_ends(*tool, milliseconds(3000), 0, "mock_fem");
+}
+
+TEST_F(Processes, VersionMismatchBothRefuseNamingTheField) {
+  auto tool = fem();
+  auto workpiece = sph({"--misbehave", "wrong-version"});
+  expect_ends(*workpiece, milliseconds(5000), 3, "mock_sph");
+  expect_ends(*tool, milliseconds(5000), 3, "mock_fem");
+  expect_said(*tool, "hello.protocol_major: expected 1", "mock_fem");
+  expect_said(*workpiece, "hello.protocol_major: expected 2", "mock_sph");
+  expect_no_socket_file();
+}
+
+TEST_F(Processes, SceneHashMismatchBothRefuseNamingTheField) {
+  auto tool = fem({"--misbehave", "wrong-scene-hash"});
+  auto workpiece = sph();
+  expect_ends(*workpiece, milliseconds(5000), 3, "mock_sph");
+  expect_ends(*tool, milliseconds(5000), 3, "mock_fem");
+  expect_said(*tool, "hello.scene_hash", "mock_fem");
+  expect_said(*workpiece, "hello.scene_hash", "mock_sph");
+}
+
+TEST_F(Processes, WrongRoleIsRefused) {
+  auto tool = fem({"--misbehave", "wrong-role"});
+  auto workpiece = sph();
+  expect_ends(*workpiece, milliseconds(5000), 3, "mock_sph");
+  expect_ends(*tool, milliseconds(5000), 3, "mock_fem");
+  expect_said(*workpiece, "hello.role: expected tool, received workpiece", "mock_sph");
+}
+
+TEST_F(Processes, PartnerNeverConnects) {
+  {
+    auto workpiece = start(mock_sph, common(ipc_, "1"), {}, "sph.log");
+    expect_ends(*workpiece, milliseconds(2500), 3, "mock_sph");
+    expect_said(*workpiece, "never connected", "mock_sph");
+    EXPECT_GE(workpiece->lifetime(), 0.95);
+  }
+  {
+    auto tool = start(mock_fem, common(ipc_, "1"), {}, "fem.log");
+    expect_ends(*tool, milliseconds(2500), 3, "mock_fem");
+    expect_said(*tool, "never connected", "mock_fem");
+  }
+  expect_no_socket_file();
+}
+
+TEST_F(Processes, PartnerStopsAnswering) {
+  auto tool = fem({"--misbehave", "silence", "--at", "5"});
+  auto workpiece = sph({"--windows", "50"});
+  expect_ends(*workpiece, milliseconds(4000), 3, "mock_sph");
+  expect_said(*workpiece, "waited 1.000 s (the deadline) for the tool's result for window 5", "mock_sph");
+  expect_said(*workpiece, "stopped answering", "mock_sph");
+  expect_ends(*tool, milliseconds(3000), 3, "mock_fem");  // told by the abort
+  expect_said(*tool, "gave up", "mock_fem");
+  expect_no_socket_file();
+}
+
+TEST_F(Processes, SlowReplyWithinTheDeadlineIsFine) {
+  auto tool = fem({"--misbehave", "slow", "--at", "2", "--delay", "0.4"});
+  auto workpiece = sph({"--windows", "5"});
+  expect_ends(*workpiece, milliseconds(5000), 0, "mock_sph");
+  expect_ends(*tool, milliseconds(3000), 0, "mock_fem");
+}
+
+TEST_F(Processes, SlowReplyBeyondTheDeadlineIsATimeout) {
+  auto tool = fem({"--misbehave", "slow", "--at", "2", "--delay", "2.5"});
+  auto workpiece = sph({"--windows", "5"});
+  expect_ends(*workpiece, milliseconds(3000), 3, "mock_sph");
+  EXPECT_LT(workpiece->lifetime(), 2.5);
+  expect_said(*workpiece, "partner timeout", "mock_sph");
+  expect_ends(*tool, milliseconds(5000), 3, "mock_fem");
+}
+
+// SIGKILL of one side mid-run: the other reports it at once (well within the 1 s deadline),
+// exits 3, has written its windows so far, and no socket file is left.
+TEST_F(Processes, ToolKilledMidRun) {
+  auto tool = fem();
+  auto workpiece = sph({"--windows", "100000", "--step-delay", "0.002", "--out", (dir_ / "out").string()});
+  std::this_thread::sleep_for(milliseconds(500));
+  ASSERT_TRUE(workpiece->running());
+  tool->kill_hard();
+  const auto killed = std::chrono::steady_clock::now();
+  expect_ends(*tool, milliseconds(2000), 128 + SIGKILL, "mock_fem");
+  expect_ends(*workpiece, milliseconds(2000), 3, "mock_sph");
+  EXPECT_LT(std::chrono::duration<double>(workpiece->ended() - killed).count(), 1.0);
+  expect_said(*workpiece, "the connection to the partner was lost", "mock_sph");
+  expect_windows_file(dir_ / "out" / "windows.csv", 0);
+  expect_no_socket_file();
+}
+
+TEST_F(Processes, WorkpieceKilledMidRun) {
+  auto tool = fem();
+  auto workpiece = sph({"--windows", "100000", "--step-delay", "0.002"});
+  std::this_thread::sleep_for(milliseconds(500));
+  ASSERT_TRUE(tool->running());
+  workpiece->kill_hard();
+  const auto killed = std::chrono::steady_clock::now();
+  expect_ends(*workpiece, milliseconds(2000), 128 + SIGKILL, "mock_sph");
+  expect_ends(*tool, milliseconds(2000), 3, "mock_fem");
+  EXPECT_LT(std::chrono::duration<double>(tool->ended() - killed).count(), 1.0);
+  expect_said(*tool, "the connection to the partner was lost", "mock_fem");
+  expect_no_socket_file();
+}
+
+// Every malformed message, from either side: the receiver refuses it naming what is wrong.
+struct Malformed {
+  const char* misbehaviour;
+  bool tool_misbehaves;
+  const char* expected_text;
+};
+
+void PrintTo(const Malformed& c, std::ostream* out) {
+  *out << c.misbehaviour << (c.tool_misbehaves ? " from the tool" : " from the workpiece");
+}
+
+class MalformedMessages : public Processes, public ::testing::WithParamInterface<Malformed> {};
+
+TEST_P(MalformedMessages, AreRefusedWithExitCode3) {
+  const Malformed& c = GetParam();
+  const std::vector<std::string> bad{"--misbehave", c.misbehaviour, "--at", "3"};
+  auto tool = fem(c.tool_misbehaves ? bad : std::vector<std::string>{});
+  auto workpiece = sph(c.tool_misbehaves ? std::vector<std::string>{"--windows", "10"} : bad);
+  ChildProcess& good = c.tool_misbehaves ? *workpiece : *tool;
+  ChildProcess& bad_side = c.tool_misbehaves ? *tool : *workpiece;
+  const char* good_name = c.tool_misbehaves ? "mock_sph" : "mock_fem";
+  expect_ends(good, milliseconds(3000), 3, good_name);
+  expect_said(good, c.expected_text, good_name);
+  expect_ends(bad_side, milliseconds(3000), c.misbehaviour == std::string("die") ? 128 + SIGKILL : 3,
+              "the misbehaving mock");
+  expect_no_socket_file();
+}
+
+const Malformed malformed_cases[] = {
+    {"truncated", true, "FlatBuffers Verifier"},
+    {"truncated", false, "FlatBuffers Verifier"},
+    {"corrupt", true, "FlatBuffers Verifier"},
+    {"corrupt", false, "FlatBuffers Verifier"},
+    {"bad-identifier", true, "buffer.file_identifier: expected \"CSM1\", received \"XXXX\""},
+    {"bad-identifier", false, "buffer.file_identifier"},
+    {"wrong-length", true, "result.boundary_temperature.length: expected 2000, received 1999"},
+    {"wrong-length", false, "window.conductance_bb.length: expected 2000, received 1999"},
+    {"nan", true, "result.boundary_temperature[3]: expected a finite number > 0, received nan"},
+    {"nan", false, "window.weighted_temperature_a[3]: expected a finite number, received nan"},
+    {"skip-window", true, "result.window_index: expected 3, received 4"},
+    {"skip-window", false, "window.window_index: expected 3, received 4"},
+    {"wrong-kind", true, "message kind: expected ToolToWorkpiece, received Hello"},
+    {"wrong-kind", false, "message kind: expected WorkpieceToTool or Control, received Hello"},
+    {"die", true, "the connection to the partner was lost"},
+    {"die", false, "the connection to the partner was lost"},
+};
+
+INSTANTIATE_TEST_SUITE_P(Protocol, MalformedMessages, ::testing::ValuesIn(malformed_cases),
+                         [](const auto& info) {
+                           std::string name = std::string(info.param.misbehaviour) +
+                                              (info.param.tool_misbehaves ? "_from_tool" : "_from_workpiece");
+                           for (char& c : name)
+                             if (c == '-') c = '_';
+                           return name;
+                         });
+
+}  // namespace
+}  // namespace cosim::coupling
