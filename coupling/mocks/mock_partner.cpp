@@ -64,7 +64,10 @@ SolverIdentity identity(const MockOptions& options, const char* name, SolverRole
 
 // After misbehaving on purpose: waits for the partner's verdict (an abort, or the connection
 // closing) and reports it; the misbehaving mock ends with exit code 3 like any failed partner.
-int await_verdict(Channel& channel, milliseconds deadline) {
+template <typename Session>
+int await_verdict(Session& session, milliseconds deadline) {
+  Channel& channel = session.channel();
+  session.partner_aborted_on_raw_channel();  // whatever comes, send nothing more
   try {
     DecodedMessage message;
     do {  // the partner's own Hello may come first
@@ -94,16 +97,17 @@ void send_spoiled(Channel& channel, std::span<const std::byte> bytes, Misbehavio
 // The misbehaviours that act on one window's message, by either mock. `send_bad` sends the
 // window's message with its content spoiled (wrong length, NaN, skipped index). Returns the
 // exit code when the mock must stop, or -1 to go on normally.
-template <typename Message, typename Spoil>
-int misbehave_at_window(Channel& channel, const MockOptions& options, const SolverIdentity& self,
+template <typename Session, typename Message, typename Spoil>
+int misbehave_at_window(Session& session, const MockOptions& options, const SolverIdentity& self,
                         Message message,
                         std::span<const std::byte> (Encoder::*encode)(const Message&),
                         Spoil&& spoil_content) {
   Encoder encoder;
+  Channel& channel = session.channel();
   switch (options.misbehave) {
     case Misbehaviour::silence:
       spdlog::warn("misbehaving: silent from window {}", options.at);
-      return await_verdict(channel, milliseconds(60000));
+      return await_verdict(session, milliseconds(60000));
     case Misbehaviour::slow:
       spdlog::warn("misbehaving: {} s late with window {}", options.delay, options.at);
       std::this_thread::sleep_for(seconds_to_ms(options.delay));
@@ -130,7 +134,7 @@ int misbehave_at_window(Channel& channel, const MockOptions& options, const Solv
       return -1;
   }
   spdlog::warn("misbehaving: sent a spoiled message at window {}", options.at);
-  return await_verdict(channel, milliseconds(10000));
+  return await_verdict(session, milliseconds(10000));
 }
 
 template <typename T>
@@ -246,7 +250,7 @@ int run_mock_tool(const MockOptions& options) {
     Encoder encoder;
     session.channel().send(encoder.hello(claimed));
     spdlog::warn("misbehaving: claimed the workpiece role in Hello");
-    return await_verdict(session.channel(), options.channel.connect_deadline);
+    return await_verdict(session, options.channel.connect_deadline);
   }
   const SolverIdentity partner = session.handshake();
   spdlog::info("partner {} {} (protocol {}.{})", partner.solver_name, partner.solver_version,
@@ -267,7 +271,7 @@ int run_mock_tool(const MockOptions& options) {
     ToolToWorkpiece answer = tool_answer(event.window, boundary);
     if (event.window_index == options.at) {
       const int code = misbehave_at_window(
-          session.channel(), options, self, answer, &Encoder::tool_to_workpiece,
+          session, options, self, answer, &Encoder::tool_to_workpiece,
           [&](ToolToWorkpiece& result, Misbehaviour how) {
             if (how == Misbehaviour::wrong_length) result.boundary_temperature.pop_back();
             if (how == Misbehaviour::nan)
@@ -292,7 +296,7 @@ int run_mock_workpiece(const MockOptions& options) {
     Encoder encoder;
     session.channel().send(encoder.hello(claimed));
     spdlog::warn("misbehaving: claimed the tool role in Hello");
-    return await_verdict(session.channel(), options.channel.connect_deadline);
+    return await_verdict(session, options.channel.connect_deadline);
   }
   const SolverIdentity partner = session.handshake();
   spdlog::info("partner {} {} (protocol {}.{})", partner.solver_name, partner.solver_version,
@@ -328,7 +332,7 @@ int run_mock_workpiece(const MockOptions& options) {
     const WorkpieceToTool loads = prescribed_loads(k, boundary.segment_count(), options.window_length);
     if (k == options.at) {
       const int code = misbehave_at_window(
-          session.channel(), options, self, loads, &Encoder::workpiece_to_tool,
+          session, options, self, loads, &Encoder::workpiece_to_tool,
           [&](WorkpieceToTool& spoiled, Misbehaviour how) {
             if (how == Misbehaviour::wrong_length) spoiled.conductance_bb.pop_back();
             if (how == Misbehaviour::nan)

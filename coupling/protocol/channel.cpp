@@ -202,7 +202,18 @@ struct Channel::State {
     if (zap_thread.joinable()) zap_thread.join();
     if (context != nullptr) zmq_ctx_term(context);
     // A binding socket removes its own file; a file whose listener was killed is removed here.
-    if (endpoint.ipc && is_stale_socket_file(endpoint.path)) ::unlink(endpoint.path.c_str());
+    // A partner that just died may close its connection a moment before its listening socket,
+    // so after a lost connection the check is repeated for up to 0.2 s.
+    if (endpoint.ipc) {
+      const int attempts = partner_lost ? 20 : 1;
+      for (int attempt = 0; attempt < attempts; ++attempt) {
+        if (is_stale_socket_file(endpoint.path)) {
+          ::unlink(endpoint.path.c_str());
+          break;
+        }
+        if (attempt + 1 < attempts) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+    }
   }
 
   void drain_monitor() {
@@ -432,6 +443,23 @@ std::span<const std::byte> Channel::receive(milliseconds deadline, const std::st
     const auto left = std::chrono::duration_cast<milliseconds>(end - now).count() + 1;
     zmq_pollitem_t items[] = {{s.socket, 0, ZMQ_POLLIN, 0}, {s.monitor, 0, ZMQ_POLLIN, 0}};
     zmq_poll(items, 2, static_cast<long>(std::min<long long>(left, 1000)));
+  }
+}
+
+void Channel::drain_until_partner_leaves(milliseconds limit) noexcept {
+  auto& s = *state_;
+  const auto end = Clock::now() + limit;
+  for (;;) {
+    zmq_msg_t dropped;
+    zmq_msg_init(&dropped);
+    while (zmq_msg_recv(&dropped, s.socket, ZMQ_DONTWAIT) >= 0) {
+    }
+    zmq_msg_close(&dropped);
+    s.drain_monitor();
+    const auto now = Clock::now();
+    if (s.partner_lost || s.partner_fd < 0 || now >= end) return;
+    zmq_pollitem_t items[] = {{s.socket, 0, ZMQ_POLLIN, 0}, {s.monitor, 0, ZMQ_POLLIN, 0}};
+    zmq_poll(items, 2, static_cast<long>(std::chrono::duration_cast<milliseconds>(end - now).count() + 1));
   }
 }
 

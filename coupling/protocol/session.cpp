@@ -64,7 +64,8 @@ struct SessionCore {
     abort_sent = true;
     try {
       const auto bytes = encoder.control({ControlKind::abort, next_window, reason});
-      if (channel.try_send(bytes, milliseconds(200))) channel.flush_on_close(milliseconds(500));
+      if (channel.try_send(bytes, milliseconds(200)))
+        channel.drain_until_partner_leaves(milliseconds(500));
     } catch (...) {
     }
   }
@@ -247,6 +248,7 @@ void ToolSession::abort(const std::string& reason) noexcept { state_->send_abort
 const InterfaceDefinition& ToolSession::interface_definition() const { return state_->definition; }
 
 Channel& ToolSession::channel() { return state_->channel; }
+void ToolSession::partner_aborted_on_raw_channel() noexcept { state_->abort_sent = true; }
 
 // ----------------------------------------------------------------------------- workpiece side
 
@@ -320,5 +322,6 @@ void WorkpieceSession::finish() {
 void WorkpieceSession::abort(const std::string& reason) noexcept { state_->send_abort(reason); }
 
 Channel& WorkpieceSession::channel() { return state_->channel; }
+void WorkpieceSession::partner_aborted_on_raw_channel() noexcept { state_->abort_sent = true; }
 
 }  // namespace cosim::coupling

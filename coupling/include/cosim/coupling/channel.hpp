@@ -71,8 +71,13 @@ class Channel {
   // (naming `waiting_for`) or PartnerGone.
   std::span<const std::byte> receive(std::chrono::milliseconds deadline,
                                      const std::string& waiting_for);
-  // Lets the last sent messages leave (bounded linger) before the socket is closed.
+  // Lets the last sent messages leave (bounded linger) before the socket is closed. Only for a
+  // last message after which the partner sends nothing (the finish acknowledgement).
   void flush_on_close(std::chrono::milliseconds linger);
+  // After a last message that the partner may cross with its own (an abort): keeps reading and
+  // dropping what comes until the partner disconnects or `limit` passes. (libzmq 4.3.4 can
+  // abort() on a connection that closes while a lingering socket refuses its input.)
+  void drain_until_partner_leaves(std::chrono::milliseconds limit) noexcept;
 
   const ChannelOptions& options() const noexcept { return options_; }
   bool partner_connected() const noexcept;

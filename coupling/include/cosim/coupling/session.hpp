@@ -86,8 +86,10 @@ class ToolSession {
   void abort(const std::string& reason) noexcept;
 
   const InterfaceDefinition& interface_definition() const;
-  // For mocks and tests only: the raw channel, to send messages that bypass every check.
+  // For mocks and tests only: the raw channel, to send messages that bypass every check, and
+  // a way to say that the partner's abort was already read from it (nothing more is sent).
   Channel& channel();
+  void partner_aborted_on_raw_channel() noexcept;
 
  private:
   struct State;
@@ -113,8 +115,10 @@ class WorkpieceSession {
   // Ends the run: sends finish and waits for the acknowledgement.
   void finish();
   void abort(const std::string& reason) noexcept;
-  // For mocks and tests only: the raw channel, to send messages that bypass every check.
+  // For mocks and tests only: the raw channel, to send messages that bypass every check, and
+  // a way to say that the partner's abort was already read from it (nothing more is sent).
   Channel& channel();
+  void partner_aborted_on_raw_channel() noexcept;
 
  private:
   struct State;
