@@ -269,26 +269,34 @@ void decode_message(std::span<const std::byte> bytes, const InterfaceSize& size,
                         "a malformed or truncated buffer of " + std::to_string(bytes.size()) +
                             " bytes");
   const wire::Message* message = wire::GetMessage(data);
+  // A union type with no table behind it is a malformed message too.
+  auto present = [](const auto* table, const char* name) -> decltype(auto) {
+    if (table == nullptr) throw ProtocolError("message.payload", std::string("a ") + name + " table", "none");
+    return *table;
+  };
   switch (message->payload_type()) {
     case wire::Payload::Hello:
       out.kind = MessageKind::hello;
-      decode_hello(*message->payload_as_Hello(), out.hello);
+      decode_hello(present(message->payload_as_Hello(), "Hello"), out.hello);
       return;
     case wire::Payload::InterfaceDefinition:
       out.kind = MessageKind::interface_definition;
-      decode_interface(*message->payload_as_InterfaceDefinition(), out.interface_definition);
+      decode_interface(present(message->payload_as_InterfaceDefinition(), "InterfaceDefinition"),
+                       out.interface_definition);
       return;
     case wire::Payload::WorkpieceToTool:
       out.kind = MessageKind::workpiece_to_tool;
-      decode_loads(*message->payload_as_WorkpieceToTool(), size, out.workpiece_to_tool);
+      decode_loads(present(message->payload_as_WorkpieceToTool(), "WorkpieceToTool"), size,
+                   out.workpiece_to_tool);
       return;
     case wire::Payload::ToolToWorkpiece:
       out.kind = MessageKind::tool_to_workpiece;
-      decode_result(*message->payload_as_ToolToWorkpiece(), size, out.tool_to_workpiece);
+      decode_result(present(message->payload_as_ToolToWorkpiece(), "ToolToWorkpiece"), size,
+                    out.tool_to_workpiece);
       return;
     case wire::Payload::Control:
       out.kind = MessageKind::control;
-      decode_control(*message->payload_as_Control(), out.control);
+      decode_control(present(message->payload_as_Control(), "Control"), out.control);
       return;
     default: break;
   }

@@ -8,3 +8,31 @@ target_compile_definitions(protocol_tests PRIVATE
   COSIM_MOCK_FEM="$<TARGET_FILE:mock_fem>"
   COSIM_MOCK_SPH="$<TARGET_FILE:mock_sph>"
   COSIM_KEYGEN="$<TARGET_FILE:coupling_keygen>")
+
+# The libFuzzer harness of the decoder, compiled by clang++ whatever the project's compiler (the
+# sources it needs are plain C++ with no other dependency), run for 30 s by ctest.
+find_program(COSIM_CLANGXX NAMES clang++ clang++-14)
+if(COSIM_CLANGXX AND NOT COSIM_SANITIZE)
+  set(fuzz_sources
+    ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_decoder.cpp
+    ${PROJECT_SOURCE_DIR}/coupling/protocol/wire_codec.cpp
+    ${PROJECT_SOURCE_DIR}/coupling/protocol/protocol_errors.cpp)
+  set(fuzzer ${CMAKE_BINARY_DIR}/bin/protocol_fuzz_decoder)
+  add_custom_command(OUTPUT ${fuzzer}
+    COMMAND ${COSIM_CLANGXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined
+            -fno-sanitize-recover=undefined
+            -I${PROJECT_SOURCE_DIR}/core/include -I${PROJECT_SOURCE_DIR}/coupling/include
+            -I${CMAKE_BINARY_DIR}/schemas/generated -I${FLATBUFFERS_INCLUDE_DIR}
+            ${fuzz_sources} -o ${fuzzer}
+    DEPENDS ${fuzz_sources} ${CMAKE_BINARY_DIR}/schemas/generated/coupling_generated.h
+    COMMENT "clang++ libFuzzer: protocol_fuzz_decoder")
+  add_custom_target(protocol_fuzz_decoder ALL DEPENDS ${fuzzer})
+  add_dependencies(protocol_fuzz_decoder cosim_schemas_generate)
+  set(corpus ${CMAKE_CURRENT_BINARY_DIR}/fuzz_corpus)
+  file(MAKE_DIRECTORY ${corpus})
+  set(COSIM_FUZZ_SECONDS 30 CACHE STRING "Seconds the protocol decoder is fuzzed in ctest")
+  add_test(NAME protocol_fuzz_decoder
+    COMMAND ${fuzzer} -max_total_time=${COSIM_FUZZ_SECONDS} -rss_limit_mb=2048 -print_final_stats=1
+            -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/fuzz_crash- ${corpus})
+  set_tests_properties(protocol_fuzz_decoder PROPERTIES LABELS "protocol;fuzz" TIMEOUT 180)
+endif()

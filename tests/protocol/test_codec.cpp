@@ -223,6 +223,11 @@ TEST(Codec, UnknownKindsAndMissingArraysAreRefused) {
   const auto* data = reinterpret_cast<const std::byte*>(builder.GetBufferPointer());
   expect_refused({data, data + builder.GetSize()}, "message.payload");
 
+  builder.Clear();  // a union type with no table behind it (found by the fuzzer)
+  builder.Finish(wire::CreateMessage(builder, wire::Payload::Hello, 0), wire::MessageIdentifier());
+  data = reinterpret_cast<const std::byte*>(builder.GetBufferPointer());
+  expect_refused({data, data + builder.GetSize()}, "message.payload");
+
   builder.Clear();
   const auto control = wire::CreateControl(builder, static_cast<wire::ControlKind>(9), 0);
   builder.Finish(wire::CreateMessage(builder, wire::Payload::Control, control.Union()),
