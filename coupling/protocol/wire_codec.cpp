@@ -5,6 +5,9 @@
 #include <flatbuffers/flatbuffers.h>
 
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -45,30 +48,74 @@ void copy_vector(const flatbuffers::Vector<T>* source, const char* field, std::s
   if (!out.empty()) std::memcpy(out.data(), source->data(), out.size() * sizeof(T));
 }
 
-// As copy_vector, then every value must be finite (and, with `positive`, > 0).
+// True when every value is finite, in one branch-free pass; with `copy`, the values are also
+// stored to `target` in the same pass. x - x is 0 for a finite x and NaN for inf or NaN. (SSE2:
+// GCC does not vectorise the scalar form on baseline x86-64; it runs 2 to 3 times slower.)
+template <bool copy>
+bool scan_finite(const double* source, std::size_t n, double* target) {
+  std::size_t i = 0;
+  bool finite = true;
+#if defined(__SSE2__)
+  __m128d bad_even = _mm_setzero_pd(), bad_odd = _mm_setzero_pd();
+  for (; i + 4 <= n; i += 4) {
+    const __m128d a = _mm_loadu_pd(source + i), b = _mm_loadu_pd(source + i + 2);
+    if constexpr (copy) {
+      _mm_storeu_pd(target + i, a);
+      _mm_storeu_pd(target + i + 2, b);
+    }
+    const __m128d da = _mm_sub_pd(a, a), db = _mm_sub_pd(b, b);
+    bad_even = _mm_or_pd(bad_even, _mm_cmpunord_pd(da, da));
+    bad_odd = _mm_or_pd(bad_odd, _mm_cmpunord_pd(db, db));
+  }
+  finite = _mm_movemask_pd(_mm_or_pd(bad_even, bad_odd)) == 0;
+#endif
+  for (; i < n; ++i) {
+    if constexpr (copy) target[i] = source[i];
+    finite &= std::isfinite(source[i]);
+  }
+  return finite;
+}
+
+bool all_finite(const double* values, std::size_t n) { return scan_finite<false>(values, n, nullptr); }
+
+// Names the first value that breaks the rule (called only once a check has failed).
+[[noreturn]] void refuse_value(const char* field, const std::vector<double>& values, bool positive) {
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (!std::isfinite(values[i]) || (positive && !(values[i] > 0)))
+      throw ProtocolError(indexed(field, i), positive ? "a finite number > 0" : "a finite number",
+                          number_text(values[i]));
+  throw ProtocolError(field, "finite values", "a non-finite value");
+}
+
+bool all_positive(const std::vector<double>& values) {
+  bool ok = true;
+  for (const double value : values) ok &= value > 0;
+  return ok;
+}
+
+void check_finite(const char* field, const std::vector<double>& values, bool positive = false) {
+  if (!all_finite(values.data(), values.size()) || (positive && !all_positive(values)))
+    refuse_value(field, values, positive);
+}
+
+// As copy_vector, and every value must be finite (and, with `positive`, > 0): one pass.
 void copy_finite(const flatbuffers::Vector<double>* source, const char* field,
                  std::size_t expected, std::vector<double>& out, bool positive = false) {
-  copy_vector(source, field, expected, out);
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    if (!std::isfinite(out[i]) || (positive && !(out[i] > 0)))
-      throw ProtocolError(indexed(field, i), positive ? "a finite number > 0" : "a finite number",
-                          number_text(out[i]));
-  }
+  if (source == nullptr) throw ProtocolError(field, "an array", "no such field");
+  if (expected != 0 && source->size() != expected)
+    throw ProtocolError(std::string(field) + ".length", std::to_string(expected),
+                        std::to_string(source->size()));
+  out.resize(source->size());
+  // The buffer is 8-byte aligned (decode_message's precondition), so are its double vectors.
+  const auto* values = reinterpret_cast<const double*>(source->data());
+  if (!scan_finite<true>(values, out.size(), out.data()) || (positive && !all_positive(out)))
+    refuse_value(field, out, positive);
 }
 
 void require_length(const char* field, std::size_t expected, std::size_t received) {
   if (expected != received)
     throw ProtocolError(std::string(field) + ".length", std::to_string(expected),
                         std::to_string(received));
-}
-
-void check_finite(const char* field, const std::vector<double>& values, bool positive = false) {
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    if (!std::isfinite(values[i]) || (positive && !(values[i] > 0)))
-      throw ProtocolError(indexed(field, i),
-                          positive ? "a finite number > 0" : "a finite number",
-                          number_text(values[i]));
-  }
 }
 
 std::string string_or_empty(const flatbuffers::String* text) {
