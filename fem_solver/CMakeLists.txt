@@ -18,6 +18,12 @@ target_include_directories(cosim_fem PUBLIC
   ${CMAKE_SOURCE_DIR}/coupling/include)
 target_link_libraries(cosim_fem PUBLIC cosim_core cosim_io PRIVATE Eigen3::Eigen spdlog::spdlog)
 
+# The tool partner mode needs the coupling protocol (coupling/protocol).
+add_library(cosim_fem_partner src/partner_run.cpp)
+cosim_target_defaults(cosim_fem_partner)
+target_link_libraries(cosim_fem_partner PUBLIC cosim_fem cosim_protocol PRIVATE spdlog::spdlog)
+
 add_executable(fem_solver app/fem_solver_main.cpp)
 cosim_target_defaults(fem_solver)
-target_link_libraries(fem_solver PRIVATE cosim_fem cosim_core CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(fem_solver PRIVATE cosim_fem_partner cosim_fem cosim_core CLI11::CLI11
+                                         spdlog::spdlog)

@@ -12,10 +12,10 @@ namespace {
 std::vector<std::string> string_list(const SceneSection& section, std::string_view key,
                                      std::vector<std::string> fallback) {
   if (!section.has(key)) return fallback;
-  // Strings are read one by one as a sub-array of strings through the numbers-free path:
-  // the scene API has no string arrays, so a list is a comma-separated string "a, b, c".
+  // The scene API has no arrays of strings, so a list is a comma-separated string "a, b, c".
   const std::string text = section.string(key);
   std::vector<std::string> out;
+  if (text.find_first_not_of(' ') == std::string::npos) return out;  // "": no groups
   std::string item;
   for (char c : text + ",") {
     if (c == ',') {

@@ -13,3 +13,9 @@ cosim_add_test(NAME fem_cli_tests LABEL fem
   LIBRARIES nlohmann_json::nlohmann_json)
 target_compile_definitions(fem_cli_tests PRIVATE FEM_SOLVER_PATH="$<TARGET_FILE:fem_solver>")
 add_dependencies(fem_cli_tests fem_solver)
+
+cosim_add_test(NAME fem_partner_tests LABEL fem
+  SOURCES test_partner.cpp
+  LIBRARIES cosim_protocol nlohmann_json::nlohmann_json)
+target_compile_definitions(fem_partner_tests PRIVATE FEM_SOLVER_PATH="$<TARGET_FILE:fem_solver>")
+add_dependencies(fem_partner_tests fem_solver)

@@ -1,0 +1,137 @@
+// fem_solver as the tool partner of the coupling protocol: one solve per window.
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "cosim/core/errors.hpp"
+#include "cosim/coupling/session.hpp"
+#include "cosim/fem/run_outputs.hpp"
+#include "cosim/fem/runs.hpp"
+#include "cosim/fem/thermal_solver.hpp"
+#include "cosim/io/summary_json.hpp"
+
+namespace cosim::fem {
+
+namespace {
+
+// The whole number of time steps in a window; PartnerError when the window is not one.
+std::size_t steps_in_window(const coupling::WorkpieceToTool& window, double dt) {
+  const double ratio = window.length / dt;
+  const double steps = std::round(ratio);
+  if (!(window.length > 0) || steps < 1 || std::abs(ratio - steps) > 1e-9 * steps)
+    throw PartnerError("window " + std::to_string(window.window_index) + " has length " +
+                       std::to_string(window.length) + " s, not a whole number of the tool's " +
+                       "time steps fem.time_step = " + std::to_string(dt) + " s");
+  return std::size_t(steps);
+}
+
+double friction_power(const coupling::WorkpieceToTool& window) {
+  double power = 0;
+  for (std::size_t s = 0; s < window.friction_heat_a.size(); ++s)
+    power += window.friction_heat_a[s] + window.friction_heat_b[s];
+  return power;
+}
+
+}  // namespace
+
+int run_tool_partner(const ToolModel& model, const Backend& backend,
+                     const coupling::ChannelOptions& channel, const std::string& out_dir,
+                     std::uint64_t scene_hash) {
+  const FemConfig& config = model.config;
+  const double dt = config.time.time_step;
+  ThermalSolver solver(backend, model.mesh, model.system, model.interface, config.time,
+                       config.initial_temperature);
+  RunOutputs outputs(model, out_dir, solver.internal_energy());
+
+  coupling::SolverIdentity self;
+  self.solver_name = "fem_solver";
+  self.solver_version = "0.1.0";
+  self.role = coupling::SolverRole::tool;
+  self.scene_hash = scene_hash;
+  self.capabilities = {"serial-explicit", to_string(config.time.scheme),
+                       backend.is_cuda() ? "cuda" : "cpu"};
+  coupling::ToolSession session(channel, self);
+  std::uint64_t windows = 0;
+  double heat_in = 0, friction_in = 0, claimed_out_of_workpiece = 0, solve_seconds = 0, peak = 0;
+  try {
+    const coupling::SolverIdentity partner = session.handshake();
+    spdlog::info("partner {} {} (protocol {}.{}) on {}", partner.solver_name,
+                 partner.solver_version, partner.major, partner.minor, channel.endpoint);
+    session.send_interface(model.interface.definition);
+    std::vector<double> temperature = solver.temperature();
+    outputs.record(solver, temperature, 0, 0);
+    outputs.frame(solver, temperature);
+    const std::size_t frame_every =
+        config.frame_interval > 0 ? std::max<std::size_t>(1, std::size_t(std::llround(config.frame_interval / dt))) : 0;
+    std::uint64_t next_frame_step = frame_every;
+    for (;;) {
+      coupling::ToolEvent event = session.receive_window();
+      if (event.kind == coupling::ToolEvent::Kind::finish) break;
+      if (event.kind == coupling::ToolEvent::Kind::checkpoint) {
+        // No restart files yet: the state is written as a frame, and the partner is told.
+        outputs.frame(solver, solver.temperature());
+        session.confirm_checkpoint();
+        continue;
+      }
+      const coupling::WorkpieceToTool& window = event.window;
+      const std::size_t steps = steps_in_window(window, dt);
+      solver.set_interface_data(window);
+      const auto start = std::chrono::steady_clock::now();
+      solver.advance(steps);
+      backend.synchronize();
+      solve_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      coupling::ToolToWorkpiece result;
+      result.window_index = event.window_index;
+      result.boundary_temperature = solver.boundary_temperature();
+      for (double t : result.boundary_temperature)
+        if (!std::isfinite(t))
+          throw NumericalError("tool temperature not finite after window " +
+                               std::to_string(event.window_index));
+      result.heat_into_tool = solver.take_heat_in();
+      result.tool_internal_energy = solver.internal_energy();
+      session.send_window_result(result);
+      ++windows;
+      heat_in += result.heat_into_tool;
+      friction_in += window.length * friction_power(window);
+      claimed_out_of_workpiece += window.heat_out_of_workpiece;
+      temperature = solver.temperature();
+      peak = std::max(peak, *std::max_element(temperature.begin(), temperature.end()));
+      outputs.record(solver, temperature, heat_in, friction_in);
+      if (frame_every > 0 && solver.steps_done() >= next_frame_step) {
+        outputs.frame(solver, temperature);
+        next_frame_step += frame_every;
+      }
+    }
+  } catch (const std::exception& error) {
+    session.abort(std::string("fem_solver: ") + error.what());
+    throw;
+  }
+  nlohmann::json summary = io::summary_header("fem_solver", config.scene_name, scene_hash);
+  summary["mode"] = "tool_partner";
+  summary["endpoint"] = channel.endpoint;
+  summary["backend"] = to_string(backend.kind());
+  summary["device_name"] = backend.device_name();
+  summary["scheme"] = to_string(config.time.scheme);
+  summary["nodes"] = model.mesh.node_count();
+  summary["triangles"] = model.mesh.triangle_count();
+  summary["interface_segments"] = model.interface.segment_count();
+  summary["windows"] = windows;
+  summary["steps"] = solver.steps_done();
+  summary["time_step_s"] = dt;
+  summary["end_time_s"] = solver.time();
+  summary["linear_iterations"] = solver.linear_iterations();
+  summary["solve_wall_time_s"] = solve_seconds;
+  summary["time_per_step_s"] = solver.steps_done() ? solve_seconds / double(solver.steps_done()) : 0.0;
+  summary["peak_tool_temperature_K"] = peak;
+  summary["heat_into_tool_J_per_m"] = heat_in;
+  summary["friction_heat_to_tool_J_per_m"] = friction_in;
+  summary["heat_out_of_workpiece_claimed_by_partner_J_per_m"] = claimed_out_of_workpiece;
+  summary["tool_internal_energy_change_J_per_m"] = solver.internal_energy() - outputs.initial_energy();
+  outputs.write_summary(summary);
+  spdlog::info("finished after {} windows ({} steps), heat into the tool {:.6g} J/m", windows,
+               solver.steps_done(), heat_in);
+  return 0;
+}
+
+}  // namespace cosim::fem
