@@ -2,9 +2,9 @@
 // (Crank-Nicolson by PCG; Eigen's Cholesky on the CPU), on the paper's tool mesh size (about
 // 2,700 nodes) and meshes 10x and 100x finer, CPU and GPU on the same mesh in the same run; and
 // optionally the Appendix A1 square for many increments.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -48,10 +48,11 @@ Problem tool_problem(double refinement, const std::string& cache) {
   p.name = "tool x" + std::to_string(int(refinement));
   p.mesh = read_msh41(generate_tool_mesh(bench_geometry(refinement), cache));
   const ThermalMaterial wc;
-  p.system = assemble(p.mesh, wc, {p.mesh.require_group("top"), p.mesh.require_group("back")}, 300, {});
-  p.interface = make_interface(p.mesh, p.system.pattern,
-                               {p.mesh.require_group("rake"), p.mesh.require_group("edge"),
-                                p.mesh.require_group("flank")});
+  p.system =
+      assemble(p.mesh, wc, {p.mesh.require_group("top"), p.mesh.require_group("back")}, 300, {});
+  p.interface = make_interface(
+      p.mesh, p.system.pattern,
+      {p.mesh.require_group("rake"), p.mesh.require_group("edge"), p.mesh.require_group("flank")});
   p.data = empty_interface_data(p.interface);
   for (const char* group : {"rake", "edge"})
     add_prescribed_contact(p.mesh, p.interface, p.mesh.require_group(group), 1e6, 900, 2e7, p.data);
@@ -63,7 +64,8 @@ struct Timing {
   double iterations_per_step = 0;
 };
 
-Timing time_steps(const Backend& backend, const Problem& p, TimeOptions options, std::size_t steps) {
+Timing time_steps(const Backend& backend, const Problem& p, TimeOptions options,
+                  std::size_t steps) {
   ThermalSolver solver(backend, p.mesh, p.system, p.interface, options, 300);
   solver.set_interface_data(p.data);
   solver.advance(std::max<std::size_t>(2, steps / 10));  // warm-up (and CUDA graph capture)
@@ -72,8 +74,10 @@ Timing time_steps(const Backend& backend, const Problem& p, TimeOptions options,
   const auto start = std::chrono::steady_clock::now();
   solver.advance(steps);
   backend.synchronize();
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return {seconds / double(steps), double(solver.linear_iterations() - iterations_before) / double(steps)};
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return {seconds / double(steps),
+          double(solver.linear_iterations() - iterations_before) / double(steps)};
 }
 
 double explicit_bound(const Problem& p) {
@@ -86,22 +90,25 @@ double explicit_bound(const Problem& p) {
 void a1_run(const Backend& backend, std::size_t increments) {
   const double side = 10e-3;
   const TriangleMesh mesh = structured_rectangle(side, side, 20, 20);
-  const AssembledSystem system = assemble(mesh, ThermalMaterial{}, {mesh.require_group("bottom")}, 500, {});
+  const AssembledSystem system =
+      assemble(mesh, ThermalMaterial{}, {mesh.require_group("bottom")}, 500, {});
   const ToolInterface interface = make_interface(mesh, system.pattern, {});
   TimeOptions options{TimeScheme::forward_euler, MassMatrix::lumped, LinearSolverKind::cg, 1e-3};
   ThermalSolver solver(backend, mesh, system, interface, options, 300);
   const auto start = std::chrono::steady_clock::now();
   solver.advance(increments);
   backend.synchronize();
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::vector<double> T = solver.temperature();
   std::size_t a = 0;
   for (std::size_t i = 0; i < mesh.node_count(); ++i)
     if (mesh.x[i] == 0 && mesh.y[i] == side) a = i;
-  std::printf("A1 IBVP (10 mm WC square, 441 nodes, dt = 1 ms), %zu increments on %s: "
-              "T(node A) = %.9f K at t = %.0f s, %.3f s wall, %.3f us per increment\n",
-              increments, backend.description().c_str(), T[a], solver.time(), seconds,
-              1e6 * seconds / double(increments));
+  std::printf(
+      "A1 IBVP (10 mm WC square, 441 nodes, dt = 1 ms), %zu increments on %s: "
+      "T(node A) = %.9f K at t = %.0f s, %.3f s wall, %.3f us per increment\n",
+      increments, backend.description().c_str(), T[a], solver.time(), seconds,
+      1e6 * seconds / double(increments));
 }
 
 }  // namespace
@@ -117,12 +124,15 @@ int main(int argc, char** argv) {
     app.add_option("--refinements", refinements, "node-count factors over the paper's tool mesh");
     app.add_option("--explicit-steps", explicit_steps, "timed forward-Euler steps per case");
     app.add_option("--implicit-steps", implicit_steps, "timed Crank-Nicolson steps per case");
-    app.add_option("--implicit-dt-factor", implicit_factor, "implicit dt in units of the explicit bound");
-    app.add_option("--a1-increments", a1_increments, "also run the A1 square for this many increments");
+    app.add_option("--implicit-dt-factor", implicit_factor,
+                   "implicit dt in units of the explicit bound");
+    app.add_option("--a1-increments", a1_increments,
+                   "also run the A1 square for this many increments");
     app.add_option("--mesh-cache", cache, "folder of generated meshes");
     bool generate_only = false;
-    app.add_flag("--generate-only", generate_only,
-                 "only mesh the tools into --mesh-cache (run where gmsh is, then carry the folder)");
+    app.add_flag(
+        "--generate-only", generate_only,
+        "only mesh the tools into --mesh-cache (run where gmsh is, then carry the folder)");
     CLI11_PARSE(app, argc, argv);
     setup_logging("fem_bench", "warn");
     if (generate_only) {
@@ -134,7 +144,8 @@ int main(int argc, char** argv) {
     if (backends != "cuda") list.push_back(Backend::cpu());
     if (backends == "cuda" || (backends == "auto" && cuda_compiled() && cuda_device_count() > 0))
       list.push_back(Backend::cuda(0));
-    for (const auto& b : list) std::printf("backend %s: %s\n", to_string(b.kind()), b.description().c_str());
+    for (const auto& b : list)
+      std::printf("backend %s: %s\n", to_string(b.kind()), b.description().c_str());
     std::printf("\n%-10s %8s %9s  %-22s %-5s %14s %10s\n", "mesh", "nodes", "nonzeros", "scheme",
                 "on", "time/step [us]", "CG it/step");
     for (double refinement : refinements) {
@@ -146,7 +157,8 @@ int main(int argc, char** argv) {
         std::size_t steps;
         bool cpu_only;
       };
-      TimeOptions fe{TimeScheme::forward_euler, MassMatrix::lumped, LinearSolverKind::cg, 0.9 * bound};
+      TimeOptions fe{TimeScheme::forward_euler, MassMatrix::lumped, LinearSolverKind::cg,
+                     0.9 * bound};
       TimeOptions cn{TimeScheme::crank_nicolson, MassMatrix::consistent, LinearSolverKind::cg,
                      implicit_factor * bound};
       cn.cg_tolerance = 1e-10;
@@ -161,9 +173,9 @@ int main(int argc, char** argv) {
           if (c.cpu_only && backend.is_cuda()) continue;
           const Timing t = time_steps(backend, p, c.options, c.steps);
           per_backend.push_back(t.seconds_per_step);
-          std::printf("%-10s %8zu %9zu  %-22s %-5s %14.3f %10.1f\n", p.name.c_str(), p.mesh.node_count(),
-                      p.system.pattern.nonzeros(), c.label, to_string(backend.kind()),
-                      1e6 * t.seconds_per_step, t.iterations_per_step);
+          std::printf("%-10s %8zu %9zu  %-22s %-5s %14.3f %10.1f\n", p.name.c_str(),
+                      p.mesh.node_count(), p.system.pattern.nonzeros(), c.label,
+                      to_string(backend.kind()), 1e6 * t.seconds_per_step, t.iterations_per_step);
         }
         if (per_backend.size() == 2)
           std::printf("%-10s %8s %9s  %-22s %-5s %13.2fx\n", "", "", "", c.label, "cpu/gpu",

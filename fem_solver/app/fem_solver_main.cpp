@@ -1,6 +1,7 @@
 // fem_solver: the tool's transient heat conduction, standalone or as the coupling's tool partner.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
 
 #include "cosim/core/app.hpp"
 #include "cosim/core/backend.hpp"
@@ -39,26 +40,30 @@ int main(int argc, char** argv) {
     cosim::Scene scene = cosim::Scene::from_file(scene_file);
     for (const auto& assignment : overrides) scene.apply_override(assignment);
     const cosim::fem::FemConfig config = cosim::fem::read_fem_config(scene);
-    const auto role = connect ? cosim::coupling::ChannelRole::connect : cosim::coupling::ChannelRole::bind;
+    const auto role =
+        connect ? cosim::coupling::ChannelRole::connect : cosim::coupling::ChannelRole::bind;
     cosim::coupling::ChannelOptions channel;
     channel.role = role;
     if (const auto coupling = scene.root().optional_section("coupling"))
       if (const auto section = coupling->optional_section("channel"))
-        if (partner || !endpoint.empty()) channel = cosim::coupling::channel_options_from_scene(*section, role);
+        if (partner || !endpoint.empty())
+          channel = cosim::coupling::channel_options_from_scene(*section, role);
     if (!endpoint.empty()) {
       channel.endpoint = endpoint;
       channel.address_named_by_scene = false;
       cosim::coupling::check_endpoint_security(channel);
     }
     if (partner && channel.endpoint.empty())
-      throw cosim::InputError("--partner: the scene has no coupling.channel.endpoint (or give --endpoint)");
+      throw cosim::InputError(
+          "--partner: the scene has no coupling.channel.endpoint (or give --endpoint)");
     // Keys of tables other parts of the program read (the workpiece's, the launcher's) are the
     // scene's business, not ours, in partner mode: the check covers what fem_solver reads.
     if (channel.endpoint.empty())
       scene.check_all_keys_known();
     else
-      spdlog::warn("partner mode: keys of the scene outside what fem_solver reads are not checked "
-                   "here (the workpiece partner reads them)");
+      spdlog::warn(
+          "partner mode: keys of the scene outside what fem_solver reads are not checked "
+          "here (the workpiece partner reads them)");
     const cosim::Backend backend =
         cosim::select_backend(backend_request.empty() ? config.backend : backend_request);
     const cosim::fem::ToolModel model = cosim::fem::build_tool_model(config);

@@ -122,8 +122,8 @@ ToolInterface make_interface(const TriangleMesh& mesh, const CsrPattern& pattern
     in.segment_b.push_back(e.b);
     d.segment_nodes.push_back(interface_index.at(e.a));
     d.segment_nodes.push_back(interface_index.at(e.b));
-    const bool contact = std::find(contact_groups.begin(), contact_groups.end(), e.group) !=
-                         contact_groups.end();
+    const bool contact =
+        std::find(contact_groups.begin(), contact_groups.end(), e.group) != contact_groups.end();
     d.segment_may_contact.push_back(contact ? 1 : 0);
     const std::int32_t base = std::int32_t(s) * segment_term_count;
     terms_at[pattern.position(e.a, e.a)].push_back(base + 0);
@@ -164,10 +164,9 @@ std::vector<double> pack_segment_terms(std::size_t segment_count,
       &data.conductance_aa,         &data.conductance_ab,         &data.conductance_bb,
       &data.weighted_temperature_a, &data.weighted_temperature_b, &data.friction_heat_a,
       &data.friction_heat_b};
-  const char* names[segment_term_count] = {"conductance_aa",         "conductance_ab",
-                                           "conductance_bb",         "weighted_temperature_a",
-                                           "weighted_temperature_b", "friction_heat_a",
-                                           "friction_heat_b"};
+  const char* names[segment_term_count] = {
+      "conductance_aa",         "conductance_ab",  "conductance_bb", "weighted_temperature_a",
+      "weighted_temperature_b", "friction_heat_a", "friction_heat_b"};
   std::vector<double> terms(n * segment_term_count);
   for (int f = 0; f < segment_term_count; ++f) {
     if (fields[f]->size() != n)

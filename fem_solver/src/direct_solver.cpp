@@ -34,8 +34,9 @@ void DirectSolver::factor(std::span<const std::int32_t> row_start,
   }
   impl_->ldlt.factorize(matrix);
   if (impl_->ldlt.info() != Eigen::Success)
-    throw NumericalError("sparse Cholesky (SimplicialLDLT) of the implicit system failed: the "
-                         "matrix is not positive definite");
+    throw NumericalError(
+        "sparse Cholesky (SimplicialLDLT) of the implicit system failed: the "
+        "matrix is not positive definite");
 }
 
 void DirectSolver::solve(std::span<const double> b, std::span<double> x) const {

@@ -64,7 +64,8 @@ FemConfig read_fem_config(const Scene& scene) {
   }
   if (auto material = tool.optional_section("material")) {
     c.material.density = material->number("density", "kg/m3", Range::positive(), 15250.0);
-    c.material.specific_heat = material->number("specific_heat", "J/(kg K)", Range::positive(), 292.0);
+    c.material.specific_heat =
+        material->number("specific_heat", "J/(kg K)", Range::positive(), 292.0);
     c.material.conductivity = material->number("conductivity", "W/(m K)", Range::positive(), 88.0);
   }
 
@@ -80,8 +81,8 @@ FemConfig read_fem_config(const Scene& scene) {
                     : MassMatrix::consistent;
   if (c.time.scheme == TimeScheme::forward_euler && c.time.mass == MassMatrix::consistent)
     fem.fail("mass", "forward_euler needs the lumped mass (mass = \"lumped\")");
-  c.time.solver =
-      fem.choice("solver", {"cg", "direct"}, "cg") == "cg" ? LinearSolverKind::cg : LinearSolverKind::direct;
+  c.time.solver = fem.choice("solver", {"cg", "direct"}, "cg") == "cg" ? LinearSolverKind::cg
+                                                                       : LinearSolverKind::direct;
   c.time.time_step = fem.number("time_step", "s", Range{0.0, 1e3, false, true});
   c.time.cg_tolerance = fem.number("cg_tolerance", "1", Range{1e-16, 1e-2}, 1e-12);
   c.time.cg_max_iterations = int(fem.integer("cg_max_iterations", 1, 1000000, 5000));
@@ -114,7 +115,8 @@ FemConfig read_fem_config(const Scene& scene) {
     p.groups = string_list(contact, "groups", {});
     if (p.groups.empty()) contact.fail("groups", "required list of groups is missing");
     p.conductance = contact.number("conductance", "W/(m2 K)", Range::closed(0, 1e12));
-    p.workpiece_temperature = contact.number("workpiece_temperature", "K", Range::positive(), 300.0);
+    p.workpiece_temperature =
+        contact.number("workpiece_temperature", "K", Range::positive(), 300.0);
     p.friction_flux = contact.number("friction_flux", "W/m2", Range::closed(-1e12, 1e12), 0.0);
     c.prescribed_contact.push_back(p);
   }
@@ -122,7 +124,8 @@ FemConfig read_fem_config(const Scene& scene) {
     ProbeConfig p;
     p.name = probe.string("name");
     if (p.name.empty() || p.name.find_first_of(",[]\" ") != std::string::npos)
-      probe.fail("name", "probe name must be non-empty, without spaces, commas, brackets or quotes");
+      probe.fail("name",
+                 "probe name must be non-empty, without spaces, commas, brackets or quotes");
     const auto position = probe.numbers("position", "m", Range::any(), 2);
     p.x = position[0];
     p.y = position[1];

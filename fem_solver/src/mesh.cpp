@@ -22,8 +22,8 @@ int TriangleMesh::require_group(const std::string& name) const {
   if (g >= 0) return g;
   std::string have;
   for (const auto& n : group_names) have += (have.empty() ? "'" : ", '") + n + "'";
-  throw InputError(source + ": mesh has no physical curve group '" + name + "' (it has: " +
-                   (have.empty() ? "none" : have) + ")");
+  throw InputError(source + ": mesh has no physical curve group '" + name +
+                   "' (it has: " + (have.empty() ? "none" : have) + ")");
 }
 
 TriangleMesh make_mesh(std::string source, std::vector<double> x, std::vector<double> y,
@@ -47,13 +47,15 @@ TriangleMesh make_mesh(std::string source, std::vector<double> x, std::vector<do
 
   std::vector<std::uint32_t> uses(nodes, 0);
   // Edge (min, max) -> (number of triangles, the edge as the triangle runs it).
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::pair<int, std::pair<std::uint32_t, std::uint32_t>>>
+  std::map<std::pair<std::uint32_t, std::uint32_t>,
+           std::pair<int, std::pair<std::uint32_t, std::uint32_t>>>
       edges;
   for (std::size_t t = 0; t < count; ++t) {
     const std::uint32_t* v = &triangles[3 * t];
     for (int k = 0; k < 3; ++k)
       if (v[k] >= nodes)
-        throw InputError(mesh.source + ": " + triangle_name(t) + " refers to a node that does not exist");
+        throw InputError(mesh.source + ": " + triangle_name(t) +
+                         " refers to a node that does not exist");
     const double ax = x[v[1]] - x[v[0]], ay = y[v[1]] - y[v[0]];
     const double bx = x[v[2]] - x[v[0]], by = y[v[2]] - y[v[0]];
     const double cx = x[v[2]] - x[v[1]], cy = y[v[2]] - y[v[1]];
@@ -74,15 +76,16 @@ TriangleMesh make_mesh(std::string source, std::vector<double> x, std::vector<do
       entry.second = {a, b};
       if (entry.first > 2)
         throw InputError(mesh.source + ": the edge between " + node_name(a) + " and " +
-                         node_name(b) + " belongs to more than two triangles (" +
-                         triangle_name(t) + ")");
+                         node_name(b) + " belongs to more than two triangles (" + triangle_name(t) +
+                         ")");
     }
   }
   for (std::uint32_t i = 0; i < nodes; ++i)
     if (uses[i] == 0)
       throw InputError(mesh.source + ": " + node_name(i) + " is used by no triangle");
 
-  // Boundary edges, keyed by their first node (a boundary of a manifold mesh leaves each node once).
+  // Boundary edges, keyed by their first node (a boundary of a manifold mesh leaves each node
+  // once).
   std::map<std::uint32_t, std::pair<std::uint32_t, int>> next;  // a -> (b, group)
   for (const auto& [key, entry] : edges)
     if (entry.first == 1) {

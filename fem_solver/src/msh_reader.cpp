@@ -80,8 +80,8 @@ void expect_end(Tokens& tokens, const std::string& section) {
 TriangleMesh read_msh41(const std::string& path) {
   Tokens tokens(path);
   std::map<std::pair<int, long long>, std::string> physical_names;  // (dim, tag) -> name
-  std::map<long long, std::vector<long long>> curve_physicals;       // curve entity -> tags
-  std::map<long long, std::uint32_t> node_index;                     // node tag -> index
+  std::map<long long, std::vector<long long>> curve_physicals;      // curve entity -> tags
+  std::map<long long, std::uint32_t> node_index;                    // node tag -> index
   std::vector<std::size_t> node_tags, triangle_tags;
   std::vector<double> x, y;
   std::vector<long long> triangle_node_tags;
@@ -95,8 +95,10 @@ TriangleMesh read_msh41(const std::string& path) {
       const long long file_type = tokens.integer("the file type");
       tokens.integer("the data size");
       if (version != "4.1")
-        tokens.fail("MSH format version " + version + " is not supported (need 4.1: gmsh -format msh41)");
-      if (file_type != 0) tokens.fail("binary MSH files are not supported (need ASCII: gmsh -save_all 0 -bin 0)");
+        tokens.fail("MSH format version " + version +
+                    " is not supported (need 4.1: gmsh -format msh41)");
+      if (file_type != 0)
+        tokens.fail("binary MSH files are not supported (need ASCII: gmsh -save_all 0 -bin 0)");
       expect_end(tokens, "MeshFormat");
       have_format = true;
     } else if (section == "$PhysicalNames") {
@@ -147,7 +149,8 @@ TriangleMesh read_msh41(const std::string& path) {
           x.push_back(tokens.real("a node x"));
           y.push_back(tokens.real("a node y"));
           if (tokens.real("a node z") != 0.0)
-            tokens.fail("node " + std::to_string(tag) + " has z != 0: the tool mesh must be planar");
+            tokens.fail("node " + std::to_string(tag) +
+                        " has z != 0: the tool mesh must be planar");
           node_tags.push_back(std::size_t(tag));
         }
       }
@@ -213,8 +216,8 @@ TriangleMesh read_msh41(const std::string& path) {
   };
   std::vector<std::uint32_t> triangles(triangle_node_tags.size());
   for (std::size_t k = 0; k < triangles.size(); ++k)
-    triangles[k] = index_of(triangle_node_tags[k],
-                            "triangle element " + std::to_string(triangle_tags[k / 3]));
+    triangles[k] =
+        index_of(triangle_node_tags[k], "triangle element " + std::to_string(triangle_tags[k / 3]));
   std::vector<std::string> group_names;
   std::vector<std::vector<std::uint32_t>> group_edges;
   for (const auto& [name, tags] : group_line_tags) {

@@ -63,7 +63,9 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
     outputs.record(solver, temperature, 0, 0);
     outputs.frame(solver, temperature);
     const std::size_t frame_every =
-        config.frame_interval > 0 ? std::max<std::size_t>(1, std::size_t(std::llround(config.frame_interval / dt))) : 0;
+        config.frame_interval > 0
+            ? std::max<std::size_t>(1, std::size_t(std::llround(config.frame_interval / dt)))
+            : 0;
     std::uint64_t next_frame_step = frame_every;
     for (;;) {
       coupling::ToolEvent event = session.receive_window();
@@ -80,7 +82,8 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
       const auto start = std::chrono::steady_clock::now();
       solver.advance(steps);
       backend.synchronize();
-      solve_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      solve_seconds +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       coupling::ToolToWorkpiece result;
       result.window_index = event.window_index;
       result.boundary_temperature = solver.boundary_temperature();
@@ -122,12 +125,14 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
   summary["end_time_s"] = solver.time();
   summary["linear_iterations"] = solver.linear_iterations();
   summary["solve_wall_time_s"] = solve_seconds;
-  summary["time_per_step_s"] = solver.steps_done() ? solve_seconds / double(solver.steps_done()) : 0.0;
+  summary["time_per_step_s"] =
+      solver.steps_done() ? solve_seconds / double(solver.steps_done()) : 0.0;
   summary["peak_tool_temperature_K"] = peak;
   summary["heat_into_tool_J_per_m"] = heat_in;
   summary["friction_heat_to_tool_J_per_m"] = friction_in;
   summary["heat_out_of_workpiece_claimed_by_partner_J_per_m"] = claimed_out_of_workpiece;
-  summary["tool_internal_energy_change_J_per_m"] = solver.internal_energy() - outputs.initial_energy();
+  summary["tool_internal_energy_change_J_per_m"] =
+      solver.internal_energy() - outputs.initial_energy();
   outputs.write_summary(summary);
   spdlog::info("finished after {} windows ({} steps), heat into the tool {:.6g} J/m", windows,
                solver.steps_done(), heat_in);

@@ -22,15 +22,15 @@ constexpr std::size_t last_level_max = 512;
 
 // Scalars kept on the device.
 enum Scalar : int {
-  rz,            // r . z of the current iterate
-  pq,            // p . A p
+  rz,  // r . z of the current iterate
+  pq,  // p . A p
   alpha,
   beta,
-  rr,            // r . r
-  bb,            // b . b
-  threshold,     // tolerance^2 b . b
-  converged,     // 1 once r . r <= threshold
-  iterations,    // iterations that changed x
+  rr,          // r . r
+  bb,          // b . b
+  threshold,   // tolerance^2 b . b
+  converged,   // 1 once r . r <= threshold
+  iterations,  // iterations that changed x
   scalar_count
 };
 
@@ -97,9 +97,18 @@ PcgSolver::PcgSolver(const Backend& backend, const std::int32_t* row_start,
 PcgSolver::~PcgSolver() = default;
 
 PcgSolver::View PcgSolver::view() {
-  return {backend_,        row_start_,           column_,    n_,
-          r_.data(),       z_.data(),            p_.data(),  q_.data(),
-          partials_.data(), scalars_.data(),     level_offset_.data(), level_size_.data(),
+  return {backend_,
+          row_start_,
+          column_,
+          n_,
+          r_.data(),
+          z_.data(),
+          p_.data(),
+          q_.data(),
+          partials_.data(),
+          scalars_.data(),
+          level_offset_.data(),
+          level_size_.data(),
           level_offset_.size()};
 }
 
@@ -199,7 +208,8 @@ void pcg_detail::iterate(const View& v, const double* values, const double* inve
     double s0 = 0;
     for (std::size_t k = 0; k < last_size; ++k) s0 += last[2 * k];
     s[pq] = s0;
-    // A converged (or broken-down) solve is frozen: the iterations left in the batch change nothing.
+    // A converged (or broken-down) solve is frozen: the iterations left in the batch change
+    // nothing.
     s[alpha] = (s[converged] != 0 || !(s0 > 0)) ? 0.0 : s[rz] / s0;
   });
   // x += alpha p, r -= alpha q, z = D^-1 r; r . z and r . r.
@@ -271,14 +281,12 @@ PcgResult PcgSolver::solve(const double* values, const double* inverse_diagonal,
     done += check_every_;
     scalars_.copy_to_host(std::span<double>(host, scalar_count));
     if (host[converged] != 0 || done >= max_iterations) {
-      const double relative =
-          host[bb] > 0 ? std::sqrt(host[rr] / host[bb]) : std::sqrt(host[rr]);
+      const double relative = host[bb] > 0 ? std::sqrt(host[rr] / host[bb]) : std::sqrt(host[rr]);
       if (host[converged] == 0 || !(host[rr] <= host[threshold]))
-        throw NumericalError("conjugate gradients did not converge: relative residual " +
-                             std::to_string(relative) + " after " +
-                             std::to_string(int(host[iterations])) + " iterations (tolerance " +
-                             std::to_string(tolerance) + ", limit " +
-                             std::to_string(max_iterations) + ")");
+        throw NumericalError(
+            "conjugate gradients did not converge: relative residual " + std::to_string(relative) +
+            " after " + std::to_string(int(host[iterations])) + " iterations (tolerance " +
+            std::to_string(tolerance) + ", limit " + std::to_string(max_iterations) + ")");
       return {int(host[iterations]), relative};
     }
   }

@@ -14,7 +14,8 @@ namespace {
 std::string make_folder(const std::string& out_dir) {
   std::error_code error;
   std::filesystem::create_directories(out_dir, error);
-  if (error) throw InputError("cannot create the output folder " + out_dir + ": " + error.message());
+  if (error)
+    throw InputError("cannot create the output folder " + out_dir + ": " + error.message());
   return out_dir;
 }
 
@@ -31,13 +32,12 @@ RunOutputs::RunOutputs(const ToolModel& model, const std::string& out_dir, doubl
       folder_(make_folder(out_dir)),
       initial_energy_(initial_energy),
       probes_(folder_ + "/probes.csv", probe_columns(model)),
-      energy_(folder_ + "/energy.csv",
-              {{"time", "s"},
-               {"heat_into_tool", "J/m"},
-               {"friction_heat_to_tool", "J/m"},
-               {"tool_internal_energy", "J/m"},
-               {"tool_internal_energy_change", "J/m"},
-               {"heat_through_other_faces", "J/m"}}),
+      energy_(folder_ + "/energy.csv", {{"time", "s"},
+                                        {"heat_into_tool", "J/m"},
+                                        {"friction_heat_to_tool", "J/m"},
+                                        {"tool_internal_energy", "J/m"},
+                                        {"tool_internal_energy_change", "J/m"},
+                                        {"heat_through_other_faces", "J/m"}}),
       series_(folder_ + "/tool.pvd") {}
 
 void RunOutputs::record(const ThermalSolver& solver, const std::vector<double>& temperature,
@@ -49,8 +49,8 @@ void RunOutputs::record(const ThermalSolver& solver, const std::vector<double>& 
   const double energy = solver.internal_energy();
   const double change = energy - initial_energy_;
   // Dirichlet and convection faces: what the contact did not bring, by difference.
-  energy_.write_row(
-      {solver.time(), heat_into_tool, friction_heat_to_tool, energy, change, change - heat_into_tool});
+  energy_.write_row({solver.time(), heat_into_tool, friction_heat_to_tool, energy, change,
+                     change - heat_into_tool});
   probes_.flush();
   energy_.flush();
 }

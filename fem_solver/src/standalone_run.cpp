@@ -26,8 +26,7 @@ int run_standalone(const ToolModel& model, const Backend& backend, const std::st
   if (!(config.end_time > 0))
     throw InputError(config.where + ": fem.end_time must be given (> 0 s) for a standalone run");
   const std::size_t total = std::size_t(std::llround(config.end_time / dt));
-  if (total == 0)
-    throw InputError(config.where + ": fem.end_time is shorter than one time step");
+  if (total == 0) throw InputError(config.where + ": fem.end_time is shorter than one time step");
   ThermalSolver solver(backend, model.mesh, model.system, model.interface, config.time,
                        config.initial_temperature);
   const coupling::WorkpieceToTool data = prescribed_interface_data(model);
@@ -55,16 +54,18 @@ int run_standalone(const ToolModel& model, const Backend& backend, const std::st
     const auto start = std::chrono::steady_clock::now();
     solver.advance(until - done);
     backend.synchronize();
-    solve_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    solve_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     done = until;
     temperature = solver.temperature();
     for (double t : temperature)
       if (!std::isfinite(t))
-        throw NumericalError("tool temperature is not finite at t = " +
-                             std::to_string(solver.time()) + " s");
+        throw NumericalError(
+            "tool temperature is not finite at t = " + std::to_string(solver.time()) + " s");
     heat_in += solver.take_heat_in();
     peak = std::max(peak, *std::max_element(temperature.begin(), temperature.end()));
-    if (done == next_record) outputs.record(solver, temperature, heat_in, friction_power * solver.time());
+    if (done == next_record)
+      outputs.record(solver, temperature, heat_in, friction_power * solver.time());
     if (done == next_frame) outputs.frame(solver, temperature);
   }
   const double energy_change = solver.internal_energy() - outputs.initial_energy();
@@ -75,7 +76,7 @@ int run_standalone(const ToolModel& model, const Backend& backend, const std::st
   summary["scheme"] = to_string(config.time.scheme);
   summary["mass"] = config.time.mass == MassMatrix::lumped ? "lumped" : "consistent";
   summary["solver"] = config.time.scheme == TimeScheme::forward_euler ? "none"
-                      : config.time.solver == LinearSolverKind::cg   ? "cg"
+                      : config.time.solver == LinearSolverKind::cg    ? "cg"
                                                                       : "direct";
   summary["nodes"] = model.mesh.node_count();
   summary["triangles"] = model.mesh.triangle_count();

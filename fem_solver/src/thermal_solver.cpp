@@ -23,18 +23,24 @@ namespace cosim::fem {
 
 double theta_of(TimeScheme scheme) {
   switch (scheme) {
-    case TimeScheme::forward_euler: return 0.0;
-    case TimeScheme::backward_euler: return 1.0;
-    case TimeScheme::crank_nicolson: return 0.5;
+    case TimeScheme::forward_euler:
+      return 0.0;
+    case TimeScheme::backward_euler:
+      return 1.0;
+    case TimeScheme::crank_nicolson:
+      return 0.5;
   }
   return 0.0;
 }
 
 const char* to_string(TimeScheme scheme) {
   switch (scheme) {
-    case TimeScheme::forward_euler: return "forward_euler";
-    case TimeScheme::backward_euler: return "backward_euler";
-    case TimeScheme::crank_nicolson: return "crank_nicolson";
+    case TimeScheme::forward_euler:
+      return "forward_euler";
+    case TimeScheme::backward_euler:
+      return "backward_euler";
+    case TimeScheme::crank_nicolson:
+      return "crank_nicolson";
   }
   return "?";
 }
@@ -50,7 +56,8 @@ void accumulate_heat(const Backend& backend, std::size_t segments, const double*
   forall(backend, segments, [=] COSIM_LAMBDA(std::size_t s) {
     const double* t = terms + 7 * s;
     const double ta = T[a[s]], tb = T[b[s]];
-    const double q = (t[3] + t[4] + t[5] + t[6]) - (t[0] * ta + t[1] * tb) - (t[1] * ta + t[2] * tb);
+    const double q =
+        (t[3] + t[4] + t[5] + t[6]) - (t[0] * ta + t[1] * tb) - (t[1] * ta + t[2] * tb);
     heat[s] += weight * q;
   });
 }
@@ -166,8 +173,9 @@ ThermalSolver::ThermalSolver(const Backend& backend, const TriangleMesh& mesh,
   s.scratch = DeviceArray<double>(backend, s.n);
   if (options.scheme != TimeScheme::forward_euler) {
     if (options.solver == LinearSolverKind::direct && backend.is_cuda())
-      throw InputError("the direct solver (Eigen sparse Cholesky) runs on the CPU only; use "
-                       "solver = \"cg\" with the CUDA backend");
+      throw InputError(
+          "the direct solver (Eigen sparse Cholesky) runs on the CPU only; use "
+          "solver = \"cg\" with the CUDA backend");
     s.system_values = DeviceArray<double>(backend, s.nnz);
     s.rhs_values = DeviceArray<double>(backend, s.nnz);
     s.lift = DeviceArray<double>(backend, s.n);
@@ -348,8 +356,8 @@ void ThermalSolver::advance(std::size_t steps) {
 void ThermalSolver::set_temperature(const std::vector<double>& temperature) {
   State& s = *state_;
   if (temperature.size() != s.n)
-    throw InternalError("set_temperature: " + std::to_string(temperature.size()) +
-                        " values for " + std::to_string(s.n) + " nodes");
+    throw InternalError("set_temperature: " + std::to_string(temperature.size()) + " values for " +
+                        std::to_string(s.n) + " nodes");
   s.temperature.copy_from_host(temperature);
   const double* Td = s.dirichlet_temperature.data();
   const std::uint8_t* fixed = s.dirichlet.data();

@@ -21,8 +21,7 @@ LocatedProbe locate_probe(const TriangleMesh& mesh, const std::string& name, dou
     const double l2 = (ax * (y - y0) - ay * (x - x0)) / det;
     const double l0 = 1 - l1 - l2;
     const double slack = -1e-9;
-    if (l0 >= slack && l1 >= slack && l2 >= slack)
-      return {name, {v[0], v[1], v[2]}, {l0, l1, l2}};
+    if (l0 >= slack && l1 >= slack && l2 >= slack) return {name, {v[0], v[1], v[2]}, {l0, l1, l2}};
   }
   throw InputError(mesh.source + ": probe '" + name + "' at (" + std::to_string(x) + ", " +
                    std::to_string(y) + ") m lies outside the tool mesh");
@@ -49,8 +48,8 @@ ToolModel build_tool_model(const FemConfig& config) {
     for (int group : groups_of(face.groups))
       convection.push_back({group, face.coefficient, face.ambient_temperature});
   for (const auto& prescribed : config.prescribed_contact) groups_of(prescribed.groups);
-  model.system = assemble(model.mesh, config.material, dirichlet, config.dirichlet_temperature,
-                          convection);
+  model.system =
+      assemble(model.mesh, config.material, dirichlet, config.dirichlet_temperature, convection);
   model.interface = make_interface(model.mesh, model.system.pattern, contact);
   auto& d = model.interface.definition;
   d.initial_position[0] = config.initial_position[0];
@@ -60,8 +59,8 @@ ToolModel build_tool_model(const FemConfig& config) {
   d.initial_temperature = config.initial_temperature;
   for (const auto& probe : config.probes)
     model.probes.push_back(locate_probe(model.mesh, probe.name, probe.x, probe.y));
-  spdlog::info("tool mesh {}: {} nodes, {} triangles, {} nonzeros, {} boundary segments",
-               file, model.mesh.node_count(), model.mesh.triangle_count(),
+  spdlog::info("tool mesh {}: {} nodes, {} triangles, {} nonzeros, {} boundary segments", file,
+               model.mesh.node_count(), model.mesh.triangle_count(),
                model.system.pattern.nonzeros(), model.interface.segment_count());
   return model;
 }

@@ -1,10 +1,10 @@
 // Test helper for the FEM verification cases (see fem_cases.hpp).
 #include "fem_cases.hpp"
 
-#include <Eigen/SparseCholesky>
-#include <Eigen/SparseCore>
 #include <omp.h>
 
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
 #include <cmath>
 #include <cstdlib>
 
@@ -23,8 +23,13 @@ const bool serial_by_default = [] {
 // coordinates and weights (summing to 1).
 constexpr double a1 = 0.059715871789770, b1 = 0.470142064105115, w1 = 0.132394152788506;
 constexpr double a2 = 0.797426985353087, b2 = 0.101286507323456, w2 = 0.125939180544827;
-constexpr double quadrature_points[7][3] = {{1.0 / 3, 1.0 / 3, 1.0 / 3}, {a1, b1, b1}, {b1, a1, b1},
-                                            {b1, b1, a1}, {a2, b2, b2}, {b2, a2, b2}, {b2, b2, a2}};
+constexpr double quadrature_points[7][3] = {{1.0 / 3, 1.0 / 3, 1.0 / 3},
+                                            {a1, b1, b1},
+                                            {b1, a1, b1},
+                                            {b1, b1, a1},
+                                            {a2, b2, b2},
+                                            {b2, a2, b2},
+                                            {b2, b2, a2}};
 constexpr double quadrature_weights[7] = {0.225, w1, w1, w1, w2, w2, w2};
 
 double triangle_area(const TriangleMesh& mesh, const std::uint32_t* v) {
@@ -43,7 +48,8 @@ Case make_case(TriangleMesh mesh, const ThermalMaterial& material,
   for (const auto& name : dirichlet) dirichlet_groups.push_back(c.mesh.require_group(name));
   for (const auto& name : contact) contact_groups.push_back(c.mesh.require_group(name));
   std::vector<ConvectionFace> faces;
-  for (const auto& name : convection) faces.push_back({c.mesh.require_group(name), coefficient, ambient});
+  for (const auto& name : convection)
+    faces.push_back({c.mesh.require_group(name), coefficient, ambient});
   c.system = assemble(c.mesh, material, dirichlet_groups, dirichlet_temperature, faces);
   c.interface = make_interface(c.mesh, c.system.pattern, contact_groups);
   return c;

@@ -21,7 +21,8 @@ namespace {
 constexpr double side = 10e-3, initial = 300, heated = 500;
 
 Case a1_case() {
-  Case c = make_case(structured_rectangle(side, side, 20, 20), tungsten_carbide, {"bottom"}, heated, {});
+  Case c =
+      make_case(structured_rectangle(side, side, 20, 20), tungsten_carbide, {"bottom"}, heated, {});
   return c;
 }
 

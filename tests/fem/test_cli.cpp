@@ -28,7 +28,8 @@ struct ProcessResult {
 
 ProcessResult run(const std::string& arguments) {
   // One OpenMP thread: these meshes are tiny and the test machine is shared (see fem_cases.cpp).
-  const std::string command = "OMP_NUM_THREADS=1 " + std::string(FEM_SOLVER_PATH) + " " + arguments + " 2>&1";
+  const std::string command =
+      "OMP_NUM_THREADS=1 " + std::string(FEM_SOLVER_PATH) + " " + arguments + " 2>&1";
   ProcessResult result;
   std::FILE* pipe = ::popen(command.c_str(), "r");
   char buffer[512];
@@ -45,9 +46,11 @@ std::string scene(const std::string& fem_extra, const std::string& tail = "") {
          (scratch() / "cache").string() +
          "\"\n"
          "[fem]\nbackend = \"cpu\"\nend_time = 2e-5\noutput_interval = 5e-6\n" +
-         fem_extra + "\n[[fem.prescribed_contact]]\ngroups = \"rake, edge\"\nconductance = 1e6\n"
-                     "workpiece_temperature = 900.0\n"
-                     "[[fem.probe]]\nname = \"rake_50um\"\nposition = [-1e-6, 50e-6]\n" + tail;
+         fem_extra +
+         "\n[[fem.prescribed_contact]]\ngroups = \"rake, edge\"\nconductance = 1e6\n"
+         "workpiece_temperature = 900.0\n"
+         "[[fem.probe]]\nname = \"rake_50um\"\nposition = [-1e-6, 50e-6]\n" +
+         tail;
 }
 
 std::string write_scene(const std::string& name, const std::string& text) {
@@ -67,15 +70,18 @@ TEST(FemSolverCli, BadScenesExitWithCode2) {
   const ProcessResult no_scene = run("--out /tmp");
   EXPECT_EQ(no_scene.code, 2) << no_scene.output;
 
-  const ProcessResult unknown = run("--scene " + write_scene("unknown.toml", scene("time_step = 1e-7\nspeed = 3")));
+  const ProcessResult unknown =
+      run("--scene " + write_scene("unknown.toml", scene("time_step = 1e-7\nspeed = 3")));
   EXPECT_EQ(unknown.code, 2) << unknown.output;
   EXPECT_NE(unknown.output.find("speed"), std::string::npos) << unknown.output;
 
-  const ProcessResult negative = run("--scene " + write_scene("negative.toml", scene("time_step = -1e-7")));
+  const ProcessResult negative =
+      run("--scene " + write_scene("negative.toml", scene("time_step = -1e-7")));
   EXPECT_EQ(negative.code, 2) << negative.output;
   EXPECT_NE(negative.output.find("time_step"), std::string::npos) << negative.output;
 
-  const ProcessResult bad_choice = run("--scene " + write_scene("choice.toml", scene("time_step = 1e-7\nscheme = \"rk4\"")));
+  const ProcessResult bad_choice =
+      run("--scene " + write_scene("choice.toml", scene("time_step = 1e-7\nscheme = \"rk4\"")));
   EXPECT_EQ(bad_choice.code, 2) << bad_choice.output;
 }
 
@@ -97,10 +103,13 @@ TEST(FemSolverCli, MissingGroupExitsWithCode2) {
 TEST(FemSolverCli, StandaloneRunWritesTheOutputs) {
   if (!have_gmsh()) GTEST_SKIP() << "gmsh not installed";
   const fs::path out = scratch() / "out";
-  const ProcessResult r = run("--scene " + write_scene("good.toml", scene("scheme = \"backward_euler\"\ntime_step = 1e-6")) +
-                    " --out " + out.string());
+  const ProcessResult r =
+      run("--scene " +
+          write_scene("good.toml", scene("scheme = \"backward_euler\"\ntime_step = 1e-6")) +
+          " --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
-  for (const char* file : {"summary.json", "probes.csv", "energy.csv", "tool.pvd", "tool_00000.vtu"})
+  for (const char* file :
+       {"summary.json", "probes.csv", "energy.csv", "tool.pvd", "tool_00000.vtu"})
     EXPECT_TRUE(fs::exists(out / file)) << file;
   std::ifstream summary_file(out / "summary.json");
   const auto summary = nlohmann::json::parse(summary_file);

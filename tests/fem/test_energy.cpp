@@ -35,8 +35,9 @@ double stored_heat(const Case& c, const std::vector<double>& T) {
   double e = 0;
   for (std::size_t t = 0; t < c.mesh.triangle_count(); ++t) {
     const std::uint32_t* v = &c.mesh.triangles[3 * t];
-    const double area = 0.5 * ((c.mesh.x[v[1]] - c.mesh.x[v[0]]) * (c.mesh.y[v[2]] - c.mesh.y[v[0]]) -
-                               (c.mesh.x[v[2]] - c.mesh.x[v[0]]) * (c.mesh.y[v[1]] - c.mesh.y[v[0]]));
+    const double area =
+        0.5 * ((c.mesh.x[v[1]] - c.mesh.x[v[0]]) * (c.mesh.y[v[2]] - c.mesh.y[v[0]]) -
+               (c.mesh.x[v[2]] - c.mesh.x[v[0]]) * (c.mesh.y[v[1]] - c.mesh.y[v[0]]));
     for (int k = 0; k < 3; ++k) e += capacity * area / 3 * (T[v[k]] - start_temperature);
   }
   return e;
@@ -64,10 +65,11 @@ TEST_P(EnergyBalance, StoredHeatEqualsContactHeat) {
     ThermalSolver probe(cosim::Backend::cpu(), c.mesh, c.system, c.interface, probe_options,
                         start_temperature);
     probe.set_interface_data(data);
-    options.time_step = 0.9 * probe.explicit_stability_bound() *
-                        (GetParam() == TimeScheme::forward_euler ? 1 : 20);
+    options.time_step =
+        0.9 * probe.explicit_stability_bound() * (GetParam() == TimeScheme::forward_euler ? 1 : 20);
   }
-  ThermalSolver solver(cosim::Backend::cpu(), c.mesh, c.system, c.interface, options, start_temperature);
+  ThermalSolver solver(cosim::Backend::cpu(), c.mesh, c.system, c.interface, options,
+                       start_temperature);
   solver.set_interface_data(data);
   const double theta = theta_of(GetParam());
   double heat_in = 0;
@@ -83,7 +85,8 @@ TEST_P(EnergyBalance, StoredHeatEqualsContactHeat) {
   EXPECT_GT(stored, 0);
   EXPECT_NEAR(stored, heat_in, 1e-10 * std::abs(heat_in)) << "stored " << stored << " J/m";
   EXPECT_NEAR(solver.take_heat_in(), heat_in, 1e-12 * std::abs(heat_in));
-  const double capacity_total = tungsten_carbide.density * tungsten_carbide.specific_heat * 1e-3 * 0.6e-3;
+  const double capacity_total =
+      tungsten_carbide.density * tungsten_carbide.specific_heat * 1e-3 * 0.6e-3;
   EXPECT_NEAR(solver.internal_energy() - capacity_total * start_temperature, stored,
               1e-10 * std::abs(heat_in));
 }

@@ -5,12 +5,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <sstream>
-#include <algorithm>
 #include <string>
 
 #include "cosim/core/errors.hpp"
@@ -50,19 +50,25 @@ struct SquareMsh {
       node_coords += x + " " + y + " " + z + "\n";
     }
     const int triangle_count = int(std::count(triangles.begin(), triangles.end(), '\n'));
-    return "$MeshFormat\n" + version + " 0 8\n$EndMeshFormat\n"
+    return "$MeshFormat\n" + version +
+           " 0 8\n$EndMeshFormat\n"
            "$PhysicalNames\n2\n1 1 \"bottom\"\n1 2 \"top\"\n$EndPhysicalNames\n"
            "$Entities\n0 2 1 0\n"
            "1 0 0 0 1 0 0 1 1 0\n"
            "2 0 1 0 1 1 0 1 2 0\n"
            "1 0 0 0 1 1 0 0 0\n$EndEntities\n"
-           "$Nodes\n1 " + std::to_string(node_count) + " 1 " + std::to_string(node_count) +
-           "\n2 1 0 " + std::to_string(node_count) + "\n" + node_tags + node_coords +
+           "$Nodes\n1 " +
+           std::to_string(node_count) + " 1 " + std::to_string(node_count) + "\n2 1 0 " +
+           std::to_string(node_count) + "\n" + node_tags + node_coords +
            "$EndNodes\n"
-           "$Elements\n3 " + std::to_string(triangle_count + 2) + " 10 30\n"
-           "1 1 1 1\n" + bottom_line +
+           "$Elements\n3 " +
+           std::to_string(triangle_count + 2) +
+           " 10 30\n"
+           "1 1 1 1\n" +
+           bottom_line +
            "1 2 1 1\n21 3 4\n"
-           "2 1 2 " + std::to_string(triangle_count) + "\n" + triangles + "$EndElements\n";
+           "2 1 2 " +
+           std::to_string(triangle_count) + "\n" + triangles + "$EndElements\n";
   }
 };
 
@@ -116,7 +122,8 @@ TEST(MshReader, MissingGroupIsNamed) {
 TEST(MshReader, BadMeshesAreRefusedNamingTheEntity) {
   SquareMsh inverted;
   inverted.triangles = "10 1 2 3\n11 1 4 3\n";
-  EXPECT_NE(error_reading(inverted.text()).find("triangle element 11 is inverted"), std::string::npos)
+  EXPECT_NE(error_reading(inverted.text()).find("triangle element 11 is inverted"),
+            std::string::npos)
       << error_reading(inverted.text());
 
   SquareMsh degenerate;
@@ -133,8 +140,9 @@ TEST(MshReader, BadMeshesAreRefusedNamingTheEntity) {
 
   SquareMsh off_boundary;
   off_boundary.bottom_line = "20 1 3\n";  // the diagonal, inside the mesh
-  EXPECT_NE(error_reading(off_boundary.text()).find("group 'bottom' is not an edge of the mesh boundary"),
-            std::string::npos)
+  EXPECT_NE(
+      error_reading(off_boundary.text()).find("group 'bottom' is not an edge of the mesh boundary"),
+      std::string::npos)
       << error_reading(off_boundary.text());
 
   SquareMsh missing_node;
@@ -145,9 +153,11 @@ TEST(MshReader, BadMeshesAreRefusedNamingTheEntity) {
 
   SquareMsh old_version;
   old_version.version = "2.2";
-  EXPECT_NE(error_reading(old_version.text()).find("version 2.2 is not supported"), std::string::npos);
+  EXPECT_NE(error_reading(old_version.text()).find("version 2.2 is not supported"),
+            std::string::npos);
 
-  EXPECT_NE(error_reading("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 x\n").find(":5: expected an integer"),
+  EXPECT_NE(error_reading("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 x\n")
+                .find(":5: expected an integer"),
             std::string::npos)
       << error_reading("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 x\n");
   EXPECT_NE(error_reading("hello\n").find("expected a section"), std::string::npos);
@@ -176,7 +186,8 @@ TEST(ToolMesh, GeneratedMeshHasGroupsAndACounterClockwiseBoundary) {
     mesh_area += 0.5 * ((mesh.x[v[1]] - mesh.x[v[0]]) * (mesh.y[v[2]] - mesh.y[v[0]]) -
                         (mesh.x[v[2]] - mesh.x[v[0]]) * (mesh.y[v[1]] - mesh.y[v[0]]));
   }
-  for (const auto& e : mesh.boundary) enclosed += 0.5 * (mesh.x[e.a] * mesh.y[e.b] - mesh.x[e.b] * mesh.y[e.a]);
+  for (const auto& e : mesh.boundary)
+    enclosed += 0.5 * (mesh.x[e.a] * mesh.y[e.b] - mesh.x[e.b] * mesh.y[e.a]);
   EXPECT_NEAR(enclosed, mesh_area, 1e-12 * mesh_area);
   // Every boundary edge is in a group, and the edge arc is finer than the far edges.
   for (const auto& e : mesh.boundary) EXPECT_GE(e.group, 0);

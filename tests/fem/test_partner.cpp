@@ -28,7 +28,8 @@ namespace {
 constexpr double dt = 2e-6, hc = 1e6, workpiece_temperature = 900, friction_flux = 1e7;
 
 fs::path scratch() {
-  fs::path dir = fs::temp_directory_path() / ("cosim_fem_partner_test_" + std::to_string(::getpid()));
+  fs::path dir =
+      fs::temp_directory_path() / ("cosim_fem_partner_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   return dir;
 }
@@ -78,7 +79,8 @@ WorkpieceToTool loads_for(const InterfaceDefinition& d, std::uint64_t window) {
   return w;
 }
 
-double heat_rate(const InterfaceDefinition& d, const WorkpieceToTool& w, const std::vector<double>& T) {
+double heat_rate(const InterfaceDefinition& d, const WorkpieceToTool& w,
+                 const std::vector<double>& T) {
   double q = 0;
   for (std::size_t s = 0; s < d.segment_count(); ++s) {
     const double ta = T[d.segment_nodes[2 * s]], tb = T[d.segment_nodes[2 * s + 1]];
@@ -97,9 +99,13 @@ TEST(FemSolverPartner, AnswersAWorkpieceThroughAWholeRun) {
   const fs::path scene_file = dir / "partner.toml";
   std::ofstream(scene_file) << "name = \"partner_test\"\n"
                                "[tool]\nmesh_size_edge = 20e-6\nmesh_size_far = 150e-6\n"
-                               "mesh_cache = \"" << (dir / "cache").string() << "\"\n"
+                               "mesh_cache = \""
+                            << (dir / "cache").string()
+                            << "\"\n"
                                "[fem]\nbackend = \"cpu\"\nscheme = \"backward_euler\"\n"
-                               "solver = \"direct\"\ntime_step = " << dt << "\n"
+                               "solver = \"direct\"\ntime_step = "
+                            << dt
+                            << "\n"
                                "[fem.boundary]\ndirichlet = \"\"\n";
   const std::uint64_t hash = cosim::Scene::from_file(scene_file.string()).canonical_hash();
   const std::string endpoint = "ipc://" + (dir / "tool.sock").string();
@@ -143,10 +149,11 @@ TEST(FemSolverPartner, AnswersAWorkpieceThroughAWholeRun) {
       // Backward Euler, one step per window: the heat taken is dt q(T at the window's end).
       const double expected = dt * heat_rate(d, loads, result.boundary_temperature);
       EXPECT_NEAR(result.heat_into_tool, expected, 1e-9 * std::abs(expected)) << "window " << k;
-      if (k > 0)
+      if (k > 0) {
         EXPECT_NEAR(result.tool_internal_energy - previous_energy, result.heat_into_tool,
                     1e-8 * std::abs(result.heat_into_tool))
             << "window " << k;
+      }
       previous_energy = result.tool_internal_energy;
     }
     session.finish();

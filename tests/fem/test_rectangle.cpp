@@ -17,11 +17,12 @@ using std::numbers::pi;
 
 namespace {
 
-constexpr double width = 1e-3, height = 0.8e-3;  // [m]
+constexpr double width = 1e-3, height = 0.8e-3;                      // [m]
 constexpr double wall_temperature = 300, initial_temperature = 400;  // [K]
 
 double diffusivity() {
-  return tungsten_carbide.conductivity / (tungsten_carbide.density * tungsten_carbide.specific_heat);
+  return tungsten_carbide.conductivity /
+         (tungsten_carbide.density * tungsten_carbide.specific_heat);
 }
 
 // T = T_wall + (T_0 - T_wall) sum_{m,n odd} 16 / (pi^2 m n) sin(m pi x / a) sin(n pi y / b)
@@ -30,8 +31,10 @@ double fourier_series(double x, double y, double t) {
   double sum = 0;
   for (int m = 1; m <= 61; m += 2)
     for (int n = 1; n <= 61; n += 2)
-      sum += 16.0 / (pi * pi * m * n) * std::sin(m * pi * x / width) * std::sin(n * pi * y / height) *
-             std::exp(-diffusivity() * pi * pi * (m * m / (width * width) + n * n / (height * height)) * t);
+      sum += 16.0 / (pi * pi * m * n) * std::sin(m * pi * x / width) *
+             std::sin(n * pi * y / height) *
+             std::exp(-diffusivity() * pi * pi *
+                      (m * m / (width * width) + n * n / (height * height)) * t);
   return wall_temperature + (initial_temperature - wall_temperature) * sum;
 }
 
@@ -63,10 +66,11 @@ TEST(RectangleFourier, SpatialL2ErrorIsSecondOrder) {
   std::vector<double> errors;
   for (int refinement : {1, 2, 4}) {
     const Case c = rectangle(10 * refinement, 8 * refinement);
-    const auto initial =
-        l2_projection(c, [](double, double) { return initial_temperature; }, wall_temperature);
+    const auto initial = l2_projection(
+        c, [](double, double) { return initial_temperature; }, wall_temperature);
     const auto T = rannacher(c, MassMatrix::consistent, initial, end, 400);
-    errors.push_back(l2_error(c.mesh, T, [&](double x, double y) { return fourier_series(x, y, end); }));
+    errors.push_back(
+        l2_error(c.mesh, T, [&](double x, double y) { return fourier_series(x, y, end); }));
   }
   for (std::size_t k = 1; k < errors.size(); ++k) {
     const double order = std::log2(errors[k - 1] / errors[k]);
@@ -89,7 +93,8 @@ TEST_P(RectangleTimeOrder, MatchesTheSchemesOrder) {
   const double mu = diffusivity() * (4 / (hx * hx) * std::pow(std::sin(pi * hx / (2 * width)), 2) +
                                      4 / (hy * hy) * std::pow(std::sin(pi * hy / (2 * height)), 2));
   auto mode = [&](double x, double y) {
-    return (initial_temperature - wall_temperature) * std::sin(pi * x / width) * std::sin(pi * y / height);
+    return (initial_temperature - wall_temperature) * std::sin(pi * x / width) *
+           std::sin(pi * y / height);
   };
   std::vector<double> initial(c.mesh.node_count());
   for (std::size_t i = 0; i < initial.size(); ++i)
@@ -99,7 +104,8 @@ TEST_P(RectangleTimeOrder, MatchesTheSchemesOrder) {
   for (int steps : {10, 20, 40, 80}) {
     TimeOptions options{GetParam(), MassMatrix::lumped, LinearSolverKind::cg, end / steps};
     options.cg_tolerance = 1e-14;
-    ThermalSolver solver(cosim::Backend::cpu(), c.mesh, c.system, c.interface, options, wall_temperature);
+    ThermalSolver solver(cosim::Backend::cpu(), c.mesh, c.system, c.interface, options,
+                         wall_temperature);
     solver.set_temperature(initial);
     solver.advance(std::size_t(steps));
     const auto T = solver.temperature();
@@ -112,9 +118,10 @@ TEST_P(RectangleTimeOrder, MatchesTheSchemesOrder) {
   const double expected = GetParam() == TimeScheme::backward_euler ? 1.0 : 2.0;
   for (std::size_t k = 1; k < errors.size(); ++k) {
     const double order = std::log2(errors[k - 1] / errors[k]);
-    std::printf("%s: max error %.4e -> %.4e K, order %.3f\n", to_string(GetParam()),
-                errors[k - 1], errors[k], order);
-    EXPECT_NEAR(order, expected, 0.1) << "max errors " << errors[k - 1] << " -> " << errors[k] << " K";
+    std::printf("%s: max error %.4e -> %.4e K, order %.3f\n", to_string(GetParam()), errors[k - 1],
+                errors[k], order);
+    EXPECT_NEAR(order, expected, 0.1)
+        << "max errors " << errors[k - 1] << " -> " << errors[k] << " K";
   }
 }
 

@@ -19,7 +19,7 @@ using namespace cosim::fem::testing;
 namespace {
 
 constexpr double length = 1e-3, thickness = 0.1e-3;  // [m]
-constexpr double ambient = 300, initial = 400;        // [K]
+constexpr double ambient = 300, initial = 400;       // [K]
 
 // The n-th root of lambda tan lambda = Bi, in ((n - 1) pi, (n - 1) pi + pi / 2), by bisection.
 double eigenvalue(int n, double biot) {
@@ -99,7 +99,6 @@ TEST_P(RobinSlab, MatchesTheSeriesAndConverges) {
   EXPECT_GT(std::log2(coarse / fine), 1.7);
 }
 
-INSTANTIATE_TEST_SUITE_P(Biot, RobinSlab, ::testing::Values(0.1, 1.0, 100.0),
-                         [](const auto& info) {
-                           return "Bi_" + std::to_string(int(info.param * 10)) + "_tenths";
-                         });
+INSTANTIATE_TEST_SUITE_P(Biot, RobinSlab, ::testing::Values(0.1, 1.0, 100.0), [](const auto& info) {
+  return "Bi_" + std::to_string(int(info.param * 10)) + "_tenths";
+});

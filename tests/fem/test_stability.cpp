@@ -35,7 +35,8 @@ cosim::coupling::WorkpieceToTool lumped_contact(const Case& c, double hc) {
     const std::uint32_t a = c.interface.segment_a[s], b = c.interface.segment_b[s];
     const double length = std::hypot(c.mesh.x[b] - c.mesh.x[a], c.mesh.y[b] - c.mesh.y[a]);
     data.conductance_aa[s] = data.conductance_bb[s] = hc * length / 2;
-    data.weighted_temperature_a[s] = data.weighted_temperature_b[s] = hc * hot_workpiece * length / 2;
+    data.weighted_temperature_a[s] = data.weighted_temperature_b[s] =
+        hc * hot_workpiece * length / 2;
   }
   return data;
 }
@@ -72,8 +73,7 @@ double power_iteration_limit(const Case& c, const cosim::coupling::WorkpieceToTo
       if (s.dirichlet[i]) continue;
       for (std::int32_t k = s.pattern.row_start[i]; k < s.pattern.row_start[i + 1]; ++k) {
         const std::size_t j = std::size_t(s.pattern.column[k]);
-        if (!s.dirichlet[j])
-          w[i] += A[k] * v[j] / std::sqrt(s.lumped_mass[i] * s.lumped_mass[j]);
+        if (!s.dirichlet[j]) w[i] += A[k] * v[j] / std::sqrt(s.lumped_mass[i] * s.lumped_mass[j]);
       }
       lambda += v[i] * w[i];
     }
@@ -87,7 +87,8 @@ double power_iteration_limit(const Case& c, const cosim::coupling::WorkpieceToTo
 TEST(Stability, ExplicitAboveTheBoundIsRefusedWithTheBound) {
   const Case c = plate();
   const auto data = lumped_contact(c, 1e7);
-  ThermalSolver probe(cosim::Backend::cpu(), c.mesh, c.system, c.interface, explicit_options(1e-12), cold);
+  ThermalSolver probe(cosim::Backend::cpu(), c.mesh, c.system, c.interface, explicit_options(1e-12),
+                      cold);
   probe.set_interface_data(data);
   const double bound = probe.explicit_stability_bound();
   const double limit = power_iteration_limit(c, data);
@@ -121,7 +122,8 @@ class ImplicitMaximumPrinciple : public ::testing::TestWithParam<LinearSolverKin
 TEST_P(ImplicitMaximumPrinciple, BackwardEulerAt1000TimesTheBoundStaysWithinTheData) {
   const Case c = plate();
   const auto data = lumped_contact(c, 1e7);
-  ThermalSolver probe(cosim::Backend::cpu(), c.mesh, c.system, c.interface, explicit_options(1e-12), cold);
+  ThermalSolver probe(cosim::Backend::cpu(), c.mesh, c.system, c.interface, explicit_options(1e-12),
+                      cold);
   probe.set_interface_data(data);
   const double dt = 1000 * probe.explicit_stability_bound();
   TimeOptions options{TimeScheme::backward_euler, MassMatrix::lumped, GetParam(), dt};

@@ -13,9 +13,9 @@ namespace cosim::fem {
 
 // The heat-conduction properties of the tool (constant in this model).
 struct ThermalMaterial {
-  double density = 15250;       // [kg/m3]
-  double specific_heat = 292;   // [J/(kg K)]
-  double conductivity = 88;     // [W/(m K)]
+  double density = 15250;      // [kg/m3]
+  double specific_heat = 292;  // [J/(kg K)]
+  double conductivity = 88;    // [W/(m K)]
 };
 
 // -k dT/dn = coefficient (T - ambient_temperature) on the edges of one physical group.
@@ -38,12 +38,12 @@ struct CsrPattern {
 // Everything that does not change during a run. Matrix values follow `pattern`.
 struct AssembledSystem {
   CsrPattern pattern;
-  std::vector<double> stiffness;            // K [W/(m K)]
-  std::vector<double> consistent_mass;      // M = int rho cp phi_a phi_b [J/(m K)]
-  std::vector<double> lumped_mass;          // row sums of M, per node [J/(m K)]
-  std::vector<double> convection;           // int h phi_a phi_b over convection faces [W/(m K)]
-  std::vector<double> convection_load;      // int h T_inf phi_a, per node [W/m]
-  std::vector<std::uint8_t> dirichlet;      // 1: node held at dirichlet_temperature
+  std::vector<double> stiffness;              // K [W/(m K)]
+  std::vector<double> consistent_mass;        // M = int rho cp phi_a phi_b [J/(m K)]
+  std::vector<double> lumped_mass;            // row sums of M, per node [J/(m K)]
+  std::vector<double> convection;             // int h phi_a phi_b over convection faces [W/(m K)]
+  std::vector<double> convection_load;        // int h T_inf phi_a, per node [W/m]
+  std::vector<std::uint8_t> dirichlet;        // 1: node held at dirichlet_temperature
   std::vector<double> dirichlet_temperature;  // [K], per node (used where dirichlet is 1)
 };
 
@@ -55,7 +55,7 @@ AssembledSystem assemble(const TriangleMesh& mesh, const ThermalMaterial& materi
 // arrays. Segment s of the definition is mesh.boundary[s].
 struct ToolInterface {
   coupling::InterfaceDefinition definition;
-  std::vector<std::uint32_t> boundary_node;  // mesh node of interface node k
+  std::vector<std::uint32_t> boundary_node;         // mesh node of interface node k
   std::vector<std::uint32_t> segment_a, segment_b;  // mesh nodes of segment s
   // Gather map for H: contact_position[c] is a CSR position; its value is the sum of
   // segment_terms[term_index[t]] for t in [term_start[c], term_start[c+1]).

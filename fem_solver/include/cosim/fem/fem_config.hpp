@@ -5,7 +5,8 @@
 // Tables read (units in brackets; see launch/scenes/fem_ibvp.toml for a full example):
 //   [tool]  rake_angle [deg], clearance_angle [deg], edge_radius [m], height [m], width [m],
 //           mesh_size_edge [m], mesh_size_far [m], mesh_grading [1], mesh (a .msh file instead),
-//           mesh_cache (folder), initial_temperature [K], initial_position [m, m], velocity [m/s, m/s]
+//           mesh_cache (folder), initial_temperature [K], initial_position [m, m], velocity [m/s,
+//           m/s]
 //   [tool.material] density [kg/m3], specific_heat [J/(kg K)], conductivity [W/(m K)]
 //   [fem]   backend, scheme, mass, solver, time_step [s], end_time [s], cg_tolerance [1],
 //           cg_max_iterations, cuda_graphs, output_interval [s], frame_interval [s]

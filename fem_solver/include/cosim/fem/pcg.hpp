@@ -34,8 +34,8 @@ class PcgSolver {
   // Solves A x = b to ||r|| <= tolerance ||b||, with x the initial guess on entry. `values`
   // (CSR values of A, symmetric positive definite) and `inverse_diagonal` live on the backend.
   // Throws cosim::NumericalError when max_iterations pass without convergence.
-  PcgResult solve(const double* values, const double* inverse_diagonal, const double* b,
-                  double* x, double tolerance, int max_iterations);
+  PcgResult solve(const double* values, const double* inverse_diagonal, const double* b, double* x,
+                  double tolerance, int max_iterations);
 
  private:
   using View = pcg_detail::View;

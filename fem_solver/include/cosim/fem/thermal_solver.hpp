@@ -24,11 +24,11 @@ struct TimeOptions {
   TimeScheme scheme = TimeScheme::forward_euler;
   MassMatrix mass = MassMatrix::lumped;  // forward Euler always uses the lumped mass
   LinearSolverKind solver = LinearSolverKind::cg;
-  double time_step = 1e-3;     // [s]
-  double cg_tolerance = 1e-12; // [1] relative residual
+  double time_step = 1e-3;      // [s]
+  double cg_tolerance = 1e-12;  // [1] relative residual
   int cg_max_iterations = 2000;
-  int cg_check_every = 8;      // iterations between host checks of the residual
-  bool cuda_graphs = true;     // capture repeated work into CUDA graphs on the GPU
+  int cg_check_every = 8;   // iterations between host checks of the residual
+  bool cuda_graphs = true;  // capture repeated work into CUDA graphs on the GPU
 };
 
 double theta_of(TimeScheme scheme);

@@ -13,14 +13,14 @@ namespace cosim::fem {
 // edge_radius tangent to both faces. The body is closed by a top edge (y = top of the rake face)
 // and a back edge (x = end of the flank face), the far edges.
 struct ToolGeometry {
-  double rake_angle = 0.0;          // [rad], positive: rake face leans back, sharper wedge
-  double clearance_angle = 0.19199; // [rad]
-  double edge_radius = 5e-6;        // [m], 0: sharp edge
-  double height = 1e-3;             // [m] length of the rake face from the edge point
-  double width = 1e-3;              // [m] length of the flank face from the edge point
-  double mesh_size_edge = 10e-6;    // [m] element size at the cutting edge
-  double mesh_size_far = 100e-6;    // [m] element size far from the edge
-  double mesh_grading = 0.25;       // [1] growth of the element size per unit distance
+  double rake_angle = 0.0;           // [rad], positive: rake face leans back, sharper wedge
+  double clearance_angle = 0.19199;  // [rad]
+  double edge_radius = 5e-6;         // [m], 0: sharp edge
+  double height = 1e-3;              // [m] length of the rake face from the edge point
+  double width = 1e-3;               // [m] length of the flank face from the edge point
+  double mesh_size_edge = 10e-6;     // [m] element size at the cutting edge
+  double mesh_size_far = 100e-6;     // [m] element size far from the edge
+  double mesh_grading = 0.25;        // [1] growth of the element size per unit distance
 };
 
 // Checks the geometry (wedge angle positive, body closable, sizes ordered); InputError naming
