@@ -49,32 +49,49 @@ const char* to_string(TimeScheme scheme) {
 // in members of a private nested class).
 namespace thermal_detail {
 
+// The heat rate [W/m] into the tool through segment terms t (7 per segment, see assembly.hpp)
+// at the segment's nodal temperatures.
+COSIM_HD inline double segment_heat_rate(const double* t, double ta, double tb) {
+  return (t[3] + t[4] + t[5] + t[6]) - (t[0] * ta + t[1] * tb) - (t[1] * ta + t[2] * tb);
+}
+
+struct Segments {
+  std::size_t count;
+  const double* terms;
+  const std::uint32_t *a, *b;
+  double* heat;  // accumulated heat per segment [J/m]
+};
+
 // Heat into the tool through the contact terms at temperature T, times weight, added per segment.
-void accumulate_heat(const Backend& backend, std::size_t segments, const double* terms,
-                     const std::uint32_t* a, const std::uint32_t* b, double* heat, const double* T,
-                     double weight) {
-  forall(backend, segments, [=] COSIM_LAMBDA(std::size_t s) {
-    const double* t = terms + 7 * s;
-    const double ta = T[a[s]], tb = T[b[s]];
-    const double q =
-        (t[3] + t[4] + t[5] + t[6]) - (t[0] * ta + t[1] * tb) - (t[1] * ta + t[2] * tb);
-    heat[s] += weight * q;
+void accumulate_heat(const Backend& backend, Segments g, const double* T, double weight) {
+  forall(backend, g.count, [=] COSIM_LAMBDA(std::size_t s) {
+    g.heat[s] += weight * segment_heat_rate(g.terms + 7 * s, T[g.a[s]], T[g.b[s]]);
   });
 }
 
-// One forward-Euler step from `from` to `to` with the lumped mass m.
-void explicit_step(const Backend& backend, std::size_t n, const std::int32_t* rs,
-                   const std::int32_t* col, const double* A, const double* m, const double* F,
-                   const double* Td, const std::uint8_t* fixed, const double* from, double* to,
-                   double dt) {
-  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
-    if (fixed[i]) {
-      to[i] = Td[i];
+struct ExplicitOperator {
+  std::size_t n;
+  const std::int32_t *row_start, *column;
+  const double *values, *lumped_mass, *load, *dirichlet_temperature;
+  const std::uint8_t* dirichlet;
+};
+
+// One forward-Euler step from `from` to `to` (lumped mass) and its heat books, in one launch:
+// index i updates node i and books segment i (both only read `from`).
+void explicit_step(const Backend& backend, ExplicitOperator op, Segments g, const double* from,
+                   double* to, double dt) {
+  const std::size_t count = op.n > g.count ? op.n : g.count;
+  forall(backend, count, [=] COSIM_LAMBDA(std::size_t i) {
+    if (i < g.count) g.heat[i] += dt * segment_heat_rate(g.terms + 7 * i, from[g.a[i]], from[g.b[i]]);
+    if (i >= op.n) return;
+    if (op.dirichlet[i]) {
+      to[i] = op.dirichlet_temperature[i];
       return;
     }
-    double flux = F[i];
-    for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) flux -= A[k] * from[col[k]];
-    to[i] = from[i] + dt * flux / m[i];
+    double flux = op.load[i];
+    for (std::int32_t k = op.row_start[i]; k < op.row_start[i + 1]; ++k)
+      flux -= op.values[k] * from[op.column[k]];
+    to[i] = from[i] + dt * flux / op.lumped_mass[i];
   });
 }
 
@@ -114,15 +131,18 @@ struct ThermalSolver::State {
   }
 #endif
 
+  thermal_detail::Segments segment_view() {
+    return {segments, segment_terms.data(), segment_a.data(), segment_b.data(), segment_heat.data()};
+  }
   void accumulate_heat(const double* T, double weight) {
-    thermal_detail::accumulate_heat(backend, segments, segment_terms.data(), segment_a.data(),
-                                    segment_b.data(), segment_heat.data(), T, weight);
+    thermal_detail::accumulate_heat(backend, segment_view(), T, weight);
   }
   void explicit_step(const double* from, double* to, double dt) {
-    accumulate_heat(from, dt);
-    thermal_detail::explicit_step(backend, n, row_start.data(), column.data(),
-                                  operator_values.data(), lumped_mass.data(), load.data(),
-                                  dirichlet_temperature.data(), dirichlet.data(), from, to, dt);
+    const thermal_detail::ExplicitOperator op{n, row_start.data(), column.data(),
+                                              operator_values.data(), lumped_mass.data(),
+                                              load.data(), dirichlet_temperature.data(),
+                                              dirichlet.data()};
+    thermal_detail::explicit_step(backend, op, segment_view(), from, to, dt);
   }
 };
 
