@@ -1,4 +1,13 @@
 // Preconditioned CG with device-resident scalars and a fixed-order reduction (see pcg.hpp).
+//
+// One iteration is three launches (plus one per extra reduction level on large meshes):
+//   1. q = A p, partial sums of p . q                                  -> partials_a
+//   2. every thread finishes p . q itself (same order everywhere), alpha = r.z / p.q;
+//      x += alpha p, r -= alpha q, z = D^-1 r, partial sums of r.z, r.r -> partials_b
+//   3. every thread finishes r.z, r.r itself, beta = r.z_new / r.z; p = z + beta p
+// Because kernel 3 reads r.z and the convergence flag of the iteration before while thread 0
+// writes this iteration's, those two live in two slots used alternately (parity of the
+// iteration within a batch; batches have an even length, so each batch starts on slot 0).
 #include "cosim/fem/pcg.hpp"
 
 #include <cmath>
@@ -16,20 +25,21 @@
 namespace cosim::fem {
 
 namespace pcg_detail {
-// Elements (or pairs of partials) summed by one thread; the last level is summed by one thread.
+// Elements (or pairs of partials) summed by one thread; the last level is summed by each thread
+// of the kernel that needs the total.
 constexpr std::size_t chunk = 16;
 constexpr std::size_t last_level_max = 512;
 
 // Scalars kept on the device.
 enum Scalar : int {
-  rz,  // r . z of the current iterate
-  pq,  // p . A p
+  rz_slot = 0,         // r . z of the current iterate, slots 0 and 1
+  converged_slot = 2,  // 1 once r . r <= threshold (or frozen), slots 2 and 3
+  pq = 4,              // p . A p (for inspection)
   alpha,
   beta,
   rr,          // r . r
   bb,          // b . b
   threshold,   // tolerance^2 b . b
-  converged,   // 1 once r . r <= threshold
   iterations,  // iterations that changed x
   scalar_count
 };
@@ -41,16 +51,26 @@ struct View {
   const std::int32_t* row_start;
   const std::int32_t* column;
   std::size_t n;
-  double *r, *z, *p, *q, *partials, *scalars;
+  double *r, *z, *p, *q, *partials_a, *partials_b, *scalars;
   const std::size_t* level_offset;
   const std::size_t* level_size;
   std::size_t levels;
+  const double* last_level(const double* partials) const {
+    return partials + 2 * level_offset[levels - 1];
+  }
+  std::size_t last_size() const { return level_size[levels - 1]; }
 };
 
-void reduce_levels(const View& v);
+void reduce_levels(const View& v, double* partials);
 void initialise(const View& v, const double* values, const double* inverse_diagonal,
                 const double* b, double* x, double tolerance);
-void iterate(const View& v, const double* values, const double* inverse_diagonal, double* x);
+void iterate(const View& v, const double* values, const double* inverse_diagonal, double* x,
+             int parity);
+
+// The end of a chunk of `chunk` items starting at c * chunk, within n.
+COSIM_HD inline std::size_t chunk_end(std::size_t c, std::size_t n) {
+  return (c + 1) * chunk < n ? (c + 1) * chunk : n;
+}
 }  // namespace pcg_detail
 
 using namespace pcg_detail;
@@ -91,7 +111,9 @@ PcgSolver::PcgSolver(const Backend& backend, const std::int32_t* row_start,
     level_offset_.push_back(offset);
     level_size_.push_back(size);
   }
-  partials_ = DeviceArray<double>(backend, 2 * (offset + size));
+  partials_a_ = DeviceArray<double>(backend, 2 * (offset + size));
+  partials_b_ = DeviceArray<double>(backend, 2 * (offset + size));
+  if (check_every_ % 2 != 0) ++check_every_;  // batches of even length (see the slots above)
 }
 
 PcgSolver::~PcgSolver() = default;
@@ -105,23 +127,23 @@ PcgSolver::View PcgSolver::view() {
           z_.data(),
           p_.data(),
           q_.data(),
-          partials_.data(),
+          partials_a_.data(),
+          partials_b_.data(),
           scalars_.data(),
           level_offset_.data(),
           level_size_.data(),
           level_offset_.size()};
 }
 
-// Sums the pairs of level 0 down to the last level (which the scalar kernels finish).
-void pcg_detail::reduce_levels(const View& v) {
+// Sums the pairs of level 0 down to the last level (which the next kernel's threads finish).
+void pcg_detail::reduce_levels(const View& v, double* partials) {
   for (std::size_t level = 1; level < v.levels; ++level) {
-    const double* in = v.partials + 2 * v.level_offset[level - 1];
-    double* out = v.partials + 2 * v.level_offset[level];
+    const double* in = partials + 2 * v.level_offset[level - 1];
+    double* out = partials + 2 * v.level_offset[level];
     const std::size_t in_size = v.level_size[level - 1];
     forall(v.backend, v.level_size[level], [=] COSIM_LAMBDA(std::size_t c) {
       double s0 = 0, s1 = 0;
-      const std::size_t end = (c + 1) * chunk < in_size ? (c + 1) * chunk : in_size;
-      for (std::size_t k = c * chunk; k < end; ++k) {
+      for (std::size_t k = c * chunk; k < chunk_end(c, in_size); ++k) {
         s0 += in[2 * k];
         s1 += in[2 * k + 1];
       }
@@ -134,15 +156,14 @@ void pcg_detail::reduce_levels(const View& v) {
 void pcg_detail::initialise(const View& v, const double* values, const double* inverse_diagonal,
                             const double* b, double* x, double tolerance) {
   const std::int32_t *row_start = v.row_start, *column = v.column;
-  double *r = v.r, *z = v.z, *p = v.p, *partials = v.partials, *s = v.scalars;
+  double *r = v.r, *z = v.z, *p = v.p, *partials = v.partials_a, *s = v.scalars;
   const std::size_t n = v.n;
-  const double* last = partials + 2 * v.level_offset[v.levels - 1];
-  const std::size_t last_size = v.level_size[v.levels - 1];
-  // r = b - A x, z = D^-1 r, p = z; partial sums of r.r and b.b.
+  const double* last = v.last_level(partials);
+  const std::size_t last_size = v.last_size();
+  // r = b - A x, z = D^-1 r, p = z; partial sums of r.r, b.b.
   forall(v.backend, v.level_size[0], [=] COSIM_LAMBDA(std::size_t c) {
     double s0 = 0, s1 = 0;
-    const std::size_t end = (c + 1) * chunk < n ? (c + 1) * chunk : n;
-    for (std::size_t i = c * chunk; i < end; ++i) {
+    for (std::size_t i = c * chunk; i < chunk_end(c, n); ++i) {
       double ax = 0;
       for (std::int32_t k = row_start[i]; k < row_start[i + 1]; ++k) ax += values[k] * x[column[k]];
       r[i] = b[i] - ax;
@@ -154,7 +175,7 @@ void pcg_detail::initialise(const View& v, const double* values, const double* i
     partials[2 * c] = s0;
     partials[2 * c + 1] = s1;
   });
-  reduce_levels(v);
+  reduce_levels(v, partials);
   forall(v.backend, 1, [=] COSIM_LAMBDA(std::size_t) {
     double s0 = 0, s1 = 0;
     for (std::size_t k = 0; k < last_size; ++k) {
@@ -164,88 +185,89 @@ void pcg_detail::initialise(const View& v, const double* values, const double* i
     s[rr] = s0;
     s[bb] = s1;
     s[threshold] = tolerance * tolerance * s1;
-    s[converged] = s0 <= s[threshold] ? 1 : 0;
+    s[converged_slot] = s0 <= s[threshold] ? 1 : 0;
     s[iterations] = 0;
   });
-  // r . z
+  // r . z into slot 0.
   forall(v.backend, v.level_size[0], [=] COSIM_LAMBDA(std::size_t c) {
     double s0 = 0;
-    const std::size_t end = (c + 1) * chunk < n ? (c + 1) * chunk : n;
-    for (std::size_t i = c * chunk; i < end; ++i) s0 += r[i] * z[i];
+    for (std::size_t i = c * chunk; i < chunk_end(c, n); ++i) s0 += r[i] * z[i];
     partials[2 * c] = s0;
     partials[2 * c + 1] = 0;
   });
-  reduce_levels(v);
+  reduce_levels(v, partials);
   forall(v.backend, 1, [=] COSIM_LAMBDA(std::size_t) {
     double s0 = 0;
     for (std::size_t k = 0; k < last_size; ++k) s0 += last[2 * k];
-    s[rz] = s0;
+    s[rz_slot] = s0;
   });
 }
 
 void pcg_detail::iterate(const View& v, const double* values, const double* inverse_diagonal,
-                         double* x) {
+                         double* x, int parity) {
   const std::int32_t *row_start = v.row_start, *column = v.column;
-  double *r = v.r, *z = v.z, *p = v.p, *q = v.q, *partials = v.partials, *s = v.scalars;
+  double *r = v.r, *z = v.z, *p = v.p, *q = v.q, *s = v.scalars;
+  double *partials_a = v.partials_a, *partials_b = v.partials_b;
   const std::size_t n = v.n;
-  const double* last = partials + 2 * v.level_offset[v.levels - 1];
-  const std::size_t last_size = v.level_size[v.levels - 1];
-  // q = A p and p . q.
+  const double* last_a = v.last_level(partials_a);
+  const double* last_b = v.last_level(partials_b);
+  const std::size_t last_size = v.last_size();
+  const int before = parity, after = 1 - parity;  // slots of the iteration before and this one
+  // 1. q = A p and partial sums of p . q.
   forall(v.backend, v.level_size[0], [=] COSIM_LAMBDA(std::size_t c) {
     double s0 = 0;
-    const std::size_t end = (c + 1) * chunk < n ? (c + 1) * chunk : n;
-    for (std::size_t i = c * chunk; i < end; ++i) {
+    for (std::size_t i = c * chunk; i < chunk_end(c, n); ++i) {
       double ap = 0;
       for (std::int32_t k = row_start[i]; k < row_start[i + 1]; ++k) ap += values[k] * p[column[k]];
       q[i] = ap;
       s0 += p[i] * ap;
     }
-    partials[2 * c] = s0;
-    partials[2 * c + 1] = 0;
+    partials_a[2 * c] = s0;
+    partials_a[2 * c + 1] = 0;
   });
-  reduce_levels(v);
-  forall(v.backend, 1, [=] COSIM_LAMBDA(std::size_t) {
-    double s0 = 0;
-    for (std::size_t k = 0; k < last_size; ++k) s0 += last[2 * k];
-    s[pq] = s0;
-    // A converged (or broken-down) solve is frozen: the iterations left in the batch change
-    // nothing.
-    s[alpha] = (s[converged] != 0 || !(s0 > 0)) ? 0.0 : s[rz] / s0;
-  });
-  // x += alpha p, r -= alpha q, z = D^-1 r; r . z and r . r.
+  reduce_levels(v, partials_a);
+  // 2. alpha (each thread sums the same partials in the same order); x, r, z; r.z and r.r.
   forall(v.backend, v.level_size[0], [=] COSIM_LAMBDA(std::size_t c) {
-    const double a = s[alpha];
+    double p_dot_q = 0;
+    for (std::size_t k = 0; k < last_size; ++k) p_dot_q += last_a[2 * k];
+    // A converged (or broken-down) solve is frozen: the iterations left in the batch change nothing.
+    const double a = (s[converged_slot + before] != 0 || !(p_dot_q > 0)) ? 0.0 : s[rz_slot + before] / p_dot_q;
+    if (c == 0) {
+      s[pq] = p_dot_q;
+      s[alpha] = a;
+    }
     double s0 = 0, s1 = 0;
-    const std::size_t end = (c + 1) * chunk < n ? (c + 1) * chunk : n;
-    for (std::size_t i = c * chunk; i < end; ++i) {
+    for (std::size_t i = c * chunk; i < chunk_end(c, n); ++i) {
       x[i] += a * p[i];
       r[i] -= a * q[i];
       z[i] = inverse_diagonal[i] * r[i];
       s0 += r[i] * z[i];
       s1 += r[i] * r[i];
     }
-    partials[2 * c] = s0;
-    partials[2 * c + 1] = s1;
+    partials_b[2 * c] = s0;
+    partials_b[2 * c + 1] = s1;
   });
-  reduce_levels(v);
-  forall(v.backend, 1, [=] COSIM_LAMBDA(std::size_t) {
-    double s0 = 0, s1 = 0;
+  reduce_levels(v, partials_b);
+  // 3. beta and the convergence test (each thread alike; thread 0 records them); p = z + beta p.
+  forall(v.backend, v.level_size[0], [=] COSIM_LAMBDA(std::size_t c) {
+    double r_dot_z = 0, r_dot_r = 0;
     for (std::size_t k = 0; k < last_size; ++k) {
-      s0 += last[2 * k];
-      s1 += last[2 * k + 1];
+      r_dot_z += last_b[2 * k];
+      r_dot_r += last_b[2 * k + 1];
     }
-    if (s[converged] != 0 || s[alpha] == 0.0) {
-      s[beta] = 0;
-      s[converged] = 1;
-      return;
+    const bool frozen = s[converged_slot + before] != 0 || s[alpha] == 0.0;
+    const double b = frozen ? 0.0 : r_dot_z / s[rz_slot + before];
+    if (c == 0) {
+      s[beta] = b;
+      s[rz_slot + after] = frozen ? s[rz_slot + before] : r_dot_z;
+      s[converged_slot + after] = (frozen || r_dot_r <= s[threshold]) ? 1 : 0;
+      if (!frozen) {
+        s[rr] = r_dot_r;
+        s[iterations] += 1;
+      }
     }
-    s[iterations] += 1;
-    s[rr] = s1;
-    s[beta] = s0 / s[rz];
-    s[rz] = s0;
-    if (s1 <= s[threshold]) s[converged] = 1;
+    for (std::size_t i = c * chunk; i < chunk_end(c, n); ++i) p[i] = z[i] + b * p[i];
   });
-  forall(v.backend, n, [=] COSIM_LAMBDA(std::size_t i) { p[i] = z[i] + s[beta] * p[i]; });
 }
 
 PcgResult PcgSolver::solve(const double* values, const double* inverse_diagonal, const double* b,
@@ -264,7 +286,7 @@ PcgResult PcgSolver::solve(const double* values, const double* inverse_diagonal,
         g.exec = nullptr;
         cudaGraph_t graph = nullptr;
         COSIM_CUDA_CHECK(cudaStreamBeginCapture(stream, cudaStreamCaptureModeThreadLocal));
-        for (int k = 0; k < check_every_; ++k) iterate(v, values, inverse_diagonal, x);
+        for (int k = 0; k < check_every_; ++k) iterate(v, values, inverse_diagonal, x, k % 2);
         COSIM_CUDA_CHECK(cudaStreamEndCapture(stream, &graph));
         COSIM_CUDA_CHECK(cudaGraphInstantiate(&g.exec, graph, 0));
         COSIM_CUDA_CHECK(cudaGraphDestroy(graph));
@@ -277,12 +299,12 @@ PcgResult PcgSolver::solve(const double* values, const double* inverse_diagonal,
     }
 #endif
     if (!launched)
-      for (int k = 0; k < check_every_; ++k) iterate(v, values, inverse_diagonal, x);
+      for (int k = 0; k < check_every_; ++k) iterate(v, values, inverse_diagonal, x, k % 2);
     done += check_every_;
     scalars_.copy_to_host(std::span<double>(host, scalar_count));
-    if (host[converged] != 0 || done >= max_iterations) {
+    if (host[converged_slot] != 0 || done >= max_iterations) {
       const double relative = host[bb] > 0 ? std::sqrt(host[rr] / host[bb]) : std::sqrt(host[rr]);
-      if (host[converged] == 0 || !(host[rr] <= host[threshold]))
+      if (host[converged_slot] == 0 || !(host[rr] <= host[threshold]))
         throw NumericalError(
             "conjugate gradients did not converge: relative residual " + std::to_string(relative) +
             " after " + std::to_string(int(host[iterations])) + " iterations (tolerance " +

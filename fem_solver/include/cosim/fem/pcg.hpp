@@ -48,7 +48,9 @@ class PcgSolver {
   int check_every_;
   bool use_graphs_;
   DeviceArray<double> r_, z_, p_, q_;
-  DeviceArray<double> partials_;  // pairs of partial sums, all reduction levels one after another
+  // Pairs of partial sums, all reduction levels one after another; two buffers, so a kernel
+  // can finish one reduction while it starts the next.
+  DeviceArray<double> partials_a_, partials_b_;
   std::vector<std::size_t> level_offset_, level_size_;  // in pairs
   DeviceArray<double> scalars_;
   struct Graph;
