@@ -8,6 +8,8 @@
 // Because kernel 3 reads r.z and the convergence flag of the iteration before while thread 0
 // writes this iteration's, those two live in two slots used alternately (parity of the
 // iteration within a batch; batches have an even length, so each batch starts on slot 0).
+// On the CPU the totals of 2 and 3 are finished first by a one-thread loop instead (a launch
+// is cheap there, a redundant sum per chunk is not); the order of summation is the same.
 #include "cosim/fem/pcg.hpp"
 
 #include <cmath>
@@ -41,6 +43,8 @@ enum Scalar : int {
   bb,          // b . b
   threshold,   // tolerance^2 b . b
   iterations,  // iterations that changed x
+  rz_total,    // r . z and r . r of this iteration, when one thread finishes the sums (CPU)
+  rr_total,
   scalar_count
 };
 
@@ -55,6 +59,9 @@ struct View {
   const std::size_t* level_offset;
   const std::size_t* level_size;
   std::size_t levels;
+  // GPU: every thread of a kernel finishes the sums it needs (no extra launch); CPU: one
+  // single-thread loop does it first (redundant sums would cost the CPU, launches do not).
+  bool each_thread_finishes;
   const double* last_level(const double* partials) const {
     return partials + 2 * level_offset[levels - 1];
   }
@@ -66,6 +73,16 @@ void initialise(const View& v, const double* values, const double* inverse_diago
                 const double* b, double* x, double tolerance);
 void iterate(const View& v, const double* values, const double* inverse_diagonal, double* x,
              int parity);
+
+// Sums `size` pairs in order.
+COSIM_HD inline void sum_pairs(const double* pairs, std::size_t size, double& first, double& second) {
+  first = 0;
+  second = 0;
+  for (std::size_t k = 0; k < size; ++k) {
+    first += pairs[2 * k];
+    second += pairs[2 * k + 1];
+  }
+}
 
 // The end of a chunk of `chunk` items starting at c * chunk, within n.
 COSIM_HD inline std::size_t chunk_end(std::size_t c, std::size_t n) {
@@ -132,7 +149,8 @@ PcgSolver::View PcgSolver::view() {
           scalars_.data(),
           level_offset_.data(),
           level_size_.data(),
-          level_offset_.size()};
+          level_offset_.size(),
+          backend_.is_cuda()};
 }
 
 // Sums the pairs of level 0 down to the last level (which the next kernel's threads finish).
@@ -226,14 +244,23 @@ void pcg_detail::iterate(const View& v, const double* values, const double* inve
     partials_a[2 * c + 1] = 0;
   });
   reduce_levels(v, partials_a);
+  const bool each = v.each_thread_finishes;
+  if (!each)
+    forall(v.backend, 1, [=] COSIM_LAMBDA(std::size_t) {
+      double unused;
+      sum_pairs(last_a, last_size, s[pq], unused);
+    });
   // 2. alpha (each thread sums the same partials in the same order); x, r, z; r.z and r.r.
   forall(v.backend, v.level_size[0], [=] COSIM_LAMBDA(std::size_t c) {
-    double p_dot_q = 0;
-    for (std::size_t k = 0; k < last_size; ++k) p_dot_q += last_a[2 * k];
+    double p_dot_q = 0, unused;
+    if (each)
+      sum_pairs(last_a, last_size, p_dot_q, unused);
+    else
+      p_dot_q = s[pq];
     // A converged (or broken-down) solve is frozen: the iterations left in the batch change nothing.
     const double a = (s[converged_slot + before] != 0 || !(p_dot_q > 0)) ? 0.0 : s[rz_slot + before] / p_dot_q;
     if (c == 0) {
-      s[pq] = p_dot_q;
+      if (each) s[pq] = p_dot_q;
       s[alpha] = a;
     }
     double s0 = 0, s1 = 0;
@@ -248,12 +275,18 @@ void pcg_detail::iterate(const View& v, const double* values, const double* inve
     partials_b[2 * c + 1] = s1;
   });
   reduce_levels(v, partials_b);
+  if (!each)
+    forall(v.backend, 1, [=] COSIM_LAMBDA(std::size_t) {
+      sum_pairs(last_b, last_size, s[rz_total], s[rr_total]);
+    });
   // 3. beta and the convergence test (each thread alike; thread 0 records them); p = z + beta p.
   forall(v.backend, v.level_size[0], [=] COSIM_LAMBDA(std::size_t c) {
     double r_dot_z = 0, r_dot_r = 0;
-    for (std::size_t k = 0; k < last_size; ++k) {
-      r_dot_z += last_b[2 * k];
-      r_dot_r += last_b[2 * k + 1];
+    if (each) {
+      sum_pairs(last_b, last_size, r_dot_z, r_dot_r);
+    } else {
+      r_dot_z = s[rz_total];
+      r_dot_r = s[rr_total];
     }
     const bool frozen = s[converged_slot + before] != 0 || s[alpha] == 0.0;
     const double b = frozen ? 0.0 : r_dot_z / s[rz_slot + before];
