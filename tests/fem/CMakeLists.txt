@@ -10,8 +10,9 @@ cosim_add_test(NAME fem_tests LABEL fem
 
 cosim_add_test(NAME fem_cli_tests LABEL fem
   SOURCES test_cli.cpp
-  LIBRARIES nlohmann_json::nlohmann_json)
-target_compile_definitions(fem_cli_tests PRIVATE FEM_SOLVER_PATH="$<TARGET_FILE:fem_solver>")
+  LIBRARIES cosim_fem nlohmann_json::nlohmann_json)
+target_compile_definitions(fem_cli_tests PRIVATE FEM_SOLVER_PATH="$<TARGET_FILE:fem_solver>"
+                                                 COSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(fem_cli_tests fem_solver)
 
 cosim_add_test(NAME fem_partner_tests LABEL fem

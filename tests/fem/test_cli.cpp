@@ -11,6 +11,9 @@
 #include <sstream>
 #include <string>
 
+#include "cosim/core/scene.hpp"
+#include "cosim/fem/fem_config.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -120,4 +123,19 @@ TEST(FemSolverCli, StandaloneRunWritesTheOutputs) {
   std::string header;
   std::getline(probes, header);
   EXPECT_EQ(header, "time [s],rake_50um [K],peak_tool_temperature [K]");
+}
+
+TEST(FemSolverCli, ShippedScenesAreValid) {
+  // The standalone scene runs (shortened); the partner scene reads without error.
+  if (!have_gmsh()) GTEST_SKIP() << "gmsh not installed";
+  const fs::path out = scratch() / "ibvp";
+  const ProcessResult r = run("--scene " + std::string(COSIM_SOURCE_DIR) +
+                              "/launch/scenes/fem_ibvp.toml --set fem.end_time=1e-6 --out " +
+                              out.string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  const cosim::Scene partner =
+      cosim::Scene::from_file(std::string(COSIM_SOURCE_DIR) + "/launch/scenes/fem_partner.toml");
+  const cosim::fem::FemConfig config = cosim::fem::read_fem_config(partner);
+  EXPECT_EQ(config.time.scheme, cosim::fem::TimeScheme::backward_euler);
 }
