@@ -75,7 +75,8 @@ void iterate(const View& v, const double* values, const double* inverse_diagonal
              int parity);
 
 // Sums `size` pairs in order.
-COSIM_HD inline void sum_pairs(const double* pairs, std::size_t size, double& first, double& second) {
+COSIM_HD inline void sum_pairs(const double* pairs, std::size_t size, double& first,
+                               double& second) {
   first = 0;
   second = 0;
   for (std::size_t k = 0; k < size; ++k) {
@@ -257,8 +258,10 @@ void pcg_detail::iterate(const View& v, const double* values, const double* inve
       sum_pairs(last_a, last_size, p_dot_q, unused);
     else
       p_dot_q = s[pq];
-    // A converged (or broken-down) solve is frozen: the iterations left in the batch change nothing.
-    const double a = (s[converged_slot + before] != 0 || !(p_dot_q > 0)) ? 0.0 : s[rz_slot + before] / p_dot_q;
+    // A converged (or broken-down) solve is frozen: the iterations left in the batch change
+    // nothing.
+    const double a =
+        (s[converged_slot + before] != 0 || !(p_dot_q > 0)) ? 0.0 : s[rz_slot + before] / p_dot_q;
     if (c == 0) {
       if (each) s[pq] = p_dot_q;
       s[alpha] = a;

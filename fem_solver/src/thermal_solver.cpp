@@ -82,7 +82,8 @@ void explicit_step(const Backend& backend, ExplicitOperator op, Segments g, cons
                    double* to, double dt) {
   const std::size_t count = op.n > g.count ? op.n : g.count;
   forall(backend, count, [=] COSIM_LAMBDA(std::size_t i) {
-    if (i < g.count) g.heat[i] += dt * segment_heat_rate(g.terms + 7 * i, from[g.a[i]], from[g.b[i]]);
+    if (i < g.count)
+      g.heat[i] += dt * segment_heat_rate(g.terms + 7 * i, from[g.a[i]], from[g.b[i]]);
     if (i >= op.n) return;
     if (op.dirichlet[i]) {
       to[i] = op.dirichlet_temperature[i];
@@ -132,15 +133,20 @@ struct ThermalSolver::State {
 #endif
 
   thermal_detail::Segments segment_view() {
-    return {segments, segment_terms.data(), segment_a.data(), segment_b.data(), segment_heat.data()};
+    return {segments, segment_terms.data(), segment_a.data(), segment_b.data(),
+            segment_heat.data()};
   }
   void accumulate_heat(const double* T, double weight) {
     thermal_detail::accumulate_heat(backend, segment_view(), T, weight);
   }
   void explicit_step(const double* from, double* to, double dt) {
-    const thermal_detail::ExplicitOperator op{n, row_start.data(), column.data(),
-                                              operator_values.data(), lumped_mass.data(),
-                                              load.data(), dirichlet_temperature.data(),
+    const thermal_detail::ExplicitOperator op{n,
+                                              row_start.data(),
+                                              column.data(),
+                                              operator_values.data(),
+                                              lumped_mass.data(),
+                                              load.data(),
+                                              dirichlet_temperature.data(),
                                               dirichlet.data()};
     thermal_detail::explicit_step(backend, op, segment_view(), from, to, dt);
   }

@@ -8,6 +8,9 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "cosim/core/backend.hpp"
+#include "cosim/fem/thermal_solver.hpp"
+
 namespace cosim::fem::testing {
 
 namespace {
@@ -53,6 +56,14 @@ Case make_case(TriangleMesh mesh, const ThermalMaterial& material,
   c.system = assemble(c.mesh, material, dirichlet_groups, dirichlet_temperature, faces);
   c.interface = make_interface(c.mesh, c.system.pattern, contact_groups);
   return c;
+}
+
+double explicit_bound(const Case& c, const coupling::WorkpieceToTool& data) {
+  const TimeOptions probe{TimeScheme::forward_euler, MassMatrix::lumped, LinearSolverKind::cg,
+                          1e-300};
+  ThermalSolver solver(Backend::cpu(), c.mesh, c.system, c.interface, probe, 300);
+  solver.set_interface_data(data);
+  return solver.explicit_stability_bound();
 }
 
 double l2_error(const TriangleMesh& mesh, const std::vector<double>& nodal, const Field& exact) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "cosim/coupling/interface_data.hpp"
 #include "cosim/fem/assembly.hpp"
 #include "cosim/fem/mesh.hpp"
 
@@ -26,6 +27,9 @@ Case make_case(TriangleMesh mesh, const ThermalMaterial& material,
                const std::vector<std::string>& contact,
                const std::vector<std::string>& convection = {}, double coefficient = 0,
                double ambient = 0);
+
+// The solver's forward-Euler stability bound [s] for the case with this interface data.
+double explicit_bound(const Case& c, const coupling::WorkpieceToTool& data);
 
 using Field = std::function<double(double x, double y)>;
 

@@ -129,9 +129,9 @@ TEST(FemSolverCli, ShippedScenesAreValid) {
   // The standalone scene runs (shortened); the partner scene reads without error.
   if (!have_gmsh()) GTEST_SKIP() << "gmsh not installed";
   const fs::path out = scratch() / "ibvp";
-  const ProcessResult r = run("--scene " + std::string(COSIM_SOURCE_DIR) +
-                              "/launch/scenes/fem_ibvp.toml --set fem.end_time=1e-6 --out " +
-                              out.string());
+  const ProcessResult r =
+      run("--scene " + std::string(COSIM_SOURCE_DIR) +
+          "/launch/scenes/fem_ibvp.toml --set fem.end_time=1e-6 --out " + out.string());
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(fs::exists(out / "summary.json"));
   const cosim::Scene partner =

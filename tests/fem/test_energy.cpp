@@ -58,16 +58,8 @@ TEST_P(EnergyBalance, StoredHeatEqualsContactHeat) {
   if (GetParam() == TimeScheme::forward_euler) options.mass = MassMatrix::lumped;
   if (GetParam() == TimeScheme::backward_euler) options.solver = LinearSolverKind::direct;
   options.cg_tolerance = 1e-15;
-  {
-    TimeOptions probe_options = options;
-    probe_options.scheme = TimeScheme::forward_euler;
-    probe_options.time_step = 1e-15;
-    ThermalSolver probe(cosim::Backend::cpu(), c.mesh, c.system, c.interface, probe_options,
-                        start_temperature);
-    probe.set_interface_data(data);
-    options.time_step =
-        0.9 * probe.explicit_stability_bound() * (GetParam() == TimeScheme::forward_euler ? 1 : 20);
-  }
+  options.time_step =
+      0.9 * explicit_bound(c, data) * (GetParam() == TimeScheme::forward_euler ? 1 : 20);
   ThermalSolver solver(cosim::Backend::cpu(), c.mesh, c.system, c.interface, options,
                        start_temperature);
   solver.set_interface_data(data);

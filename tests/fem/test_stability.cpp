@@ -87,10 +87,7 @@ double power_iteration_limit(const Case& c, const cosim::coupling::WorkpieceToTo
 TEST(Stability, ExplicitAboveTheBoundIsRefusedWithTheBound) {
   const Case c = plate();
   const auto data = lumped_contact(c, 1e7);
-  ThermalSolver probe(cosim::Backend::cpu(), c.mesh, c.system, c.interface, explicit_options(1e-12),
-                      cold);
-  probe.set_interface_data(data);
-  const double bound = probe.explicit_stability_bound();
+  const double bound = explicit_bound(c, data);
   const double limit = power_iteration_limit(c, data);
   std::printf("forward-Euler bound %.6g s, power-iteration limit %.6g s\n", bound, limit);
   EXPECT_LE(bound, limit * (1 + 1e-9)) << "the bound must be safe";
@@ -122,10 +119,7 @@ class ImplicitMaximumPrinciple : public ::testing::TestWithParam<LinearSolverKin
 TEST_P(ImplicitMaximumPrinciple, BackwardEulerAt1000TimesTheBoundStaysWithinTheData) {
   const Case c = plate();
   const auto data = lumped_contact(c, 1e7);
-  ThermalSolver probe(cosim::Backend::cpu(), c.mesh, c.system, c.interface, explicit_options(1e-12),
-                      cold);
-  probe.set_interface_data(data);
-  const double dt = 1000 * probe.explicit_stability_bound();
+  const double dt = 1000 * explicit_bound(c, data);
   TimeOptions options{TimeScheme::backward_euler, MassMatrix::lumped, GetParam(), dt};
   options.cg_tolerance = 1e-14;
   ThermalSolver solver(cosim::Backend::cpu(), c.mesh, c.system, c.interface, options, cold);
