@@ -1,0 +1,15 @@
+# Benchmarks (not run by ctest): each prints its results with units and the device name.
+# Results go into docs/benchmarks.md with the command, the machine and the date.
+
+# cosim_add_benchmark(NAME name SOURCES ... [KERNEL_SOURCES ...] [LIBRARIES ...])
+function(cosim_add_benchmark)
+  cmake_parse_arguments(B "" "NAME" "SOURCES;KERNEL_SOURCES;LIBRARIES" ${ARGN})
+  add_executable(${B_NAME} ${B_SOURCES} ${B_KERNEL_SOURCES})
+  if(B_KERNEL_SOURCES)
+    cosim_kernel_sources(${B_KERNEL_SOURCES})
+  endif()
+  cosim_target_defaults(${B_NAME})
+  target_link_libraries(${B_NAME} PRIVATE cosim_core ${B_LIBRARIES})
+endfunction()
+
+cosim_add_benchmark(NAME bench_primitives KERNEL_SOURCES bench_primitives.cpp)
