@@ -39,7 +39,8 @@ std::string Range::describe() const {
 struct Scene::State {
   std::string source_name;
   toml::table root;
-  mutable std::set<std::string> read_keys;  // full dotted paths that the program asked for
+  mutable std::set<std::string> read_keys;     // full dotted paths that the program asked for
+  mutable std::set<std::string> skipped_keys;  // subtrees that belong to another program
 };
 
 Scene::Scene() : state_(std::make_unique<State>()) {}
@@ -108,8 +109,8 @@ void Scene::apply_override(std::string_view assignment) {
 
 namespace {
 void collect_unread(const toml::table& table, const std::string& prefix,
-                    const std::set<std::string>& read, const std::string& file,
-                    std::vector<std::string>& problems) {
+                    const std::set<std::string>& read, const std::set<std::string>& skipped,
+                    const std::string& file, std::vector<std::string>& problems) {
   for (const auto& [key, node] : table) {
     const std::string full = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
     if (!read.count(full)) {
@@ -118,11 +119,12 @@ void collect_unread(const toml::table& table, const std::string& prefix,
                          ": unknown key '" + full + "'");
       continue;
     }
-    if (const auto* sub = node.as_table()) collect_unread(*sub, full, read, file, problems);
+    if (skipped.count(full)) continue;
+    if (const auto* sub = node.as_table()) collect_unread(*sub, full, read, skipped, file, problems);
     if (const auto* array = node.as_array()) {
       for (std::size_t i = 0; i < array->size(); ++i)
         if (const auto* element = array->get(i)->as_table())
-          collect_unread(*element, full + "[" + std::to_string(i) + "]", read, file, problems);
+          collect_unread(*element, full + "[" + std::to_string(i) + "]", read, skipped, file, problems);
     }
   }
 }
@@ -130,7 +132,8 @@ void collect_unread(const toml::table& table, const std::string& prefix,
 
 void Scene::check_all_keys_known() const {
   std::vector<std::string> problems;
-  collect_unread(state_->root, "", state_->read_keys, state_->source_name, problems);
+  collect_unread(state_->root, "", state_->read_keys, state_->skipped_keys, state_->source_name,
+                 problems);
   if (problems.empty()) return;
   std::string message;
   for (const auto& problem : problems) message += (message.empty() ? "" : "\n") + problem;
@@ -342,6 +345,11 @@ std::vector<SceneSection> SceneSection::sections(std::string_view key) const {
     result.push_back(SceneSection(scene_, table, full_key(key) + "[" + std::to_string(i) + "]"));
   }
   return result;
+}
+
+void SceneSection::skip(std::string_view key) const {
+  mark(key);
+  scene_->state_->skipped_keys.insert(full_key(key));
 }
 
 std::vector<std::string> SceneSection::keys() const {

@@ -67,6 +67,16 @@ TEST(Scene, UnknownKeysAreRejectedWithTheirLines) {
   EXPECT_NE(message.find("unknown key 'probe'"), std::string::npos) << message;
 }
 
+TEST(Scene, SkippedSectionsBelongToThePartner) {
+  Scene scene = Scene::from_string("[fem]\ndt = 1\n[fem.mesh]\nsize = 2\n[sph]\ndx = 1\ntypo = 3\n", "pair.toml");
+  const auto root = scene.root();
+  root.skip("fem");
+  root.section("sph").number("dx", "m", Range::positive());
+  const auto message = error_of([&] { scene.check_all_keys_known(); });
+  EXPECT_NE(message.find("pair.toml:7: unknown key 'sph.typo'"), std::string::npos) << message;
+  EXPECT_EQ(message.find("fem"), std::string::npos) << message;
+}
+
 TEST(Scene, WrongTypesAndBadChoicesAreErrors) {
   Scene scene = Scene::from_string("a = \"x\"\nb = 1.5\nc = \"implicit\"\n", "t.toml");
   const auto root = scene.root();

@@ -56,6 +56,9 @@ class SceneSection {
   std::optional<SceneSection> optional_section(std::string_view key) const;
   // An array of tables ([[probe]] ...).
   std::vector<SceneSection> sections(std::string_view key) const;
+  // Marks `key` and everything under it as known without reading it: for a section that belongs
+  // to the partner process (the FEM solver skips [sph], and the other way round).
+  void skip(std::string_view key) const;
   // The names of the keys of this table (for tables keyed by user-given names).
   std::vector<std::string> keys() const;
 
