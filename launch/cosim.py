@@ -1,0 +1,284 @@
+#!/usr/bin/env python3
+"""The launcher: starts the FEM side and the SPH side of a scene (or a mock in place of either)
+on a fresh private endpoint, shows progress, and stops both cleanly if either fails.
+
+Called by launch/cosim after the build. Exit codes are the project's: 0 success, 1 internal
+error, 2 bad input, 3 partner or protocol failure, 4 numerical failure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENES = ROOT / "launch" / "scenes"
+EXIT_INTERNAL, EXIT_BAD_INPUT, EXIT_PARTNER = 1, 2, 3
+
+# The FEM sides the launcher knows: name -> (executable, extra arguments).
+FEM_SIDES = {
+    "gpu": ("fem_solver", ["--backend", "cuda"]),
+    "cpu": ("fem_solver", ["--backend", "cpu"]),
+    "auto": ("fem_solver", ["--backend", "auto"]),
+    "mock": ("mock_fem", []),
+}
+SPH_SIDES = {
+    "solver": ("sph_solver", []),
+    "mock": ("mock_sph", []),
+}
+PROGRESS = re.compile(r"progress\s+(.*)$")
+KEY_VALUE = re.compile(r"(\w+)=(\S+)")
+
+
+class LaunchError(Exception):
+    def __init__(self, code: int, message: str):
+        super().__init__(message)
+        self.code = code
+
+
+def bin_dir() -> Path:
+    preset = os.environ.get("COSIM_PRESET", "release")
+    return Path(os.environ.get("COSIM_BIN", ROOT / "build" / preset / "bin"))
+
+
+def scene_path(name: str) -> Path:
+    path = Path(name)
+    if path.suffix == ".toml" and path.exists():
+        return path.resolve()
+    candidate = SCENES / f"{name}.toml"
+    if candidate.exists():
+        return candidate
+    known = ", ".join(sorted(p.stem for p in SCENES.glob("*.toml"))) or "(none)"
+    raise LaunchError(EXIT_BAD_INPUT, f"unknown scene '{name}': not a .toml file and not one of: {known}")
+
+
+def read_scene(path: Path) -> dict:
+    try:
+        with path.open("rb") as stream:
+            return tomllib.load(stream)
+    except tomllib.TOMLDecodeError as error:
+        raise LaunchError(EXIT_BAD_INPUT, f"{path}: {error}") from None
+
+
+def list_scenes() -> int:
+    for path in sorted(SCENES.glob("*.toml")):
+        try:
+            scene = read_scene(path)
+            description = scene.get("scene", {}).get("description", "(no description)")
+        except LaunchError as error:
+            description = f"(unreadable: {error})"
+        print(f"{path.stem:32s} {description}")
+    return 0
+
+
+@dataclass
+class Side:
+    """One process of the pair: its command, log file and state."""
+
+    name: str
+    command: list[str]
+    log_path: Path
+    process: subprocess.Popen | None = None
+    log: object = None
+    progress: dict = field(default_factory=dict)
+    log_offset: int = 0
+
+    def start(self) -> None:
+        self.log = self.log_path.open("w")
+        # A session of its own, so stopping it stops whatever it started too.
+        self.process = subprocess.Popen(self.command, stdout=self.log, stderr=subprocess.STDOUT,
+                                        stdin=subprocess.DEVNULL, start_new_session=True)
+
+    def returncode(self) -> int | None:
+        return self.process.poll() if self.process else None
+
+    def stop(self, grace_s: float = 3.0) -> None:
+        if not self.process or self.process.poll() is not None:
+            return
+        try:
+            os.killpg(self.process.pid, signal.SIGTERM)
+            self.process.wait(timeout=grace_s)
+        except subprocess.TimeoutExpired:
+            os.killpg(self.process.pid, signal.SIGKILL)
+            self.process.wait()
+        except ProcessLookupError:
+            pass
+
+    def read_progress(self) -> None:
+        """Picks up the latest `progress key=value ...` line of the log."""
+        try:
+            with self.log_path.open("r", errors="replace") as stream:
+                stream.seek(self.log_offset)
+                text = stream.read()
+                self.log_offset = stream.tell()
+        except OSError:
+            return
+        for line in text.splitlines():
+            match = PROGRESS.search(line)
+            if match:
+                self.progress = dict(KEY_VALUE.findall(match.group(1)))
+
+    def last_error(self) -> str:
+        try:
+            lines = self.log_path.read_text(errors="replace").splitlines()
+        except OSError:
+            return "(no log)"
+        for line in reversed(lines):
+            if "error" in line.lower():
+                return line.strip()
+        return lines[-1].strip() if lines else "(empty log)"
+
+
+def format_progress(sides: list[Side], started: float) -> str:
+    parts = [f"wall {time.monotonic() - started:7.1f} s"]
+    for side in sides:
+        if side.progress:
+            parts.append(side.name + ": " + " ".join(f"{k}={v}" for k, v in side.progress.items()))
+    return " | ".join(parts)
+
+
+def supervise(sides: list[Side], interactive: bool, partner_grace_s: float) -> int:
+    """Waits for both sides; if one fails, stops the other and returns the failing side's code."""
+    started = time.monotonic()
+    last_plain_line = started
+    finished_at: float | None = None
+    while True:
+        codes = {side.name: side.returncode() for side in sides}
+        for side in sides:
+            side.read_progress()
+        failed = [s for s in sides if codes[s.name] not in (None, 0)]
+        if failed:
+            first = failed[0]
+            for side in sides:
+                side.stop()
+            if interactive:
+                sys.stderr.write("\n")
+            print(f"cosim: {first.name} failed with exit code {codes[first.name]}: {first.last_error()}"
+                  f" (logs: {first.log_path.parent})", file=sys.stderr)
+            return codes[first.name]
+        if all(code == 0 for code in codes.values()):
+            if interactive:
+                sys.stderr.write("\n")
+            return 0
+        if any(code == 0 for code in codes.values()):
+            # One side finished; the other must follow within the protocol's deadline.
+            finished_at = finished_at or time.monotonic()
+            if time.monotonic() - finished_at > partner_grace_s:
+                waiting = [s for s in sides if s.returncode() is None]
+                for side in waiting:
+                    side.stop()
+                print(f"cosim: {waiting[0].name} did not finish within {partner_grace_s:.0f} s of its "
+                      f"partner; stopped it", file=sys.stderr)
+                return EXIT_PARTNER
+        now = time.monotonic()
+        line = format_progress(sides, started)
+        if interactive:
+            sys.stderr.write("\r\033[K" + line[: shutil.get_terminal_size().columns - 1])
+            sys.stderr.flush()
+        elif now - last_plain_line >= 10.0:
+            print(line, file=sys.stderr)
+            last_plain_line = now
+        time.sleep(0.1)
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(prog="launch/cosim", add_help=True,
+                                     description="Runs a scene's SPH and FEM sides as two coupled processes.")
+    parser.add_argument("scene", nargs="?", help="scene name in launch/scenes/ or a .toml path")
+    parser.add_argument("--fem", default="auto", help=f"the FEM side: {', '.join(FEM_SIDES)}")
+    parser.add_argument("--sph", default="solver", help=f"the SPH side: {', '.join(SPH_SIDES)}")
+    parser.add_argument("--backend", default="auto", choices=["cpu", "cuda", "auto"],
+                        help="the SPH side's backend")
+    parser.add_argument("--out", help="output folder (default runs/<scene>-<time>)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="override a scene value (repeatable)")
+    parser.add_argument("--list", action="store_true", help="list the shipped scenes")
+    parser.add_argument("--partner-grace", type=float, default=10.0, metavar="SECONDS",
+                        help="how long one side may outlive the other's successful end")
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exit_request:
+        return EXIT_BAD_INPUT if exit_request.code else 0
+
+    if args.list:
+        return list_scenes()
+    if not args.scene:
+        parser.print_usage(sys.stderr)
+        print("launch/cosim: a scene is needed (--list shows them)", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if args.fem not in FEM_SIDES:
+        raise LaunchError(EXIT_BAD_INPUT, f"--fem {args.fem}: allowed values are {', '.join(FEM_SIDES)}")
+    if args.sph not in SPH_SIDES:
+        raise LaunchError(EXIT_BAD_INPUT, f"--sph {args.sph}: allowed values are {', '.join(SPH_SIDES)}")
+
+    path = scene_path(args.scene)
+    scene = read_scene(path)
+    name = path.stem
+    out = Path(args.out) if args.out else ROOT / "runs" / f"{name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    out.mkdir(parents=True, exist_ok=True)
+
+    overrides = [item for assignment in args.set for item in ("--set", assignment)]
+    needs_fem, needs_sph = "fem" in scene, "sph" in scene
+    if not needs_fem and not needs_sph:
+        raise LaunchError(EXIT_BAD_INPUT, f"{path}: the scene has neither an [sph] nor a [fem] section")
+    coupled = needs_fem and needs_sph
+
+    private_dir = Path(tempfile.mkdtemp(prefix="cosim-"))  # mode 0700: the endpoint is ours alone
+    endpoint = f"ipc://{private_dir}/channel"
+    sides: list[Side] = []
+    try:
+        if needs_fem:
+            executable, extra = FEM_SIDES[args.fem]
+            command = [str(bin_dir() / executable), "--scene", str(path), "--out", str(out / "fem")] + extra
+            if coupled:
+                command += ["--endpoint", endpoint]
+            sides.append(Side("fem", command + overrides, out / "fem.log"))
+        if needs_sph:
+            executable, extra = SPH_SIDES[args.sph]
+            command = [str(bin_dir() / executable), "--scene", str(path), "--out", str(out / "sph"),
+                       "--backend", args.backend] + extra
+            if coupled:
+                command += ["--endpoint", endpoint]
+            sides.append(Side("sph", command + overrides, out / "sph.log"))
+        for side in sides:
+            if not Path(side.command[0]).exists():
+                raise LaunchError(EXIT_INTERNAL, f"{side.command[0]} is not built")
+        (out / "commands.txt").write_text("\n".join(" ".join(s.command) for s in sides) + "\n")
+        for side in sides:
+            side.start()
+
+        def stop_all(signum, _frame):
+            for side in sides:
+                side.stop()
+            raise SystemExit(128 + signum)
+
+        signal.signal(signal.SIGTERM, stop_all)
+        signal.signal(signal.SIGINT, stop_all)
+        code = supervise(sides, sys.stderr.isatty(), args.partner_grace)
+        if code == 0:
+            print(f"cosim: {name} finished; outputs in {out}", file=sys.stderr)
+        return code
+    finally:
+        for side in sides:
+            side.stop()
+            if side.log:
+                side.log.close()
+        shutil.rmtree(private_dir, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main(sys.argv[1:]))
+    except LaunchError as error:
+        print(f"launch/cosim: error: {error}", file=sys.stderr)
+        sys.exit(error.code)
