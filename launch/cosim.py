@@ -38,6 +38,7 @@ SPH_SIDES = {
 }
 PROGRESS = re.compile(r"progress\s+(.*)$")
 KEY_VALUE = re.compile(r"(\w+)=(\S+)")
+PLAIN_PROGRESS_EVERY_S = 10.0  # when not on a terminal: one progress line this often
 
 
 class LaunchError(Exception):
@@ -169,6 +170,7 @@ def supervise(sides: list[Side], interactive: bool, partner_grace_s: float) -> i
         if all(code == 0 for code in codes.values()):
             if interactive:
                 sys.stderr.write("\n")
+            print(format_progress(sides, started), file=sys.stderr)
             return 0
         if any(code == 0 for code in codes.values()):
             # One side finished; the other must follow within the protocol's deadline.
@@ -185,7 +187,7 @@ def supervise(sides: list[Side], interactive: bool, partner_grace_s: float) -> i
         if interactive:
             sys.stderr.write("\r\033[K" + line[: shutil.get_terminal_size().columns - 1])
             sys.stderr.flush()
-        elif now - last_plain_line >= 10.0:
+        elif now - last_plain_line >= PLAIN_PROGRESS_EVERY_S:
             print(line, file=sys.stderr)
             last_plain_line = now
         time.sleep(0.1)

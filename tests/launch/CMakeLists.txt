@@ -1,0 +1,6 @@
+# Tests of the launcher's process supervision, with scripted stand-ins for the solvers (label launch).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME launcher_supervision
+         COMMAND ${Python3_EXECUTABLE} -m unittest -v test_launcher
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(launcher_supervision PROPERTIES LABELS launch TIMEOUT 120)
