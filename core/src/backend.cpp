@@ -4,6 +4,7 @@
 #include <omp.h>
 #include <spdlog/spdlog.h>
 
+#include <cstdint>
 #include <fstream>
 #include <string>
 
@@ -104,6 +105,12 @@ Backend Backend::cuda(int device) {
   backend.stream_ = std::make_shared<StreamHolder>();
   backend.stream_->device = device;
   COSIM_CUDA_CHECK(cudaStreamCreateWithFlags(&backend.stream_->stream, cudaStreamNonBlocking));
+  // Keep freed stream-ordered memory in the pool: with the default threshold (0) every
+  // synchronisation hands it back to the driver, and the next cudaMallocAsync costs ~100 us.
+  cudaMemPool_t pool = nullptr;
+  COSIM_CUDA_CHECK(cudaDeviceGetDefaultMemPool(&pool, device));
+  std::uint64_t keep_all = ~std::uint64_t(0);
+  COSIM_CUDA_CHECK(cudaMemPoolSetAttribute(pool, cudaMemPoolAttrReleaseThreshold, &keep_all));
   return backend;
 #else
   (void)device;

@@ -29,7 +29,9 @@ void check_key_bits(int key_bits, int max_bits) {
                         std::to_string(max_bits));
 }
 
-// LSD radix sort with 8-bit digits: stable, like CUB's; one histogram pass per digit.
+// LSD radix sort with 8-bit digits: stable, like CUB's. Each pass: every thread counts the
+// digits of its chunk, the (digit, thread) counts are scanned in that order, and every thread
+// scatters its chunk to its own slots, so equal keys keep their order.
 template <class Key, class Value>
 void cpu_radix_sort(Key* keys, Value* values, std::size_t n, int key_bits) {
   std::vector<Key> key_buffer(n);
@@ -38,16 +40,35 @@ void cpu_radix_sort(Key* keys, Value* values, std::size_t n, int key_bits) {
   Value* value_in = values;
   Key* key_out = key_buffer.data();
   Value* value_out = value_buffer.data();
+  const int threads = std::max(1, std::min<int>(omp_get_max_threads(), int(n / 65536) + 1));
+  const std::size_t chunk = (n + threads - 1) / threads;
+  std::vector<std::array<std::size_t, 256>> offsets(threads);
   const int passes = (key_bits + 7) / 8;
   for (int pass = 0; pass < passes; ++pass) {
     const int shift = 8 * pass;
-    std::array<std::size_t, 257> offsets{};
-    for (std::size_t i = 0; i < n; ++i) ++offsets[((key_in[i] >> shift) & 0xff) + 1];
-    for (int digit = 0; digit < 256; ++digit) offsets[digit + 1] += offsets[digit];
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t slot = offsets[(key_in[i] >> shift) & 0xff]++;
-      key_out[slot] = key_in[i];
-      value_out[slot] = value_in[i];
+#pragma omp parallel num_threads(threads)
+    {
+      const int t = omp_get_thread_num();
+      const std::size_t begin = std::min(n, t * chunk), end = std::min(n, begin + chunk);
+      auto& count = offsets[t];
+      count.fill(0);
+      for (std::size_t i = begin; i < end; ++i) ++count[(key_in[i] >> shift) & 0xff];
+#pragma omp barrier
+#pragma omp single
+      {
+        std::size_t running = 0;
+        for (int digit = 0; digit < 256; ++digit)
+          for (int u = 0; u < threads; ++u) {
+            const std::size_t c = offsets[u][digit];
+            offsets[u][digit] = running;
+            running += c;
+          }
+      }
+      for (std::size_t i = begin; i < end; ++i) {
+        const std::size_t slot = count[(key_in[i] >> shift) & 0xff]++;
+        key_out[slot] = key_in[i];
+        value_out[slot] = value_in[i];
+      }
     }
     std::swap(key_in, key_out);
     std::swap(value_in, value_out);

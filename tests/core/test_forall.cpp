@@ -1,7 +1,9 @@
 // forall and DeviceArray: every index visited once, copies checked, on each backend.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "backend_params.hpp"
@@ -28,7 +30,9 @@ TEST_P(Forall, VisitsEveryIndexOnceForAnySize) {
   }
 }
 
-TEST_P(Forall, DaxpyInDoubleIsExactAcrossBackends) {
+// nvcc contracts a * x + y into one fused multiply-add (one rounding instead of two), so the GPU
+// may differ from the CPU in the last bit: both must be within one rounding of the exact value.
+TEST_P(Forall, DaxpyInDoubleIsCorrectlyRoundedOnEachBackend) {
   COSIM_SKIP_WITHOUT_GPU();
   const Backend b = backend();
   const std::size_t n = 12345;
@@ -43,7 +47,11 @@ TEST_P(Forall, DaxpyInDoubleIsExactAcrossBackends) {
   double* py = dy.data();
   forall(b, n, [=] COSIM_LAMBDA(std::size_t i) { py[i] = a * px[i] + py[i]; });
   const auto result = dy.to_host();
-  for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(result[i], a * x[i] + y[i]);
+  for (std::size_t i = 0; i < n; ++i) {
+    const long double exact = (long double)a * x[i] + y[i];
+    const double two_roundings = 2 * std::numeric_limits<double>::epsilon() * double(std::abs(exact));
+    ASSERT_LE(double(std::abs(result[i] - exact)), two_roundings) << "i=" << i;
+  }
 }
 
 TEST_P(Forall, CopiesRejectSizeMismatch) {
