@@ -1,0 +1,91 @@
+// The contact step on the SPH side: for every particle, the broad and narrow phase against the
+// moving tool, the penalty and friction forces, the contact heat rate, and the pair's terms added
+// to the window's interface data. One source for the CPU and CUDA backends.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+
+#include "cosim/contact/contact_parameters.hpp"
+#include "cosim/contact/contact_query.hpp"
+#include "cosim/contact/interface_accumulator.hpp"
+#include "cosim/contact/segment_grid.hpp"
+#include "cosim/contact/tool_boundary.hpp"
+#include "cosim/core/backend.hpp"
+#include "cosim/coupling/interface_data.hpp"
+
+namespace cosim::contact {
+
+// The particles, as pointers into the SPH side's arrays (backend memory), workpiece frame.
+struct ContactParticles {
+  std::size_t count = 0;
+  const double* x = nullptr;  // [m]
+  const double* y = nullptr;
+  const double* velocity_x = nullptr;  // [m/s]
+  const double* velocity_y = nullptr;
+  const double* mass = nullptr;         // [kg/m] per unit depth
+  const double* temperature = nullptr;  // [K]; may be null when the conductance is 0
+  // In: last step's friction force (the trial force's history); out: this step's [N/m].
+  double* friction_force_x = nullptr;
+  double* friction_force_y = nullptr;
+  // Out: the penalty force [N/m] and the heat into the particle from the contact [W/m]
+  // (-conduction + (1 - beta_fri) friction power).
+  double* contact_force_x = nullptr;
+  double* contact_force_y = nullptr;
+  double* contact_heat_rate = nullptr;
+  // Out, optional (null: not written): the contact point of each particle.
+  ContactPoint* contact_points = nullptr;
+};
+
+struct ToolMotion {
+  double position[2] = {0, 0};  // [m] tool-frame origin in the workpiece frame
+  double velocity[2] = {0, 0};  // [m/s]
+};
+
+// Sums over the particles [N/m]: the forces the tool puts on the workpiece.
+struct ContactForces {
+  double normal_x = 0, normal_y = 0;
+  double friction_x = 0, friction_y = 0;
+};
+
+// The specific cutting and passive forces [N/m] the workpiece puts on the tool: Fc against the
+// cutting direction e_c (the resistance to the cut), Fp along e_c turned +90 degrees (for a cut
+// along +x over a workpiece below the tool, the push that lifts the tool).
+struct CuttingForces {
+  double cutting = 0;
+  double passive = 0;
+};
+CuttingForces cutting_forces(const ContactForces& forces, const double cutting_direction[2]);
+
+class ContactModel {
+ public:
+  // Checks the parameters and the boundary (cosim::InputError) and builds the broad phase.
+  ContactModel(const Backend& backend, const coupling::InterfaceDefinition& definition,
+               const ContactParameters& parameters);
+
+  // One step of length dt [s]. tool_node_temperature: [K] per boundary node (backend memory),
+  // held fixed over the step; may be null when the conductance is 0. accumulator: may be null.
+  void step(const ContactParticles& particles, const ToolMotion& tool, double dt,
+            const double* tool_node_temperature, InterfaceAccumulator* accumulator) const;
+
+  // Contact points only (geometry): for n points (x, y) in the workpiece frame.
+  void find_contacts(const double* x, const double* y, std::size_t n, const ToolMotion& tool,
+                     ContactPoint* out) const;
+
+  // The forces of the last step, summed over the particles (reduce_sum on the backend).
+  ContactForces sum_forces(const ContactParticles& particles) const;
+
+  const ToolBoundary& boundary() const noexcept { return boundary_; }
+  const SegmentGrid& grid() const noexcept { return grid_; }
+  const ContactParameters& parameters() const noexcept { return parameters_; }
+  const Backend& backend() const noexcept { return backend_; }
+
+ private:
+  Backend backend_;
+  ContactParameters parameters_;
+  ToolBoundary boundary_;
+  SegmentGrid grid_;
+};
+
+}  // namespace cosim::contact
