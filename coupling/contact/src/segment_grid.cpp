@@ -95,6 +95,25 @@ void build_lists(const Backend& backend, const SegmentCover& cover, std::size_t 
   });
 }
 
+// A cell that lists no segment has no boundary within the search radius of it: it lies wholly
+// inside or wholly outside the tool, which a ray from its centre over all segments tells.
+// (A free function: nvcc does not allow extended lambdas in constructors.)
+void mark_inside_cells(const Backend& backend, const ToolBoundaryView& tool,
+                       const SegmentGridView& grid, std::uint8_t* inside) {
+  forall(backend, std::size_t(grid.cells_x) * grid.cells_y, [=] COSIM_LAMBDA(std::size_t c) {
+    std::uint8_t flag = 0;
+    if (grid.cell_start[c] == grid.cell_end[c]) {
+      const Vec2 centre{grid.origin_x + (double(c % grid.cells_x) + 0.5) * grid.cell_size,
+                        grid.origin_y + (double(c / grid.cells_x) + 0.5) * grid.cell_size};
+      bool odd = false;
+      for (std::size_t s = 0; s < tool.segment_count; ++s)
+        if (ray_crosses(centre, tool.node(tool.node_a(s)), tool.node(tool.node_b(s)))) odd = !odd;
+      flag = odd ? 1 : 0;
+    }
+    inside[c] = flag;
+  });
+}
+
 }  // namespace
 
 SegmentGrid::SegmentGrid(const ToolBoundary& boundary, double search_radius)
@@ -123,25 +142,8 @@ SegmentGrid::SegmentGrid(const ToolBoundary& boundary, double search_radius)
   build_lists(backend, SegmentCover{tool, origin_x_, origin_y_, cell_size_, 0.0, 1u, cells_y_},
               segments, band_start_, band_end_, band_segments_);
 
-  // A cell that lists no segment has no boundary within the search radius of it: it lies wholly
-  // inside or wholly outside the tool, which a ray from its centre over all segments tells.
   cell_inside_ = DeviceArray<std::uint8_t>(backend, cell_count());
-  std::uint8_t* inside = cell_inside_.data();
-  const std::uint32_t* start = cell_start_.data();
-  const std::uint32_t* end = cell_end_.data();
-  const double ox = origin_x_, oy = origin_y_, h = cell_size_;
-  const std::uint32_t nx = cells_x_;
-  forall(backend, cell_count(), [=] COSIM_LAMBDA(std::size_t c) {
-    std::uint8_t flag = 0;
-    if (start[c] == end[c]) {
-      const Vec2 centre{ox + (double(c % nx) + 0.5) * h, oy + (double(c / nx) + 0.5) * h};
-      bool odd = false;
-      for (std::size_t s = 0; s < tool.segment_count; ++s)
-        if (ray_crosses(centre, tool.node(tool.node_a(s)), tool.node(tool.node_b(s)))) odd = !odd;
-      flag = odd ? 1 : 0;
-    }
-    inside[c] = flag;
-  });
+  mark_inside_cells(backend, tool, view(), cell_inside_.data());
   backend.synchronize();
 }
 
