@@ -1,9 +1,9 @@
 // Times the contact step (broad phase, narrow phase, penalty and friction, thermal accumulation)
 // for a cutting-sized workpiece against a tool of about 300 boundary segments, and the force sum
 // and window hand-over beside it. Prints one line per figure, with units.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -33,10 +33,18 @@ int run(int argc, char** argv) {
   bool keep_inside = false;
   CLI::App app{"bench_contact: time the contact kernels at cutting size"};
   app.add_option("--backend", backend_name, "cpu, cuda or auto")->capture_default_str();
-  app.add_option("--columns", columns, "particle columns")->capture_default_str()->check(CLI::Range(10, 100000));
-  app.add_option("--rows", rows, "particle rows")->capture_default_str()->check(CLI::Range(10, 100000));
-  app.add_option("--spacing", spacing, "particle spacing dx [m]")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--steps", steps, "timed steps")->capture_default_str()->check(CLI::Range(1, 1000000));
+  app.add_option("--columns", columns, "particle columns")
+      ->capture_default_str()
+      ->check(CLI::Range(10, 100000));
+  app.add_option("--rows", rows, "particle rows")
+      ->capture_default_str()
+      ->check(CLI::Range(10, 100000));
+  app.add_option("--spacing", spacing, "particle spacing dx [m]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--steps", steps, "timed steps")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
   app.add_flag("--keep-inside", keep_inside,
                "keep the particles the tool occupies (thousands penetrating, many deep: the "
                "worst case of the narrow phase)");
@@ -123,7 +131,8 @@ int run(int argc, char** argv) {
   backend.synchronize();
 
   auto start = clock_type::now();
-  for (int k = 0; k < steps; ++k) model.step(view, motion, dt, tool_temperature.data(), &accumulator);
+  for (int k = 0; k < steps; ++k)
+    model.step(view, motion, dt, tool_temperature.data(), &accumulator);
   backend.synchronize();
   const double step_us = microseconds_since(start, steps);
 
@@ -146,19 +155,23 @@ int run(int argc, char** argv) {
   const double direction[2] = {1, 0};
   const CuttingForces cut = cutting_forces(forces, direction);
   std::printf("bench_contact on %s\n", backend.description().c_str());
-  std::printf("  particles: %zu (spacing %.3g um), within the search radius of the tool: %zu, "
-              "in thermal contact: %zu, penetrating: %zu\n",
-              n, spacing * 1e6, in_grid, thermal, penetrating);
+  std::printf(
+      "  particles: %zu (spacing %.3g um), within the search radius of the tool: %zu, "
+      "in thermal contact: %zu, penetrating: %zu\n",
+      n, spacing * 1e6, in_grid, thermal, penetrating);
   std::printf("  tool: %zu boundary segments, broad-phase grid %zu cells, %zu cell-segment pairs\n",
               tool.segment_count(), model.grid().cell_count(), model.grid().listed_pairs());
   std::printf("  broad-phase build (once, with the tool upload): %.1f us\n", build_us);
-  std::printf("  contact step (broad + narrow phase, penalty, friction, thermal accumulation): "
-              "%.2f us per step (%d steps)\n", step_us, steps);
+  std::printf(
+      "  contact step (broad + narrow phase, penalty, friction, thermal accumulation): "
+      "%.2f us per step (%d steps)\n",
+      step_us, steps);
   std::printf("  force sum (4 reductions): %.2f us per call\n", sum_us);
   std::printf("  window hand-over (interface data to host, averaged): %.2f us per window\n",
               window_us);
-  std::printf("  check: Fc %.4g N/mm, Fp %.4g N/mm, heat out of workpiece %.4g W/m over the window\n",
-              cut.cutting * 1e-3, cut.passive * 1e-3, message.heat_out_of_workpiece / message.length);
+  std::printf(
+      "  check: Fc %.4g N/mm, Fp %.4g N/mm, heat out of workpiece %.4g W/m over the window\n",
+      cut.cutting * 1e-3, cut.passive * 1e-3, message.heat_out_of_workpiece / message.length);
   return 0;
 }
 

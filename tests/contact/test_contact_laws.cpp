@@ -38,7 +38,8 @@ TEST(SegmentGeometry, ProjectionAndWeightsMatchHandComputedAnswers) {
 TEST(SegmentGeometry, HalfOpenRayRuleCountsAVertexOnTheRayOnce) {
   const Vec2 q{0, 1};
   // Two segments through the vertex (2, 1) on the ray, going up: (2, 0) -> (2, 1) -> (3, 2).
-  const int through_going_up = int(ray_crosses(q, {2, 0}, {2, 1})) + int(ray_crosses(q, {2, 1}, {3, 2}));
+  const int through_going_up =
+      int(ray_crosses(q, {2, 0}, {2, 1})) + int(ray_crosses(q, {2, 1}, {3, 2}));
   EXPECT_EQ(through_going_up, 1);
   // A local minimum on the ray, (1, 2) -> (2, 1) -> (3, 2): counted twice or never (parity 0).
   const int at_minimum = int(ray_crosses(q, {1, 2}, {2, 1})) + int(ray_crosses(q, {2, 1}, {3, 2}));
@@ -119,7 +120,8 @@ TEST(ThermalContact, ExponentialFactorKeepsItsDigitsAndLimits) {
 TEST(ThermalContact, ExactUpdateNeverOvershootsForStiffContact) {
   const double hc = 1e8, dx = 1.44e-6, rho = 4430, cp = 526, mass = rho * dx * dx;
   for (double dt = 1e-12; dt <= 1e3; dt *= 3.7) {
-    for (auto [tp, tt] : {std::pair{1000.0, 300.0}, std::pair{300.0, 1000.0}, std::pair{20.0, 20.0}}) {
+    for (auto [tp, tt] :
+         {std::pair{1000.0, 300.0}, std::pair{300.0, 1000.0}, std::pair{20.0, 20.0}}) {
       const double x = contact_stiffness(hc, dx, dt, mass, cp);
       const double t = relaxed_temperature(tp, tt, x);
       EXPECT_GE(t, std::min(tp, tt)) << "dt " << dt;
@@ -128,7 +130,8 @@ TEST(ThermalContact, ExactUpdateNeverOvershootsForStiffContact) {
       const double g = effective_conductance(hc, dx, dt, mass, cp);
       EXPECT_LE(g * dt, mass * cp * (1 + 1e-15)) << "dt " << dt;
       // The heat the effective conductance moves equals the temperature change of the update.
-      EXPECT_NEAR(g * (tp - tt) * dt, mass * cp * (tp - t), 1e-12 * mass * cp * std::abs(tp - tt) + 1e-18);
+      EXPECT_NEAR(g * (tp - tt) * dt, mass * cp * (tp - t),
+                  1e-12 * mass * cp * std::abs(tp - tt) + 1e-18);
     }
   }
 }

@@ -37,7 +37,8 @@ class ContactMechanics : public testing::OnEachBackend {};
 TEST_P(ContactMechanics, BlockPressedAgainstAFlatToolCarriesTheLoad) {
   COSIM_SKIP_WITHOUT_GPU();
   const Backend b = backend();
-  const auto tool = polygon({{-20 * dx, 0}, {20 * dx, 0}, {20 * dx, 10 * dx}, {-20 * dx, 10 * dx}}, 8);
+  const auto tool =
+      polygon({{-20 * dx, 0}, {20 * dx, 0}, {20 * dx, 10 * dx}, {-20 * dx, 10 * dx}}, 8);
   const ContactModel model(b, tool, mechanical_parameters());
   const int nx = 10, ny = 6, n = nx * ny;
   std::vector<double> x(n), y(n), vx(n, 0), vy(n, 0), m(n, mass), t(n, 300);
@@ -51,7 +52,10 @@ TEST_P(ContactMechanics, BlockPressedAgainstAFlatToolCarriesTheLoad) {
   const double body_force = load / n;
   const double spring = 0.05 * mass / (dt * dt), damper = 0.3 * std::sqrt(spring * mass);
   const double global_damping = 0.02 / dt;
-  struct Spring { int a, b; double rest; };
+  struct Spring {
+    int a, b;
+    double rest;
+  };
   std::vector<Spring> springs;
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
@@ -80,7 +84,8 @@ TEST_P(ContactMechanics, BlockPressedAgainstAFlatToolCarriesTheLoad) {
     for (const Spring& s : springs) {
       const double rx = x[s.b] - x[s.a], ry = y[s.b] - y[s.a], r = std::hypot(rx, ry);
       const double ux = rx / r, uy = ry / r;
-      const double f = spring * (r - s.rest) + damper * ((vx[s.b] - vx[s.a]) * ux + (vy[s.b] - vy[s.a]) * uy);
+      const double f =
+          spring * (r - s.rest) + damper * ((vx[s.b] - vx[s.a]) * ux + (vy[s.b] - vy[s.a]) * uy);
       ax[s.a] += f * ux / mass;
       ay[s.a] += f * uy / mass;
       ax[s.b] -= f * ux / mass;
@@ -111,7 +116,8 @@ struct DragHistory {
 };
 
 DragHistory drag(const Backend& b, double load, double drag_force, double tool_speed, int steps) {
-  const auto tool = polygon({{-400 * dx, -20 * dx}, {400 * dx, -20 * dx}, {400 * dx, 0}, {-400 * dx, 0}}, 40);
+  const auto tool =
+      polygon({{-400 * dx, -20 * dx}, {400 * dx, -20 * dx}, {400 * dx, 0}, {-400 * dx, 0}}, 40);
   const ContactModel model(b, tool, mechanical_parameters());
   const double depth = load * dt * dt / (kappa * mass);
   std::vector<double> x{0}, y{-depth}, vx{0}, vy{0};
@@ -126,8 +132,10 @@ DragHistory drag(const Backend& b, double load, double drag_force, double tool_s
     particle.velocity_x.copy_from_host(vx);
     particle.velocity_y.copy_from_host(vy);
     model.step(view, motion, dt, nullptr, nullptr);
-    const double fx = particle.contact_force_x.to_host()[0], fy = particle.contact_force_y.to_host()[0];
-    const double gx = particle.friction_force_x.to_host()[0], gy = particle.friction_force_y.to_host()[0];
+    const double fx = particle.contact_force_x.to_host()[0],
+                 fy = particle.contact_force_y.to_host()[0];
+    const double gx = particle.friction_force_x.to_host()[0],
+                 gy = particle.friction_force_y.to_host()[0];
     vx[0] += dt * (fx + gx + drag_force) / mass;
     vy[0] += dt * (fy + gy - load) / mass;
     x[0] += dt * vx[0];
@@ -195,7 +203,9 @@ TEST_P(ContactMechanics, MovingToolCarriesAPressedParticleAlong) {
 TEST_P(ContactMechanics, FrictionOnATiltedFaceIsTangential) {
   COSIM_SKIP_WITHOUT_GPU();
   const double c = std::cos(3.14159265358979323846 / 6), s = std::sin(3.14159265358979323846 / 6);
-  auto rotate = [&](double px, double py) { return std::array<double, 2>{c * px - s * py, s * px + c * py}; };
+  auto rotate = [&](double px, double py) {
+    return std::array<double, 2>{c * px - s * py, s * px + c * py};
+  };
   const double l = 50 * dx;
   const auto tool = polygon({rotate(-l, -l), rotate(l, -l), rotate(l, 0), rotate(-l, 0)}, 10);
   const ContactModel model(backend(), tool, mechanical_parameters());

@@ -50,6 +50,11 @@ long double heat_received_by_tool(const coupling::WorkpieceToTool& m,
   return total * m.length;
 }
 
+// A tool whose flat top face is y = 0, 20 spacings wide.
+coupling::InterfaceDefinition flat_tool() {
+  return polygon({{-10 * dx, -10 * dx}, {10 * dx, -10 * dx}, {10 * dx, 0}, {-10 * dx, 0}}, 5);
+}
+
 class ThermalContact : public testing::OnEachBackend {};
 
 // Particles around the rounded edge of a real tool outline (penetrating, resting within the
@@ -73,10 +78,14 @@ TEST_P(ThermalContact, HeatLostByParticlesIsHeatReceivedByTheTool) {
       temperature.push_back(hot(rng));
     }
   const std::size_t n = x.size();
-  struct Case { double hc, dt; ThermalUpdate update; };
-  for (const Case& c : {Case{1e6, 1e-8, ThermalUpdate::exponential}, Case{1e7, 1e-8, ThermalUpdate::explicit_rate},
-                        Case{1e8, 1e-8, ThermalUpdate::exponential}, Case{1e8, 1e-8, ThermalUpdate::explicit_rate},
-                        Case{1e8, 1e-6, ThermalUpdate::exponential}}) {
+  struct Case {
+    double hc, dt;
+    ThermalUpdate update;
+  };
+  for (const Case& c :
+       {Case{1e6, 1e-8, ThermalUpdate::exponential}, Case{1e7, 1e-8, ThermalUpdate::explicit_rate},
+        Case{1e8, 1e-8, ThermalUpdate::exponential}, Case{1e8, 1e-8, ThermalUpdate::explicit_rate},
+        Case{1e8, 1e-6, ThermalUpdate::exponential}}) {
     char name_buffer[96];
     std::snprintf(name_buffer, sizeof name_buffer, "hc %.0e W/(m2 K), dt %.0e s, %s", c.hc, c.dt,
                   c.update == ThermalUpdate::exponential ? "exponential" : "explicit");
@@ -96,16 +105,18 @@ TEST_P(ThermalContact, HeatLostByParticlesIsHeatReceivedByTheTool) {
       const auto rate = particles.contact_heat_rate.to_host();
       for (std::size_t i = 0; i < n; ++i) t[i] += rate[i] * c.dt / (mass * cp);
       if (step == 0)
-        for (const ContactPoint& p : particles.contact_points.to_host()) paired += p.thermal_segment >= 0;
+        for (const ContactPoint& p : particles.contact_points.to_host())
+          paired += p.thermal_segment >= 0;
     }
     const double origin[2] = {0, 0};
     const coupling::WorkpieceToTool message = accumulator.finish_window(0, 0.0, origin);
     EXPECT_DOUBLE_EQ(message.length, steps * c.dt);
     long double particle_loss = 0;
-    for (std::size_t i = 0; i < n; ++i) particle_loss += (long double)(mass * cp) * (temperature[i] - t[i]);
+    for (std::size_t i = 0; i < n; ++i)
+      particle_loss += (long double)(mass * cp) * (temperature[i] - t[i]);
     const long double received = heat_received_by_tool(message, definition, node_temperature);
-    std::printf("%s: %d pairs, heat out of particles %.12e J/m, into tool %.12e J/m\n", name.c_str(),
-                paired, message.heat_out_of_workpiece, double(received));
+    std::printf("%s: %d pairs, heat out of particles %.12e J/m, into tool %.12e J/m\n",
+                name.c_str(), paired, message.heat_out_of_workpiece, double(received));
     EXPECT_GT(paired, 20);
     EXPECT_GT(received, 0);
     EXPECT_NEAR(double(received), message.heat_out_of_workpiece, 1e-12 * double(received));
@@ -120,7 +131,8 @@ TEST_P(ThermalContact, HeatLostByParticlesIsHeatReceivedByTheTool) {
 TEST_P(ThermalContact, FrictionHeatIsSplitBetweenParticleAndTool) {
   COSIM_SKIP_WITHOUT_GPU();
   const Backend b = backend();
-  const auto definition = polygon({{-40 * dx, -10 * dx}, {40 * dx, -10 * dx}, {40 * dx, 0}, {-40 * dx, 0}}, 20);
+  const auto definition =
+      polygon({{-40 * dx, -10 * dx}, {40 * dx, -10 * dx}, {40 * dx, 0}, {-40 * dx, 0}}, 20);
   ContactParameters p = thermal_parameters(0.0, ThermalUpdate::exponential);
   p.friction_heat_fraction = 0.9;
   p.friction_heat_to_tool = 0.3;
@@ -133,7 +145,8 @@ TEST_P(ThermalContact, FrictionHeatIsSplitBetweenParticleAndTool) {
     vy.push_back(-0.5);
   }
   const std::size_t n = x.size();
-  ContactParticleArrays particles(b, x, y, vx, vy, std::vector<double>(n, mass), std::vector<double>(n, 300));
+  ContactParticleArrays particles(b, x, y, vx, vy, std::vector<double>(n, mass),
+                                  std::vector<double>(n, 300));
   InterfaceAccumulator accumulator(b, definition.segment_count());
   const double dt = 1e-9;
   model.step(particles.view(), ToolMotion{}, dt, nullptr, &accumulator);
@@ -160,7 +173,7 @@ TEST_P(ThermalContact, FrictionHeatIsSplitBetweenParticleAndTool) {
 TEST_P(ThermalContact, RestingParticleRelaxesAsTheAnalyticExponential) {
   COSIM_SKIP_WITHOUT_GPU();
   const Backend b = backend();
-  const auto definition = polygon({{-10 * dx, -10 * dx}, {10 * dx, -10 * dx}, {10 * dx, 0}, {-10 * dx, 0}}, 5);
+  const auto definition = flat_tool();
   const std::vector<double> node_temperature(definition.node_count(), 300.0);
   DeviceArray<double> tool_temperature(b, std::span<const double>(node_temperature));
   const double hc = 1e7, t0 = 1000, dt = 1e-9;
@@ -192,7 +205,7 @@ TEST_P(ThermalContact, RestingParticleRelaxesAsTheAnalyticExponential) {
 TEST_P(ThermalContact, StiffContactStaysBoundedForAnyWindow) {
   COSIM_SKIP_WITHOUT_GPU();
   const Backend b = backend();
-  const auto definition = polygon({{-10 * dx, -10 * dx}, {10 * dx, -10 * dx}, {10 * dx, 0}, {-10 * dx, 0}}, 5);
+  const auto definition = flat_tool();
   const std::vector<double> node_temperature(definition.node_count(), 300.0);
   DeviceArray<double> tool_temperature(b, std::span<const double>(node_temperature));
   const double hc = 1e8, t0 = 1000;
@@ -215,8 +228,9 @@ TEST_P(ThermalContact, StiffContactStaysBoundedForAnyWindow) {
   for (int window : {1, 10, 100, 1000}) {
     const auto many = run(ThermalUpdate::exponential, window, dt / window);
     const auto one = run(ThermalUpdate::exponential, 1, dt);
-    std::printf("hc 1e8, window of %4d steps: T = %.15f K, one-step window %.15f K, difference %.3e K\n",
-                window, many[0], one[0], many[0] - one[0]);
+    std::printf(
+        "hc 1e8, window of %4d steps: T = %.15f K, one-step window %.15f K, difference %.3e K\n",
+        window, many[0], one[0], many[0] - one[0]);
     EXPECT_GE(many[1], 300.0 - tolerance) << window << " steps";
     EXPECT_LE(many[2], t0 + tolerance) << window << " steps";
     EXPECT_NEAR(many[0], one[0], 1e-9 * (t0 - 300)) << window << " steps";

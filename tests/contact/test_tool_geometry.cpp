@@ -36,7 +36,8 @@ class ToolGeometry : public testing::OnEachBackend {
     p.contact_length = spacing;
     p.thermal_contact_distance = thermal_distance;
     const ContactModel model(backend(), definition, p);
-    DeviceArray<double> dx(backend(), std::span<const double>(x)), dy(backend(), std::span<const double>(y));
+    DeviceArray<double> dx(backend(), std::span<const double>(x)),
+        dy(backend(), std::span<const double>(y));
     DeviceArray<ContactPoint> out(backend(), x.size());
     model.find_contacts(dx.data(), dy.data(), x.size(), tool, out.data());
     return out.to_host();
@@ -140,7 +141,8 @@ void check_against_reference(const coupling::InterfaceDefinition& d, const std::
     const double px = (1 - c[i].weight_b) * d.node_x[a] + c[i].weight_b * d.node_x[b];
     const double py = (1 - c[i].weight_b) * d.node_y[a] + c[i].weight_b * d.node_y[b];
     EXPECT_NEAR(std::hypot(px - x[i], py - y[i]), reference.distance,
-                1e-12 * (1e-5 + reference.distance)) << where;
+                1e-12 * (1e-5 + reference.distance))
+        << where;
     // Normal: unit, and along the shortest way out (inside) or away (outside).
     EXPECT_NEAR(norm(c[i].normal), 1.0, 1e-12) << where;
     const double sign = inside ? 1.0 : -1.0;
@@ -156,8 +158,14 @@ TEST_P(ToolGeometry, RaysThroughVerticesAndAlongEdgesAgreeWithTheWindingNumber) 
   const double u = 1e-5, dx = 1e-6;
   // A tool with a notch: its bottom has a local maximum and two minima at vertex heights shared
   // with other vertices, so rays at those heights pass through several vertices at once.
-  const auto d = polygon({{0, 0}, {u, 0.5 * u}, {2 * u, 0}, {3 * u, u}, {4 * u, 0}, {4 * u, 2 * u},
-                          {2 * u, u}, {0, 2 * u}},
+  const auto d = polygon({{0, 0},
+                          {u, 0.5 * u},
+                          {2 * u, 0},
+                          {3 * u, u},
+                          {4 * u, 0},
+                          {4 * u, 2 * u},
+                          {2 * u, u},
+                          {0, 2 * u}},
                          2);
   std::vector<double> x, y;
   for (std::size_t k = 0; k < d.node_count(); ++k)
@@ -252,8 +260,8 @@ TEST_P(ToolGeometry, EdgeRadiusBelowTheSpacingPairsEachParticleOnce) {
     ++paired;
     const auto s = std::size_t(c[i].thermal_segment);
     const auto a = d.segment_nodes[2 * s], b = d.segment_nodes[2 * s + 1];
-    const double t_tool = tool_temperature_at(c[i].thermal_weight_b, field(d.node_x[a], d.node_y[a]),
-                                              field(d.node_x[b], d.node_y[b]));
+    const double t_tool = tool_temperature_at(
+        c[i].thermal_weight_b, field(d.node_x[a], d.node_y[a]), field(d.node_x[b], d.node_y[b]));
     EXPECT_NEAR(t_tool, field(reference.point_x, reference.point_y), 1e-9) << "particle " << i;
   }
   EXPECT_GT(paired, 5);
@@ -274,7 +282,8 @@ TEST_P(ToolGeometry, NormalsTurnContinuouslyAroundTheRoundedEdge) {
   const double cr = spec.edge_radius / std::sin(wedge / 2);
   const double bis_x = -std::sin(spec.rake_angle) - std::cos(spec.clearance_angle);
   const double bis_y = std::cos(spec.rake_angle) + std::sin(spec.clearance_angle);
-  const double centre_x = cr * bis_x / std::hypot(bis_x, bis_y), centre_y = cr * bis_y / std::hypot(bis_x, bis_y);
+  const double centre_x = cr * bis_x / std::hypot(bis_x, bis_y),
+               centre_y = cr * bis_y / std::hypot(bis_x, bis_y);
   const double start = std::atan2(d.node_y[0] - centre_y, d.node_x[0] - centre_x);
   const int samples = 4000;
   const double step = sweep / samples;
@@ -291,7 +300,8 @@ TEST_P(ToolGeometry, NormalsTurnContinuouslyAroundTheRoundedEdge) {
       ASSERT_GE(c[k].segment, 0);
       const double angle = start + k * step;
       const double radial = std::atan2(c[k].normal.y, c[k].normal.x);
-      largest_deviation = std::max(largest_deviation, std::abs(std::remainder(radial - angle, 2 * pi)));
+      largest_deviation =
+          std::max(largest_deviation, std::abs(std::remainder(radial - angle, 2 * pi)));
       if (k > 0) {
         const double previous = std::atan2(c[k - 1].normal.y, c[k - 1].normal.x);
         largest_turn = std::max(largest_turn, std::abs(std::remainder(radial - previous, 2 * pi)));

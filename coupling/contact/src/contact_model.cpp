@@ -26,7 +26,8 @@ CuttingForces cutting_forces(const ContactForces& forces, const double cutting_d
   const Vec2 e = (1.0 / norm(e_c)) * e_c;
   const Vec2 e_p{-e.y, e.x};
   // The force on the tool is minus the sum of the forces on the particles.
-  const Vec2 on_tool{-(forces.normal_x + forces.friction_x), -(forces.normal_y + forces.friction_y)};
+  const Vec2 on_tool{-(forces.normal_x + forces.friction_x),
+                     -(forces.normal_y + forces.friction_y)};
   return {-dot(on_tool, e), dot(on_tool, e_p)};
 }
 
@@ -56,7 +57,8 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
   const ContactParameters& p = parameters_;
   const bool thermal = p.contact_conductance > 0;
   if (thermal && (!tool_node_temperature || !particles.temperature))
-    throw InternalError("contact step: conduction on (hc > 0) needs particle and tool temperatures");
+    throw InternalError(
+        "contact step: conduction on (hc > 0) needs particle and tool temperatures");
   if (accumulator && accumulator->segment_count() != boundary_.segment_count())
     throw InternalError("contact step: the accumulator's segment count differs from the tool's");
 
@@ -102,9 +104,9 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
                                      ? effective_conductance(hc, contact_length, dt, mass, cp)
                                      : hc * contact_length;
       const double temperature = q.temperature[i];
-      const double heat_out = contact_heat_rate(
-          conductance, temperature, c.thermal_weight_b, node_temperature[boundary.node_a(s)],
-          node_temperature[boundary.node_b(s)]);
+      const double heat_out = contact_heat_rate(conductance, temperature, c.thermal_weight_b,
+                                                node_temperature[boundary.node_a(s)],
+                                                node_temperature[boundary.node_b(s)]);
       heat_rate -= heat_out;
       if (accumulate)
         interface.add_conduction(s, conductance * dt, c.thermal_weight_b, temperature,

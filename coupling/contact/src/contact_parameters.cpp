@@ -37,7 +37,8 @@ void validate(const ContactParameters& p) {
 ContactParameters read_contact_parameters(const SceneSection& contact, double particle_spacing,
                                           double specific_heat) {
   ContactParameters p;
-  p.penalty_stiffness = contact.number("penalty_stiffness", "-", penalty_range, p.penalty_stiffness);
+  p.penalty_stiffness =
+      contact.number("penalty_stiffness", "-", penalty_range, p.penalty_stiffness);
   p.friction_coefficient =
       contact.number("friction_coefficient", "-", friction_range, p.friction_coefficient);
   p.friction_heat_fraction =

@@ -137,7 +137,8 @@ SegmentGrid::SegmentGrid(const ToolBoundary& boundary, double search_radius)
 
   const ToolBoundaryView tool = boundary.view();
   const std::size_t segments = boundary.segment_count();
-  build_lists(backend, SegmentCover{tool, origin_x_, origin_y_, cell_size_, grow, cells_x_, cells_y_},
+  build_lists(backend,
+              SegmentCover{tool, origin_x_, origin_y_, cell_size_, grow, cells_x_, cells_y_},
               segments, cell_start_, cell_end_, cell_segments_);
   build_lists(backend, SegmentCover{tool, origin_x_, origin_y_, cell_size_, 0.0, 1u, cells_y_},
               segments, band_start_, band_end_, band_segments_);

@@ -57,8 +57,9 @@ ToolBoundary::ToolBoundary(const Backend& backend, const coupling::InterfaceDefi
     incoming[b] = int(s);
     const Vec2 pa{d.node_x[a], d.node_y[a]}, pb{d.node_x[b], d.node_y[b]};
     length[s] = norm(pb - pa);
-    if (!(length[s] > 0)) reject(name + " has zero length (nodes " + std::to_string(a) + ", " +
-                                 std::to_string(b) + ")");
+    if (!(length[s] > 0))
+      reject(name + " has zero length (nodes " + std::to_string(a) + ", " + std::to_string(b) +
+             ")");
     const Vec2 n = outward_normal(pa, pb);
     normal_x[s] = n.x;
     normal_y[s] = n.y;
@@ -96,8 +97,10 @@ ToolBoundary::ToolBoundary(const Backend& backend, const coupling::InterfaceDefi
 
   node_x_ = DeviceArray<double>(backend, std::span<const double>(d.node_x));
   node_y_ = DeviceArray<double>(backend, std::span<const double>(d.node_y));
-  segment_nodes_ = DeviceArray<std::uint32_t>(backend, std::span<const std::uint32_t>(d.segment_nodes));
-  may_contact_ = DeviceArray<std::uint8_t>(backend, std::span<const std::uint8_t>(d.segment_may_contact));
+  segment_nodes_ =
+      DeviceArray<std::uint32_t>(backend, std::span<const std::uint32_t>(d.segment_nodes));
+  may_contact_ =
+      DeviceArray<std::uint8_t>(backend, std::span<const std::uint8_t>(d.segment_may_contact));
   segment_normal_x_ = DeviceArray<double>(backend, std::span<const double>(normal_x));
   segment_normal_y_ = DeviceArray<double>(backend, std::span<const double>(normal_y));
   segment_length_ = DeviceArray<double>(backend, std::span<const double>(length));

@@ -43,8 +43,10 @@ coupling::InterfaceDefinition make_tool_outline(const ToolOutlineSpec& spec) {
   const double pi = 3.14159265358979323846;
   const double wedge = pi / 2 - spec.rake_angle - spec.clearance_angle;
   if (!(wedge > 0.05 && wedge < pi))
-    throw InputError("tool outline: the wedge angle 90 deg - rake - clearance must be in (3 deg, "
-                     "180 deg), got " + std::to_string(wedge * 180 / pi) + " deg");
+    throw InputError(
+        "tool outline: the wedge angle 90 deg - rake - clearance must be in (3 deg, "
+        "180 deg), got " +
+        std::to_string(wedge * 180 / pi) + " deg");
   if (!(spec.edge_radius >= 0) || !(spec.segment_length > 0) || spec.edge_segments < 1 ||
       !(spec.rake_length > 0) || !(spec.clearance_length > 0) || !(spec.body_length >= 0))
     throw InputError("tool outline: lengths must be positive (edge radius and body length >= 0)");

@@ -52,7 +52,8 @@ COSIM_HD inline void keep_closer(Closest& best, std::int32_t s, const SegmentPro
 
 COSIM_HD inline void visit(const ToolBoundaryView& tool, std::uint32_t s, Vec2 q, Closest& any,
                            Closest& contact) {
-  const SegmentProjection p = project_on_segment(q, tool.node(tool.node_a(s)), tool.node(tool.node_b(s)));
+  const SegmentProjection p =
+      project_on_segment(q, tool.node(tool.node_a(s)), tool.node(tool.node_b(s)));
   keep_closer(any, std::int32_t(s), p);
   if (tool.may_contact[s]) keep_closer(contact, std::int32_t(s), p);
 }
@@ -110,7 +111,8 @@ COSIM_HD inline ContactPoint find_contact(const ToolBoundaryView& tool, const Se
       // Deep inside: the closest segment may lie beyond the cell's list; search them all.
       any = detail::Closest{};
       contact = detail::Closest{};
-      for (std::uint32_t s = 0; s < tool.segment_count; ++s) detail::visit(tool, s, q, any, contact);
+      for (std::uint32_t s = 0; s < tool.segment_count; ++s)
+        detail::visit(tool, s, q, any, contact);
     }
   }
   result.segment = any.segment;

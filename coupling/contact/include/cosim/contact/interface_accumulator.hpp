@@ -32,7 +32,9 @@ struct InterfaceAccumulatorView {
   std::size_t segment_count = 0;
   double* terms = nullptr;  // term k of segment s at terms[k * segment_count + s]
 
-  COSIM_HD double* term(std::size_t k, std::size_t s) const { return terms + k * segment_count + s; }
+  COSIM_HD double* term(std::size_t k, std::size_t s) const {
+    return terms + k * segment_count + s;
+  }
 
   // One particle-segment pair over dt: conductance G [W/(m K)], weight phi_b, particle
   // temperature T_p [K], the heat the particle lost, heat_out = Q_cond dt [J/m].

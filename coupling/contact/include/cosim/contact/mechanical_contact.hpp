@@ -19,7 +19,7 @@ COSIM_HD inline Vec2 penalty_force(double penalty_stiffness, double mass, double
 COSIM_HD inline Vec2 tangential_part(Vec2 v, Vec2 n) { return v - dot(v, n) * n; }
 
 struct FrictionForce {
-  Vec2 force;          // [N/m] on the particle
+  Vec2 force;  // [N/m] on the particle
   bool slipping = false;
 };
 
@@ -31,8 +31,7 @@ COSIM_HD inline FrictionForce coulomb_friction(Vec2 previous_force, Vec2 tangent
                                                Vec2 normal, double mass, double dt,
                                                double friction_coefficient,
                                                double normal_force_magnitude) {
-  const Vec2 trial =
-      tangential_part(previous_force, normal) - (mass / dt) * tangential_velocity;
+  const Vec2 trial = tangential_part(previous_force, normal) - (mass / dt) * tangential_velocity;
   const double limit = friction_coefficient * normal_force_magnitude;
   const double magnitude = norm(trial);
   FrictionForce result;
