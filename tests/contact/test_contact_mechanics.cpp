@@ -67,13 +67,24 @@ TEST_P(ContactMechanics, BlockPressedAgainstAFlatToolCarriesTheLoad) {
     }
   ContactParticleArrays particles(b, x, y, vx, vy, m, t);
   const ContactParticles view = particles.view(false);
-  ContactForces forces;
-  for (int step = 0; step < 4000; ++step) {
+  ContactForces forces, mean_forces;
+  InterfaceAccumulator accumulator(b, tool.segment_count());
+  const int steps = 4000, averaged = 500;
+  for (int step = 0; step < steps; ++step) {
     particles.x.copy_from_host(x);
     particles.y.copy_from_host(y);
     particles.velocity_x.copy_from_host(vx);
     particles.velocity_y.copy_from_host(vy);
-    model.step(view, ToolMotion{}, dt, nullptr, nullptr);
+    const bool last_window = step >= steps - averaged;
+    model.step(view, ToolMotion{}, dt, nullptr, last_window ? &accumulator : nullptr);
+    if (last_window) {
+      const ContactForces now = model.sum_forces(view);
+      mean_forces.normal_x += now.normal_x / averaged;
+      mean_forces.normal_y += now.normal_y / averaged;
+      mean_forces.friction_x += now.friction_x / averaged;
+      mean_forces.friction_y += now.friction_y / averaged;
+      forces = now;
+    }
     const auto fx = particles.contact_force_x.to_host(), fy = particles.contact_force_y.to_host();
     const auto gx = particles.friction_force_x.to_host(), gy = particles.friction_force_y.to_host();
     std::vector<double> ax(n), ay(n);
@@ -97,7 +108,6 @@ TEST_P(ContactMechanics, BlockPressedAgainstAFlatToolCarriesTheLoad) {
       x[k] += dt * vx[k];
       y[k] += dt * vy[k];
     }
-    if (step == 3999) forces = model.sum_forces(view);
   }
   const double reaction = -(forces.normal_y + forces.friction_y);  // the tool pushes down
   std::printf("block pressed by a flat tool: load %.6e N/m, reaction %.6e N/m, error %.3e\n", load,
@@ -106,6 +116,16 @@ TEST_P(ContactMechanics, BlockPressedAgainstAFlatToolCarriesTheLoad) {
   EXPECT_NEAR(forces.normal_x + forces.friction_x, 0.0, 1e-6 * load);
   const double direction[2] = {1, 0};
   EXPECT_NEAR(cutting_forces(forces, direction).passive, load, 0.02 * load);
+  // The window average the accumulator keeps per segment (atomics) equals the mean of the
+  // per-step reductions over the same steps.
+  const double origin[2] = {0, 0};
+  accumulator.finish_window(0, 0.0, origin);
+  const ContactForces& window = accumulator.window_forces();
+  EXPECT_NEAR(window.normal_y, mean_forces.normal_y, 1e-12 * load);
+  EXPECT_NEAR(window.normal_x, mean_forces.normal_x, 1e-12 * load);
+  EXPECT_NEAR(window.friction_x, mean_forces.friction_x, 1e-12 * load);
+  EXPECT_NEAR(window.friction_y, mean_forces.friction_y, 1e-12 * load);
+  EXPECT_NEAR(-window.normal_y, load, 0.02 * load);
 }
 
 // One particle on the flat top face (y = 0) of a tool, pressed down by P and sitting at the

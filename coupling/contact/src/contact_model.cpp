@@ -95,6 +95,7 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
       // elsewhere all the friction heat stays in the particle (none is lost).
       const double tool_share = boundary.may_contact[c.segment] ? beta : 0.0;
       heat_rate += (1.0 - tool_share) * power;
+      if (accumulate) interface.add_forces(std::size_t(c.segment), normal_force, friction, dt);
       if (accumulate && tool_share > 0)
         interface.add_friction_heat(std::size_t(c.segment), tool_share * power * dt, c.weight_b);
     }

@@ -43,6 +43,14 @@ coupling::WorkpieceToTool InterfaceAccumulator::finish_window(std::uint64_t wind
     heat_out += host[term_heat_out * n + s];
     friction += host[term_friction_heat_a * n + s] + host[term_friction_heat_b * n + s];
   }
+  ContactForces forces;
+  for (std::size_t s = 0; s < n; ++s) {
+    forces.normal_x += host[term_normal_force_x * n + s] * per_second;
+    forces.normal_y += host[term_normal_force_y * n + s] * per_second;
+    forces.friction_x += host[term_friction_force_x * n + s] * per_second;
+    forces.friction_y += host[term_friction_force_y * n + s] * per_second;
+  }
+  window_forces_ = forces;
   message.heat_out_of_workpiece = heat_out;
   message.friction_heat_to_tool = friction;
   reset();

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "cosim/contact/contact_forces.hpp"
 #include "cosim/contact/contact_parameters.hpp"
 #include "cosim/contact/contact_query.hpp"
 #include "cosim/contact/interface_accumulator.hpp"
@@ -43,21 +44,6 @@ struct ToolMotion {
   double velocity[2] = {0, 0};  // [m/s]
 };
 
-// Sums over the particles [N/m]: the forces the tool puts on the workpiece.
-struct ContactForces {
-  double normal_x = 0, normal_y = 0;
-  double friction_x = 0, friction_y = 0;
-};
-
-// The specific cutting and passive forces [N/m] the workpiece puts on the tool: Fc against the
-// cutting direction e_c (the resistance to the cut), Fp along e_c turned +90 degrees (for a cut
-// along +x over a workpiece below the tool, the push that lifts the tool).
-struct CuttingForces {
-  double cutting = 0;
-  double passive = 0;
-};
-CuttingForces cutting_forces(const ContactForces& forces, const double cutting_direction[2]);
-
 class ContactModel {
  public:
   // Checks the parameters and the boundary (cosim::InputError) and builds the broad phase.
@@ -73,7 +59,8 @@ class ContactModel {
   void find_contacts(const double* x, const double* y, std::size_t n, const ToolMotion& tool,
                      ContactPoint* out) const;
 
-  // The forces of the last step, summed over the particles (reduce_sum on the backend).
+  // The forces of the last step, summed over the particles (four reduce_sum calls on the
+  // backend: for output times; the accumulator gives the window's average without them).
   ContactForces sum_forces(const ContactParticles& particles) const;
 
   const ToolBoundary& boundary() const noexcept { return boundary_; }

@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "cosim/contact/atomic_add.hpp"
+#include "cosim/contact/contact_forces.hpp"
+#include "cosim/contact/segment_geometry.hpp"
 #include "cosim/core/backend.hpp"
 #include "cosim/core/device_array.hpp"
 #include "cosim/core/host_device.hpp"
@@ -25,6 +27,10 @@ enum InterfaceTerm : std::size_t {
   term_friction_heat_a,         // int beta Q_fri phi_a dt [J/m]
   term_friction_heat_b,         // int beta Q_fri phi_b dt
   term_heat_out,                // int Q_cond dt as the particles computed it [J/m]
+  term_normal_force_x,          // int f_cont dt on the particles at this segment [N s/m]
+  term_normal_force_y,
+  term_friction_force_x,  // int f_fri dt
+  term_friction_force_y,
   interface_term_count
 };
 
@@ -48,6 +54,13 @@ struct InterfaceAccumulatorView {
     atomic_add(term(term_weighted_temperature_b, s), conductance_dt * wb * particle_temperature);
     atomic_add(term(term_heat_out, s), heat_out);
   }
+  // A penetrating particle's penalty and friction forces over dt [N s/m], on its segment.
+  COSIM_HD void add_forces(std::size_t s, Vec2 normal_force, Vec2 friction, double dt) const {
+    atomic_add(term(term_normal_force_x, s), normal_force.x * dt);
+    atomic_add(term(term_normal_force_y, s), normal_force.y * dt);
+    atomic_add(term(term_friction_force_x, s), friction.x * dt);
+    atomic_add(term(term_friction_force_y, s), friction.y * dt);
+  }
   // The tool's share of a pair's friction heat over dt, heat = beta Q_fri dt [J/m].
   COSIM_HD void add_friction_heat(std::size_t s, double heat, double weight_b) const {
     atomic_add(term(term_friction_heat_a, s), heat * (1.0 - weight_b));
@@ -70,6 +83,9 @@ class InterfaceAccumulator {
   // friction_heat_to_tool as totals [J/m]; then starts the next window from zero.
   coupling::WorkpieceToTool finish_window(std::uint64_t window_index, double start_time,
                                           const double tool_position[2]);
+  // The contact forces on the particles averaged over the window that finish_window closed last
+  // (summed over segments; the same as averaging sum_forces over the window's steps).
+  const ContactForces& window_forces() const noexcept { return window_forces_; }
   // The raw time integrals (host copy), term-major like the view.
   std::vector<double> integrals() const { return terms_.to_host(); }
   void reset();
@@ -78,6 +94,7 @@ class InterfaceAccumulator {
   std::size_t segment_count_;
   DeviceArray<double> terms_;
   double accumulated_time_ = 0;
+  ContactForces window_forces_;
 };
 
 }  // namespace cosim::contact
