@@ -82,7 +82,8 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
     const ContactPoint c = find_contact(boundary, grid, position - tool_position, thermal_distance);
     Vec2 normal_force, friction;
     double heat_rate = 0;
-    const double mass = q.mass[i];
+    // Far from the tool (nearly every particle) nothing more than the position is read.
+    const double mass = c.segment >= 0 ? q.mass[i] : 0.0;
     if (c.segment >= 0 && c.inside) {
       normal_force = penalty_force(kappa, mass, c.penetration(), dt, c.normal);
       const Vec2 relative_velocity = Vec2{q.velocity_x[i], q.velocity_y[i]} - tool_velocity;
