@@ -20,3 +20,9 @@ if(TARGET cosim_protocol)
   cosim_target_defaults(bench_protocol)
   target_link_libraries(bench_protocol PRIVATE cosim_protocol cosim_mock_partners cosim_zmq)
 endif()
+
+# The contact kernels (broad + narrow phase, mechanics, thermal accumulation): docs/contact.md.
+if(TARGET cosim_contact)
+  cosim_add_benchmark(NAME bench_contact SOURCES contact/bench_contact.cpp
+                      LIBRARIES cosim_contact CLI11::CLI11)
+endif()
