@@ -1,0 +1,126 @@
+// The SPH solver's configuration as read from a scene's [sph] table, every value checked at the
+// door with its unit; a module whose table is absent is off and costs nothing.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cosim/core/scene.hpp"
+#include "cosim/sph/johnson_cook.hpp"
+
+namespace cosim::sph {
+
+struct Material {
+  double density = 4430;          // rho0 [kg/m3]
+  double youngs_modulus = 110e9;  // E [Pa]
+  double poisson_ratio = 0.35;    // nu [-]
+  double specific_heat = 526;     // cp [J/(kg K)]
+  double conductivity = 6.8;      // k [W/(m K)]
+  double bulk_modulus() const { return youngs_modulus / (3 * (1 - 2 * poisson_ratio)); }
+  double shear_modulus() const { return youngs_modulus / (2 * (1 + poisson_ratio)); }
+  double sound_speed() const;  // c0 = sqrt(K / rho0) [m/s]
+};
+
+// Physics terms; each is on only where the scene has its table.
+struct Modules {
+  bool mechanics = false;          // momentum, continuity, linear EOS
+  bool deviatoric_stress = false;  // hypoelastic Jaumann stress (needs mechanics)
+  bool plasticity = false;         // Johnson-Cook radial return (needs deviatoric_stress)
+  bool plastic_heat = false;       // Taylor-Quinney heat (needs plasticity and temperature)
+  bool heat_conduction = false;    // Brookshaw Laplacian
+  bool artificial_viscosity = false;
+  bool artificial_stress = false;
+  bool xsph = false;
+  bool body_force = false;
+  bool temperature() const { return heat_conduction || plastic_heat || plasticity; }
+};
+
+struct Numerics {
+  double cfl = 0.3;                 // dt = cfl h / (c0 + max|v|)
+  double thermal_safety = 1.0;      // dt <= thermal_safety * 0.25 dx^2 rho cp / k
+  double max_dt = 1e300;            // [s] an upper bound from the scene
+  int dt_interval = 10;             // steps between dt / neighbour-list checks (one device sync)
+  double skin_over_dx = 0.3;        // Verlet skin as a multiple of dx
+};
+
+// A region of the initial configuration: a rectangle, or its complement.
+struct Region {
+  std::array<double, 2> min{}, max{};  // [m]
+  bool outside = false;                // select the particles outside the rectangle
+  bool contains(double x, double y) const {
+    const bool in = x >= min[0] && x <= max[0] && y >= min[1] && y <= max[1];
+    return in != outside;
+  }
+};
+
+// A body of particles on a square lattice: a rectangle or a ring (annulus).
+struct Body {
+  std::string shape;                 // "rectangle" or "ring"
+  std::array<double, 2> min{}, max{};  // rectangle [m]: lattice points x = min + i dx <= max
+  std::array<double, 2> center{};    // ring [m]
+  double inner_radius = 0, outer_radius = 0;  // ring [m]
+  std::array<double, 2> velocity{};  // [m/s] initial
+  double temperature = 300;          // [K] initial
+};
+
+// Prescribed velocity v = v0 + G x (fixed particles: v0 = 0, G = 0) and/or fixed temperature
+// for the particles of a region at t = 0 (the choice is kept by particle, not by place).
+struct Boundary {
+  Region region;
+  bool prescribe_velocity = false;
+  std::array<double, 2> velocity{};              // v0 [m/s]
+  std::array<double, 4> velocity_gradient{};     // Gxx, Gxy, Gyx, Gyy [1/s]
+  std::optional<double> temperature;             // [K] held fixed
+};
+
+struct Probe {
+  std::string name;
+  std::array<double, 2> position{};  // [m], the nearest particle at t = 0 is followed
+  std::string field;                 // see probe_fields()
+};
+const std::vector<std::string>& probe_fields();
+
+struct Domain {
+  std::array<double, 2> min{}, max{};  // [m] the neighbour grid; leaving it is an error
+  bool remove_leaving = false;         // or: remove and count particles that leave it
+};
+
+struct Output {
+  double interval = 0;        // [s] between probe / energy rows (0: every dt_interval steps)
+  double frame_interval = 0;  // [s] between VTU frames (0: first and last only)
+};
+
+struct Config {
+  std::string name;
+  std::string precision = "double";  // "double" or "float"
+  double dx = 0;                     // [m] lattice spacing
+  double h_over_dx = 1.5;
+  double end_time = 0;                // [s]
+  std::int64_t max_steps = 100000000;
+  double initial_temperature = 300;   // [K] reference for the thermal energy
+  Material material;
+  JohnsonCook johnson_cook;
+  double taylor_quinney = 0.9;
+  double viscosity_alpha = 1, viscosity_beta = 1;
+  double artificial_stress_epsilon = 0.3;
+  int artificial_stress_exponent = 4;
+  double xsph_epsilon = 0.5;
+  std::array<double, 2> body_force{};  // [m/s2]
+  Modules modules;
+  Numerics numerics;
+  Domain domain;
+  Output output;
+  std::vector<Body> bodies;
+  std::vector<Boundary> boundaries;
+  std::vector<Probe> probes;
+
+  double smoothing_length() const { return h_over_dx * dx; }
+};
+
+// Reads the [sph] table of a scene (and [scene].name); throws InputError naming file:line.
+Config read_config(const SceneSection& root);
+
+}  // namespace cosim::sph

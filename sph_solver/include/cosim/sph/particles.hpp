@@ -1,0 +1,60 @@
+// The particle state as a struct of arrays on one backend, the packed per-particle record the
+// neighbour loops read, and a host copy of the state for output and tests.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "cosim/core/device_array.hpp"
+
+namespace cosim::sph {
+
+// Flags per particle.
+inline constexpr std::uint8_t prescribed_velocity_flag = 1;  // v = v0 + G x of its group
+inline constexpr std::uint8_t fixed_temperature_flag = 2;    // T held at its initial value
+
+// What one particle shows its neighbours, packed so that a neighbour costs one contiguous read
+// (16 reals: 128 bytes in double, 64 in float). stress_* is sigma / rho^2, artificial_* is
+// R / rho^2-scaled artificial stress (Gray, Monaghan and Swift), both per particle.
+template <class Real>
+struct alignas(16) PackedParticle {
+  Real x, y, vx, vy;
+  Real mass, density;
+  Real stress_xx, stress_yy, stress_xy;
+  Real artificial_xx, artificial_yy, artificial_xy;
+  Real temperature;
+  Real padding[3];
+};
+
+// The state, one array per field; arrays of modules that are off stay empty.
+template <class Real>
+struct ParticleArrays {
+  DeviceArray<std::uint32_t> id;       // stable particle id (its index at t = 0)
+  DeviceArray<std::uint8_t> flags;     // prescribed_velocity_flag | fixed_temperature_flag
+  DeviceArray<std::uint8_t> velocity_group;  // index into the prescribed-velocity table
+  DeviceArray<Real> x, y;              // [m] position
+  DeviceArray<Real> vx, vy;            // [m/s] velocity, half a step ahead (leapfrog)
+  DeviceArray<Real> ax, ay;            // [m/s2] acceleration at the current positions
+  DeviceArray<Real> density, mass;     // [kg/m3], [kg/m] per unit depth
+  DeviceArray<Real> sxx, syy, sxy, szz;  // [Pa] deviatoric stress (deviatoric_stress)
+  DeviceArray<Real> plastic_strain;    // [-] equivalent plastic strain (plasticity)
+  DeviceArray<Real> plastic_work;      // [J/m] accumulated plastic work (plasticity)
+  DeviceArray<Real> temperature;       // [K] (temperature modules)
+  DeviceArray<Real> x_ref, y_ref;      // [m] positions when the neighbour list was built
+};
+
+// The state copied to the host, in double, velocities at the same time as the positions.
+struct HostParticles {
+  std::vector<std::uint32_t> id;
+  std::vector<std::uint8_t> flags;
+  std::vector<double> x, y, vx, vy, density, mass, pressure;
+  std::vector<double> sxx, syy, sxy, szz;  // deviatoric stress [Pa] (zeros when off)
+  std::vector<double> plastic_strain, plastic_work, temperature;
+  std::size_t size() const { return x.size(); }
+  double von_mises(std::size_t i) const;   // sqrt(3/2 S:S) [Pa], Sxy counted twice
+  double stress_xx(std::size_t i) const { return sxx[i] - pressure[i]; }  // sigma [Pa]
+  double stress_yy(std::size_t i) const { return syy[i] - pressure[i]; }
+  double stress_zz(std::size_t i) const { return szz[i] - pressure[i]; }
+};
+
+}  // namespace cosim::sph

@@ -1,0 +1,91 @@
+// The SPH workpiece solver: 2D plane-strain updated-Lagrangian SPH (PHYSICS.md section 3) on one
+// backend, in float or double, with a seam where the contact adds forces and heat per particle.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "cosim/core/backend.hpp"
+#include "cosim/sph/config.hpp"
+#include "cosim/sph/particles.hpp"
+
+namespace cosim::sph {
+
+// Read-only device pointers to the particle state (for the contact kernels), valid until the
+// next step; positions at the current time, velocities half a step ahead.
+template <class Real>
+struct ParticleView {
+  std::size_t count = 0;
+  const std::uint32_t* id = nullptr;
+  const Real *x = nullptr, *y = nullptr, *vx = nullptr, *vy = nullptr;
+  const Real *mass = nullptr, *density = nullptr, *temperature = nullptr;  // temperature may be null
+};
+
+// Per-particle loads the hook adds (device pointers, zeroed before each call): force [N/m] and
+// heat [W/m], per unit depth.
+template <class Real>
+struct ExternalLoads {
+  Real *force_x = nullptr, *force_y = nullptr, *heat = nullptr;
+};
+
+struct Energies {
+  double kinetic = 0;       // [J/m]
+  double elastic = 0;       // [J/m] sum V (S:S / (4G) + p^2 / (2K))
+  double plastic_work = 0;  // [J/m]
+  double thermal = 0;       // [J/m] sum m cp (T - T_ref)
+};
+
+struct SolverStatistics {
+  std::int64_t neighbour_builds = 0;
+  double neighbour_seconds = 0;  // host wall time in neighbour-list builds (device synced)
+  std::size_t neighbour_pairs = 0;  // entries of the last list
+  std::size_t removed_particles = 0;
+};
+
+template <class Real>
+class Solver {
+ public:
+  using Hook = std::function<void(const ParticleView<Real>&, const ExternalLoads<Real>&,
+                                  double time, double dt)>;
+
+  Solver(const Config& config, const Backend& backend);
+  ~Solver();
+  Solver(const Solver&) = delete;
+  Solver& operator=(const Solver&) = delete;
+
+  // One leapfrog step. Throws NumericalError (step, particle id, field) with the state set back
+  // to the last good step.
+  void step();
+  // Steps until time() reaches `time` (the last step is shortened to land on it).
+  void advance_to(double time);
+
+  double time() const;
+  std::int64_t step_count() const;
+  double dt() const;  // the step size in use
+  std::size_t particle_count() const;
+  const Config& config() const;
+  const Backend& backend() const;
+  const SolverStatistics& statistics() const;
+
+  HostParticles to_host() const;
+  Energies energies() const;
+
+  // The contact seam: called every step after the positions moved, before forces are summed.
+  void set_external_load_hook(Hook hook);
+  ParticleView<Real> view() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+extern template class Solver<float>;
+extern template class Solver<double>;
+
+// Builds the initial particles of a config on the host (bodies on their lattices, boundaries
+// applied); exposed for tests.
+HostParticles initial_particles(const Config& config);
+
+}  // namespace cosim::sph

@@ -1,0 +1,858 @@
+// The SPH step: two fused neighbour loops per leapfrog step, one source for CPU and CUDA.
+//
+// Per step n (positions x^n, velocities v^{n+1/2} half a step ahead, stress S^n):
+//   loop A over packed_a: velocity gradient L(v^{n+1/2}) and XSPH; x^{n+1}, rho^{n+1}, S^{n+1}
+//          (Jaumann rate, Johnson-Cook return, plastic heat); writes packed_b.
+//   hook:  the contact adds forces and heat at x^{n+1} (optional).
+//   loop B over packed_b: forces from sigma^{n+1} (+ viscosity, artificial stress), heat
+//          conduction; v^{n+3/2} = v^{n+1/2} + dt a^{n+1}, T^{n+1}; writes packed_a.
+// Stress is updated with the velocities of the half step (a staggered, symplectic scheme): a
+// single loop that updates S and v from the same old state is unstable for elastic waves.
+// The host waits for the device only every check_interval steps (dt, neighbour-list trigger,
+// failure flag); on failure the last checked state is restored and replayed step by step.
+#include "cosim/sph/solver.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "cosim/core/errors.hpp"
+#include "cosim/core/forall.hpp"
+#include "cosim/core/primitives.hpp"
+#include "cosim/sph/atomics.hpp"
+#include "cosim/sph/johnson_cook.hpp"
+#include "cosim/sph/kernel.hpp"
+#include "cosim/sph/math.hpp"
+#include "cosim/sph/neighbours.hpp"
+
+namespace cosim::sph {
+
+namespace {
+
+enum Failure : unsigned {
+  position_not_finite = 1,
+  density_not_finite,
+  stress_not_finite,
+  temperature_not_finite,
+  velocity_not_finite,
+  moved_more_than_h,
+  left_domain,
+  skin_exceeded,
+};
+
+const char* describe(unsigned code) {
+  switch (code) {
+    case position_not_finite: return "position is not finite";
+    case density_not_finite: return "density is not finite or not positive";
+    case stress_not_finite: return "stress is not finite";
+    case temperature_not_finite: return "temperature is not finite";
+    case velocity_not_finite: return "velocity or acceleration is not finite";
+    case moved_more_than_h: return "moved more than the smoothing length in one step";
+    case left_domain: return "left the domain [sph.domain]";
+    case skin_exceeded: return "moved more than half the skin since the neighbour list was built";
+  }
+  return "unknown failure";
+}
+
+constexpr int max_velocity_groups = 16;
+
+template <class Real>
+struct VelocityGroups {
+  int count = 0;
+  Real v0[max_velocity_groups][2];
+  Real gradient[max_velocity_groups][4];
+};
+
+// Everything the loops need, passed by value.
+template <class Real>
+struct Parameters {
+  CubicSpline<Real> kernel{Real(1)};
+  Real h, support2, regulariser;  // 0.01 h^2
+  Real sound_speed, sound_speed2, rest_density, shear_modulus;
+  Real inverse_kernel_at_dx, as_epsilon;
+  int as_exponent;
+  Real viscosity_alpha, viscosity_beta, xsph_epsilon;
+  Real conductivity, specific_heat;
+  Real body_x, body_y;
+  Real domain_min_x, domain_min_y, domain_max_x, domain_max_y;
+  bool domain_is_error;
+  Real half_skin2;
+  double taylor_quinney;
+  JohnsonCook jc;
+  Modules modules;
+  VelocityGroups<Real> groups;
+};
+
+// Raw pointers of the state arrays (null where a module is off).
+template <class Real>
+struct Fields {
+  const std::uint8_t* flags;
+  const std::uint8_t* velocity_group;
+  Real *x, *y, *vx, *vy, *ax, *ay, *density, *mass;
+  Real *sxx, *syy, *sxy, *szz, *plastic_strain, *plastic_work, *temperature;
+  const Real *x_ref, *y_ref;
+};
+
+template <class T>
+T* data_or_null(DeviceArray<T>& a) {
+  return a.empty() ? nullptr : a.data();
+}
+
+template <class Real>
+Fields<Real> fields_of(ParticleArrays<Real>& p) {
+  return {p.flags.data(),     p.velocity_group.data(),     p.x.data(),
+          p.y.data(),         p.vx.data(),                 p.vy.data(),
+          p.ax.data(),        p.ay.data(),                 p.density.data(),
+          p.mass.data(),      data_or_null(p.sxx),         data_or_null(p.syy),
+          data_or_null(p.sxy), data_or_null(p.szz),        data_or_null(p.plastic_strain),
+          data_or_null(p.plastic_work), data_or_null(p.temperature), p.x_ref.data(),
+          p.y_ref.data()};
+}
+
+// Applies f(a, b) to each pair of corresponding arrays of two states.
+template <class Real, class F>
+void for_each_array_pair(ParticleArrays<Real>& a, ParticleArrays<Real>& b, F&& f) {
+  f(a.id, b.id);
+  f(a.flags, b.flags);
+  f(a.velocity_group, b.velocity_group);
+  for (auto member : {&ParticleArrays<Real>::x, &ParticleArrays<Real>::y,
+                      &ParticleArrays<Real>::vx, &ParticleArrays<Real>::vy,
+                      &ParticleArrays<Real>::ax, &ParticleArrays<Real>::ay,
+                      &ParticleArrays<Real>::density, &ParticleArrays<Real>::mass,
+                      &ParticleArrays<Real>::sxx, &ParticleArrays<Real>::syy,
+                      &ParticleArrays<Real>::sxy, &ParticleArrays<Real>::szz,
+                      &ParticleArrays<Real>::plastic_strain, &ParticleArrays<Real>::plastic_work,
+                      &ParticleArrays<Real>::temperature, &ParticleArrays<Real>::x_ref,
+                      &ParticleArrays<Real>::y_ref})
+    f(a.*member, b.*member);
+}
+
+// The packed record of a particle: sigma / rho^2 and the artificial stress R (GMS 2001).
+template <class Real>
+COSIM_HD PackedParticle<Real> make_packed(const Parameters<Real>& prm, Real x, Real y, Real vx,
+                                          Real vy, Real mass, Real density, Real sxx, Real syy,
+                                          Real sxy, Real temperature) {
+  PackedParticle<Real> out{};
+  out.x = x;
+  out.y = y;
+  out.vx = vx;
+  out.vy = vy;
+  out.mass = mass;
+  out.density = density;
+  out.temperature = temperature;
+  if (!prm.modules.mechanics) return out;
+  const Real pressure = prm.sound_speed2 * (density - prm.rest_density);
+  const Real sigma_xx = sxx - pressure, sigma_yy = syy - pressure, sigma_xy = sxy;
+  const Real inv_rho2 = Real(1) / (density * density);
+  out.stress_xx = sigma_xx * inv_rho2;
+  out.stress_yy = sigma_yy * inv_rho2;
+  out.stress_xy = sigma_xy * inv_rho2;
+  if (prm.modules.artificial_stress) {
+    // Principal stresses of the in-plane sigma and the angle of the first axis.
+    const Real mean = Real(0.5) * (sigma_xx + sigma_yy), half = Real(0.5) * (sigma_xx - sigma_yy);
+    const Real radius = square_root(half * half + sigma_xy * sigma_xy);
+    const Real s1 = mean + radius, s2 = mean - radius;
+    const Real r1 = s1 > 0 ? -prm.as_epsilon * s1 * inv_rho2 : Real(0);
+    const Real r2 = s2 > 0 ? -prm.as_epsilon * s2 * inv_rho2 : Real(0);
+    const Real theta = Real(0.5) * arc_tangent2(sigma_xy, half);
+    const Real c = cosine(theta), s = sine(theta);
+    out.artificial_xx = r1 * c * c + r2 * s * s;
+    out.artificial_yy = r1 * s * s + r2 * c * c;
+    out.artificial_xy = (r1 - r2) * c * s;
+  }
+  return out;
+}
+
+COSIM_HD inline void record_failure(unsigned long long* failure, std::size_t i, unsigned code) {
+  atomic_min(failure, (static_cast<unsigned long long>(i) << 8) | code);
+}
+
+// Loop A: velocity gradient, continuity, stress and plasticity, positions.
+template <class Real>
+void update_positions_and_stress(const Backend& backend, const Parameters<Real> prm,
+                                 Fields<Real> f, const std::uint32_t* offsets,
+                                 const std::uint32_t* list, const PackedParticle<Real>* in,
+                                 PackedParticle<Real>* out, Real* speed2, Real* displacement2,
+                                 unsigned long long* failure, std::size_t n, Real dt) {
+  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
+    const PackedParticle<Real> pi = in[i];
+    Real lxx = 0, lxy = 0, lyx = 0, lyy = 0, xsph_x = 0, xsph_y = 0;
+    if (prm.modules.mechanics) {
+      for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+        const PackedParticle<Real>& pj = in[list[k]];
+        const Real dx = pi.x - pj.x, dy = pi.y - pj.y, r2 = dx * dx + dy * dy;
+        if (r2 >= prm.support2 || r2 == Real(0)) continue;
+        const Real r = square_root(r2);
+        const Real dw = prm.kernel.derivative(r) / r;
+        const Real gx = dw * dx, gy = dw * dy;
+        const Real volume = pj.mass / pj.density;
+        const Real dvx = pj.vx - pi.vx, dvy = pj.vy - pi.vy;
+        lxx += volume * dvx * gx;
+        lxy += volume * dvx * gy;
+        lyx += volume * dvy * gx;
+        lyy += volume * dvy * gy;
+        if (prm.modules.xsph) {
+          const Real weight = Real(2) * pj.mass / (pi.density + pj.density) * prm.kernel.value(r);
+          xsph_x += weight * dvx;
+          xsph_y += weight * dvy;
+        }
+      }
+    }
+    const std::uint8_t flag = f.flags[i];
+    Real mx = pi.vx, my = pi.vy;
+    if (prm.modules.xsph && !(flag & prescribed_velocity_flag)) {
+      mx += prm.xsph_epsilon * xsph_x;
+      my += prm.xsph_epsilon * xsph_y;
+    }
+    const Real x = pi.x + dt * mx, y = pi.y + dt * my;
+    if (dt * dt * (mx * mx + my * my) > prm.h * prm.h) record_failure(failure, i, moved_more_than_h);
+    if (!is_finite(x) || !is_finite(y)) record_failure(failure, i, position_not_finite);
+    if (prm.domain_is_error && !(x >= prm.domain_min_x && x <= prm.domain_max_x &&
+                                 y >= prm.domain_min_y && y <= prm.domain_max_y))
+      record_failure(failure, i, left_domain);
+    const Real density = pi.density * (Real(1) - dt * (lxx + lyy));
+    if (!(density > 0) || !is_finite(density)) record_failure(failure, i, density_not_finite);
+    Real temperature = f.temperature ? f.temperature[i] : Real(0);
+    Real sxx = 0, syy = 0, sxy = 0;
+    if (prm.modules.deviatoric_stress) {
+      sxx = f.sxx[i];
+      syy = f.syy[i];
+      sxy = f.sxy[i];
+      Real szz = f.szz[i];
+      // Jaumann rate in plane strain (Dzz = 0): dS = 2G dev(D) + Omega S - S Omega.
+      const Real dxy = Real(0.5) * (lxy + lyx), spin = Real(0.5) * (lxy - lyx);
+      const Real third_trace = (lxx + lyy) / Real(3);
+      const Real g2 = Real(2) * prm.shear_modulus;
+      const Real dsxx = g2 * (lxx - third_trace) + Real(2) * spin * sxy;
+      const Real dsyy = g2 * (lyy - third_trace) - Real(2) * spin * sxy;
+      const Real dsxy = g2 * dxy + spin * (syy - sxx);
+      const Real dszz = -g2 * third_trace;
+      sxx += dt * dsxx;
+      syy += dt * dsyy;
+      sxy += dt * dsxy;
+      szz += dt * dszz;
+      if (prm.modules.plasticity) {
+        // Radial return in double; S:S counts Sxy twice (Sxy = Syx).
+        const double dxx = sxx, dyy = syy, dxy2 = sxy, dzz = szz;
+        const double q_trial =
+            ::sqrt(1.5 * (dxx * dxx + dyy * dyy + dzz * dzz + 2 * dxy2 * dxy2));
+        const double strain = f.plastic_strain[i];
+        if (q_trial > flow_stress(prm.jc, strain, 0.0, temperature)) {
+          const ReturnResult ret =
+              radial_return(prm.jc, q_trial, prm.shear_modulus, strain, double(dt), temperature);
+          const double scale = ret.flow_stress / q_trial;
+          sxx = Real(dxx * scale);
+          syy = Real(dyy * scale);
+          sxy = Real(dxy2 * scale);
+          szz = Real(dzz * scale);
+          f.plastic_strain[i] = Real(strain + ret.plastic_increment);
+          const double work = ret.flow_stress * ret.plastic_increment;  // [J/m3]
+          f.plastic_work[i] += Real(work * double(pi.mass) / double(density));
+          if (prm.modules.plastic_heat && !(flag & fixed_temperature_flag))
+            temperature += Real(prm.taylor_quinney * work / (double(density) * prm.specific_heat));
+        }
+      }
+      if (!is_finite(sxx) || !is_finite(syy) || !is_finite(sxy) || !is_finite(szz))
+        record_failure(failure, i, stress_not_finite);
+      f.sxx[i] = sxx;
+      f.syy[i] = syy;
+      f.sxy[i] = sxy;
+      f.szz[i] = szz;
+    }
+    if (f.temperature) {
+      if (!is_finite(temperature)) record_failure(failure, i, temperature_not_finite);
+      f.temperature[i] = temperature;
+    }
+    f.x[i] = x;
+    f.y[i] = y;
+    f.density[i] = density;
+    const Real ux = x - f.x_ref[i], uy = y - f.y_ref[i];
+    displacement2[i] = ux * ux + uy * uy;
+    if (displacement2[i] > prm.half_skin2) record_failure(failure, i, skin_exceeded);
+    speed2[i] = pi.vx * pi.vx + pi.vy * pi.vy;
+    out[i] = make_packed(prm, x, y, pi.vx, pi.vy, pi.mass, density, sxx, syy, sxy, temperature);
+  });
+}
+
+// Loop B: forces and heat conduction; velocities and temperatures.
+template <class Real>
+void update_velocities_and_temperatures(const Backend& backend, const Parameters<Real> prm,
+                                        Fields<Real> f, const std::uint32_t* offsets,
+                                        const std::uint32_t* list, const PackedParticle<Real>* in,
+                                        PackedParticle<Real>* out, const Real* external_fx,
+                                        const Real* external_fy, const Real* external_heat,
+                                        unsigned long long* failure, std::size_t n,
+                                        Real dt_velocity, Real dt_temperature) {
+  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
+    const PackedParticle<Real> pi = in[i];
+    Real ax = 0, ay = 0, heat = 0;
+    const bool conduction = prm.modules.heat_conduction;
+    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+      const PackedParticle<Real>& pj = in[list[k]];
+      const Real dx = pi.x - pj.x, dy = pi.y - pj.y, r2 = dx * dx + dy * dy;
+      if (r2 >= prm.support2 || r2 == Real(0)) continue;
+      const Real r = square_root(r2);
+      const Real dw = prm.kernel.derivative(r) / r;
+      const Real gx = dw * dx, gy = dw * dy;
+      if (prm.modules.mechanics) {
+        Real txx = pi.stress_xx + pj.stress_xx, tyy = pi.stress_yy + pj.stress_yy,
+             txy = pi.stress_xy + pj.stress_xy;
+        if (prm.modules.artificial_stress) {
+          const Real ratio = prm.kernel.value(r) * prm.inverse_kernel_at_dx;
+          Real fn = ratio;
+          for (int e = 1; e < prm.as_exponent; ++e) fn *= ratio;
+          txx += fn * (pi.artificial_xx + pj.artificial_xx);
+          tyy += fn * (pi.artificial_yy + pj.artificial_yy);
+          txy += fn * (pi.artificial_xy + pj.artificial_xy);
+        }
+        if (prm.modules.artificial_viscosity) {
+          const Real approach = (pi.vx - pj.vx) * dx + (pi.vy - pj.vy) * dy;
+          if (approach < 0) {
+            const Real mu = prm.h * approach / (r2 + prm.regulariser);
+            const Real viscosity = (-prm.viscosity_alpha * prm.sound_speed * mu +
+                                    prm.viscosity_beta * mu * mu) *
+                                   Real(2) / (pi.density + pj.density);
+            txx -= viscosity;
+            tyy -= viscosity;
+          }
+        }
+        ax += pj.mass * (txx * gx + txy * gy);
+        ay += pj.mass * (txy * gx + tyy * gy);
+      }
+      if (conduction)
+        heat += pj.mass / pj.density * (pi.temperature - pj.temperature) * (dx * gx + dy * gy) /
+                (r2 + prm.regulariser);
+    }
+    const std::uint8_t flag = f.flags[i];
+    PackedParticle<Real> next = pi;
+    if (prm.modules.mechanics) {
+      if (prm.modules.body_force) {
+        ax += prm.body_x;
+        ay += prm.body_y;
+      }
+      if (external_fx) {
+        ax += external_fx[i] / pi.mass;
+        ay += external_fy[i] / pi.mass;
+      }
+      if (flag & prescribed_velocity_flag) {
+        const int g = f.velocity_group[i];
+        const Real* grad = prm.groups.gradient[g];
+        next.vx = prm.groups.v0[g][0] + grad[0] * pi.x + grad[1] * pi.y;
+        next.vy = prm.groups.v0[g][1] + grad[2] * pi.x + grad[3] * pi.y;
+        ax = ay = 0;
+      } else {
+        next.vx = pi.vx + dt_velocity * ax;
+        next.vy = pi.vy + dt_velocity * ay;
+      }
+      if (!is_finite(next.vx) || !is_finite(next.vy))
+        record_failure(failure, i, velocity_not_finite);
+      f.vx[i] = next.vx;
+      f.vy[i] = next.vy;
+      f.ax[i] = ax;
+      f.ay[i] = ay;
+    }
+    if (f.temperature && !(flag & fixed_temperature_flag)) {
+      Real rate = Real(2) * prm.conductivity * heat / (pi.density * prm.specific_heat);
+      if (external_heat) rate += external_heat[i] / (pi.mass * prm.specific_heat);
+      next.temperature = pi.temperature + dt_temperature * rate;
+      if (!is_finite(next.temperature)) record_failure(failure, i, temperature_not_finite);
+      f.temperature[i] = next.temperature;
+    }
+    out[i] = next;
+  });
+}
+
+// Packs the state arrays into the record the loops read (after a sort or a restore).
+template <class Real>
+void pack_state(const Backend& backend, const Parameters<Real> prm, Fields<Real> f,
+                PackedParticle<Real>* out, std::size_t n) {
+  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
+    const bool stress = f.sxx != nullptr;
+    out[i] = make_packed(prm, f.x[i], f.y[i], f.vx[i], f.vy[i], f.mass[i], f.density[i],
+                         stress ? f.sxx[i] : Real(0), stress ? f.syy[i] : Real(0),
+                         stress ? f.sxy[i] : Real(0),
+                         f.temperature ? f.temperature[i] : Real(0));
+  });
+}
+
+template <class T>
+void permute(const Backend& backend, DeviceArray<T>& array, DeviceArray<T>& scratch,
+             const std::uint32_t* order, std::size_t n) {
+  if (array.empty()) return;
+  if (scratch.size() != array.size()) scratch = DeviceArray<T>(backend, array.size());
+  T* destination = scratch.data();
+  const T* source = array.data();
+  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) { destination[i] = source[order[i]]; });
+  std::swap(array, scratch);
+}
+
+template <class Real>
+void copy_positions(const Backend& backend, const Real* x, const Real* y, Real* x_ref,
+                    Real* y_ref, std::size_t n) {
+  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
+    x_ref[i] = x[i];
+    y_ref[i] = y[i];
+  });
+}
+
+template <class T>
+DeviceArray<T> upload(const Backend& backend, const std::vector<T>& host) {
+  return DeviceArray<T>(backend, std::span<const T>(host));
+}
+
+template <class Real>
+DeviceArray<Real> upload_as(const Backend& backend, const std::vector<double>& host) {
+  std::vector<Real> converted(host.begin(), host.end());
+  return DeviceArray<Real>(backend, std::span<const Real>(converted));
+}
+
+template <class T>
+std::vector<double> download_as_double(const DeviceArray<T>& a, std::size_t n) {
+  std::vector<double> out(n, 0.0);
+  if (a.empty()) return out;
+  const auto host = a.to_host();
+  for (std::size_t i = 0; i < n; ++i) out[i] = double(host[i]);
+  return out;
+}
+
+}  // namespace
+
+template <class Real>
+struct Solver<Real>::State {
+  State(const Config& c, const Backend& b) : config(c), backend(b) {}
+  Config config;
+  Backend backend;
+  Parameters<Real> prm;
+  ParticleArrays<Real> particles, scratch, snapshot;
+  DeviceArray<PackedParticle<Real>> packed_a, packed_b;
+  DeviceArray<Real> speed2, displacement2;
+  DeviceArray<unsigned long long> failure;
+  DeviceArray<Real> external_fx, external_fy, external_heat;
+  std::unique_ptr<NeighbourList<Real>> neighbours;
+  Hook hook;
+  SolverStatistics statistics;
+  std::size_t count = 0;
+  double time = 0, dt = 0, last_kick_dt = 0;
+  std::int64_t steps = 0;
+  int steps_since_check = 0;
+  bool started = false;
+  // The last checked (good) state.
+  std::size_t snapshot_count = 0;
+  double snapshot_time = 0, snapshot_dt = 0, snapshot_kick_dt = 0;
+  std::int64_t snapshot_steps = 0;
+
+  Fields<Real> fields() { return fields_of(particles); }
+
+  double stable_dt(double max_speed) const {
+    const Config& c = config;
+    double dt = c.numerics.max_dt;
+    if (c.modules.mechanics)
+      dt = std::min(dt, c.numerics.cfl * c.smoothing_length() /
+                            (c.material.sound_speed() + max_speed));
+    if (c.modules.heat_conduction)
+      dt = std::min(dt, c.numerics.thermal_safety * 0.25 * c.dx * c.dx * c.material.density *
+                            c.material.specific_heat / c.material.conductivity);
+    return dt;
+  }
+
+  void rebuild_neighbours() {
+    const auto begin = std::chrono::steady_clock::now();
+    const std::size_t inside = neighbours->sort(particles.x.data(), particles.y.data(), count);
+    if (inside < count) {
+      if (!config.domain.remove_leaving) {
+        const std::uint32_t k = neighbours->first_outside();
+        throw NumericalError(particle_message(k, "left the domain [sph.domain]"));
+      }
+      statistics.removed_particles += count - inside;
+      spdlog::info("sph: removed {} particle(s) that left the domain at t = {:.6e} s",
+                   count - inside, time);
+    }
+    const std::uint32_t* order = neighbours->order();
+    for_each_array_pair(particles, scratch,
+                        [&](auto& a, auto& b) { permute(backend, a, b, order, count); });
+    count = inside;
+    neighbours->build(particles.x.data(), particles.y.data(), count,
+                      Real(2 * config.smoothing_length() +
+                           config.numerics.skin_over_dx * config.dx));
+    copy_positions(backend, particles.x.data(), particles.y.data(), particles.x_ref.data(),
+                   particles.y_ref.data(), count);
+    backend.synchronize();
+    statistics.neighbour_builds += 1;
+    statistics.neighbour_pairs = neighbours->pair_count();
+    statistics.neighbour_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  }
+
+  std::string particle_message(std::uint32_t index, const std::string& what) const {
+    std::uint32_t id = 0;
+    Real x = 0, y = 0;
+    copy_bytes(&id, MemorySpace::host, particles.id.data() + index, memory_space(backend),
+               sizeof(id), backend);
+    copy_bytes(&x, MemorySpace::host, particles.x.data() + index, memory_space(backend),
+               sizeof(x), backend);
+    copy_bytes(&y, MemorySpace::host, particles.y.data() + index, memory_space(backend),
+               sizeof(y), backend);
+    std::ostringstream s;
+    s.precision(9);
+    s << "sph: step " << steps << " (t = " << time << " s): particle id " << id << " at ("
+      << x << ", " << y << ") m " << what;
+    return s.str();
+  }
+
+  void take_snapshot() {
+    for_each_array_pair(snapshot, particles, [](auto& a, auto& b) { a.copy_from(b); });
+    snapshot_count = count;
+    snapshot_time = time;
+    snapshot_dt = dt;
+    snapshot_kick_dt = last_kick_dt;
+    snapshot_steps = steps;
+  }
+
+  void restore_snapshot() {
+    for_each_array_pair(particles, snapshot, [](auto& a, auto& b) { a.copy_from(b); });
+    count = snapshot_count;
+    time = snapshot_time;
+    dt = snapshot_dt;
+    last_kick_dt = snapshot_kick_dt;
+    steps = snapshot_steps;
+    pack_state(backend, prm, fields(), packed_a.data(), count);
+    clear_failure();
+  }
+
+  void clear_failure() {
+    const unsigned long long none = ~0ull;
+    failure.copy_from_host(std::span<const unsigned long long>(&none, 1));
+  }
+
+  unsigned long long read_failure() const {
+    unsigned long long value = 0;
+    failure.copy_to_host(std::span<unsigned long long>(&value, 1));
+    return value;
+  }
+
+  void one_step(double step_dt) {
+    const Real dt_real = Real(step_dt);
+    update_positions_and_stress(backend, prm, fields(), neighbours->offsets(),
+                                neighbours->neighbours(), packed_a.data(), packed_b.data(),
+                                speed2.data(), displacement2.data(), failure.data(), count,
+                                dt_real);
+    const bool loads = bool(hook);
+    if (loads) {
+      external_fx.set_zero();
+      external_fy.set_zero();
+      external_heat.set_zero();
+      hook(view(), ExternalLoads<Real>{external_fx.data(), external_fy.data(),
+                                       external_heat.data()},
+           time + step_dt, step_dt);
+    }
+    update_velocities_and_temperatures(
+        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), packed_b.data(),
+        packed_a.data(), loads ? external_fx.data() : nullptr,
+        loads ? external_fy.data() : nullptr, loads ? external_heat.data() : nullptr,
+        failure.data(), count, dt_real, dt_real);
+    last_kick_dt = step_dt;
+    time += step_dt;
+    steps += 1;
+  }
+
+  ParticleView<Real> view() const {
+    auto& p = const_cast<ParticleArrays<Real>&>(particles);
+    return {count,           p.id.data(),      p.x.data(),       p.y.data(),
+            p.vx.data(),     p.vy.data(),      p.mass.data(),    p.density.data(),
+            data_or_null(p.temperature)};
+  }
+
+  // Replays from the last good state one step at a time to name the failing step, then leaves
+  // the state at the step before it and throws.
+  [[noreturn]] void fail_from_snapshot(double step_dt_limit_time) {
+    restore_snapshot();
+    for (;;) {
+      take_snapshot();
+      const double step_dt = std::min(dt, step_dt_limit_time - time);
+      one_step(step_dt > 0 ? step_dt : dt);
+      const unsigned long long code = read_failure();
+      if (code != ~0ull) {
+        const std::uint32_t index = std::uint32_t(code >> 8);
+        const std::string message = particle_message(index, describe(unsigned(code & 0xff)));
+        restore_snapshot();
+        throw NumericalError(message + "; the state is left at the last good step " +
+                             std::to_string(steps));
+      }
+      if (steps > snapshot_steps + config.numerics.dt_interval + 1)
+        throw InternalError("sph: a failure flagged on the device did not reproduce in replay");
+    }
+  }
+
+  void check(double limit_time) {
+    steps_since_check = 0;
+    if (read_failure() != ~0ull) fail_from_snapshot(limit_time);
+    const double max_speed = std::sqrt(double(reduce_max(backend, speed2.data(), count)));
+    const double max_displacement =
+        std::sqrt(double(reduce_max(backend, displacement2.data(), count)));
+    dt = stable_dt(max_speed);
+    const double half_skin = 0.5 * config.numerics.skin_over_dx * config.dx;
+    if (config.modules.mechanics &&
+        max_displacement + 2.0 * config.numerics.dt_interval * dt * max_speed > half_skin) {
+      rebuild_neighbours();
+      pack_state(backend, prm, fields(), packed_a.data(), count);
+    }
+    take_snapshot();
+  }
+};
+
+template <class Real>
+Solver<Real>::Solver(const Config& config, const Backend& backend)
+    : state_(std::make_unique<State>(config, backend)) {
+  State& s = *state_;
+  const Config& c = config;
+  const Modules& m = c.modules;
+  const HostParticles host = initial_particles(c);
+  const std::size_t n = host.size();
+  s.count = n;
+
+  // Velocity groups: the last prescribing boundary whose region holds the particle.
+  std::vector<std::uint8_t> group(n, 0);
+  VelocityGroups<Real> groups;
+  for (const Boundary& b : c.boundaries) {
+    if (!b.prescribe_velocity) continue;
+    if (groups.count == max_velocity_groups)
+      throw InputError("sph: more than 16 velocity-prescribing [[sph.boundary]] tables");
+    const int g = groups.count++;
+    groups.v0[g][0] = Real(b.velocity[0]);
+    groups.v0[g][1] = Real(b.velocity[1]);
+    for (int k = 0; k < 4; ++k) groups.gradient[g][k] = Real(b.velocity_gradient[k]);
+    for (std::size_t i = 0; i < n; ++i)
+      if (b.region.contains(host.x[i], host.y[i])) group[i] = std::uint8_t(g);
+  }
+
+  ParticleArrays<Real>& p = s.particles;
+  p.id = upload(backend, host.id);
+  p.flags = upload(backend, host.flags);
+  p.velocity_group = upload(backend, group);
+  p.x = upload_as<Real>(backend, host.x);
+  p.y = upload_as<Real>(backend, host.y);
+  p.vx = upload_as<Real>(backend, host.vx);
+  p.vy = upload_as<Real>(backend, host.vy);
+  p.ax = DeviceArray<Real>(backend, n);
+  p.ay = DeviceArray<Real>(backend, n);
+  p.ax.set_zero();
+  p.ay.set_zero();
+  p.density = upload_as<Real>(backend, host.density);
+  p.mass = upload_as<Real>(backend, host.mass);
+  if (m.deviatoric_stress) {
+    p.sxx = upload_as<Real>(backend, host.sxx);
+    p.syy = upload_as<Real>(backend, host.syy);
+    p.sxy = upload_as<Real>(backend, host.sxy);
+    p.szz = upload_as<Real>(backend, host.szz);
+  }
+  if (m.plasticity) {
+    p.plastic_strain = upload_as<Real>(backend, host.plastic_strain);
+    p.plastic_work = upload_as<Real>(backend, host.plastic_work);
+  }
+  if (m.temperature()) p.temperature = upload_as<Real>(backend, host.temperature);
+  p.x_ref = DeviceArray<Real>(backend, n);
+  p.y_ref = DeviceArray<Real>(backend, n);
+  for_each_array_pair(s.snapshot, p, [&](auto& a, auto& b) {
+    a = std::remove_reference_t<decltype(a)>(backend, b.size());
+  });
+  s.packed_a = DeviceArray<PackedParticle<Real>>(backend, n);
+  s.packed_b = DeviceArray<PackedParticle<Real>>(backend, n);
+  s.speed2 = DeviceArray<Real>(backend, n);
+  s.displacement2 = DeviceArray<Real>(backend, n);
+  s.speed2.set_zero();
+  s.displacement2.set_zero();
+  s.failure = DeviceArray<unsigned long long>(backend, 1);
+  s.clear_failure();
+
+  Parameters<Real>& prm = s.prm;
+  const double h = c.smoothing_length();
+  prm.kernel = CubicSpline<Real>(Real(h));
+  prm.h = Real(h);
+  prm.support2 = Real(4 * h * h);
+  prm.regulariser = Real(0.01 * h * h);
+  prm.sound_speed = Real(c.material.sound_speed());
+  prm.sound_speed2 = Real(c.material.sound_speed() * c.material.sound_speed());
+  prm.rest_density = Real(c.material.density);
+  prm.shear_modulus = Real(c.material.shear_modulus());
+  prm.inverse_kernel_at_dx = Real(1) / CubicSpline<Real>(Real(h)).value(Real(c.dx));
+  prm.as_epsilon = Real(c.artificial_stress_epsilon);
+  prm.as_exponent = c.artificial_stress_exponent;
+  prm.viscosity_alpha = Real(c.viscosity_alpha);
+  prm.viscosity_beta = Real(c.viscosity_beta);
+  prm.xsph_epsilon = Real(c.xsph_epsilon);
+  prm.conductivity = Real(c.material.conductivity);
+  prm.specific_heat = Real(c.material.specific_heat);
+  prm.body_x = Real(c.body_force[0]);
+  prm.body_y = Real(c.body_force[1]);
+  prm.domain_min_x = Real(c.domain.min[0]);
+  prm.domain_min_y = Real(c.domain.min[1]);
+  prm.domain_max_x = Real(c.domain.max[0]);
+  prm.domain_max_y = Real(c.domain.max[1]);
+  prm.domain_is_error = !c.domain.remove_leaving;
+  const double half_skin = 0.5 * c.numerics.skin_over_dx * c.dx;
+  prm.half_skin2 = Real(half_skin * half_skin);
+  prm.taylor_quinney = c.taylor_quinney;
+  prm.jc = c.johnson_cook;
+  prm.modules = m;
+  prm.groups = groups;
+
+  CellGrid<Real> grid;
+  grid.cell = Real(2 * h + c.numerics.skin_over_dx * c.dx) * Real(1.0001);
+  grid.min_x = Real(c.domain.min[0]);
+  grid.min_y = Real(c.domain.min[1]);
+  grid.nx = std::uint32_t(std::ceil((c.domain.max[0] - c.domain.min[0]) / double(grid.cell))) + 1;
+  grid.ny = std::uint32_t(std::ceil((c.domain.max[1] - c.domain.min[1]) / double(grid.cell))) + 1;
+  s.neighbours = std::make_unique<NeighbourList<Real>>(backend, grid);
+
+  double max_speed = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    max_speed = std::max(max_speed, std::hypot(host.vx[i], host.vy[i]));
+  s.dt = s.stable_dt(max_speed);
+  if (!(s.dt < 1e299))
+    throw InputError("sph: no module limits the time step: set [sph.time] max_dt");
+  spdlog::info("sph: {} particles, dx = {:.4g} m, h = {:.4g} m, c0 = {:.5g} m/s, dt = {:.4g} s, "
+               "{} precision on {}",
+               n, c.dx, h, c.material.sound_speed(), s.dt, c.precision, backend.description());
+}
+
+template <class Real>
+Solver<Real>::~Solver() = default;
+
+template <class Real>
+void Solver<Real>::step() {
+  State& s = *state_;
+  if (!s.started) {
+    // Initial half kick: v^{1/2} = v^0 + dt/2 a^0 (temperatures do not advance).
+    s.rebuild_neighbours();
+    pack_state(s.backend, s.prm, s.fields(), s.packed_b.data(), s.count);
+    update_velocities_and_temperatures(s.backend, s.prm, s.fields(), s.neighbours->offsets(),
+                                       s.neighbours->neighbours(), s.packed_b.data(),
+                                       s.packed_a.data(), static_cast<const Real*>(nullptr),
+                                       static_cast<const Real*>(nullptr),
+                                       static_cast<const Real*>(nullptr), s.failure.data(),
+                                       s.count, Real(0.5 * s.dt), Real(0));
+    s.last_kick_dt = 0.5 * s.dt;
+    s.started = true;
+    if (s.read_failure() != ~0ull)
+      throw NumericalError("sph: the initial state gives non-finite forces");
+    s.take_snapshot();
+  }
+  s.one_step(s.dt);
+  if (++s.steps_since_check >= s.config.numerics.dt_interval)
+    s.check(std::numeric_limits<double>::infinity());
+}
+
+template <class Real>
+void Solver<Real>::advance_to(double target) {
+  State& s = *state_;
+  std::int64_t guard = 0;
+  while (s.time < target * (1 - 1e-14)) {
+    if (!s.started) {
+      step();
+      continue;
+    }
+    const double step_dt = std::min(s.dt, target - s.time);
+    s.one_step(step_dt);
+    if (++s.steps_since_check >= s.config.numerics.dt_interval || s.time >= target * (1 - 1e-14))
+      s.check(target);
+    if (++guard > s.config.max_steps)
+      throw NumericalError("sph: more than max_steps steps to reach t = " +
+                           std::to_string(target) + " s");
+  }
+}
+
+template <class Real>
+double Solver<Real>::time() const { return state_->time; }
+template <class Real>
+std::int64_t Solver<Real>::step_count() const { return state_->steps; }
+template <class Real>
+double Solver<Real>::dt() const { return state_->dt; }
+template <class Real>
+std::size_t Solver<Real>::particle_count() const { return state_->count; }
+template <class Real>
+const Config& Solver<Real>::config() const { return state_->config; }
+template <class Real>
+const Backend& Solver<Real>::backend() const { return state_->backend; }
+template <class Real>
+const SolverStatistics& Solver<Real>::statistics() const { return state_->statistics; }
+template <class Real>
+ParticleView<Real> Solver<Real>::view() const { return state_->view(); }
+
+template <class Real>
+void Solver<Real>::set_external_load_hook(Hook hook) {
+  State& s = *state_;
+  s.hook = std::move(hook);
+  const std::size_t n = s.particles.x.size();
+  if (s.hook && s.external_fx.empty()) {
+    s.external_fx = DeviceArray<Real>(s.backend, n);
+    s.external_fy = DeviceArray<Real>(s.backend, n);
+    s.external_heat = DeviceArray<Real>(s.backend, n);
+  }
+}
+
+template <class Real>
+HostParticles Solver<Real>::to_host() const {
+  const State& s = *state_;
+  const std::size_t n = s.count;
+  const ParticleArrays<Real>& p = s.particles;
+  HostParticles h;
+  h.id = p.id.to_host();
+  h.id.resize(n);
+  h.flags = p.flags.to_host();
+  h.flags.resize(n);
+  h.x = download_as_double(p.x, n);
+  h.y = download_as_double(p.y, n);
+  h.vx = download_as_double(p.vx, n);
+  h.vy = download_as_double(p.vy, n);
+  const auto ax = download_as_double(p.ax, n), ay = download_as_double(p.ay, n);
+  for (std::size_t i = 0; i < n; ++i) {  // velocities back to the time of the positions
+    h.vx[i] -= 0.5 * s.last_kick_dt * ax[i];
+    h.vy[i] -= 0.5 * s.last_kick_dt * ay[i];
+  }
+  h.density = download_as_double(p.density, n);
+  h.mass = download_as_double(p.mass, n);
+  h.sxx = download_as_double(p.sxx, n);
+  h.syy = download_as_double(p.syy, n);
+  h.sxy = download_as_double(p.sxy, n);
+  h.szz = download_as_double(p.szz, n);
+  h.plastic_strain = download_as_double(p.plastic_strain, n);
+  h.plastic_work = download_as_double(p.plastic_work, n);
+  h.temperature = download_as_double(p.temperature, n);
+  if (p.temperature.empty()) h.temperature.assign(n, s.config.initial_temperature);
+  const double c0 = s.config.material.sound_speed(), rho0 = s.config.material.density;
+  h.pressure.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    h.pressure[i] = s.config.modules.mechanics ? c0 * c0 * (h.density[i] - rho0) : 0.0;
+  return h;
+}
+
+template <class Real>
+Energies Solver<Real>::energies() const {
+  const HostParticles h = to_host();
+  const Config& c = state_->config;
+  const double g = c.material.shear_modulus(), k = c.material.bulk_modulus();
+  Energies e;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    const double volume = h.mass[i] / h.density[i];
+    e.kinetic += 0.5 * h.mass[i] * (h.vx[i] * h.vx[i] + h.vy[i] * h.vy[i]);
+    const double ss = h.sxx[i] * h.sxx[i] + h.syy[i] * h.syy[i] + h.szz[i] * h.szz[i] +
+                      2 * h.sxy[i] * h.sxy[i];
+    e.elastic += volume * (ss / (4 * g) + h.pressure[i] * h.pressure[i] / (2 * k));
+    e.plastic_work += h.plastic_work[i];
+    e.thermal += h.mass[i] * c.material.specific_heat * (h.temperature[i] - c.initial_temperature);
+  }
+  return e;
+}
+
+double HostParticles::von_mises(std::size_t i) const {
+  return std::sqrt(1.5 * (sxx[i] * sxx[i] + syy[i] * syy[i] + szz[i] * szz[i] +
+                          2 * sxy[i] * sxy[i]));
+}
+
+template class Solver<float>;
+template class Solver<double>;
+
+}  // namespace cosim::sph
