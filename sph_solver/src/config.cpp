@@ -49,6 +49,10 @@ Body read_body(const SceneSection& s) {
       s.fail("outer_radius", "ring outer_radius must exceed inner_radius");
   }
   if (s.has("velocity")) b.velocity = pair(s, "velocity", "m/s");
+  if (s.has("velocity_gradient")) {
+    const auto g = s.numbers("velocity_gradient", "1/s", Range::any(), 4);
+    b.velocity_gradient = {g[0], g[1], g[2], g[3]};
+  }
   b.temperature = s.number("temperature", "K", Range::positive(), 300);
   return b;
 }

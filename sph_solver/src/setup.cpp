@@ -13,8 +13,9 @@ void add_particle(HostParticles& p, const Config& c, const Body& body, double x,
   p.flags.push_back(0);
   p.x.push_back(x);
   p.y.push_back(y);
-  p.vx.push_back(body.velocity[0]);
-  p.vy.push_back(body.velocity[1]);
+  const auto& g = body.velocity_gradient;
+  p.vx.push_back(body.velocity[0] + g[0] * x + g[1] * y);
+  p.vy.push_back(body.velocity[1] + g[2] * x + g[3] * y);
   p.density.push_back(c.material.density);
   p.mass.push_back(c.material.density * c.dx * c.dx);
   p.pressure.push_back(0);

@@ -28,18 +28,18 @@ double series(double x, double y, double diffusivity, double t) {
 
 std::string scene(int cells, double end) {
   const double dx = side / cells, ghost = 3 * dx;  // 2h = 3 dx of fixed particles outside
-  return "name = \"heat block\"\n[sph]\ndx = " + std::to_string(dx) +
-         "\n[sph.time]\nend = " + std::to_string(end) +
+  return "name = \"heat block\"\n[sph]\ndx = " + testing::number(dx) +
+         "\n[sph.time]\nend = " + testing::number(end) +
          "\nthermal_safety = 0.5\n"
-         "[sph.domain]\nmin = [" + std::to_string(-2 * ghost) + ", " + std::to_string(-2 * ghost) +
-         "]\nmax = [" + std::to_string(side + 2 * ghost) + ", " + std::to_string(side + 2 * ghost) +
+         "[sph.domain]\nmin = [" + testing::number(-2 * ghost) + ", " + testing::number(-2 * ghost) +
+         "]\nmax = [" + testing::number(side + 2 * ghost) + ", " + testing::number(side + 2 * ghost) +
          "]\n[sph.material]\n[sph.heat_conduction]\n"
-         "[[sph.body]]\nshape = \"rectangle\"\nmin = [" + std::to_string(-ghost) + ", " +
-         std::to_string(-ghost) + "]\nmax = [" + std::to_string(side + ghost) + ", " +
-         std::to_string(side + ghost) + "]\ntemperature = 400\n"
+         "[[sph.body]]\nshape = \"rectangle\"\nmin = [" + testing::number(-ghost) + ", " +
+         testing::number(-ghost) + "]\nmax = [" + testing::number(side + ghost) + ", " +
+         testing::number(side + ghost) + "]\ntemperature = 400\n"
          "[[sph.boundary]]\ntemperature = 300\n[sph.boundary.region]\nmin = [" +
-         std::to_string(0.5 * dx) + ", " + std::to_string(0.5 * dx) + "]\nmax = [" +
-         std::to_string(side - 0.5 * dx) + ", " + std::to_string(side - 0.5 * dx) +
+         testing::number(0.5 * dx) + ", " + testing::number(0.5 * dx) + "]\nmax = [" +
+         testing::number(side - 0.5 * dx) + ", " + testing::number(side - 0.5 * dx) +
          "]\noutside = true\n";
 }
 

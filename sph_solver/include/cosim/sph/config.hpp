@@ -62,7 +62,8 @@ struct Body {
   std::array<double, 2> min{}, max{};  // rectangle [m]: lattice points x = min + i dx <= max
   std::array<double, 2> center{};    // ring [m]
   double inner_radius = 0, outer_radius = 0;  // ring [m]
-  std::array<double, 2> velocity{};  // [m/s] initial
+  std::array<double, 2> velocity{};  // [m/s] initial: v = velocity + G x
+  std::array<double, 4> velocity_gradient{};  // G: Gxx, Gxy, Gyx, Gyy [1/s]
   double temperature = 300;          // [K] initial
 };
 
