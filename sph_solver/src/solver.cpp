@@ -14,6 +14,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -435,9 +436,9 @@ struct Solver<Real>::State {
   Hook hook;
   SolverStatistics statistics;
   std::size_t count = 0;
-  double time = 0, dt = 0, last_kick_dt = 0;
+  double time = 0, dt = 0, last_kick_dt = 0, initial_max_speed = 0;
   std::int64_t steps = 0;
-  int steps_since_check = 0;
+  int steps_since_check = 0, steps_until_check = 1;
   bool started = false;
   // The last checked (good) state.
   std::size_t snapshot_count = 0;
@@ -586,6 +587,15 @@ struct Solver<Real>::State {
     }
   }
 
+  // Steps until the next check: a particle at the largest speed (doubled for safety) must not
+  // use up the rest of the half skin before then.
+  int checks_budget(double used, double max_speed) const {
+    if (!config.modules.mechanics || max_speed <= 0) return config.numerics.dt_interval;
+    const double half_skin = 0.5 * config.numerics.skin_over_dx * config.dx;
+    const double steps = (half_skin - used) / (2.0 * dt * max_speed);
+    return int(std::clamp(std::floor(steps), 0.0, double(config.numerics.dt_interval)));
+  }
+
   void check(double limit_time) {
     steps_since_check = 0;
     if (read_failure() != ~0ull) fail_from_snapshot(limit_time);
@@ -593,13 +603,21 @@ struct Solver<Real>::State {
     const double max_displacement =
         std::sqrt(double(reduce_max(backend, displacement2.data(), count)));
     dt = stable_dt(max_speed);
-    const double half_skin = 0.5 * config.numerics.skin_over_dx * config.dx;
-    if (config.modules.mechanics &&
-        max_displacement + 2.0 * config.numerics.dt_interval * dt * max_speed > half_skin) {
+    schedule(max_displacement, max_speed);
+    take_snapshot();
+  }
+
+  // Rebuilds the list when less than half of what a fresh list allows is left, and sets the
+  // steps until the next check.
+  void schedule(double max_displacement, double max_speed) {
+    const int fresh = std::max(1, checks_budget(0, max_speed));
+    int left = checks_budget(max_displacement, max_speed);
+    if (2 * left < fresh) {
       rebuild_neighbours();
       pack_state(backend, prm, fields(), packed_a.data(), count);
+      left = fresh;
     }
-    take_snapshot();
+    steps_until_check = std::max(1, left);
   }
 };
 
@@ -711,6 +729,7 @@ Solver<Real>::Solver(const Config& config, const Backend& backend)
   for (std::size_t i = 0; i < n; ++i)
     max_speed = std::max(max_speed, std::hypot(host.vx[i], host.vy[i]));
   s.dt = s.stable_dt(max_speed);
+  s.initial_max_speed = max_speed;
   if (!(s.dt < 1e299))
     throw InputError("sph: no module limits the time step: set [sph.time] max_dt");
   spdlog::info("sph: {} particles, dx = {:.4g} m, h = {:.4g} m, c0 = {:.5g} m/s, dt = {:.4g} s, "
@@ -738,10 +757,11 @@ void Solver<Real>::step() {
     s.started = true;
     if (s.read_failure() != ~0ull)
       throw NumericalError("sph: the initial state gives non-finite forces");
+    s.steps_until_check = std::max(1, s.checks_budget(0, s.initial_max_speed));
     s.take_snapshot();
   }
   s.one_step(s.dt);
-  if (++s.steps_since_check >= s.config.numerics.dt_interval)
+  if (++s.steps_since_check >= s.steps_until_check)
     s.check(std::numeric_limits<double>::infinity());
 }
 
@@ -756,7 +776,7 @@ void Solver<Real>::advance_to(double target) {
     }
     const double step_dt = std::min(s.dt, target - s.time);
     s.one_step(step_dt);
-    if (++s.steps_since_check >= s.config.numerics.dt_interval || s.time >= target * (1 - 1e-14))
+    if (++s.steps_since_check >= s.steps_until_check || s.time >= target * (1 - 1e-14))
       s.check(target);
     if (++guard > s.config.max_steps)
       throw NumericalError("sph: more than max_steps steps to reach t = " +
