@@ -450,9 +450,12 @@ struct Solver<Real>::State {
   double stable_dt(double max_speed) const {
     const Config& c = config;
     double dt = c.numerics.max_dt;
-    if (c.modules.mechanics)
+    if (c.modules.mechanics) {
       dt = std::min(dt, c.numerics.cfl * c.smoothing_length() /
                             (c.material.sound_speed() + max_speed));
+      // No particle may cross half the neighbour-list skin within one step (with margin 2).
+      if (max_speed > 0) dt = std::min(dt, 0.25 * c.numerics.skin_over_dx * c.dx / max_speed);
+    }
     if (c.modules.heat_conduction)
       dt = std::min(dt, c.numerics.thermal_safety * 0.25 * c.dx * c.dx * c.material.density *
                             c.material.specific_heat / c.material.conductivity);
@@ -599,9 +602,10 @@ struct Solver<Real>::State {
   void check(double limit_time) {
     steps_since_check = 0;
     if (read_failure() != ~0ull) fail_from_snapshot(limit_time);
-    const double max_speed = std::sqrt(double(reduce_max(backend, speed2.data(), count)));
+    const double max_speed =
+        count ? std::sqrt(double(reduce_max(backend, speed2.data(), count))) : 0.0;
     const double max_displacement =
-        std::sqrt(double(reduce_max(backend, displacement2.data(), count)));
+        count ? std::sqrt(double(reduce_max(backend, displacement2.data(), count))) : 0.0;
     dt = stable_dt(max_speed);
     schedule(max_displacement, max_speed);
     take_snapshot();

@@ -1,1 +1,94 @@
-// placeholder
+// Failure handling: a non-finite value or a particle leaving the domain stops the run with a
+// NumericalError naming the step, the particle and the field, the state set back to the last
+// good step; removal mode counts the particles instead; bad scenes are InputErrors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "scene_text.hpp"
+#include "cosim/core/errors.hpp"
+#include "cosim/sph/solver.hpp"
+
+namespace cosim::sph {
+namespace {
+
+std::string block(const std::string& extra_domain, const std::string& velocity) {
+  return "name = \"block\"\n[sph]\ndx = 1e-3\n[sph.time]\nend = 1\ncheck_interval = 4\n"
+         "[sph.domain]\nmin = [-0.02, -0.02]\nmax = [0.02, 0.02]\n" + extra_domain +
+         "[sph.material]\ndensity = 1000\nyoungs_modulus = 1e6\npoisson_ratio = 0.3\n"
+         "[sph.mechanics]\n[[sph.body]]\nshape = \"rectangle\"\nmin = [0, 0]\nmax = [0.01, 0.01]\n"
+         "velocity = " + velocity + "\n";
+}
+
+TEST(Failures, NonFiniteForceNamesStepParticleAndFieldAndKeepsTheLastGoodState) {
+  Solver<double> solver(testing::config_from(block("", "[0, 0]")), Backend::cpu());
+  solver.step();
+  const double dt = solver.dt();
+  const double inject_after = solver.time() + 5.5 * dt;  // the 7th step
+  // A hook must depend on time and state only: the solver replays steps to find the failure.
+  solver.set_external_load_hook([&](const ParticleView<double>& view,
+                                    const ExternalLoads<double>& loads, double time, double) {
+    for (std::size_t i = 0; i < view.count; ++i)
+      if (time > inject_after && view.id[i] == 17)
+        loads.force_x[i] = std::numeric_limits<double>::quiet_NaN();
+  });
+  try {
+    for (int k = 0; k < 20; ++k) solver.step();
+    FAIL() << "no NumericalError";
+  } catch (const NumericalError& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find("step 7 "), std::string::npos) << message;
+    EXPECT_NE(message.find("particle id 17 "), std::string::npos) << message;
+    EXPECT_NE(message.find("velocity or acceleration is not finite"), std::string::npos)
+        << message;
+    EXPECT_EQ(error.exit_code(), 4);
+  }
+  EXPECT_EQ(solver.step_count(), 6);
+  const HostParticles p = solver.to_host();
+  for (std::size_t i = 0; i < p.size(); ++i) ASSERT_TRUE(std::isfinite(p.vx[i]));
+}
+
+TEST(Failures, LeavingTheDomainIsAnErrorWithIdAndPosition) {
+  Solver<double> solver(testing::config_from(block("", "[0, 300]")), Backend::cpu());
+  try {
+    solver.advance_to(1e-4);
+    FAIL() << "no NumericalError";
+  } catch (const NumericalError& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find("left the domain"), std::string::npos) << message;
+    EXPECT_NE(message.find("particle id "), std::string::npos) << message;
+  }
+  const HostParticles p = solver.to_host();
+  for (std::size_t i = 0; i < p.size(); ++i) ASSERT_LE(p.y[i], 0.02);
+}
+
+TEST(Failures, LeavingParticlesAreRemovedAndCountedWhereTheSceneSaysSo) {
+  Solver<double> solver(
+      testing::config_from(block("on_leaving = \"remove\"\n", "[0, 300]")), Backend::cpu());
+  const std::size_t before = solver.particle_count();
+  solver.advance_to(1e-4);  // the block (11 x 11) moves 30 mm: all of it leaves at y = 20 mm
+  EXPECT_LT(solver.particle_count(), before);
+  EXPECT_EQ(solver.particle_count() + solver.statistics().removed_particles, before);
+}
+
+TEST(Failures, BadScenesAreInputErrorsNamingTheKey) {
+  const std::string base = block("", "[0, 0]");
+  std::string no_mechanics = base;
+  no_mechanics.erase(no_mechanics.find("[sph.mechanics]\n"), 16);
+  EXPECT_THROW(testing::config_from(no_mechanics + "[sph.plasticity]\n"), InputError);
+  EXPECT_NO_THROW(testing::config_from(base + "[sph.plasticity]\n"));
+  try {
+    std::string text = base;
+    text.replace(text.find("poisson_ratio = 0.3"), 19, "poisson_ratio = 0.5");
+    testing::config_from(text);
+    FAIL();
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("poisson_ratio"), std::string::npos) << error.what();
+  }
+  EXPECT_THROW(testing::config_from(base + "[sph.xsph]\nepsilon = 0.5\nunknown = 1\n"), InputError);
+}
+
+}  // namespace
+}  // namespace cosim::sph
