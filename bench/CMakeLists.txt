@@ -13,3 +13,7 @@ function(cosim_add_benchmark)
 endfunction()
 
 cosim_add_benchmark(NAME bench_primitives KERNEL_SOURCES bench_primitives.cpp)
+
+if(TARGET cosim_sph)
+  cosim_add_benchmark(NAME bench_sph SOURCES bench_sph.cpp LIBRARIES cosim_sph CLI11::CLI11)
+endif()

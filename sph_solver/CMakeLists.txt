@@ -2,6 +2,7 @@
 add_library(cosim_sph
   src/config.cpp
   src/setup.cpp
+  src/log.cpp
   src/neighbours.cpp
   src/solver.cpp)
 cosim_kernel_sources(src/neighbours.cpp src/solver.cpp)

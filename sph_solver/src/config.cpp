@@ -78,6 +78,10 @@ Boundary read_boundary(const SceneSection& s) {
 
 }  // namespace
 
+std::shared_ptr<const Config> share_config(const Config& config) {
+  return std::make_shared<const Config>(config);
+}
+
 Config read_config(const SceneSection& root) {
   Config c;
   c.name = root.string("name", "unnamed");

@@ -12,8 +12,6 @@
 // failure flag); on failure the last checked state is restored and replayed step by step.
 #include "cosim/sph/solver.hpp"
 
-#include <spdlog/spdlog.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -28,6 +26,7 @@
 #include "cosim/sph/kernel.hpp"
 #include "cosim/sph/math.hpp"
 #include "cosim/sph/neighbours.hpp"
+#include "log.hpp"
 
 namespace cosim::sph {
 
@@ -423,8 +422,10 @@ std::vector<double> download_as_double(const DeviceArray<T>& a, std::size_t n) {
 
 template <class Real>
 struct Solver<Real>::State {
-  State(const Config& c, const Backend& b) : config(c), backend(b) {}
-  Config config;
+  State(const Config& c, const Backend& b)
+      : shared_config(share_config(c)), config(*shared_config), backend(b) {}
+  std::shared_ptr<const Config> shared_config;
+  const Config& config;
   Backend backend;
   Parameters<Real> prm;
   ParticleArrays<Real> particles, scratch, snapshot;
@@ -471,8 +472,10 @@ struct Solver<Real>::State {
         throw NumericalError(particle_message(k, "left the domain [sph.domain]"));
       }
       statistics.removed_particles += count - inside;
-      spdlog::info("sph: removed {} particle(s) that left the domain at t = {:.6e} s",
-                   count - inside, time);
+      std::ostringstream message;
+      message << "sph: removed " << count - inside << " particle(s) that left the domain at t = "
+              << time << " s";
+      log_info(message.str());
     }
     const std::uint32_t* order = neighbours->order();
     for_each_array_pair(particles, scratch,
@@ -736,9 +739,12 @@ Solver<Real>::Solver(const Config& config, const Backend& backend)
   s.initial_max_speed = max_speed;
   if (!(s.dt < 1e299))
     throw InputError("sph: no module limits the time step: set [sph.time] max_dt");
-  spdlog::info("sph: {} particles, dx = {:.4g} m, h = {:.4g} m, c0 = {:.5g} m/s, dt = {:.4g} s, "
-               "{} precision on {}",
-               n, c.dx, h, c.material.sound_speed(), s.dt, c.precision, backend.description());
+  std::ostringstream message;
+  message.precision(4);
+  message << "sph: " << n << " particles, dx = " << c.dx << " m, h = " << h
+          << " m, c0 = " << c.material.sound_speed() << " m/s, dt = " << s.dt << " s, "
+          << c.precision << " precision on " << backend.description();
+  log_info(message.str());
 }
 
 template <class Real>

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "cosim/sph/johnson_cook.hpp"
 
@@ -59,7 +60,8 @@ TEST(JohnsonCook, RadialReturnSolvesTheConsistencyEquation) {
                                      c.t);
     EXPECT_NEAR(r.flow_stress, sigma, 1e-6 * sigma);
     EXPECT_GE(r.plastic_increment, 0.0);
-    EXPECT_LT(r.iterations, 100);
+    EXPECT_LT(r.iterations, 12) << "Newton should converge in a few steps";
+    std::printf("q = %.3e ep = %.3f: %d iterations\n", c.q, c.ep, r.iterations);
   }
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -120,6 +121,10 @@ struct Config {
 
   double smoothing_length() const { return h_over_dx * dx; }
 };
+
+// A shared copy of a config, made in a host-compiled file (nvcc 13 cannot instantiate the copy of
+// these aggregates: std::construct_at fails on Boundary).
+std::shared_ptr<const Config> share_config(const Config& config);
 
 // Reads the [sph] table of a scene (and [scene].name); throws InputError naming file:line.
 Config read_config(const SceneSection& root);

@@ -44,7 +44,7 @@ struct ReturnResult {
 };
 
 // Solves q_trial - 3 G dEp = sigma_y(epsp + dEp, dEp / dt, T) for dEp in [0, q_trial / (3G)]:
-// Newton steps kept inside a shrinking bracket, bisection when a step leaves it. The caller
+// Newton steps (in ln dEp) kept inside a shrinking bracket, bisection when a step leaves it. The caller
 // checked q_trial > sigma_y(epsp, rate0, T), so the root exists and is unique (the right side
 // grows with dEp, the left side falls).
 COSIM_HD inline ReturnResult radial_return(const JohnsonCook& jc, double q_trial,
@@ -54,9 +54,13 @@ COSIM_HD inline ReturnResult radial_return(const JohnsonCook& jc, double q_trial
   double low = 0, high = q_trial / three_g;
   const double that = homologous_temperature(jc, temperature);
   const double thermal_term = 1 - (that > 0 ? power(that, jc.m) : 0.0);
-  double x = 0.5 * high;
+  // Start from the rate-independent answer (q* - sigma_y(epsp, rate0, T)) / 3G, above the root.
+  const double static_stress =
+      (jc.A + (plastic_strain > 0 ? jc.B * power(plastic_strain, jc.n) : 0.0)) * thermal_term;
+  double x = (q_trial - static_stress) / three_g;
+  if (!(x > low && x < high)) x = 0.5 * high;
   ReturnResult result;
-  for (int iteration = 1; iteration <= 100; ++iteration) {
+  for (int iteration = 1; iteration <= 60; ++iteration) {
     const double strain = plastic_strain + x;
     const double ratio = x / (dt * jc.reference_strain_rate);
     const double rate_term = 1 + jc.C * (ratio > 1 ? logarithm(ratio) : 0.0);
@@ -64,6 +68,8 @@ COSIM_HD inline ReturnResult radial_return(const JohnsonCook& jc, double q_trial
     const double strain_term = jc.A + jc.B * strain_power;
     const double sigma = strain_term * rate_term * thermal_term;
     const double residual = q_trial - three_g * x - sigma;
+    result.iterations = iteration;
+    if ((residual < 0 ? -residual : residual) <= 1e-14 * q_trial) break;  // converged
     if (residual > 0)
       low = x;
     else
@@ -72,12 +78,17 @@ COSIM_HD inline ReturnResult radial_return(const JohnsonCook& jc, double q_trial
     const double d_rate = ratio > 1 ? jc.C / x : 0.0;
     const double slope =
         -three_g - (d_strain * rate_term + strain_term * d_rate) * thermal_term;
-    double next = x - residual / slope;
-    if (!(next > low && next < high)) next = 0.5 * (low + high);
+    // Newton in ln(dEp): the strain term (epsp + x)^n and the rate term ln(x / dt) are smooth
+    // in ln x, where plain Newton in x crawls (infinite slope of x^n at 0, curvature of ln x).
+    const double log_step = -residual / (x * slope);
+    double next = log_step < 30 ? x * exponential(log_step) : high;
+    // Outside the bracket: bisect in ln x (the root may lie decades below the start).
+    if (!(next > low && next < high)) next = low > 0 ? square_root(low * high) : 1e-3 * high;
     result.iterations = iteration;
     const double change = next > x ? next - x : x - next;
     x = next;
-    if (change <= 1e-15 * (plastic_strain + x) + 1e-300 || high - low <= 1e-16 * high) break;
+    // Converged when the step is below 1e-13 of the strain (a few Newton steps).
+    if (change <= 1e-13 * (plastic_strain + x) + 1e-300 || high - low <= 1e-15 * high) break;
   }
   result.plastic_increment = x;
   result.flow_stress = q_trial - three_g * x;

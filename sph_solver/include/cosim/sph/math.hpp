@@ -12,6 +12,7 @@ COSIM_HD inline double square_root(double x) { return ::sqrt(x); }
 COSIM_HD inline float square_root(float x) { return ::sqrtf(x); }
 COSIM_HD inline double power(double x, double y) { return ::pow(x, y); }
 COSIM_HD inline double logarithm(double x) { return ::log(x); }
+COSIM_HD inline double exponential(double x) { return ::exp(x); }
 COSIM_HD inline double arc_tangent2(double y, double x) { return ::atan2(y, x); }
 COSIM_HD inline float arc_tangent2(float y, float x) { return ::atan2f(y, x); }
 COSIM_HD inline double cosine(double x) { return ::cos(x); }
