@@ -26,3 +26,8 @@ if(TARGET cosim_contact)
   cosim_add_benchmark(NAME bench_contact SOURCES contact/bench_contact.cpp
                       LIBRARIES cosim_contact CLI11::CLI11)
 endif()
+
+# The SPH workpiece solver: time per step by size and precision, neighbour-search share.
+if(TARGET cosim_sph)
+  cosim_add_benchmark(NAME bench_sph SOURCES bench_sph.cpp LIBRARIES cosim_sph CLI11::CLI11)
+endif()
