@@ -1,5 +1,18 @@
-# Benchmarks (not tests): each prints its figures with units and the device it ran on; results
-# and commands go to docs/benchmarks.md under their area's heading. Each area adds its own lines.
+# Benchmarks (not run by ctest): each prints its results with units and the device name.
+# Results go into docs/benchmarks.md with the command, the machine and the date.
+
+# cosim_add_benchmark(NAME name SOURCES ... [KERNEL_SOURCES ...] [LIBRARIES ...])
+function(cosim_add_benchmark)
+  cmake_parse_arguments(B "" "NAME" "SOURCES;KERNEL_SOURCES;LIBRARIES" ${ARGN})
+  add_executable(${B_NAME} ${B_SOURCES} ${B_KERNEL_SOURCES})
+  if(B_KERNEL_SOURCES)
+    cosim_kernel_sources(${B_KERNEL_SOURCES})
+  endif()
+  cosim_target_defaults(${B_NAME})
+  target_link_libraries(${B_NAME} PRIVATE cosim_core ${B_LIBRARIES})
+endfunction()
+
+cosim_add_benchmark(NAME bench_primitives KERNEL_SOURCES bench_primitives.cpp)
 
 # FEM tool solver: time per step, explicit and implicit, CPU against GPU on the same meshes.
 add_executable(fem_bench fem_bench.cpp)
@@ -11,4 +24,15 @@ if(TARGET cosim_protocol)
   add_executable(bench_protocol bench_protocol.cpp)
   cosim_target_defaults(bench_protocol)
   target_link_libraries(bench_protocol PRIVATE cosim_protocol cosim_mock_partners cosim_zmq)
+endif()
+
+# The contact kernels (broad + narrow phase, mechanics, thermal accumulation): docs/contact.md.
+if(TARGET cosim_contact)
+  cosim_add_benchmark(NAME bench_contact SOURCES contact/bench_contact.cpp
+                      LIBRARIES cosim_contact CLI11::CLI11)
+endif()
+
+# The SPH workpiece solver: time per step by size and precision, neighbour-search share.
+if(TARGET cosim_sph)
+  cosim_add_benchmark(NAME bench_sph SOURCES bench_sph.cpp LIBRARIES cosim_sph CLI11::CLI11)
 endif()
