@@ -15,9 +15,8 @@ endfunction()
 cosim_add_benchmark(NAME bench_primitives KERNEL_SOURCES bench_primitives.cpp)
 
 # FEM tool solver: time per step, explicit and implicit, CPU against GPU on the same meshes.
-add_executable(fem_bench fem_bench.cpp)
-cosim_target_defaults(fem_bench)
-target_link_libraries(fem_bench PRIVATE cosim_fem cosim_core CLI11::CLI11 spdlog::spdlog)
+cosim_add_benchmark(NAME fem_bench SOURCES fem_bench.cpp
+                    LIBRARIES cosim_fem CLI11::CLI11 spdlog::spdlog)
 
 # Coupling protocol: round trip of a 2,000-node window over ipc and tcp, and the codec's cost.
 if(TARGET cosim_protocol)
