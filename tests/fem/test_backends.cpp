@@ -8,9 +8,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include "backend_params.hpp"
 #include "cosim/fem/thermal_solver.hpp"
+#include "cosim/fem/tool_mesh.hpp"
 #include "fem_cases.hpp"
 
 using namespace cosim::fem;
@@ -95,3 +97,46 @@ TEST_P(A1Backends, CrankNicolsonByCgMatchesTheDirectSolve) {
 }
 
 COSIM_INSTANTIATE_ON_EACH_BACKEND(A1Backends);
+
+// The generated tool mesh with a prescribed contact on the rake face and the edge (so the
+// contact gather maps and the heat books run on the backend): forward Euler over 1,000 steps
+// agrees with the CPU backend to 1e-12 relative, and so do the heat books; backward Euler by
+// PCG to the CG tolerance.
+class ToolMeshBackends : public cosim::testing::OnEachBackend {};
+
+TEST_P(ToolMeshBackends, ContactRunsAgreeWithTheCpu) {
+  COSIM_SKIP_WITHOUT_GPU();
+  if (GetParam() == cosim::BackendKind::cpu)
+    GTEST_SKIP() << "compares a GPU with the CPU: nothing to compare on the CPU itself";
+  if (std::system("gmsh --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "gmsh not installed";
+  ToolGeometry g;
+  g.mesh_size_edge = 10e-6;
+  g.mesh_size_far = 80e-6;
+  Case c = make_case(read_msh41(generate_tool_mesh(g, default_mesh_cache())), tungsten_carbide,
+                     {"top", "back"}, initial, {"rake", "edge", "flank"});
+  auto data = empty_interface_data(c.interface);
+  for (const char* group : {"rake", "edge"})
+    add_prescribed_contact(c.mesh, c.interface, c.mesh.require_group(group), 1e6, 900, 2e7, data);
+  const double bound = explicit_bound(c, data);
+  for (TimeScheme scheme : {TimeScheme::forward_euler, TimeScheme::backward_euler}) {
+    TimeOptions options{scheme, MassMatrix::lumped, LinearSolverKind::cg,
+                        scheme == TimeScheme::forward_euler ? 0.9 * bound : 50 * bound};
+    options.cg_tolerance = 1e-13;
+    ThermalSolver on_backend(backend(), c.mesh, c.system, c.interface, options, initial);
+    ThermalSolver on_cpu(cosim::Backend::cpu(), c.mesh, c.system, c.interface, options, initial);
+    on_backend.set_interface_data(data);
+    on_cpu.set_interface_data(data);
+    const std::size_t steps = scheme == TimeScheme::forward_euler ? 1001 : 50;  // odd: both paths
+    on_backend.advance(steps);
+    on_cpu.advance(steps);
+    const double tolerance = scheme == TimeScheme::forward_euler ? 1e-12 : 1e-10;
+    EXPECT_LT(max_relative_difference(on_backend.temperature(), on_cpu.temperature()), tolerance)
+        << to_string(scheme);
+    const double heat_cpu = on_cpu.take_heat_in();
+    EXPECT_NEAR(on_backend.take_heat_in(), heat_cpu, tolerance * std::abs(heat_cpu))
+        << to_string(scheme);
+    EXPECT_GT(heat_cpu, 0.0);
+  }
+}
+
+COSIM_INSTANTIATE_ON_EACH_BACKEND(ToolMeshBackends);
