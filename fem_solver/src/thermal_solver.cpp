@@ -123,6 +123,9 @@ struct ThermalSolver::State {
   // Implicit: system S = M/dt + theta A (Dirichlet rows and columns eliminated), right-hand
   // side matrix B = M/dt - (1 - theta) A, lifting of the eliminated columns, Jacobi diagonal.
   DeviceArray<double> system_values, rhs_values, lift, inverse_diagonal, rhs;
+  // Implicit: the temperature of the step before, for the initial guess 2 T^n - T^(n-1) of
+  // the solve (which is done in next_temperature, so the CG graph's pointers never change).
+  DeviceArray<double> previous_temperature;
   std::unique_ptr<PcgSolver> pcg;
   std::unique_ptr<DirectSolver> direct;
 #if defined(__CUDACC__)
@@ -207,6 +210,7 @@ ThermalSolver::ThermalSolver(const Backend& backend, const TriangleMesh& mesh,
     s.lift = DeviceArray<double>(backend, s.n);
     s.inverse_diagonal = DeviceArray<double>(backend, s.n);
     s.rhs = DeviceArray<double>(backend, s.n);
+    s.previous_temperature = upload(backend, initial);
     if (options.solver == LinearSolverKind::cg)
       s.pcg = std::make_unique<PcgSolver>(backend, s.row_start.data(), s.column.data(), s.n,
                                           options.cg_check_every, options.cuda_graphs);
@@ -352,8 +356,11 @@ void ThermalSolver::advance(std::size_t steps) {
       const double *B = s.rhs_values.data(), *F = s.load.data(), *lift = s.lift.data(),
                    *Td = s.dirichlet_temperature.data(), *T = s.temperature.data();
       const std::uint8_t* fixed = s.dirichlet.data();
-      double* rhs = s.rhs.data();
+      double *rhs = s.rhs.data(), *guess = s.next_temperature.data(),
+             *previous = s.previous_temperature.data();
+      // The right-hand side, and the solve's initial guess by linear extrapolation in time.
       forall(s.backend, s.n, [=] COSIM_LAMBDA(std::size_t i) {
+        guess[i] = 2 * T[i] - previous[i];
         if (fixed[i]) {
           rhs[i] = Td[i];
           return;
@@ -364,14 +371,18 @@ void ThermalSolver::advance(std::size_t steps) {
       });
       if (s.direct) {
         s.backend.synchronize();
-        s.direct->solve(std::span<const double>(s.rhs.data(), s.n),
-                        std::span<double>(s.temperature.data(), s.n));
+        s.direct->solve(std::span<const double>(s.rhs.data(), s.n), std::span<double>(guess, s.n));
       } else {
         const PcgResult result =
-            s.pcg->solve(s.system_values.data(), s.inverse_diagonal.data(), s.rhs.data(),
-                         s.temperature.data(), options_.cg_tolerance, options_.cg_max_iterations);
+            s.pcg->solve(s.system_values.data(), s.inverse_diagonal.data(), s.rhs.data(), guess,
+                         options_.cg_tolerance, options_.cg_max_iterations);
         linear_iterations_ += std::uint64_t(result.iterations);
       }
+      double* current = s.temperature.data();
+      forall(s.backend, s.n, [=] COSIM_LAMBDA(std::size_t i) {
+        previous[i] = current[i];
+        current[i] = guess[i];
+      });
       s.accumulate_heat(s.temperature.data(), theta * dt);
     }
   }
@@ -392,6 +403,7 @@ void ThermalSolver::set_temperature(const std::vector<double>& temperature) {
     if (fixed[i]) T[i] = Td[i];
   });
   s.next_temperature.copy_from(s.temperature);
+  if (!s.previous_temperature.empty()) s.previous_temperature.copy_from(s.temperature);
 }
 
 std::vector<double> ThermalSolver::temperature() const { return state_->temperature.to_host(); }
