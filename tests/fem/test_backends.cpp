@@ -8,11 +8,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 
 #include "backend_params.hpp"
 #include "cosim/fem/thermal_solver.hpp"
-#include "cosim/fem/tool_mesh.hpp"
 #include "fem_cases.hpp"
 
 using namespace cosim::fem;
@@ -98,24 +96,20 @@ TEST_P(A1Backends, CrankNicolsonByCgMatchesTheDirectSolve) {
 
 COSIM_INSTANTIATE_ON_EACH_BACKEND(A1Backends);
 
-// The generated tool mesh with a prescribed contact on the rake face and the edge (so the
-// contact gather maps and the heat books run on the backend): forward Euler over 1,000 steps
-// agrees with the CPU backend to 1e-12 relative, and so do the heat books; backward Euler by
-// PCG to the CG tolerance.
-class ToolMeshBackends : public cosim::testing::OnEachBackend {};
+// A plate with a prescribed contact on two faces (so the contact gather maps and the heat books
+// run on the backend; a structured mesh, so the GPU machine needs no gmsh): forward Euler over
+// 1,001 steps agrees with the CPU backend to 1e-12 relative, and so do the heat books;
+// backward Euler by PCG to the CG tolerance.
+class ContactBackends : public cosim::testing::OnEachBackend {};
 
-TEST_P(ToolMeshBackends, ContactRunsAgreeWithTheCpu) {
+TEST_P(ContactBackends, ContactRunsAgreeWithTheCpu) {
   COSIM_SKIP_WITHOUT_GPU();
   if (GetParam() == cosim::BackendKind::cpu)
     GTEST_SKIP() << "compares a GPU with the CPU: nothing to compare on the CPU itself";
-  if (std::system("gmsh --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "gmsh not installed";
-  ToolGeometry g;
-  g.mesh_size_edge = 10e-6;
-  g.mesh_size_far = 80e-6;
-  Case c = make_case(read_msh41(generate_tool_mesh(g, default_mesh_cache())), tungsten_carbide,
-                     {"top", "back"}, initial, {"rake", "edge", "flank"});
+  Case c = make_case(structured_rectangle(1e-3, 0.8e-3, 40, 32), tungsten_carbide, {"top"}, initial,
+                     {"bottom", "left"});
   auto data = empty_interface_data(c.interface);
-  for (const char* group : {"rake", "edge"})
+  for (const char* group : {"bottom", "left"})
     add_prescribed_contact(c.mesh, c.interface, c.mesh.require_group(group), 1e6, 900, 2e7, data);
   const double bound = explicit_bound(c, data);
   for (TimeScheme scheme : {TimeScheme::forward_euler, TimeScheme::backward_euler}) {
@@ -139,4 +133,4 @@ TEST_P(ToolMeshBackends, ContactRunsAgreeWithTheCpu) {
   }
 }
 
-COSIM_INSTANTIATE_ON_EACH_BACKEND(ToolMeshBackends);
+COSIM_INSTANTIATE_ON_EACH_BACKEND(ContactBackends);
