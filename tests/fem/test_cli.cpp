@@ -13,16 +13,13 @@
 
 #include "cosim/core/scene.hpp"
 #include "cosim/fem/fem_config.hpp"
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch() {
-  fs::path dir = fs::temp_directory_path() / ("cosim_fem_cli_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch() { return cosim::fem::testing::scratch_dir("cosim_fem_cli_test"); }
 
 struct ProcessResult {
   int code = -1;

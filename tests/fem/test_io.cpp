@@ -14,15 +14,14 @@
 #include "cosim/io/csv_writer.hpp"
 #include "cosim/io/summary_json.hpp"
 #include "cosim/io/vtk_writer.hpp"
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
 fs::path scratch(const std::string& name) {
-  fs::path dir = fs::temp_directory_path() / ("cosim_io_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
+  return cosim::fem::testing::scratch_dir("cosim_io_test") / name;
 }
 
 std::string read_all(const fs::path& path) {

@@ -18,15 +18,13 @@
 #include "cosim/fem/tool_mesh.hpp"
 
 using namespace cosim::fem;
+#include "scratch_dir.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch() {
-  fs::path dir = fs::temp_directory_path() / ("cosim_fem_mesh_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch() { return cosim::fem::testing::scratch_dir("cosim_fem_mesh_test"); }
 
 bool have_gmsh() { return std::system("gmsh --version > /dev/null 2>&1") == 0; }
 

@@ -20,6 +20,8 @@
 #include "cosim/coupling/session.hpp"
 
 extern char** environ;
+#include "scratch_dir.hpp"
+
 namespace fs = std::filesystem;
 using namespace cosim::coupling;
 
@@ -27,12 +29,7 @@ namespace {
 
 constexpr double dt = 2e-6, hc = 1e6, workpiece_temperature = 900, friction_flux = 1e7;
 
-fs::path scratch() {
-  fs::path dir =
-      fs::temp_directory_path() / ("cosim_fem_partner_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch() { return cosim::fem::testing::scratch_dir("cosim_fem_partner_test"); }
 
 bool have_gmsh() { return std::system("gmsh --version > /dev/null 2>&1") == 0; }
 
