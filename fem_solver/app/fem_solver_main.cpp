@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
     std::string scene_file, out_dir = "out/fem", backend_request, endpoint, log_level = "info";
     std::vector<std::string> overrides;
     app.add_option("--scene", scene_file, "scene file (TOML)")->required();
-    app.add_option("--out", out_dir, "output folder (standalone runs)");
+    app.add_option("--out", out_dir, "output folder (summary.json, probes.csv, energy.csv, tool.pvd)");
     app.add_option("--backend", backend_request, "cpu, cuda or auto (overrides fem.backend)")
         ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
     app.add_option("--endpoint", endpoint,
