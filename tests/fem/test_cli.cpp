@@ -1,5 +1,6 @@
 // The fem_solver executable: bad scenes and command lines exit with code 2 and a message naming
 // the problem; a small standalone run exits 0 and writes the output contract's files.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -29,7 +30,7 @@ struct ProcessResult {
 ProcessResult run(const std::string& arguments) {
   // One OpenMP thread: these meshes are tiny and the test machine is shared (see fem_cases.cpp).
   const std::string command =
-      "OMP_NUM_THREADS=1 " + std::string(FEM_SOLVER_PATH) + " " + arguments + " 2>&1";
+      "OMP_NUM_THREADS=1 " + cosim::testing::sibling_executable(FEM_SOLVER_PATH) + " " + arguments + " 2>&1";
   ProcessResult result;
   std::FILE* pipe = ::popen(command.c_str(), "r");
   char buffer[512];
@@ -127,12 +128,12 @@ TEST(FemSolverCli, ShippedScenesAreValid) {
   if (!have_gmsh()) GTEST_SKIP() << "gmsh not installed";
   const fs::path out = scratch() / "ibvp";
   const ProcessResult r =
-      run("--scene " + std::string(COSIM_SOURCE_DIR) +
+      run("--scene " + cosim::testing::source_dir(COSIM_SOURCE_DIR) +
           "/launch/scenes/fem_ibvp.toml --set fem.end_time=1e-6 --out " + out.string());
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(fs::exists(out / "summary.json"));
   const cosim::Scene partner =
-      cosim::Scene::from_file(std::string(COSIM_SOURCE_DIR) + "/launch/scenes/fem_partner.toml");
+      cosim::Scene::from_file(cosim::testing::source_dir(COSIM_SOURCE_DIR) + "/launch/scenes/fem_partner.toml");
   const cosim::fem::FemConfig config = cosim::fem::read_fem_config(partner);
   EXPECT_EQ(config.time.scheme, cosim::fem::TimeScheme::backward_euler);
 }

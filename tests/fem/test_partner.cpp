@@ -3,6 +3,7 @@
 // boundary; each window's answer carries, for backward Euler with one step per window, exactly
 // the heat that the loads imply at the returned boundary temperatures, and (insulated tool) the
 // internal energy grows by that heat; the run ends with exit code 0 and its summary.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
@@ -106,7 +107,7 @@ TEST(FemSolverPartner, AnswersAWorkpieceThroughAWholeRun) {
                                "[fem.boundary]\ndirichlet = \"\"\n";
   const std::uint64_t hash = cosim::Scene::from_file(scene_file.string()).canonical_hash();
   const std::string endpoint = "ipc://" + (dir / "tool.sock").string();
-  const pid_t tool = spawn({FEM_SOLVER_PATH, "--scene", scene_file.string(), "--endpoint", endpoint,
+  const pid_t tool = spawn({cosim::testing::sibling_executable(FEM_SOLVER_PATH), "--scene", scene_file.string(), "--endpoint", endpoint,
                             "--out", (dir / "out").string(), "--log-level", "warn"});
   ASSERT_GT(tool, 0);
 
