@@ -150,15 +150,17 @@ std::string default_mesh_cache() {
 std::string generate_tool_mesh(const ToolGeometry& geometry, const std::string& cache_dir) {
   namespace fs = std::filesystem;
   const std::string script = tool_geo_script(geometry);
-  const std::string version = gmsh_version();
+  // Keyed by the inputs (the script) alone, so a cached mesh is found on a machine without gmsh
+  // (the GPU machine); the gmsh version that made it is in the .log beside it.
   char name[40];
   std::snprintf(name, sizeof name, "tool_%016llx",
-                static_cast<unsigned long long>(fnv1a64(script + "\ngmsh " + version)));
+                static_cast<unsigned long long>(fnv1a64(script)));
   const fs::path mesh = fs::path(cache_dir) / (std::string(name) + ".msh");
   if (fs::exists(mesh)) {
     spdlog::info("tool mesh {} (cached)", mesh.string());
     return mesh.string();
   }
+  const std::string version = gmsh_version();
   std::error_code error;
   fs::create_directories(cache_dir, error);
   if (error)
