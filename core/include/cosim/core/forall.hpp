@@ -22,6 +22,9 @@
 namespace cosim {
 
 inline constexpr unsigned forall_block_size = 256;
+// Below this many iterations the CPU loop runs on the calling thread: an OpenMP region costs
+// more than the loop, and far more on a loaded machine (spinning barriers).
+inline constexpr std::size_t forall_serial_below = 4096;
 
 #if defined(__CUDACC__)
 namespace detail {
@@ -54,7 +57,7 @@ void forall(const Backend& backend, std::size_t n, Body body) {
         "the file in cosim_kernel_sources() in its CMakeLists.txt");
 #endif
   }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= forall_serial_below)
   for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i) body(static_cast<std::size_t>(i));
 }
 
