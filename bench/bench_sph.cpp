@@ -6,7 +6,6 @@
 //   bench_sph [--backend cuda|cpu|auto] [--particles 6000,150000,600000,2400000]
 //             [--precision double,float] [--steps 500] [--cpu-steps 5] [--cpu-max 600000]
 #include <CLI/CLI.hpp>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -80,7 +79,8 @@ Result measure(std::size_t n, const Backend& backend, int steps) {
   const auto begin = std::chrono::steady_clock::now();
   for (int k = 0; k < steps; ++k) solver.step();
   backend.synchronize();
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   Result r;
   r.particles = solver.particle_count();
   r.seconds_per_step = seconds / steps;
@@ -116,15 +116,16 @@ std::vector<std::string> split(const std::string& text) {
 }
 
 template <class Real>
-void run_case(std::size_t n, const Backend& backend, int steps, int cpu_steps,
-              std::size_t cpu_max, const char* precision) {
+void run_case(std::size_t n, const Backend& backend, int steps, int cpu_steps, std::size_t cpu_max,
+              const char* precision) {
   const Result r = measure<Real>(n, backend, steps);
   const double build = build_seconds<Real>(n, backend);
-  std::printf("%9zu  %-6s  %-8s  %10.2f us/step  %8.1f GB/s  neighbour share %5.1f%% "
-              "(one build %8.1f us)  %5.1f pairs/particle",
-              r.particles, precision, backend.is_cuda() ? "cuda" : "cpu", r.seconds_per_step * 1e6,
-              r.bytes_per_step / r.seconds_per_step / 1e9, 100 * r.neighbour_share, build * 1e6,
-              r.pairs_per_particle);
+  std::printf(
+      "%9zu  %-6s  %-8s  %10.2f us/step  %8.1f GB/s  neighbour share %5.1f%% "
+      "(one build %8.1f us)  %5.1f pairs/particle",
+      r.particles, precision, backend.is_cuda() ? "cuda" : "cpu", r.seconds_per_step * 1e6,
+      r.bytes_per_step / r.seconds_per_step / 1e9, 100 * r.neighbour_share, build * 1e6,
+      r.pairs_per_particle);
   if (backend.is_cuda() && cpu_steps > 0 && n <= cpu_max) {
     const Result cpu = measure<Real>(n, Backend::cpu(), cpu_steps);
     std::printf("  | CPU %10.2f us/step (%.1fx)", cpu.seconds_per_step * 1e6,

@@ -1,6 +1,7 @@
 // sph_solver: the workpiece (thermo-mechanical SPH), standalone: sph_solver --scene S.toml.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
 
 #include "cosim/core/app.hpp"
 #include "cosim/core/backend.hpp"
@@ -13,7 +14,7 @@ int main(int argc, char** argv) {
   return cosim::run_guarded("sph_solver", [&]() -> int {
     CLI::App app{"sph_solver: the workpiece, 2D plane-strain thermo-mechanical SPH"};
     std::string scene_file, out_dir = "out/sph", backend_request = "auto", endpoint,
-                log_level = "info";
+                            log_level = "info";
     std::vector<std::string> overrides;
     app.add_option("--scene", scene_file, "scene file (TOML)")->required();
     app.add_option("--out", out_dir, "output folder");
@@ -37,8 +38,9 @@ int main(int argc, char** argv) {
       if (root.has(partner)) root.skip(partner);
     const cosim::sph::Config config = cosim::sph::read_config(root);
     if (!endpoint.empty())
-      throw cosim::InputError("--endpoint: the coupled mode is not built into this sph_solver "
-                              "yet (the contact issue)");
+      throw cosim::InputError(
+          "--endpoint: the coupled mode is not built into this sph_solver "
+          "yet (the contact issue)");
     scene.check_all_keys_known();
     const cosim::Backend backend = cosim::select_backend(backend_request);
     return cosim::sph::run_standalone(config, backend, out_dir, scene.canonical_hash());

@@ -11,9 +11,9 @@ double Material::sound_speed() const { return std::sqrt(bulk_modulus() / density
 
 const std::vector<std::string>& probe_fields() {
   static const std::vector<std::string> fields = {
-      "temperature", "pressure",   "stress_xx", "stress_yy",      "stress_xy", "stress_zz",
-      "von_mises",   "velocity_x", "velocity_y", "plastic_strain", "position_x", "position_y",
-      "density"};
+      "temperature", "pressure",   "stress_xx",  "stress_yy",  "stress_xy",
+      "stress_zz",   "von_mises",  "velocity_x", "velocity_y", "plastic_strain",
+      "position_x",  "position_y", "density"};
   return fields;
 }
 
@@ -131,7 +131,8 @@ Config read_config(const SceneSection& root) {
     }
   }
   if (auto jc = s.optional_section("plasticity")) {
-    if (!m.deviatoric_stress) jc->fail("", "plasticity needs [sph.mechanics] with deviatoric_stress");
+    if (!m.deviatoric_stress)
+      jc->fail("", "plasticity needs [sph.mechanics] with deviatoric_stress");
     m.plasticity = true;
     JohnsonCook& j = c.johnson_cook;
     j.A = jc->number("A", "Pa", Range::positive(), j.A);

@@ -80,8 +80,7 @@ std::size_t NeighbourList<Real>::sort(const Real* x, const Real* y, std::size_t 
   // Count the particles inside: the first sorted slot whose key is the outside key.
   const std::uint32_t outside_key = grid_.cell_count();
   forall(backend_, n, [=] COSIM_LAMBDA(std::size_t i) {
-    if (keys[i] == outside_key && (i == 0 || keys[i - 1] != outside_key))
-      info[1] = n - i;
+    if (keys[i] == outside_key && (i == 0 || keys[i - 1] != outside_key)) info[1] = n - i;
   });
   unsigned long long result[2];
   info_.copy_to_host(result);

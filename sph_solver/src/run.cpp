@@ -60,16 +60,15 @@ void write_frame(const std::string& path, const HostParticles& p) {
     von_mises[i] = p.von_mises(i);
     id[i] = double(p.id[i]);
   }
-  io::write_point_cloud_vtu(
-      path, p.x, p.y,
-      {{"velocity", "m/s", 2, velocity},
-       {"stress_xx_yy_xy_zz", "Pa", 4, stress},
-       {"pressure", "Pa", 1, p.pressure},
-       {"von_mises", "Pa", 1, von_mises},
-       {"plastic_strain", "1", 1, p.plastic_strain},
-       {"temperature", "K", 1, p.temperature},
-       {"density", "kg/m3", 1, p.density},
-       {"id", "1", 1, id}});
+  io::write_point_cloud_vtu(path, p.x, p.y,
+                            {{"velocity", "m/s", 2, velocity},
+                             {"stress_xx_yy_xy_zz", "Pa", 4, stress},
+                             {"pressure", "Pa", 1, p.pressure},
+                             {"von_mises", "Pa", 1, von_mises},
+                             {"plastic_strain", "1", 1, p.plastic_strain},
+                             {"temperature", "K", 1, p.temperature},
+                             {"density", "kg/m3", 1, p.density},
+                             {"id", "1", 1, id}});
 }
 
 template <class Real>
@@ -95,7 +94,8 @@ int run(const Config& config, const Backend& backend, const std::string& out_dir
     }
   }
   std::vector<io::Column> probe_columns = {{"time", "s"}};
-  for (const Probe& probe : config.probes) probe_columns.push_back({probe.name, unit_of(probe.field)});
+  for (const Probe& probe : config.probes)
+    probe_columns.push_back({probe.name, unit_of(probe.field)});
   io::CsvWriter probes((fs::path(out_dir) / "probes.csv").string(), probe_columns);
   io::CsvWriter energy((fs::path(out_dir) / "energy.csv").string(),
                        {{"time", "s"},
@@ -135,7 +135,8 @@ int run(const Config& config, const Backend& backend, const std::string& out_dir
 
   const double end = config.end_time;
   const double row_interval = config.output.interval > 0 ? config.output.interval : end / 100;
-  const double frame_interval = config.output.frame_interval > 0 ? config.output.frame_interval : end;
+  const double frame_interval =
+      config.output.frame_interval > 0 ? config.output.frame_interval : end;
   double next_row = row_interval, next_frame = frame_interval;
   record(true);
   double solver_seconds = 0;
@@ -157,9 +158,11 @@ int run(const Config& config, const Backend& backend, const std::string& out_dir
     summary["last_dt_s"] = solver.dt();
     summary["wall_time_s"] = wall;
     summary["solver_time_s"] = solver_seconds;
-    summary["time_per_step_s"] = solver.step_count() ? solver_seconds / double(solver.step_count()) : 0.0;
+    summary["time_per_step_s"] =
+        solver.step_count() ? solver_seconds / double(solver.step_count()) : 0.0;
     summary["neighbour_builds"] = st.neighbour_builds;
-    summary["neighbour_search_share"] = solver_seconds > 0 ? st.neighbour_seconds / solver_seconds : 0.0;
+    summary["neighbour_search_share"] =
+        solver_seconds > 0 ? st.neighbour_seconds / solver_seconds : 0.0;
     summary["energy"] = {{"kinetic_J_per_m", e.kinetic},
                          {"elastic_J_per_m", e.elastic},
                          {"plastic_work_J_per_m", e.plastic_work},
@@ -171,8 +174,10 @@ int run(const Config& config, const Backend& backend, const std::string& out_dir
       const double target = std::min({next_row, next_frame, end});
       const auto begin = std::chrono::steady_clock::now();
       solver.advance_to(target);
-      solver_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-      const bool frame_due = solver.time() >= next_frame * (1 - 1e-12) || solver.time() >= end * (1 - 1e-12);
+      solver_seconds +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+      const bool frame_due =
+          solver.time() >= next_frame * (1 - 1e-12) || solver.time() >= end * (1 - 1e-12);
       record(frame_due);
       while (next_row <= solver.time() * (1 + 1e-12)) next_row += row_interval;
       while (next_frame <= solver.time() * (1 + 1e-12)) next_frame += frame_interval;

@@ -45,14 +45,22 @@ enum Failure : unsigned {
 
 const char* describe(unsigned code) {
   switch (code) {
-    case position_not_finite: return "position is not finite";
-    case density_not_finite: return "density is not finite or not positive";
-    case stress_not_finite: return "stress is not finite";
-    case temperature_not_finite: return "temperature is not finite";
-    case velocity_not_finite: return "velocity or acceleration is not finite";
-    case moved_more_than_h: return "moved more than the smoothing length in one step";
-    case left_domain: return "left the domain [sph.domain]";
-    case skin_exceeded: return "moved more than half the skin since the neighbour list was built";
+    case position_not_finite:
+      return "position is not finite";
+    case density_not_finite:
+      return "density is not finite or not positive";
+    case stress_not_finite:
+      return "stress is not finite";
+    case temperature_not_finite:
+      return "temperature is not finite";
+    case velocity_not_finite:
+      return "velocity or acceleration is not finite";
+    case moved_more_than_h:
+      return "moved more than the smoothing length in one step";
+    case left_domain:
+      return "left the domain [sph.domain]";
+    case skin_exceeded:
+      return "moved more than half the skin since the neighbour list was built";
   }
   return "unknown failure";
 }
@@ -103,12 +111,24 @@ T* data_or_null(DeviceArray<T>& a) {
 
 template <class Real>
 Fields<Real> fields_of(ParticleArrays<Real>& p) {
-  return {p.flags.data(),     p.velocity_group.data(),     p.x.data(),
-          p.y.data(),         p.vx.data(),                 p.vy.data(),
-          p.ax.data(),        p.ay.data(),                 p.density.data(),
-          p.mass.data(),      data_or_null(p.sxx),         data_or_null(p.syy),
-          data_or_null(p.sxy), data_or_null(p.szz),        data_or_null(p.plastic_strain),
-          data_or_null(p.plastic_work), data_or_null(p.temperature), p.x_ref.data(),
+  return {p.flags.data(),
+          p.velocity_group.data(),
+          p.x.data(),
+          p.y.data(),
+          p.vx.data(),
+          p.vy.data(),
+          p.ax.data(),
+          p.ay.data(),
+          p.density.data(),
+          p.mass.data(),
+          data_or_null(p.sxx),
+          data_or_null(p.syy),
+          data_or_null(p.sxy),
+          data_or_null(p.szz),
+          data_or_null(p.plastic_strain),
+          data_or_null(p.plastic_work),
+          data_or_null(p.temperature),
+          p.x_ref.data(),
           p.y_ref.data()};
 }
 
@@ -118,15 +138,14 @@ void for_each_array_pair(ParticleArrays<Real>& a, ParticleArrays<Real>& b, F&& f
   f(a.id, b.id);
   f(a.flags, b.flags);
   f(a.velocity_group, b.velocity_group);
-  for (auto member : {&ParticleArrays<Real>::x, &ParticleArrays<Real>::y,
-                      &ParticleArrays<Real>::vx, &ParticleArrays<Real>::vy,
-                      &ParticleArrays<Real>::ax, &ParticleArrays<Real>::ay,
-                      &ParticleArrays<Real>::density, &ParticleArrays<Real>::mass,
-                      &ParticleArrays<Real>::sxx, &ParticleArrays<Real>::syy,
-                      &ParticleArrays<Real>::sxy, &ParticleArrays<Real>::szz,
-                      &ParticleArrays<Real>::plastic_strain, &ParticleArrays<Real>::plastic_work,
-                      &ParticleArrays<Real>::temperature, &ParticleArrays<Real>::x_ref,
-                      &ParticleArrays<Real>::y_ref})
+  for (auto member :
+       {&ParticleArrays<Real>::x, &ParticleArrays<Real>::y, &ParticleArrays<Real>::vx,
+        &ParticleArrays<Real>::vy, &ParticleArrays<Real>::ax, &ParticleArrays<Real>::ay,
+        &ParticleArrays<Real>::density, &ParticleArrays<Real>::mass, &ParticleArrays<Real>::sxx,
+        &ParticleArrays<Real>::syy, &ParticleArrays<Real>::sxy, &ParticleArrays<Real>::szz,
+        &ParticleArrays<Real>::plastic_strain, &ParticleArrays<Real>::plastic_work,
+        &ParticleArrays<Real>::temperature, &ParticleArrays<Real>::x_ref,
+        &ParticleArrays<Real>::y_ref})
     f(a.*member, b.*member);
 }
 
@@ -172,11 +191,11 @@ COSIM_HD inline void record_failure(unsigned long long* failure, std::size_t i, 
 
 // Loop A: velocity gradient, continuity, stress and plasticity, positions.
 template <class Real>
-void update_positions_and_stress(const Backend& backend, const Parameters<Real> prm,
-                                 Fields<Real> f, const std::uint32_t* offsets,
-                                 const std::uint32_t* list, const PackedParticle<Real>* in,
-                                 PackedParticle<Real>* out, Real* speed2, Real* displacement2,
-                                 unsigned long long* failure, std::size_t n, Real dt) {
+void update_positions_and_stress(const Backend& backend, const Parameters<Real> prm, Fields<Real> f,
+                                 const std::uint32_t* offsets, const std::uint32_t* list,
+                                 const PackedParticle<Real>* in, PackedParticle<Real>* out,
+                                 Real* speed2, Real* displacement2, unsigned long long* failure,
+                                 std::size_t n, Real dt) {
   forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
     const PackedParticle<Real> pi = in[i];
     Real lxx = 0, lxy = 0, lyx = 0, lyy = 0, xsph_x = 0, xsph_y = 0;
@@ -208,7 +227,8 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
       my += prm.xsph_epsilon * xsph_y;
     }
     const Real x = pi.x + dt * mx, y = pi.y + dt * my;
-    if (dt * dt * (mx * mx + my * my) > prm.h * prm.h) record_failure(failure, i, moved_more_than_h);
+    if (dt * dt * (mx * mx + my * my) > prm.h * prm.h)
+      record_failure(failure, i, moved_more_than_h);
     if (!is_finite(x) || !is_finite(y)) record_failure(failure, i, position_not_finite);
     if (prm.domain_is_error && !(x >= prm.domain_min_x && x <= prm.domain_max_x &&
                                  y >= prm.domain_min_y && y <= prm.domain_max_y))
@@ -237,8 +257,7 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
       if (prm.modules.plasticity) {
         // Radial return in double; S:S counts Sxy twice (Sxy = Syx).
         const double dxx = sxx, dyy = syy, dxy2 = sxy, dzz = szz;
-        const double q_trial =
-            ::sqrt(1.5 * (dxx * dxx + dyy * dyy + dzz * dzz + 2 * dxy2 * dxy2));
+        const double q_trial = ::sqrt(1.5 * (dxx * dxx + dyy * dyy + dzz * dzz + 2 * dxy2 * dxy2));
         const double strain = f.plastic_strain[i];
         if (q_trial > flow_stress(prm.jc, strain, 0.0, temperature)) {
           const ReturnResult ret =
@@ -312,9 +331,9 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
           const Real approach = (pi.vx - pj.vx) * dx + (pi.vy - pj.vy) * dy;
           if (approach < 0) {
             const Real mu = prm.h * approach / (r2 + prm.regulariser);
-            const Real viscosity = (-prm.viscosity_alpha * prm.sound_speed * mu +
-                                    prm.viscosity_beta * mu * mu) *
-                                   Real(2) / (pi.density + pj.density);
+            const Real viscosity =
+                (-prm.viscosity_alpha * prm.sound_speed * mu + prm.viscosity_beta * mu * mu) *
+                Real(2) / (pi.density + pj.density);
             txx -= viscosity;
             tyy -= viscosity;
           }
@@ -373,8 +392,7 @@ void pack_state(const Backend& backend, const Parameters<Real> prm, Fields<Real>
     const bool stress = f.sxx != nullptr;
     out[i] = make_packed(prm, f.x[i], f.y[i], f.vx[i], f.vy[i], f.mass[i], f.density[i],
                          stress ? f.sxx[i] : Real(0), stress ? f.syy[i] : Real(0),
-                         stress ? f.sxy[i] : Real(0),
-                         f.temperature ? f.temperature[i] : Real(0));
+                         stress ? f.sxy[i] : Real(0), f.temperature ? f.temperature[i] : Real(0));
   });
 }
 
@@ -390,8 +408,8 @@ void permute(const Backend& backend, DeviceArray<T>& array, DeviceArray<T>& scra
 }
 
 template <class Real>
-void copy_positions(const Backend& backend, const Real* x, const Real* y, Real* x_ref,
-                    Real* y_ref, std::size_t n) {
+void copy_positions(const Backend& backend, const Real* x, const Real* y, Real* x_ref, Real* y_ref,
+                    std::size_t n) {
   forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
     x_ref[i] = x[i];
     y_ref[i] = y[i];
@@ -452,8 +470,8 @@ struct Solver<Real>::State {
     const Config& c = config;
     double dt = c.numerics.max_dt;
     if (c.modules.mechanics) {
-      dt = std::min(dt, c.numerics.cfl * c.smoothing_length() /
-                            (c.material.sound_speed() + max_speed));
+      dt = std::min(dt,
+                    c.numerics.cfl * c.smoothing_length() / (c.material.sound_speed() + max_speed));
       // No particle may cross half the neighbour-list skin within one step (with margin 2).
       if (max_speed > 0) dt = std::min(dt, 0.25 * c.numerics.skin_over_dx * c.dx / max_speed);
     }
@@ -473,17 +491,17 @@ struct Solver<Real>::State {
       }
       statistics.removed_particles += count - inside;
       std::ostringstream message;
-      message << "sph: removed " << count - inside << " particle(s) that left the domain at t = "
-              << time << " s";
+      message << "sph: removed " << count - inside
+              << " particle(s) that left the domain at t = " << time << " s";
       log_info(message.str());
     }
     const std::uint32_t* order = neighbours->order();
     for_each_array_pair(particles, scratch,
                         [&](auto& a, auto& b) { permute(backend, a, b, order, count); });
     count = inside;
-    neighbours->build(particles.x.data(), particles.y.data(), count,
-                      Real(2 * config.smoothing_length() +
-                           config.numerics.skin_over_dx * config.dx));
+    neighbours->build(
+        particles.x.data(), particles.y.data(), count,
+        Real(2 * config.smoothing_length() + config.numerics.skin_over_dx * config.dx));
     copy_positions(backend, particles.x.data(), particles.y.data(), particles.x_ref.data(),
                    particles.y_ref.data(), count);
     backend.synchronize();
@@ -498,14 +516,14 @@ struct Solver<Real>::State {
     Real x = 0, y = 0;
     copy_bytes(&id, MemorySpace::host, particles.id.data() + index, memory_space(backend),
                sizeof(id), backend);
-    copy_bytes(&x, MemorySpace::host, particles.x.data() + index, memory_space(backend),
-               sizeof(x), backend);
-    copy_bytes(&y, MemorySpace::host, particles.y.data() + index, memory_space(backend),
-               sizeof(y), backend);
+    copy_bytes(&x, MemorySpace::host, particles.x.data() + index, memory_space(backend), sizeof(x),
+               backend);
+    copy_bytes(&y, MemorySpace::host, particles.y.data() + index, memory_space(backend), sizeof(y),
+               backend);
     std::ostringstream s;
     s.precision(9);
-    s << "sph: step " << steps << " (t = " << time << " s): particle id " << id << " at ("
-      << x << ", " << y << ") m " << what;
+    s << "sph: step " << steps << " (t = " << time << " s): particle id " << id << " at (" << x
+      << ", " << y << ") m " << what;
     return s.str();
   }
 
@@ -542,24 +560,22 @@ struct Solver<Real>::State {
 
   void one_step(double step_dt) {
     const Real dt_real = Real(step_dt);
-    update_positions_and_stress(backend, prm, fields(), neighbours->offsets(),
-                                neighbours->neighbours(), packed_a.data(), packed_b.data(),
-                                speed2.data(), displacement2.data(), failure.data(), count,
-                                dt_real);
+    update_positions_and_stress(
+        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), packed_a.data(),
+        packed_b.data(), speed2.data(), displacement2.data(), failure.data(), count, dt_real);
     const bool loads = bool(hook);
     if (loads) {
       external_fx.set_zero();
       external_fy.set_zero();
       external_heat.set_zero();
-      hook(view(), ExternalLoads<Real>{external_fx.data(), external_fy.data(),
-                                       external_heat.data()},
+      hook(view(),
+           ExternalLoads<Real>{external_fx.data(), external_fy.data(), external_heat.data()},
            time + step_dt, step_dt);
     }
     update_velocities_and_temperatures(
         backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), packed_b.data(),
-        packed_a.data(), loads ? external_fx.data() : nullptr,
-        loads ? external_fy.data() : nullptr, loads ? external_heat.data() : nullptr,
-        failure.data(), count, dt_real, dt_real);
+        packed_a.data(), loads ? external_fx.data() : nullptr, loads ? external_fy.data() : nullptr,
+        loads ? external_heat.data() : nullptr, failure.data(), count, dt_real, dt_real);
     last_kick_dt = step_dt;
     time += step_dt;
     steps += 1;
@@ -567,9 +583,9 @@ struct Solver<Real>::State {
 
   ParticleView<Real> view() const {
     auto& p = const_cast<ParticleArrays<Real>&>(particles);
-    return {count,           p.id.data(),      p.x.data(),       p.y.data(),
-            p.vx.data(),     p.vy.data(),      p.mass.data(),    p.density.data(),
-            data_or_null(p.temperature)};
+    return {count,         p.id.data(),      p.x.data(),
+            p.y.data(),    p.vx.data(),      p.vy.data(),
+            p.mass.data(), p.density.data(), data_or_null(p.temperature)};
   }
 
   // Replays from the last good state one step at a time to name the failing step, then leaves
@@ -757,12 +773,11 @@ void Solver<Real>::step() {
     // Initial half kick: v^{1/2} = v^0 + dt/2 a^0 (temperatures do not advance).
     s.rebuild_neighbours();
     pack_state(s.backend, s.prm, s.fields(), s.packed_b.data(), s.count);
-    update_velocities_and_temperatures(s.backend, s.prm, s.fields(), s.neighbours->offsets(),
-                                       s.neighbours->neighbours(), s.packed_b.data(),
-                                       s.packed_a.data(), static_cast<const Real*>(nullptr),
-                                       static_cast<const Real*>(nullptr),
-                                       static_cast<const Real*>(nullptr), s.failure.data(),
-                                       s.count, Real(0.5 * s.dt), Real(0));
+    update_velocities_and_temperatures(
+        s.backend, s.prm, s.fields(), s.neighbours->offsets(), s.neighbours->neighbours(),
+        s.packed_b.data(), s.packed_a.data(), static_cast<const Real*>(nullptr),
+        static_cast<const Real*>(nullptr), static_cast<const Real*>(nullptr), s.failure.data(),
+        s.count, Real(0.5 * s.dt), Real(0));
     s.last_kick_dt = 0.5 * s.dt;
     s.started = true;
     if (s.read_failure() != ~0ull)
@@ -789,27 +804,43 @@ void Solver<Real>::advance_to(double target) {
     if (++s.steps_since_check >= s.steps_until_check || s.time >= target * (1 - 1e-14))
       s.check(target);
     if (++guard > s.config.max_steps)
-      throw NumericalError("sph: more than max_steps steps to reach t = " +
-                           std::to_string(target) + " s");
+      throw NumericalError("sph: more than max_steps steps to reach t = " + std::to_string(target) +
+                           " s");
   }
 }
 
 template <class Real>
-double Solver<Real>::time() const { return state_->time; }
+double Solver<Real>::time() const {
+  return state_->time;
+}
 template <class Real>
-std::int64_t Solver<Real>::step_count() const { return state_->steps; }
+std::int64_t Solver<Real>::step_count() const {
+  return state_->steps;
+}
 template <class Real>
-double Solver<Real>::dt() const { return state_->dt; }
+double Solver<Real>::dt() const {
+  return state_->dt;
+}
 template <class Real>
-std::size_t Solver<Real>::particle_count() const { return state_->count; }
+std::size_t Solver<Real>::particle_count() const {
+  return state_->count;
+}
 template <class Real>
-const Config& Solver<Real>::config() const { return state_->config; }
+const Config& Solver<Real>::config() const {
+  return state_->config;
+}
 template <class Real>
-const Backend& Solver<Real>::backend() const { return state_->backend; }
+const Backend& Solver<Real>::backend() const {
+  return state_->backend;
+}
 template <class Real>
-const SolverStatistics& Solver<Real>::statistics() const { return state_->statistics; }
+const SolverStatistics& Solver<Real>::statistics() const {
+  return state_->statistics;
+}
 template <class Real>
-ParticleView<Real> Solver<Real>::view() const { return state_->view(); }
+ParticleView<Real> Solver<Real>::view() const {
+  return state_->view();
+}
 
 template <class Real>
 void Solver<Real>::set_external_load_hook(Hook hook) {
@@ -868,8 +899,8 @@ Energies Solver<Real>::energies() const {
   for (std::size_t i = 0; i < h.size(); ++i) {
     const double volume = h.mass[i] / h.density[i];
     e.kinetic += 0.5 * h.mass[i] * (h.vx[i] * h.vx[i] + h.vy[i] * h.vy[i]);
-    const double ss = h.sxx[i] * h.sxx[i] + h.syy[i] * h.syy[i] + h.szz[i] * h.szz[i] +
-                      2 * h.sxy[i] * h.sxy[i];
+    const double ss =
+        h.sxx[i] * h.sxx[i] + h.syy[i] * h.syy[i] + h.szz[i] * h.szz[i] + 2 * h.sxy[i] * h.sxy[i];
     e.elastic += volume * (ss / (4 * g) + h.pressure[i] * h.pressure[i] / (2 * k));
     e.plastic_work += h.plastic_work[i];
     e.thermal += h.mass[i] * c.material.specific_heat * (h.temperature[i] - c.initial_temperature);
@@ -878,8 +909,8 @@ Energies Solver<Real>::energies() const {
 }
 
 double HostParticles::von_mises(std::size_t i) const {
-  return std::sqrt(1.5 * (sxx[i] * sxx[i] + syy[i] * syy[i] + szz[i] * szz[i] +
-                          2 * sxy[i] * sxy[i]));
+  return std::sqrt(1.5 *
+                   (sxx[i] * sxx[i] + syy[i] * syy[i] + szz[i] * szz[i] + 2 * sxy[i] * sxy[i]));
 }
 
 template class Solver<float>;

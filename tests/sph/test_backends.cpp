@@ -8,8 +8,8 @@
 #include <string>
 
 #include "backend_params.hpp"
-#include "scene_text.hpp"
 #include "cosim/sph/solver.hpp"
+#include "scene_text.hpp"
 
 namespace cosim::sph {
 namespace {
@@ -106,8 +106,8 @@ TEST_P(CpuAndGpu, AgreeAfter100Steps) {
                                                run_100_steps<double>(gpu));
   EXPECT_LT(d, 1e-10);
   std::printf("float, CPU vs GPU:\n");
-  const double f = largest_relative_difference(run_100_steps<float>(Backend::cpu()),
-                                               run_100_steps<float>(gpu));
+  const double f =
+      largest_relative_difference(run_100_steps<float>(Backend::cpu()), run_100_steps<float>(gpu));
   std::printf("recorded: double %.3e, float %.3e (largest relative field difference)\n", d, f);
   EXPECT_LT(f, 1e-3);
 }

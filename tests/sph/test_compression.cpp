@@ -6,24 +6,24 @@
 #include <cmath>
 #include <string>
 
-#include "scene_text.hpp"
 #include "cosim/sph/johnson_cook.hpp"
 #include "cosim/sph/solver.hpp"
+#include "scene_text.hpp"
 
 namespace cosim::sph {
 namespace {
 
-constexpr double dx = 1e-5;        // [m]
+constexpr double dx = 1e-5;            // [m]
 constexpr double half_side = 13 * dx;  // interior 18 dx wide, 5 driven layers on each side
 constexpr double driven_from = 8.5 * dx;
 
 // G = [gxx, gxy, gyx, gyy] drives the layers |x| or |y| > 8.5 dx and sets the initial velocity.
 std::string scene(const std::string& gradient, double end, bool plastic) {
-  std::string text = "name = \"homogeneous block\"\n[sph]\ndx = 1e-5\n[sph.time]\nend = " +
-                     testing::number(end) +
-                     "\ncheck_interval = 5\n"
-                     "[sph.domain]\nmin = [-4e-4, -4e-4]\nmax = [4e-4, 4e-4]\n"
-                     "[sph.material]\n[sph.mechanics]\n";
+  std::string text =
+      "name = \"homogeneous block\"\n[sph]\ndx = 1e-5\n[sph.time]\nend = " + testing::number(end) +
+      "\ncheck_interval = 5\n"
+      "[sph.domain]\nmin = [-4e-4, -4e-4]\nmax = [4e-4, 4e-4]\n"
+      "[sph.material]\n[sph.mechanics]\n";
   if (plastic) text += "[sph.plasticity]\ntaylor_quinney = 0.9\n";
   const std::string a = testing::number(half_side), b = testing::number(driven_from);
   text += "[[sph.body]]\nshape = \"rectangle\"\nmin = [-" + a + ", -" + a + "]\nmax = [" + a +
@@ -103,8 +103,8 @@ MaterialPoint integrate_material_point(const Config& c, double equivalent_rate, 
     double lo = 0, hi = trial / g3;
     for (int it = 0; it < 200; ++it) {
       const double mid = 0.5 * (lo + hi);
-      const double f = trial - g3 * mid - flow_stress(jc, m.plastic_strain + mid, mid / dt,
-                                                       m.temperature);
+      const double f =
+          trial - g3 * mid - flow_stress(jc, m.plastic_strain + mid, mid / dt, m.temperature);
       (f > 0 ? lo : hi) = mid;
     }
     const double increment = 0.5 * (lo + hi);
@@ -128,10 +128,11 @@ TEST_P(PlasticBlock, FlowStressAndTemperatureFollowJohnsonCook) {
   const Averages a = centre_average(solver.to_host());
   const MaterialPoint ref = integrate_material_point(config, 2 * rate / std::sqrt(3.0), end);
   const double t0 = 300;
-  std::printf("%s: von Mises %.5e Pa (reference %.5e), plastic strain %.5f (%.5f), "
-              "T %.3f K (%.3f), pressure %.3e Pa\n",
-              GetParam(), a.von_mises, ref.von_mises, a.plastic_strain, ref.plastic_strain,
-              a.temperature, ref.temperature, a.pressure);
+  std::printf(
+      "%s: von Mises %.5e Pa (reference %.5e), plastic strain %.5f (%.5f), "
+      "T %.3f K (%.3f), pressure %.3e Pa\n",
+      GetParam(), a.von_mises, ref.von_mises, a.plastic_strain, ref.plastic_strain, a.temperature,
+      ref.temperature, a.pressure);
   EXPECT_NEAR(a.von_mises / ref.von_mises, 1.0, 0.02);
   EXPECT_NEAR((a.temperature - t0) / (ref.temperature - t0), 1.0, 0.02);
   EXPECT_NEAR(a.plastic_strain / ref.plastic_strain, 1.0, 0.02);

@@ -7,19 +7,21 @@
 #include <limits>
 #include <string>
 
-#include "scene_text.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/sph/solver.hpp"
+#include "scene_text.hpp"
 
 namespace cosim::sph {
 namespace {
 
 std::string block(const std::string& extra_domain, const std::string& velocity) {
   return "name = \"block\"\n[sph]\ndx = 1e-3\n[sph.time]\nend = 1\ncheck_interval = 4\n"
-         "[sph.domain]\nmin = [-0.02, -0.02]\nmax = [0.02, 0.02]\n" + extra_domain +
+         "[sph.domain]\nmin = [-0.02, -0.02]\nmax = [0.02, 0.02]\n" +
+         extra_domain +
          "[sph.material]\ndensity = 1000\nyoungs_modulus = 1e6\npoisson_ratio = 0.3\n"
          "[sph.mechanics]\n[[sph.body]]\nshape = \"rectangle\"\nmin = [0, 0]\nmax = [0.01, 0.01]\n"
-         "velocity = " + velocity + "\n";
+         "velocity = " +
+         velocity + "\n";
 }
 
 TEST(Failures, NonFiniteForceNamesStepParticleAndFieldAndKeepsTheLastGoodState) {
@@ -41,8 +43,7 @@ TEST(Failures, NonFiniteForceNamesStepParticleAndFieldAndKeepsTheLastGoodState) 
     const std::string message = error.what();
     EXPECT_NE(message.find("step 7 "), std::string::npos) << message;
     EXPECT_NE(message.find("particle id 17 "), std::string::npos) << message;
-    EXPECT_NE(message.find("velocity or acceleration is not finite"), std::string::npos)
-        << message;
+    EXPECT_NE(message.find("velocity or acceleration is not finite"), std::string::npos) << message;
     EXPECT_EQ(error.exit_code(), 4);
   }
   EXPECT_EQ(solver.step_count(), 6);
@@ -65,8 +66,8 @@ TEST(Failures, LeavingTheDomainIsAnErrorWithIdAndPosition) {
 }
 
 TEST(Failures, LeavingParticlesAreRemovedAndCountedWhereTheSceneSaysSo) {
-  Solver<double> solver(
-      testing::config_from(block("on_leaving = \"remove\"\n", "[0, 300]")), Backend::cpu());
+  Solver<double> solver(testing::config_from(block("on_leaving = \"remove\"\n", "[0, 300]")),
+                        Backend::cpu());
   const std::size_t before = solver.particle_count();
   solver.advance_to(1e-4);  // the block (11 x 11) moves 30 mm: all of it leaves at y = 20 mm
   EXPECT_LT(solver.particle_count(), before);

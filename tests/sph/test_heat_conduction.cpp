@@ -5,8 +5,8 @@
 #include <cmath>
 #include <string>
 
-#include "scene_text.hpp"
 #include "cosim/sph/solver.hpp"
+#include "scene_text.hpp"
 
 namespace cosim::sph {
 namespace {
@@ -31,12 +31,14 @@ std::string scene(int cells, double end) {
   return "name = \"heat block\"\n[sph]\ndx = " + testing::number(dx) +
          "\n[sph.time]\nend = " + testing::number(end) +
          "\nthermal_safety = 0.5\n"
-         "[sph.domain]\nmin = [" + testing::number(-2 * ghost) + ", " + testing::number(-2 * ghost) +
-         "]\nmax = [" + testing::number(side + 2 * ghost) + ", " + testing::number(side + 2 * ghost) +
+         "[sph.domain]\nmin = [" +
+         testing::number(-2 * ghost) + ", " + testing::number(-2 * ghost) + "]\nmax = [" +
+         testing::number(side + 2 * ghost) + ", " + testing::number(side + 2 * ghost) +
          "]\n[sph.material]\n[sph.heat_conduction]\n"
-         "[[sph.body]]\nshape = \"rectangle\"\nmin = [" + testing::number(-ghost) + ", " +
-         testing::number(-ghost) + "]\nmax = [" + testing::number(side + ghost) + ", " +
-         testing::number(side + ghost) + "]\ntemperature = 400\n"
+         "[[sph.body]]\nshape = \"rectangle\"\nmin = [" +
+         testing::number(-ghost) + ", " + testing::number(-ghost) + "]\nmax = [" +
+         testing::number(side + ghost) + ", " + testing::number(side + ghost) +
+         "]\ntemperature = 400\n"
          "[[sph.boundary]]\ntemperature = 300\n[sph.boundary.region]\nmin = [" +
          testing::number(0.5 * dx) + ", " + testing::number(0.5 * dx) + "]\nmax = [" +
          testing::number(side - 0.5 * dx) + ", " + testing::number(side - 0.5 * dx) +
@@ -46,8 +48,8 @@ std::string scene(int cells, double end) {
 // RMS error over the interior particles at t = 0.02 L^2 / alpha.
 double rms_error(int cells) {
   const Config probe = testing::config_from(scene(cells, 1));
-  const double diffusivity = probe.material.conductivity /
-                             (probe.material.density * probe.material.specific_heat);
+  const double diffusivity =
+      probe.material.conductivity / (probe.material.density * probe.material.specific_heat);
   const double end = 0.02 * side * side / diffusivity;
   Solver<double> solver(testing::config_from(scene(cells, end)), Backend::cpu());
   solver.advance_to(end);
@@ -68,8 +70,10 @@ double rms_error(int cells) {
 TEST(HeatConduction, BlockWithDirichletEdgesConvergesToTheSeries) {
   const double e1 = rms_error(10), e2 = rms_error(20), e3 = rms_error(40);
   const double rate1 = std::log2(e1 / e2), rate2 = std::log2(e2 / e3);
-  std::printf("heat block: RMS error / (T1 - T0) = %.4e, %.4e, %.4e at L/dx = 10, 20, 40; "
-              "observed order %.2f, %.2f\n", e1, e2, e3, rate1, rate2);
+  std::printf(
+      "heat block: RMS error / (T1 - T0) = %.4e, %.4e, %.4e at L/dx = 10, 20, 40; "
+      "observed order %.2f, %.2f\n",
+      e1, e2, e3, rate1, rate2);
   // Expected order 1: the fixed-temperature particles beyond the edge hold T0, so the field the
   // Brookshaw sum sees has a kink at the edge, which shifts the effective boundary by O(dx)
   // (docs/sph.md); the interior operator and the time step (dt ~ dx^2) are second order.

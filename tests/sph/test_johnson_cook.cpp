@@ -48,16 +48,16 @@ TEST(JohnsonCook, RadialReturnSolvesTheConsistencyEquation) {
   struct Case {
     double q, ep, dt, t;
   };
-  for (const Case c : {Case{1.0e9, 0.0, 1e-9, 300}, Case{1.3e9, 0.3, 1e-8, 300},
-                       Case{2.0e9, 1.5, 1e-9, 900}, Case{8.6e8, 0.0, 1e-6, 250},
-                       Case{1.2e9, 0.0, 1.0, 300}, Case{5e9, 0.01, 1e-9, 1700}}) {
+  for (const Case c :
+       {Case{1.0e9, 0.0, 1e-9, 300}, Case{1.3e9, 0.3, 1e-8, 300}, Case{2.0e9, 1.5, 1e-9, 900},
+        Case{8.6e8, 0.0, 1e-6, 250}, Case{1.2e9, 0.0, 1.0, 300}, Case{5e9, 0.01, 1e-9, 1700}}) {
     ASSERT_GT(c.q, flow_stress(ti64, c.ep, 0, c.t));
     const ReturnResult r = radial_return(ti64, c.q, g, c.ep, c.dt, c.t);
     const double reference = bisect(c.q, g, c.ep, c.dt, c.t);
     EXPECT_NEAR(r.plastic_increment, reference, 1e-12 * (c.ep + reference) + 1e-18)
         << "q = " << c.q << " ep = " << c.ep;
-    const double sigma = flow_stress(ti64, c.ep + r.plastic_increment, r.plastic_increment / c.dt,
-                                     c.t);
+    const double sigma =
+        flow_stress(ti64, c.ep + r.plastic_increment, r.plastic_increment / c.dt, c.t);
     EXPECT_NEAR(r.flow_stress, sigma, 1e-6 * sigma);
     EXPECT_GE(r.plastic_increment, 0.0);
     EXPECT_LT(r.iterations, 12) << "Newton should converge in a few steps";

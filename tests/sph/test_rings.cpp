@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "scene_text.hpp"
 #include "cosim/sph/solver.hpp"
+#include "scene_text.hpp"
 
 namespace cosim::sph {
 namespace {
@@ -33,7 +33,7 @@ std::string scene(bool artificial_stress) {
 }
 
 struct RingState {
-  double velocity_x = 0;       // [m/s] of the centre of mass
+  double velocity_x = 0;          // [m/s] of the centre of mass
   std::size_t largest_piece = 0;  // particles in the largest connected piece
   std::size_t particles = 0;
 };
@@ -64,7 +64,8 @@ RingState ring_state(const HostParticles& p, bool first_ring, std::uint32_t firs
           1.5 * dx)
         parent[root(a)] = root(b);
   std::vector<std::size_t> size(members.size(), 0);
-  for (std::size_t a = 0; a < members.size(); ++a) s.largest_piece = std::max(s.largest_piece, ++size[root(a)]);
+  for (std::size_t a = 0; a < members.size(); ++a)
+    s.largest_piece = std::max(s.largest_piece, ++size[root(a)]);
   return s;
 }
 
@@ -93,11 +94,11 @@ RunResult run(bool artificial_stress, double end) {
   const HostParticles p = solver.to_host();
   r.left = ring_state(p, true, first_count, config.dx);
   r.right = ring_state(p, false, first_count, config.dx);
-  std::printf("rings (artificial stress %d) at t = %.4f s: ring velocities %.3f, %.3f m/s, "
-              "largest pieces %zu/%zu, %zu/%zu particles, energy max/initial %.4f\n",
-              artificial_stress, solver.time(), r.left.velocity_x, r.right.velocity_x,
-              r.left.largest_piece, r.left.particles, r.right.largest_piece, r.right.particles,
-              r.max_energy / r.initial_energy);
+  std::printf(
+      "rings (artificial stress %d) at t = %.4f s: ring velocities %.3f, %.3f m/s, "
+      "largest pieces %zu/%zu, %zu/%zu particles, energy max/initial %.4f\n",
+      artificial_stress, solver.time(), r.left.velocity_x, r.right.velocity_x, r.left.largest_piece,
+      r.left.particles, r.right.largest_piece, r.right.particles, r.max_energy / r.initial_energy);
   return r;
 }
 
@@ -105,7 +106,7 @@ constexpr double end_time = 0.01;  // [s] approach, contact and rebound
 
 TEST(RubberRings, WithArtificialStressTheRingsBounceAndStayWhole) {
   const RunResult r = run(true, end_time);
-  EXPECT_LT(r.left.velocity_x, 0.0);   // the left ring moves left again
+  EXPECT_LT(r.left.velocity_x, 0.0);  // the left ring moves left again
   EXPECT_GT(r.right.velocity_x, 0.0);
   EXPECT_EQ(r.left.largest_piece, r.left.particles);
   EXPECT_EQ(r.right.largest_piece, r.right.particles);

@@ -3,8 +3,8 @@
 #pragma once
 
 #include <array>
-#include <memory>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,11 +40,11 @@ struct Modules {
 };
 
 struct Numerics {
-  double cfl = 0.3;                 // dt = cfl h / (c0 + max|v|)
-  double thermal_safety = 1.0;      // dt <= thermal_safety * 0.25 dx^2 rho cp / k
-  double max_dt = 1e300;            // [s] an upper bound from the scene
-  int dt_interval = 10;             // steps between dt / neighbour-list checks (one device sync)
-  double skin_over_dx = 0.3;        // Verlet skin as a multiple of dx
+  double cfl = 0.3;             // dt = cfl h / (c0 + max|v|)
+  double thermal_safety = 1.0;  // dt <= thermal_safety * 0.25 dx^2 rho cp / k
+  double max_dt = 1e300;        // [s] an upper bound from the scene
+  int dt_interval = 10;         // steps between dt / neighbour-list checks (one device sync)
+  double skin_over_dx = 0.3;    // Verlet skin as a multiple of dx
 };
 
 // A region of the initial configuration: a rectangle, or its complement.
@@ -59,13 +59,13 @@ struct Region {
 
 // A body of particles on a square lattice: a rectangle or a ring (annulus).
 struct Body {
-  std::string shape;                 // "rectangle" or "ring"
-  std::array<double, 2> min{}, max{};  // rectangle [m]: lattice points x = min + i dx <= max
-  std::array<double, 2> center{};    // ring [m]
+  std::string shape;                          // "rectangle" or "ring"
+  std::array<double, 2> min{}, max{};         // rectangle [m]: lattice points x = min + i dx <= max
+  std::array<double, 2> center{};             // ring [m]
   double inner_radius = 0, outer_radius = 0;  // ring [m]
-  std::array<double, 2> velocity{};  // [m/s] initial: v = velocity + G x
+  std::array<double, 2> velocity{};           // [m/s] initial: v = velocity + G x
   std::array<double, 4> velocity_gradient{};  // G: Gxx, Gxy, Gyx, Gyy [1/s]
-  double temperature = 300;          // [K] initial
+  double temperature = 300;                   // [K] initial
 };
 
 // Prescribed velocity v = v0 + G x (fixed particles: v0 = 0, G = 0) and/or fixed temperature
@@ -73,9 +73,9 @@ struct Body {
 struct Boundary {
   Region region;
   bool prescribe_velocity = false;
-  std::array<double, 2> velocity{};              // v0 [m/s]
-  std::array<double, 4> velocity_gradient{};     // Gxx, Gxy, Gyx, Gyy [1/s]
-  std::optional<double> temperature;             // [K] held fixed
+  std::array<double, 2> velocity{};           // v0 [m/s]
+  std::array<double, 4> velocity_gradient{};  // Gxx, Gxy, Gyx, Gyy [1/s]
+  std::optional<double> temperature;          // [K] held fixed
 };
 
 struct Probe {
@@ -100,9 +100,9 @@ struct Config {
   std::string precision = "double";  // "double" or "float"
   double dx = 0;                     // [m] lattice spacing
   double h_over_dx = 1.5;
-  double end_time = 0;                // [s]
+  double end_time = 0;  // [s]
   std::int64_t max_steps = 100000000;
-  double initial_temperature = 300;   // [K] reference for the thermal energy
+  double initial_temperature = 300;  // [K] reference for the thermal energy
   Material material;
   JohnsonCook johnson_cook;
   double taylor_quinney = 0.9;

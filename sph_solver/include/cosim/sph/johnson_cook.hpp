@@ -8,11 +8,11 @@
 namespace cosim::sph {
 
 struct JohnsonCook {
-  double A = 852e6;      // [Pa] initial yield stress
-  double B = 338e6;      // [Pa] hardening modulus
-  double C = 0.02754;    // [-] strain-rate sensitivity
-  double m = 0.5961;     // [-] exponent of the temperature term
-  double n = 0.148;      // [-] exponent of the strain term
+  double A = 852e6;                    // [Pa] initial yield stress
+  double B = 338e6;                    // [Pa] hardening modulus
+  double C = 0.02754;                  // [-] strain-rate sensitivity
+  double m = 0.5961;                   // [-] exponent of the temperature term
+  double n = 0.148;                    // [-] exponent of the strain term
   double reference_temperature = 300;  // Tr [K]
   double melting_temperature = 1836;   // Tm [K]
   double reference_strain_rate = 1;    // eps0_dot [1/s]
@@ -32,8 +32,7 @@ COSIM_HD inline double flow_stress(const JohnsonCook& jc, double plastic_strain,
   const double rate_term = 1 + jc.C * (ratio > 1 ? logarithm(ratio) : 0.0);
   const double that = homologous_temperature(jc, temperature);
   const double thermal_term = 1 - (that > 0 ? power(that, jc.m) : 0.0);
-  const double strain_term =
-      jc.A + (plastic_strain > 0 ? jc.B * power(plastic_strain, jc.n) : 0.0);
+  const double strain_term = jc.A + (plastic_strain > 0 ? jc.B * power(plastic_strain, jc.n) : 0.0);
   return strain_term * rate_term * thermal_term;
 }
 
@@ -44,12 +43,12 @@ struct ReturnResult {
 };
 
 // Solves q_trial - 3 G dEp = sigma_y(epsp + dEp, dEp / dt, T) for dEp in [0, q_trial / (3G)]:
-// Newton steps (in ln dEp) kept inside a shrinking bracket, bisection when a step leaves it. The caller
-// checked q_trial > sigma_y(epsp, rate0, T), so the root exists and is unique (the right side
-// grows with dEp, the left side falls).
+// Newton steps (in ln dEp) kept inside a shrinking bracket, bisection when a step leaves it. The
+// caller checked q_trial > sigma_y(epsp, rate0, T), so the root exists and is unique (the right
+// side grows with dEp, the left side falls).
 COSIM_HD inline ReturnResult radial_return(const JohnsonCook& jc, double q_trial,
-                                           double shear_modulus, double plastic_strain,
-                                           double dt, double temperature) {
+                                           double shear_modulus, double plastic_strain, double dt,
+                                           double temperature) {
   const double three_g = 3 * shear_modulus;
   double low = 0, high = q_trial / three_g;
   const double that = homologous_temperature(jc, temperature);
@@ -76,8 +75,7 @@ COSIM_HD inline ReturnResult radial_return(const JohnsonCook& jc, double q_trial
       high = x;
     const double d_strain = strain > 0 ? jc.B * jc.n * strain_power / strain : 0.0;
     const double d_rate = ratio > 1 ? jc.C / x : 0.0;
-    const double slope =
-        -three_g - (d_strain * rate_term + strain_term * d_rate) * thermal_term;
+    const double slope = -three_g - (d_strain * rate_term + strain_term * d_rate) * thermal_term;
     // Newton in ln(dEp): the strain term (epsp + x)^n and the rate term ln(x / dt) are smooth
     // in ln x, where plain Newton in x crawls (infinite slope of x^n at 0, curvature of ln x).
     const double log_step = -residual / (x * slope);

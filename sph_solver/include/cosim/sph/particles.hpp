@@ -29,18 +29,18 @@ struct alignas(16) PackedParticle {
 // The state, one array per field; arrays of modules that are off stay empty.
 template <class Real>
 struct ParticleArrays {
-  DeviceArray<std::uint32_t> id;       // stable particle id (its index at t = 0)
-  DeviceArray<std::uint8_t> flags;     // prescribed_velocity_flag | fixed_temperature_flag
+  DeviceArray<std::uint32_t> id;             // stable particle id (its index at t = 0)
+  DeviceArray<std::uint8_t> flags;           // prescribed_velocity_flag | fixed_temperature_flag
   DeviceArray<std::uint8_t> velocity_group;  // index into the prescribed-velocity table
-  DeviceArray<Real> x, y;              // [m] position
-  DeviceArray<Real> vx, vy;            // [m/s] velocity, half a step ahead (leapfrog)
-  DeviceArray<Real> ax, ay;            // [m/s2] acceleration at the current positions
-  DeviceArray<Real> density, mass;     // [kg/m3], [kg/m] per unit depth
-  DeviceArray<Real> sxx, syy, sxy, szz;  // [Pa] deviatoric stress (deviatoric_stress)
-  DeviceArray<Real> plastic_strain;    // [-] equivalent plastic strain (plasticity)
-  DeviceArray<Real> plastic_work;      // [J/m] accumulated plastic work (plasticity)
-  DeviceArray<Real> temperature;       // [K] (temperature modules)
-  DeviceArray<Real> x_ref, y_ref;      // [m] positions when the neighbour list was built
+  DeviceArray<Real> x, y;                    // [m] position
+  DeviceArray<Real> vx, vy;                  // [m/s] velocity, half a step ahead (leapfrog)
+  DeviceArray<Real> ax, ay;                  // [m/s2] acceleration at the current positions
+  DeviceArray<Real> density, mass;           // [kg/m3], [kg/m] per unit depth
+  DeviceArray<Real> sxx, syy, sxy, szz;      // [Pa] deviatoric stress (deviatoric_stress)
+  DeviceArray<Real> plastic_strain;          // [-] equivalent plastic strain (plasticity)
+  DeviceArray<Real> plastic_work;            // [J/m] accumulated plastic work (plasticity)
+  DeviceArray<Real> temperature;             // [K] (temperature modules)
+  DeviceArray<Real> x_ref, y_ref;            // [m] positions when the neighbour list was built
 };
 
 // The state copied to the host, in double, velocities at the same time as the positions.
@@ -51,7 +51,7 @@ struct HostParticles {
   std::vector<double> sxx, syy, sxy, szz;  // deviatoric stress [Pa] (zeros when off)
   std::vector<double> plastic_strain, plastic_work, temperature;
   std::size_t size() const { return x.size(); }
-  double von_mises(std::size_t i) const;   // sqrt(3/2 S:S) [Pa], Sxy counted twice
+  double von_mises(std::size_t i) const;  // sqrt(3/2 S:S) [Pa], Sxy counted twice
   double stress_xx(std::size_t i) const { return sxx[i] - pressure[i]; }  // sigma [Pa]
   double stress_yy(std::size_t i) const { return syy[i] - pressure[i]; }
   double stress_zz(std::size_t i) const { return szz[i] - pressure[i]; }

@@ -20,7 +20,8 @@ struct ParticleView {
   std::size_t count = 0;
   const std::uint32_t* id = nullptr;
   const Real *x = nullptr, *y = nullptr, *vx = nullptr, *vy = nullptr;
-  const Real *mass = nullptr, *density = nullptr, *temperature = nullptr;  // temperature may be null
+  const Real *mass = nullptr, *density = nullptr,
+             *temperature = nullptr;  // temperature may be null
 };
 
 // Per-particle loads the hook adds (device pointers, zeroed before each call): force [N/m] and
@@ -39,7 +40,7 @@ struct Energies {
 
 struct SolverStatistics {
   std::int64_t neighbour_builds = 0;
-  double neighbour_seconds = 0;  // host wall time in neighbour-list builds (device synced)
+  double neighbour_seconds = 0;     // host wall time in neighbour-list builds (device synced)
   std::size_t neighbour_pairs = 0;  // entries of the last list
   std::size_t removed_particles = 0;
 };
