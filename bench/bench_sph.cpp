@@ -5,6 +5,7 @@
 //
 //   bench_sph [--backend cuda|cpu|auto] [--particles 6000,150000,600000,2400000]
 //             [--precision double,float] [--steps 500] [--cpu-steps 5] [--cpu-max 600000]
+//             [--check-interval 10]
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
@@ -26,8 +27,11 @@ using namespace cosim::sph;
 
 // A square Ti6Al4V block of about n particles at the paper's 2.01 um spacing, sheared like a
 // workpiece under a tool (v = vc y / H, vc = 4 m/s), bottom row fixed at 300 K.
+int check_interval = 10;  // --check-interval: steps between host checks (dt, list, failures)
+
 Config block_scene(std::size_t n, const std::string& precision) {
   Config c;
+  c.numerics.dt_interval = check_interval;
   c.name = "bench block";
   c.precision = precision;
   c.dx = 2.01e-6;
@@ -150,6 +154,8 @@ int main(int argc, char** argv) {
     app.add_option("--steps", steps, "timed steps per case");
     app.add_option("--cpu-steps", cpu_steps, "timed CPU steps for the same scene (0: none)");
     app.add_option("--cpu-max", cpu_max, "largest particle count also timed on the CPU");
+    app.add_option("--check-interval", check_interval,
+                   "steps between host checks (scene key sph.time.check_interval)");
     try {
       app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -159,8 +165,10 @@ int main(int argc, char** argv) {
     }
     cosim::setup_logging("bench_sph", "warn");
     const cosim::Backend backend = cosim::select_backend(backend_request);
-    std::printf("bench_sph on %s; full thermo-mechanics, dx = 2.01 um, h = 1.5 dx\n",
-                backend.description().c_str());
+    std::printf(
+        "bench_sph on %s; full thermo-mechanics, dx = 2.01 um, h = 1.5 dx, "
+        "check every %d steps\n",
+        backend.description().c_str(), check_interval);
     for (const std::string& count : split(particle_list)) {
       const std::size_t n = std::stoul(count);
       for (const std::string& precision : split(precisions)) {

@@ -416,6 +416,32 @@ void copy_positions(const Backend& backend, const Real* x, const Real* y, Real* 
   });
 }
 
+// The snapshot of the fields the step changes, in one launch and without a host wait (a
+// DeviceArray copy synchronises: ~20 of them per check would cost more than the steps at 4k).
+template <class Real>
+void copy_step_fields(const Backend& backend, Fields<Real> to, Fields<Real> from, std::size_t n) {
+  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
+    to.x[i] = from.x[i];
+    to.y[i] = from.y[i];
+    to.vx[i] = from.vx[i];
+    to.vy[i] = from.vy[i];
+    to.ax[i] = from.ax[i];
+    to.ay[i] = from.ay[i];
+    to.density[i] = from.density[i];
+    if (from.sxx) {
+      to.sxx[i] = from.sxx[i];
+      to.syy[i] = from.syy[i];
+      to.sxy[i] = from.sxy[i];
+      to.szz[i] = from.szz[i];
+    }
+    if (from.plastic_strain) {
+      to.plastic_strain[i] = from.plastic_strain[i];
+      to.plastic_work[i] = from.plastic_work[i];
+    }
+    if (from.temperature) to.temperature[i] = from.temperature[i];
+  });
+}
+
 template <class T>
 DeviceArray<T> upload(const Backend& backend, const std::vector<T>& host) {
   return DeviceArray<T>(backend, std::span<const T>(host));
@@ -458,7 +484,7 @@ struct Solver<Real>::State {
   double time = 0, dt = 0, last_kick_dt = 0, initial_max_speed = 0;
   std::int64_t steps = 0;
   int steps_since_check = 0, steps_until_check = 1;
-  bool started = false;
+  bool started = false, reordered_since_snapshot = true;
   // The last checked (good) state.
   std::size_t snapshot_count = 0;
   double snapshot_time = 0, snapshot_dt = 0, snapshot_kick_dt = 0;
@@ -505,6 +531,7 @@ struct Solver<Real>::State {
     copy_positions(backend, particles.x.data(), particles.y.data(), particles.x_ref.data(),
                    particles.y_ref.data(), count);
     backend.synchronize();
+    reordered_since_snapshot = true;
     statistics.neighbour_builds += 1;
     statistics.neighbour_pairs = neighbours->pair_count();
     statistics.neighbour_seconds +=
@@ -528,7 +555,12 @@ struct Solver<Real>::State {
   }
 
   void take_snapshot() {
-    for_each_array_pair(snapshot, particles, [](auto& a, auto& b) { a.copy_from(b); });
+    if (reordered_since_snapshot) {  // ids, flags, masses, reference positions: after a sort
+      for_each_array_pair(snapshot, particles, [](auto& a, auto& b) { a.copy_from(b); });
+      reordered_since_snapshot = false;
+    } else {
+      copy_step_fields(backend, fields_of(snapshot), fields(), count);
+    }
     snapshot_count = count;
     snapshot_time = time;
     snapshot_dt = dt;
@@ -592,6 +624,7 @@ struct Solver<Real>::State {
   // the state at the step before it and throws.
   [[noreturn]] void fail_from_snapshot(double step_dt_limit_time) {
     restore_snapshot();
+    const std::int64_t replay_start = steps;
     for (;;) {
       take_snapshot();
       const double step_dt = std::min(dt, step_dt_limit_time - time);
@@ -604,7 +637,7 @@ struct Solver<Real>::State {
         throw NumericalError(message + "; the state is left at the last good step " +
                              std::to_string(steps));
       }
-      if (steps > snapshot_steps + config.numerics.dt_interval + 1)
+      if (steps > replay_start + config.numerics.dt_interval + 1)
         throw InternalError("sph: a failure flagged on the device did not reproduce in replay");
     }
   }
