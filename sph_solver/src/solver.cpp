@@ -442,6 +442,20 @@ void copy_step_fields(const Backend& backend, Fields<Real> to, Fields<Real> from
   });
 }
 
+// When a step's dt differs from the one the last kick assumed, the opening half kick is
+// corrected: v += (dt_new - dt_old) / 2 a (exact variable-step kick-drift-kick), in the state and
+// in the packed record loop A reads.
+template <class Real>
+void correct_kick(const Backend& backend, Fields<Real> f, PackedParticle<Real>* packed,
+                  std::size_t n, Real half_change) {
+  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
+    f.vx[i] += half_change * f.ax[i];
+    f.vy[i] += half_change * f.ay[i];
+    packed[i].vx = f.vx[i];
+    packed[i].vy = f.vy[i];
+  });
+}
+
 template <class T>
 DeviceArray<T> upload(const Backend& backend, const std::vector<T>& host) {
   return DeviceArray<T>(backend, std::span<const T>(host));
@@ -481,6 +495,7 @@ struct Solver<Real>::State {
   Hook hook;
   SolverStatistics statistics;
   std::size_t count = 0;
+  // The stored velocity is v(t) + last_kick_dt / 2 a(t): the kick assumed the next step's dt.
   double time = 0, dt = 0, last_kick_dt = 0, initial_max_speed = 0;
   std::int64_t steps = 0;
   int steps_since_check = 0, steps_until_check = 1;
@@ -592,6 +607,8 @@ struct Solver<Real>::State {
 
   void one_step(double step_dt) {
     const Real dt_real = Real(step_dt);
+    if (config.modules.mechanics && step_dt != last_kick_dt)
+      correct_kick(backend, fields(), packed_a.data(), count, Real(0.5 * (step_dt - last_kick_dt)));
     update_positions_and_stress(
         backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), packed_a.data(),
         packed_b.data(), speed2.data(), displacement2.data(), failure.data(), count, dt_real);
@@ -811,7 +828,7 @@ void Solver<Real>::step() {
         s.packed_b.data(), s.packed_a.data(), static_cast<const Real*>(nullptr),
         static_cast<const Real*>(nullptr), static_cast<const Real*>(nullptr), s.failure.data(),
         s.count, Real(0.5 * s.dt), Real(0));
-    s.last_kick_dt = 0.5 * s.dt;
+    s.last_kick_dt = s.dt;  // v is ahead by half of this dt
     s.started = true;
     if (s.read_failure() != ~0ull)
       throw NumericalError("sph: the initial state gives non-finite forces");
