@@ -659,6 +659,23 @@ struct Solver<Real>::State {
     }
   }
 
+  // The first neighbour list and the initial half kick v^{1/2} = v^0 + dt/2 a^0 (temperatures
+  // do not advance).
+  void start() {
+    rebuild_neighbours();
+    pack_state(backend, prm, fields(), packed_b.data(), count);
+    update_velocities_and_temperatures(
+        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), packed_b.data(),
+        packed_a.data(), static_cast<const Real*>(nullptr), static_cast<const Real*>(nullptr),
+        static_cast<const Real*>(nullptr), failure.data(), count, Real(0.5 * dt), Real(0));
+    last_kick_dt = dt;  // v is ahead by half of this dt
+    started = true;
+    if (read_failure() != ~0ull)
+      throw NumericalError("sph: the initial state gives non-finite forces");
+    steps_until_check = std::max(1, checks_budget(0, initial_max_speed));
+    take_snapshot();
+  }
+
   // Steps until the next check: a particle at the largest speed (doubled for safety) must not
   // use up the rest of the half skin before then.
   int checks_budget(double used, double max_speed) const {
@@ -819,22 +836,7 @@ Solver<Real>::~Solver() = default;
 template <class Real>
 void Solver<Real>::step() {
   State& s = *state_;
-  if (!s.started) {
-    // Initial half kick: v^{1/2} = v^0 + dt/2 a^0 (temperatures do not advance).
-    s.rebuild_neighbours();
-    pack_state(s.backend, s.prm, s.fields(), s.packed_b.data(), s.count);
-    update_velocities_and_temperatures(
-        s.backend, s.prm, s.fields(), s.neighbours->offsets(), s.neighbours->neighbours(),
-        s.packed_b.data(), s.packed_a.data(), static_cast<const Real*>(nullptr),
-        static_cast<const Real*>(nullptr), static_cast<const Real*>(nullptr), s.failure.data(),
-        s.count, Real(0.5 * s.dt), Real(0));
-    s.last_kick_dt = s.dt;  // v is ahead by half of this dt
-    s.started = true;
-    if (s.read_failure() != ~0ull)
-      throw NumericalError("sph: the initial state gives non-finite forces");
-    s.steps_until_check = std::max(1, s.checks_budget(0, s.initial_max_speed));
-    s.take_snapshot();
-  }
+  if (!s.started) s.start();
   s.one_step(s.dt);
   if (++s.steps_since_check >= s.steps_until_check)
     s.check(std::numeric_limits<double>::infinity());
@@ -845,10 +847,7 @@ void Solver<Real>::advance_to(double target) {
   State& s = *state_;
   std::int64_t guard = 0;
   while (s.time < target * (1 - 1e-14)) {
-    if (!s.started) {
-      step();
-      continue;
-    }
+    if (!s.started) s.start();
     const double step_dt = std::min(s.dt, target - s.time);
     s.one_step(step_dt);
     if (++s.steps_since_check >= s.steps_until_check || s.time >= target * (1 - 1e-14))
