@@ -76,7 +76,8 @@ TEST(HeatConduction, BlockWithDirichletEdgesConvergesToTheSeries) {
       e1, e2, e3, rate1, rate2);
   // Expected order 1: the fixed-temperature particles beyond the edge hold T0, so the field the
   // Brookshaw sum sees has a kink at the edge, which shifts the effective boundary by O(dx)
-  // (docs/sph.md); the interior operator and the time step (dt ~ dx^2) are second order.
+  // (docs/sph.md). The interior operator has a dx-independent bias of -0.48% on the lattice
+  // (h = 1.5 dx), below the boundary error at these resolutions.
   EXPECT_LT(e3, 0.01);
   EXPECT_GT(rate1, 0.8);
   EXPECT_GT(rate2, 0.8);
