@@ -51,6 +51,30 @@ TEST(Failures, NonFiniteForceNamesStepParticleAndFieldAndKeepsTheLastGoodState) 
   for (std::size_t i = 0; i < p.size(); ++i) ASSERT_TRUE(std::isfinite(p.vx[i]));
 }
 
+TEST(Failures, AParticleMovingMoreThanHInOneStepIsNamed) {
+  const Config config = testing::config_from(block("", "[0, 0]"));
+  Solver<double> solver(config, Backend::cpu());
+  solver.step();
+  const double kick_after = solver.time() + 2.5 * solver.dt();  // in the 4th step
+  const double h = config.smoothing_length();
+  solver.set_external_load_hook([&](const ParticleView<double>& view,
+                                    const ExternalLoads<double>& loads, double time, double dt) {
+    for (std::size_t i = 0; i < view.count; ++i)  // dv = 3 h / dt: the next step moves 3 h
+      if (time > kick_after && time < kick_after + dt && view.id[i] == 60)
+        loads.force_x[i] = view.mass[i] * 3 * h / (dt * dt);
+  });
+  try {
+    for (int k = 0; k < 20; ++k) solver.step();
+    FAIL() << "no NumericalError";
+  } catch (const NumericalError& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find("step 5 "), std::string::npos) << message;
+    EXPECT_NE(message.find("particle id 60 "), std::string::npos) << message;
+    EXPECT_NE(message.find("moved more than the smoothing length"), std::string::npos) << message;
+  }
+  EXPECT_EQ(solver.step_count(), 4);
+}
+
 TEST(Failures, LeavingTheDomainIsAnErrorWithIdAndPosition) {
   Solver<double> solver(testing::config_from(block("", "[0, 300]")), Backend::cpu());
   try {
