@@ -14,6 +14,25 @@ endfunction()
 
 cosim_add_benchmark(NAME bench_primitives KERNEL_SOURCES bench_primitives.cpp)
 
+# FEM tool solver: time per step, explicit and implicit, CPU against GPU on the same meshes.
+add_executable(fem_bench fem_bench.cpp)
+cosim_target_defaults(fem_bench)
+target_link_libraries(fem_bench PRIVATE cosim_fem cosim_core CLI11::CLI11 spdlog::spdlog)
+
+# Coupling protocol: round trip of a 2,000-node window over ipc and tcp, and the codec's cost.
+if(TARGET cosim_protocol)
+  add_executable(bench_protocol bench_protocol.cpp)
+  cosim_target_defaults(bench_protocol)
+  target_link_libraries(bench_protocol PRIVATE cosim_protocol cosim_mock_partners cosim_zmq)
+endif()
+
+# The contact kernels (broad + narrow phase, mechanics, thermal accumulation): docs/contact.md.
+if(TARGET cosim_contact)
+  cosim_add_benchmark(NAME bench_contact SOURCES contact/bench_contact.cpp
+                      LIBRARIES cosim_contact CLI11::CLI11)
+endif()
+
+# The SPH workpiece solver: time per step by size and precision, neighbour-search share.
 if(TARGET cosim_sph)
   cosim_add_benchmark(NAME bench_sph SOURCES bench_sph.cpp LIBRARIES cosim_sph CLI11::CLI11)
 endif()
