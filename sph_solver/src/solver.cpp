@@ -17,6 +17,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/forall.hpp"
@@ -456,6 +457,11 @@ void correct_kick(const Backend& backend, Fields<Real> f, PackedParticle<Real>* 
   });
 }
 
+template <class Real>
+void copy_array(const Backend& backend, Real* to, const Real* from, std::size_t n) {
+  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) { to[i] = from[i]; });
+}
+
 template <class T>
 DeviceArray<T> upload(const Backend& backend, const std::vector<T>& host) {
   return DeviceArray<T>(backend, std::span<const T>(host));
@@ -492,6 +498,7 @@ struct Solver<Real>::State {
   DeviceArray<unsigned long long> failure;
   DeviceArray<Real> external_fx, external_fy, external_heat;
   std::unique_ptr<NeighbourList<Real>> neighbours;
+  std::vector<DeviceArray<Real>> partner_arrays, partner_scratch, partner_snapshot;
   Hook hook;
   SolverStatistics statistics;
   std::size_t count = 0;
@@ -539,6 +546,8 @@ struct Solver<Real>::State {
     const std::uint32_t* order = neighbours->order();
     for_each_array_pair(particles, scratch,
                         [&](auto& a, auto& b) { permute(backend, a, b, order, count); });
+    for (std::size_t k = 0; k < partner_arrays.size(); ++k)
+      permute(backend, partner_arrays[k], partner_scratch[k], order, count);
     count = inside;
     neighbours->build(
         particles.x.data(), particles.y.data(), count,
@@ -576,6 +585,8 @@ struct Solver<Real>::State {
     } else {
       copy_step_fields(backend, fields_of(snapshot), fields(), count);
     }
+    for (std::size_t k = 0; k < partner_arrays.size(); ++k)
+      copy_array(backend, partner_snapshot[k].data(), partner_arrays[k].data(), count);
     snapshot_count = count;
     snapshot_time = time;
     snapshot_dt = dt;
@@ -585,6 +596,8 @@ struct Solver<Real>::State {
 
   void restore_snapshot() {
     for_each_array_pair(particles, snapshot, [](auto& a, auto& b) { a.copy_from(b); });
+    for (std::size_t k = 0; k < partner_arrays.size(); ++k)
+      partner_arrays[k].copy_from(partner_snapshot[k]);
     count = snapshot_count;
     time = snapshot_time;
     dt = snapshot_dt;
@@ -901,6 +914,25 @@ void Solver<Real>::set_external_load_hook(Hook hook) {
     s.external_fy = DeviceArray<Real>(s.backend, n);
     s.external_heat = DeviceArray<Real>(s.backend, n);
   }
+}
+
+template <class Real>
+std::size_t Solver<Real>::add_particle_array() {
+  State& s = *state_;
+  const std::size_t n = s.particles.x.size();
+  for (auto* list : {&s.partner_arrays, &s.partner_scratch, &s.partner_snapshot}) {
+    list->emplace_back(s.backend, n);
+    list->back().set_zero();
+  }
+  return s.partner_arrays.size() - 1;
+}
+
+template <class Real>
+Real* Solver<Real>::particle_array(std::size_t index) {
+  State& s = *state_;
+  if (index >= s.partner_arrays.size())
+    throw InternalError("sph: no particle array " + std::to_string(index));
+  return s.partner_arrays[index].data();
 }
 
 template <class Real>

@@ -98,6 +98,27 @@ TEST(Failures, LeavingParticlesAreRemovedAndCountedWhereTheSceneSaysSo) {
   EXPECT_EQ(solver.particle_count() + solver.statistics().removed_particles, before);
 }
 
+TEST(PartnerArrays, FollowTheirParticlesThroughNeighbourBuilds) {
+  // A partner array holding each particle's id must still match the ids after many builds.
+  Solver<double> solver(testing::config_from(block("", "[0, 30]")), Backend::cpu());
+  const std::size_t index = solver.add_particle_array();
+  {
+    const ParticleView<double> view = solver.view();
+    double* values = solver.particle_array(index);
+    for (std::size_t i = 0; i < view.count; ++i) values[i] = double(view.id[i]);
+  }
+  solver.set_external_load_hook(
+      [&](const ParticleView<double>& view, const ExternalLoads<double>&, double, double) {
+        const double* values = solver.particle_array(index);
+        for (std::size_t i = 0; i < view.count; ++i) ASSERT_EQ(values[i], double(view.id[i]));
+      });
+  solver.advance_to(2e-4);
+  EXPECT_GT(solver.statistics().neighbour_builds, 5);
+  const HostParticles p = solver.to_host();
+  const double* values = solver.particle_array(index);
+  for (std::size_t i = 0; i < p.size(); ++i) ASSERT_EQ(values[i], double(p.id[i]));
+}
+
 TEST(Failures, BadScenesAreInputErrorsNamingTheKey) {
   const std::string base = block("", "[0, 0]");
   std::string no_mechanics = base;

@@ -76,6 +76,11 @@ class Solver {
   // The contact seam: called every step after the positions moved, before forces are summed.
   void set_external_load_hook(Hook hook);
   ParticleView<Real> view() const;
+  // Per-particle arrays of a partner (e.g. the contact's friction-force history), zeroed, kept in
+  // the particles' order: reordered at every neighbour build, saved and restored with the state
+  // on failure replay. The pointer changes at builds: fetch it in each hook call.
+  std::size_t add_particle_array();
+  Real* particle_array(std::size_t index);
 
  private:
   struct State;
