@@ -28,9 +28,11 @@ namespace cosim::fem {
 
 namespace pcg_detail {
 // Elements (or pairs of partials) summed by one thread; the last level is summed by each thread
-// of the kernel that needs the total.
+// of the kernel that needs the total, so it must stay short: with 512 pairs there, every one of
+// the ~170 threads of the 2,716-node tool read 2 x 170 partials serially, and one CG iteration
+// cost 86 us on the H100 (measured); with at most 16 it is one more (cheap) level kernel.
 constexpr std::size_t chunk = 16;
-constexpr std::size_t last_level_max = 512;
+constexpr std::size_t last_level_max = 16;
 
 // Scalars kept on the device.
 enum Scalar : int {
