@@ -17,4 +17,5 @@ target_link_libraries(cosim_sph_run PUBLIC cosim_sph cosim_io)
 
 add_executable(sph_solver app/sph_solver_main.cpp)
 cosim_target_defaults(sph_solver)
-target_link_libraries(sph_solver PRIVATE cosim_sph_run CLI11::CLI11)
+add_subdirectory(coupled)
+target_link_libraries(sph_solver PRIVATE cosim_sph_run cosim_sph_coupled CLI11::CLI11)

@@ -2,6 +2,8 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <filesystem>
+
 #include "cosim/core/app.hpp"
 #include "cosim/core/backend.hpp"
 #include "cosim/core/errors.hpp"
@@ -23,7 +25,8 @@ int main(int argc, char** argv) {
     app.add_option("--endpoint", endpoint,
                    "run as the tool partner of the coupling on this endpoint (ipc://... or "
                    "tcp://...; overrides the scene's coupling.channel.endpoint)");
-    bool partner = false, connect = false;
+    bool partner = false, connect = false, check = false;
+    app.add_flag("--check", check, "validate the scene's FEM tables and exit (0: fine, 2: bad input)");
     app.add_flag("--partner", partner, "run as the tool partner on the scene's coupling.channel");
     app.add_flag("--connect", connect, "connect to the endpoint (the tool binds by default)");
     app.add_option("--set", overrides, "scene override dotted.key=value (repeatable)");
@@ -39,6 +42,17 @@ int main(int argc, char** argv) {
     cosim::Scene scene = cosim::Scene::from_file(scene_file);
     for (const auto& assignment : overrides) scene.apply_override(assignment);
     const cosim::fem::FemConfig config = cosim::fem::read_fem_config(scene);
+    if (check) {
+      // The tables of the other programs are theirs to check (sph_solver --check).
+      const cosim::SceneSection root = scene.root();
+      for (const char* other : {"scene", "sph", "contact", "coupling"})
+        if (root.has(other)) root.skip(other);
+      scene.check_all_keys_known();
+      if (!config.mesh_file.empty() && !std::filesystem::exists(config.mesh_file))
+        throw cosim::InputError(scene_file + ": tool.mesh = \"" + config.mesh_file + "\" does not exist");
+      spdlog::info("{}: the scene is valid for fem_solver", scene_file);
+      return 0;
+    }
     const auto role = connect ? cosim::coupling::ChannelRole::connect : cosim::coupling::ChannelRole::bind;
     cosim::coupling::ChannelOptions channel;
     channel.role = role;

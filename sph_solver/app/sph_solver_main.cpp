@@ -2,12 +2,15 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <optional>
+
 #include "cosim/core/app.hpp"
 #include "cosim/core/backend.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
 #include "cosim/sph/config.hpp"
 #include "cosim/sph/run.hpp"
+#include "coupled_run.hpp"
 
 int main(int argc, char** argv) {
   return cosim::run_guarded("sph_solver", [&]() -> int {
@@ -19,7 +22,11 @@ int main(int argc, char** argv) {
     app.add_option("--out", out_dir, "output folder");
     app.add_option("--backend", backend_request, "cpu, cuda or auto")
         ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
-    app.add_option("--endpoint", endpoint, "coupling endpoint (the coupled mode: a later issue)");
+    app.add_option("--endpoint", endpoint,
+                   "run as the workpiece partner of the coupling on this endpoint (connects)");
+    bool check = false, partner = false;
+    app.add_flag("--check", check, "validate the scene and exit (0: fine, 2: bad input)");
+    app.add_flag("--partner", partner, "coupled mode on the scene's coupling.channel endpoint");
     app.add_option("--set", overrides, "scene override dotted.key=value (repeatable)");
     app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
     try {
@@ -33,14 +40,28 @@ int main(int argc, char** argv) {
     cosim::Scene scene = cosim::Scene::from_file(scene_file);
     for (const auto& assignment : overrides) scene.apply_override(assignment);
     const cosim::SceneSection root = scene.root();
-    for (const char* partner : {"scene", "fem", "tool", "coupling"})
-      if (root.has(partner)) root.skip(partner);
     const cosim::sph::Config config = cosim::sph::read_config(root);
-    if (!endpoint.empty())
-      throw cosim::InputError("--endpoint: the coupled mode is not built into this sph_solver "
-                              "yet (the contact issue)");
+    // A scene with a [coupling] table is a coupled scene: its [coupling] and [contact] tables are
+    // ours (read and checked); the tool's tables are the FEM partner's (skipped, so that an
+    // unknown key anywhere else is still caught).
+    const bool coupled = partner || !endpoint.empty() || (check && root.has("coupling"));
+    std::optional<cosim::sph::coupled::CoupledConfig> coupling;
+    if (coupled)
+      coupling = cosim::sph::coupled::read_coupled_config(
+          root, config, endpoint.empty() && check ? "ipc:///tmp/cosim-check" : endpoint);
+    for (const char* other : {"scene", "fem", "tool", "coupling", "contact"}) {
+      const bool ours = coupled && (std::string(other) == "coupling" || std::string(other) == "contact");
+      if (root.has(other) && !ours) root.skip(other);
+    }
     scene.check_all_keys_known();
+    if (check) {
+      spdlog::info("{}: the scene is valid for sph_solver{}", scene_file, coupled ? " (coupled)" : "");
+      return 0;
+    }
     const cosim::Backend backend = cosim::select_backend(backend_request);
+    if (coupling)
+      return cosim::sph::coupled::run_workpiece_partner(config, *coupling, backend, out_dir,
+                                                        scene.canonical_hash());
     return cosim::sph::run_standalone(config, backend, out_dir, scene.canonical_hash());
   });
 }

@@ -1,0 +1,74 @@
+// Reading the workpiece side's coupling tables, every value with its unit and range.
+#include "coupled_config.hpp"
+
+#include <cmath>
+
+#include "cosim/core/errors.hpp"
+
+namespace cosim::sph::coupled {
+
+const char* to_string(Scheme scheme) {
+  switch (scheme) {
+    case Scheme::serial_explicit: return "serial_explicit";
+    case Scheme::parallel_explicit: return "parallel_explicit";
+    case Scheme::subcycling: return "subcycling";
+  }
+  return "?";
+}
+
+CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
+                                  const std::string& endpoint_override) {
+  CoupledConfig c;
+  const SceneSection coupling = root.section("coupling");
+  const std::string scheme =
+      coupling.choice("scheme", {"serial_explicit", "parallel_explicit", "subcycling"}, "serial_explicit");
+  c.scheme = scheme == "serial_explicit"     ? Scheme::serial_explicit
+             : scheme == "parallel_explicit" ? Scheme::parallel_explicit
+                                             : Scheme::subcycling;
+  c.window_steps = coupling.integer("window_steps", 1, 1000000, 1);
+  c.conservative = coupling.boolean("conservative", true);
+  if (!(sph.numerics.max_dt < 1e299))
+    root.section("sph").section("time").fail(
+        "max_dt", "a coupled run needs a fixed SPH step: set [sph.time] max_dt below the "
+                  "solver's stability bounds");
+  c.window_length = double(c.window_steps) * sph.numerics.max_dt;
+  const double windows = sph.end_time / c.window_length;
+  c.windows = std::int64_t(std::llround(windows));
+  if (c.windows < 1 || std::abs(windows - double(c.windows)) > 1e-9 * windows)
+    coupling.fail("window_steps", "sph.time.end = " + std::to_string(sph.end_time) +
+                                      " s must be a whole number (>= 1) of windows of " +
+                                      std::to_string(c.window_length) + " s");
+  // The FEM's step must divide the window (sub-cycling: be the window).
+  if (root.has("fem")) {
+    const SceneSection fem = root.section("fem");
+    const double fem_dt = fem.number("time_step", "s", Range{0.0, 1e3, false, true});
+    const double ratio = c.window_length / fem_dt;
+    if (c.scheme == Scheme::subcycling && std::abs(ratio - 1) > 1e-9)
+      fem.fail("time_step", "coupling.scheme = \"subcycling\" takes one FEM step per window: "
+                            "fem.time_step must equal window_steps * sph.time.max_dt = " +
+                                std::to_string(c.window_length) + " s");
+    if (std::abs(ratio - std::round(ratio)) > 1e-9 * ratio || ratio < 0.5)
+      fem.fail("time_step", "the coupling window (" + std::to_string(c.window_length) +
+                                " s) must be a whole number of FEM steps");
+    root.skip("fem");
+  }
+  if (auto channel = coupling.optional_section("channel"))
+    c.channel = coupling::channel_options_from_scene(*channel, coupling::ChannelRole::connect);
+  c.channel.role = coupling::ChannelRole::connect;
+  if (!endpoint_override.empty()) {
+    c.channel.endpoint = endpoint_override;
+    c.channel.address_named_by_scene = false;
+  }
+  if (c.channel.endpoint.empty())
+    coupling.fail("channel", "no endpoint: give --endpoint or [coupling.channel] endpoint");
+  coupling::check_endpoint_security(c.channel);
+  if (!sph.modules.temperature())
+    root.section("sph").fail("heat_conduction",
+                             "a coupled run exchanges heat: the workpiece needs a temperature "
+                             "([sph.heat_conduction] or plasticity)");
+  c.contact = contact::read_contact_parameters(root.section("contact"), sph.dx,
+                                               sph.material.specific_heat);
+  return c;
+}
+
+}  // namespace cosim::sph::coupled

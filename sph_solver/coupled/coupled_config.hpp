@@ -1,0 +1,40 @@
+// What a coupled scene asks of the workpiece side beyond [sph]: the [coupling] table (scheme,
+// window length in SPH steps, channel) and the [contact] table, read and checked at the door.
+//
+//   [coupling] scheme = "serial_explicit" | "parallel_explicit" | "subcycling"
+//              window_steps = N            SPH steps per coupling window, 1 .. 1e6
+//              conservative = true         the workpiece takes back the heat the tool did not
+//                                          book (see docs/coupling.md), so both books agree
+//   [coupling.channel] ...                 see cosim/coupling/channel.hpp
+//   [contact] ...                          see cosim/contact/contact_parameters.hpp
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "cosim/contact/contact_parameters.hpp"
+#include "cosim/core/scene.hpp"
+#include "cosim/coupling/channel.hpp"
+#include "cosim/sph/config.hpp"
+
+namespace cosim::sph::coupled {
+
+enum class Scheme { serial_explicit, parallel_explicit, subcycling };
+const char* to_string(Scheme scheme);
+
+struct CoupledConfig {
+  Scheme scheme = Scheme::serial_explicit;
+  std::int64_t window_steps = 1;
+  double window_length = 0;  // [s] window_steps * sph.time.max_dt
+  std::int64_t windows = 0;  // sph.time.end / window_length (a whole number)
+  bool conservative = true;
+  contact::ContactParameters contact;
+  coupling::ChannelOptions channel;  // role connect; endpoint from the scene or the command line
+};
+
+// Reads [coupling] and [contact] (and fem.time_step, to check the window against it), skips the
+// rest of the FEM's tables; InputError naming file:line and the allowed range.
+CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
+                                  const std::string& endpoint_override);
+
+}  // namespace cosim::sph::coupled
