@@ -71,6 +71,43 @@ def read_scene(path: Path) -> dict:
         raise LaunchError(EXIT_BAD_INPUT, f"{path}: {error}") from None
 
 
+def mesh_if_missing(scene: dict) -> None:
+    """Meshes a tool given as `tool.mesh = "x.msh"` from the x.geo beside it when x.msh is missing
+    (the cutting tool's own mesh is made and cached by fem_solver itself)."""
+    mesh = scene.get("tool", {}).get("mesh")
+    if not mesh:
+        return
+    path = Path(mesh) if Path(mesh).is_absolute() else ROOT / mesh
+    geo = path.with_suffix(".geo")
+    if not geo.exists() or (path.exists() and path.stat().st_mtime >= geo.stat().st_mtime):
+        return
+    gmsh = shutil.which("gmsh")
+    if not gmsh:
+        raise LaunchError(EXIT_BAD_INPUT, f"{path} is missing and gmsh is not installed to make it from {geo}")
+    temporary = path.with_name(f".{path.stem}.{os.getpid()}.msh")
+    result = subprocess.run([gmsh, "-2", "-format", "msh41", str(geo), "-o", str(temporary), "-v", "1"],
+                            capture_output=True, text=True)
+    if result.returncode != 0:
+        raise LaunchError(EXIT_BAD_INPUT, f"gmsh failed on {geo}: {result.stderr.strip()}")
+    os.replace(temporary, path)  # atomic: two launchers meshing at once both end with a whole file
+    print(f"cosim: meshed {geo.name} -> {path.name}", file=sys.stderr)
+
+
+def check_scene(path: Path, sides: list["Side"], overrides: list[str]) -> None:
+    """Runs `--check` of each real solver on the scene before anything starts (exit 2 + reason)."""
+    for side in sides:
+        executable = Path(side.command[0])
+        if executable.name not in ("fem_solver", "sph_solver"):
+            continue
+        result = subprocess.run([str(executable), "--scene", str(path), "--check"] + overrides,
+                                capture_output=True, text=True, cwd=ROOT)
+        if result.returncode != 0:
+            text = (result.stdout + result.stderr).strip()
+            errors = [l for l in text.splitlines() if "error" in l]
+            message = "\n".join(text.splitlines()[text.splitlines().index(errors[0]):]) if errors else text
+            raise LaunchError(result.returncode, message or f"{executable.name} --check failed")
+
+
 def list_scenes() -> int:
     for path in sorted(SCENES.glob("*.toml")):
         try:
@@ -97,8 +134,11 @@ class Side:
     def start(self) -> None:
         self.log = self.log_path.open("w")
         # A session of its own, so stopping it stops whatever it started too.
-        self.process = subprocess.Popen(self.command, stdout=self.log, stderr=subprocess.STDOUT,
-                                        stdin=subprocess.DEVNULL, start_new_session=True)
+        # Two OpenMP processes spin-waiting on shared cores slow each other down 25x (docs/sph.md).
+        env = dict(os.environ)
+        env.setdefault("OMP_WAIT_POLICY", "passive")
+        self.process = subprocess.Popen(self.command, env=env, stdout=self.log, stderr=subprocess.STDOUT,
+                                        stdin=subprocess.DEVNULL, start_new_session=True, cwd=ROOT)
 
     def returncode(self) -> int | None:
         return self.process.poll() if self.process else None
@@ -193,6 +233,30 @@ def supervise(sides: list[Side], interactive: bool, partner_grace_s: float) -> i
         time.sleep(0.1)
 
 
+def report_two_body(out: Path, scene: dict, overrides: list[str]) -> None:
+    """Prints the two-body run's probe temperatures against the Robin-slab series."""
+    import csv
+
+    sys.path.insert(0, str(ROOT / "launch"))
+    from analytic import RobinSlab
+
+    conductance = scene["contact"]["conductance"]
+    for item in overrides:
+        if item.startswith("contact.conductance="):
+            conductance = float(item.split("=", 1)[1])
+    tool = scene["tool"]["material"]
+    size = 0.3e-3  # the patch of launch/meshes/two_body_patch.geo
+    slab = RobinSlab(size, tool["conductivity"], tool["conductivity"] / (tool["density"] * tool["specific_heat"]),
+                     conductance, scene["tool"]["initial_temperature"], scene["sph"]["body"][0]["temperature"])
+    rows = list(csv.DictReader((out / "fem" / "probes.csv").open()))
+    last = rows[-1]
+    t = float(last["time [s]"])
+    for probe, depth in (("interface", 0.0), ("interior", size / 2)):
+        computed, exact = float(last[f"{probe} [K]"]), slab.temperature(depth, t)
+        print(f"two_body hc = {conductance:g} W/(m2 K), t = {t:.4g} s: {probe} node {computed:.4f} K, "
+              f"analytic {exact:.4f} K, difference {computed - exact:+.4f} K")
+
+
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(prog="launch/cosim", add_help=True,
                                      description="Runs a scene's SPH and FEM sides as two coupled processes.")
@@ -214,10 +278,10 @@ def main(argv: list[str]) -> int:
 
     if args.list:
         return list_scenes()
-    if not args.scene:
-        parser.print_usage(sys.stderr)
-        print("launch/cosim: a scene is needed (--list shows them)", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    default_run = not args.scene
+    if default_run:
+        # No scene: the two-body test on the best backend found, against its analytic answer.
+        args.scene = "two_body"
     if args.fem not in FEM_SIDES:
         raise LaunchError(EXIT_BAD_INPUT, f"--fem {args.fem}: allowed values are {', '.join(FEM_SIDES)}")
     if args.sph not in SPH_SIDES:
@@ -226,7 +290,7 @@ def main(argv: list[str]) -> int:
     path = scene_path(args.scene)
     scene = read_scene(path)
     name = path.stem
-    out = Path(args.out) if args.out else ROOT / "runs" / f"{name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    out = Path(args.out).resolve() if args.out else ROOT / "runs" / f"{name}-{time.strftime('%Y%m%d-%H%M%S')}"
     out.mkdir(parents=True, exist_ok=True)
 
     overrides = [item for assignment in args.set for item in ("--set", assignment)]
@@ -255,6 +319,8 @@ def main(argv: list[str]) -> int:
         for side in sides:
             if not Path(side.command[0]).exists():
                 raise LaunchError(EXIT_INTERNAL, f"{side.command[0]} is not built")
+        mesh_if_missing(scene)
+        check_scene(path, sides, overrides)
         (out / "commands.txt").write_text("\n".join(" ".join(s.command) for s in sides) + "\n")
         for side in sides:
             side.start()
@@ -269,6 +335,8 @@ def main(argv: list[str]) -> int:
         code = supervise(sides, sys.stderr.isatty(), args.partner_grace)
         if code == 0:
             print(f"cosim: {name} finished; outputs in {out}", file=sys.stderr)
+            if default_run:
+                report_two_body(out, scene, args.set)
         return code
     finally:
         for side in sides:

@@ -2,7 +2,7 @@
 // n x n (two triangles per square), groups contact (y = 0, towards the SPH patch), sides, top.
 // launch/cosim meshes it into two_body_patch.msh when that is missing (gmsh -2 -format msh41).
 L = 0.3e-3;
-n = 30;
+n = 40;
 Point(1) = {0, 0, 0};
 Point(2) = {L, 0, 0};
 Point(3) = {L, L, 0};

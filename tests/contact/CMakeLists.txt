@@ -4,3 +4,11 @@ cosim_add_test(NAME contact_tests LABEL contact
   SOURCES test_contact_laws.cpp test_contact_parameters.cpp test_backend_agreement.cpp
   KERNEL_SOURCES test_tool_geometry.cpp test_contact_mechanics.cpp test_thermal_contact.cpp
   LIBRARIES cosim_contact)
+
+# The SPH-FEM thermal link between the two real processes (sph_solver, fem_solver) over the real
+# channel, started by launch/cosim.py: two-body test, energy, hard windows, the three schemes.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME contact_coupled_processes
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_coupled.py)
+set_tests_properties(contact_coupled_processes PROPERTIES LABELS contact TIMEOUT 200
+                     ENVIRONMENT "COSIM_BIN=${CMAKE_BINARY_DIR}/bin;OMP_NUM_THREADS=1")

@@ -1,0 +1,162 @@
+"""The SPH-FEM thermal link between the two real processes over the real channel (ctest label
+contact): sph_solver and fem_solver started by launch/cosim.py on a private ipc endpoint.
+
+Independent answers: the Robin-slab series (two-body test), conservation of the two bodies'
+total energy, the initial temperature bounds (maximum principle) for hard windows; the error of
+longer windows against the one-step window is printed for the log."""
+
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "launch"))
+from analytic import RobinSlab  # noqa: E402
+
+BIN = Path(os.environ.get("COSIM_BIN", ROOT / "build" / "cpu" / "bin"))
+PAIR = ROOT / "tests" / "contact" / "scenes" / "insulated_pair.toml"
+WC = dict(density=15250.0, specific_heat=292.0, conductivity=88.0)
+PATCH = 0.3e-3  # [m] launch/meshes/two_body_patch.geo
+TOLERANCE_K = 0.1
+
+
+def have_gpu() -> bool:
+    return shutil.which("nvidia-smi") is not None and subprocess.run(
+        ["nvidia-smi", "-L"], capture_output=True).returncode == 0
+
+
+class CoupledRuns(unittest.TestCase):
+    def setUp(self):
+        self.scratch = Path(tempfile.mkdtemp(prefix="cosim-contact-"))
+
+    def tearDown(self):
+        shutil.rmtree(self.scratch, ignore_errors=True)
+
+    def run_pair(self, scene, name, *settings, fem="cpu"):
+        out = self.scratch / name
+        command = [sys.executable, str(ROOT / "launch" / "cosim.py"), str(scene), "--fem", fem,
+                   "--backend", "cpu", "--out", str(out)]
+        for item in settings:
+            command += ["--set", item]
+        env = dict(os.environ, COSIM_BIN=str(BIN))
+        result = subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)
+        self.assertEqual(result.returncode, 0, result.stderr[-3000:])
+        return out
+
+    @staticmethod
+    def rows(path):
+        with open(path) as stream:
+            return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(stream)]
+
+    # --- the paper's two-body test (A2) against the Robin-slab series --------------------------
+    def two_body(self, conductance, fem="cpu"):
+        out = self.run_pair(ROOT / "launch" / "scenes" / "two_body.toml", f"two_body_{conductance:g}_{fem}",
+                            f"contact.conductance={conductance:g}", fem=fem)
+        return self.rows(out / "fem" / "probes.csv")
+
+    def check_two_body(self, conductance):
+        slab = RobinSlab(PATCH, WC["conductivity"], WC["conductivity"] / (WC["density"] * WC["specific_heat"]),
+                         conductance, 20.0, 1000.0)
+        fo_from = 0.1  # the interior node is compared once the front has passed it (Fo >= 0.1)
+        t_from = fo_from * PATCH**2 / slab.alpha
+        worst = {"interface": 0.0, "interior": 0.0}
+        worst_early = dict(worst)
+        rows = self.two_body(conductance)
+        for row in rows[1:]:
+            t = row["time [s]"]
+            for probe, depth in (("interface", 0.0), ("interior", PATCH / 2)):
+                error = abs(row[f"{probe} [K]"] - slab.temperature(depth, t))
+                target = worst if t >= t_from else worst_early
+                target[probe] = max(target[probe], error)
+        print(f"two_body hc = {conductance:g} (Bi = {slab.biot:.4g}): largest |T - series| for Fo in "
+              f"[{fo_from}, {rows[-1]['time [s]'] * slab.alpha / PATCH**2:.3f}]: interface "
+              f"{worst['interface']:.4f} K, interior {worst['interior']:.4f} K; before: interface "
+              f"{worst_early['interface']:.4f} K, interior {worst_early['interior']:.4f} K")
+        for probe in worst:
+            self.assertLess(worst[probe], TOLERANCE_K, f"{probe} node at hc = {conductance:g}")
+        return rows
+
+    def test_two_body_hc_1e6(self):
+        self.check_two_body(1e6)
+
+    def test_two_body_hc_1e7(self):
+        self.check_two_body(1e7)
+
+    def test_two_body_hc_1e8(self):
+        self.check_two_body(1e8)
+
+    def test_two_body_gpu_fem_against_cpu_fem(self):
+        if not have_gpu():
+            self.skipTest("no GPU")
+        cpu, gpu = self.two_body(1e7, "cpu"), self.two_body(1e7, "gpu")
+        self.assertEqual(len(cpu), len(gpu))
+        worst = max(abs(a[f"{p} [K]"] - b[f"{p} [K]"]) for a, b in zip(cpu, gpu) for p in ("interface", "interior"))
+        print(f"two_body hc = 1e7: largest |T_gpu - T_cpu| = {worst:.3e} K")
+        self.assertLess(worst, 1e-6)
+
+    # --- energy: two insulated bodies keep their total ------------------------------------------
+    def total_energy(self, out):
+        """Total internal energy [J/m] (T_ref = 0 K) at the start, and its change."""
+        summary = json.loads((out / "sph" / "summary.json").read_text())
+        e = summary["energy"]
+        particles = summary["particles"]
+        dx = 2.5e-6
+        workpiece = particles * 4430.0 * dx * dx * 526.0 * 1000.0
+        tool = WC["density"] * WC["specific_heat"] * PATCH**2 * 300.0
+        return workpiece + tool, e
+
+    def test_energy_of_two_insulated_bodies(self):
+        out = self.run_pair(PAIR, "energy")
+        total, e = self.total_energy(out)
+        relative = abs(e["total_change_J_per_m"]) / total
+        print(f"energy: heat exchanged {e['heat_into_tool_J_per_m']:.6g} J/m, total change "
+              f"{e['total_change_J_per_m']:.3e} J/m = {relative:.2e} of {total:.6g} J/m; the particles "
+              f"lost {-e['workpiece_thermal_change_J_per_m']:.12g}, the tool gained "
+              f"{e['tool_internal_change_J_per_m']:.12g} J/m")
+        self.assertGreater(e["heat_into_tool_J_per_m"], 1.0)  # heat did flow
+        self.assertLess(relative, 1e-10)
+        self.assertLess(abs(e["book_difference_J_per_m"]), 1e-10 * total)
+        self.assertLess(abs(e["tool_internal_change_J_per_m"] - e["heat_into_tool_J_per_m"]), 1e-10 * total)
+
+    # --- hard cases: hc = 1e8 with long windows, all three schemes -------------------------------
+    def bounded(self, out, label):
+        windows = self.rows(out / "sph" / "windows.csv")
+        lo = min(min(w["tool_boundary_temperature_min [K]"], w["workpiece_temperature_min [K]"]) for w in windows)
+        hi = max(max(w["interface_temperature_max [K]"], w["workpiece_temperature_max [K]"]) for w in windows)
+        probes = self.rows(out / "fem" / "probes.csv")
+        lo = min([lo] + [p["interior [K]"] for p in probes])
+        hi = max([hi] + [p["peak_tool_temperature [K]"] for p in probes])
+        self.assertGreaterEqual(lo, 300.0 - 1e-9, label)
+        self.assertLessEqual(hi, 1000.0 + 1e-9, label)
+        return probes[-1]["interface [K]"], probes[-1]["interior [K]"], lo, hi
+
+    def test_hard_windows_and_schemes(self):
+        # x = hc dt / (rho cp dx) = 6.4 per SPH step: the explicit bound is broken 6.4x per step,
+        # and 6,400x over a window of 1000 steps.
+        results = {}
+        cases = [("serial_explicit", 1), ("serial_explicit", 10), ("serial_explicit", 100),
+                 ("serial_explicit", 1000), ("parallel_explicit", 10), ("parallel_explicit", 100),
+                 ("subcycling", 10), ("subcycling", 1000)]
+        for scheme, steps in cases:
+            settings = [f"coupling.scheme={scheme}", f"coupling.window_steps={steps}"]
+            if scheme == "subcycling":
+                settings.append(f"fem.time_step={steps * 5e-7:.17g}")
+            out = self.run_pair(PAIR, f"{scheme}_{steps}", *settings)
+            results[(scheme, steps)] = self.bounded(out, f"{scheme} window {steps}")
+            total, e = self.total_energy(out)
+            self.assertLess(abs(e["total_change_J_per_m"]) / total, 1e-10, f"{scheme} {steps}")
+        reference = results[("serial_explicit", 1)]
+        for (scheme, steps), (interface, interior, lo, hi) in results.items():
+            print(f"hc = 1e8, {scheme:17s} window {steps:4d} steps: interface {interface:.4f} K "
+                  f"(vs one-step window {interface - reference[0]:+.4f} K), interior {interior:.4f} K "
+                  f"({interior - reference[1]:+.4f} K), bounds [{lo:.3f}, {hi:.3f}] K")
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
