@@ -17,7 +17,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "launch"))
-from analytic import RobinSlab  # noqa: E402
+from analytic import RobinSlab, contact_temperature, effusivity  # noqa: E402
 
 BIN = Path(os.environ.get("COSIM_BIN", ROOT / "build" / "cpu" / "bin"))
 PAIR = ROOT / "tests" / "contact" / "scenes" / "insulated_pair.toml"
@@ -99,6 +99,23 @@ class CoupledRuns(unittest.TestCase):
         worst = max(abs(a[f"{p} [K]"] - b[f"{p} [K]"]) for a, b in zip(cpu, gpu) for p in ("interface", "interior"))
         print(f"two_body hc = 1e7: largest |T_gpu - T_cpu| = {worst:.3e} K")
         self.assertLess(worst, 1e-6)
+
+    # --- perfect contact: the effusivity formula while both bodies are semi-infinite -------------
+    def test_perfect_contact(self):
+        out = self.run_pair(ROOT / "launch" / "scenes" / "perfect_contact.toml", "perfect_contact")
+        e_ti, e_wc = effusivity(6.8, 4430.0, 526.0), effusivity(**{k: WC[k] for k in ("conductivity", "density", "specific_heat")})
+        expected = contact_temperature(e_ti, 1000.0, e_wc, 300.0)
+        probes = self.rows(out / "fem" / "probes.csv")
+        windows = self.rows(out / "sph" / "windows.csv")
+        # Far ends untouched: within 0.1 % of the initial difference (700 K) of their start.
+        self.assertLess(max(abs(p["far_end [K]"] - 300.0) for p in probes), 0.7)
+        self.assertGreater(min(w["workpiece_temperature_max [K]"] for w in windows), 1000.0 - 0.7)
+        compared = [p for p in probes if p["time [s]"] >= 1e-5]  # from ten of the FEM's face cells' times
+        worst = max(abs(p["interface [K]"] - expected) for p in compared)
+        print(f"perfect contact: expected {expected:.4f} K; interface node {compared[0]['interface [K]']:.4f} K at "
+              f"{compared[0]['time [s]']:.2e} s, {compared[-1]['interface [K]']:.4f} K at "
+              f"{compared[-1]['time [s]']:.2e} s; largest difference {worst:.4f} K = {100 * worst / expected:.3f} %")
+        self.assertLess(worst, 0.01 * expected)
 
     # --- energy: two insulated bodies keep their total ------------------------------------------
     def total_energy(self, out):
