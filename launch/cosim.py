@@ -141,7 +141,9 @@ class Side:
                                         stdin=subprocess.DEVNULL, start_new_session=True, cwd=ROOT)
 
     def returncode(self) -> int | None:
-        return self.process.poll() if self.process else None
+        code = self.process.poll() if self.process else None
+        # Killed by a signal: the shell's convention, 128 + the signal number.
+        return 128 - code if code is not None and code < 0 else code
 
     def stop(self, grace_s: float = 3.0) -> None:
         if not self.process or self.process.poll() is not None:
@@ -269,6 +271,14 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="override a scene value (repeatable)")
     parser.add_argument("--list", action="store_true", help="list the shipped scenes")
+    parser.add_argument("--check", action="store_true",
+                        help="validate the scene with both solvers (--check) and exit")
+    parser.add_argument("--no-check", action="store_true",
+                        help="start the sides without running their --check first (stand-ins in tests)")
+    parser.add_argument("--fem-arg", action="append", default=[], metavar="ARG",
+                        help="extra argument for the FEM side, e.g. --fem-arg=--misbehave=die (repeatable)")
+    parser.add_argument("--sph-arg", action="append", default=[], metavar="ARG",
+                        help="extra argument for the SPH side (repeatable)")
     parser.add_argument("--partner-grace", type=float, default=10.0, metavar="SECONDS",
                         help="how long one side may outlive the other's successful end")
     try:
@@ -308,19 +318,25 @@ def main(argv: list[str]) -> int:
             command = [str(bin_dir() / executable), "--scene", str(path), "--out", str(out / "fem")] + extra
             if coupled:
                 command += ["--endpoint", endpoint]
-            sides.append(Side("fem", command + overrides, out / "fem.log"))
+            mock = executable.startswith("mock_")  # mocks take no scene overrides
+            sides.append(Side("fem", command + ([] if mock else overrides) + args.fem_arg, out / "fem.log"))
         if needs_sph:
             executable, extra = SPH_SIDES[args.sph]
-            command = [str(bin_dir() / executable), "--scene", str(path), "--out", str(out / "sph"),
-                       "--backend", args.backend] + extra
+            mock = executable.startswith("mock_")
+            command = [str(bin_dir() / executable), "--scene", str(path), "--out", str(out / "sph")]
+            command += ([] if mock else ["--backend", args.backend]) + extra
             if coupled:
                 command += ["--endpoint", endpoint]
-            sides.append(Side("sph", command + overrides, out / "sph.log"))
+            sides.append(Side("sph", command + ([] if mock else overrides) + args.sph_arg, out / "sph.log"))
         for side in sides:
             if not Path(side.command[0]).exists():
                 raise LaunchError(EXIT_INTERNAL, f"{side.command[0]} is not built")
         mesh_if_missing(scene)
-        check_scene(path, sides, overrides)
+        if not args.no_check:
+            check_scene(path, sides, overrides)
+        if args.check:
+            print(f"cosim: {path.name} is valid", file=sys.stderr)
+            return 0
         (out / "commands.txt").write_text("\n".join(" ".join(s.command) for s in sides) + "\n")
         for side in sides:
             side.start()

@@ -4,3 +4,9 @@ add_test(NAME launcher_supervision
          COMMAND ${Python3_EXECUTABLE} -m unittest -v test_launcher
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(launcher_supervision PROPERTIES LABELS launch TIMEOUT 120)
+# The launcher with the built solvers and mocks: scenes validate, bad scenes, failing partners.
+add_test(NAME launcher_with_solvers
+         COMMAND ${Python3_EXECUTABLE} -m unittest -v test_launcher_solvers
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(launcher_with_solvers PROPERTIES LABELS "launch;contact" TIMEOUT 120
+                     ENVIRONMENT "COSIM_BIN=${CMAKE_BINARY_DIR}/bin;OMP_NUM_THREADS=1")

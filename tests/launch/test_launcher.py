@@ -38,7 +38,7 @@ class Launcher(unittest.TestCase):
     def launch(self, *extra, timeout=60):
         env = dict(os.environ, COSIM_BIN=str(self.bin))
         return subprocess.run([sys.executable, str(LAUNCHER), str(self.scene), "--out",
-                               str(self.dir / "out"), *extra], env=env, capture_output=True,
+                               str(self.dir / "out"), "--no-check", *extra], env=env, capture_output=True,
                               text=True, timeout=timeout)
 
     def test_failing_side_stops_the_other_and_passes_its_code(self):

@@ -1,0 +1,76 @@
+"""launch/cosim.py with the real, built solvers and mocks (COSIM_BIN): every shipped scene
+validates with both solvers' --check; a bad scene exits 2 naming the file, the line and the
+allowed range; a failing partner (mock_fem misbehaving) makes the launcher exit with the failing
+side's code and leaves no process behind."""
+
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+LAUNCHER = ROOT / "launch" / "cosim.py"
+BIN = Path(os.environ.get("COSIM_BIN", ROOT / "build" / "cpu" / "bin"))
+
+
+def processes_mentioning(text: str) -> list[str]:
+    result = subprocess.run(["pgrep", "-af", text], capture_output=True, text=True)
+    return [line for line in result.stdout.splitlines() if "pgrep" not in line]
+
+
+class LauncherWithSolvers(unittest.TestCase):
+    def setUp(self):
+        self.dir = Path(tempfile.mkdtemp(prefix="cosim-launch-solvers-"))
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def launch(self, *args, timeout=120):
+        env = dict(os.environ, COSIM_BIN=str(BIN))
+        return subprocess.run([sys.executable, str(LAUNCHER), *args], env=env, capture_output=True,
+                              text=True, timeout=timeout)
+
+    def test_every_shipped_scene_validates(self):
+        scenes = sorted((ROOT / "launch" / "scenes").glob("*.toml"))
+        self.assertGreaterEqual(len(scenes), 6)
+        for scene in scenes:
+            result = self.launch(str(scene), "--check", "--out", str(self.dir / scene.stem))
+            self.assertEqual(result.returncode, 0, f"{scene.name}: {result.stderr}")
+        listing = self.launch("--list")
+        self.assertEqual(listing.returncode, 0)
+        for scene in scenes:
+            self.assertIn(scene.stem, listing.stdout)
+
+    def test_bad_scene_exits_2_naming_the_line_and_range(self):
+        text = (ROOT / "launch" / "scenes" / "two_body.toml").read_text()
+        bad = self.dir / "bad.toml"
+        lines = text.splitlines()
+        line = next(i for i, l in enumerate(lines) if l.startswith("window_steps")) + 1
+        lines[line - 1] = "window_steps = 0"
+        bad.write_text("\n".join(lines) + "\n")
+        result = self.launch(str(bad), "--out", str(self.dir / "out"))
+        self.assertEqual(result.returncode, 2, result.stderr)
+        self.assertIn(f"bad.toml:{line}", result.stderr)
+        self.assertIn("[1, 1000000]", result.stderr)  # the allowed range is named
+        unknown = self.dir / "unknown.toml"
+        unknown.write_text(text.replace("[contact]\n", "[contact]\nconductence = 1e6\n"))
+        result = self.launch(str(unknown), "--out", str(self.dir / "out2"))
+        self.assertEqual(result.returncode, 2, result.stderr)
+        self.assertIn("conductence", result.stderr)
+
+    def test_failing_partner_passes_its_code_and_leaves_no_process(self):
+        for misbehaviour, expected in (("die", 137), ("nan", 3), ("wrong-scene-hash", 3)):
+            out = self.dir / f"out-{misbehaviour}"
+            result = self.launch("two_body", "--fem", "mock", "--backend", "cpu", "--out", str(out),
+                                 f"--fem-arg=--misbehave={misbehaviour}", "--fem-arg=--at=3")
+            self.assertEqual(result.returncode, expected, f"{misbehaviour}: {result.stderr}")
+            self.assertIn("failed with exit code", result.stderr)
+            self.assertEqual(processes_mentioning(str(out)), [], f"{misbehaviour}: processes left")
+            self.assertTrue((out / "fem.log").exists() and (out / "sph.log").exists())
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
