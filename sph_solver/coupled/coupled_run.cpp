@@ -16,6 +16,7 @@
 #include "cosim/contact/interface_accumulator.hpp"
 #include "cosim/core/device_array.hpp"
 #include "cosim/core/errors.hpp"
+#include "cosim/core/primitives.hpp"
 #include "cosim/coupling/session.hpp"
 #include "cosim/io/csv_writer.hpp"
 #include "cosim/io/summary_json.hpp"
@@ -39,7 +40,9 @@ struct ContactDriver {
   contact::InterfaceAccumulator accumulator;
   coupling::InterfaceDefinition definition;
   DeviceArray<double> tool_temperature;  // per boundary node [K], as last received
-  DeviceArray<double> friction_x, friction_y, weight;
+  // Friction history (the trial force's last friction force) by particle id, and its copy in the
+  // solver's current order for the contact step (the solver reorders particles at neighbour builds).
+  DeviceArray<double> history_x, history_y, friction_x, friction_y, weight;
   // Heat [J/m] the tool did not book of what the particles gave (the scheme's defect), to be
   // given back to the particles in contact at the next step; and what was given back so far.
   double pending_return = 0, returned = 0;
@@ -52,11 +55,13 @@ struct ContactDriver {
         accumulator(b, d.segment_count()),
         definition(d),
         tool_temperature(b, d.node_count()),
+        history_x(b, particles),
+        history_y(b, particles),
         friction_x(b, particles),
         friction_y(b, particles),
         weight(b, particles) {
-    friction_x.set_zero();
-    friction_y.set_zero();
+    history_x.set_zero();
+    history_y.set_zero();
     set_tool_temperature(std::vector<double>(d.node_count(), d.initial_temperature));
   }
 
@@ -74,6 +79,7 @@ struct ContactDriver {
   void operator()(const ParticleView<double>& p, const ExternalLoads<double>& loads, double time,
                   double dt) {
     if (friction_x.size() < p.count) throw InternalError("coupled: particle count grew");
+    // (Particles removed by the solver are sorted to the end: ids stay below the initial count.)
     contact::ContactParticles cp;
     cp.count = p.count;
     cp.x = p.x;
@@ -87,14 +93,18 @@ struct ContactDriver {
     cp.contact_force_x = loads.force_x;
     cp.contact_force_y = loads.force_y;
     cp.contact_heat_rate = loads.heat;
+    gather_by_id(backend, p.count, p.id, history_x.data(), history_y.data(), friction_x.data(),
+                 friction_y.data());
     model.step(cp, motion(time), dt, tool_temperature.data(), closing ? nullptr : &accumulator);
     if (closing) {
       backend.synchronize();
       // Forces of a step that is not part of any window: none.
-      forall_zero(loads.force_x, p.count);
-      forall_zero(loads.force_y, p.count);
+      fill_zero(backend, p.count, loads.force_x);
+      fill_zero(backend, p.count, loads.force_y);
     } else {
       add_friction(backend, p.count, loads.force_x, loads.force_y, friction_x.data(), friction_y.data());
+      scatter_by_id(backend, p.count, p.id, friction_x.data(), friction_y.data(), history_x.data(),
+                    history_y.data());
     }
     if (pending_return != 0 || closing) {
       const double sum = contact_weights(backend, p.count, loads.heat, weight.data());
@@ -103,14 +113,11 @@ struct ContactDriver {
         returned += pending_return;
         pending_return = 0;
       } else if (closing) {
-        add_spread_heat(backend, p.count, loads.heat, weight.data(), 1.0, 0.0, false);
+        fill_zero(backend, p.count, loads.heat);  // nobody in contact: the defect stays booked
       }
     }
   }
 
-  void forall_zero(double* values, std::size_t n) {
-    add_spread_heat(backend, n, values, weight.data(), 1.0, 0.0, false);
-  }
 };
 
 double mean_contact_temperature(const coupling::InterfaceDefinition& d,
@@ -171,7 +178,10 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
     io::CsvWriter windows_csv((fs::path(out_dir) / "windows.csv").string(),
                               {{"window", "1"}, {"time", "s"}, {"exchange_wait", "s"},
                                {"interface_temperature_mean", "K"},
-                               {"interface_temperature_max", "K"}});
+                               {"interface_temperature_max", "K"},
+                               {"tool_boundary_temperature_min", "K"},
+                               {"workpiece_temperature_min", "K"},
+                               {"workpiece_temperature_max", "K"}});
     const double workpiece_initial = solver.energies().thermal;
     double heat_out = 0, friction_to_tool = 0, heat_in = 0, tool_energy = 0, tool_initial = 0;
     // The workpiece's books of the windows whose results are in (parallel: one window behind).
@@ -222,7 +232,11 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
                         wp + tool, given - driver.returned - heat_in});
       const double peak = *std::max_element(tool_temperature.begin(), tool_temperature.end());
       const double mean = mean_contact_temperature(definition, tool_temperature);
-      windows_csv.write_row({double(k), solver.time(), wait, mean, peak});
+      const double lowest = *std::min_element(tool_temperature.begin(), tool_temperature.end());
+      const ParticleView<double> p = solver.view();
+      windows_csv.write_row({double(k), solver.time(), wait, mean, peak, lowest,
+                             reduce_min(backend, p.temperature, p.count),
+                             reduce_max(backend, p.temperature, p.count)});
       if (seconds_since(last_progress) > 1.0 || k + 1 == coupled.windows) {
         const double elapsed = seconds_since(wall_start);
         const double done = double(k + 1) / double(coupled.windows);

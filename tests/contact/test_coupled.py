@@ -140,6 +140,17 @@ class CoupledRuns(unittest.TestCase):
         self.assertLess(relative, 1e-10)
         self.assertLess(abs(e["book_difference_J_per_m"]), 1e-10 * total)
         self.assertLess(abs(e["tool_internal_change_J_per_m"] - e["heat_into_tool_J_per_m"]), 1e-10 * total)
+        # Without the return of the tool's unbooked share, the staggered books differ by
+        # sum H (T^{n+1} - T^n) dt (docs/coupling.md): shown for the log, and it must be there.
+        out = self.run_pair(PAIR, "energy_unbalanced", "coupling.conservative=false")
+        _, u = self.total_energy(out)
+        print(f"energy without the return: particles lost {-u['workpiece_thermal_change_J_per_m']:.9g}, the "
+              f"tool gained {u['tool_internal_change_J_per_m']:.9g} J/m: total change "
+              f"{u['total_change_J_per_m']:.3e} J/m ({u['total_change_J_per_m'] / u['heat_into_tool_J_per_m']:.2%} "
+              f"of the heat exchanged)")
+        self.assertGreater(abs(u["total_change_J_per_m"]), 1e-6 * u["heat_into_tool_J_per_m"])
+        self.assertAlmostEqual(u["book_difference_J_per_m"], -u["total_change_J_per_m"],
+                               delta=1e-10 * total)
 
     # --- hard cases: hc = 1e8 with long windows, all three schemes -------------------------------
     def bounded(self, out, label):
