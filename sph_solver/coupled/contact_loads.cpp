@@ -16,8 +16,9 @@ void add_friction(const Backend& backend, std::size_t n, double* force_x, double
   });
 }
 
-void gather_by_id(const Backend& backend, std::size_t n, const std::uint32_t* id, const double* by_id_x,
-                  const double* by_id_y, double* by_position_x, double* by_position_y) {
+void gather_by_id(const Backend& backend, std::size_t n, const std::uint32_t* id,
+                  const double* by_id_x, const double* by_id_y, double* by_position_x,
+                  double* by_position_y) {
   forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
     by_position_x[i] = by_id_x[id[i]];
     by_position_y[i] = by_id_y[id[i]];
@@ -45,9 +46,8 @@ double contact_weights(const Backend& backend, std::size_t n, const double* heat
 void add_spread_heat(const Backend& backend, std::size_t n, double* heat, const double* weight,
                      double weight_sum, double rate, bool keep) {
   const double scale = rate / weight_sum;
-  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
-    heat[i] = (keep ? heat[i] : 0.0) + scale * weight[i];
-  });
+  forall(backend, n,
+         [=] COSIM_LAMBDA(std::size_t i) { heat[i] = (keep ? heat[i] : 0.0) + scale * weight[i]; });
 }
 
 }  // namespace cosim::sph::coupled

@@ -16,8 +16,9 @@ void add_friction(const Backend& backend, std::size_t n, double* force_x, double
 
 // The friction history follows the particles through the solver's reorderings by their id:
 // by_position[i] = by_id[id[i]] (gather) and back (scatter), for both components.
-void gather_by_id(const Backend& backend, std::size_t n, const std::uint32_t* id, const double* by_id_x,
-                  const double* by_id_y, double* by_position_x, double* by_position_y);
+void gather_by_id(const Backend& backend, std::size_t n, const std::uint32_t* id,
+                  const double* by_id_x, const double* by_id_y, double* by_position_x,
+                  double* by_position_y);
 void scatter_by_id(const Backend& backend, std::size_t n, const std::uint32_t* id,
                    const double* by_position_x, const double* by_position_y, double* by_id_x,
                    double* by_id_y);

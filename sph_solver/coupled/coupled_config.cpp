@@ -9,9 +9,12 @@ namespace cosim::sph::coupled {
 
 const char* to_string(Scheme scheme) {
   switch (scheme) {
-    case Scheme::serial_explicit: return "serial_explicit";
-    case Scheme::parallel_explicit: return "parallel_explicit";
-    case Scheme::subcycling: return "subcycling";
+    case Scheme::serial_explicit:
+      return "serial_explicit";
+    case Scheme::parallel_explicit:
+      return "parallel_explicit";
+    case Scheme::subcycling:
+      return "subcycling";
   }
   return "?";
 }
@@ -20,8 +23,8 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
                                   const std::string& endpoint_override) {
   CoupledConfig c;
   const SceneSection coupling = root.section("coupling");
-  const std::string scheme =
-      coupling.choice("scheme", {"serial_explicit", "parallel_explicit", "subcycling"}, "serial_explicit");
+  const std::string scheme = coupling.choice(
+      "scheme", {"serial_explicit", "parallel_explicit", "subcycling"}, "serial_explicit");
   c.scheme = scheme == "serial_explicit"     ? Scheme::serial_explicit
              : scheme == "parallel_explicit" ? Scheme::parallel_explicit
                                              : Scheme::subcycling;
@@ -29,8 +32,9 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
   c.conservative = coupling.boolean("conservative", true);
   if (!(sph.numerics.max_dt < 1e299))
     root.section("sph").section("time").fail(
-        "max_dt", "a coupled run needs a fixed SPH step: set [sph.time] max_dt below the "
-                  "solver's stability bounds");
+        "max_dt",
+        "a coupled run needs a fixed SPH step: set [sph.time] max_dt below the "
+        "solver's stability bounds");
   c.window_length = double(c.window_steps) * sph.numerics.max_dt;
   const double windows = sph.end_time / c.window_length;
   c.windows = std::int64_t(std::llround(windows));
@@ -44,9 +48,10 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
     const double fem_dt = fem.number("time_step", "s", Range{0.0, 1e3, false, true});
     const double ratio = c.window_length / fem_dt;
     if (c.scheme == Scheme::subcycling && std::abs(ratio - 1) > 1e-9)
-      fem.fail("time_step", "coupling.scheme = \"subcycling\" takes one FEM step per window: "
-                            "fem.time_step must equal window_steps * sph.time.max_dt = " +
-                                std::to_string(c.window_length) + " s");
+      fem.fail("time_step",
+               "coupling.scheme = \"subcycling\" takes one FEM step per window: "
+               "fem.time_step must equal window_steps * sph.time.max_dt = " +
+                   std::to_string(c.window_length) + " s");
     if (std::abs(ratio - std::round(ratio)) > 1e-9 * ratio || ratio < 0.5)
       fem.fail("time_step", "the coupling window (" + std::to_string(c.window_length) +
                                 " s) must be a whole number of FEM steps");
@@ -66,8 +71,8 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
     root.section("sph").fail("heat_conduction",
                              "a coupled run exchanges heat: the workpiece needs a temperature "
                              "([sph.heat_conduction] or plasticity)");
-  c.contact = contact::read_contact_parameters(root.section("contact"), sph.dx,
-                                               sph.material.specific_heat);
+  c.contact =
+      contact::read_contact_parameters(root.section("contact"), sph.dx, sph.material.specific_heat);
   return c;
 }
 

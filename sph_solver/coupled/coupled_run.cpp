@@ -41,7 +41,8 @@ struct ContactDriver {
   coupling::InterfaceDefinition definition;
   DeviceArray<double> tool_temperature;  // per boundary node [K], as last received
   // Friction history (the trial force's last friction force) by particle id, and its copy in the
-  // solver's current order for the contact step (the solver reorders particles at neighbour builds).
+  // solver's current order for the contact step (the solver reorders particles at neighbour
+  // builds).
   DeviceArray<double> history_x, history_y, friction_x, friction_y, weight;
   // Heat [J/m] the tool did not book of what the particles gave (the scheme's defect), to be
   // given back to the particles in contact at the next step; and what was given back so far.
@@ -102,14 +103,16 @@ struct ContactDriver {
       fill_zero(backend, p.count, loads.force_x);
       fill_zero(backend, p.count, loads.force_y);
     } else {
-      add_friction(backend, p.count, loads.force_x, loads.force_y, friction_x.data(), friction_y.data());
+      add_friction(backend, p.count, loads.force_x, loads.force_y, friction_x.data(),
+                   friction_y.data());
       scatter_by_id(backend, p.count, p.id, friction_x.data(), friction_y.data(), history_x.data(),
                     history_y.data());
     }
     if (pending_return != 0 || closing) {
       const double sum = contact_weights(backend, p.count, loads.heat, weight.data());
       if (sum > 0) {
-        add_spread_heat(backend, p.count, loads.heat, weight.data(), sum, pending_return / dt, !closing);
+        add_spread_heat(backend, p.count, loads.heat, weight.data(), sum, pending_return / dt,
+                        !closing);
         returned += pending_return;
         pending_return = 0;
       } else if (closing) {
@@ -117,7 +120,6 @@ struct ContactDriver {
       }
     }
   }
-
 };
 
 double mean_contact_temperature(const coupling::InterfaceDefinition& d,
@@ -144,9 +146,10 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
   fs::create_directories(out_dir);
   Solver<double> solver(config, backend);
   if (std::abs(solver.dt() - config.numerics.max_dt) > 1e-12 * config.numerics.max_dt)
-    throw InputError("sph.time.max_dt = " + std::to_string(config.numerics.max_dt) +
-                     " s is above the solver's stability bound (dt = " + std::to_string(solver.dt()) +
-                     " s): a coupled window needs a fixed step, lower max_dt");
+    throw InputError(
+        "sph.time.max_dt = " + std::to_string(config.numerics.max_dt) +
+        " s is above the solver's stability bound (dt = " + std::to_string(solver.dt()) +
+        " s): a coupled window needs a fixed step, lower max_dt");
 
   coupling::SolverIdentity self;
   self.solver_name = "sph_solver";
@@ -164,19 +167,24 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
     const coupling::InterfaceDefinition definition = session.receive_interface();
     const contact::ContactModel model(backend, definition, coupled.contact);
     ContactDriver driver(backend, model, definition, solver.particle_count());
-    solver.set_external_load_hook(
-        [&driver](const ParticleView<double>& p, const ExternalLoads<double>& l, double t, double dt) {
-          driver(p, l, t, dt);
-        });
+    solver.set_external_load_hook([&driver](const ParticleView<double>& p,
+                                            const ExternalLoads<double>& l, double t,
+                                            double dt) { driver(p, l, t, dt); });
 
-    io::CsvWriter energy(
-        (fs::path(out_dir) / "energy.csv").string(),
-        {{"time", "s"}, {"heat_out_of_workpiece", "J/m"}, {"friction_heat_to_tool", "J/m"},
-         {"heat_into_tool", "J/m"}, {"heat_returned_to_workpiece", "J/m"},
-         {"workpiece_thermal_energy", "J/m"}, {"tool_internal_energy", "J/m"},
-         {"total_energy", "J/m"}, {"book_difference", "J/m"}});
+    io::CsvWriter energy((fs::path(out_dir) / "energy.csv").string(),
+                         {{"time", "s"},
+                          {"heat_out_of_workpiece", "J/m"},
+                          {"friction_heat_to_tool", "J/m"},
+                          {"heat_into_tool", "J/m"},
+                          {"heat_returned_to_workpiece", "J/m"},
+                          {"workpiece_thermal_energy", "J/m"},
+                          {"tool_internal_energy", "J/m"},
+                          {"total_energy", "J/m"},
+                          {"book_difference", "J/m"}});
     io::CsvWriter windows_csv((fs::path(out_dir) / "windows.csv").string(),
-                              {{"window", "1"}, {"time", "s"}, {"exchange_wait", "s"},
+                              {{"window", "1"},
+                               {"time", "s"},
+                               {"exchange_wait", "s"},
                                {"interface_temperature_mean", "K"},
                                {"interface_temperature_max", "K"},
                                {"tool_boundary_temperature_min", "K"},
@@ -202,8 +210,8 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
         throw InternalError("coupled: window " + std::to_string(k) + " accumulated " +
                             std::to_string(driver.accumulator.accumulated_time()) + " s");
       const contact::ToolMotion m = driver.motion(end);
-      coupling::WorkpieceToTool loads =
-          driver.accumulator.finish_window(std::uint64_t(k), double(k) * coupled.window_length, m.position);
+      coupling::WorkpieceToTool loads = driver.accumulator.finish_window(
+          std::uint64_t(k), double(k) * coupled.window_length, m.position);
       loads.length = coupled.window_length;
       heat_out += loads.heat_out_of_workpiece;
       friction_to_tool += loads.friction_heat_to_tool;
@@ -228,8 +236,8 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
       if (coupled.conservative) driver.pending_return = given - driver.returned - heat_in;
       const double wp = solver.energies().thermal - workpiece_initial;
       const double tool = have_tool_energy ? tool_energy - tool_initial : 0.0;
-      energy.write_row({solver.time(), heat_out, friction_to_tool, heat_in, driver.returned, wp, tool,
-                        wp + tool, given - driver.returned - heat_in});
+      energy.write_row({solver.time(), heat_out, friction_to_tool, heat_in, driver.returned, wp,
+                        tool, wp + tool, given - driver.returned - heat_in});
       const double peak = *std::max_element(tool_temperature.begin(), tool_temperature.end());
       const double mean = mean_contact_temperature(definition, tool_temperature);
       const double lowest = *std::min_element(tool_temperature.begin(), tool_temperature.end());
@@ -240,10 +248,11 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
       if (seconds_since(last_progress) > 1.0 || k + 1 == coupled.windows) {
         const double elapsed = seconds_since(wall_start);
         const double done = double(k + 1) / double(coupled.windows);
-        spdlog::info("progress time_s={:.4e} steps={} steps_per_s={:.0f} eta_s={:.0f} "
-                     "interface_T_K={:.3f} tool_max_K={:.3f}",
-                     solver.time(), solver.step_count(), double(solver.step_count()) / elapsed,
-                     elapsed * (1 - done) / done, mean, peak);
+        spdlog::info(
+            "progress time_s={:.4e} steps={} steps_per_s={:.0f} eta_s={:.0f} "
+            "interface_T_K={:.3f} tool_max_K={:.3f}",
+            solver.time(), solver.step_count(), double(solver.step_count()) / elapsed,
+            elapsed * (1 - done) / done, mean, peak);
         energy.flush();
         windows_csv.flush();
         last_progress = Clock::now();
@@ -321,8 +330,10 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
     summary["solver_time_s"] = solver_seconds;
     summary["exchange_wait_s"] = exchange_seconds;
     summary["exchange_wait_per_window_s"] = exchange_seconds / double(coupled.windows);
-    summary["time_per_step_s"] = solver_seconds / double(std::max<std::int64_t>(1, solver.step_count()));
-    summary["interface_temperature_mean_K"] = mean_contact_temperature(definition, tool_temperature);
+    summary["time_per_step_s"] =
+        solver_seconds / double(std::max<std::int64_t>(1, solver.step_count()));
+    summary["interface_temperature_mean_K"] =
+        mean_contact_temperature(definition, tool_temperature);
     summary["energy"] = {
         {"heat_out_of_workpiece_J_per_m", heat_out},
         {"friction_heat_to_tool_J_per_m", friction_to_tool},
@@ -334,10 +345,11 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
         {"total_change_J_per_m", wp_change + tool_change},
         {"conservative", coupled.conservative}};
     io::write_json_file((fs::path(out_dir) / "summary.json").string(), summary);
-    spdlog::info("sph: coupled run ({}) of {} windows x {} steps done in {:.2f} s, exchange wait "
-                 "{:.3f} s ({:.1f} us per window)",
-                 to_string(coupled.scheme), coupled.windows, coupled.window_steps, wall,
-                 exchange_seconds, 1e6 * exchange_seconds / double(coupled.windows));
+    spdlog::info(
+        "sph: coupled run ({}) of {} windows x {} steps done in {:.2f} s, exchange wait "
+        "{:.3f} s ({:.1f} us per window)",
+        to_string(coupled.scheme), coupled.windows, coupled.window_steps, wall, exchange_seconds,
+        1e6 * exchange_seconds / double(coupled.windows));
   } catch (const std::exception& error) {
     session.abort(std::string("sph_solver: ") + error.what());
     throw;

@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <string>
 
-#include "coupled_config.hpp"
 #include "cosim/core/backend.hpp"
 #include "cosim/sph/config.hpp"
+#include "coupled_config.hpp"
 
 namespace cosim::sph::coupled {
 
