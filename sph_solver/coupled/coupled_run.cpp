@@ -231,13 +231,16 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
       // What the particles gave in the window and the tool did not book (or booked beyond it):
       // given back to the particles in contact, so that the particle loses what the tool gains.
     };
-    auto log_window = [&](std::int64_t k, double wait) {
-      const double given = given_answered;  // the workpiece's books, before returns
-      if (coupled.conservative) driver.pending_return = given - driver.returned - heat_in;
+    auto write_energy_row = [&] {
       const double wp = solver.energies().thermal - workpiece_initial;
       const double tool = have_tool_energy ? tool_energy - tool_initial : 0.0;
       energy.write_row({solver.time(), heat_out, friction_to_tool, heat_in, driver.returned, wp,
-                        tool, wp + tool, given - driver.returned - heat_in});
+                        tool, wp + tool, given_answered - driver.returned - heat_in});
+    };
+    auto log_window = [&](std::int64_t k, double wait) {
+      // The workpiece's books of the answered windows, before returns, against the tool's.
+      if (coupled.conservative) driver.pending_return = given_answered - driver.returned - heat_in;
+      write_energy_row();
       const double peak = *std::max_element(tool_temperature.begin(), tool_temperature.end());
       const double mean = mean_contact_temperature(definition, tool_temperature);
       const double lowest = *std::min_element(tool_temperature.begin(), tool_temperature.end());
@@ -300,11 +303,7 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
       driver.closing = true;
       solver.step();
       driver.closing = false;
-      const double given = given_answered;
-      const double wp = solver.energies().thermal - workpiece_initial;
-      const double tool = tool_energy - tool_initial;
-      energy.write_row({solver.time(), heat_out, friction_to_tool, heat_in, driver.returned, wp,
-                        tool, wp + tool, given - driver.returned - heat_in});
+      write_energy_row();
     }
     session.finish();
     energy.flush();
