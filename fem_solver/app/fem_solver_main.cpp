@@ -1,7 +1,7 @@
 // fem_solver: the tool's transient heat conduction, standalone or as the coupling's tool partner.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <filesystem>
 
 #include "cosim/core/app.hpp"
@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
     std::string scene_file, out_dir = "out/fem", backend_request, endpoint, log_level = "info";
     std::vector<std::string> overrides;
     app.add_option("--scene", scene_file, "scene file (TOML)")->required();
-    app.add_option("--out", out_dir, "output folder (standalone runs)");
+    app.add_option("--out", out_dir, "output folder (summary.json, probes.csv, energy.csv, tool.pvd)");
     app.add_option("--backend", backend_request, "cpu, cuda or auto (overrides fem.backend)")
         ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
     app.add_option("--endpoint", endpoint,
@@ -53,26 +53,30 @@ int main(int argc, char** argv) {
       spdlog::info("{}: the scene is valid for fem_solver", scene_file);
       return 0;
     }
-    const auto role = connect ? cosim::coupling::ChannelRole::connect : cosim::coupling::ChannelRole::bind;
+    const auto role =
+        connect ? cosim::coupling::ChannelRole::connect : cosim::coupling::ChannelRole::bind;
     cosim::coupling::ChannelOptions channel;
     channel.role = role;
     if (const auto coupling = scene.root().optional_section("coupling"))
       if (const auto section = coupling->optional_section("channel"))
-        if (partner || !endpoint.empty()) channel = cosim::coupling::channel_options_from_scene(*section, role);
+        if (partner || !endpoint.empty())
+          channel = cosim::coupling::channel_options_from_scene(*section, role);
     if (!endpoint.empty()) {
       channel.endpoint = endpoint;
       channel.address_named_by_scene = false;
       cosim::coupling::check_endpoint_security(channel);
     }
     if (partner && channel.endpoint.empty())
-      throw cosim::InputError("--partner: the scene has no coupling.channel.endpoint (or give --endpoint)");
+      throw cosim::InputError(
+          "--partner: the scene has no coupling.channel.endpoint (or give --endpoint)");
     // Keys of tables other parts of the program read (the workpiece's, the launcher's) are the
     // scene's business, not ours, in partner mode: the check covers what fem_solver reads.
     if (channel.endpoint.empty())
       scene.check_all_keys_known();
     else
-      spdlog::warn("partner mode: keys of the scene outside what fem_solver reads are not checked "
-                   "here (the workpiece partner reads them)");
+      spdlog::warn(
+          "partner mode: keys of the scene outside what fem_solver reads are not checked "
+          "here (the workpiece partner reads them)");
     const cosim::Backend backend =
         cosim::select_backend(backend_request.empty() ? config.backend : backend_request);
     const cosim::fem::ToolModel model = cosim::fem::build_tool_model(config);

@@ -3,6 +3,7 @@
 // boundary; each window's answer carries, for backward Euler with one step per window, exactly
 // the heat that the loads imply at the returned boundary temperatures, and (insulated tool) the
 // internal energy grows by that heat; the run ends with exit code 0 and its summary.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
@@ -20,6 +21,8 @@
 #include "cosim/coupling/session.hpp"
 
 extern char** environ;
+#include "scratch_dir.hpp"
+
 namespace fs = std::filesystem;
 using namespace cosim::coupling;
 
@@ -27,11 +30,7 @@ namespace {
 
 constexpr double dt = 2e-6, hc = 1e6, workpiece_temperature = 900, friction_flux = 1e7;
 
-fs::path scratch() {
-  fs::path dir = fs::temp_directory_path() / ("cosim_fem_partner_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch() { return cosim::fem::testing::scratch_dir("cosim_fem_partner_test"); }
 
 bool have_gmsh() { return std::system("gmsh --version > /dev/null 2>&1") == 0; }
 
@@ -78,7 +77,8 @@ WorkpieceToTool loads_for(const InterfaceDefinition& d, std::uint64_t window) {
   return w;
 }
 
-double heat_rate(const InterfaceDefinition& d, const WorkpieceToTool& w, const std::vector<double>& T) {
+double heat_rate(const InterfaceDefinition& d, const WorkpieceToTool& w,
+                 const std::vector<double>& T) {
   double q = 0;
   for (std::size_t s = 0; s < d.segment_count(); ++s) {
     const double ta = T[d.segment_nodes[2 * s]], tb = T[d.segment_nodes[2 * s + 1]];
@@ -97,13 +97,17 @@ TEST(FemSolverPartner, AnswersAWorkpieceThroughAWholeRun) {
   const fs::path scene_file = dir / "partner.toml";
   std::ofstream(scene_file) << "name = \"partner_test\"\n"
                                "[tool]\nmesh_size_edge = 20e-6\nmesh_size_far = 150e-6\n"
-                               "mesh_cache = \"" << (dir / "cache").string() << "\"\n"
+                               "mesh_cache = \""
+                            << (dir / "cache").string()
+                            << "\"\n"
                                "[fem]\nbackend = \"cpu\"\nscheme = \"backward_euler\"\n"
-                               "solver = \"direct\"\ntime_step = " << dt << "\n"
+                               "solver = \"direct\"\ntime_step = "
+                            << dt
+                            << "\n"
                                "[fem.boundary]\ndirichlet = \"\"\n";
   const std::uint64_t hash = cosim::Scene::from_file(scene_file.string()).canonical_hash();
   const std::string endpoint = "ipc://" + (dir / "tool.sock").string();
-  const pid_t tool = spawn({FEM_SOLVER_PATH, "--scene", scene_file.string(), "--endpoint", endpoint,
+  const pid_t tool = spawn({cosim::testing::sibling_executable(FEM_SOLVER_PATH), "--scene", scene_file.string(), "--endpoint", endpoint,
                             "--out", (dir / "out").string(), "--log-level", "warn"});
   ASSERT_GT(tool, 0);
 
@@ -143,10 +147,11 @@ TEST(FemSolverPartner, AnswersAWorkpieceThroughAWholeRun) {
       // Backward Euler, one step per window: the heat taken is dt q(T at the window's end).
       const double expected = dt * heat_rate(d, loads, result.boundary_temperature);
       EXPECT_NEAR(result.heat_into_tool, expected, 1e-9 * std::abs(expected)) << "window " << k;
-      if (k > 0)
+      if (k > 0) {
         EXPECT_NEAR(result.tool_internal_energy - previous_energy, result.heat_into_tool,
                     1e-8 * std::abs(result.heat_into_tool))
             << "window " << k;
+      }
       previous_energy = result.tool_internal_energy;
     }
     session.finish();
