@@ -38,7 +38,9 @@ class CoupledRuns(unittest.TestCase):
     def tearDown(self):
         shutil.rmtree(self.scratch, ignore_errors=True)
 
-    def run_pair(self, scene, name, *settings, fem="cpu"):
+    def run_pair(self, scene, name, *settings, fem="cpu", solver="direct"):
+        # The scenes use CG (it runs on both backends); on the CPU the direct solver is faster.
+        settings = settings + (f"fem.solver={solver}",)
         out = self.scratch / name
         command = [sys.executable, str(ROOT / "launch" / "cosim.py"), str(scene), "--fem", fem,
                    "--backend", "cpu", "--out", str(out)]
@@ -55,9 +57,9 @@ class CoupledRuns(unittest.TestCase):
             return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(stream)]
 
     # --- the paper's two-body test (A2) against the Robin-slab series --------------------------
-    def two_body(self, conductance, fem="cpu"):
+    def two_body(self, conductance, fem="cpu", solver="direct"):
         out = self.run_pair(ROOT / "launch" / "scenes" / "two_body.toml", f"two_body_{conductance:g}_{fem}",
-                            f"contact.conductance={conductance:g}", fem=fem)
+                            f"contact.conductance={conductance:g}", fem=fem, solver=solver)
         return self.rows(out / "fem" / "probes.csv")
 
     def check_two_body(self, conductance):
@@ -94,7 +96,7 @@ class CoupledRuns(unittest.TestCase):
     def test_two_body_gpu_fem_against_cpu_fem(self):
         if not have_gpu():
             self.skipTest("no GPU")
-        cpu, gpu = self.two_body(1e7, "cpu"), self.two_body(1e7, "gpu")
+        cpu, gpu = self.two_body(1e7, "cpu", "cg"), self.two_body(1e7, "gpu", "cg")
         self.assertEqual(len(cpu), len(gpu))
         worst = max(abs(a[f"{p} [K]"] - b[f"{p} [K]"]) for a, b in zip(cpu, gpu) for p in ("interface", "interior"))
         print(f"two_body hc = 1e7: largest |T_gpu - T_cpu| = {worst:.3e} K")
