@@ -1,7 +1,7 @@
 // sph_solver: the workpiece (thermo-mechanical SPH), standalone: sph_solver --scene S.toml.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <optional>
 
 #include "cosim/core/app.hpp"

@@ -7,19 +7,21 @@
 #include <limits>
 #include <string>
 
-#include "scene_text.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/sph/solver.hpp"
+#include "scene_text.hpp"
 
 namespace cosim::sph {
 namespace {
 
 std::string block(const std::string& extra_domain, const std::string& velocity) {
   return "name = \"block\"\n[sph]\ndx = 1e-3\n[sph.time]\nend = 1\ncheck_interval = 4\n"
-         "[sph.domain]\nmin = [-0.02, -0.02]\nmax = [0.02, 0.02]\n" + extra_domain +
+         "[sph.domain]\nmin = [-0.02, -0.02]\nmax = [0.02, 0.02]\n" +
+         extra_domain +
          "[sph.material]\ndensity = 1000\nyoungs_modulus = 1e6\npoisson_ratio = 0.3\n"
          "[sph.mechanics]\n[[sph.body]]\nshape = \"rectangle\"\nmin = [0, 0]\nmax = [0.01, 0.01]\n"
-         "velocity = " + velocity + "\n";
+         "velocity = " +
+         velocity + "\n";
 }
 
 TEST(Failures, NonFiniteForceNamesStepParticleAndFieldAndKeepsTheLastGoodState) {
@@ -41,13 +43,36 @@ TEST(Failures, NonFiniteForceNamesStepParticleAndFieldAndKeepsTheLastGoodState) 
     const std::string message = error.what();
     EXPECT_NE(message.find("step 7 "), std::string::npos) << message;
     EXPECT_NE(message.find("particle id 17 "), std::string::npos) << message;
-    EXPECT_NE(message.find("velocity or acceleration is not finite"), std::string::npos)
-        << message;
+    EXPECT_NE(message.find("velocity or acceleration is not finite"), std::string::npos) << message;
     EXPECT_EQ(error.exit_code(), 4);
   }
   EXPECT_EQ(solver.step_count(), 6);
   const HostParticles p = solver.to_host();
   for (std::size_t i = 0; i < p.size(); ++i) ASSERT_TRUE(std::isfinite(p.vx[i]));
+}
+
+TEST(Failures, AParticleMovingMoreThanHInOneStepIsNamed) {
+  const Config config = testing::config_from(block("", "[0, 0]"));
+  Solver<double> solver(config, Backend::cpu());
+  solver.step();
+  const double kick_after = solver.time() + 2.5 * solver.dt();  // in the 4th step
+  const double h = config.smoothing_length();
+  solver.set_external_load_hook([&](const ParticleView<double>& view,
+                                    const ExternalLoads<double>& loads, double time, double dt) {
+    for (std::size_t i = 0; i < view.count; ++i)  // dv = 3 h / dt: the next step moves 3 h
+      if (time > kick_after && time < kick_after + dt && view.id[i] == 60)
+        loads.force_x[i] = view.mass[i] * 3 * h / (dt * dt);
+  });
+  try {
+    for (int k = 0; k < 20; ++k) solver.step();
+    FAIL() << "no NumericalError";
+  } catch (const NumericalError& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find("step 5 "), std::string::npos) << message;
+    EXPECT_NE(message.find("particle id 60 "), std::string::npos) << message;
+    EXPECT_NE(message.find("moved more than the smoothing length"), std::string::npos) << message;
+  }
+  EXPECT_EQ(solver.step_count(), 4);
 }
 
 TEST(Failures, LeavingTheDomainIsAnErrorWithIdAndPosition) {
@@ -65,12 +90,33 @@ TEST(Failures, LeavingTheDomainIsAnErrorWithIdAndPosition) {
 }
 
 TEST(Failures, LeavingParticlesAreRemovedAndCountedWhereTheSceneSaysSo) {
-  Solver<double> solver(
-      testing::config_from(block("on_leaving = \"remove\"\n", "[0, 300]")), Backend::cpu());
+  Solver<double> solver(testing::config_from(block("on_leaving = \"remove\"\n", "[0, 300]")),
+                        Backend::cpu());
   const std::size_t before = solver.particle_count();
   solver.advance_to(1e-4);  // the block (11 x 11) moves 30 mm: all of it leaves at y = 20 mm
   EXPECT_LT(solver.particle_count(), before);
   EXPECT_EQ(solver.particle_count() + solver.statistics().removed_particles, before);
+}
+
+TEST(PartnerArrays, FollowTheirParticlesThroughNeighbourBuilds) {
+  // A partner array holding each particle's id must still match the ids after many builds.
+  Solver<double> solver(testing::config_from(block("", "[0, 30]")), Backend::cpu());
+  const std::size_t index = solver.add_particle_array();
+  {
+    const ParticleView<double> view = solver.view();
+    double* values = solver.particle_array(index);
+    for (std::size_t i = 0; i < view.count; ++i) values[i] = double(view.id[i]);
+  }
+  solver.set_external_load_hook(
+      [&](const ParticleView<double>& view, const ExternalLoads<double>&, double, double) {
+        const double* values = solver.particle_array(index);
+        for (std::size_t i = 0; i < view.count; ++i) ASSERT_EQ(values[i], double(view.id[i]));
+      });
+  solver.advance_to(2e-4);
+  EXPECT_GT(solver.statistics().neighbour_builds, 5);
+  const HostParticles p = solver.to_host();
+  const double* values = solver.particle_array(index);
+  for (std::size_t i = 0; i < p.size(); ++i) ASSERT_EQ(values[i], double(p.id[i]));
 }
 
 TEST(Failures, BadScenesAreInputErrorsNamingTheKey) {
