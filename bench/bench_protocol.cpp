@@ -31,7 +31,8 @@ struct Stats {
 Stats stats(std::vector<double> samples_us) {
   std::sort(samples_us.begin(), samples_us.end());
   const auto at = [&](double q) {
-    return samples_us[std::min(samples_us.size() - 1, static_cast<std::size_t>(q * samples_us.size()))];
+    return samples_us[std::min(samples_us.size() - 1,
+                               static_cast<std::size_t>(q * samples_us.size()))];
   };
   return {at(0.5), at(0.99)};
 }
@@ -181,30 +182,39 @@ int main(int argc, char** argv) {
     const auto b = encoder.tool_to_workpiece(result);
     result_bytes.assign(b.begin(), b.end());
   }
-  std::vector<std::uint64_t> aligned_loads((loads_bytes.size() + 7) / 8), aligned_result((result_bytes.size() + 7) / 8);
+  std::vector<std::uint64_t> aligned_loads((loads_bytes.size() + 7) / 8),
+      aligned_result((result_bytes.size() + 7) / 8);
   std::memcpy(aligned_loads.data(), loads_bytes.data(), loads_bytes.size());
   std::memcpy(aligned_result.data(), result_bytes.data(), result_bytes.size());
   DecodedMessage decoded;
   const double encode_loads = median_us([&] { encoder.workpiece_to_tool(loads); });
   const double decode_loads = median_us([&] {
-    decode_message({reinterpret_cast<const std::byte*>(aligned_loads.data()), loads_bytes.size()}, size, decoded);
+    decode_message({reinterpret_cast<const std::byte*>(aligned_loads.data()), loads_bytes.size()},
+                   size, decoded);
   });
   const double encode_result = median_us([&] { encoder.tool_to_workpiece(result); });
   const double decode_result = median_us([&] {
-    decode_message({reinterpret_cast<const std::byte*>(aligned_result.data()), result_bytes.size()}, size, decoded);
+    decode_message({reinterpret_cast<const std::byte*>(aligned_result.data()), result_bytes.size()},
+                   size, decoded);
   });
-  const double codec = encode_loads + decode_loads + encode_result + decode_result;
+  // What the sessions check before sending (lengths and finite values of our own data).
+  const double check_loads = median_us([&] { check_workpiece_to_tool(loads, size); });
+  const double check_result = median_us([&] { check_tool_to_workpiece(result, size); });
+  const double codec =
+      encode_loads + decode_loads + encode_result + decode_result + check_loads + check_result;
   std::printf("bench_protocol: %zu boundary nodes; window message %zu B out, %zu B back\n", nodes,
               loads_bytes.size(), result_bytes.size());
-  std::printf("codec, median of 2000 [us]: encode loads %.2f, verify+decode loads %.2f, encode "
-              "result %.2f, verify+decode result %.2f; per round trip %.2f\n",
-              encode_loads, decode_loads, encode_result, decode_result, codec);
+  std::printf(
+      "codec, median of 2000 [us]: loads: check %.2f, encode %.2f, verify+decode %.2f; "
+      "result: check %.2f, encode %.2f, verify+decode %.2f; per round trip %.2f\n",
+      check_loads, encode_loads, decode_loads, check_result, encode_result, decode_result, codec);
 
   const std::string ipc = "ipc:///tmp/cosim-bench-" + std::to_string(::getpid()) + ".sock";
   const std::string tcp = "tcp://127.0.0.1:" + std::to_string(40000 + ::getpid() % 20000);
   std::printf("%-5s %-9s %14s %12s\n", "link", "path", "median [us]", "p99 [us]");
   for (const auto& [name, endpoint] : {std::pair{"ipc", ipc}, std::pair{"tcp", tcp}}) {
-    const Stats bare = bare_round_trips(endpoint, loads_bytes.size(), result_bytes.size(), round_trips);
+    const Stats bare =
+        bare_round_trips(endpoint, loads_bytes.size(), result_bytes.size(), round_trips);
     const Stats full = protocol_round_trips(endpoint, nodes, round_trips);
     std::printf("%-5s %-9s %14.1f %12.1f\n", name, "zeromq", bare.median_us, bare.p99_us);
     std::printf("%-5s %-9s %14.1f %12.1f   (codec %.1f%% of the protocol round trip)\n", name,

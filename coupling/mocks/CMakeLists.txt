@@ -7,5 +7,5 @@ target_link_libraries(cosim_mock_partners PUBLIC cosim_protocol PRIVATE CLI11::C
 foreach(mock mock_fem mock_sph)
   add_executable(${mock} ${mock}_main.cpp)
   cosim_target_defaults(${mock})
-  target_link_libraries(${mock} PRIVATE cosim_mock_partners CLI11::CLI11)
+  target_link_libraries(${mock} PRIVATE cosim_mock_partners)
 endforeach()

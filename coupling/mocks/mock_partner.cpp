@@ -2,9 +2,9 @@
 // the two session loops that mock_fem / mock_sph and the in-process tests run.
 #include "mock_partner.hpp"
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -13,9 +13,11 @@
 #include <fstream>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <thread>
 #include <vector>
 
+#include "cosim/core/app.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
 #include "cosim/coupling/session.hpp"
@@ -137,6 +139,23 @@ int misbehave_at_window(Session& session, const MockOptions& options, const Solv
   return await_verdict(session, milliseconds(10000));
 }
 
+// The handshake of either mock, or its wrong-role misbehaviour (then the exit code).
+template <typename Session>
+std::optional<int> greet(Session& session, const SolverIdentity& self, const MockOptions& options) {
+  if (options.misbehave == Misbehaviour::wrong_role) {
+    SolverIdentity claimed = self;
+    claimed.role = self.role == SolverRole::tool ? SolverRole::workpiece : SolverRole::tool;
+    Encoder encoder;
+    session.channel().send(encoder.hello(claimed));
+    spdlog::warn("misbehaving: claimed the {} role in Hello", to_string(claimed.role));
+    return await_verdict(session, options.channel.connect_deadline);
+  }
+  const SolverIdentity partner = session.handshake();
+  spdlog::info("partner {} {} (protocol {}.{})", partner.solver_name, partner.solver_version,
+               partner.major, partner.minor);
+  return std::nullopt;
+}
+
 template <typename T>
 void expect_same(const char* field, std::uint64_t window, std::size_t i, const T& expected,
                  const T& received) {
@@ -149,7 +168,8 @@ void expect_same(const char* field, std::uint64_t window, std::size_t i, const T
 template <typename T>
 void expect_same_array(const char* field, std::uint64_t window, const std::vector<T>& expected,
                        const std::vector<T>& received) {
-  expect_same((std::string(field) + ".length").c_str(), window, 0, expected.size(), received.size());
+  expect_same((std::string(field) + ".length").c_str(), window, 0, expected.size(),
+              received.size());
   for (std::size_t i = 0; i < expected.size(); ++i)
     expect_same(field, window, i, expected[i], received[i]);
 }
@@ -197,7 +217,8 @@ WorkpieceToTool prescribed_loads(std::uint64_t window, std::size_t segments, dou
   loads.tool_position[1] = 2.3e-3 + 0.01 * (k + 1) * window_length;
   for (std::size_t s = 0; s < segments; ++s) {
     const double x = static_cast<double>(s);
-    const double aa = 10.1 + static_cast<double>(s % 7) + 0.25 * k, bb = 9.7 + static_cast<double>(s % 5) + 0.5 * k;
+    const double aa = 10.1 + static_cast<double>(s % 7) + 0.25 * k,
+                 bb = 9.7 + static_cast<double>(s % 5) + 0.5 * k;
     loads.conductance_aa.push_back(aa);
     loads.conductance_ab.push_back(5.3 + static_cast<double>(s % 3) / 3.0);
     loads.conductance_bb.push_back(bb);
@@ -231,8 +252,8 @@ ToolToWorkpiece tool_answer(const WorkpieceToTool& loads, const InterfaceDefinit
   for (std::size_t j = 0; j < nodes; ++j)
     answer.boundary_temperature[j] =
         (boundary.initial_temperature + load[j]) / (1.0 + conductance[j]);
-  answer.heat_into_tool = loads.heat_out_of_workpiece + loads.friction_heat_to_tool +
-                          loads.length * friction_power;
+  answer.heat_into_tool =
+      loads.heat_out_of_workpiece + loads.friction_heat_to_tool + loads.length * friction_power;
   answer.tool_internal_energy = 1e3 + static_cast<double>(loads.window_index) +
                                 1e3 * loads.start_time + loads.tool_position[0] +
                                 loads.tool_position[1];
@@ -244,17 +265,7 @@ ToolToWorkpiece tool_answer(const WorkpieceToTool& loads, const InterfaceDefinit
 int run_mock_tool(const MockOptions& options) {
   const SolverIdentity self = identity(options, "mock_fem", SolverRole::tool);
   ToolSession session(options.channel, self);
-  if (options.misbehave == Misbehaviour::wrong_role) {
-    SolverIdentity claimed = self;
-    claimed.role = SolverRole::workpiece;
-    Encoder encoder;
-    session.channel().send(encoder.hello(claimed));
-    spdlog::warn("misbehaving: claimed the workpiece role in Hello");
-    return await_verdict(session, options.channel.connect_deadline);
-  }
-  const SolverIdentity partner = session.handshake();
-  spdlog::info("partner {} {} (protocol {}.{})", partner.solver_name, partner.solver_version,
-               partner.major, partner.minor);
+  if (const auto code = greet(session, self, options)) return *code;
   const InterfaceDefinition boundary = ring_interface(options.nodes);
   session.send_interface(boundary);
   for (;;) {
@@ -290,17 +301,7 @@ int run_mock_tool(const MockOptions& options) {
 int run_mock_workpiece(const MockOptions& options) {
   const SolverIdentity self = identity(options, "mock_sph", SolverRole::workpiece);
   WorkpieceSession session(options.channel, self);
-  if (options.misbehave == Misbehaviour::wrong_role) {
-    SolverIdentity claimed = self;
-    claimed.role = SolverRole::tool;
-    Encoder encoder;
-    session.channel().send(encoder.hello(claimed));
-    spdlog::warn("misbehaving: claimed the tool role in Hello");
-    return await_verdict(session, options.channel.connect_deadline);
-  }
-  const SolverIdentity partner = session.handshake();
-  spdlog::info("partner {} {} (protocol {}.{})", partner.solver_name, partner.solver_version,
-               partner.major, partner.minor);
+  if (const auto code = greet(session, self, options)) return *code;
   const InterfaceDefinition boundary = session.receive_interface();
   // Every value of the interface must be what the mock tool serves.
   const InterfaceDefinition expected = ring_interface(options.nodes);
@@ -311,7 +312,8 @@ int run_mock_workpiece(const MockOptions& options) {
   expect_same_array("interface.segment_may_contact", 0, expected.segment_may_contact,
                     boundary.segment_may_contact);
   for (int i = 0; i < 2; ++i) {
-    expect_same("interface.initial_position", 0, i, expected.initial_position[i], boundary.initial_position[i]);
+    expect_same("interface.initial_position", 0, i, expected.initial_position[i],
+                boundary.initial_position[i]);
     expect_same("interface.velocity", 0, i, expected.velocity[i], boundary.velocity[i]);
   }
   expect_same("interface.initial_temperature", 0, 0, expected.initial_temperature,
@@ -329,7 +331,8 @@ int run_mock_workpiece(const MockOptions& options) {
     if (options.checkpoint_every != 0 && k != 0 && k % options.checkpoint_every == 0)
       session.request_checkpoint();
     if (options.step_delay > 0) std::this_thread::sleep_for(seconds_to_ms(options.step_delay));
-    const WorkpieceToTool loads = prescribed_loads(k, boundary.segment_count(), options.window_length);
+    const WorkpieceToTool loads =
+        prescribed_loads(k, boundary.segment_count(), options.window_length);
     if (k == options.at) {
       const int code = misbehave_at_window(
           session, options, self, loads, &Encoder::workpiece_to_tool,
@@ -352,9 +355,9 @@ int run_mock_workpiece(const MockOptions& options) {
     expect_same("result.tool_internal_energy", k, 0, wanted.tool_internal_energy,
                 result.tool_internal_energy);
     if (csv.is_open())
-      csv << k << ',' << fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}", loads.start_time,
-                                     result.heat_into_tool, result.tool_internal_energy,
-                                     result.boundary_temperature[0])
+      csv << k << ','
+          << fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}", loads.start_time, result.heat_into_tool,
+                         result.tool_internal_energy, result.boundary_temperature[0])
           << std::endl;
   }
   session.finish();
@@ -403,7 +406,9 @@ void add_command_line(CLI::App& app, MockOptions& o, ChannelCommandLine& c) {
 
 void finish_command_line(MockOptions& o, const ChannelCommandLine& c, ChannelRole default_role) {
   if (c.bind && c.connect) throw InputError("--bind and --connect exclude each other");
-  const ChannelRole role = c.bind ? ChannelRole::bind : c.connect ? ChannelRole::connect : default_role;
+  const ChannelRole role = c.bind      ? ChannelRole::bind
+                           : c.connect ? ChannelRole::connect
+                                       : default_role;
   if (!c.scene_file.empty()) {
     const Scene scene = Scene::from_file(c.scene_file);
     o.scene_hash = scene.canonical_hash();
@@ -429,6 +434,30 @@ void finish_command_line(MockOptions& o, const ChannelCommandLine& c, ChannelRol
   }
   o.channel.role = role;
   check_endpoint_security(o.channel);
+}
+
+int mock_main(int argc, char** argv, bool tool) {
+  const std::string program = tool ? "mock_fem" : "mock_sph";
+  return run_guarded(program, [&] {
+    CLI::App app{tool ? "mock_fem: serves a ring-shaped tool boundary and answers every coupling "
+                        "window by a known formula of the received loads (binds by default)"
+                      : "mock_sph: sends prescribed loads for --windows coupling windows and "
+                        "checks every value of the tool's replies (connects by default)"};
+    MockOptions options;
+    ChannelCommandLine channel;
+    std::string log_level = "info";
+    add_command_line(app, options, channel);
+    app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& error) {
+      if (error.get_exit_code() == 0) return app.exit(error);
+      throw InputError(error.what());
+    }
+    setup_logging(program, log_level);
+    finish_command_line(options, channel, tool ? ChannelRole::bind : ChannelRole::connect);
+    return tool ? run_mock_tool(options) : run_mock_workpiece(options);
+  });
 }
 
 }  // namespace cosim::coupling::mock

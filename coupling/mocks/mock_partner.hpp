@@ -38,15 +38,15 @@ const char* misbehaviour_names();                          // for --help
 struct MockOptions {
   ChannelOptions channel;
   std::uint64_t scene_hash = 0x5ce7e5ce7e5ce7e5ULL;
-  std::size_t nodes = 2000;          // boundary nodes (= segments, a closed ring)
-  std::uint64_t windows = 100;       // mock workpiece: windows to run
-  double window_length = 1e-5;       // [s]
+  std::size_t nodes = 2000;            // boundary nodes (= segments, a closed ring)
+  std::uint64_t windows = 100;         // mock workpiece: windows to run
+  double window_length = 1e-5;         // [s]
   std::uint64_t checkpoint_every = 0;  // mock workpiece: checkpoint request every k windows
-  double step_delay = 0;             // [s] mock workpiece: pause per window (simulated work)
+  double step_delay = 0;               // [s] mock workpiece: pause per window (simulated work)
   Misbehaviour misbehave = Misbehaviour::none;
-  std::uint64_t at = 3;              // window index of the misbehaviour
-  double delay = 1.0;                // [s] for `slow`
-  std::string out;                   // mock workpiece: folder for windows.csv ("" none)
+  std::uint64_t at = 3;  // window index of the misbehaviour
+  double delay = 1.0;    // [s] for `slow`
+  std::string out;       // mock workpiece: folder for windows.csv ("" none)
 };
 
 // What the command line says about the channel; it overrides the scene's [coupling.channel].
@@ -71,5 +71,9 @@ ToolToWorkpiece tool_answer(const WorkpieceToTool& loads, const InterfaceDefinit
 // Run a whole session; return the exit code (0 success). Errors are thrown as cosim::Error.
 int run_mock_tool(const MockOptions& options);
 int run_mock_workpiece(const MockOptions& options);
+
+// The whole main() of mock_fem (tool = true) or mock_sph: command line, logging, session, exit
+// code (kept here so that CLI11 is compiled once).
+int mock_main(int argc, char** argv, bool tool);
 
 }  // namespace cosim::coupling::mock

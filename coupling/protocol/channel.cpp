@@ -2,12 +2,12 @@
 // partner loss, receives with deadlines into aligned memory, and clean-up of ipc socket files.
 #include "cosim/coupling/channel.hpp"
 
+#include <spdlog/spdlog.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 #include <zmq.h>
-#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <atomic>
@@ -249,9 +249,11 @@ struct Channel::State {
       if (event == ZMQ_EVENT_HANDSHAKE_FAILED_AUTH)
         handshake_failure = "the CURVE keys were not accepted (authentication failed, ZAP status " +
                             std::to_string(value) + ")";
-      if (event == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL || event == ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL)
+      if (event == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL ||
+          event == ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL)
         if (handshake_failure.empty())
-          handshake_failure = "the ZeroMQ security handshake failed (CURVE keys or mechanism differ)";
+          handshake_failure =
+              "the ZeroMQ security handshake failed (CURVE keys or mechanism differ)";
     }
   }
 
@@ -278,8 +280,12 @@ struct Channel::State {
       // version, request id, domain, address, routing id, mechanism, credentials...
       const bool ok = frames.size() >= 7 && frames[5] == "CURVE" && frames[6].size() == 32 &&
                       std::memcmp(frames[6].data(), allowed, 32) == 0;
-      const std::string reply[] = {"1.0", frames.size() > 1 ? frames[1] : "", ok ? "200" : "400",
-                                   ok ? "OK" : "client key not allowed", "", ""};
+      const std::string reply[] = {"1.0",
+                                   frames.size() > 1 ? frames[1] : "",
+                                   ok ? "200" : "400",
+                                   ok ? "OK" : "client key not allowed",
+                                   "",
+                                   ""};
       for (int i = 0; i < 6; ++i)
         zmq_send(zap, reply[i].data(), reply[i].size(), i < 5 ? ZMQ_SNDMORE : 0);
     }
@@ -287,7 +293,8 @@ struct Channel::State {
   }
 };
 
-Channel::Channel(ChannelOptions options) : options_(std::move(options)), state_(std::make_unique<State>()) {
+Channel::Channel(ChannelOptions options)
+    : options_(std::move(options)), state_(std::make_unique<State>()) {
   check_endpoint_security(options_);
   auto& s = *state_;
   s.endpoint = parse_endpoint(options_.endpoint);
@@ -301,7 +308,8 @@ Channel::Channel(ChannelOptions options) : options_(std::move(options)), state_(
   zmq_setsockopt(s.socket, ZMQ_MAXMSGSIZE, &max_bytes, sizeof max_bytes);
   if (options_.curve) {
     const std::string secret = read_key_file(options_.curve->secret_key_file, "secret key");
-    const std::string partner = read_key_file(options_.curve->partner_public_key_file, "partner public key");
+    const std::string partner =
+        read_key_file(options_.curve->partner_public_key_file, "partner public key");
     char public_key[41];
     zmq_curve_public(public_key, secret.c_str());
     if (options_.role == ChannelRole::bind) {
@@ -324,15 +332,16 @@ Channel::Channel(ChannelOptions options) : options_(std::move(options)), state_(
   const std::string monitor_endpoint =
       "inproc://cosim-monitor-" + std::to_string(monitor_counter.fetch_add(1));
   zmq_socket_monitor(s.socket, monitor_endpoint.c_str(),
-                     ZMQ_EVENT_CONNECTED | ZMQ_EVENT_ACCEPTED |
-                         ZMQ_EVENT_HANDSHAKE_SUCCEEDED | ZMQ_EVENT_DISCONNECTED |
-                         ZMQ_EVENT_HANDSHAKE_FAILED_AUTH | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
+                     ZMQ_EVENT_CONNECTED | ZMQ_EVENT_ACCEPTED | ZMQ_EVENT_HANDSHAKE_SUCCEEDED |
+                         ZMQ_EVENT_DISCONNECTED | ZMQ_EVENT_HANDSHAKE_FAILED_AUTH |
+                         ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
                          ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL);
   s.monitor = zmq_socket(s.context, ZMQ_PAIR);
   set_int(s.monitor, ZMQ_LINGER, 0);
   zmq_connect(s.monitor, monitor_endpoint.c_str());
-  const int rc = options_.role == ChannelRole::bind ? zmq_bind(s.socket, options_.endpoint.c_str())
-                                                    : zmq_connect(s.socket, options_.endpoint.c_str());
+  const int rc = options_.role == ChannelRole::bind
+                     ? zmq_bind(s.socket, options_.endpoint.c_str())
+                     : zmq_connect(s.socket, options_.endpoint.c_str());
   if (rc != 0) {
     const std::string why = zmq_strerror(zmq_errno());
     const bool in_use = zmq_errno() == EADDRINUSE;
@@ -356,8 +365,9 @@ void Channel::send(std::span<const std::byte> bytes) {
   auto& s = *state_;
   s.drain_monitor();
   if (s.partner_lost)
-    throw PartnerGone("the connection to the partner was lost before sending (the partner ended "
-                      "or stopped answering ZeroMQ heartbeats)");
+    throw PartnerGone(
+        "the connection to the partner was lost before sending (the partner ended "
+        "or stopped answering ZeroMQ heartbeats)");
   const milliseconds deadline =
       s.partner_fd >= 0 ? options_.receive_deadline : options_.connect_deadline;
   set_int(s.socket, ZMQ_SNDTIMEO, static_cast<int>(deadline.count()));
@@ -417,10 +427,11 @@ std::span<const std::byte> Channel::receive(milliseconds deadline, const std::st
       // A connecting side was refused by the partner: no use waiting. A binding side keeps
       // waiting for the rightful partner (a stranger must not end the run) and says so.
       if (options_.role == ChannelRole::connect)
-        throw PartnerError("the partner on " + options_.endpoint + " refused the connection: " +
-                           s.handshake_failure);
+        throw PartnerError("the partner on " + options_.endpoint +
+                           " refused the connection: " + s.handshake_failure);
       if (!s.handshake_failure_logged)
-        spdlog::warn("a connection attempt on {} failed: {}", options_.endpoint, s.handshake_failure);
+        spdlog::warn("a connection attempt on {} failed: {}", options_.endpoint,
+                     s.handshake_failure);
       s.handshake_failure_logged = true;
     }
     if (s.partner_lost) {
@@ -459,7 +470,8 @@ void Channel::drain_until_partner_leaves(milliseconds limit) noexcept {
     const auto now = Clock::now();
     if (s.partner_lost || s.partner_fd < 0 || now >= end) return;
     zmq_pollitem_t items[] = {{s.socket, 0, ZMQ_POLLIN, 0}, {s.monitor, 0, ZMQ_POLLIN, 0}};
-    zmq_poll(items, 2, static_cast<long>(std::chrono::duration_cast<milliseconds>(end - now).count() + 1));
+    zmq_poll(items, 2,
+             static_cast<long>(std::chrono::duration_cast<milliseconds>(end - now).count() + 1));
   }
 }
 

@@ -12,7 +12,8 @@
 
 int main(int argc, char** argv) {
   return cosim::run_guarded("coupling_keygen", [&] {
-    if (argc != 2) throw cosim::InputError("usage: coupling_keygen NAME (writes NAME.key, NAME.pub)");
+    if (argc != 2)
+      throw cosim::InputError("usage: coupling_keygen NAME (writes NAME.key, NAME.pub)");
     const std::string name = argv[1];
     char public_key[41], secret_key[41];
     if (zmq_curve_keypair(public_key, secret_key) != 0)

@@ -8,8 +8,8 @@ namespace {
 
 std::string protocol_message(const std::string& field, const std::string& expected,
                              const std::string& received, const std::string& context) {
-  std::string text = "protocol error in " + field + ": expected " + expected + ", received " +
-                     received;
+  std::string text =
+      "protocol error in " + field + ": expected " + expected + ", received " + received;
   if (!context.empty()) text += " (" + context + ")";
   return text;
 }
@@ -25,7 +25,8 @@ ProtocolError::ProtocolError(std::string field, std::string expected, std::strin
 
 PartnerTimeout::PartnerTimeout(const std::string& waiting_for, std::chrono::milliseconds deadline,
                                const std::string& detail)
-    : PartnerError("partner timeout: waited " + std::to_string(deadline.count() / 1000.0).substr(0, 5) +
+    : PartnerError("partner timeout: waited " +
+                   std::to_string(deadline.count() / 1000.0).substr(0, 5) +
                    " s (the deadline) for " + waiting_for + ": nothing came" +
                    (detail.empty() ? std::string() : "; " + detail)) {}
 

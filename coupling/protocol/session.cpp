@@ -27,7 +27,8 @@ void check_partner(const SolverIdentity& self, const SolverIdentity& partner) {
                         std::to_string(self.major) + " (this side speaks " +
                             std::to_string(self.major) + "." + std::to_string(self.minor) + ")",
                         std::to_string(partner.major) + "." + std::to_string(partner.minor), who);
-  const SolverRole wanted = self.role == SolverRole::tool ? SolverRole::workpiece : SolverRole::tool;
+  const SolverRole wanted =
+      self.role == SolverRole::tool ? SolverRole::workpiece : SolverRole::tool;
   if (partner.role != wanted)
     throw ProtocolError("hello.role", to_string(wanted), to_string(partner.role), who);
   if (partner.units != "SI")
@@ -105,7 +106,8 @@ struct SessionCore {
   void expect_control(ControlKind wanted, const char* name) {
     expect_kind(MessageKind::control, std::string("waiting for the ") + name + " reply");
     if (decoded.control.kind != wanted)
-      reject(ProtocolError("control.kind", name, std::to_string(static_cast<int>(decoded.control.kind))));
+      reject(ProtocolError("control.kind", name,
+                           std::to_string(static_cast<int>(decoded.control.kind))));
     expect_index("control.window_index", decoded.control.window_index);
   }
 
@@ -193,10 +195,9 @@ void ToolSession::send_interface(const InterfaceDefinition& definition) {
 ToolEvent ToolSession::receive_window() {
   auto& s = *state_;
   s.require_phase(Phase::ready, "receive_window()");
-  const milliseconds deadline =
-      s.next_window == 0 ? std::max(s.channel.options().connect_deadline,
-                                    s.channel.options().receive_deadline)
-                         : s.channel.options().receive_deadline;
+  const milliseconds deadline = s.next_window == 0 ? std::max(s.channel.options().connect_deadline,
+                                                              s.channel.options().receive_deadline)
+                                                   : s.channel.options().receive_deadline;
   const auto& message =
       s.receive(deadline, "window " + std::to_string(s.next_window) + " from the workpiece");
   ToolEvent event;

@@ -14,8 +14,8 @@
 #include <unordered_set>
 #include <vector>
 
-#include "coupling_generated.h"
 #include "cosim/coupling/protocol_errors.hpp"
+#include "coupling_generated.h"
 
 namespace cosim::coupling {
 namespace wire = cosim::wire;
@@ -76,10 +76,13 @@ bool scan_finite(const double* source, std::size_t n, double* target) {
   return finite;
 }
 
-bool all_finite(const double* values, std::size_t n) { return scan_finite<false>(values, n, nullptr); }
+bool all_finite(const double* values, std::size_t n) {
+  return scan_finite<false>(values, n, nullptr);
+}
 
 // Names the first value that breaks the rule (called only once a check has failed).
-[[noreturn]] void refuse_value(const char* field, const std::vector<double>& values, bool positive) {
+[[noreturn]] void refuse_value(const char* field, const std::vector<double>& values,
+                               bool positive) {
   for (std::size_t i = 0; i < values.size(); ++i)
     if (!std::isfinite(values[i]) || (positive && !(values[i] > 0)))
       throw ProtocolError(indexed(field, i), positive ? "a finite number > 0" : "a finite number",
@@ -99,8 +102,8 @@ void check_finite(const char* field, const std::vector<double>& values, bool pos
 }
 
 // As copy_vector, and every value must be finite (and, with `positive`, > 0): one pass.
-void copy_finite(const flatbuffers::Vector<double>* source, const char* field,
-                 std::size_t expected, std::vector<double>& out, bool positive = false) {
+void copy_finite(const flatbuffers::Vector<double>* source, const char* field, std::size_t expected,
+                 std::vector<double>& out, bool positive = false) {
   if (source == nullptr) throw ProtocolError(field, "an array", "no such field");
   if (expected != 0 && source->size() != expected)
     throw ProtocolError(std::string(field) + ".length", std::to_string(expected),
@@ -128,8 +131,12 @@ void decode_hello(const wire::Hello& hello, SolverIdentity& out) {
   out.solver_name = string_or_empty(hello.solver_name());
   out.solver_version = string_or_empty(hello.solver_version());
   switch (hello.role()) {
-    case wire::Role::Workpiece: out.role = SolverRole::workpiece; break;
-    case wire::Role::Tool: out.role = SolverRole::tool; break;
+    case wire::Role::Workpiece:
+      out.role = SolverRole::workpiece;
+      break;
+    case wire::Role::Tool:
+      out.role = SolverRole::tool;
+      break;
     default:
       throw ProtocolError("hello.role", "Workpiece (1) or Tool (2)",
                           std::to_string(static_cast<int>(hello.role())));
@@ -138,13 +145,15 @@ void decode_hello(const wire::Hello& hello, SolverIdentity& out) {
   out.units = string_or_empty(hello.units());
   out.capabilities.clear();
   if (hello.capabilities() != nullptr)
-    for (const auto* capability : *hello.capabilities()) out.capabilities.push_back(string_or_empty(capability));
+    for (const auto* capability : *hello.capabilities())
+      out.capabilities.push_back(string_or_empty(capability));
 }
 
 void decode_interface(const wire::InterfaceDefinition& in, InterfaceDefinition& out) {
   copy_vector(in.node_ids(), "interface.node_ids", 0, out.node_ids);
   const std::size_t nodes = out.node_ids.size();
-  if (nodes < 2) throw ProtocolError("interface.node_ids.length", "at least 2", std::to_string(nodes));
+  if (nodes < 2)
+    throw ProtocolError("interface.node_ids.length", "at least 2", std::to_string(nodes));
   copy_finite(in.node_x(), "interface.node_x", nodes, out.node_x);
   copy_finite(in.node_y(), "interface.node_y", nodes, out.node_y);
   copy_vector(in.segment_nodes(), "interface.segment_nodes", 0, out.segment_nodes);
@@ -158,7 +167,8 @@ void decode_interface(const wire::InterfaceDefinition& in, InterfaceDefinition& 
   check_interface_definition(out);
 }
 
-void decode_loads(const wire::WorkpieceToTool& in, const InterfaceSize& size, WorkpieceToTool& out) {
+void decode_loads(const wire::WorkpieceToTool& in, const InterfaceSize& size,
+                  WorkpieceToTool& out) {
   out.window_index = in.window_index();
   out.start_time = in.start_time();
   out.length = in.length();
@@ -186,7 +196,8 @@ void decode_loads(const wire::WorkpieceToTool& in, const InterfaceSize& size, Wo
   require_finite("window.friction_heat_to_tool", out.friction_heat_to_tool);
 }
 
-void decode_result(const wire::ToolToWorkpiece& in, const InterfaceSize& size, ToolToWorkpiece& out) {
+void decode_result(const wire::ToolToWorkpiece& in, const InterfaceSize& size,
+                   ToolToWorkpiece& out) {
   out.window_index = in.window_index();
   copy_finite(in.boundary_temperature(), "result.boundary_temperature", size.nodes,
               out.boundary_temperature, true);
@@ -198,9 +209,15 @@ void decode_result(const wire::ToolToWorkpiece& in, const InterfaceSize& size, T
 
 void decode_control(const wire::Control& in, Control& out) {
   switch (in.kind()) {
-    case wire::ControlKind::Checkpoint: out.kind = ControlKind::checkpoint; break;
-    case wire::ControlKind::Finish: out.kind = ControlKind::finish; break;
-    case wire::ControlKind::Abort: out.kind = ControlKind::abort; break;
+    case wire::ControlKind::Checkpoint:
+      out.kind = ControlKind::checkpoint;
+      break;
+    case wire::ControlKind::Finish:
+      out.kind = ControlKind::finish;
+      break;
+    case wire::ControlKind::Abort:
+      out.kind = ControlKind::abort;
+      break;
     default:
       throw ProtocolError("control.kind", "Checkpoint (1), Finish (2) or Abort (3)",
                           std::to_string(static_cast<int>(in.kind())));
@@ -213,18 +230,24 @@ void decode_control(const wire::Control& in, Control& out) {
 
 const char* to_string(MessageKind kind) noexcept {
   switch (kind) {
-    case MessageKind::hello: return "Hello";
-    case MessageKind::interface_definition: return "InterfaceDefinition";
-    case MessageKind::workpiece_to_tool: return "WorkpieceToTool";
-    case MessageKind::tool_to_workpiece: return "ToolToWorkpiece";
-    case MessageKind::control: return "Control";
+    case MessageKind::hello:
+      return "Hello";
+    case MessageKind::interface_definition:
+      return "InterfaceDefinition";
+    case MessageKind::workpiece_to_tool:
+      return "WorkpieceToTool";
+    case MessageKind::tool_to_workpiece:
+      return "ToolToWorkpiece";
+    case MessageKind::control:
+      return "Control";
   }
   return "?";
 }
 
 void check_interface_definition(const InterfaceDefinition& d) {
   const std::size_t nodes = d.node_ids.size();
-  if (nodes < 2) throw ProtocolError("interface.node_ids.length", "at least 2", std::to_string(nodes));
+  if (nodes < 2)
+    throw ProtocolError("interface.node_ids.length", "at least 2", std::to_string(nodes));
   require_length("interface.node_x", nodes, d.node_x.size());
   require_length("interface.node_y", nodes, d.node_y.size());
   check_finite("interface.node_x", d.node_x);
@@ -247,9 +270,9 @@ void check_interface_definition(const InterfaceDefinition& d) {
                             "a boundary node index < " + std::to_string(nodes),
                             std::to_string(node));
     if (d.node_x[a] == d.node_x[b] && d.node_y[a] == d.node_y[b])
-      throw ProtocolError(indexed("interface.segment_nodes", 2 * s), "a segment of length > 0",
-                          "nodes " + std::to_string(a) + " and " + std::to_string(b) +
-                              " at the same point");
+      throw ProtocolError(
+          indexed("interface.segment_nodes", 2 * s), "a segment of length > 0",
+          "nodes " + std::to_string(a) + " and " + std::to_string(b) + " at the same point");
     if (d.segment_may_contact[s] > 1)
       throw ProtocolError(indexed("interface.segment_may_contact", s), "0 or 1",
                           std::to_string(d.segment_may_contact[s]));
@@ -287,7 +310,8 @@ void check_workpiece_to_tool(const WorkpieceToTool& w, const InterfaceSize& size
 }
 
 void check_tool_to_workpiece(const ToolToWorkpiece& r, const InterfaceSize& size) {
-  if (size.nodes != 0) require_length("result.boundary_temperature", size.nodes, r.boundary_temperature.size());
+  if (size.nodes != 0)
+    require_length("result.boundary_temperature", size.nodes, r.boundary_temperature.size());
   check_finite("result.boundary_temperature", r.boundary_temperature, true);
   require_finite("result.heat_into_tool", r.heat_into_tool);
   require_finite("result.tool_internal_energy", r.tool_internal_energy);
@@ -312,13 +336,14 @@ void decode_message(std::span<const std::byte> bytes, const InterfaceSize& size,
   }
   flatbuffers::Verifier verifier(data, bytes.size(), /*max_depth=*/16, /*max_tables=*/64);
   if (!wire::VerifyMessageBuffer(verifier))
-    throw ProtocolError("buffer", "a well-formed coupling Message (FlatBuffers Verifier)",
-                        "a malformed or truncated buffer of " + std::to_string(bytes.size()) +
-                            " bytes");
+    throw ProtocolError(
+        "buffer", "a well-formed coupling Message (FlatBuffers Verifier)",
+        "a malformed or truncated buffer of " + std::to_string(bytes.size()) + " bytes");
   const wire::Message* message = wire::GetMessage(data);
   // A union type with no table behind it is a malformed message too.
   auto present = [](const auto* table, const char* name) -> decltype(auto) {
-    if (table == nullptr) throw ProtocolError("message.payload", std::string("a ") + name + " table", "none");
+    if (table == nullptr)
+      throw ProtocolError("message.payload", std::string("a ") + name + " table", "none");
     return *table;
   };
   switch (message->payload_type()) {
@@ -345,9 +370,11 @@ void decode_message(std::span<const std::byte> bytes, const InterfaceSize& size,
       out.kind = MessageKind::control;
       decode_control(present(message->payload_as_Control(), "Control"), out.control);
       return;
-    default: break;
+    default:
+      break;
   }
-  throw ProtocolError("message.payload", "Hello, InterfaceDefinition, WorkpieceToTool, "
+  throw ProtocolError("message.payload",
+                      "Hello, InterfaceDefinition, WorkpieceToTool, "
                       "ToolToWorkpiece or Control",
                       "payload type " + std::to_string(static_cast<int>(message->payload_type())));
 }
@@ -392,9 +419,8 @@ std::span<const std::byte> Encoder::interface_definition(const InterfaceDefiniti
   b.Clear();
   const auto definition = wire::CreateInterfaceDefinition(
       b, b.CreateVector(d.node_ids), b.CreateVector(d.node_x), b.CreateVector(d.node_y),
-      b.CreateVector(d.segment_nodes), b.CreateVector(d.segment_may_contact),
-      d.initial_position[0], d.initial_position[1], d.velocity[0], d.velocity[1],
-      d.initial_temperature);
+      b.CreateVector(d.segment_nodes), b.CreateVector(d.segment_may_contact), d.initial_position[0],
+      d.initial_position[1], d.velocity[0], d.velocity[1], d.initial_temperature);
   return state_->finish(wire::Payload::InterfaceDefinition, definition);
 }
 
@@ -413,9 +439,9 @@ std::span<const std::byte> Encoder::workpiece_to_tool(const WorkpieceToTool& w) 
 std::span<const std::byte> Encoder::tool_to_workpiece(const ToolToWorkpiece& r) {
   auto& b = state_->builder;
   b.Clear();
-  const auto result = wire::CreateToolToWorkpiece(
-      b, r.window_index, b.CreateVector(r.boundary_temperature), r.heat_into_tool,
-      r.tool_internal_energy);
+  const auto result =
+      wire::CreateToolToWorkpiece(b, r.window_index, b.CreateVector(r.boundary_temperature),
+                                  r.heat_into_tool, r.tool_internal_energy);
   return state_->finish(wire::Payload::ToolToWorkpiece, result);
 }
 

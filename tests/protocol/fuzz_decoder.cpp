@@ -16,9 +16,11 @@ namespace {
 
 using namespace cosim::coupling;
 
-void write_seed(const std::filesystem::path& dir, const char* name, std::span<const std::byte> bytes) {
+void write_seed(const std::filesystem::path& dir, const char* name,
+                std::span<const std::byte> bytes) {
   std::ofstream out(dir / name, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
 }
 
 // Valid messages of every kind, so the fuzzer starts from the real structure.

@@ -8,8 +8,8 @@
 #include <limits>
 #include <vector>
 
-#include "coupling_generated.h"
 #include "cosim/coupling/wire_codec.hpp"
+#include "coupling_generated.h"
 #include "mock_partner.hpp"
 
 namespace cosim::coupling {
@@ -164,7 +164,8 @@ TEST(Codec, WrongArrayLengthsAreNamed) {
   WorkpieceToTool loads = mock::prescribed_loads(0, 8, 1e-6);
   expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.conductance_aa.length", {9, 9});
   loads.friction_heat_b.pop_back();
-  expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.friction_heat_b.length", {8, 8});
+  expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.friction_heat_b.length",
+                 {8, 8});
   expect_refused(copy_of(encoder.tool_to_workpiece({0, {300, 300}, 0, 0})),
                  "result.boundary_temperature.length", {3, 3});
 }
@@ -177,7 +178,8 @@ TEST(Codec, NonFiniteValuesAreNamedWithTheirIndex) {
     expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.conductance_ab[6]", {8, 8});
     loads = mock::prescribed_loads(0, 8, 1e-6);
     loads.heat_out_of_workpiece = bad;
-    expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.heat_out_of_workpiece", {8, 8});
+    expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.heat_out_of_workpiece",
+                   {8, 8});
     expect_refused(copy_of(encoder.tool_to_workpiece({0, {300, bad, 300}, 0, 0})),
                    "result.boundary_temperature[1]", {3, 3});
   }

@@ -44,9 +44,18 @@ class Processes : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  std::vector<std::string> common(const std::string& endpoint, const char* connect_deadline = "3") const {
-    return {"--endpoint", endpoint, "--connect-deadline", connect_deadline, "--receive-deadline", "1",
-            "--heartbeat-timeout", "1", "--nodes", "2000"};
+  std::vector<std::string> common(const std::string& endpoint,
+                                  const char* connect_deadline = "3") const {
+    return {"--endpoint",
+            endpoint,
+            "--connect-deadline",
+            connect_deadline,
+            "--receive-deadline",
+            "1",
+            "--heartbeat-timeout",
+            "1",
+            "--nodes",
+            "2000"};
   }
   std::unique_ptr<ChildProcess> start(const char* program, std::vector<std::string> arguments,
                                       const std::vector<std::string>& extra, const char* log) {
@@ -71,7 +80,8 @@ class Processes : public ::testing::Test {
   }
   static void expect_said(const ChildProcess& child, const std::string& text, const char* who) {
     EXPECT_NE(child.output().find(text), std::string::npos)
-        << who << " should say \"" << text << "\", said:\n" << child.output();
+        << who << " should say \"" << text << "\", said:\n"
+        << child.output();
   }
 
   fs::path dir_;
@@ -101,12 +111,16 @@ void expect_windows_file(const fs::path& file, std::size_t windows) {
   while (std::getline(in, line)) {
     std::uint64_t k = 0;
     double start = 0, heat = 0, energy = 0, temperature = 0;
-    ASSERT_EQ(std::sscanf(line.c_str(), "%lu,%lf,%lf,%lf,%lf", &k, &start, &heat, &energy, &temperature), 5);
+    ASSERT_EQ(
+        std::sscanf(line.c_str(), "%lu,%lf,%lf,%lf,%lf", &k, &start, &heat, &energy, &temperature),
+        5);
     EXPECT_EQ(k, rows);
     const WorkpieceToTool loads = mock::prescribed_loads(k, 2000, 1e-5);
     double friction = 0;
-    for (std::size_t s = 0; s < 2000; ++s) friction += loads.friction_heat_a[s] + loads.friction_heat_b[s];
-    const double wanted = loads.heat_out_of_workpiece + loads.friction_heat_to_tool + loads.length * friction;
+    for (std::size_t s = 0; s < 2000; ++s)
+      friction += loads.friction_heat_a[s] + loads.friction_heat_b[s];
+    const double wanted =
+        loads.heat_out_of_workpiece + loads.friction_heat_to_tool + loads.length * friction;
     EXPECT_NEAR(heat, wanted, 1e-12 * wanted) << "window " << k;
     EXPECT_NEAR(start, static_cast<double>(k) * 1e-5, 1e-20);
     ++rows;
@@ -118,10 +132,12 @@ void expect_windows_file(const fs::path& file, std::size_t windows) {
 
 TEST_F(Processes, HappyPathOverIpcChecksEveryValue) {
   auto tool = fem();
-  auto workpiece = sph({"--windows", "300", "--checkpoint-every", "100", "--out", (dir_ / "out").string()});
+  auto workpiece =
+      sph({"--windows", "300", "--checkpoint-every", "100", "--out", (dir_ / "out").string()});
   expect_ends(*workpiece, milliseconds(20000), 0, "mock_sph");
   expect_ends(*tool, milliseconds(3000), 0, "mock_fem");
-  expect_said(*workpiece, "300 windows of 2000 boundary nodes exchanged, every value checked", "mock_sph");
+  expect_said(*workpiece, "300 windows of 2000 boundary nodes exchanged, every value checked",
+              "mock_sph");
   expect_said(*tool, "checkpoint before window 200", "mock_fem");
   expect_said(*tool, "finished after 300 windows", "mock_fem");
   expect_windows_file(dir_ / "out" / "windows.csv", 300);
@@ -148,10 +164,10 @@ TEST_F(Processes, HappyPathOverTcpWithCurveAndAStrangerRefused) {
                     {"--curve-secret-key", key("fem.key"), "--curve-partner-key", key("sph.pub")},
                     "fem.log");
   // A client with keys the tool does not know is refused, and the tool keeps waiting.
-  auto stranger = start(mock_sph, common(endpoint),
-                        {"--curve-secret-key", key("stranger.key"), "--curve-partner-key",
-                         key("fem.pub")},
-                        "stranger.log");
+  auto stranger =
+      start(mock_sph, common(endpoint),
+            {"--curve-secret-key", key("stranger.key"), "--curve-partner-key", key("fem.pub")},
+            "stranger.log");
   expect_ends(*stranger, milliseconds(5000), 3, "stranger");
   expect_said(*stranger, "refused the connection", "stranger");
   auto workpiece = start(mock_sph, common(endpoint),
@@ -208,7 +224,8 @@ TEST_F(Processes, PartnerStopsAnswering) {
   auto tool = fem({"--misbehave", "silence", "--at", "5"});
   auto workpiece = sph({"--windows", "50"});
   expect_ends(*workpiece, milliseconds(4000), 3, "mock_sph");
-  expect_said(*workpiece, "waited 1.000 s (the deadline) for the tool's result for window 5", "mock_sph");
+  expect_said(*workpiece, "waited 1.000 s (the deadline) for the tool's result for window 5",
+              "mock_sph");
   expect_said(*workpiece, "stopped answering", "mock_sph");
   expect_ends(*tool, milliseconds(3000), 3, "mock_fem");  // told by the abort
   expect_said(*tool, "gave up", "mock_fem");
@@ -235,7 +252,8 @@ TEST_F(Processes, SlowReplyBeyondTheDeadlineIsATimeout) {
 // exits 3, has written its windows so far, and no socket file is left.
 TEST_F(Processes, ToolKilledMidRun) {
   auto tool = fem();
-  auto workpiece = sph({"--windows", "100000", "--step-delay", "0.002", "--out", (dir_ / "out").string()});
+  auto workpiece =
+      sph({"--windows", "100000", "--step-delay", "0.002", "--out", (dir_ / "out").string()});
   std::this_thread::sleep_for(milliseconds(500));
   ASSERT_TRUE(workpiece->running());
   tool->kill_hard();
@@ -285,8 +303,8 @@ TEST_P(MalformedMessages, AreRefusedWithExitCode3) {
   const char* good_name = c.tool_misbehaves ? "mock_sph" : "mock_fem";
   expect_ends(good, milliseconds(3000), 3, good_name);
   expect_said(good, c.expected_text, good_name);
-  expect_ends(bad_side, milliseconds(3000), c.misbehaviour == std::string("die") ? 128 + SIGKILL : 3,
-              "the misbehaving mock");
+  expect_ends(bad_side, milliseconds(3000),
+              c.misbehaviour == std::string("die") ? 128 + SIGKILL : 3, "the misbehaving mock");
   expect_no_socket_file();
 }
 
@@ -311,8 +329,9 @@ const Malformed malformed_cases[] = {
 
 INSTANTIATE_TEST_SUITE_P(Protocol, MalformedMessages, ::testing::ValuesIn(malformed_cases),
                          [](const auto& info) {
-                           std::string name = std::string(info.param.misbehaviour) +
-                                              (info.param.tool_misbehaves ? "_from_tool" : "_from_workpiece");
+                           std::string name =
+                               std::string(info.param.misbehaviour) +
+                               (info.param.tool_misbehaves ? "_from_tool" : "_from_workpiece");
                            for (char& c : name)
                              if (c == '-') c = '_';
                            return name;

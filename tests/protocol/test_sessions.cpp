@@ -33,16 +33,16 @@ std::string unique_ipc(const char* name) {
 }
 
 TEST(ChannelSecurity, LoopbackAndIpcAreAllowed) {
-  for (const char* endpoint : {"ipc:///tmp/x.sock", "tcp://127.0.0.1:5555", "tcp://localhost:80",
-                               "tcp://[::1]:5555"})
+  for (const char* endpoint :
+       {"ipc:///tmp/x.sock", "tcp://127.0.0.1:5555", "tcp://localhost:80", "tcp://[::1]:5555"})
     for (const auto role : {ChannelRole::bind, ChannelRole::connect})
       EXPECT_NO_THROW(check_endpoint_security(options_for(endpoint, role))) << endpoint;
 }
 
 TEST(ChannelSecurity, MalformedEndpointsAreBadInput) {
-  for (const char* endpoint : {"", "ipc://relative.sock", "tcp://127.0.0.1", "tcp://127.0.0.1:0",
-                               "tcp://127.0.0.1:99999", "tcp://:5555", "inproc://x",
-                               "udp://127.0.0.1:5"}) {
+  for (const char* endpoint :
+       {"", "ipc://relative.sock", "tcp://127.0.0.1", "tcp://127.0.0.1:0", "tcp://127.0.0.1:99999",
+        "tcp://:5555", "inproc://x", "udp://127.0.0.1:5"}) {
     try {
       check_endpoint_security(options_for(endpoint, ChannelRole::bind));
       ADD_FAILURE() << "accepted " << endpoint;
@@ -100,8 +100,8 @@ TEST(ChannelOptionsFromScene, ReadsEveryKeyWithUnits) {
 }
 
 TEST(ChannelOptionsFromScene, RefusesWildcardWithFileAndLine) {
-  const Scene scene = Scene::from_string(
-      "[coupling.channel]\nendpoint = \"tcp://0.0.0.0:6000\"\n", "open.toml");
+  const Scene scene =
+      Scene::from_string("[coupling.channel]\nendpoint = \"tcp://0.0.0.0:6000\"\n", "open.toml");
   try {
     channel_options_from_scene(scene.root().section("coupling").section("channel"),
                                ChannelRole::bind);
@@ -115,7 +115,11 @@ TEST(ChannelOptionsFromScene, RefusesWildcardWithFileAndLine) {
 
 TEST(ChannelCurve, BadKeyFileIsBadInput) {
   const std::string file = "/tmp/cosim-test-" + std::to_string(::getpid()) + "-bad.key";
-  { std::FILE* f = std::fopen(file.c_str(), "w"); std::fputs("not a key\n", f); std::fclose(f); }
+  {
+    std::FILE* f = std::fopen(file.c_str(), "w");
+    std::fputs("not a key\n", f);
+    std::fclose(f);
+  }
   auto options = options_for(unique_ipc("badkey"), ChannelRole::bind);
   options.curve = CurveKeys{file, file};
   EXPECT_THROW(Channel channel(options), InputError);

@@ -10,7 +10,8 @@
 //     auto event = tool.receive_window();         wp.send_window(loads_k);
 //     if (event.kind == finish) break;            auto temperatures = wp.receive_window_result();
 //     if (event.kind == checkpoint) {...          }
-//        tool.confirm_checkpoint(); continue; }  wp.request_checkpoint(); // optional, between windows
+//        tool.confirm_checkpoint(); continue; }  wp.request_checkpoint(); // optional, between
+//        windows
 //     ... advance the tool by event.window ...   wp.finish();
 //     tool.send_window_result(result);
 //   }
@@ -42,8 +43,8 @@ struct SolverIdentity {
   std::string solver_name;     // "fem_solver", "mock_fem", ...
   std::string solver_version;  // free text, e.g. "0.1.0"
   SolverRole role = SolverRole::tool;
-  std::uint64_t scene_hash = 0;   // cosim::Scene::canonical_hash()
-  std::string units = "SI";       // must be "SI" on both sides
+  std::uint64_t scene_hash = 0;           // cosim::Scene::canonical_hash()
+  std::string units = "SI";               // must be "SI" on both sides
   std::vector<std::string> capabilities;  // informative, e.g. "serial-explicit", "checkpoint"
 };
 

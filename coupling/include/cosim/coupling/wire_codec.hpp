@@ -13,7 +13,13 @@
 
 namespace cosim::coupling {
 
-enum class MessageKind { hello, interface_definition, workpiece_to_tool, tool_to_workpiece, control };
+enum class MessageKind {
+  hello,
+  interface_definition,
+  workpiece_to_tool,
+  tool_to_workpiece,
+  control
+};
 const char* to_string(MessageKind kind) noexcept;
 
 // One decoded message; only the member named by `kind` is filled.
