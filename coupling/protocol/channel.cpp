@@ -196,6 +196,12 @@ struct Channel::State {
 
   ~State() {
     if (message_open) zmq_msg_close(&message);
+    // Stop the monitor and read its last events before closing: libzmq 4.3.4 leaks event
+    // messages still queued towards a monitor socket that is closed first.
+    if (socket != nullptr && monitor != nullptr) {
+      zmq_socket_monitor(socket, nullptr, 0);
+      drain_monitor();
+    }
     if (monitor != nullptr) zmq_close(monitor);
     if (socket != nullptr) zmq_close(socket);
     zap_stop = true;
