@@ -10,6 +10,7 @@
 #endif
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <unordered_set>
 #include <vector>
@@ -48,36 +49,34 @@ void copy_vector(const flatbuffers::Vector<T>* source, const char* field, std::s
   if (!out.empty()) std::memcpy(out.data(), source->data(), out.size() * sizeof(T));
 }
 
-// True when every value is finite, in one branch-free pass; with `copy`, the values are also
-// stored to `target` in the same pass. x - x is 0 for a finite x and NaN for inf or NaN. (SSE2:
-// GCC does not vectorise the scalar form on baseline x86-64; it runs 2 to 3 times slower.)
-template <bool copy>
-bool scan_finite(const double* source, std::size_t n, double* target) {
+// True when every value is finite (and, with `positive`, > 0), in one branch-free pass; with a
+// `target`, the values are also stored there in the same pass. x - x is 0 for a finite x and NaN
+// for inf or NaN. (SSE2: GCC does not vectorise the scalar form on baseline x86-64, which runs
+// 2 to 3 times slower.)
+bool scan_values(const double* source, std::size_t n, double* target, bool positive) {
   std::size_t i = 0;
-  bool finite = true;
+  bool good = true;
 #if defined(__SSE2__)
-  __m128d bad_even = _mm_setzero_pd(), bad_odd = _mm_setzero_pd();
+  const __m128d zero = _mm_setzero_pd();
+  const __m128d floor = positive ? zero : _mm_set1_pd(-std::numeric_limits<double>::infinity());
+  __m128d bad_even = zero, bad_odd = zero;
   for (; i + 4 <= n; i += 4) {
     const __m128d a = _mm_loadu_pd(source + i), b = _mm_loadu_pd(source + i + 2);
-    if constexpr (copy) {
+    if (target != nullptr) {
       _mm_storeu_pd(target + i, a);
       _mm_storeu_pd(target + i + 2, b);
     }
     const __m128d da = _mm_sub_pd(a, a), db = _mm_sub_pd(b, b);
-    bad_even = _mm_or_pd(bad_even, _mm_cmpunord_pd(da, da));
-    bad_odd = _mm_or_pd(bad_odd, _mm_cmpunord_pd(db, db));
+    bad_even = _mm_or_pd(bad_even, _mm_or_pd(_mm_cmpunord_pd(da, da), _mm_cmpngt_pd(a, floor)));
+    bad_odd = _mm_or_pd(bad_odd, _mm_or_pd(_mm_cmpunord_pd(db, db), _mm_cmpngt_pd(b, floor)));
   }
-  finite = _mm_movemask_pd(_mm_or_pd(bad_even, bad_odd)) == 0;
+  good = _mm_movemask_pd(_mm_or_pd(bad_even, bad_odd)) == 0;
 #endif
   for (; i < n; ++i) {
-    if constexpr (copy) target[i] = source[i];
-    finite &= std::isfinite(source[i]);
+    if (target != nullptr) target[i] = source[i];
+    good &= std::isfinite(source[i]) && (!positive || source[i] > 0);
   }
-  return finite;
-}
-
-bool all_finite(const double* values, std::size_t n) {
-  return scan_finite<false>(values, n, nullptr);
+  return good;
 }
 
 // Names the first value that breaks the rule (called only once a check has failed).
@@ -90,14 +89,8 @@ bool all_finite(const double* values, std::size_t n) {
   throw ProtocolError(field, "finite values", "a non-finite value");
 }
 
-bool all_positive(const std::vector<double>& values) {
-  bool ok = true;
-  for (const double value : values) ok &= value > 0;
-  return ok;
-}
-
 void check_finite(const char* field, const std::vector<double>& values, bool positive = false) {
-  if (!all_finite(values.data(), values.size()) || (positive && !all_positive(values)))
+  if (!scan_values(values.data(), values.size(), nullptr, positive))
     refuse_value(field, values, positive);
 }
 
@@ -111,8 +104,7 @@ void copy_finite(const flatbuffers::Vector<double>* source, const char* field, s
   out.resize(source->size());
   // The buffer is 8-byte aligned (decode_message's precondition), so are its double vectors.
   const auto* values = reinterpret_cast<const double*>(source->data());
-  if (!scan_finite<true>(values, out.size(), out.data()) || (positive && !all_positive(out)))
-    refuse_value(field, out, positive);
+  if (!scan_values(values, out.size(), out.data(), positive)) refuse_value(field, out, positive);
 }
 
 void require_length(const char* field, std::size_t expected, std::size_t received) {
