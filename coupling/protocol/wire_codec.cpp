@@ -73,8 +73,10 @@ bool scan_values(const double* source, std::size_t n, double* target, bool posit
   good = _mm_movemask_pd(_mm_or_pd(bad_even, bad_odd)) == 0;
 #endif
   for (; i < n; ++i) {
-    if (target != nullptr) target[i] = source[i];
-    good &= std::isfinite(source[i]) && (!positive || source[i] > 0);
+    double value;
+    std::memcpy(&value, source + i, sizeof value);  // `source` may be misaligned
+    if (target != nullptr) target[i] = value;
+    good &= std::isfinite(value) && (!positive || value > 0);
   }
   return good;
 }
@@ -101,8 +103,12 @@ void copy_finite(const flatbuffers::Vector<double>* source, const char* field, s
   if (expected != 0 && source->size() != expected)
     throw ProtocolError(std::string(field) + ".length", std::to_string(expected),
                         std::to_string(source->size()));
+  // A FlatBuffers builder aligns a vector to its element size; the Verifier checks only 4 bytes
+  // (found by the fuzzer). A misaligned vector of doubles is malformed.
+  if (source->size() != 0 &&
+      reinterpret_cast<std::uintptr_t>(source->data()) % alignof(double) != 0)
+    throw ProtocolError(field, "a vector of 8-byte aligned doubles", "a misaligned vector");
   out.resize(source->size());
-  // The buffer is 8-byte aligned (decode_message's precondition), so are its double vectors.
   const auto* values = reinterpret_cast<const double*>(source->data());
   if (!scan_values(values, out.size(), out.data(), positive)) refuse_value(field, out, positive);
 }

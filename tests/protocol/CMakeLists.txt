@@ -7,7 +7,8 @@ add_dependencies(protocol_tests mock_fem mock_sph coupling_keygen)
 target_compile_definitions(protocol_tests PRIVATE
   COSIM_MOCK_FEM="$<TARGET_FILE:mock_fem>"
   COSIM_MOCK_SPH="$<TARGET_FILE:mock_sph>"
-  COSIM_KEYGEN="$<TARGET_FILE:coupling_keygen>")
+  COSIM_KEYGEN="$<TARGET_FILE:coupling_keygen>"
+  COSIM_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz_regressions")
 
 # The libFuzzer harness of the decoder, compiled by clang++ whatever the project's compiler (the
 # sources it needs are plain C++ with no other dependency), run for 30 s by ctest.
@@ -33,6 +34,7 @@ if(COSIM_CLANGXX AND NOT COSIM_SANITIZE)
   set(COSIM_FUZZ_SECONDS 30 CACHE STRING "Seconds the protocol decoder is fuzzed in ctest")
   add_test(NAME protocol_fuzz_decoder
     COMMAND ${fuzzer} -max_total_time=${COSIM_FUZZ_SECONDS} -rss_limit_mb=2048 -print_final_stats=1
-            -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/fuzz_crash- ${corpus})
+            -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/fuzz_crash- ${corpus}
+            ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_regressions)
   set_tests_properties(protocol_fuzz_decoder PROPERTIES LABELS "protocol;fuzz" TIMEOUT 180)
 endif()

@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <vector>
 
@@ -262,6 +264,28 @@ TEST(Codec, MisalignedInputIsCopiedNotRead) {
   EXPECT_THROW(decode_message(odd, {3, 3}, out), ProtocolError);  // refuses to read misaligned
   decode_unaligned(odd, {3, 3}, out);
   EXPECT_EQ(out.tool_to_workpiece.boundary_temperature, (std::vector<double>{300, 301, 302}));
+}
+
+}  // namespace
+}  // namespace cosim::coupling
+
+namespace cosim::coupling {
+namespace {
+
+// Inputs the fuzzer found that once broke the decoder (tests/protocol/fuzz_regressions/): each
+// must now be refused, under ASan/UBSan too.
+TEST(Codec, FuzzerFindingsAreRefused) {
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(COSIM_FUZZ_REGRESSIONS)) {
+    std::ifstream in(entry.path(), std::ios::binary);
+    const std::vector<char> raw((std::istreambuf_iterator<char>(in)), {});
+    std::vector<std::byte> bytes(raw.size());
+    std::memcpy(bytes.data(), raw.data(), raw.size());
+    for (const InterfaceSize size : {InterfaceSize{0, 0}, InterfaceSize{5, 5}})
+      EXPECT_THROW(decode(bytes, size), ProtocolError) << entry.path();
+    ++files;
+  }
+  EXPECT_GE(files, 2);
 }
 
 }  // namespace
