@@ -68,6 +68,7 @@ class ChildProcess {
     return true;
   }
   void kill_hard() { ::kill(pid_, SIGKILL); }
+  void stop() { ::kill(pid_, SIGSTOP); }
   int exit_code() const { return exit_code_; }
   // Seconds from start to exit.
   double lifetime() const { return std::chrono::duration<double>(ended_ - started_).count(); }

@@ -44,14 +44,14 @@ class Processes : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  std::vector<std::string> common(const std::string& endpoint,
-                                  const char* connect_deadline = "3") const {
+  std::vector<std::string> common(const std::string& endpoint, const char* connect_deadline = "3",
+                                  const char* receive_deadline = "1") const {
     return {"--endpoint",
             endpoint,
             "--connect-deadline",
             connect_deadline,
             "--receive-deadline",
-            "1",
+            receive_deadline,
             "--heartbeat-timeout",
             "1",
             "--nodes",
@@ -277,6 +277,25 @@ TEST_F(Processes, WorkpieceKilledMidRun) {
   expect_ends(*tool, milliseconds(2000), 3, "mock_fem");
   EXPECT_LT(std::chrono::duration<double>(tool->ended() - killed).count(), 1.0);
   expect_said(*tool, "the connection to the partner was lost", "mock_fem");
+  expect_no_socket_file();
+}
+
+// A frozen partner (SIGSTOP: its ZeroMQ thread stops too) is found by the ZeroMQ heartbeats
+// (1 s here) long before the receive deadline (10 s here).
+TEST_F(Processes, FrozenPartnerIsFoundByHeartbeats) {
+  auto tool = start(mock_fem, common(ipc_, "3", "10"), {}, "fem.log");
+  auto workpiece = sph({"--windows", "100000", "--step-delay", "0.002"});
+  std::this_thread::sleep_for(milliseconds(400));
+  ASSERT_TRUE(workpiece->running());
+  workpiece->stop();
+  const auto frozen = std::chrono::steady_clock::now();
+  expect_ends(*tool, milliseconds(5000), 3, "mock_fem");
+  const double seconds = std::chrono::duration<double>(tool->ended() - frozen).count();
+  EXPECT_GT(seconds, 0.5);
+  EXPECT_LT(seconds, 4.0);
+  expect_said(*tool, "stopped answering ZeroMQ heartbeats", "mock_fem");
+  workpiece->kill_hard();
+  expect_ends(*workpiece, milliseconds(2000), 128 + SIGKILL, "mock_sph");
   expect_no_socket_file();
 }
 
