@@ -2,6 +2,7 @@
 // docs/protocol.md), and the rule that a breach is answered with an abort and a typed error.
 #include "cosim/coupling/session.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
