@@ -20,9 +20,8 @@ cosim_add_benchmark(NAME fem_bench SOURCES fem_bench.cpp
 
 # Coupling protocol: round trip of a 2,000-node window over ipc and tcp, and the codec's cost.
 if(TARGET cosim_protocol)
-  add_executable(bench_protocol bench_protocol.cpp)
-  cosim_target_defaults(bench_protocol)
-  target_link_libraries(bench_protocol PRIVATE cosim_protocol cosim_mock_partners cosim_zmq)
+  cosim_add_benchmark(NAME bench_protocol SOURCES bench_protocol.cpp
+                      LIBRARIES cosim_protocol cosim_mock_partners cosim_zmq)
 endif()
 
 # The contact kernels (broad + narrow phase, mechanics, thermal accumulation): docs/contact.md.

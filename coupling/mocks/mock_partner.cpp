@@ -141,7 +141,8 @@ int misbehave_at_window(Session& session, const MockOptions& options, const Solv
 
 // The handshake of either mock, or its wrong-role misbehaviour (then the exit code).
 template <typename Session>
-std::optional<int> greet(Session& session, const SolverIdentity& self, const MockOptions& options) {
+std::optional<int> greet(Session& session, const SolverIdentity& self, const MockOptions& options,
+                         SolverIdentity* partner_out = nullptr) {
   if (options.misbehave == Misbehaviour::wrong_role) {
     SolverIdentity claimed = self;
     claimed.role = self.role == SolverRole::tool ? SolverRole::workpiece : SolverRole::tool;
@@ -153,6 +154,7 @@ std::optional<int> greet(Session& session, const SolverIdentity& self, const Moc
   const SolverIdentity partner = session.handshake();
   spdlog::info("partner {} {} (protocol {}.{})", partner.solver_name, partner.solver_version,
                partner.major, partner.minor);
+  if (partner_out != nullptr) *partner_out = partner;
   return std::nullopt;
 }
 
@@ -301,10 +303,15 @@ int run_mock_tool(const MockOptions& options) {
 int run_mock_workpiece(const MockOptions& options) {
   const SolverIdentity self = identity(options, "mock_sph", SolverRole::workpiece);
   WorkpieceSession session(options.channel, self);
-  if (const auto code = greet(session, self, options)) return *code;
+  SolverIdentity partner;
+  if (const auto code = greet(session, self, options, &partner)) return *code;
   const InterfaceDefinition boundary = session.receive_interface();
-  // Every value of the interface must be what the mock tool serves.
-  const InterfaceDefinition expected = ring_interface(options.nodes);
+  // Against mock_fem every value is known: the ring it serves and its answer formula. Against
+  // another tool (fem_solver) only the protocol's own checks apply.
+  const bool check_values = partner.solver_name == "mock_fem";
+  if (!check_values)
+    spdlog::info("the partner is not mock_fem: the replies are not checked against the formula");
+  const InterfaceDefinition expected = check_values ? ring_interface(options.nodes) : boundary;
   expect_same_array("interface.node_ids", 0, expected.node_ids, boundary.node_ids);
   expect_same_array("interface.node_x", 0, expected.node_x, boundary.node_x);
   expect_same_array("interface.node_y", 0, expected.node_y, boundary.node_y);
@@ -347,7 +354,7 @@ int run_mock_workpiece(const MockOptions& options) {
     }
     session.send_window(loads);
     const ToolToWorkpiece result = session.receive_window_result();
-    const ToolToWorkpiece wanted = tool_answer(loads, expected);
+    const ToolToWorkpiece wanted = check_values ? tool_answer(loads, expected) : result;
     expect_same("result.window_index", k, 0, wanted.window_index, result.window_index);
     expect_same_array("result.boundary_temperature", k, wanted.boundary_temperature,
                       result.boundary_temperature);
@@ -361,8 +368,8 @@ int run_mock_workpiece(const MockOptions& options) {
           << std::endl;
   }
   session.finish();
-  spdlog::info("{} windows of {} boundary nodes exchanged, every value checked", options.windows,
-               boundary.node_count());
+  spdlog::info("{} windows of {} boundary nodes exchanged{}", options.windows,
+               boundary.node_count(), check_values ? ", every value checked" : "");
   return 0;
 }
 
@@ -385,6 +392,8 @@ void add_command_line(CLI::App& app, MockOptions& o, ChannelCommandLine& c) {
   app.add_option("--curve-secret-key", c.curve_secret_key_file, "CURVE: our secret key file");
   app.add_option("--curve-partner-key", c.curve_partner_public_key_file,
                  "CURVE: the partner's public key file");
+  app.add_option("--set", c.overrides, "KEY=VALUE scene override (as the solvers take it)");
+  app.add_option("--backend", c.backend, "accepted for the launcher; the mocks compute nothing");
   app.add_option("--scene-hash", o.scene_hash, "scene hash to claim when no --scene is given");
   app.add_option("--nodes", o.nodes, "boundary nodes of the ring interface")
       ->check(CLI::Range(3, 10000000));
@@ -410,7 +419,8 @@ void finish_command_line(MockOptions& o, const ChannelCommandLine& c, ChannelRol
                            : c.connect ? ChannelRole::connect
                                        : default_role;
   if (!c.scene_file.empty()) {
-    const Scene scene = Scene::from_file(c.scene_file);
+    Scene scene = Scene::from_file(c.scene_file);
+    for (const auto& assignment : c.overrides) scene.apply_override(assignment);
     o.scene_hash = scene.canonical_hash();
     if (const auto coupling = scene.root().optional_section("coupling")) {
       if (const auto channel = coupling->optional_section("channel"))

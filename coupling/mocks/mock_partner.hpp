@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "cosim/coupling/channel.hpp"
 #include "cosim/coupling/interface_data.hpp"
@@ -51,7 +52,8 @@ struct MockOptions {
 
 // What the command line says about the channel; it overrides the scene's [coupling.channel].
 struct ChannelCommandLine {
-  std::string endpoint, scene_file, curve_secret_key_file, curve_partner_public_key_file;
+  std::string endpoint, scene_file, curve_secret_key_file, curve_partner_public_key_file, backend;
+  std::vector<std::string> overrides;  // --set KEY=VALUE, applied to the scene before hashing
   bool bind = false, connect = false;
   double connect_deadline = 0, receive_deadline = 0, heartbeat_interval = 0,
          heartbeat_timeout = 0;  // [s]; 0: not given

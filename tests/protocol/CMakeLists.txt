@@ -8,7 +8,7 @@ target_compile_definitions(protocol_tests PRIVATE
   COSIM_MOCK_FEM="$<TARGET_FILE:mock_fem>"
   COSIM_MOCK_SPH="$<TARGET_FILE:mock_sph>"
   COSIM_KEYGEN="$<TARGET_FILE:coupling_keygen>"
-  COSIM_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz_regressions")
+  COSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The libFuzzer harness of the decoder, compiled by clang++ whatever the project's compiler (the
 # sources it needs are plain C++ with no other dependency), run for 30 s by ctest.

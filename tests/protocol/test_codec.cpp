@@ -13,6 +13,7 @@
 #include "cosim/coupling/wire_codec.hpp"
 #include "coupling_generated.h"
 #include "mock_partner.hpp"
+#include "test_paths.hpp"
 
 namespace cosim::coupling {
 namespace {
@@ -276,7 +277,9 @@ namespace {
 // must now be refused, under ASan/UBSan too.
 TEST(Codec, FuzzerFindingsAreRefused) {
   int files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(COSIM_FUZZ_REGRESSIONS)) {
+  const std::string folder =
+      cosim::testing::source_dir(COSIM_SOURCE_DIR) + "/tests/protocol/fuzz_regressions";
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
     std::ifstream in(entry.path(), std::ios::binary);
     const std::vector<char> raw((std::istreambuf_iterator<char>(in)), {});
     std::vector<std::byte> bytes(raw.size());

@@ -16,6 +16,7 @@
 #include "child_process.hpp"
 #include "cosim/coupling/interface_data.hpp"
 #include "mock_partner.hpp"
+#include "test_paths.hpp"
 
 namespace cosim::coupling {
 namespace {
@@ -24,9 +25,13 @@ using std::chrono::milliseconds;
 using testing::ChildProcess;
 namespace fs = std::filesystem;
 
-constexpr const char* mock_fem = COSIM_MOCK_FEM;
-constexpr const char* mock_sph = COSIM_MOCK_SPH;
-constexpr const char* keygen = COSIM_KEYGEN;
+// Beside the test binary when there (a device bundle), else where the build put them.
+const std::string mock_fem_path = testing::sibling_executable(COSIM_MOCK_FEM);
+const std::string mock_sph_path = testing::sibling_executable(COSIM_MOCK_SPH);
+const std::string keygen_path = testing::sibling_executable(COSIM_KEYGEN);
+const char* const mock_fem = mock_fem_path.c_str();
+const char* const mock_sph = mock_sph_path.c_str();
+const char* const keygen = keygen_path.c_str();
 
 // A scratch folder per test, removed at the end.
 class Processes : public ::testing::Test {
