@@ -96,14 +96,15 @@ void send_spoiled(Channel& channel, std::span<const std::byte> bytes, Misbehavio
   channel.send(copy);
 }
 
-// The misbehaviours that act on one window's message, by either mock. `send_bad` sends the
-// window's message with its content spoiled (wrong length, NaN, skipped index). Returns the
-// exit code when the mock must stop, or -1 to go on normally.
-template <typename Session, typename Message, typename Spoil>
+// The misbehaviours that act on one window's message, by either mock: a wrong length cuts
+// `short_array` by one, a NaN goes into `nan_array`, a skipped window adds one to the index.
+// Returns the exit code when the mock must stop, or -1 to go on normally.
+template <typename Session, typename Message>
 int misbehave_at_window(Session& session, const MockOptions& options, const SolverIdentity& self,
                         Message message,
                         std::span<const std::byte> (Encoder::*encode)(const Message&),
-                        Spoil&& spoil_content) {
+                        std::vector<double> Message::*short_array,
+                        std::vector<double> Message::*nan_array) {
   Encoder encoder;
   Channel& channel = session.channel();
   switch (options.misbehave) {
@@ -124,9 +125,16 @@ int misbehave_at_window(Session& session, const MockOptions& options, const Solv
       send_spoiled(channel, (encoder.*encode)(message), options.misbehave);
       break;
     case Misbehaviour::wrong_length:
+      (message.*short_array).pop_back();
+      channel.send((encoder.*encode)(message));
+      break;
     case Misbehaviour::nan:
+      (message.*nan_array)[options.at % (message.*nan_array).size()] =
+          std::numeric_limits<double>::quiet_NaN();
+      channel.send((encoder.*encode)(message));
+      break;
     case Misbehaviour::skip_window:
-      spoil_content(message, options.misbehave);
+      message.window_index += 1;
       channel.send((encoder.*encode)(message));
       break;
     case Misbehaviour::wrong_kind:
@@ -285,13 +293,7 @@ int run_mock_tool(const MockOptions& options) {
     if (event.window_index == options.at) {
       const int code = misbehave_at_window(
           session, options, self, answer, &Encoder::tool_to_workpiece,
-          [&](ToolToWorkpiece& result, Misbehaviour how) {
-            if (how == Misbehaviour::wrong_length) result.boundary_temperature.pop_back();
-            if (how == Misbehaviour::nan)
-              result.boundary_temperature[options.at % result.boundary_temperature.size()] =
-                  std::numeric_limits<double>::quiet_NaN();
-            if (how == Misbehaviour::skip_window) result.window_index += 1;
-          });
+          &ToolToWorkpiece::boundary_temperature, &ToolToWorkpiece::boundary_temperature);
       if (code >= 0) return code;
     }
     session.send_window_result(answer);
@@ -343,13 +345,7 @@ int run_mock_workpiece(const MockOptions& options) {
     if (k == options.at) {
       const int code = misbehave_at_window(
           session, options, self, loads, &Encoder::workpiece_to_tool,
-          [&](WorkpieceToTool& spoiled, Misbehaviour how) {
-            if (how == Misbehaviour::wrong_length) spoiled.conductance_bb.pop_back();
-            if (how == Misbehaviour::nan)
-              spoiled.weighted_temperature_a[options.at % spoiled.weighted_temperature_a.size()] =
-                  std::numeric_limits<double>::quiet_NaN();
-            if (how == Misbehaviour::skip_window) spoiled.window_index += 1;
-          });
+          &WorkpieceToTool::conductance_bb, &WorkpieceToTool::weighted_temperature_a);
       if (code >= 0) return code;
     }
     session.send_window(loads);
