@@ -5,12 +5,15 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <vector>
 
-#include "coupling_generated.h"
 #include "cosim/coupling/wire_codec.hpp"
+#include "coupling_generated.h"
 #include "mock_partner.hpp"
+#include "test_paths.hpp"
 
 namespace cosim::coupling {
 namespace {
@@ -164,7 +167,8 @@ TEST(Codec, WrongArrayLengthsAreNamed) {
   WorkpieceToTool loads = mock::prescribed_loads(0, 8, 1e-6);
   expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.conductance_aa.length", {9, 9});
   loads.friction_heat_b.pop_back();
-  expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.friction_heat_b.length", {8, 8});
+  expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.friction_heat_b.length",
+                 {8, 8});
   expect_refused(copy_of(encoder.tool_to_workpiece({0, {300, 300}, 0, 0})),
                  "result.boundary_temperature.length", {3, 3});
 }
@@ -177,7 +181,8 @@ TEST(Codec, NonFiniteValuesAreNamedWithTheirIndex) {
     expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.conductance_ab[6]", {8, 8});
     loads = mock::prescribed_loads(0, 8, 1e-6);
     loads.heat_out_of_workpiece = bad;
-    expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.heat_out_of_workpiece", {8, 8});
+    expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.heat_out_of_workpiece",
+                   {8, 8});
     expect_refused(copy_of(encoder.tool_to_workpiece({0, {300, bad, 300}, 0, 0})),
                    "result.boundary_temperature[1]", {3, 3});
   }
@@ -260,6 +265,30 @@ TEST(Codec, MisalignedInputIsCopiedNotRead) {
   EXPECT_THROW(decode_message(odd, {3, 3}, out), ProtocolError);  // refuses to read misaligned
   decode_unaligned(odd, {3, 3}, out);
   EXPECT_EQ(out.tool_to_workpiece.boundary_temperature, (std::vector<double>{300, 301, 302}));
+}
+
+}  // namespace
+}  // namespace cosim::coupling
+
+namespace cosim::coupling {
+namespace {
+
+// Inputs the fuzzer found that once broke the decoder (tests/protocol/fuzz_regressions/): each
+// must now be refused, under ASan/UBSan too.
+TEST(Codec, FuzzerFindingsAreRefused) {
+  int files = 0;
+  const std::string folder =
+      cosim::testing::source_dir(COSIM_SOURCE_DIR) + "/tests/protocol/fuzz_regressions";
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    std::ifstream in(entry.path(), std::ios::binary);
+    const std::vector<char> raw((std::istreambuf_iterator<char>(in)), {});
+    std::vector<std::byte> bytes(raw.size());
+    std::memcpy(bytes.data(), raw.data(), raw.size());
+    for (const InterfaceSize size : {InterfaceSize{0, 0}, InterfaceSize{5, 5}})
+      EXPECT_THROW(decode(bytes, size), ProtocolError) << entry.path();
+    ++files;
+  }
+  EXPECT_GE(files, 2);
 }
 
 }  // namespace
