@@ -33,6 +33,10 @@ namespace pcg_detail {
 // cost 86 us on the H100 (measured); with at most 16 it is one more (cheap) level kernel.
 constexpr std::size_t chunk = 16;
 constexpr std::size_t last_level_max = 16;
+// Rows per thread in the vector kernels (level 0 of the sums). One: with 16 rows a thread the
+// SpMV was a serial chain of dependent loads, and a CG iteration cost ~80 us on the H100 at any
+// mesh size (latency, not bandwidth).
+constexpr std::size_t rows_per_thread = 1;
 
 // Scalars kept on the device.
 enum Scalar : int {
@@ -87,6 +91,11 @@ COSIM_HD inline void sum_pairs(const double* pairs, std::size_t size, double& fi
   }
 }
 
+// The rows of thread c, within n.
+COSIM_HD inline std::size_t rows_end(std::size_t c, std::size_t n) {
+  return (c + 1) * rows_per_thread < n ? (c + 1) * rows_per_thread : n;
+}
+
 // The end of a chunk of `chunk` items starting at c * chunk, within n.
 COSIM_HD inline std::size_t chunk_end(std::size_t c, std::size_t n) {
   return (c + 1) * chunk < n ? (c + 1) * chunk : n;
@@ -122,7 +131,7 @@ PcgSolver::PcgSolver(const Backend& backend, const std::int32_t* row_start,
       q_(backend, n),
       scalars_(backend, scalar_count),
       graph_(std::make_unique<Graph>()) {
-  std::size_t size = (n + chunk - 1) / chunk, offset = 0;
+  std::size_t size = (n + rows_per_thread - 1) / rows_per_thread, offset = 0;
   level_offset_.push_back(offset);
   level_size_.push_back(size);
   while (size > last_level_max) {
@@ -184,7 +193,7 @@ void pcg_detail::initialise(const View& v, const double* values, const double* i
   // r = b - A x, z = D^-1 r, p = z; partial sums of r.r, b.b.
   forall(v.backend, v.level_size[0], [=] COSIM_LAMBDA(std::size_t c) {
     double s0 = 0, s1 = 0;
-    for (std::size_t i = c * chunk; i < chunk_end(c, n); ++i) {
+    for (std::size_t i = c * rows_per_thread; i < rows_end(c, n); ++i) {
       double ax = 0;
       for (std::int32_t k = row_start[i]; k < row_start[i + 1]; ++k) ax += values[k] * x[column[k]];
       r[i] = b[i] - ax;
@@ -212,7 +221,7 @@ void pcg_detail::initialise(const View& v, const double* values, const double* i
   // r . z into slot 0.
   forall(v.backend, v.level_size[0], [=] COSIM_LAMBDA(std::size_t c) {
     double s0 = 0;
-    for (std::size_t i = c * chunk; i < chunk_end(c, n); ++i) s0 += r[i] * z[i];
+    for (std::size_t i = c * rows_per_thread; i < rows_end(c, n); ++i) s0 += r[i] * z[i];
     partials[2 * c] = s0;
     partials[2 * c + 1] = 0;
   });
@@ -237,7 +246,7 @@ void pcg_detail::iterate(const View& v, const double* values, const double* inve
   // 1. q = A p and partial sums of p . q.
   forall(v.backend, v.level_size[0], [=] COSIM_LAMBDA(std::size_t c) {
     double s0 = 0;
-    for (std::size_t i = c * chunk; i < chunk_end(c, n); ++i) {
+    for (std::size_t i = c * rows_per_thread; i < rows_end(c, n); ++i) {
       double ap = 0;
       for (std::int32_t k = row_start[i]; k < row_start[i + 1]; ++k) ap += values[k] * p[column[k]];
       q[i] = ap;
@@ -269,7 +278,7 @@ void pcg_detail::iterate(const View& v, const double* values, const double* inve
       s[alpha] = a;
     }
     double s0 = 0, s1 = 0;
-    for (std::size_t i = c * chunk; i < chunk_end(c, n); ++i) {
+    for (std::size_t i = c * rows_per_thread; i < rows_end(c, n); ++i) {
       x[i] += a * p[i];
       r[i] -= a * q[i];
       z[i] = inverse_diagonal[i] * r[i];
@@ -304,7 +313,7 @@ void pcg_detail::iterate(const View& v, const double* values, const double* inve
         s[iterations] += 1;
       }
     }
-    for (std::size_t i = c * chunk; i < chunk_end(c, n); ++i) p[i] = z[i] + b * p[i];
+    for (std::size_t i = c * rows_per_thread; i < rows_end(c, n); ++i) p[i] = z[i] + b * p[i];
   });
 }
 
