@@ -6,8 +6,9 @@ add_library(cosim_contact
   src/segment_grid.cpp
   src/contact_parameters.cpp
   src/interface_accumulator.cpp
-  src/contact_model.cpp)
-cosim_kernel_sources(src/segment_grid.cpp src/contact_model.cpp)
+  src/contact_model.cpp
+  src/solver_particles.cpp)
+cosim_kernel_sources(src/segment_grid.cpp src/contact_model.cpp src/solver_particles.cpp)
 cosim_target_defaults(cosim_contact)
 target_include_directories(cosim_contact PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -1,0 +1,64 @@
+// The contact step for a particle solver that keeps its particles in its own order and precision
+// (the SPH solver: float or double, reordered at every neighbour build): its fields converted to
+// double, the friction history kept by particle id so that it survives the reordering, and the
+// contact loads added to the solver's own load arrays.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "cosim/contact/contact_model.hpp"
+#include "cosim/core/device_array.hpp"
+
+namespace cosim::contact {
+
+// The solver's particles: device pointers (backend memory), `count` particles in the solver's
+// current order; id[i] in [0, id_count) follows a particle through reorderings.
+template <class Real>
+struct SolverParticles {
+  std::size_t count = 0;
+  const std::uint32_t* id = nullptr;
+  const Real *x = nullptr, *y = nullptr;                    // [m] workpiece frame
+  const Real *velocity_x = nullptr, *velocity_y = nullptr;  // [m/s]
+  const Real* mass = nullptr;                               // [kg/m]
+  const Real* temperature = nullptr;                        // [K]; may be null when hc = 0
+};
+
+// The solver's per-particle load arrays (device pointers): the contact adds to them.
+template <class Real>
+struct SolverLoads {
+  Real *force_x = nullptr, *force_y = nullptr;  // [N/m]
+  Real* heat = nullptr;  // [W/m]; may be null when hc = 0 and no friction heat is wanted
+};
+
+template <class Real>
+class SolverContact {
+ public:
+  // id_count: one more than the largest particle id (the solver's initial particle count).
+  SolverContact(const ContactModel& model, std::size_t id_count);
+
+  // Gathers the particles (and each one's friction history by id), runs ContactModel::step,
+  // keeps the new friction forces by id and adds penalty + friction force and contact heat to
+  // `loads`. The model must outlive this object.
+  void step(const SolverParticles<Real>& particles, const SolverLoads<Real>& loads,
+            const ToolMotion& tool, double dt, const double* tool_node_temperature,
+            InterfaceAccumulator* accumulator);
+
+  // The forces of the last step summed over the particles [N/m] (reductions: for output times).
+  ContactForces last_forces() const;
+  // The gathered double-precision particles of the last step (for inspection in tests).
+  ContactParticles last_particles() const { return view_; }
+
+ private:
+  const ContactModel& model_;
+  std::size_t id_count_;
+  DeviceArray<double> x_, y_, velocity_x_, velocity_y_, mass_, temperature_;
+  DeviceArray<double> friction_x_, friction_y_, force_x_, force_y_, heat_;
+  DeviceArray<double> history_x_, history_y_;  // the friction force by particle id [N/m]
+  ContactParticles view_;
+};
+
+extern template class SolverContact<float>;
+extern template class SolverContact<double>;
+
+}  // namespace cosim::contact
