@@ -36,3 +36,10 @@ endif()
 if(TARGET cosim_sph)
   cosim_add_benchmark(NAME bench_sph SOURCES bench_sph.cpp LIBRARIES cosim_sph CLI11::CLI11)
 endif()
+
+# The SPH step with the contact in its hook (150k and 4k particles, ~300 tool segments): contact
+# and exposed channel time as a share of the SPH step for windows of N steps.
+if(TARGET cosim_sph AND TARGET cosim_contact)
+  cosim_add_benchmark(NAME bench_sph_contact SOURCES contact/bench_sph_contact.cpp
+                      LIBRARIES cosim_sph cosim_contact CLI11::CLI11)
+endif()

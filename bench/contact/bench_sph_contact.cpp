@@ -1,0 +1,315 @@
+// The SPH step with the contact: a thermo-mechanical Ti6Al4V block with the paper's tool (about
+// 300 boundary segments) pressed into a 30 um layer on its top and moving at the cutting speed.
+// Times the SPH step alone, the contact step (SolverContact: gather, ContactModel::step, scatter),
+// the SPH step with the contact in its hook, and the window hand-over; then, with the protocol's
+// round trip per window (bench_protocol's figure, given on the command line), the contact plus the
+// exposed channel time as a share of the SPH step for windows of N steps (serial explicit: the
+// whole round trip is exposed; a parallel scheme hides up to all of it).
+//
+//   bench_sph_contact [--backend cuda|cpu|auto] [--particles 150000,4000] [--precision double]
+//                     [--steps 200] [--exchange-us 58.4] [--windows 1,10,100]
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cosim/contact/contact_model.hpp"
+#include "cosim/contact/solver_particles.hpp"
+#include "cosim/contact/tool_outline.hpp"
+#include "cosim/core/app.hpp"
+#include "cosim/core/backend.hpp"
+#include "cosim/core/errors.hpp"
+#include "cosim/sph/solver.hpp"
+
+namespace {
+
+using namespace cosim;
+using clock_type = std::chrono::steady_clock;
+
+constexpr double spacing = 2.01e-6;    // [m] the paper's particle spacing
+constexpr double cutting_speed = 4.0;  // [m/s] (241 m/min)
+
+double seconds_since(clock_type::time_point start) {
+  return std::chrono::duration<double>(clock_type::now() - start).count();
+}
+
+constexpr int depth_of_cut_rows = 15;  // 30 um
+
+// A square block of about n particles, full thermo-mechanics (as bench_sph), bottom row fixed, cut
+// open as at the start of a cut: the top 15 rows (30 um) only ahead of mid-length, where the
+// tool's rake face will stand.
+sph::Config block_scene(std::size_t n, const std::string& precision) {
+  sph::Config c;
+  c.name = "bench block with tool";
+  c.precision = precision;
+  c.dx = spacing;
+  const long side = std::lround(std::sqrt(double(n)));
+  const double length = double(side - 1) * c.dx;
+  const double machined = double(side - 1 - depth_of_cut_rows) * c.dx;  // top row of the rest
+  c.end_time = 1;
+  sph::Modules& m = c.modules;
+  m.mechanics = m.deviatoric_stress = m.plasticity = m.plastic_heat = m.heat_conduction = true;
+  m.artificial_viscosity = m.artificial_stress = m.xsph = true;
+  c.domain.min = {-0.2 * length - 10 * c.dx, -0.2 * length - 10 * c.dx};
+  c.domain.max = {1.2 * length + 10 * c.dx, 1.2 * length + 10 * c.dx};
+  sph::Body below;
+  below.shape = "rectangle";
+  below.min = {0, 0};
+  below.max = {length, machined + 0.5 * c.dx};
+  c.bodies.push_back(below);
+  sph::Body uncut = below;
+  uncut.min = {double(side / 2) * c.dx, machined + c.dx};
+  uncut.max = {length, length + 0.5 * c.dx};
+  c.bodies.push_back(uncut);
+  sph::Boundary bottom;
+  bottom.region.min = {-1, -1};
+  bottom.region.max = {1, 0.5 * c.dx};
+  bottom.prescribe_velocity = true;
+  bottom.temperature = 300;
+  c.boundaries.push_back(bottom);
+  return c;
+}
+
+// The paper's tool (rake 0, clearance 11 deg, edge radius 5 um), 1 um segments near the edge.
+coupling::InterfaceDefinition paper_tool() {
+  contact::ToolOutlineSpec spec;
+  spec.segment_length = 1e-6;
+  spec.edge_segments = 24;
+  spec.rake_length = 120e-6;
+  spec.clearance_length = 60e-6;
+  spec.body_length = 100e-6;
+  return contact::make_tool_outline(spec);
+}
+
+double max_speed(const sph::HostParticles& p) {
+  double largest = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    largest = std::max(largest, std::hypot(p.vx[i], p.vy[i]));
+  return largest;
+}
+
+struct Figures {
+  std::size_t particles = 0, segments = 0, in_contact = 0, penetrating = 0;
+  double sph_us = 0, sph_again_us = 0, contact_us = 0, model_us = 0, with_contact_us = 0,
+         window_us = 0, max_speed = 0;
+  std::int64_t sph_builds = 0, hook_builds = 0;  // neighbour builds in the timed steps
+};
+
+template <class Real>
+Figures measure(std::size_t n, const Backend& backend, int steps, double press,
+                const char* precision) {
+  sph::Solver<Real> solver(block_scene(n, precision), backend);
+  const coupling::InterfaceDefinition tool = paper_tool();
+  contact::ContactParameters parameters;
+  parameters.contact_conductance = 1e7;
+  parameters.contact_length = spacing;
+  parameters.thermal_contact_distance = 0.5 * spacing;
+  parameters.specific_heat = solver.config().material.specific_heat;
+  const contact::ContactModel model(backend, tool, parameters);
+  contact::SolverContact<Real> contact(model, solver.particle_count());
+  contact::InterfaceAccumulator accumulator(backend, tool.segment_count());
+  const std::vector<double> node_temperature(tool.node_count(), 400.0);
+  DeviceArray<double> tool_temperature(backend, std::span<const double>(node_temperature));
+  DeviceArray<Real> load_x(backend, solver.particle_count()),
+      load_y(backend, solver.particle_count()), load_heat(backend, solver.particle_count());
+
+  // The tool's rake face (x = 0 in the tool frame) `press` spacings into the uncut layer, its
+  // lowest point `press` spacings below the machined surface: a cut's first contact.
+  const long side = std::lround(std::sqrt(double(n)));
+  const double machined = double(side - 1 - depth_of_cut_rows) * spacing;
+  const contact::ToolBoundary boundary(Backend::cpu(), tool);
+  contact::ToolMotion motion;
+  motion.position[0] = double(side / 2) * spacing - boundary.bounding_box().max_x + press * spacing;
+  motion.position[1] = machined - boundary.bounding_box().min_y - press * spacing;
+  motion.velocity[0] = cutting_speed;
+  const double start_x = motion.position[0];
+  auto particles_of = [](const sph::ParticleView<Real>& p) {
+    contact::SolverParticles<Real> s;
+    s.count = p.count;
+    s.id = p.id;
+    s.x = p.x;
+    s.y = p.y;
+    s.velocity_x = p.vx;
+    s.velocity_y = p.vy;
+    s.mass = p.mass;
+    s.temperature = p.temperature;
+    return s;
+  };
+
+  Figures f;
+  f.particles = solver.particle_count();
+  f.segments = tool.segment_count();
+  for (int k = 0; k < 20; ++k) solver.step();  // initial build, first checks
+  backend.synchronize();
+  auto start = clock_type::now();
+  std::int64_t builds = solver.statistics().neighbour_builds;
+  for (int k = 0; k < steps; ++k) solver.step();
+  backend.synchronize();
+  f.sph_us = 1e6 * seconds_since(start) / steps;
+  f.sph_builds = solver.statistics().neighbour_builds - builds;
+
+  // The contact alone, on the solver's current state, into scratch load arrays.
+  const contact::SolverLoads<Real> scratch{load_x.data(), load_y.data(), load_heat.data()};
+  const double dt = solver.dt();
+  contact.step(particles_of(solver.view()), scratch, motion, dt, tool_temperature.data(),
+               &accumulator);
+  backend.synchronize();
+  start = clock_type::now();
+  for (int k = 0; k < steps; ++k)
+    contact.step(particles_of(solver.view()), scratch, motion, dt, tool_temperature.data(),
+                 &accumulator);
+  backend.synchronize();
+  f.contact_us = 1e6 * seconds_since(start) / steps;
+  // ContactModel::step alone on the gathered arrays (the contact step less gather and scatter).
+  const contact::ContactParticles gathered = contact.last_particles();
+  start = clock_type::now();
+  for (int k = 0; k < steps; ++k)
+    model.step(gathered, motion, dt, tool_temperature.data(), &accumulator);
+  backend.synchronize();
+  f.model_us = 1e6 * seconds_since(start) / steps;
+  accumulator.reset();
+
+  // The step with the contact in its hook (the tool moving at the cutting speed).
+  solver.set_external_load_hook([&](const sph::ParticleView<Real>& p,
+                                    const sph::ExternalLoads<Real>& loads, double time,
+                                    double step_dt) {
+    motion.position[0] = start_x + cutting_speed * time;
+    contact.step(particles_of(p),
+                 contact::SolverLoads<Real>{loads.force_x, loads.force_y, loads.heat}, motion,
+                 step_dt, tool_temperature.data(), &accumulator);
+  });
+  for (int k = 0; k < 20; ++k) solver.step();
+  backend.synchronize();
+  start = clock_type::now();
+  builds = solver.statistics().neighbour_builds;
+  for (int k = 0; k < steps; ++k) solver.step();
+  backend.synchronize();
+  f.with_contact_us = 1e6 * seconds_since(start) / steps;
+  f.hook_builds = solver.statistics().neighbour_builds - builds;
+  f.max_speed = max_speed(solver.to_host());
+
+  // The SPH step alone again (the same state, hook off), to show the timing noise.
+  solver.set_external_load_hook({});
+  start = clock_type::now();
+  for (int k = 0; k < steps; ++k) solver.step();
+  backend.synchronize();
+  f.sph_again_us = 1e6 * seconds_since(start) / steps;
+
+  // Who is in contact now (thermal pairs), for the record.
+  {
+    std::vector<contact::ContactPoint> points(f.particles);
+    const sph::HostParticles host = solver.to_host();
+    std::vector<double> x(host.x), y(host.y);
+    contact::ContactModel cpu_model(Backend::cpu(), tool, parameters);
+    cpu_model.find_contacts(x.data(), y.data(), x.size(), motion, points.data());
+    for (const auto& p : points) {
+      f.in_contact += p.thermal_segment >= 0;
+      f.penetrating += p.inside;
+    }
+  }
+
+  // The window hand-over on this side: the interface data to the host (finish_window) and the
+  // tool's new boundary temperatures to the backend.
+  const int windows = 20;
+  double window_seconds = 0;
+  for (int k = 0; k < windows; ++k) {
+    solver.step();
+    backend.synchronize();
+    start = clock_type::now();
+    const coupling::WorkpieceToTool message =
+        accumulator.finish_window(std::uint64_t(k), solver.time(), motion.position);
+    tool_temperature.copy_from_host(node_temperature);
+    window_seconds += seconds_since(start);
+    if (message.conductance_aa.size() != tool.segment_count())
+      throw InternalError("bench: the window message has the wrong size");
+  }
+  f.window_us = 1e6 * window_seconds / windows;
+  return f;
+}
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> parts;
+  std::stringstream s(text);
+  for (std::string item; std::getline(s, item, ',');) parts.push_back(item);
+  return parts;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return cosim::run_guarded("bench_sph_contact", [&]() -> int {
+    CLI::App app{"bench_sph_contact: the SPH step with the contact, and the exchange's share"};
+    std::string backend_request = "auto", particle_list = "150000,4000", precisions = "double",
+                window_list = "1,10,100";
+    int steps = 200;
+    double exchange_us = 58.4, press = 0.05;
+    app.add_option("--backend", backend_request, "cpu, cuda or auto");
+    app.add_option("--particles", particle_list, "comma-separated particle counts");
+    app.add_option("--precision", precisions, "double, float or both (comma-separated)");
+    app.add_option("--steps", steps, "timed steps per figure")->check(CLI::Range(1, 1000000));
+    app.add_option("--exchange-us", exchange_us,
+                   "protocol round trip per window [us] (bench_protocol's median, ipc, at the "
+                   "tool's node count; default: this helper's machine, 286 nodes)")
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--press", press, "the tool's overlap with the workpiece at the start [dx]")
+        ->check(CLI::Range(0.0, 1.0));
+    app.add_option("--windows", window_list, "window lengths N [steps] to amortise over");
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+      return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+      throw cosim::InputError(std::string("command line: ") + e.what());
+    }
+    cosim::setup_logging("bench_sph_contact", "warn");
+    std::vector<int> windows;
+    for (const std::string& w : split(window_list)) {
+      windows.push_back(std::stoi(w));
+      if (windows.back() < 1) throw cosim::InputError("--windows: lengths must be >= 1 step");
+    }
+    const cosim::Backend backend = cosim::select_backend(backend_request);
+    std::printf("bench_sph_contact on %s\n", backend.description().c_str());
+    std::printf(
+        "  SPH: full thermo-mechanics, dx = 2.01 um; tool: rake 0, clearance 11 deg, edge "
+        "5 um, 30 um depth of cut, pressed %.2f dx in, %.0f m/s; hc = 1e7 W/(m2 K); exchange "
+        "round trip %.1f us per window (given); %d timed steps\n",
+        press, cutting_speed, exchange_us, steps);
+    std::printf("%9s %-6s %5s %11s %12s %12s %10s %9s %14s %9s %12s", "particles", "prec", "segs",
+                "thermal/pen", "SPH [us]", "contact [us]", "model [us]", "ratio [%]",
+                "SPH+hook [us]", "builds", "hand-over [us]");
+    for (int w : windows) std::printf("  N=%-4d [%%]", w);
+    std::printf("\n");
+    for (const std::string& count : split(particle_list)) {
+      const std::size_t n = std::stoul(count);
+      for (const std::string& precision : split(precisions)) {
+        Figures f;
+        if (precision == "double")
+          f = measure<double>(n, backend, steps, press, "double");
+        else if (precision == "float")
+          f = measure<float>(n, backend, steps, press, "float");
+        else
+          throw cosim::InputError("--precision: double or float, not " + precision);
+        std::printf("%9zu %-6s %5zu %5zu/%-5zu %12.2f %12.2f %10.2f %9.2f %14.2f %4ld/%-4ld %12.2f",
+                    f.particles, precision.c_str(), f.segments, f.in_contact, f.penetrating,
+                    f.sph_us, f.contact_us, f.model_us, 100 * f.contact_us / f.sph_us,
+                    f.with_contact_us, long(f.sph_builds), long(f.hook_builds), f.window_us);
+        for (int w : windows)
+          std::printf("  %10.2f",
+                      100 * (f.contact_us + (exchange_us + f.window_us) / w) / f.sph_us);
+        std::printf("   SPH again %.2f us, max speed %.3g m/s\n", f.sph_again_us, f.max_speed);
+        std::fflush(stdout);
+      }
+    }
+    std::printf(
+        "  thermal/pen: particles in thermal contact / penetrating at the end; builds: neighbour "
+        "builds in the timed steps without / with the contact; contact: SolverContact::step "
+        "(gather, ContactModel::step, scatter); model: "
+        "ContactModel::step alone; ratio = contact / SPH step;"
+        " N=k: (contact + (round trip + hand-over) / k) / SPH step, serial explicit\n");
+    return 0;
+  });
+}
