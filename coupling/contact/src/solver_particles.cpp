@@ -3,6 +3,8 @@
 #include "cosim/contact/solver_particles.hpp"
 
 #include <string>
+#include <type_traits>
+#include <vector>
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/forall.hpp"
@@ -13,32 +15,49 @@ namespace {
 
 // Free functions: nvcc refuses extended lambdas inside constructors and member templates' bodies
 // whose address cannot be taken.
-// Where the gathered fields go (the SolverContact's own arrays).
-struct Gathered {
-  double *x, *y, *velocity_x, *velocity_y, *mass, *temperature, *friction_x, *friction_y;
+// Where the converted fields go (the SolverContact's own arrays; only for Real != double).
+struct Converted {
+  double *x, *y, *velocity_x, *velocity_y, *mass, *temperature;
 };
 
 template <class Real>
-void gather(const Backend& backend, SolverParticles<Real> in, Gathered out, const double* history_x,
-            const double* history_y) {
+void convert(const Backend& backend, SolverParticles<Real> in, Converted out) {
   forall(backend, in.count, [=] COSIM_LAMBDA(std::size_t i) {
-    const std::uint32_t id = in.id[i];
     out.x[i] = double(in.x[i]);
     out.y[i] = double(in.y[i]);
     out.velocity_x[i] = double(in.velocity_x[i]);
     out.velocity_y[i] = double(in.velocity_y[i]);
     out.mass[i] = double(in.mass[i]);
     if (in.temperature) out.temperature[i] = double(in.temperature[i]);
-    out.friction_x[i] = history_x[id];
-    out.friction_y[i] = history_y[id];
   });
 }
 
-template <class Real>
-void scatter(const Backend& backend, std::size_t count, const std::uint32_t* ids,
-             ContactParticles in, SolverLoads<Real> loads, double* history_x, double* history_y) {
+// Each particle's friction history, by id, into the solver's current order.
+void gather_history(const Backend& backend, std::size_t count, const std::uint32_t* ids,
+                    const double* history_x, const double* history_y, double* friction_x,
+                    double* friction_y) {
   forall(backend, count, [=] COSIM_LAMBDA(std::size_t i) {
     const std::uint32_t id = ids[i];
+    friction_x[i] = history_x[id];
+    friction_y[i] = history_y[id];
+  });
+}
+
+// The new history back by id, and the loads added. A particle outside the broad-phase grid got
+// nothing from the contact step (all its outputs are zero), so only its history is written
+// (zero); the rest is read and written only near the tool.
+template <class Real>
+void scatter(const Backend& backend, std::size_t count, const std::uint32_t* ids,
+             ContactParticles in, SegmentGridView grid, Vec2 tool_position, SolverLoads<Real> loads,
+             double* history_x, double* history_y) {
+  forall(backend, count, [=] COSIM_LAMBDA(std::size_t i) {
+    const std::uint32_t id = ids[i];
+    std::uint32_t cx = 0, cy = 0;
+    if (!grid.cell_of(Vec2{in.x[i], in.y[i]} - tool_position, cx, cy)) {
+      history_x[id] = 0.0;
+      history_y[id] = 0.0;
+      return;
+    }
     history_x[id] = in.friction_force_x[i];
     history_y[id] = in.friction_force_y[i];
     loads.force_x[i] += Real(in.contact_force_x[i] + in.friction_force_x[i]);
@@ -53,13 +72,13 @@ template <class Real>
 SolverContact<Real>::SolverContact(const ContactModel& model, std::size_t id_count)
     : model_(model), id_count_(id_count) {
   const Backend& b = model.backend();
-  for (DeviceArray<double>* a :
-       {&x_, &y_, &velocity_x_, &velocity_y_, &mass_, &temperature_, &friction_x_, &friction_y_,
-        &force_x_, &force_y_, &heat_, &history_x_, &history_y_})
-    *a = DeviceArray<double>(b, id_count);
+  std::vector<DeviceArray<double>*> arrays{&friction_x_, &friction_y_, &force_x_,  &force_y_,
+                                           &heat_,       &history_x_,  &history_y_};
+  if constexpr (!std::is_same_v<Real, double>)
+    arrays.insert(arrays.end(), {&x_, &y_, &velocity_x_, &velocity_y_, &mass_, &temperature_});
+  for (DeviceArray<double>* a : arrays) *a = DeviceArray<double>(b, id_count);
   history_x_.set_zero();
   history_y_.set_zero();
-  temperature_.set_zero();
 }
 
 template <class Real>
@@ -73,25 +92,37 @@ void SolverContact<Real>::step(const SolverParticles<Real>& particles,
                         " ids the contact was set up for");
   ContactParticles v;
   v.count = particles.count;
-  v.x = x_.data();
-  v.y = y_.data();
-  v.velocity_x = velocity_x_.data();
-  v.velocity_y = velocity_y_.data();
-  v.mass = mass_.data();
-  v.temperature = particles.temperature ? temperature_.data() : nullptr;
+  const Backend& b = model_.backend();
+  if constexpr (std::is_same_v<Real, double>) {
+    // Double: the contact reads the solver's arrays in place.
+    v.x = particles.x;
+    v.y = particles.y;
+    v.velocity_x = particles.velocity_x;
+    v.velocity_y = particles.velocity_y;
+    v.mass = particles.mass;
+    v.temperature = particles.temperature;
+  } else {
+    convert(b, particles,
+            Converted{x_.data(), y_.data(), velocity_x_.data(), velocity_y_.data(), mass_.data(),
+                      temperature_.data()});
+    v.x = x_.data();
+    v.y = y_.data();
+    v.velocity_x = velocity_x_.data();
+    v.velocity_y = velocity_y_.data();
+    v.mass = mass_.data();
+    v.temperature = particles.temperature ? temperature_.data() : nullptr;
+  }
   v.friction_force_x = friction_x_.data();
   v.friction_force_y = friction_y_.data();
   v.contact_force_x = force_x_.data();
   v.contact_force_y = force_y_.data();
   v.contact_heat_rate = heat_.data();
   view_ = v;
-  const Backend& b = model_.backend();
-  gather(b, particles,
-         Gathered{x_.data(), y_.data(), velocity_x_.data(), velocity_y_.data(), mass_.data(),
-                  temperature_.data(), friction_x_.data(), friction_y_.data()},
-         history_x_.data(), history_y_.data());
+  gather_history(b, particles.count, particles.id, history_x_.data(), history_y_.data(),
+                 friction_x_.data(), friction_y_.data());
   model_.step(v, tool, dt, tool_node_temperature, accumulator);
-  scatter(b, particles.count, particles.id, v, loads, history_x_.data(), history_y_.data());
+  scatter(b, particles.count, particles.id, v, model_.grid().view(),
+          Vec2{tool.position[0], tool.position[1]}, loads, history_x_.data(), history_y_.data());
 }
 
 template <class Real>

@@ -1,7 +1,7 @@
 // The contact step for a particle solver that keeps its particles in its own order and precision
-// (the SPH solver: float or double, reordered at every neighbour build): its fields converted to
-// double, the friction history kept by particle id so that it survives the reordering, and the
-// contact loads added to the solver's own load arrays.
+// (the SPH solver: float or double, reordered at every neighbour build): its fields read in place
+// (double) or converted (float), the friction history kept by particle id so that it survives the
+// reordering, and the contact loads added to the solver's own load arrays.
 #pragma once
 
 #include <cstddef>
@@ -37,16 +37,18 @@ class SolverContact {
   // id_count: one more than the largest particle id (the solver's initial particle count).
   SolverContact(const ContactModel& model, std::size_t id_count);
 
-  // Gathers the particles (and each one's friction history by id), runs ContactModel::step,
-  // keeps the new friction forces by id and adds penalty + friction force and contact heat to
-  // `loads`. The model must outlive this object.
+  // Gathers each particle's friction history by id (and converts the fields when Real is not
+  // double), runs ContactModel::step, keeps the new friction forces by id and adds penalty +
+  // friction force and contact heat to `loads` (only particles inside the broad-phase grid can
+  // get any). The model must outlive this object.
   void step(const SolverParticles<Real>& particles, const SolverLoads<Real>& loads,
             const ToolMotion& tool, double dt, const double* tool_node_temperature,
             InterfaceAccumulator* accumulator);
 
   // The forces of the last step summed over the particles [N/m] (reductions: for output times).
   ContactForces last_forces() const;
-  // The gathered double-precision particles of the last step (for inspection in tests).
+  // The particles as the last step's ContactModel::step saw them (in double the solver's own
+  // arrays: valid until the solver's next step).
   ContactParticles last_particles() const { return view_; }
 
  private:
