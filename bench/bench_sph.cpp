@@ -5,8 +5,8 @@
 //
 //   bench_sph [--backend cuda|cpu|auto] [--particles 6000,150000,600000,2400000]
 //             [--precision double,float] [--steps 500] [--cpu-steps 5] [--cpu-max 600000]
+//             [--check-interval 10]
 #include <CLI/CLI.hpp>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -27,8 +27,11 @@ using namespace cosim::sph;
 
 // A square Ti6Al4V block of about n particles at the paper's 2.01 um spacing, sheared like a
 // workpiece under a tool (v = vc y / H, vc = 4 m/s), bottom row fixed at 300 K.
+int check_interval = 10;  // --check-interval: steps between host checks (dt, list, failures)
+
 Config block_scene(std::size_t n, const std::string& precision) {
   Config c;
+  c.numerics.dt_interval = check_interval;
   c.name = "bench block";
   c.precision = precision;
   c.dx = 2.01e-6;
@@ -80,7 +83,8 @@ Result measure(std::size_t n, const Backend& backend, int steps) {
   const auto begin = std::chrono::steady_clock::now();
   for (int k = 0; k < steps; ++k) solver.step();
   backend.synchronize();
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   Result r;
   r.particles = solver.particle_count();
   r.seconds_per_step = seconds / steps;
@@ -116,15 +120,16 @@ std::vector<std::string> split(const std::string& text) {
 }
 
 template <class Real>
-void run_case(std::size_t n, const Backend& backend, int steps, int cpu_steps,
-              std::size_t cpu_max, const char* precision) {
+void run_case(std::size_t n, const Backend& backend, int steps, int cpu_steps, std::size_t cpu_max,
+              const char* precision) {
   const Result r = measure<Real>(n, backend, steps);
   const double build = build_seconds<Real>(n, backend);
-  std::printf("%9zu  %-6s  %-8s  %10.2f us/step  %8.1f GB/s  neighbour share %5.1f%% "
-              "(one build %8.1f us)  %5.1f pairs/particle",
-              r.particles, precision, backend.is_cuda() ? "cuda" : "cpu", r.seconds_per_step * 1e6,
-              r.bytes_per_step / r.seconds_per_step / 1e9, 100 * r.neighbour_share, build * 1e6,
-              r.pairs_per_particle);
+  std::printf(
+      "%9zu  %-6s  %-8s  %10.2f us/step  %8.1f GB/s  neighbour share %5.1f%% "
+      "(one build %8.1f us)  %5.1f pairs/particle",
+      r.particles, precision, backend.is_cuda() ? "cuda" : "cpu", r.seconds_per_step * 1e6,
+      r.bytes_per_step / r.seconds_per_step / 1e9, 100 * r.neighbour_share, build * 1e6,
+      r.pairs_per_particle);
   if (backend.is_cuda() && cpu_steps > 0 && n <= cpu_max) {
     const Result cpu = measure<Real>(n, Backend::cpu(), cpu_steps);
     std::printf("  | CPU %10.2f us/step (%.1fx)", cpu.seconds_per_step * 1e6,
@@ -149,6 +154,8 @@ int main(int argc, char** argv) {
     app.add_option("--steps", steps, "timed steps per case");
     app.add_option("--cpu-steps", cpu_steps, "timed CPU steps for the same scene (0: none)");
     app.add_option("--cpu-max", cpu_max, "largest particle count also timed on the CPU");
+    app.add_option("--check-interval", check_interval,
+                   "steps between host checks (scene key sph.time.check_interval)");
     try {
       app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -158,8 +165,10 @@ int main(int argc, char** argv) {
     }
     cosim::setup_logging("bench_sph", "warn");
     const cosim::Backend backend = cosim::select_backend(backend_request);
-    std::printf("bench_sph on %s; full thermo-mechanics, dx = 2.01 um, h = 1.5 dx\n",
-                backend.description().c_str());
+    std::printf(
+        "bench_sph on %s; full thermo-mechanics, dx = 2.01 um, h = 1.5 dx, "
+        "check every %d steps\n",
+        backend.description().c_str(), check_interval);
     for (const std::string& count : split(particle_list)) {
       const std::size_t n = std::stoul(count);
       for (const std::string& precision : split(precisions)) {

@@ -23,18 +23,24 @@ namespace cosim::fem {
 
 double theta_of(TimeScheme scheme) {
   switch (scheme) {
-    case TimeScheme::forward_euler: return 0.0;
-    case TimeScheme::backward_euler: return 1.0;
-    case TimeScheme::crank_nicolson: return 0.5;
+    case TimeScheme::forward_euler:
+      return 0.0;
+    case TimeScheme::backward_euler:
+      return 1.0;
+    case TimeScheme::crank_nicolson:
+      return 0.5;
   }
   return 0.0;
 }
 
 const char* to_string(TimeScheme scheme) {
   switch (scheme) {
-    case TimeScheme::forward_euler: return "forward_euler";
-    case TimeScheme::backward_euler: return "backward_euler";
-    case TimeScheme::crank_nicolson: return "crank_nicolson";
+    case TimeScheme::forward_euler:
+      return "forward_euler";
+    case TimeScheme::backward_euler:
+      return "backward_euler";
+    case TimeScheme::crank_nicolson:
+      return "crank_nicolson";
   }
   return "?";
 }
@@ -43,31 +49,50 @@ const char* to_string(TimeScheme scheme) {
 // in members of a private nested class).
 namespace thermal_detail {
 
+// The heat rate [W/m] into the tool through segment terms t (7 per segment, see assembly.hpp)
+// at the segment's nodal temperatures.
+COSIM_HD inline double segment_heat_rate(const double* t, double ta, double tb) {
+  return (t[3] + t[4] + t[5] + t[6]) - (t[0] * ta + t[1] * tb) - (t[1] * ta + t[2] * tb);
+}
+
+struct Segments {
+  std::size_t count;
+  const double* terms;
+  const std::uint32_t *a, *b;
+  double* heat;  // accumulated heat per segment [J/m]
+};
+
 // Heat into the tool through the contact terms at temperature T, times weight, added per segment.
-void accumulate_heat(const Backend& backend, std::size_t segments, const double* terms,
-                     const std::uint32_t* a, const std::uint32_t* b, double* heat, const double* T,
-                     double weight) {
-  forall(backend, segments, [=] COSIM_LAMBDA(std::size_t s) {
-    const double* t = terms + 7 * s;
-    const double ta = T[a[s]], tb = T[b[s]];
-    const double q = (t[3] + t[4] + t[5] + t[6]) - (t[0] * ta + t[1] * tb) - (t[1] * ta + t[2] * tb);
-    heat[s] += weight * q;
+void accumulate_heat(const Backend& backend, Segments g, const double* T, double weight) {
+  forall(backend, g.count, [=] COSIM_LAMBDA(std::size_t s) {
+    g.heat[s] += weight * segment_heat_rate(g.terms + 7 * s, T[g.a[s]], T[g.b[s]]);
   });
 }
 
-// One forward-Euler step from `from` to `to` with the lumped mass m.
-void explicit_step(const Backend& backend, std::size_t n, const std::int32_t* rs,
-                   const std::int32_t* col, const double* A, const double* m, const double* F,
-                   const double* Td, const std::uint8_t* fixed, const double* from, double* to,
-                   double dt) {
-  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
-    if (fixed[i]) {
-      to[i] = Td[i];
+struct ExplicitOperator {
+  std::size_t n;
+  const std::int32_t *row_start, *column;
+  const double *values, *lumped_mass, *load, *dirichlet_temperature;
+  const std::uint8_t* dirichlet;
+};
+
+// One forward-Euler step from `from` to `to` (lumped mass) and its heat books, in one launch:
+// index i updates node i and books segment i (both only read `from`).
+void explicit_step(const Backend& backend, ExplicitOperator op, Segments g, const double* from,
+                   double* to, double dt) {
+  const std::size_t count = op.n > g.count ? op.n : g.count;
+  forall(backend, count, [=] COSIM_LAMBDA(std::size_t i) {
+    if (i < g.count)
+      g.heat[i] += dt * segment_heat_rate(g.terms + 7 * i, from[g.a[i]], from[g.b[i]]);
+    if (i >= op.n) return;
+    if (op.dirichlet[i]) {
+      to[i] = op.dirichlet_temperature[i];
       return;
     }
-    double flux = F[i];
-    for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) flux -= A[k] * from[col[k]];
-    to[i] = from[i] + dt * flux / m[i];
+    double flux = op.load[i];
+    for (std::int32_t k = op.row_start[i]; k < op.row_start[i + 1]; ++k)
+      flux -= op.values[k] * from[op.column[k]];
+    to[i] = from[i] + dt * flux / op.lumped_mass[i];
   });
 }
 
@@ -98,6 +123,9 @@ struct ThermalSolver::State {
   // Implicit: system S = M/dt + theta A (Dirichlet rows and columns eliminated), right-hand
   // side matrix B = M/dt - (1 - theta) A, lifting of the eliminated columns, Jacobi diagonal.
   DeviceArray<double> system_values, rhs_values, lift, inverse_diagonal, rhs;
+  // Implicit: the temperature of the step before, for the initial guess 2 T^n - T^(n-1) of
+  // the solve (which is done in next_temperature, so the CG graph's pointers never change).
+  DeviceArray<double> previous_temperature;
   std::unique_ptr<PcgSolver> pcg;
   std::unique_ptr<DirectSolver> direct;
 #if defined(__CUDACC__)
@@ -107,15 +135,23 @@ struct ThermalSolver::State {
   }
 #endif
 
+  thermal_detail::Segments segment_view() {
+    return {segments, segment_terms.data(), segment_a.data(), segment_b.data(),
+            segment_heat.data()};
+  }
   void accumulate_heat(const double* T, double weight) {
-    thermal_detail::accumulate_heat(backend, segments, segment_terms.data(), segment_a.data(),
-                                    segment_b.data(), segment_heat.data(), T, weight);
+    thermal_detail::accumulate_heat(backend, segment_view(), T, weight);
   }
   void explicit_step(const double* from, double* to, double dt) {
-    accumulate_heat(from, dt);
-    thermal_detail::explicit_step(backend, n, row_start.data(), column.data(),
-                                  operator_values.data(), lumped_mass.data(), load.data(),
-                                  dirichlet_temperature.data(), dirichlet.data(), from, to, dt);
+    const thermal_detail::ExplicitOperator op{n,
+                                              row_start.data(),
+                                              column.data(),
+                                              operator_values.data(),
+                                              lumped_mass.data(),
+                                              load.data(),
+                                              dirichlet_temperature.data(),
+                                              dirichlet.data()};
+    thermal_detail::explicit_step(backend, op, segment_view(), from, to, dt);
   }
 };
 
@@ -166,13 +202,15 @@ ThermalSolver::ThermalSolver(const Backend& backend, const TriangleMesh& mesh,
   s.scratch = DeviceArray<double>(backend, s.n);
   if (options.scheme != TimeScheme::forward_euler) {
     if (options.solver == LinearSolverKind::direct && backend.is_cuda())
-      throw InputError("the direct solver (Eigen sparse Cholesky) runs on the CPU only; use "
-                       "solver = \"cg\" with the CUDA backend");
+      throw InputError(
+          "the direct solver (Eigen sparse Cholesky) runs on the CPU only; use "
+          "solver = \"cg\" with the CUDA backend");
     s.system_values = DeviceArray<double>(backend, s.nnz);
     s.rhs_values = DeviceArray<double>(backend, s.nnz);
     s.lift = DeviceArray<double>(backend, s.n);
     s.inverse_diagonal = DeviceArray<double>(backend, s.n);
     s.rhs = DeviceArray<double>(backend, s.n);
+    s.previous_temperature = upload(backend, initial);
     if (options.solver == LinearSolverKind::cg)
       s.pcg = std::make_unique<PcgSolver>(backend, s.row_start.data(), s.column.data(), s.n,
                                           options.cg_check_every, options.cuda_graphs);
@@ -318,8 +356,11 @@ void ThermalSolver::advance(std::size_t steps) {
       const double *B = s.rhs_values.data(), *F = s.load.data(), *lift = s.lift.data(),
                    *Td = s.dirichlet_temperature.data(), *T = s.temperature.data();
       const std::uint8_t* fixed = s.dirichlet.data();
-      double* rhs = s.rhs.data();
+      double *rhs = s.rhs.data(), *guess = s.next_temperature.data(),
+             *previous = s.previous_temperature.data();
+      // The right-hand side, and the solve's initial guess by linear extrapolation in time.
       forall(s.backend, s.n, [=] COSIM_LAMBDA(std::size_t i) {
+        guess[i] = 2 * T[i] - previous[i];
         if (fixed[i]) {
           rhs[i] = Td[i];
           return;
@@ -330,14 +371,18 @@ void ThermalSolver::advance(std::size_t steps) {
       });
       if (s.direct) {
         s.backend.synchronize();
-        s.direct->solve(std::span<const double>(s.rhs.data(), s.n),
-                        std::span<double>(s.temperature.data(), s.n));
+        s.direct->solve(std::span<const double>(s.rhs.data(), s.n), std::span<double>(guess, s.n));
       } else {
         const PcgResult result =
-            s.pcg->solve(s.system_values.data(), s.inverse_diagonal.data(), s.rhs.data(),
-                         s.temperature.data(), options_.cg_tolerance, options_.cg_max_iterations);
+            s.pcg->solve(s.system_values.data(), s.inverse_diagonal.data(), s.rhs.data(), guess,
+                         options_.cg_tolerance, options_.cg_max_iterations);
         linear_iterations_ += std::uint64_t(result.iterations);
       }
+      double* current = s.temperature.data();
+      forall(s.backend, s.n, [=] COSIM_LAMBDA(std::size_t i) {
+        previous[i] = current[i];
+        current[i] = guess[i];
+      });
       s.accumulate_heat(s.temperature.data(), theta * dt);
     }
   }
@@ -348,8 +393,8 @@ void ThermalSolver::advance(std::size_t steps) {
 void ThermalSolver::set_temperature(const std::vector<double>& temperature) {
   State& s = *state_;
   if (temperature.size() != s.n)
-    throw InternalError("set_temperature: " + std::to_string(temperature.size()) +
-                        " values for " + std::to_string(s.n) + " nodes");
+    throw InternalError("set_temperature: " + std::to_string(temperature.size()) + " values for " +
+                        std::to_string(s.n) + " nodes");
   s.temperature.copy_from_host(temperature);
   const double* Td = s.dirichlet_temperature.data();
   const std::uint8_t* fixed = s.dirichlet.data();
@@ -358,6 +403,7 @@ void ThermalSolver::set_temperature(const std::vector<double>& temperature) {
     if (fixed[i]) T[i] = Td[i];
   });
   s.next_temperature.copy_from(s.temperature);
+  if (!s.previous_temperature.empty()) s.previous_temperature.copy_from(s.temperature);
 }
 
 std::vector<double> ThermalSolver::temperature() const { return state_->temperature.to_host(); }

@@ -1,5 +1,6 @@
 // The fem_solver executable: bad scenes and command lines exit with code 2 and a message naming
 // the problem; a small standalone run exits 0 and writes the output contract's files.
+#include "test_paths.hpp"
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,15 +12,15 @@
 #include <sstream>
 #include <string>
 
+#include "cosim/core/scene.hpp"
+#include "cosim/fem/fem_config.hpp"
+#include "scratch_dir.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch() {
-  fs::path dir = fs::temp_directory_path() / ("cosim_fem_cli_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch() { return cosim::fem::testing::scratch_dir("cosim_fem_cli_test"); }
 
 struct ProcessResult {
   int code = -1;
@@ -28,7 +29,8 @@ struct ProcessResult {
 
 ProcessResult run(const std::string& arguments) {
   // One OpenMP thread: these meshes are tiny and the test machine is shared (see fem_cases.cpp).
-  const std::string command = "OMP_NUM_THREADS=1 " + std::string(FEM_SOLVER_PATH) + " " + arguments + " 2>&1";
+  const std::string command =
+      "OMP_NUM_THREADS=1 " + cosim::testing::sibling_executable(FEM_SOLVER_PATH) + " " + arguments + " 2>&1";
   ProcessResult result;
   std::FILE* pipe = ::popen(command.c_str(), "r");
   char buffer[512];
@@ -45,9 +47,11 @@ std::string scene(const std::string& fem_extra, const std::string& tail = "") {
          (scratch() / "cache").string() +
          "\"\n"
          "[fem]\nbackend = \"cpu\"\nend_time = 2e-5\noutput_interval = 5e-6\n" +
-         fem_extra + "\n[[fem.prescribed_contact]]\ngroups = \"rake, edge\"\nconductance = 1e6\n"
-                     "workpiece_temperature = 900.0\n"
-                     "[[fem.probe]]\nname = \"rake_50um\"\nposition = [-1e-6, 50e-6]\n" + tail;
+         fem_extra +
+         "\n[[fem.prescribed_contact]]\ngroups = \"rake, edge\"\nconductance = 1e6\n"
+         "workpiece_temperature = 900.0\n"
+         "[[fem.probe]]\nname = \"rake_50um\"\nposition = [-1e-6, 50e-6]\n" +
+         tail;
 }
 
 std::string write_scene(const std::string& name, const std::string& text) {
@@ -67,15 +71,18 @@ TEST(FemSolverCli, BadScenesExitWithCode2) {
   const ProcessResult no_scene = run("--out /tmp");
   EXPECT_EQ(no_scene.code, 2) << no_scene.output;
 
-  const ProcessResult unknown = run("--scene " + write_scene("unknown.toml", scene("time_step = 1e-7\nspeed = 3")));
+  const ProcessResult unknown =
+      run("--scene " + write_scene("unknown.toml", scene("time_step = 1e-7\nspeed = 3")));
   EXPECT_EQ(unknown.code, 2) << unknown.output;
   EXPECT_NE(unknown.output.find("speed"), std::string::npos) << unknown.output;
 
-  const ProcessResult negative = run("--scene " + write_scene("negative.toml", scene("time_step = -1e-7")));
+  const ProcessResult negative =
+      run("--scene " + write_scene("negative.toml", scene("time_step = -1e-7")));
   EXPECT_EQ(negative.code, 2) << negative.output;
   EXPECT_NE(negative.output.find("time_step"), std::string::npos) << negative.output;
 
-  const ProcessResult bad_choice = run("--scene " + write_scene("choice.toml", scene("time_step = 1e-7\nscheme = \"rk4\"")));
+  const ProcessResult bad_choice =
+      run("--scene " + write_scene("choice.toml", scene("time_step = 1e-7\nscheme = \"rk4\"")));
   EXPECT_EQ(bad_choice.code, 2) << bad_choice.output;
 }
 
@@ -97,10 +104,13 @@ TEST(FemSolverCli, MissingGroupExitsWithCode2) {
 TEST(FemSolverCli, StandaloneRunWritesTheOutputs) {
   if (!have_gmsh()) GTEST_SKIP() << "gmsh not installed";
   const fs::path out = scratch() / "out";
-  const ProcessResult r = run("--scene " + write_scene("good.toml", scene("scheme = \"backward_euler\"\ntime_step = 1e-6")) +
-                    " --out " + out.string());
+  const ProcessResult r =
+      run("--scene " +
+          write_scene("good.toml", scene("scheme = \"backward_euler\"\ntime_step = 1e-6")) +
+          " --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
-  for (const char* file : {"summary.json", "probes.csv", "energy.csv", "tool.pvd", "tool_00000.vtu"})
+  for (const char* file :
+       {"summary.json", "probes.csv", "energy.csv", "tool.pvd", "tool_00000.vtu"})
     EXPECT_TRUE(fs::exists(out / file)) << file;
   std::ifstream summary_file(out / "summary.json");
   const auto summary = nlohmann::json::parse(summary_file);
@@ -111,4 +121,19 @@ TEST(FemSolverCli, StandaloneRunWritesTheOutputs) {
   std::string header;
   std::getline(probes, header);
   EXPECT_EQ(header, "time [s],rake_50um [K],peak_tool_temperature [K]");
+}
+
+TEST(FemSolverCli, ShippedScenesAreValid) {
+  // The standalone scene runs (shortened); the partner scene reads without error.
+  if (!have_gmsh()) GTEST_SKIP() << "gmsh not installed";
+  const fs::path out = scratch() / "ibvp";
+  const ProcessResult r =
+      run("--scene " + cosim::testing::source_dir(COSIM_SOURCE_DIR) +
+          "/launch/scenes/fem_ibvp.toml --set fem.end_time=1e-6 --out " + out.string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  const cosim::Scene partner =
+      cosim::Scene::from_file(cosim::testing::source_dir(COSIM_SOURCE_DIR) + "/launch/scenes/fem_partner.toml");
+  const cosim::fem::FemConfig config = cosim::fem::read_fem_config(partner);
+  EXPECT_EQ(config.time.scheme, cosim::fem::TimeScheme::backward_euler);
 }
