@@ -128,16 +128,7 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
   motion.velocity[0] = cutting_speed;
   const double start_x = motion.position[0];
   auto particles_of = [](const sph::ParticleView<Real>& p) {
-    contact::SolverParticles<Real> s;
-    s.count = p.count;
-    s.id = p.id;
-    s.x = p.x;
-    s.y = p.y;
-    s.velocity_x = p.vx;
-    s.velocity_y = p.vy;
-    s.mass = p.mass;
-    s.temperature = p.temperature;
-    return s;
+    return contact::solver_particles_of<Real>(p);
   };
 
   Figures f;

@@ -87,14 +87,9 @@ BlockOnTool::BlockOnTool(const Backend& backend, const BlockOnToolSpec& spec)
   solver_->set_external_load_hook([this](const sph::ParticleView<double>& p,
                                          const sph::ExternalLoads<double>& loads, double time,
                                          double dt) {
-    SolverParticles<double> particles;
-    particles.count = p.count;
-    particles.id = p.id;
-    particles.x = p.x;
-    particles.y = p.y;
-    particles.velocity_x = p.vx;
-    particles.velocity_y = p.vy;
-    particles.mass = p.mass;
+    // No temperatures: the block is elastic and hc = 0.
+    SolverParticles<double> particles = solver_particles_of<double>(p);
+    particles.temperature = nullptr;
     contact_->step(particles, SolverLoads<double>{loads.force_x, loads.force_y, nullptr},
                    ToolMotion{}, dt, nullptr, nullptr);
     momenta(backend_, p, momentum_x_.data(), momentum_y_.data());

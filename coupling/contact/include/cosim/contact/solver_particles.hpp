@@ -24,6 +24,22 @@ struct SolverParticles {
   const Real* temperature = nullptr;                        // [K]; may be null when hc = 0
 };
 
+// SolverParticles from any view with the SPH solver's field names (count, id, x, y, vx, vy,
+// mass, temperature): sph::ParticleView, without this library depending on the solver.
+template <class Real, class View>
+SolverParticles<Real> solver_particles_of(const View& view) {
+  SolverParticles<Real> s;
+  s.count = view.count;
+  s.id = view.id;
+  s.x = view.x;
+  s.y = view.y;
+  s.velocity_x = view.vx;
+  s.velocity_y = view.vy;
+  s.mass = view.mass;
+  s.temperature = view.temperature;
+  return s;
+}
+
 // The solver's per-particle load arrays (device pointers): the contact adds to them.
 template <class Real>
 struct SolverLoads {
