@@ -187,27 +187,24 @@ int main(int argc, char** argv) {
   std::memcpy(aligned_loads.data(), loads_bytes.data(), loads_bytes.size());
   std::memcpy(aligned_result.data(), result_bytes.data(), result_bytes.size());
   DecodedMessage decoded;
-  const double encode_loads = median_us([&] { encoder.workpiece_to_tool(loads); });
+  // Encode as the sessions send: the outgoing checks fused into the copy.
+  const double encode_loads = median_us([&] { encoder.checked_workpiece_to_tool(loads, size); });
   const double decode_loads = median_us([&] {
     decode_message({reinterpret_cast<const std::byte*>(aligned_loads.data()), loads_bytes.size()},
                    size, decoded);
   });
-  const double encode_result = median_us([&] { encoder.tool_to_workpiece(result); });
+  const double encode_result = median_us([&] { encoder.checked_tool_to_workpiece(result, size); });
   const double decode_result = median_us([&] {
     decode_message({reinterpret_cast<const std::byte*>(aligned_result.data()), result_bytes.size()},
                    size, decoded);
   });
-  // What the sessions check before sending (lengths and finite values of our own data).
-  const double check_loads = median_us([&] { check_workpiece_to_tool(loads, size); });
-  const double check_result = median_us([&] { check_tool_to_workpiece(result, size); });
-  const double codec =
-      encode_loads + decode_loads + encode_result + decode_result + check_loads + check_result;
+  const double codec = encode_loads + decode_loads + encode_result + decode_result;
   std::printf("bench_protocol: %zu boundary nodes; window message %zu B out, %zu B back\n", nodes,
               loads_bytes.size(), result_bytes.size());
   std::printf(
-      "codec, median of 2000 [us]: loads: check %.2f, encode %.2f, verify+decode %.2f; "
-      "result: check %.2f, encode %.2f, verify+decode %.2f; per round trip %.2f\n",
-      check_loads, encode_loads, decode_loads, check_result, encode_result, decode_result, codec);
+      "codec, median of 2000 [us]: loads: checked encode %.2f, verify+decode %.2f; "
+      "result: checked encode %.2f, verify+decode %.2f; per round trip %.2f\n",
+      encode_loads, decode_loads, encode_result, decode_result, codec);
 
   const std::string ipc = "ipc:///tmp/cosim-bench-" + std::to_string(::getpid()) + ".sock";
   const std::string tcp = "tcp://127.0.0.1:" + std::to_string(40000 + ::getpid() % 20000);

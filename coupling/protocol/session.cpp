@@ -232,8 +232,9 @@ void ToolSession::send_window_result(const ToolToWorkpiece& result) {
   if (result.window_index != s.next_window)
     throw InternalError("send_window_result: window_index " + std::to_string(result.window_index) +
                         " answers window " + std::to_string(s.next_window));
-  s.check_outgoing("window result", [&] { check_tool_to_workpiece(result, s.size); });
-  s.send(s.encoder.tool_to_workpiece(result));
+  std::span<const std::byte> bytes;
+  s.check_outgoing("window result", [&] { bytes = s.encoder.checked_tool_to_workpiece(result, s.size); });
+  s.send(bytes);
   ++s.next_window;
   s.phase = Phase::ready;
 }
@@ -286,8 +287,9 @@ void WorkpieceSession::send_window(const WorkpieceToTool& loads) {
   if (loads.window_index != s.next_window)
     throw InternalError("send_window: window_index " + std::to_string(loads.window_index) +
                         " but the next window is " + std::to_string(s.next_window));
-  s.check_outgoing("window loads", [&] { check_workpiece_to_tool(loads, s.size); });
-  s.send(s.encoder.workpiece_to_tool(loads));
+  std::span<const std::byte> bytes;
+  s.check_outgoing("window loads", [&] { bytes = s.encoder.checked_workpiece_to_tool(loads, s.size); });
+  s.send(bytes);
   s.phase = Phase::window_open;
 }
 

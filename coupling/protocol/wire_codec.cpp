@@ -4,6 +4,7 @@
 
 #include <flatbuffers/flatbuffers.h>
 
+#include <array>
 #include <cmath>
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -284,20 +285,23 @@ void check_interface_definition(const InterfaceDefinition& d) {
                         number_text(d.initial_temperature));
 }
 
-void check_workpiece_to_tool(const WorkpieceToTool& w, const InterfaceSize& size) {
+namespace {
+// The window loads' arrays with their field names, in wire order.
+std::array<std::pair<const char*, const std::vector<double>*>, 7> load_arrays(
+    const WorkpieceToTool& w) {
+  return {{{"window.conductance_aa", &w.conductance_aa},
+           {"window.conductance_ab", &w.conductance_ab},
+           {"window.conductance_bb", &w.conductance_bb},
+           {"window.weighted_temperature_a", &w.weighted_temperature_a},
+           {"window.weighted_temperature_b", &w.weighted_temperature_b},
+           {"window.friction_heat_a", &w.friction_heat_a},
+           {"window.friction_heat_b", &w.friction_heat_b}}};
+}
+
+// Everything of check_workpiece_to_tool but the arrays' values (lengths, scalars).
+void check_workpiece_to_tool_shape(const WorkpieceToTool& w, const InterfaceSize& size) {
   const std::size_t n = size.segments != 0 ? size.segments : w.conductance_aa.size();
-  const std::pair<const char*, const std::vector<double>*> arrays[] = {
-      {"window.conductance_aa", &w.conductance_aa},
-      {"window.conductance_ab", &w.conductance_ab},
-      {"window.conductance_bb", &w.conductance_bb},
-      {"window.weighted_temperature_a", &w.weighted_temperature_a},
-      {"window.weighted_temperature_b", &w.weighted_temperature_b},
-      {"window.friction_heat_a", &w.friction_heat_a},
-      {"window.friction_heat_b", &w.friction_heat_b}};
-  for (const auto& [field, values] : arrays) {
-    require_length(field, n, values->size());
-    check_finite(field, *values);
-  }
+  for (const auto& [field, values] : load_arrays(w)) require_length(field, n, values->size());
   require_finite("window.start_time", w.start_time);
   if (!std::isfinite(w.length) || !(w.length > 0))
     throw ProtocolError("window.length", "a finite length > 0 s", number_text(w.length));
@@ -307,12 +311,22 @@ void check_workpiece_to_tool(const WorkpieceToTool& w, const InterfaceSize& size
   require_finite("window.friction_heat_to_tool", w.friction_heat_to_tool);
 }
 
-void check_tool_to_workpiece(const ToolToWorkpiece& r, const InterfaceSize& size) {
+void check_tool_to_workpiece_shape(const ToolToWorkpiece& r, const InterfaceSize& size) {
   if (size.nodes != 0)
     require_length("result.boundary_temperature", size.nodes, r.boundary_temperature.size());
-  check_finite("result.boundary_temperature", r.boundary_temperature, true);
   require_finite("result.heat_into_tool", r.heat_into_tool);
   require_finite("result.tool_internal_energy", r.tool_internal_energy);
+}
+}  // namespace
+
+void check_workpiece_to_tool(const WorkpieceToTool& w, const InterfaceSize& size) {
+  check_workpiece_to_tool_shape(w, size);
+  for (const auto& [field, values] : load_arrays(w)) check_finite(field, *values);
+}
+
+void check_tool_to_workpiece(const ToolToWorkpiece& r, const InterfaceSize& size) {
+  check_tool_to_workpiece_shape(r, size);
+  check_finite("result.boundary_temperature", r.boundary_temperature, true);
 }
 
 void decode_message(std::span<const std::byte> bytes, const InterfaceSize& size,
@@ -440,6 +454,47 @@ std::span<const std::byte> Encoder::tool_to_workpiece(const ToolToWorkpiece& r) 
   const auto result =
       wire::CreateToolToWorkpiece(b, r.window_index, b.CreateVector(r.boundary_temperature),
                                   r.heat_into_tool, r.tool_internal_energy);
+  return state_->finish(wire::Payload::ToolToWorkpiece, result);
+}
+
+namespace {
+// A vector of doubles copied into the builder and checked in the same pass.
+flatbuffers::Offset<flatbuffers::Vector<double>> create_checked_vector(
+    flatbuffers::FlatBufferBuilder& b, const char* field, const std::vector<double>& values,
+    bool positive = false) {
+  double* target = nullptr;
+  const auto offset = b.CreateUninitializedVector(values.size(), &target);
+  if (!scan_values(values.data(), values.size(), target, positive))
+    refuse_value(field, values, positive);
+  return offset;
+}
+}  // namespace
+
+std::span<const std::byte> Encoder::checked_workpiece_to_tool(const WorkpieceToTool& w,
+                                                              const InterfaceSize& size) {
+  check_workpiece_to_tool_shape(w, size);
+  auto& b = state_->builder;
+  b.Clear();
+  const auto arrays = load_arrays(w);
+  std::array<flatbuffers::Offset<flatbuffers::Vector<double>>, 7> vectors;
+  for (std::size_t k = 0; k < arrays.size(); ++k)
+    vectors[k] = create_checked_vector(b, arrays[k].first, *arrays[k].second);
+  const auto loads = wire::CreateWorkpieceToTool(
+      b, w.window_index, w.start_time, w.length, w.tool_position[0], w.tool_position[1],
+      vectors[0], vectors[1], vectors[2], vectors[3], vectors[4], vectors[5], vectors[6],
+      w.heat_out_of_workpiece, w.friction_heat_to_tool);
+  return state_->finish(wire::Payload::WorkpieceToTool, loads);
+}
+
+std::span<const std::byte> Encoder::checked_tool_to_workpiece(const ToolToWorkpiece& r,
+                                                              const InterfaceSize& size) {
+  check_tool_to_workpiece_shape(r, size);
+  auto& b = state_->builder;
+  b.Clear();
+  const auto temperatures =
+      create_checked_vector(b, "result.boundary_temperature", r.boundary_temperature, true);
+  const auto result = wire::CreateToolToWorkpiece(b, r.window_index, temperatures,
+                                                  r.heat_into_tool, r.tool_internal_energy);
   return state_->finish(wire::Payload::ToolToWorkpiece, result);
 }
 

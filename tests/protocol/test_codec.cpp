@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -192,6 +193,59 @@ TEST(Codec, NonFiniteValuesAreNamedWithTheirIndex) {
   WorkpieceToTool loads = mock::prescribed_loads(0, 8, 1e-6);
   loads.length = 0;
   expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.length", {8, 8});
+}
+
+// The sessions' checked encoders (check fused into the copy) must carry exactly the values of
+// good data (the layout may differ: the plain encoder's vector order is the compiler's argument
+// evaluation order), and refuse bad data naming the field the decoder names.
+std::string refused_field(const std::function<void()>& encode) {
+  try {
+    encode();
+  } catch (const ProtocolError& error) {
+    return error.field();
+  }
+  return "(not refused)";
+}
+
+TEST(Codec, CheckedEncodersMatchThePlainOnesAndRefuseWhatTheDecoderRefuses) {
+  Encoder checked;
+  const InterfaceSize size{8, 8};
+  const WorkpieceToTool good = mock::prescribed_loads(3, 8, 1e-6);
+  const auto w = decode(copy_of(checked.checked_workpiece_to_tool(good, size)), size).workpiece_to_tool;
+  EXPECT_EQ(w.window_index, good.window_index);
+  EXPECT_EQ(w.start_time, good.start_time);
+  EXPECT_EQ(w.length, good.length);
+  EXPECT_EQ(w.tool_position[0], good.tool_position[0]);
+  EXPECT_EQ(w.tool_position[1], good.tool_position[1]);
+  EXPECT_EQ(w.conductance_aa, good.conductance_aa);
+  EXPECT_EQ(w.conductance_ab, good.conductance_ab);
+  EXPECT_EQ(w.conductance_bb, good.conductance_bb);
+  EXPECT_EQ(w.weighted_temperature_a, good.weighted_temperature_a);
+  EXPECT_EQ(w.weighted_temperature_b, good.weighted_temperature_b);
+  EXPECT_EQ(w.friction_heat_a, good.friction_heat_a);
+  EXPECT_EQ(w.friction_heat_b, good.friction_heat_b);
+  EXPECT_EQ(w.heat_out_of_workpiece, good.heat_out_of_workpiece);
+  EXPECT_EQ(w.friction_heat_to_tool, good.friction_heat_to_tool);
+  const ToolToWorkpiece result{3, {301.5, 302.5, 303.5, 304.5, 305.5, 306.5, 307.5, 308.5}, 1.25, 2.5};
+  const auto r = decode(copy_of(checked.checked_tool_to_workpiece(result, size)), size).tool_to_workpiece;
+  EXPECT_EQ(r.window_index, 3u);
+  EXPECT_EQ(r.boundary_temperature, result.boundary_temperature);
+  EXPECT_EQ(r.heat_into_tool, 1.25);
+  EXPECT_EQ(r.tool_internal_energy, 2.5);
+
+  WorkpieceToTool loads = good;
+  loads.conductance_ab[6] = nan_value;
+  EXPECT_EQ(refused_field([&] { checked.checked_workpiece_to_tool(loads, size); }), "window.conductance_ab[6]");
+  loads = good;
+  loads.friction_heat_b[7] = std::numeric_limits<double>::infinity();  // the last element: the scalar tail
+  EXPECT_EQ(refused_field([&] { checked.checked_workpiece_to_tool(loads, size); }), "window.friction_heat_b[7]");
+  loads = good;
+  loads.weighted_temperature_a.pop_back();
+  EXPECT_EQ(refused_field([&] { checked.checked_workpiece_to_tool(loads, size); }),
+            "window.weighted_temperature_a.length");
+  ToolToWorkpiece cold = result;
+  cold.boundary_temperature[2] = -1;
+  EXPECT_EQ(refused_field([&] { checked.checked_tool_to_workpiece(cold, size); }), "result.boundary_temperature[2]");
 }
 
 TEST(Codec, BrokenInterfacesAreNamed) {

@@ -64,6 +64,13 @@ class Encoder {
   std::span<const std::byte> interface_definition(const InterfaceDefinition& definition);
   std::span<const std::byte> workpiece_to_tool(const WorkpieceToTool& loads);
   std::span<const std::byte> tool_to_workpiece(const ToolToWorkpiece& result);
+  // As above, with check_workpiece_to_tool / check_tool_to_workpiece fused into the copy into
+  // the buffer (one pass over the arrays instead of two): throws ProtocolError naming the first
+  // bad field. The sessions send with these; the unchecked ones serve tests and mocks.
+  std::span<const std::byte> checked_workpiece_to_tool(const WorkpieceToTool& loads,
+                                                       const InterfaceSize& size);
+  std::span<const std::byte> checked_tool_to_workpiece(const ToolToWorkpiece& result,
+                                                       const InterfaceSize& size);
   std::span<const std::byte> control(const Control& control);
 
  private:
