@@ -42,11 +42,15 @@ int main(int argc, char** argv) {
     cosim::Scene scene = cosim::Scene::from_file(scene_file);
     for (const auto& assignment : overrides) scene.apply_override(assignment);
     const cosim::fem::FemConfig config = cosim::fem::read_fem_config(scene);
-    if (check) {
-      // The tables of the other programs are theirs to check (sph_solver --check).
+    // The tables of the other programs (the launcher's [scene], the workpiece's [sph] and
+    // [contact], the coupling's, which sph_solver checks) are theirs to check; every key of
+    // fem_solver's own tables has been read by now, so a misspelt one is an error here.
+    {
       const cosim::SceneSection root = scene.root();
       for (const char* other : {"scene", "sph", "contact", "coupling"})
         if (root.has(other)) root.skip(other);
+    }
+    if (check) {
       scene.check_all_keys_known();
       if (!config.mesh_file.empty() && !std::filesystem::exists(config.mesh_file))
         throw cosim::InputError(scene_file + ": tool.mesh = \"" + config.mesh_file + "\" does not exist");
@@ -69,14 +73,7 @@ int main(int argc, char** argv) {
     if (partner && channel.endpoint.empty())
       throw cosim::InputError(
           "--partner: the scene has no coupling.channel.endpoint (or give --endpoint)");
-    // Keys of tables other parts of the program read (the workpiece's, the launcher's) are the
-    // scene's business, not ours, in partner mode: the check covers what fem_solver reads.
-    if (channel.endpoint.empty())
-      scene.check_all_keys_known();
-    else
-      spdlog::warn(
-          "partner mode: keys of the scene outside what fem_solver reads are not checked "
-          "here (the workpiece partner reads them)");
+    scene.check_all_keys_known();
     const cosim::Backend backend =
         cosim::select_backend(backend_request.empty() ? config.backend : backend_request);
     const cosim::fem::ToolModel model = cosim::fem::build_tool_model(config);
