@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "cosim/core/app.hpp"
+#include "cosim/core/command_line.hpp"
 #include "cosim/core/backend.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
@@ -31,16 +32,9 @@ int main(int argc, char** argv) {
     app.add_flag("--connect", connect, "connect to the endpoint (the tool binds by default)");
     app.add_option("--set", overrides, "scene override dotted.key=value (repeatable)");
     app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-      return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-      throw cosim::InputError(std::string("command line: ") + e.what() + " (see --help)");
-    }
+    if (const auto stop = cosim::parse_command_line(app, argc, argv)) return *stop;
     cosim::setup_logging("fem_solver", log_level);
-    cosim::Scene scene = cosim::Scene::from_file(scene_file);
-    for (const auto& assignment : overrides) scene.apply_override(assignment);
+    cosim::Scene scene = cosim::load_scene(scene_file, overrides);
     const cosim::fem::FemConfig config = cosim::fem::read_fem_config(scene);
     // The tables of the other programs (the launcher's [scene], the workpiece's [sph] and
     // [contact], the coupling's, which sph_solver checks) are theirs to check; every key of

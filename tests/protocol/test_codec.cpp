@@ -25,6 +25,22 @@ std::vector<std::byte> copy_of(std::span<const std::byte> bytes) {
   return {bytes.begin(), bytes.end()};
 }
 
+// Every value of a decoded window's loads equals what was sent (bit for bit).
+void expect_same_loads(const WorkpieceToTool& received, const WorkpieceToTool& sent) {
+  EXPECT_EQ(received.start_time, sent.start_time);
+  EXPECT_EQ(received.tool_position[0], sent.tool_position[0]);
+  EXPECT_EQ(received.tool_position[1], sent.tool_position[1]);
+  EXPECT_EQ(received.conductance_aa, sent.conductance_aa);
+  EXPECT_EQ(received.conductance_ab, sent.conductance_ab);
+  EXPECT_EQ(received.conductance_bb, sent.conductance_bb);
+  EXPECT_EQ(received.weighted_temperature_a, sent.weighted_temperature_a);
+  EXPECT_EQ(received.weighted_temperature_b, sent.weighted_temperature_b);
+  EXPECT_EQ(received.friction_heat_a, sent.friction_heat_a);
+  EXPECT_EQ(received.friction_heat_b, sent.friction_heat_b);
+  EXPECT_EQ(received.heat_out_of_workpiece, sent.heat_out_of_workpiece);
+  EXPECT_EQ(received.friction_heat_to_tool, sent.friction_heat_to_tool);
+}
+
 DecodedMessage decode(const std::vector<std::byte>& bytes, InterfaceSize size = {}) {
   DecodedMessage out;
   decode_unaligned(bytes, size, out);
@@ -91,20 +107,9 @@ TEST(Codec, InterfaceAndWindowRoundTripsAreBitExact) {
   ASSERT_EQ(w.kind, MessageKind::workpiece_to_tool);
   const auto& in = w.workpiece_to_tool;
   EXPECT_EQ(in.window_index, 12u);
-  EXPECT_EQ(in.start_time, loads.start_time);
   EXPECT_EQ(in.length, 2.5e-6);
-  EXPECT_EQ(in.tool_position[0], loads.tool_position[0]);
-  EXPECT_EQ(in.tool_position[1], loads.tool_position[1]);
-  EXPECT_EQ(in.conductance_aa, loads.conductance_aa);
-  EXPECT_EQ(in.conductance_ab, loads.conductance_ab);
-  EXPECT_EQ(in.conductance_bb, loads.conductance_bb);
-  EXPECT_EQ(in.weighted_temperature_a, loads.weighted_temperature_a);
-  EXPECT_EQ(in.weighted_temperature_b, loads.weighted_temperature_b);
-  EXPECT_EQ(in.friction_heat_a, loads.friction_heat_a);
-  EXPECT_EQ(in.friction_heat_b, loads.friction_heat_b);
+  expect_same_loads(in, loads);
   EXPECT_TRUE(std::signbit(in.friction_heat_b[6]));
-  EXPECT_EQ(in.heat_out_of_workpiece, loads.heat_out_of_workpiece);
-  EXPECT_EQ(in.friction_heat_to_tool, loads.friction_heat_to_tool);
 
   ToolToWorkpiece result;
   result.window_index = 12;
@@ -213,19 +218,8 @@ TEST(Codec, CheckedEncodersMatchThePlainOnesAndRefuseWhatTheDecoderRefuses) {
   const WorkpieceToTool good = mock::prescribed_loads(3, 8, 1e-6);
   const auto w = decode(copy_of(checked.checked_workpiece_to_tool(good, size)), size).workpiece_to_tool;
   EXPECT_EQ(w.window_index, good.window_index);
-  EXPECT_EQ(w.start_time, good.start_time);
   EXPECT_EQ(w.length, good.length);
-  EXPECT_EQ(w.tool_position[0], good.tool_position[0]);
-  EXPECT_EQ(w.tool_position[1], good.tool_position[1]);
-  EXPECT_EQ(w.conductance_aa, good.conductance_aa);
-  EXPECT_EQ(w.conductance_ab, good.conductance_ab);
-  EXPECT_EQ(w.conductance_bb, good.conductance_bb);
-  EXPECT_EQ(w.weighted_temperature_a, good.weighted_temperature_a);
-  EXPECT_EQ(w.weighted_temperature_b, good.weighted_temperature_b);
-  EXPECT_EQ(w.friction_heat_a, good.friction_heat_a);
-  EXPECT_EQ(w.friction_heat_b, good.friction_heat_b);
-  EXPECT_EQ(w.heat_out_of_workpiece, good.heat_out_of_workpiece);
-  EXPECT_EQ(w.friction_heat_to_tool, good.friction_heat_to_tool);
+  expect_same_loads(w, good);
   const ToolToWorkpiece result{3, {301.5, 302.5, 303.5, 304.5, 305.5, 306.5, 307.5, 308.5}, 1.25, 2.5};
   const auto r = decode(copy_of(checked.checked_tool_to_workpiece(result, size)), size).tool_to_workpiece;
   EXPECT_EQ(r.window_index, 3u);
