@@ -5,7 +5,7 @@
 //
 //   bench_sph [--backend cuda|cpu|auto] [--particles 6000,150000,600000,2400000]
 //             [--precision double,float] [--steps 500] [--cpu-steps 5] [--cpu-max 600000]
-//             [--check-interval 10]
+//             [--check-interval 10] [--lanes 0,1,8,32]  (lanes per particle; 0: automatic)
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
@@ -28,10 +28,12 @@ using namespace cosim::sph;
 // A square Ti6Al4V block of about n particles at the paper's 2.01 um spacing, sheared like a
 // workpiece under a tool (v = vc y / H, vc = 4 m/s), bottom row fixed at 300 K.
 int check_interval = 10;  // --check-interval: steps between host checks (dt, list, failures)
+int lanes = 0;            // --lanes: GPU threads per particle in the neighbour loops (0: auto)
 
 Config block_scene(std::size_t n, const std::string& precision) {
   Config c;
   c.numerics.dt_interval = check_interval;
+  c.numerics.lanes_per_particle = lanes;
   c.name = "bench block";
   c.precision = precision;
   c.dx = 2.01e-6;
@@ -61,6 +63,7 @@ Config block_scene(std::size_t n, const std::string& precision) {
 struct Result {
   double seconds_per_step = 0, neighbour_share = 0, bytes_per_step = 0, pairs_per_particle = 0;
   std::size_t particles = 0;
+  unsigned lanes = 1;
 };
 
 // Compulsory traffic of one step (each array once per kernel, neighbours' records counted once):
@@ -87,6 +90,7 @@ Result measure(std::size_t n, const Backend& backend, int steps) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   Result r;
   r.particles = solver.particle_count();
+  r.lanes = solver.statistics().lanes_per_particle;
   r.seconds_per_step = seconds / steps;
   // Builds in the timed steps (rare at this speed), plus one build amortised over the skin's
   // lifetime would be fairer; we report the measured share and time one build separately.
@@ -126,10 +130,10 @@ void run_case(std::size_t n, const Backend& backend, int steps, int cpu_steps, s
   const double build = build_seconds<Real>(n, backend);
   std::printf(
       "%9zu  %-6s  %-8s  %10.2f us/step  %8.1f GB/s  neighbour share %5.1f%% "
-      "(one build %8.1f us)  %5.1f pairs/particle",
+      "(one build %8.1f us)  %5.1f pairs/particle  %2u lanes",
       r.particles, precision, backend.is_cuda() ? "cuda" : "cpu", r.seconds_per_step * 1e6,
       r.bytes_per_step / r.seconds_per_step / 1e9, 100 * r.neighbour_share, build * 1e6,
-      r.pairs_per_particle);
+      r.pairs_per_particle, r.lanes);
   if (backend.is_cuda() && cpu_steps > 0 && n <= cpu_max) {
     const Result cpu = measure<Real>(n, Backend::cpu(), cpu_steps);
     std::printf("  | CPU %10.2f us/step (%.1fx)", cpu.seconds_per_step * 1e6,
@@ -145,7 +149,7 @@ int main(int argc, char** argv) {
   return cosim::run_guarded("bench_sph", [&]() -> int {
     CLI::App app{"bench_sph: time per step of the SPH workpiece solver"};
     std::string backend_request = "auto", particle_list = "6000,150000,600000,2400000",
-                precisions = "double,float";
+                precisions = "double,float", lane_list = "0";
     int steps = 500, cpu_steps = 5;
     std::size_t cpu_max = 600000;
     app.add_option("--backend", backend_request, "cpu, cuda or auto");
@@ -156,6 +160,8 @@ int main(int argc, char** argv) {
     app.add_option("--cpu-max", cpu_max, "largest particle count also timed on the CPU");
     app.add_option("--check-interval", check_interval,
                    "steps between host checks (scene key sph.time.check_interval)");
+    app.add_option("--lanes", lane_list,
+                   "GPU threads per particle in the neighbour loops, comma-separated (0: auto)");
     try {
       app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -171,7 +177,9 @@ int main(int argc, char** argv) {
         backend.description().c_str(), check_interval);
     for (const std::string& count : split(particle_list)) {
       const std::size_t n = std::stoul(count);
+      for (const std::string& lane_count : split(lane_list))
       for (const std::string& precision : split(precisions)) {
+        lanes = std::stoi(lane_count);
         if (precision == "double")
           run_case<double>(n, backend, steps, cpu_steps, cpu_max, "double");
         else if (precision == "float")

@@ -21,6 +21,7 @@
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/forall.hpp"
+#include "cosim/core/forall_lanes.hpp"
 #include "cosim/core/primitives.hpp"
 #include "cosim/sph/atomics.hpp"
 #include "cosim/sph/johnson_cook.hpp"
@@ -196,12 +197,13 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
                                  const std::uint32_t* offsets, const std::uint32_t* list,
                                  const PackedParticle<Real>* in, PackedParticle<Real>* out,
                                  Real* speed2, Real* displacement2, unsigned long long* failure,
-                                 std::size_t n, Real dt) {
-  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
+                                 std::size_t n, Real dt, unsigned lanes_per_particle) {
+  forall_lanes(backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
     const PackedParticle<Real> pi = in[i];
     Real lxx = 0, lxy = 0, lyx = 0, lyy = 0, xsph_x = 0, xsph_y = 0;
     if (prm.modules.mechanics) {
-      for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+      const std::uint32_t end = offsets[i + 1];
+      for (std::uint32_t k = offsets[i] + lanes.rank; k < end; k += lanes.size) {
         const PackedParticle<Real>& pj = in[list[k]];
         const Real dx = pi.x - pj.x, dy = pi.y - pj.y, r2 = dx * dx + dy * dy;
         if (r2 >= prm.support2 || r2 == Real(0)) continue;
@@ -220,7 +222,16 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
           xsph_y += weight * dvy;
         }
       }
+      lxx = lanes.sum(lxx);
+      lxy = lanes.sum(lxy);
+      lyx = lanes.sum(lyx);
+      lyy = lanes.sum(lyy);
+      if (prm.modules.xsph) {
+        xsph_x = lanes.sum(xsph_x);
+        xsph_y = lanes.sum(xsph_y);
+      }
     }
+    if (!lanes.leader()) return;  // the particle's own update: one lane
     const std::uint8_t flag = f.flags[i];
     Real mx = pi.vx, my = pi.vy;
     if (prm.modules.xsph && !(flag & prescribed_velocity_flag)) {
@@ -305,12 +316,14 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
                                         PackedParticle<Real>* out, const Real* external_fx,
                                         const Real* external_fy, const Real* external_heat,
                                         unsigned long long* failure, std::size_t n,
-                                        Real dt_velocity, Real dt_temperature) {
-  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
+                                        Real dt_velocity, Real dt_temperature,
+                                        unsigned lanes_per_particle) {
+  forall_lanes(backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
     const PackedParticle<Real> pi = in[i];
     Real ax = 0, ay = 0, heat = 0;
     const bool conduction = prm.modules.heat_conduction;
-    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+    const std::uint32_t end = offsets[i + 1];
+    for (std::uint32_t k = offsets[i] + lanes.rank; k < end; k += lanes.size) {
       const PackedParticle<Real>& pj = in[list[k]];
       const Real dx = pi.x - pj.x, dy = pi.y - pj.y, r2 = dx * dx + dy * dy;
       if (r2 >= prm.support2 || r2 == Real(0)) continue;
@@ -346,6 +359,12 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
         heat += pj.mass / pj.density * (pi.temperature - pj.temperature) * (dx * gx + dy * gy) /
                 (r2 + prm.regulariser);
     }
+    if (prm.modules.mechanics) {
+      ax = lanes.sum(ax);
+      ay = lanes.sum(ay);
+    }
+    if (conduction) heat = lanes.sum(heat);
+    if (!lanes.leader()) return;  // the particle's own update: one lane
     const std::uint8_t flag = f.flags[i];
     PackedParticle<Real> next = pi;
     if (prm.modules.mechanics) {
@@ -462,6 +481,22 @@ void copy_array(const Backend& backend, Real* to, const Real* from, std::size_t 
   forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) { to[i] = from[i]; });
 }
 
+// Lanes per particle: on the GPU enough that n x lanes threads fill it (about 2^18 threads:
+// 132 SMs x 2048), at most 32; a small problem otherwise leaves most SMs idle and each thread
+// walks ~36 neighbours with dependent loads (latency, not bandwidth).
+unsigned lanes_for(int requested, std::size_t n, const Backend& backend) {
+  if (!backend.is_cuda()) return 1;
+  if (requested > 0) {
+    if (requested > 32 || (requested & (requested - 1)) != 0)
+      throw InputError("sph: lanes_per_particle must be a power of two from 1 to 32, not " +
+                       std::to_string(requested));
+    return unsigned(requested);
+  }
+  unsigned lanes = 1;
+  while (lanes < 32 && double(n) * lanes < double(1u << 18)) lanes *= 2;
+  return lanes;
+}
+
 template <class T>
 DeviceArray<T> upload(const Backend& backend, const std::vector<T>& host) {
   return DeviceArray<T>(backend, std::span<const T>(host));
@@ -502,6 +537,7 @@ struct Solver<Real>::State {
   Hook hook;
   SolverStatistics statistics;
   std::size_t count = 0;
+  unsigned lanes = 1;  // GPU threads per particle in the neighbour loops (lanes_per_particle)
   // The stored velocity is v(t) + last_kick_dt / 2 a(t): the kick assumed the next step's dt.
   double time = 0, dt = 0, last_kick_dt = 0, initial_max_speed = 0;
   std::int64_t steps = 0;
@@ -624,7 +660,7 @@ struct Solver<Real>::State {
       correct_kick(backend, fields(), packed_a.data(), count, Real(0.5 * (step_dt - last_kick_dt)));
     update_positions_and_stress(
         backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), packed_a.data(),
-        packed_b.data(), speed2.data(), displacement2.data(), failure.data(), count, dt_real);
+        packed_b.data(), speed2.data(), displacement2.data(), failure.data(), count, dt_real, lanes);
     const bool loads = bool(hook);
     if (loads) {
       external_fx.set_zero();
@@ -637,7 +673,7 @@ struct Solver<Real>::State {
     update_velocities_and_temperatures(
         backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), packed_b.data(),
         packed_a.data(), loads ? external_fx.data() : nullptr, loads ? external_fy.data() : nullptr,
-        loads ? external_heat.data() : nullptr, failure.data(), count, dt_real, dt_real);
+        loads ? external_heat.data() : nullptr, failure.data(), count, dt_real, dt_real, lanes);
     last_kick_dt = step_dt;
     time += step_dt;
     steps += 1;
@@ -680,7 +716,7 @@ struct Solver<Real>::State {
     update_velocities_and_temperatures(
         backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), packed_b.data(),
         packed_a.data(), static_cast<const Real*>(nullptr), static_cast<const Real*>(nullptr),
-        static_cast<const Real*>(nullptr), failure.data(), count, Real(0.5 * dt), Real(0));
+        static_cast<const Real*>(nullptr), failure.data(), count, Real(0.5 * dt), Real(0), lanes);
     last_kick_dt = dt;  // v is ahead by half of this dt
     started = true;
     if (read_failure() != ~0ull)
@@ -827,6 +863,8 @@ Solver<Real>::Solver(const Config& config, const Backend& backend)
   grid.nx = std::uint32_t(std::ceil((c.domain.max[0] - c.domain.min[0]) / double(grid.cell))) + 1;
   grid.ny = std::uint32_t(std::ceil((c.domain.max[1] - c.domain.min[1]) / double(grid.cell))) + 1;
   s.neighbours = std::make_unique<NeighbourList<Real>>(backend, grid);
+  s.lanes = lanes_for(c.numerics.lanes_per_particle, n, backend);
+  s.statistics.lanes_per_particle = s.lanes;
 
   double max_speed = 0;
   for (std::size_t i = 0; i < n; ++i)

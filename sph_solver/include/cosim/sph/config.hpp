@@ -45,6 +45,9 @@ struct Numerics {
   double max_dt = 1e300;        // [s] an upper bound from the scene
   int dt_interval = 10;         // steps between dt / neighbour-list checks (one device sync)
   double skin_over_dx = 0.3;    // Verlet skin as a multiple of dx
+  // GPU threads per particle in the neighbour loops (a power of two up to 32; 0: chosen from the
+  // particle count so that small problems still fill the GPU). The CPU always uses one.
+  int lanes_per_particle = 0;
 };
 
 // A region of the initial configuration: a rectangle, or its complement.

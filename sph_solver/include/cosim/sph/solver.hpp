@@ -43,6 +43,7 @@ struct SolverStatistics {
   double neighbour_seconds = 0;     // host wall time in neighbour-list builds (device synced)
   std::size_t neighbour_pairs = 0;  // entries of the last list
   std::size_t removed_particles = 0;
+  unsigned lanes_per_particle = 1;  // GPU threads per particle in the neighbour loops
 };
 
 template <class Real>

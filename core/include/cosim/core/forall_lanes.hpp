@@ -1,0 +1,87 @@
+// forall with a group of GPU threads ("lanes") per index, for loops whose body has an inner loop
+// (the neighbours of a particle) that the lanes share, with a sum across the group; on the CPU a
+// group is one thread and the sum is the identity, so one source serves both.
+//
+//   cosim::forall_lanes(backend, n, lanes, [=] COSIM_LAMBDA (std::size_t i, cosim::Lanes g) {
+//     double s = 0;
+//     for (k = begin[i] + g.rank; k < begin[i + 1]; k += g.size) s += a[k];
+//     s = g.sum(s);                  // every lane of the group gets the total
+//     if (g.leader()) out[i] = s;
+//   });
+//
+// lanes is a power of two, 1 ... 32; the lanes of a group sit in one warp. Every lane of a group
+// must call sum() the same number of times (the group synchronises there).
+#pragma once
+
+#include <cstddef>
+
+#include "cosim/core/backend.hpp"
+#include "cosim/core/errors.hpp"
+#include "cosim/core/forall.hpp"
+#include "cosim/core/host_device.hpp"
+
+namespace cosim {
+
+// The lanes working on one index.
+struct Lanes {
+  unsigned rank = 0;  // this lane's place in the group, 0 ... size - 1
+  unsigned size = 1;  // lanes per index (1 on the CPU)
+  unsigned mask = 1;  // the group's lanes in the warp (GPU only)
+
+  COSIM_HD bool leader() const { return rank == 0; }
+
+  // The sum of v over the group, the same on every lane (an xor butterfly: lane a computes
+  // x_a + x_b where lane b computes x_b + x_a, so the totals agree bitwise).
+  template <class T>
+  COSIM_HD T sum(T v) const {
+#if defined(__CUDA_ARCH__)
+    for (unsigned offset = size / 2; offset > 0; offset /= 2)
+      v += __shfl_xor_sync(mask, v, offset, size);
+#endif
+    return v;
+  }
+};
+
+#if defined(__CUDACC__)
+namespace detail {
+template <class Body>
+__global__ void __launch_bounds__(forall_block_size)
+    forall_lanes_kernel(std::size_t n, unsigned lanes, Body body) {
+  const std::size_t thread = blockIdx.x * std::size_t(blockDim.x) + threadIdx.x;
+  const std::size_t stride = std::size_t(blockDim.x) * gridDim.x / lanes;
+  Lanes group;
+  group.size = lanes;
+  group.rank = threadIdx.x & (lanes - 1);
+  const unsigned first = (threadIdx.x & 31u) & ~(lanes - 1);
+  group.mask = (lanes == 32 ? 0xffffffffu : ((1u << lanes) - 1u)) << first;
+  // Grid-stride over indices; all lanes of a group share i, so they leave the loop together.
+  for (std::size_t i = thread / lanes; i < n; i += stride) body(i, group);
+}
+}  // namespace detail
+#endif
+
+template <class Body>
+void forall_lanes(const Backend& backend, std::size_t n, unsigned lanes, Body body) {
+  if (lanes == 0 || lanes > 32 || (lanes & (lanes - 1)) != 0)
+    throw InternalError("forall_lanes: lanes must be a power of two from 1 to 32");
+  if (n == 0) return;
+  if (backend.is_cuda()) {
+#if defined(__CUDACC__)
+    const std::size_t blocks_needed = (n * lanes + forall_block_size - 1) / forall_block_size;
+    const unsigned blocks = blocks_needed > 65535u * 32u ? 65535u * 32u : unsigned(blocks_needed);
+    detail::forall_lanes_kernel<<<blocks, forall_block_size, 0,
+                                  static_cast<cudaStream_t>(backend.stream())>>>(n, lanes, body);
+    COSIM_CUDA_CHECK_LAUNCH();
+    return;
+#else
+    throw InternalError(
+        "cosim::forall_lanes called with the CUDA backend from a source compiled without nvcc: "
+        "list the file in cosim_kernel_sources() in its CMakeLists.txt");
+#endif
+  }
+#pragma omp parallel for schedule(static) if (n >= forall_serial_below)
+  for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i)
+    body(static_cast<std::size_t>(i), Lanes{});
+}
+
+}  // namespace cosim
