@@ -195,16 +195,16 @@ COSIM_HD inline void record_failure(unsigned long long* failure, std::size_t i, 
 template <class Real>
 void update_positions_and_stress(const Backend& backend, const Parameters<Real> prm, Fields<Real> f,
                                  const std::uint32_t* offsets, const std::uint32_t* list,
-                                 const PackedParticle<Real>* in, PackedParticle<Real>* out,
+                                 const PackedRecords<Real> in, const PackedRecords<Real> out,
                                  Real* speed2, Real* displacement2, unsigned long long* failure,
                                  std::size_t n, Real dt, unsigned lanes_per_particle) {
   forall_lanes(backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
-    const PackedParticle<Real> pi = in[i];
+    const PackedParticle<Real> pi = in.load(i);
     Real lxx = 0, lxy = 0, lyx = 0, lyy = 0, xsph_x = 0, xsph_y = 0;
     if (prm.modules.mechanics) {
       const std::uint32_t end = offsets[i + 1];
       for (std::uint32_t k = offsets[i] + lanes.rank; k < end; k += lanes.size) {
-        const PackedParticle<Real>& pj = in[list[k]];
+        const PackedParticle<Real> pj = in.load(list[k]);
         const Real dx = pi.x - pj.x, dy = pi.y - pj.y, r2 = dx * dx + dy * dy;
         if (r2 >= prm.support2 || r2 == Real(0)) continue;
         const Real r = square_root(r2);
@@ -304,7 +304,7 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
     displacement2[i] = ux * ux + uy * uy;
     if (displacement2[i] > prm.half_skin2) record_failure(failure, i, skin_exceeded);
     speed2[i] = pi.vx * pi.vx + pi.vy * pi.vy;
-    out[i] = make_packed(prm, x, y, pi.vx, pi.vy, pi.mass, density, sxx, syy, sxy, temperature);
+    out.store(i, make_packed(prm, x, y, pi.vx, pi.vy, pi.mass, density, sxx, syy, sxy, temperature));
   });
 }
 
@@ -312,19 +312,19 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
 template <class Real>
 void update_velocities_and_temperatures(const Backend& backend, const Parameters<Real> prm,
                                         Fields<Real> f, const std::uint32_t* offsets,
-                                        const std::uint32_t* list, const PackedParticle<Real>* in,
-                                        PackedParticle<Real>* out, const Real* external_fx,
+                                        const std::uint32_t* list, const PackedRecords<Real> in,
+                                        const PackedRecords<Real> out, const Real* external_fx,
                                         const Real* external_fy, const Real* external_heat,
                                         unsigned long long* failure, std::size_t n,
                                         Real dt_velocity, Real dt_temperature,
                                         unsigned lanes_per_particle) {
   forall_lanes(backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
-    const PackedParticle<Real> pi = in[i];
+    const PackedParticle<Real> pi = in.load(i);
     Real ax = 0, ay = 0, heat = 0;
     const bool conduction = prm.modules.heat_conduction;
     const std::uint32_t end = offsets[i + 1];
     for (std::uint32_t k = offsets[i] + lanes.rank; k < end; k += lanes.size) {
-      const PackedParticle<Real>& pj = in[list[k]];
+      const PackedParticle<Real> pj = in.load(list[k]);
       const Real dx = pi.x - pj.x, dy = pi.y - pj.y, r2 = dx * dx + dy * dy;
       if (r2 >= prm.support2 || r2 == Real(0)) continue;
       const Real r = square_root(r2);
@@ -400,19 +400,19 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
       if (!is_finite(next.temperature)) record_failure(failure, i, temperature_not_finite);
       f.temperature[i] = next.temperature;
     }
-    out[i] = next;
+    out.store(i, next);
   });
 }
 
 // Packs the state arrays into the record the loops read (after a sort or a restore).
 template <class Real>
 void pack_state(const Backend& backend, const Parameters<Real> prm, Fields<Real> f,
-                PackedParticle<Real>* out, std::size_t n) {
+                const PackedRecords<Real> out, std::size_t n) {
   forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
     const bool stress = f.sxx != nullptr;
-    out[i] = make_packed(prm, f.x[i], f.y[i], f.vx[i], f.vy[i], f.mass[i], f.density[i],
+    out.store(i, make_packed(prm, f.x[i], f.y[i], f.vx[i], f.vy[i], f.mass[i], f.density[i],
                          stress ? f.sxx[i] : Real(0), stress ? f.syy[i] : Real(0),
-                         stress ? f.sxy[i] : Real(0), f.temperature ? f.temperature[i] : Real(0));
+                         stress ? f.sxy[i] : Real(0), f.temperature ? f.temperature[i] : Real(0)));
   });
 }
 
@@ -466,13 +466,12 @@ void copy_step_fields(const Backend& backend, Fields<Real> to, Fields<Real> from
 // corrected: v += (dt_new - dt_old) / 2 a (exact variable-step kick-drift-kick), in the state and
 // in the packed record loop A reads.
 template <class Real>
-void correct_kick(const Backend& backend, Fields<Real> f, PackedParticle<Real>* packed,
+void correct_kick(const Backend& backend, Fields<Real> f, const PackedRecords<Real> packed,
                   std::size_t n, Real half_change) {
   forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
     f.vx[i] += half_change * f.ax[i];
     f.vy[i] += half_change * f.ay[i];
-    packed[i].vx = f.vx[i];
-    packed[i].vy = f.vy[i];
+    packed.store_velocity(i, f.vx[i], f.vy[i]);
   });
 }
 
@@ -528,7 +527,7 @@ struct Solver<Real>::State {
   Backend backend;
   Parameters<Real> prm;
   ParticleArrays<Real> particles, scratch, snapshot;
-  DeviceArray<PackedParticle<Real>> packed_a, packed_b;
+  DeviceArray<Real> packed_a, packed_b;  // PackedRecords storage, packed_fields x particles
   DeviceArray<Real> speed2, displacement2;
   DeviceArray<unsigned long long> failure;
   DeviceArray<Real> external_fx, external_fy, external_heat;
@@ -549,6 +548,9 @@ struct Solver<Real>::State {
   std::int64_t snapshot_steps = 0;
 
   Fields<Real> fields() { return fields_of(particles); }
+  static PackedRecords<Real> records(DeviceArray<Real>& storage) {
+    return {storage.data(), storage.size() / packed_fields};
+  }
 
   double stable_dt(double max_speed) const {
     const Config& c = config;
@@ -639,7 +641,7 @@ struct Solver<Real>::State {
     dt = snapshot_dt;
     last_kick_dt = snapshot_kick_dt;
     steps = snapshot_steps;
-    pack_state(backend, prm, fields(), packed_a.data(), count);
+    pack_state(backend, prm, fields(), records(packed_a), count);
     clear_failure();
   }
 
@@ -657,10 +659,10 @@ struct Solver<Real>::State {
   void one_step(double step_dt) {
     const Real dt_real = Real(step_dt);
     if (config.modules.mechanics && step_dt != last_kick_dt)
-      correct_kick(backend, fields(), packed_a.data(), count, Real(0.5 * (step_dt - last_kick_dt)));
+      correct_kick(backend, fields(), records(packed_a), count, Real(0.5 * (step_dt - last_kick_dt)));
     update_positions_and_stress(
-        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), packed_a.data(),
-        packed_b.data(), speed2.data(), displacement2.data(), failure.data(), count, dt_real, lanes);
+        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), records(packed_a),
+        records(packed_b), speed2.data(), displacement2.data(), failure.data(), count, dt_real, lanes);
     const bool loads = bool(hook);
     if (loads) {
       external_fx.set_zero();
@@ -671,8 +673,8 @@ struct Solver<Real>::State {
            time + step_dt, step_dt);
     }
     update_velocities_and_temperatures(
-        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), packed_b.data(),
-        packed_a.data(), loads ? external_fx.data() : nullptr, loads ? external_fy.data() : nullptr,
+        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), records(packed_b),
+        records(packed_a), loads ? external_fx.data() : nullptr, loads ? external_fy.data() : nullptr,
         loads ? external_heat.data() : nullptr, failure.data(), count, dt_real, dt_real, lanes);
     last_kick_dt = step_dt;
     time += step_dt;
@@ -712,10 +714,10 @@ struct Solver<Real>::State {
   // do not advance).
   void start() {
     rebuild_neighbours();
-    pack_state(backend, prm, fields(), packed_b.data(), count);
+    pack_state(backend, prm, fields(), records(packed_b), count);
     update_velocities_and_temperatures(
-        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), packed_b.data(),
-        packed_a.data(), static_cast<const Real*>(nullptr), static_cast<const Real*>(nullptr),
+        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), records(packed_b),
+        records(packed_a), static_cast<const Real*>(nullptr), static_cast<const Real*>(nullptr),
         static_cast<const Real*>(nullptr), failure.data(), count, Real(0.5 * dt), Real(0), lanes);
     last_kick_dt = dt;  // v is ahead by half of this dt
     started = true;
@@ -753,7 +755,7 @@ struct Solver<Real>::State {
     int left = checks_budget(max_displacement, max_speed);
     if (2 * left < fresh) {
       rebuild_neighbours();
-      pack_state(backend, prm, fields(), packed_a.data(), count);
+      pack_state(backend, prm, fields(), records(packed_a), count);
       left = fresh;
     }
     steps_until_check = std::max(1, left);
@@ -815,8 +817,8 @@ Solver<Real>::Solver(const Config& config, const Backend& backend)
   for_each_array_pair(s.snapshot, p, [&](auto& a, auto& b) {
     a = std::remove_reference_t<decltype(a)>(backend, b.size());
   });
-  s.packed_a = DeviceArray<PackedParticle<Real>>(backend, n);
-  s.packed_b = DeviceArray<PackedParticle<Real>>(backend, n);
+  s.packed_a = DeviceArray<Real>(backend, packed_fields * n);
+  s.packed_b = DeviceArray<Real>(backend, packed_fields * n);
   s.speed2 = DeviceArray<Real>(backend, n);
   s.displacement2 = DeviceArray<Real>(backend, n);
   s.speed2.set_zero();

@@ -2,10 +2,12 @@
 // neighbour loops read, and a host copy of the state for output and tests.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
 #include "cosim/core/device_array.hpp"
+#include "cosim/core/host_device.hpp"
 
 namespace cosim::sph {
 
@@ -13,17 +15,45 @@ namespace cosim::sph {
 inline constexpr std::uint8_t prescribed_velocity_flag = 1;  // v = v0 + G x of its group
 inline constexpr std::uint8_t fixed_temperature_flag = 2;    // T held at its initial value
 
-// What one particle shows its neighbours, packed so that a neighbour costs one contiguous read
-// (16 reals: 128 bytes in double, 64 in float). stress_* is sigma / rho^2, artificial_* is
+// What one particle shows its neighbours (13 reals). stress_* is sigma / rho^2, artificial_* is
 // R / rho^2-scaled artificial stress (Gray, Monaghan and Swift), both per particle.
 template <class Real>
-struct alignas(16) PackedParticle {
+struct PackedParticle {
   Real x, y, vx, vy;
   Real mass, density;
   Real stress_xx, stress_yy, stress_xy;
   Real artificial_xx, artificial_yy, artificial_xy;
   Real temperature;
-  Real padding[3];
+};
+inline constexpr std::size_t packed_fields = 13;
+
+// The packed records of all particles, stored field by field (field f of particle i at
+// data[f * stride + i]): the lanes of a group read neighbours j, j+1, ... that sit together in
+// memory, so one field of 8 neighbours is one or two 32-byte sectors, where a 128-byte record per
+// particle cost a cache line per lane and field pair (loop B was bound by L1 wavefronts).
+template <class Real>
+struct PackedRecords {
+  Real* data = nullptr;
+  std::size_t stride = 0;  // particles the storage holds
+
+  COSIM_HD PackedParticle<Real> load(std::size_t i) const {
+    const Real* d = data + i;
+    const std::size_t s = stride;
+    return {d[0],     d[s],      d[2 * s],  d[3 * s],  d[4 * s],  d[5 * s], d[6 * s],
+            d[7 * s], d[8 * s],  d[9 * s],  d[10 * s], d[11 * s], d[12 * s]};
+  }
+  COSIM_HD void store(std::size_t i, const PackedParticle<Real>& p) const {
+    Real* d = data + i;
+    const std::size_t s = stride;
+    d[0] = p.x, d[s] = p.y, d[2 * s] = p.vx, d[3 * s] = p.vy, d[4 * s] = p.mass;
+    d[5 * s] = p.density, d[6 * s] = p.stress_xx, d[7 * s] = p.stress_yy;
+    d[8 * s] = p.stress_xy, d[9 * s] = p.artificial_xx, d[10 * s] = p.artificial_yy;
+    d[11 * s] = p.artificial_xy, d[12 * s] = p.temperature;
+  }
+  COSIM_HD void store_velocity(std::size_t i, Real vx, Real vy) const {
+    data[2 * stride + i] = vx;
+    data[3 * stride + i] = vy;
+  }
 };
 
 // The state, one array per field; arrays of modules that are off stay empty.
