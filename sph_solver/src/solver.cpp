@@ -191,6 +191,12 @@ COSIM_HD inline void record_failure(unsigned long long* failure, std::size_t i, 
   atomic_min(failure, (static_cast<unsigned long long>(i) << 8) | code);
 }
 
+#ifndef COSIM_SPH_MIN_BLOCKS
+#define COSIM_SPH_MIN_BLOCKS 3
+#endif
+// Blocks per SM the neighbour loops' register use must allow (forall_lanes' MinBlocks).
+constexpr unsigned neighbour_loop_min_blocks = COSIM_SPH_MIN_BLOCKS;
+
 // Loop A: velocity gradient, continuity, stress and plasticity, positions.
 template <class Real>
 void update_positions_and_stress(const Backend& backend, const Parameters<Real> prm, Fields<Real> f,
@@ -198,7 +204,7 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
                                  const PackedRecords<Real> in, const PackedRecords<Real> out,
                                  Real* speed2, Real* displacement2, unsigned long long* failure,
                                  std::size_t n, Real dt, unsigned lanes_per_particle) {
-  forall_lanes(backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
+  forall_lanes<neighbour_loop_min_blocks>(backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
     const PackedParticle<Real> pi = in.load(i);
     Real lxx = 0, lxy = 0, lyx = 0, lyy = 0, xsph_x = 0, xsph_y = 0;
     if (prm.modules.mechanics) {
@@ -318,7 +324,7 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
                                         unsigned long long* failure, std::size_t n,
                                         Real dt_velocity, Real dt_temperature,
                                         unsigned lanes_per_particle) {
-  forall_lanes(backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
+  forall_lanes<neighbour_loop_min_blocks>(backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
     const PackedParticle<Real> pi = in.load(i);
     Real ax = 0, ay = 0, heat = 0;
     const bool conduction = prm.modules.heat_conduction;
@@ -481,8 +487,10 @@ void copy_array(const Backend& backend, Real* to, const Real* from, std::size_t 
 }
 
 // Lanes per particle: on the GPU enough that n x lanes threads fill it (about 2^18 threads:
-// 132 SMs x 2048), at most 32; a small problem otherwise leaves most SMs idle and each thread
-// walks ~36 neighbours with dependent loads (latency, not bandwidth).
+// 132 SMs x 2048), at most 16 (32 lanes leave most idle at ~36 neighbours and spend more on the
+// sums); a small problem otherwise leaves most SMs idle and each thread walks ~36 neighbours with
+// dependent loads (latency, not bandwidth). Measured on the H200: 4k best at 16, 150k at 2,
+// 600k and more at 1.
 unsigned lanes_for(int requested, std::size_t n, const Backend& backend) {
   if (!backend.is_cuda()) return 1;
   if (requested > 0) {
@@ -492,7 +500,7 @@ unsigned lanes_for(int requested, std::size_t n, const Backend& backend) {
     return unsigned(requested);
   }
   unsigned lanes = 1;
-  while (lanes < 32 && double(n) * lanes < double(1u << 18)) lanes *= 2;
+  while (lanes < 16 && double(n) * lanes < double(1u << 18)) lanes *= 2;
   return lanes;
 }
 

@@ -44,8 +44,8 @@ struct Lanes {
 
 #if defined(__CUDACC__)
 namespace detail {
-template <class Body>
-__global__ void __launch_bounds__(forall_block_size)
+template <unsigned MinBlocks, class Body>
+__global__ void __launch_bounds__(forall_block_size, MinBlocks)
     forall_lanes_kernel(std::size_t n, unsigned lanes, Body body) {
   const std::size_t thread = blockIdx.x * std::size_t(blockDim.x) + threadIdx.x;
   const std::size_t stride = std::size_t(blockDim.x) * gridDim.x / lanes;
@@ -60,7 +60,9 @@ __global__ void __launch_bounds__(forall_block_size)
 }  // namespace detail
 #endif
 
-template <class Body>
+// MinBlocks: blocks of 256 threads that must fit on one SM at once (the compiler caps the
+// registers per thread to allow it: 1 leaves it free, 3 gives at most 80, 4 at most 64).
+template <unsigned MinBlocks = 1, class Body>
 void forall_lanes(const Backend& backend, std::size_t n, unsigned lanes, Body body) {
   if (lanes == 0 || lanes > 32 || (lanes & (lanes - 1)) != 0)
     throw InternalError("forall_lanes: lanes must be a power of two from 1 to 32");
@@ -69,7 +71,7 @@ void forall_lanes(const Backend& backend, std::size_t n, unsigned lanes, Body bo
 #if defined(__CUDACC__)
     const std::size_t blocks_needed = (n * lanes + forall_block_size - 1) / forall_block_size;
     const unsigned blocks = blocks_needed > 65535u * 32u ? 65535u * 32u : unsigned(blocks_needed);
-    detail::forall_lanes_kernel<<<blocks, forall_block_size, 0,
+    detail::forall_lanes_kernel<MinBlocks><<<blocks, forall_block_size, 0,
                                   static_cast<cudaStream_t>(backend.stream())>>>(n, lanes, body);
     COSIM_CUDA_CHECK_LAUNCH();
     return;
