@@ -20,9 +20,8 @@ cosim_add_benchmark(NAME fem_bench SOURCES fem_bench.cpp
 
 # Coupling protocol: round trip of a 2,000-node window over ipc and tcp, and the codec's cost.
 if(TARGET cosim_protocol)
-  add_executable(bench_protocol bench_protocol.cpp)
-  cosim_target_defaults(bench_protocol)
-  target_link_libraries(bench_protocol PRIVATE cosim_protocol cosim_mock_partners cosim_zmq)
+  cosim_add_benchmark(NAME bench_protocol SOURCES bench_protocol.cpp
+                      LIBRARIES cosim_protocol cosim_mock_partners cosim_zmq)
 endif()
 
 # The contact kernels (broad + narrow phase, mechanics, thermal accumulation): docs/contact.md.
@@ -34,4 +33,11 @@ endif()
 # The SPH workpiece solver: time per step by size and precision, neighbour-search share.
 if(TARGET cosim_sph)
   cosim_add_benchmark(NAME bench_sph SOURCES bench_sph.cpp LIBRARIES cosim_sph CLI11::CLI11)
+endif()
+
+# The SPH step with the contact in its hook (150k and 4k particles, ~300 tool segments): contact
+# and exposed channel time as a share of the SPH step for windows of N steps.
+if(TARGET cosim_sph AND TARGET cosim_contact)
+  cosim_add_benchmark(NAME bench_sph_contact SOURCES contact/bench_sph_contact.cpp
+                      LIBRARIES cosim_sph cosim_contact CLI11::CLI11)
 endif()

@@ -2,6 +2,7 @@
 // docs/protocol.md), and the rule that a breach is answered with an abort and a typed error.
 #include "cosim/coupling/session.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -27,7 +28,8 @@ void check_partner(const SolverIdentity& self, const SolverIdentity& partner) {
                         std::to_string(self.major) + " (this side speaks " +
                             std::to_string(self.major) + "." + std::to_string(self.minor) + ")",
                         std::to_string(partner.major) + "." + std::to_string(partner.minor), who);
-  const SolverRole wanted = self.role == SolverRole::tool ? SolverRole::workpiece : SolverRole::tool;
+  const SolverRole wanted =
+      self.role == SolverRole::tool ? SolverRole::workpiece : SolverRole::tool;
   if (partner.role != wanted)
     throw ProtocolError("hello.role", to_string(wanted), to_string(partner.role), who);
   if (partner.units != "SI")
@@ -105,7 +107,8 @@ struct SessionCore {
   void expect_control(ControlKind wanted, const char* name) {
     expect_kind(MessageKind::control, std::string("waiting for the ") + name + " reply");
     if (decoded.control.kind != wanted)
-      reject(ProtocolError("control.kind", name, std::to_string(static_cast<int>(decoded.control.kind))));
+      reject(ProtocolError("control.kind", name,
+                           std::to_string(static_cast<int>(decoded.control.kind))));
     expect_index("control.window_index", decoded.control.window_index);
   }
 
@@ -193,10 +196,9 @@ void ToolSession::send_interface(const InterfaceDefinition& definition) {
 ToolEvent ToolSession::receive_window() {
   auto& s = *state_;
   s.require_phase(Phase::ready, "receive_window()");
-  const milliseconds deadline =
-      s.next_window == 0 ? std::max(s.channel.options().connect_deadline,
-                                    s.channel.options().receive_deadline)
-                         : s.channel.options().receive_deadline;
+  const milliseconds deadline = s.next_window == 0 ? std::max(s.channel.options().connect_deadline,
+                                                              s.channel.options().receive_deadline)
+                                                   : s.channel.options().receive_deadline;
   const auto& message =
       s.receive(deadline, "window " + std::to_string(s.next_window) + " from the workpiece");
   ToolEvent event;
@@ -230,8 +232,9 @@ void ToolSession::send_window_result(const ToolToWorkpiece& result) {
   if (result.window_index != s.next_window)
     throw InternalError("send_window_result: window_index " + std::to_string(result.window_index) +
                         " answers window " + std::to_string(s.next_window));
-  s.check_outgoing("window result", [&] { check_tool_to_workpiece(result, s.size); });
-  s.send(s.encoder.tool_to_workpiece(result));
+  std::span<const std::byte> bytes;
+  s.check_outgoing("window result", [&] { bytes = s.encoder.checked_tool_to_workpiece(result, s.size); });
+  s.send(bytes);
   ++s.next_window;
   s.phase = Phase::ready;
 }
@@ -284,8 +287,9 @@ void WorkpieceSession::send_window(const WorkpieceToTool& loads) {
   if (loads.window_index != s.next_window)
     throw InternalError("send_window: window_index " + std::to_string(loads.window_index) +
                         " but the next window is " + std::to_string(s.next_window));
-  s.check_outgoing("window loads", [&] { check_workpiece_to_tool(loads, s.size); });
-  s.send(s.encoder.workpiece_to_tool(loads));
+  std::span<const std::byte> bytes;
+  s.check_outgoing("window loads", [&] { bytes = s.encoder.checked_workpiece_to_tool(loads, s.size); });
+  s.send(bytes);
   s.phase = Phase::window_open;
 }
 

@@ -4,18 +4,20 @@
 
 #include <flatbuffers/flatbuffers.h>
 
+#include <array>
 #include <cmath>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <unordered_set>
 #include <vector>
 
-#include "coupling_generated.h"
 #include "cosim/coupling/protocol_errors.hpp"
+#include "coupling_generated.h"
 
 namespace cosim::coupling {
 namespace wire = cosim::wire;
@@ -48,38 +50,41 @@ void copy_vector(const flatbuffers::Vector<T>* source, const char* field, std::s
   if (!out.empty()) std::memcpy(out.data(), source->data(), out.size() * sizeof(T));
 }
 
-// True when every value is finite, in one branch-free pass; with `copy`, the values are also
-// stored to `target` in the same pass. x - x is 0 for a finite x and NaN for inf or NaN. (SSE2:
-// GCC does not vectorise the scalar form on baseline x86-64; it runs 2 to 3 times slower.)
-template <bool copy>
-bool scan_finite(const double* source, std::size_t n, double* target) {
+// True when every value is finite (and, with `positive`, > 0), in one branch-free pass; with a
+// `target`, the values are also stored there in the same pass. x - x is 0 for a finite x and NaN
+// for inf or NaN. (SSE2: GCC does not vectorise the scalar form on baseline x86-64, which runs
+// 2 to 3 times slower.)
+bool scan_values(const double* source, std::size_t n, double* target, bool positive) {
   std::size_t i = 0;
-  bool finite = true;
+  bool good = true;
 #if defined(__SSE2__)
-  __m128d bad_even = _mm_setzero_pd(), bad_odd = _mm_setzero_pd();
+  const __m128d zero = _mm_setzero_pd();
+  const __m128d floor = positive ? zero : _mm_set1_pd(-std::numeric_limits<double>::infinity());
+  __m128d bad_even = zero, bad_odd = zero;
   for (; i + 4 <= n; i += 4) {
     const __m128d a = _mm_loadu_pd(source + i), b = _mm_loadu_pd(source + i + 2);
-    if constexpr (copy) {
+    if (target != nullptr) {
       _mm_storeu_pd(target + i, a);
       _mm_storeu_pd(target + i + 2, b);
     }
     const __m128d da = _mm_sub_pd(a, a), db = _mm_sub_pd(b, b);
-    bad_even = _mm_or_pd(bad_even, _mm_cmpunord_pd(da, da));
-    bad_odd = _mm_or_pd(bad_odd, _mm_cmpunord_pd(db, db));
+    bad_even = _mm_or_pd(bad_even, _mm_or_pd(_mm_cmpunord_pd(da, da), _mm_cmpngt_pd(a, floor)));
+    bad_odd = _mm_or_pd(bad_odd, _mm_or_pd(_mm_cmpunord_pd(db, db), _mm_cmpngt_pd(b, floor)));
   }
-  finite = _mm_movemask_pd(_mm_or_pd(bad_even, bad_odd)) == 0;
+  good = _mm_movemask_pd(_mm_or_pd(bad_even, bad_odd)) == 0;
 #endif
   for (; i < n; ++i) {
-    if constexpr (copy) target[i] = source[i];
-    finite &= std::isfinite(source[i]);
+    double value;
+    std::memcpy(&value, source + i, sizeof value);  // `source` may be misaligned
+    if (target != nullptr) target[i] = value;
+    good &= std::isfinite(value) && (!positive || value > 0);
   }
-  return finite;
+  return good;
 }
 
-bool all_finite(const double* values, std::size_t n) { return scan_finite<false>(values, n, nullptr); }
-
 // Names the first value that breaks the rule (called only once a check has failed).
-[[noreturn]] void refuse_value(const char* field, const std::vector<double>& values, bool positive) {
+[[noreturn]] void refuse_value(const char* field, const std::vector<double>& values,
+                               bool positive) {
   for (std::size_t i = 0; i < values.size(); ++i)
     if (!std::isfinite(values[i]) || (positive && !(values[i] > 0)))
       throw ProtocolError(indexed(field, i), positive ? "a finite number > 0" : "a finite number",
@@ -87,29 +92,26 @@ bool all_finite(const double* values, std::size_t n) { return scan_finite<false>
   throw ProtocolError(field, "finite values", "a non-finite value");
 }
 
-bool all_positive(const std::vector<double>& values) {
-  bool ok = true;
-  for (const double value : values) ok &= value > 0;
-  return ok;
-}
-
 void check_finite(const char* field, const std::vector<double>& values, bool positive = false) {
-  if (!all_finite(values.data(), values.size()) || (positive && !all_positive(values)))
+  if (!scan_values(values.data(), values.size(), nullptr, positive))
     refuse_value(field, values, positive);
 }
 
 // As copy_vector, and every value must be finite (and, with `positive`, > 0): one pass.
-void copy_finite(const flatbuffers::Vector<double>* source, const char* field,
-                 std::size_t expected, std::vector<double>& out, bool positive = false) {
+void copy_finite(const flatbuffers::Vector<double>* source, const char* field, std::size_t expected,
+                 std::vector<double>& out, bool positive = false) {
   if (source == nullptr) throw ProtocolError(field, "an array", "no such field");
   if (expected != 0 && source->size() != expected)
     throw ProtocolError(std::string(field) + ".length", std::to_string(expected),
                         std::to_string(source->size()));
+  // A FlatBuffers builder aligns a vector to its element size; the Verifier checks only 4 bytes
+  // (found by the fuzzer). A misaligned vector of doubles is malformed.
+  if (source->size() != 0 &&
+      reinterpret_cast<std::uintptr_t>(source->data()) % alignof(double) != 0)
+    throw ProtocolError(field, "a vector of 8-byte aligned doubles", "a misaligned vector");
   out.resize(source->size());
-  // The buffer is 8-byte aligned (decode_message's precondition), so are its double vectors.
   const auto* values = reinterpret_cast<const double*>(source->data());
-  if (!scan_finite<true>(values, out.size(), out.data()) || (positive && !all_positive(out)))
-    refuse_value(field, out, positive);
+  if (!scan_values(values, out.size(), out.data(), positive)) refuse_value(field, out, positive);
 }
 
 void require_length(const char* field, std::size_t expected, std::size_t received) {
@@ -128,8 +130,12 @@ void decode_hello(const wire::Hello& hello, SolverIdentity& out) {
   out.solver_name = string_or_empty(hello.solver_name());
   out.solver_version = string_or_empty(hello.solver_version());
   switch (hello.role()) {
-    case wire::Role::Workpiece: out.role = SolverRole::workpiece; break;
-    case wire::Role::Tool: out.role = SolverRole::tool; break;
+    case wire::Role::Workpiece:
+      out.role = SolverRole::workpiece;
+      break;
+    case wire::Role::Tool:
+      out.role = SolverRole::tool;
+      break;
     default:
       throw ProtocolError("hello.role", "Workpiece (1) or Tool (2)",
                           std::to_string(static_cast<int>(hello.role())));
@@ -138,13 +144,15 @@ void decode_hello(const wire::Hello& hello, SolverIdentity& out) {
   out.units = string_or_empty(hello.units());
   out.capabilities.clear();
   if (hello.capabilities() != nullptr)
-    for (const auto* capability : *hello.capabilities()) out.capabilities.push_back(string_or_empty(capability));
+    for (const auto* capability : *hello.capabilities())
+      out.capabilities.push_back(string_or_empty(capability));
 }
 
 void decode_interface(const wire::InterfaceDefinition& in, InterfaceDefinition& out) {
   copy_vector(in.node_ids(), "interface.node_ids", 0, out.node_ids);
   const std::size_t nodes = out.node_ids.size();
-  if (nodes < 2) throw ProtocolError("interface.node_ids.length", "at least 2", std::to_string(nodes));
+  if (nodes < 2)
+    throw ProtocolError("interface.node_ids.length", "at least 2", std::to_string(nodes));
   copy_finite(in.node_x(), "interface.node_x", nodes, out.node_x);
   copy_finite(in.node_y(), "interface.node_y", nodes, out.node_y);
   copy_vector(in.segment_nodes(), "interface.segment_nodes", 0, out.segment_nodes);
@@ -158,7 +166,8 @@ void decode_interface(const wire::InterfaceDefinition& in, InterfaceDefinition& 
   check_interface_definition(out);
 }
 
-void decode_loads(const wire::WorkpieceToTool& in, const InterfaceSize& size, WorkpieceToTool& out) {
+void decode_loads(const wire::WorkpieceToTool& in, const InterfaceSize& size,
+                  WorkpieceToTool& out) {
   out.window_index = in.window_index();
   out.start_time = in.start_time();
   out.length = in.length();
@@ -186,7 +195,8 @@ void decode_loads(const wire::WorkpieceToTool& in, const InterfaceSize& size, Wo
   require_finite("window.friction_heat_to_tool", out.friction_heat_to_tool);
 }
 
-void decode_result(const wire::ToolToWorkpiece& in, const InterfaceSize& size, ToolToWorkpiece& out) {
+void decode_result(const wire::ToolToWorkpiece& in, const InterfaceSize& size,
+                   ToolToWorkpiece& out) {
   out.window_index = in.window_index();
   copy_finite(in.boundary_temperature(), "result.boundary_temperature", size.nodes,
               out.boundary_temperature, true);
@@ -198,9 +208,15 @@ void decode_result(const wire::ToolToWorkpiece& in, const InterfaceSize& size, T
 
 void decode_control(const wire::Control& in, Control& out) {
   switch (in.kind()) {
-    case wire::ControlKind::Checkpoint: out.kind = ControlKind::checkpoint; break;
-    case wire::ControlKind::Finish: out.kind = ControlKind::finish; break;
-    case wire::ControlKind::Abort: out.kind = ControlKind::abort; break;
+    case wire::ControlKind::Checkpoint:
+      out.kind = ControlKind::checkpoint;
+      break;
+    case wire::ControlKind::Finish:
+      out.kind = ControlKind::finish;
+      break;
+    case wire::ControlKind::Abort:
+      out.kind = ControlKind::abort;
+      break;
     default:
       throw ProtocolError("control.kind", "Checkpoint (1), Finish (2) or Abort (3)",
                           std::to_string(static_cast<int>(in.kind())));
@@ -213,18 +229,24 @@ void decode_control(const wire::Control& in, Control& out) {
 
 const char* to_string(MessageKind kind) noexcept {
   switch (kind) {
-    case MessageKind::hello: return "Hello";
-    case MessageKind::interface_definition: return "InterfaceDefinition";
-    case MessageKind::workpiece_to_tool: return "WorkpieceToTool";
-    case MessageKind::tool_to_workpiece: return "ToolToWorkpiece";
-    case MessageKind::control: return "Control";
+    case MessageKind::hello:
+      return "Hello";
+    case MessageKind::interface_definition:
+      return "InterfaceDefinition";
+    case MessageKind::workpiece_to_tool:
+      return "WorkpieceToTool";
+    case MessageKind::tool_to_workpiece:
+      return "ToolToWorkpiece";
+    case MessageKind::control:
+      return "Control";
   }
   return "?";
 }
 
 void check_interface_definition(const InterfaceDefinition& d) {
   const std::size_t nodes = d.node_ids.size();
-  if (nodes < 2) throw ProtocolError("interface.node_ids.length", "at least 2", std::to_string(nodes));
+  if (nodes < 2)
+    throw ProtocolError("interface.node_ids.length", "at least 2", std::to_string(nodes));
   require_length("interface.node_x", nodes, d.node_x.size());
   require_length("interface.node_y", nodes, d.node_y.size());
   check_finite("interface.node_x", d.node_x);
@@ -247,9 +269,9 @@ void check_interface_definition(const InterfaceDefinition& d) {
                             "a boundary node index < " + std::to_string(nodes),
                             std::to_string(node));
     if (d.node_x[a] == d.node_x[b] && d.node_y[a] == d.node_y[b])
-      throw ProtocolError(indexed("interface.segment_nodes", 2 * s), "a segment of length > 0",
-                          "nodes " + std::to_string(a) + " and " + std::to_string(b) +
-                              " at the same point");
+      throw ProtocolError(
+          indexed("interface.segment_nodes", 2 * s), "a segment of length > 0",
+          "nodes " + std::to_string(a) + " and " + std::to_string(b) + " at the same point");
     if (d.segment_may_contact[s] > 1)
       throw ProtocolError(indexed("interface.segment_may_contact", s), "0 or 1",
                           std::to_string(d.segment_may_contact[s]));
@@ -263,20 +285,23 @@ void check_interface_definition(const InterfaceDefinition& d) {
                         number_text(d.initial_temperature));
 }
 
-void check_workpiece_to_tool(const WorkpieceToTool& w, const InterfaceSize& size) {
+namespace {
+// The window loads' arrays with their field names, in wire order.
+std::array<std::pair<const char*, const std::vector<double>*>, 7> load_arrays(
+    const WorkpieceToTool& w) {
+  return {{{"window.conductance_aa", &w.conductance_aa},
+           {"window.conductance_ab", &w.conductance_ab},
+           {"window.conductance_bb", &w.conductance_bb},
+           {"window.weighted_temperature_a", &w.weighted_temperature_a},
+           {"window.weighted_temperature_b", &w.weighted_temperature_b},
+           {"window.friction_heat_a", &w.friction_heat_a},
+           {"window.friction_heat_b", &w.friction_heat_b}}};
+}
+
+// Everything of check_workpiece_to_tool but the arrays' values (lengths, scalars).
+void check_workpiece_to_tool_shape(const WorkpieceToTool& w, const InterfaceSize& size) {
   const std::size_t n = size.segments != 0 ? size.segments : w.conductance_aa.size();
-  const std::pair<const char*, const std::vector<double>*> arrays[] = {
-      {"window.conductance_aa", &w.conductance_aa},
-      {"window.conductance_ab", &w.conductance_ab},
-      {"window.conductance_bb", &w.conductance_bb},
-      {"window.weighted_temperature_a", &w.weighted_temperature_a},
-      {"window.weighted_temperature_b", &w.weighted_temperature_b},
-      {"window.friction_heat_a", &w.friction_heat_a},
-      {"window.friction_heat_b", &w.friction_heat_b}};
-  for (const auto& [field, values] : arrays) {
-    require_length(field, n, values->size());
-    check_finite(field, *values);
-  }
+  for (const auto& [field, values] : load_arrays(w)) require_length(field, n, values->size());
   require_finite("window.start_time", w.start_time);
   if (!std::isfinite(w.length) || !(w.length > 0))
     throw ProtocolError("window.length", "a finite length > 0 s", number_text(w.length));
@@ -286,11 +311,22 @@ void check_workpiece_to_tool(const WorkpieceToTool& w, const InterfaceSize& size
   require_finite("window.friction_heat_to_tool", w.friction_heat_to_tool);
 }
 
-void check_tool_to_workpiece(const ToolToWorkpiece& r, const InterfaceSize& size) {
-  if (size.nodes != 0) require_length("result.boundary_temperature", size.nodes, r.boundary_temperature.size());
-  check_finite("result.boundary_temperature", r.boundary_temperature, true);
+void check_tool_to_workpiece_shape(const ToolToWorkpiece& r, const InterfaceSize& size) {
+  if (size.nodes != 0)
+    require_length("result.boundary_temperature", size.nodes, r.boundary_temperature.size());
   require_finite("result.heat_into_tool", r.heat_into_tool);
   require_finite("result.tool_internal_energy", r.tool_internal_energy);
+}
+}  // namespace
+
+void check_workpiece_to_tool(const WorkpieceToTool& w, const InterfaceSize& size) {
+  check_workpiece_to_tool_shape(w, size);
+  for (const auto& [field, values] : load_arrays(w)) check_finite(field, *values);
+}
+
+void check_tool_to_workpiece(const ToolToWorkpiece& r, const InterfaceSize& size) {
+  check_tool_to_workpiece_shape(r, size);
+  check_finite("result.boundary_temperature", r.boundary_temperature, true);
 }
 
 void decode_message(std::span<const std::byte> bytes, const InterfaceSize& size,
@@ -312,13 +348,14 @@ void decode_message(std::span<const std::byte> bytes, const InterfaceSize& size,
   }
   flatbuffers::Verifier verifier(data, bytes.size(), /*max_depth=*/16, /*max_tables=*/64);
   if (!wire::VerifyMessageBuffer(verifier))
-    throw ProtocolError("buffer", "a well-formed coupling Message (FlatBuffers Verifier)",
-                        "a malformed or truncated buffer of " + std::to_string(bytes.size()) +
-                            " bytes");
+    throw ProtocolError(
+        "buffer", "a well-formed coupling Message (FlatBuffers Verifier)",
+        "a malformed or truncated buffer of " + std::to_string(bytes.size()) + " bytes");
   const wire::Message* message = wire::GetMessage(data);
   // A union type with no table behind it is a malformed message too.
   auto present = [](const auto* table, const char* name) -> decltype(auto) {
-    if (table == nullptr) throw ProtocolError("message.payload", std::string("a ") + name + " table", "none");
+    if (table == nullptr)
+      throw ProtocolError("message.payload", std::string("a ") + name + " table", "none");
     return *table;
   };
   switch (message->payload_type()) {
@@ -345,9 +382,11 @@ void decode_message(std::span<const std::byte> bytes, const InterfaceSize& size,
       out.kind = MessageKind::control;
       decode_control(present(message->payload_as_Control(), "Control"), out.control);
       return;
-    default: break;
+    default:
+      break;
   }
-  throw ProtocolError("message.payload", "Hello, InterfaceDefinition, WorkpieceToTool, "
+  throw ProtocolError("message.payload",
+                      "Hello, InterfaceDefinition, WorkpieceToTool, "
                       "ToolToWorkpiece or Control",
                       "payload type " + std::to_string(static_cast<int>(message->payload_type())));
 }
@@ -392,9 +431,8 @@ std::span<const std::byte> Encoder::interface_definition(const InterfaceDefiniti
   b.Clear();
   const auto definition = wire::CreateInterfaceDefinition(
       b, b.CreateVector(d.node_ids), b.CreateVector(d.node_x), b.CreateVector(d.node_y),
-      b.CreateVector(d.segment_nodes), b.CreateVector(d.segment_may_contact),
-      d.initial_position[0], d.initial_position[1], d.velocity[0], d.velocity[1],
-      d.initial_temperature);
+      b.CreateVector(d.segment_nodes), b.CreateVector(d.segment_may_contact), d.initial_position[0],
+      d.initial_position[1], d.velocity[0], d.velocity[1], d.initial_temperature);
   return state_->finish(wire::Payload::InterfaceDefinition, definition);
 }
 
@@ -413,9 +451,50 @@ std::span<const std::byte> Encoder::workpiece_to_tool(const WorkpieceToTool& w) 
 std::span<const std::byte> Encoder::tool_to_workpiece(const ToolToWorkpiece& r) {
   auto& b = state_->builder;
   b.Clear();
-  const auto result = wire::CreateToolToWorkpiece(
-      b, r.window_index, b.CreateVector(r.boundary_temperature), r.heat_into_tool,
-      r.tool_internal_energy);
+  const auto result =
+      wire::CreateToolToWorkpiece(b, r.window_index, b.CreateVector(r.boundary_temperature),
+                                  r.heat_into_tool, r.tool_internal_energy);
+  return state_->finish(wire::Payload::ToolToWorkpiece, result);
+}
+
+namespace {
+// A vector of doubles copied into the builder and checked in the same pass.
+flatbuffers::Offset<flatbuffers::Vector<double>> create_checked_vector(
+    flatbuffers::FlatBufferBuilder& b, const char* field, const std::vector<double>& values,
+    bool positive = false) {
+  double* target = nullptr;
+  const auto offset = b.CreateUninitializedVector(values.size(), &target);
+  if (!scan_values(values.data(), values.size(), target, positive))
+    refuse_value(field, values, positive);
+  return offset;
+}
+}  // namespace
+
+std::span<const std::byte> Encoder::checked_workpiece_to_tool(const WorkpieceToTool& w,
+                                                              const InterfaceSize& size) {
+  check_workpiece_to_tool_shape(w, size);
+  auto& b = state_->builder;
+  b.Clear();
+  const auto arrays = load_arrays(w);
+  std::array<flatbuffers::Offset<flatbuffers::Vector<double>>, 7> vectors;
+  for (std::size_t k = 0; k < arrays.size(); ++k)
+    vectors[k] = create_checked_vector(b, arrays[k].first, *arrays[k].second);
+  const auto loads = wire::CreateWorkpieceToTool(
+      b, w.window_index, w.start_time, w.length, w.tool_position[0], w.tool_position[1],
+      vectors[0], vectors[1], vectors[2], vectors[3], vectors[4], vectors[5], vectors[6],
+      w.heat_out_of_workpiece, w.friction_heat_to_tool);
+  return state_->finish(wire::Payload::WorkpieceToTool, loads);
+}
+
+std::span<const std::byte> Encoder::checked_tool_to_workpiece(const ToolToWorkpiece& r,
+                                                              const InterfaceSize& size) {
+  check_tool_to_workpiece_shape(r, size);
+  auto& b = state_->builder;
+  b.Clear();
+  const auto temperatures =
+      create_checked_vector(b, "result.boundary_temperature", r.boundary_temperature, true);
+  const auto result = wire::CreateToolToWorkpiece(b, r.window_index, temperatures,
+                                                  r.heat_into_tool, r.tool_internal_energy);
   return state_->finish(wire::Payload::ToolToWorkpiece, result);
 }
 

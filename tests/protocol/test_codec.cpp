@@ -5,12 +5,16 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
 #include <limits>
 #include <vector>
 
-#include "coupling_generated.h"
 #include "cosim/coupling/wire_codec.hpp"
+#include "coupling_generated.h"
 #include "mock_partner.hpp"
+#include "test_paths.hpp"
 
 namespace cosim::coupling {
 namespace {
@@ -164,7 +168,8 @@ TEST(Codec, WrongArrayLengthsAreNamed) {
   WorkpieceToTool loads = mock::prescribed_loads(0, 8, 1e-6);
   expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.conductance_aa.length", {9, 9});
   loads.friction_heat_b.pop_back();
-  expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.friction_heat_b.length", {8, 8});
+  expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.friction_heat_b.length",
+                 {8, 8});
   expect_refused(copy_of(encoder.tool_to_workpiece({0, {300, 300}, 0, 0})),
                  "result.boundary_temperature.length", {3, 3});
 }
@@ -177,7 +182,8 @@ TEST(Codec, NonFiniteValuesAreNamedWithTheirIndex) {
     expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.conductance_ab[6]", {8, 8});
     loads = mock::prescribed_loads(0, 8, 1e-6);
     loads.heat_out_of_workpiece = bad;
-    expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.heat_out_of_workpiece", {8, 8});
+    expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.heat_out_of_workpiece",
+                   {8, 8});
     expect_refused(copy_of(encoder.tool_to_workpiece({0, {300, bad, 300}, 0, 0})),
                    "result.boundary_temperature[1]", {3, 3});
   }
@@ -187,6 +193,59 @@ TEST(Codec, NonFiniteValuesAreNamedWithTheirIndex) {
   WorkpieceToTool loads = mock::prescribed_loads(0, 8, 1e-6);
   loads.length = 0;
   expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.length", {8, 8});
+}
+
+// The sessions' checked encoders (check fused into the copy) must carry exactly the values of
+// good data (the layout may differ: the plain encoder's vector order is the compiler's argument
+// evaluation order), and refuse bad data naming the field the decoder names.
+std::string refused_field(const std::function<void()>& encode) {
+  try {
+    encode();
+  } catch (const ProtocolError& error) {
+    return error.field();
+  }
+  return "(not refused)";
+}
+
+TEST(Codec, CheckedEncodersMatchThePlainOnesAndRefuseWhatTheDecoderRefuses) {
+  Encoder checked;
+  const InterfaceSize size{8, 8};
+  const WorkpieceToTool good = mock::prescribed_loads(3, 8, 1e-6);
+  const auto w = decode(copy_of(checked.checked_workpiece_to_tool(good, size)), size).workpiece_to_tool;
+  EXPECT_EQ(w.window_index, good.window_index);
+  EXPECT_EQ(w.start_time, good.start_time);
+  EXPECT_EQ(w.length, good.length);
+  EXPECT_EQ(w.tool_position[0], good.tool_position[0]);
+  EXPECT_EQ(w.tool_position[1], good.tool_position[1]);
+  EXPECT_EQ(w.conductance_aa, good.conductance_aa);
+  EXPECT_EQ(w.conductance_ab, good.conductance_ab);
+  EXPECT_EQ(w.conductance_bb, good.conductance_bb);
+  EXPECT_EQ(w.weighted_temperature_a, good.weighted_temperature_a);
+  EXPECT_EQ(w.weighted_temperature_b, good.weighted_temperature_b);
+  EXPECT_EQ(w.friction_heat_a, good.friction_heat_a);
+  EXPECT_EQ(w.friction_heat_b, good.friction_heat_b);
+  EXPECT_EQ(w.heat_out_of_workpiece, good.heat_out_of_workpiece);
+  EXPECT_EQ(w.friction_heat_to_tool, good.friction_heat_to_tool);
+  const ToolToWorkpiece result{3, {301.5, 302.5, 303.5, 304.5, 305.5, 306.5, 307.5, 308.5}, 1.25, 2.5};
+  const auto r = decode(copy_of(checked.checked_tool_to_workpiece(result, size)), size).tool_to_workpiece;
+  EXPECT_EQ(r.window_index, 3u);
+  EXPECT_EQ(r.boundary_temperature, result.boundary_temperature);
+  EXPECT_EQ(r.heat_into_tool, 1.25);
+  EXPECT_EQ(r.tool_internal_energy, 2.5);
+
+  WorkpieceToTool loads = good;
+  loads.conductance_ab[6] = nan_value;
+  EXPECT_EQ(refused_field([&] { checked.checked_workpiece_to_tool(loads, size); }), "window.conductance_ab[6]");
+  loads = good;
+  loads.friction_heat_b[7] = std::numeric_limits<double>::infinity();  // the last element: the scalar tail
+  EXPECT_EQ(refused_field([&] { checked.checked_workpiece_to_tool(loads, size); }), "window.friction_heat_b[7]");
+  loads = good;
+  loads.weighted_temperature_a.pop_back();
+  EXPECT_EQ(refused_field([&] { checked.checked_workpiece_to_tool(loads, size); }),
+            "window.weighted_temperature_a.length");
+  ToolToWorkpiece cold = result;
+  cold.boundary_temperature[2] = -1;
+  EXPECT_EQ(refused_field([&] { checked.checked_tool_to_workpiece(cold, size); }), "result.boundary_temperature[2]");
 }
 
 TEST(Codec, BrokenInterfacesAreNamed) {
@@ -260,6 +319,30 @@ TEST(Codec, MisalignedInputIsCopiedNotRead) {
   EXPECT_THROW(decode_message(odd, {3, 3}, out), ProtocolError);  // refuses to read misaligned
   decode_unaligned(odd, {3, 3}, out);
   EXPECT_EQ(out.tool_to_workpiece.boundary_temperature, (std::vector<double>{300, 301, 302}));
+}
+
+}  // namespace
+}  // namespace cosim::coupling
+
+namespace cosim::coupling {
+namespace {
+
+// Inputs the fuzzer found that once broke the decoder (tests/protocol/fuzz_regressions/): each
+// must now be refused, under ASan/UBSan too.
+TEST(Codec, FuzzerFindingsAreRefused) {
+  int files = 0;
+  const std::string folder =
+      cosim::testing::source_dir(COSIM_SOURCE_DIR) + "/tests/protocol/fuzz_regressions";
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    std::ifstream in(entry.path(), std::ios::binary);
+    const std::vector<char> raw((std::istreambuf_iterator<char>(in)), {});
+    std::vector<std::byte> bytes(raw.size());
+    std::memcpy(bytes.data(), raw.data(), raw.size());
+    for (const InterfaceSize size : {InterfaceSize{0, 0}, InterfaceSize{5, 5}})
+      EXPECT_THROW(decode(bytes, size), ProtocolError) << entry.path();
+    ++files;
+  }
+  EXPECT_GE(files, 2);
 }
 
 }  // namespace
