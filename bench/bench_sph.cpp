@@ -178,15 +178,20 @@ int main(int argc, char** argv) {
     for (const std::string& count : split(particle_list)) {
       const std::size_t n = std::stoul(count);
       for (const std::string& lane_count : split(lane_list))
-      for (const std::string& precision : split(precisions)) {
-        lanes = std::stoi(lane_count);
-        if (precision == "double")
-          run_case<double>(n, backend, steps, cpu_steps, cpu_max, "double");
-        else if (precision == "float")
-          run_case<float>(n, backend, steps, cpu_steps, cpu_max, "float");
-        else
-          throw cosim::InputError("--precision: double or float, not " + precision);
-      }
+        for (const std::string& precision : split(precisions)) {
+          try {
+            lanes = std::stoi(lane_count);
+          } catch (const std::exception&) {
+            throw cosim::InputError("--lanes: a comma-separated list of integers, not " +
+                                    lane_count);
+          }
+          if (precision == "double")
+            run_case<double>(n, backend, steps, cpu_steps, cpu_max, "double");
+          else if (precision == "float")
+            run_case<float>(n, backend, steps, cpu_steps, cpu_max, "float");
+          else
+            throw cosim::InputError("--precision: double or float, not " + precision);
+        }
     }
     return 0;
   });

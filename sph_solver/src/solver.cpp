@@ -492,13 +492,11 @@ void copy_array(const Backend& backend, Real* to, const Real* from, std::size_t 
 // dependent loads (latency, not bandwidth). Measured on the H200: 4k best at 16, 150k at 2,
 // 600k and more at 1.
 unsigned lanes_for(int requested, std::size_t n, const Backend& backend) {
+  if (requested < 0 || requested > 32 || (requested & (requested - 1)) != 0)
+    throw InputError("sph: lanes_per_particle must be 0 (automatic) or a power of two from 1 to "
+                     "32, not " + std::to_string(requested));
   if (!backend.is_cuda()) return 1;
-  if (requested > 0) {
-    if (requested > 32 || (requested & (requested - 1)) != 0)
-      throw InputError("sph: lanes_per_particle must be a power of two from 1 to 32, not " +
-                       std::to_string(requested));
-    return unsigned(requested);
-  }
+  if (requested > 0) return unsigned(requested);
   unsigned lanes = 1;
   while (lanes < 16 && double(n) * lanes < double(1u << 18)) lanes *= 2;
   return lanes;

@@ -71,8 +71,9 @@ void forall_lanes(const Backend& backend, std::size_t n, unsigned lanes, Body bo
 #if defined(__CUDACC__)
     const std::size_t blocks_needed = (n * lanes + forall_block_size - 1) / forall_block_size;
     const unsigned blocks = blocks_needed > 65535u * 32u ? 65535u * 32u : unsigned(blocks_needed);
-    detail::forall_lanes_kernel<MinBlocks><<<blocks, forall_block_size, 0,
-                                  static_cast<cudaStream_t>(backend.stream())>>>(n, lanes, body);
+    detail::forall_lanes_kernel<MinBlocks>
+        <<<blocks, forall_block_size, 0, static_cast<cudaStream_t>(backend.stream())>>>(n, lanes,
+                                                                                        body);
     COSIM_CUDA_CHECK_LAUNCH();
     return;
 #else

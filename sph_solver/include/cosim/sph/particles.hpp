@@ -39,8 +39,8 @@ struct PackedRecords {
   COSIM_HD PackedParticle<Real> load(std::size_t i) const {
     const Real* d = data + i;
     const std::size_t s = stride;
-    return {d[0],     d[s],      d[2 * s],  d[3 * s],  d[4 * s],  d[5 * s], d[6 * s],
-            d[7 * s], d[8 * s],  d[9 * s],  d[10 * s], d[11 * s], d[12 * s]};
+    return {d[0],     d[s],     d[2 * s], d[3 * s],  d[4 * s],  d[5 * s], d[6 * s],
+            d[7 * s], d[8 * s], d[9 * s], d[10 * s], d[11 * s], d[12 * s]};
   }
   COSIM_HD void store(std::size_t i, const PackedParticle<Real>& p) const {
     Real* d = data + i;
