@@ -21,6 +21,7 @@
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/forall.hpp"
+#include "cosim/core/forall_lanes.hpp"
 #include "cosim/core/primitives.hpp"
 #include "cosim/sph/atomics.hpp"
 #include "cosim/sph/johnson_cook.hpp"
@@ -190,19 +191,26 @@ COSIM_HD inline void record_failure(unsigned long long* failure, std::size_t i, 
   atomic_min(failure, (static_cast<unsigned long long>(i) << 8) | code);
 }
 
+#ifndef COSIM_SPH_MIN_BLOCKS
+#define COSIM_SPH_MIN_BLOCKS 3
+#endif
+// Blocks per SM the neighbour loops' register use must allow (forall_lanes' MinBlocks).
+constexpr unsigned neighbour_loop_min_blocks = COSIM_SPH_MIN_BLOCKS;
+
 // Loop A: velocity gradient, continuity, stress and plasticity, positions.
 template <class Real>
 void update_positions_and_stress(const Backend& backend, const Parameters<Real> prm, Fields<Real> f,
                                  const std::uint32_t* offsets, const std::uint32_t* list,
-                                 const PackedParticle<Real>* in, PackedParticle<Real>* out,
+                                 const PackedRecords<Real> in, const PackedRecords<Real> out,
                                  Real* speed2, Real* displacement2, unsigned long long* failure,
-                                 std::size_t n, Real dt) {
-  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
-    const PackedParticle<Real> pi = in[i];
+                                 std::size_t n, Real dt, unsigned lanes_per_particle) {
+  forall_lanes<neighbour_loop_min_blocks>(backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
+    const PackedParticle<Real> pi = in.load(i);
     Real lxx = 0, lxy = 0, lyx = 0, lyy = 0, xsph_x = 0, xsph_y = 0;
     if (prm.modules.mechanics) {
-      for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
-        const PackedParticle<Real>& pj = in[list[k]];
+      const std::uint32_t end = offsets[i + 1];
+      for (std::uint32_t k = offsets[i] + lanes.rank; k < end; k += lanes.size) {
+        const PackedParticle<Real> pj = in.load(list[k]);
         const Real dx = pi.x - pj.x, dy = pi.y - pj.y, r2 = dx * dx + dy * dy;
         if (r2 >= prm.support2 || r2 == Real(0)) continue;
         const Real r = square_root(r2);
@@ -220,7 +228,16 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
           xsph_y += weight * dvy;
         }
       }
+      lxx = lanes.sum(lxx);
+      lxy = lanes.sum(lxy);
+      lyx = lanes.sum(lyx);
+      lyy = lanes.sum(lyy);
+      if (prm.modules.xsph) {
+        xsph_x = lanes.sum(xsph_x);
+        xsph_y = lanes.sum(xsph_y);
+      }
     }
+    if (!lanes.leader()) return;  // the particle's own update: one lane
     const std::uint8_t flag = f.flags[i];
     Real mx = pi.vx, my = pi.vy;
     if (prm.modules.xsph && !(flag & prescribed_velocity_flag)) {
@@ -293,7 +310,7 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
     displacement2[i] = ux * ux + uy * uy;
     if (displacement2[i] > prm.half_skin2) record_failure(failure, i, skin_exceeded);
     speed2[i] = pi.vx * pi.vx + pi.vy * pi.vy;
-    out[i] = make_packed(prm, x, y, pi.vx, pi.vy, pi.mass, density, sxx, syy, sxy, temperature);
+    out.store(i, make_packed(prm, x, y, pi.vx, pi.vy, pi.mass, density, sxx, syy, sxy, temperature));
   });
 }
 
@@ -301,17 +318,19 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
 template <class Real>
 void update_velocities_and_temperatures(const Backend& backend, const Parameters<Real> prm,
                                         Fields<Real> f, const std::uint32_t* offsets,
-                                        const std::uint32_t* list, const PackedParticle<Real>* in,
-                                        PackedParticle<Real>* out, const Real* external_fx,
+                                        const std::uint32_t* list, const PackedRecords<Real> in,
+                                        const PackedRecords<Real> out, const Real* external_fx,
                                         const Real* external_fy, const Real* external_heat,
                                         unsigned long long* failure, std::size_t n,
-                                        Real dt_velocity, Real dt_temperature) {
-  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
-    const PackedParticle<Real> pi = in[i];
+                                        Real dt_velocity, Real dt_temperature,
+                                        unsigned lanes_per_particle) {
+  forall_lanes<neighbour_loop_min_blocks>(backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
+    const PackedParticle<Real> pi = in.load(i);
     Real ax = 0, ay = 0, heat = 0;
     const bool conduction = prm.modules.heat_conduction;
-    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
-      const PackedParticle<Real>& pj = in[list[k]];
+    const std::uint32_t end = offsets[i + 1];
+    for (std::uint32_t k = offsets[i] + lanes.rank; k < end; k += lanes.size) {
+      const PackedParticle<Real> pj = in.load(list[k]);
       const Real dx = pi.x - pj.x, dy = pi.y - pj.y, r2 = dx * dx + dy * dy;
       if (r2 >= prm.support2 || r2 == Real(0)) continue;
       const Real r = square_root(r2);
@@ -346,6 +365,12 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
         heat += pj.mass / pj.density * (pi.temperature - pj.temperature) * (dx * gx + dy * gy) /
                 (r2 + prm.regulariser);
     }
+    if (prm.modules.mechanics) {
+      ax = lanes.sum(ax);
+      ay = lanes.sum(ay);
+    }
+    if (conduction) heat = lanes.sum(heat);
+    if (!lanes.leader()) return;  // the particle's own update: one lane
     const std::uint8_t flag = f.flags[i];
     PackedParticle<Real> next = pi;
     if (prm.modules.mechanics) {
@@ -381,19 +406,19 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
       if (!is_finite(next.temperature)) record_failure(failure, i, temperature_not_finite);
       f.temperature[i] = next.temperature;
     }
-    out[i] = next;
+    out.store(i, next);
   });
 }
 
 // Packs the state arrays into the record the loops read (after a sort or a restore).
 template <class Real>
 void pack_state(const Backend& backend, const Parameters<Real> prm, Fields<Real> f,
-                PackedParticle<Real>* out, std::size_t n) {
+                const PackedRecords<Real> out, std::size_t n) {
   forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
     const bool stress = f.sxx != nullptr;
-    out[i] = make_packed(prm, f.x[i], f.y[i], f.vx[i], f.vy[i], f.mass[i], f.density[i],
+    out.store(i, make_packed(prm, f.x[i], f.y[i], f.vx[i], f.vy[i], f.mass[i], f.density[i],
                          stress ? f.sxx[i] : Real(0), stress ? f.syy[i] : Real(0),
-                         stress ? f.sxy[i] : Real(0), f.temperature ? f.temperature[i] : Real(0));
+                         stress ? f.sxy[i] : Real(0), f.temperature ? f.temperature[i] : Real(0)));
   });
 }
 
@@ -447,19 +472,34 @@ void copy_step_fields(const Backend& backend, Fields<Real> to, Fields<Real> from
 // corrected: v += (dt_new - dt_old) / 2 a (exact variable-step kick-drift-kick), in the state and
 // in the packed record loop A reads.
 template <class Real>
-void correct_kick(const Backend& backend, Fields<Real> f, PackedParticle<Real>* packed,
+void correct_kick(const Backend& backend, Fields<Real> f, const PackedRecords<Real> packed,
                   std::size_t n, Real half_change) {
   forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
     f.vx[i] += half_change * f.ax[i];
     f.vy[i] += half_change * f.ay[i];
-    packed[i].vx = f.vx[i];
-    packed[i].vy = f.vy[i];
+    packed.store_velocity(i, f.vx[i], f.vy[i]);
   });
 }
 
 template <class Real>
 void copy_array(const Backend& backend, Real* to, const Real* from, std::size_t n) {
   forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) { to[i] = from[i]; });
+}
+
+// Lanes per particle: on the GPU enough that n x lanes threads fill it (about 2^18 threads:
+// 132 SMs x 2048), at most 16 (32 lanes leave most idle at ~36 neighbours and spend more on the
+// sums); a small problem otherwise leaves most SMs idle and each thread walks ~36 neighbours with
+// dependent loads (latency, not bandwidth). Measured on the H200: 4k best at 16, 150k at 2,
+// 600k and more at 1.
+unsigned lanes_for(int requested, std::size_t n, const Backend& backend) {
+  if (requested < 0 || requested > 32 || (requested & (requested - 1)) != 0)
+    throw InputError("sph: lanes_per_particle must be 0 (automatic) or a power of two from 1 to "
+                     "32, not " + std::to_string(requested));
+  if (!backend.is_cuda()) return 1;
+  if (requested > 0) return unsigned(requested);
+  unsigned lanes = 1;
+  while (lanes < 16 && double(n) * lanes < double(1u << 18)) lanes *= 2;
+  return lanes;
 }
 
 template <class T>
@@ -493,7 +533,7 @@ struct Solver<Real>::State {
   Backend backend;
   Parameters<Real> prm;
   ParticleArrays<Real> particles, scratch, snapshot;
-  DeviceArray<PackedParticle<Real>> packed_a, packed_b;
+  DeviceArray<Real> packed_a, packed_b;  // PackedRecords storage, packed_fields x particles
   DeviceArray<Real> speed2, displacement2;
   DeviceArray<unsigned long long> failure;
   DeviceArray<Real> external_fx, external_fy, external_heat;
@@ -502,6 +542,7 @@ struct Solver<Real>::State {
   Hook hook;
   SolverStatistics statistics;
   std::size_t count = 0;
+  unsigned lanes = 1;  // GPU threads per particle in the neighbour loops (lanes_per_particle)
   // The stored velocity is v(t) + last_kick_dt / 2 a(t): the kick assumed the next step's dt.
   double time = 0, dt = 0, last_kick_dt = 0, initial_max_speed = 0;
   std::int64_t steps = 0;
@@ -513,6 +554,9 @@ struct Solver<Real>::State {
   std::int64_t snapshot_steps = 0;
 
   Fields<Real> fields() { return fields_of(particles); }
+  static PackedRecords<Real> records(DeviceArray<Real>& storage) {
+    return {storage.data(), storage.size() / packed_fields};
+  }
 
   double stable_dt(double max_speed) const {
     const Config& c = config;
@@ -603,7 +647,7 @@ struct Solver<Real>::State {
     dt = snapshot_dt;
     last_kick_dt = snapshot_kick_dt;
     steps = snapshot_steps;
-    pack_state(backend, prm, fields(), packed_a.data(), count);
+    pack_state(backend, prm, fields(), records(packed_a), count);
     clear_failure();
   }
 
@@ -621,10 +665,10 @@ struct Solver<Real>::State {
   void one_step(double step_dt) {
     const Real dt_real = Real(step_dt);
     if (config.modules.mechanics && step_dt != last_kick_dt)
-      correct_kick(backend, fields(), packed_a.data(), count, Real(0.5 * (step_dt - last_kick_dt)));
+      correct_kick(backend, fields(), records(packed_a), count, Real(0.5 * (step_dt - last_kick_dt)));
     update_positions_and_stress(
-        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), packed_a.data(),
-        packed_b.data(), speed2.data(), displacement2.data(), failure.data(), count, dt_real);
+        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), records(packed_a),
+        records(packed_b), speed2.data(), displacement2.data(), failure.data(), count, dt_real, lanes);
     const bool loads = bool(hook);
     if (loads) {
       external_fx.set_zero();
@@ -635,9 +679,9 @@ struct Solver<Real>::State {
            time + step_dt, step_dt);
     }
     update_velocities_and_temperatures(
-        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), packed_b.data(),
-        packed_a.data(), loads ? external_fx.data() : nullptr, loads ? external_fy.data() : nullptr,
-        loads ? external_heat.data() : nullptr, failure.data(), count, dt_real, dt_real);
+        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), records(packed_b),
+        records(packed_a), loads ? external_fx.data() : nullptr, loads ? external_fy.data() : nullptr,
+        loads ? external_heat.data() : nullptr, failure.data(), count, dt_real, dt_real, lanes);
     last_kick_dt = step_dt;
     time += step_dt;
     steps += 1;
@@ -676,11 +720,11 @@ struct Solver<Real>::State {
   // do not advance).
   void start() {
     rebuild_neighbours();
-    pack_state(backend, prm, fields(), packed_b.data(), count);
+    pack_state(backend, prm, fields(), records(packed_b), count);
     update_velocities_and_temperatures(
-        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), packed_b.data(),
-        packed_a.data(), static_cast<const Real*>(nullptr), static_cast<const Real*>(nullptr),
-        static_cast<const Real*>(nullptr), failure.data(), count, Real(0.5 * dt), Real(0));
+        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), records(packed_b),
+        records(packed_a), static_cast<const Real*>(nullptr), static_cast<const Real*>(nullptr),
+        static_cast<const Real*>(nullptr), failure.data(), count, Real(0.5 * dt), Real(0), lanes);
     last_kick_dt = dt;  // v is ahead by half of this dt
     started = true;
     if (read_failure() != ~0ull)
@@ -717,7 +761,7 @@ struct Solver<Real>::State {
     int left = checks_budget(max_displacement, max_speed);
     if (2 * left < fresh) {
       rebuild_neighbours();
-      pack_state(backend, prm, fields(), packed_a.data(), count);
+      pack_state(backend, prm, fields(), records(packed_a), count);
       left = fresh;
     }
     steps_until_check = std::max(1, left);
@@ -779,8 +823,8 @@ Solver<Real>::Solver(const Config& config, const Backend& backend)
   for_each_array_pair(s.snapshot, p, [&](auto& a, auto& b) {
     a = std::remove_reference_t<decltype(a)>(backend, b.size());
   });
-  s.packed_a = DeviceArray<PackedParticle<Real>>(backend, n);
-  s.packed_b = DeviceArray<PackedParticle<Real>>(backend, n);
+  s.packed_a = DeviceArray<Real>(backend, packed_fields * n);
+  s.packed_b = DeviceArray<Real>(backend, packed_fields * n);
   s.speed2 = DeviceArray<Real>(backend, n);
   s.displacement2 = DeviceArray<Real>(backend, n);
   s.speed2.set_zero();
@@ -827,6 +871,8 @@ Solver<Real>::Solver(const Config& config, const Backend& backend)
   grid.nx = std::uint32_t(std::ceil((c.domain.max[0] - c.domain.min[0]) / double(grid.cell))) + 1;
   grid.ny = std::uint32_t(std::ceil((c.domain.max[1] - c.domain.min[1]) / double(grid.cell))) + 1;
   s.neighbours = std::make_unique<NeighbourList<Real>>(backend, grid);
+  s.lanes = lanes_for(c.numerics.lanes_per_particle, n, backend);
+  s.statistics.lanes_per_particle = s.lanes;
 
   double max_speed = 0;
   for (std::size_t i = 0; i < n; ++i)
