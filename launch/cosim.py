@@ -368,3 +368,7 @@ if __name__ == "__main__":
     except LaunchError as error:
         print(f"launch/cosim: error: {error}", file=sys.stderr)
         sys.exit(error.code)
+    except BrokenPipeError:
+        # The reader of our output went away (`launch/cosim --list | head`): not an error.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        sys.exit(0)
