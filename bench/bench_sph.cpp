@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "cosim/core/command_line.hpp"
 #include "cosim/core/app.hpp"
 #include "cosim/core/backend.hpp"
 #include "cosim/core/errors.hpp"
@@ -162,13 +163,7 @@ int main(int argc, char** argv) {
                    "steps between host checks (scene key sph.time.check_interval)");
     app.add_option("--lanes", lane_list,
                    "GPU threads per particle in the neighbour loops, comma-separated (0: auto)");
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-      return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-      throw cosim::InputError(std::string("command line: ") + e.what());
-    }
+    if (const auto stop = cosim::parse_command_line(app, argc, argv)) return *stop;
     cosim::setup_logging("bench_sph", "warn");
     const cosim::Backend backend = cosim::select_backend(backend_request);
     std::printf(

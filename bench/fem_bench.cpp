@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "cosim/core/command_line.hpp"
 #include "cosim/core/app.hpp"
 #include "cosim/core/backend.hpp"
 #include "cosim/fem/assembly.hpp"
@@ -133,7 +134,7 @@ int main(int argc, char** argv) {
     app.add_flag(
         "--generate-only", generate_only,
         "only mesh the tools into --mesh-cache (run where gmsh is, then carry the folder)");
-    CLI11_PARSE(app, argc, argv);
+    if (const auto stop = cosim::parse_command_line(app, argc, argv)) return *stop;
     setup_logging("fem_bench", "warn");
     if (generate_only) {
       for (double refinement : refinements)

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "cosim/core/command_line.hpp"
 #include "cosim/contact/contact_model.hpp"
 #include "cosim/contact/solver_particles.hpp"
 #include "cosim/contact/tool_outline.hpp"
@@ -249,13 +250,7 @@ int main(int argc, char** argv) {
     app.add_option("--press", press, "the tool's overlap with the workpiece at the start [dx]")
         ->check(CLI::Range(0.0, 1.0));
     app.add_option("--windows", window_list, "window lengths N [steps] to amortise over");
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-      return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-      throw cosim::InputError(std::string("command line: ") + e.what());
-    }
+    if (const auto stop = cosim::parse_command_line(app, argc, argv)) return *stop;
     cosim::setup_logging("bench_sph_contact", "warn");
     std::vector<int> windows;
     for (const std::string& w : split(window_list)) {

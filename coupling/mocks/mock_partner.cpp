@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "cosim/core/command_line.hpp"
 #include "cosim/core/app.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
@@ -454,12 +455,7 @@ int mock_main(int argc, char** argv, bool tool) {
     std::string log_level = "info";
     add_command_line(app, options, channel);
     app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::ParseError& error) {
-      if (error.get_exit_code() == 0) return app.exit(error);
-      throw InputError(error.what());
-    }
+    if (const auto stop = parse_command_line(app, argc, argv)) return *stop;
     setup_logging(program, log_level);
     finish_command_line(options, channel, tool ? ChannelRole::bind : ChannelRole::connect);
     return tool ? run_mock_tool(options) : run_mock_workpiece(options);
