@@ -69,7 +69,7 @@ include(CosimKernels)
 enable_testing()
 add_subdirectory(core)
 # The project's parts, each in its own folder; a folder joins the build once it has a CMakeLists.
-foreach(part io schemas coupling fem_solver sph_solver bench tests launch)
+foreach(part io schemas coupling fem_solver fem_fenicsx sph_solver bench tests launch)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()
