@@ -230,6 +230,8 @@ def summary_fields(args, scene, settings, mesh, boundary, endpoint, state, statu
 def main(argv=None) -> int:
     for level in ("debug", "info", "warning", "error"):
         logging.addLevelName(getattr(logging, level.upper()), "warn" if level == "warning" else level)
+    logging.getLogger().addHandler(logging.NullHandler())  # the form compiler logs its gcc lines at
+    logging.getLogger().setLevel(logging.WARNING)  # info on the root logger: they stay quiet
     handler = logging.StreamHandler(sys.stderr)  # our logger only: the form compiler's build
     handler.setFormatter(logging.Formatter(f"[{PROGRAM}] %(levelname)s: %(message)s"))  # lines stay quiet
     log.addHandler(handler)

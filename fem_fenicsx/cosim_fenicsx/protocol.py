@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import ipaddress
 import logging
+import os
 import re
+import stat
 import time
 
 import numpy as np
@@ -62,8 +64,11 @@ class ToolChannel:
         self.monitor = self.socket.get_monitor_socket(zmq.EVENT_ACCEPTED | zmq.EVENT_DISCONNECTED)
         self.partner_fd: int | None = None
         self.partner_gone = False
+        self.bound_file = None
         try:
             self.socket.bind(endpoint)
+            if endpoint.startswith("ipc://"):
+                self.bound_file = endpoint[len("ipc://"):]
         except zmq.ZMQError as error:
             self.close()
             raise InputError(f"endpoint '{endpoint}': cannot bind: {error}") from None
@@ -141,6 +146,9 @@ class ToolChannel:
         self.monitor.close(0)
         self.socket.close(linger_ms)
         self.context.term()
+        # libzmq 4.3.4 leaves the socket file of a bound ipc endpoint behind: remove ours.
+        if self.bound_file and os.path.exists(self.bound_file) and stat.S_ISSOCK(os.stat(self.bound_file).st_mode):
+            os.unlink(self.bound_file)
 
 
 class ToolSession:

@@ -221,7 +221,7 @@ class Scene:
     def where(self, table_path: str, key: str | None) -> str:
         full = f"{table_path}.{key}" if table_path and key else (key or table_path)
         if full in self.overridden:
-            return f"--set {full}"
+            return "--set"
         line = self._lines.line_of(table_path, key)
         return f"{self.file}:{line if line else '?'}"
 
@@ -248,7 +248,7 @@ class Scene:
             if isinstance(table, dict):
                 visit(table, path)
         if problems:
-            raise InputError("\n".join(problems) + "\n(misspelt keys are errors)")
+            raise InputError("; ".join(problems) + " (misspelt keys are errors)")
 
 
 class Section:

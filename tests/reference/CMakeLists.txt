@@ -1,0 +1,19 @@
+# Reference tests (label reference). The FEniCSx partner's own tests run with Debian's
+# /usr/bin/python3 (dolfinx, zmq, flatbuffers); without them they exit 77, which ctest reports
+# as skipped.
+set(COSIM_FENICSX_TEST_ENV "COSIM_BIN=${CMAKE_BINARY_DIR}/bin;OMP_NUM_THREADS=1"
+    "PYTHONPATH=${CMAKE_SOURCE_DIR}/fem_fenicsx:${CMAKE_BINARY_DIR}/python")
+foreach(fenicsx_test
+        "fenicsx_scene_hash_rules|test_fenicsx_scene_hash.py|CanonicalText"
+        "fenicsx_scene_hash_same_as_cpp|test_fenicsx_scene_hash.py|SameAsCpp"
+        "fenicsx_protocol_with_mock_sph|test_fenicsx_protocol.py|"
+        "fenicsx_robin_slab_and_energy|test_fenicsx_physics.py|")
+  string(REPLACE "|" ";" parts "${fenicsx_test}")
+  list(GET parts 0 name)
+  list(GET parts 1 file)
+  list(GET parts 2 selection)
+  add_test(NAME ${name} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/${file} ${selection}
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES LABELS reference TIMEOUT 180 SKIP_RETURN_CODE 77
+                       ENVIRONMENT "${COSIM_FENICSX_TEST_ENV}")
+endforeach()
