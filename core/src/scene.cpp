@@ -1,10 +1,12 @@
-// Scene files checked at the door: typed, ranged reads with file:line errors, unknown-key rejection.
+// Scene files checked at the door: typed, ranged reads with file:line errors, unknown-key
+// rejection.
 #include "cosim/core/scene.hpp"
 
 #include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -31,9 +33,11 @@ bool Range::contains(double value) const {
 }
 
 std::string Range::describe() const {
-  auto bound = [](double v) { return std::isinf(v) ? std::string(v < 0 ? "-inf" : "inf") : format_number(v); };
-  return std::string(min_inclusive && !std::isinf(min) ? "[" : "(") + bound(min) + ", " + bound(max) +
-         (max_inclusive && !std::isinf(max) ? "]" : ")");
+  auto bound = [](double v) {
+    return std::isinf(v) ? std::string(v < 0 ? "-inf" : "inf") : format_number(v);
+  };
+  return std::string(min_inclusive && !std::isinf(min) ? "[" : "(") + bound(min) + ", " +
+         bound(max) + (max_inclusive && !std::isinf(max) ? "]" : ")");
 }
 
 struct Scene::State {
@@ -101,7 +105,8 @@ void Scene::apply_override(std::string_view assignment) {
       table->insert(part, toml::table{});
       child = table->get(part);
     }
-    if (!child->is_table()) throw InputError(origin + ": '" + part + "' is not a table in the scene");
+    if (!child->is_table())
+      throw InputError(origin + ": '" + part + "' is not a table in the scene");
     table = child->as_table();
     rest = rest.substr(dot + 1);
   }
@@ -112,7 +117,8 @@ void collect_unread(const toml::table& table, const std::string& prefix,
                     const std::set<std::string>& read, const std::set<std::string>& skipped,
                     const std::string& file, std::vector<std::string>& problems) {
   for (const auto& [key, node] : table) {
-    const std::string full = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
+    const std::string full =
+        prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
     if (!read.count(full)) {
       const auto line = node.source().begin.line;
       problems.push_back(file + ":" + (line ? std::to_string(line) : std::string("?")) +
@@ -120,11 +126,13 @@ void collect_unread(const toml::table& table, const std::string& prefix,
       continue;
     }
     if (skipped.count(full)) continue;
-    if (const auto* sub = node.as_table()) collect_unread(*sub, full, read, skipped, file, problems);
+    if (const auto* sub = node.as_table())
+      collect_unread(*sub, full, read, skipped, file, problems);
     if (const auto* array = node.as_array()) {
       for (std::size_t i = 0; i < array->size(); ++i)
         if (const auto* element = array->get(i)->as_table())
-          collect_unread(*element, full + "[" + std::to_string(i) + "]", read, skipped, file, problems);
+          collect_unread(*element, full + "[" + std::to_string(i) + "]", read, skipped, file,
+                         problems);
     }
   }
 }
@@ -140,10 +148,76 @@ void Scene::check_all_keys_known() const {
   throw InputError(message + "\n(see the scene reference in the README; misspelt keys are errors)");
 }
 
+namespace {
+// The language-neutral canonical form of docs/protocol.md ("The scene hash"): one line
+// `path=value` per leaf, sorted by path; floats as %.17g so any language's printf agrees.
+std::string canonical_value(const toml::node& node, const std::string& path) {
+  if (const auto* text = node.as_string()) {
+    std::string out = "\"";
+    for (const char c : text->get()) {
+      if (c == '\\' || c == '"') out += '\\';
+      if (c == '\n') {
+        out += "\\n";
+        continue;
+      }
+      out += c;
+    }
+    return out + "\"";
+  }
+  if (const auto* flag = node.as_boolean()) return flag->get() ? "true" : "false";
+  if (const auto* integer = node.as_integer()) return std::to_string(integer->get());
+  if (const auto* number = node.as_floating_point()) {
+    char buffer[40];
+    std::snprintf(buffer, sizeof buffer, "%.17g", number->get());
+    return buffer;
+  }
+  if (const auto* array = node.as_array()) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < array->size(); ++i) {
+      if (array->get(i)->is_table())
+        throw InputError(path +
+                         ": an array that mixes tables and values is not allowed in a scene");
+      out += (i ? "," : "") + canonical_value(*array->get(i), path + "[" + std::to_string(i) + "]");
+    }
+    return out + "]";
+  }
+  throw InputError(path + ": dates and times are not allowed in a scene");
+}
+
+bool is_array_of_tables(const toml::node& node) {
+  const auto* array = node.as_array();
+  if (!array || array->empty()) return false;
+  for (const auto& element : *array)
+    if (!element.is_table()) return false;
+  return true;
+}
+
+void flatten(const toml::table& table, const std::string& prefix,
+             std::vector<std::pair<std::string, std::string>>& lines) {
+  if (table.empty() && !prefix.empty()) lines.emplace_back(prefix, "{}");
+  for (const auto& [key, node] : table) {
+    const std::string path =
+        prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
+    if (const auto* sub = node.as_table()) {
+      flatten(*sub, path, lines);
+    } else if (is_array_of_tables(node)) {
+      const auto& array = *node.as_array();
+      for (std::size_t i = 0; i < array.size(); ++i)
+        flatten(*array.get(i)->as_table(), path + "[" + std::to_string(i) + "]", lines);
+    } else {
+      lines.emplace_back(path, canonical_value(node, path));
+    }
+  }
+}
+}  // namespace
+
 std::string Scene::canonical_text() const {
-  std::ostringstream out;
-  out << toml::toml_formatter(state_->root, toml::format_flags::none);
-  return out.str();
+  std::vector<std::pair<std::string, std::string>> lines;
+  flatten(state_->root, "", lines);
+  std::sort(lines.begin(), lines.end());  // by path, in byte order (paths are unique)
+  std::string out;
+  for (const auto& [path, value] : lines) out += path + "=" + value + "\n";
+  return out;
 }
 
 std::uint64_t Scene::canonical_hash() const { return fnv1a64(canonical_text()); }
@@ -163,7 +237,9 @@ std::string SceneSection::full_key(std::string_view key) const {
   return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
 }
 
-void SceneSection::mark(std::string_view key) const { scene_->state_->read_keys.insert(full_key(key)); }
+void SceneSection::mark(std::string_view key) const {
+  scene_->state_->read_keys.insert(full_key(key));
+}
 
 bool SceneSection::has(std::string_view key) const {
   mark(key);
@@ -175,7 +251,8 @@ std::string SceneSection::where(std::string_view key) const {
   toml::source_position position = table.source().begin;
   if (!key.empty())
     if (const toml::node* node = table.get(key)) position = node->source().begin;
-  return scene_->source_name() + ":" + (position.line ? std::to_string(position.line) : std::string("?"));
+  return scene_->source_name() + ":" +
+         (position.line ? std::to_string(position.line) : std::string("?"));
 }
 
 void SceneSection::fail(std::string_view key, const std::string& message) const {
@@ -189,7 +266,9 @@ const toml::node* find(const void* table, std::string_view key) { return as_tabl
 double SceneSection::number(std::string_view key, std::string_view unit, Range range) const {
   mark(key);
   const toml::node* node = find(table_, key);
-  if (!node) fail(key, "required number [" + std::string(unit) + "] is missing, allowed range " + range.describe());
+  if (!node)
+    fail(key, "required number [" + std::string(unit) + "] is missing, allowed range " +
+                  range.describe());
   double value;
   if (auto as_float = node->value_exact<double>())
     value = *as_float;
@@ -198,12 +277,13 @@ double SceneSection::number(std::string_view key, std::string_view unit, Range r
   else
     fail(key, "expected a number [" + std::string(unit) + "]");
   if (!range.contains(value))
-    fail(key, "value " + format_number(value) + " " + std::string(unit) + " is outside the allowed range " +
-                  range.describe() + " " + std::string(unit));
+    fail(key, "value " + format_number(value) + " " + std::string(unit) +
+                  " is outside the allowed range " + range.describe() + " " + std::string(unit));
   return value;
 }
 
-double SceneSection::number(std::string_view key, std::string_view unit, Range range, double fallback) const {
+double SceneSection::number(std::string_view key, std::string_view unit, Range range,
+                            double fallback) const {
   if (!find(table_, key)) {
     mark(key);
     return fallback;
@@ -214,12 +294,14 @@ double SceneSection::number(std::string_view key, std::string_view unit, Range r
 std::int64_t SceneSection::integer(std::string_view key, std::int64_t min, std::int64_t max) const {
   mark(key);
   const toml::node* node = find(table_, key);
-  if (!node) fail(key, "required integer is missing, allowed range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+  if (!node)
+    fail(key, "required integer is missing, allowed range [" + std::to_string(min) + ", " +
+                  std::to_string(max) + "]");
   auto value = node->value_exact<std::int64_t>();
   if (!value) fail(key, "expected an integer");
   if (*value < min || *value > max)
-    fail(key, "value " + std::to_string(*value) + " is outside the allowed range [" + std::to_string(min) + ", " +
-                  std::to_string(max) + "]");
+    fail(key, "value " + std::to_string(*value) + " is outside the allowed range [" +
+                  std::to_string(min) + ", " + std::to_string(max) + "]");
   return *value;
 }
 
@@ -274,7 +356,8 @@ std::string join(const std::vector<std::string>& words) {
 }
 }  // namespace
 
-std::string SceneSection::choice(std::string_view key, const std::vector<std::string>& choices) const {
+std::string SceneSection::choice(std::string_view key,
+                                 const std::vector<std::string>& choices) const {
   const std::string value = string(key);
   if (std::find(choices.begin(), choices.end(), value) == choices.end())
     fail(key, "'" + value + "' is not allowed; allowed values: " + join(choices));
@@ -298,7 +381,8 @@ std::vector<double> SceneSection::numbers(std::string_view key, std::string_view
   const toml::array* array = node->as_array();
   if (!array) fail(key, "expected an array of numbers [" + std::string(unit) + "]");
   if (length && array->size() != length)
-    fail(key, "expected " + std::to_string(length) + " numbers, found " + std::to_string(array->size()));
+    fail(key,
+         "expected " + std::to_string(length) + " numbers, found " + std::to_string(array->size()));
   std::vector<double> values;
   for (std::size_t i = 0; i < array->size(); ++i) {
     const toml::node& element = *array->get(i);
@@ -310,8 +394,8 @@ std::vector<double> SceneSection::numbers(std::string_view key, std::string_view
     else
       fail(key, "element " + std::to_string(i) + " is not a number");
     if (!range.contains(value))
-      fail(key, "element " + std::to_string(i) + " = " + format_number(value) + " " + std::string(unit) +
-                    " is outside the allowed range " + range.describe());
+      fail(key, "element " + std::to_string(i) + " = " + format_number(value) + " " +
+                    std::string(unit) + " is outside the allowed range " + range.describe());
     values.push_back(value);
   }
   return values;

@@ -2,11 +2,12 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <filesystem>
 
 #include "cosim/core/app.hpp"
-#include "cosim/core/command_line.hpp"
 #include "cosim/core/backend.hpp"
+#include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
 #include "cosim/coupling/channel.hpp"
@@ -20,14 +21,22 @@ int main(int argc, char** argv) {
     std::string scene_file, out_dir = "out/fem", backend_request, endpoint, log_level = "info";
     std::vector<std::string> overrides;
     app.add_option("--scene", scene_file, "scene file (TOML)")->required();
-    app.add_option("--out", out_dir, "output folder (summary.json, probes.csv, energy.csv, tool.pvd)");
+    app.add_option("--out", out_dir,
+                   "output folder (summary.json, probes.csv, energy.csv, tool.pvd)");
     app.add_option("--backend", backend_request, "cpu, cuda or auto (overrides fem.backend)")
         ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
     app.add_option("--endpoint", endpoint,
                    "run as the tool partner of the coupling on this endpoint (ipc://... or "
                    "tcp://...; overrides the scene's coupling.channel.endpoint)");
-    bool partner = false, connect = false, check = false;
-    app.add_flag("--check", check, "validate the scene's FEM tables and exit (0: fine, 2: bad input)");
+    bool partner = false, connect = false, check = false, reference = false,
+         print_scene_hash = false;
+    app.add_flag("--reference", reference,
+                 "run as the reference solver: CPU, double, consistent capacity, direct sparse "
+                 "Cholesky, the scheme of [fem.reference] (as fem.side = \"reference\" does)");
+    app.add_flag("--print-scene-hash", print_scene_hash,
+                 "print the scene's hash (docs/protocol.md, after --set overrides) and exit");
+    app.add_flag("--check", check,
+                 "validate the scene's FEM tables and exit (0: fine, 2: bad input)");
     app.add_flag("--partner", partner, "run as the tool partner on the scene's coupling.channel");
     app.add_flag("--connect", connect, "connect to the endpoint (the tool binds by default)");
     app.add_option("--set", overrides, "scene override dotted.key=value (repeatable)");
@@ -35,7 +44,18 @@ int main(int argc, char** argv) {
     if (const auto stop = cosim::parse_command_line(app, argc, argv)) return *stop;
     cosim::setup_logging("fem_solver", log_level);
     cosim::Scene scene = cosim::load_scene(scene_file, overrides);
-    const cosim::fem::FemConfig config = cosim::fem::read_fem_config(scene);
+    if (print_scene_hash) {
+      std::printf("%016llx\n", static_cast<unsigned long long>(scene.canonical_hash()));
+      return 0;
+    }
+    cosim::fem::FemConfig config = cosim::fem::read_fem_config(scene);
+    if (reference) {
+      if (!backend_request.empty() && backend_request != "cpu")
+        throw cosim::InputError("--reference runs on the CPU: --backend " + backend_request +
+                                " cannot be combined with it");
+      cosim::fem::apply_reference_settings(config);
+    }
+    if (config.reference) backend_request = "cpu";
     // The tables of the other programs (the launcher's [scene], the workpiece's [sph] and
     // [contact], the coupling's, which sph_solver checks) are theirs to check; every key of
     // fem_solver's own tables has been read by now, so a misspelt one is an error here.
@@ -47,7 +67,8 @@ int main(int argc, char** argv) {
     if (check) {
       scene.check_all_keys_known();
       if (!config.mesh_file.empty() && !std::filesystem::exists(config.mesh_file))
-        throw cosim::InputError(scene_file + ": tool.mesh = \"" + config.mesh_file + "\" does not exist");
+        throw cosim::InputError(scene_file + ": tool.mesh = \"" + config.mesh_file +
+                                "\" does not exist");
       spdlog::info("{}: the scene is valid for fem_solver", scene_file);
       return 0;
     }

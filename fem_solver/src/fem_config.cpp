@@ -70,6 +70,7 @@ FemConfig read_fem_config(const Scene& scene) {
   }
 
   const SceneSection fem = root.section("fem");
+  c.side = fem.choice("side", {"fem_solver", "reference", "fenicsx"}, "fem_solver");
   c.backend = fem.choice("backend", {"cpu", "cuda", "auto"}, "auto");
   const std::string scheme =
       fem.choice("scheme", {"forward_euler", "backward_euler", "crank_nicolson"}, "forward_euler");
@@ -87,6 +88,15 @@ FemConfig read_fem_config(const Scene& scene) {
   c.time.cg_tolerance = fem.number("cg_tolerance", "1", Range{1e-16, 1e-2}, 1e-12);
   c.time.cg_max_iterations = int(fem.integer("cg_max_iterations", 1, 1000000, 5000));
   c.time.cuda_graphs = fem.boolean("cuda_graphs", true);
+  c.reference_scheme =
+      c.time.scheme == TimeScheme::forward_euler ? TimeScheme::crank_nicolson : c.time.scheme;
+  if (const auto reference = fem.optional_section("reference")) {
+    const std::string name = reference->choice(
+        "scheme", {"backward_euler", "crank_nicolson"},
+        c.reference_scheme == TimeScheme::backward_euler ? "backward_euler" : "crank_nicolson");
+    c.reference_scheme =
+        name == "backward_euler" ? TimeScheme::backward_euler : TimeScheme::crank_nicolson;
+  }
   c.end_time = fem.number("end_time", "s", Range::non_negative(), 0.0);
   c.output_interval = fem.number("output_interval", "s", Range::non_negative(), 0.0);
   c.frame_interval = fem.number("frame_interval", "s", Range::non_negative(), 0.0);
@@ -131,7 +141,16 @@ FemConfig read_fem_config(const Scene& scene) {
     p.y = position[1];
     c.probes.push_back(p);
   }
+  if (c.side == "reference") apply_reference_settings(c);
   return c;
+}
+
+void apply_reference_settings(FemConfig& config) {
+  config.reference = true;
+  config.backend = "cpu";
+  config.time.scheme = config.reference_scheme;
+  config.time.mass = MassMatrix::consistent;
+  config.time.solver = LinearSolverKind::direct;
 }
 
 }  // namespace cosim::fem

@@ -113,9 +113,7 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
   nlohmann::json summary = io::summary_header("fem_solver", config.scene_name, scene_hash);
   summary["mode"] = "tool_partner";
   summary["endpoint"] = channel.endpoint;
-  summary["backend"] = to_string(backend.kind());
-  summary["device_name"] = backend.device_name();
-  summary["scheme"] = to_string(config.time.scheme);
+  summary.update(solver_settings(config, backend));
   summary["nodes"] = model.mesh.node_count();
   summary["triangles"] = model.mesh.triangle_count();
   summary["interface_segments"] = model.interface.segment_count();

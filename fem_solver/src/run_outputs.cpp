@@ -10,6 +10,20 @@
 
 namespace cosim::fem {
 
+nlohmann::json solver_settings(const FemConfig& config, const Backend& backend) {
+  nlohmann::json settings;
+  settings["side"] = config.reference ? "reference" : "fem_solver";
+  settings["backend"] = to_string(backend.kind());
+  settings["device_name"] = backend.device_name();
+  settings["scheme"] = to_string(config.time.scheme);
+  settings["mass"] = config.time.mass == MassMatrix::lumped ? "lumped" : "consistent";
+  settings["solver"] = config.time.scheme == TimeScheme::forward_euler ? "none"
+                       : config.time.solver == LinearSolverKind::cg    ? "cg"
+                                                                       : "direct";
+  settings["precision"] = "double";
+  return settings;
+}
+
 namespace {
 std::string make_folder(const std::string& out_dir) {
   std::error_code error;

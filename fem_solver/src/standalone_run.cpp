@@ -71,13 +71,7 @@ int run_standalone(const ToolModel& model, const Backend& backend, const std::st
   const double energy_change = solver.internal_energy() - outputs.initial_energy();
   nlohmann::json summary = io::summary_header("fem_solver", config.scene_name, scene_hash);
   summary["mode"] = "standalone";
-  summary["backend"] = to_string(backend.kind());
-  summary["device_name"] = backend.device_name();
-  summary["scheme"] = to_string(config.time.scheme);
-  summary["mass"] = config.time.mass == MassMatrix::lumped ? "lumped" : "consistent";
-  summary["solver"] = config.time.scheme == TimeScheme::forward_euler ? "none"
-                      : config.time.solver == LinearSolverKind::cg    ? "cg"
-                                                                      : "direct";
+  summary.update(solver_settings(config, backend));
   summary["nodes"] = model.mesh.node_count();
   summary["triangles"] = model.mesh.triangle_count();
   summary["nonzeros"] = model.system.pattern.nonzeros();

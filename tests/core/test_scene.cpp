@@ -36,9 +36,11 @@ TEST(Scene, ReadsTypedValuesWithRanges) {
   const auto time = root.section("time");
   EXPECT_DOUBLE_EQ(time.number("dt", "s", Range::positive()), 1e-6);
   EXPECT_EQ(time.integer("steps", 1, 1000000), 100);
-  EXPECT_EQ(time.choice("scheme", {"forward_euler", "backward_euler", "crank_nicolson"}), "backward_euler");
+  EXPECT_EQ(time.choice("scheme", {"forward_euler", "backward_euler", "crank_nicolson"}),
+            "backward_euler");
   const auto material = root.section("material");
-  EXPECT_DOUBLE_EQ(material.number("density", "kg/m3", Range::positive()), 15250.0);  // int accepted
+  EXPECT_DOUBLE_EQ(material.number("density", "kg/m3", Range::positive()),
+                   15250.0);  // int accepted
   EXPECT_DOUBLE_EQ(material.number("conductivity", "W/(m K)", Range::positive()), 88.0);
   EXPECT_DOUBLE_EQ(material.number("specific_heat", "J/(kg K)", Range::positive(), 292.0), 292.0);
   const auto probes = root.sections("probe");
@@ -50,7 +52,8 @@ TEST(Scene, ReadsTypedValuesWithRanges) {
 
 TEST(Scene, OutOfRangeNamesFileLineKeyAndRange) {
   Scene scene = Scene::from_string(text, "block.toml");
-  const auto message = error_of([&] { scene.root().section("time").number("dt", "s", Range::closed(0, 1e-7)); });
+  const auto message =
+      error_of([&] { scene.root().section("time").number("dt", "s", Range::closed(0, 1e-7)); });
   EXPECT_NE(message.find("block.toml:3"), std::string::npos) << message;
   EXPECT_NE(message.find("time.dt"), std::string::npos) << message;
   EXPECT_NE(message.find("[0, 1e-07]"), std::string::npos) << message;
@@ -68,7 +71,8 @@ TEST(Scene, UnknownKeysAreRejectedWithTheirLines) {
 }
 
 TEST(Scene, SkippedSectionsBelongToThePartner) {
-  Scene scene = Scene::from_string("[fem]\ndt = 1\n[fem.mesh]\nsize = 2\n[sph]\ndx = 1\ntypo = 3\n", "pair.toml");
+  Scene scene = Scene::from_string("[fem]\ndt = 1\n[fem.mesh]\nsize = 2\n[sph]\ndx = 1\ntypo = 3\n",
+                                   "pair.toml");
   const auto root = scene.root();
   root.skip("fem");
   root.section("sph").number("dx", "m", Range::positive());
@@ -80,11 +84,16 @@ TEST(Scene, SkippedSectionsBelongToThePartner) {
 TEST(Scene, WrongTypesAndBadChoicesAreErrors) {
   Scene scene = Scene::from_string("a = \"x\"\nb = 1.5\nc = \"implicit\"\n", "t.toml");
   const auto root = scene.root();
-  EXPECT_NE(error_of([&] { root.number("a", "m", Range::any()); }).find("expected a number"), std::string::npos);
-  EXPECT_NE(error_of([&] { root.integer("b", 0, 10); }).find("expected an integer"), std::string::npos);
-  EXPECT_NE(error_of([&] { root.choice("c", {"explicit", "backward_euler"}); }).find("explicit, backward_euler"),
+  EXPECT_NE(error_of([&] { root.number("a", "m", Range::any()); }).find("expected a number"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { root.number("missing", "m", Range::any()); }).find("missing"), std::string::npos);
+  EXPECT_NE(error_of([&] { root.integer("b", 0, 10); }).find("expected an integer"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              root.choice("c", {"explicit", "backward_euler"});
+            }).find("explicit, backward_euler"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { root.number("missing", "m", Range::any()); }).find("missing"),
+            std::string::npos);
 }
 
 TEST(Scene, SyntaxErrorNamesLineAndColumn) {
@@ -93,7 +102,8 @@ TEST(Scene, SyntaxErrorNamesLineAndColumn) {
 }
 
 TEST(Scene, MissingFileIsAnInputError) {
-  EXPECT_NE(error_of([] { Scene::from_file("/nonexistent/scene.toml"); }).find("cannot open"), std::string::npos);
+  EXPECT_NE(error_of([] { Scene::from_file("/nonexistent/scene.toml"); }).find("cannot open"),
+            std::string::npos);
 }
 
 TEST(Scene, OverridesReplaceAndCreateValues) {
@@ -115,11 +125,34 @@ TEST(Scene, CanonicalHashIgnoresLayoutButNotValues) {
   const auto c = Scene::from_string("x = 1\n[t]\ndt = 2e-6\n", "c");
   const auto d = Scene::from_string("[t]\ndt = 1e-6\n\nx = 1\n", "d");
   (void)b;
-  EXPECT_EQ(a.canonical_hash(), Scene::from_string("x=1\n[t]\n  dt = 1.0e-6", "e").canonical_hash());
+  EXPECT_EQ(a.canonical_hash(),
+            Scene::from_string("x=1\n[t]\n  dt = 1.0e-6", "e").canonical_hash());
   EXPECT_NE(a.canonical_hash(), c.canonical_hash());
   EXPECT_NE(a.canonical_text(), d.canonical_text());  // d has x inside [t]
-  EXPECT_EQ(fnv1a64(""), 14695981039346656037ull);     // FNV-1a offset basis
-  EXPECT_EQ(fnv1a64("a"), 0xaf63dc4c8601ec8cull);    // published FNV-1a 64 test vector
+  EXPECT_EQ(fnv1a64(""), 14695981039346656037ull);    // FNV-1a offset basis
+  EXPECT_EQ(fnv1a64("a"), 0xaf63dc4c8601ec8cull);     // published FNV-1a 64 test vector
+}
+
+// The canonical form written out by hand from its definition in docs/protocol.md ("The scene
+// hash"), which partners in other languages implement.
+TEST(Scene, CanonicalTextFollowsTheDocumentedForm) {
+  const auto scene = Scene::from_string(
+      "name = \"a \\\"q\\\"\"\n"
+      "b = true\nn = 10\nx = 5e-7\nv = [1.5, 2, []]\n"
+      "[[body]]\nshape = \"r\"\n[[body]]\nt = 1000.0\n[empty]\n[z.y]\nk = -0.1\n",
+      "doc");
+  EXPECT_EQ(scene.canonical_text(),
+            "b=true\n"
+            "body[0].shape=\"r\"\n"
+            "body[1].t=1000\n"
+            "empty={}\n"
+            "n=10\n"
+            "name=\"a \\\"q\\\"\"\n"
+            "v=[1.5,2,[]]\n"
+            "x=4.9999999999999998e-07\n"
+            "z.y.k=-0.10000000000000001\n");
+  EXPECT_THROW(Scene::from_string("d = 1979-05-27\n", "date").canonical_text(), InputError);
+  EXPECT_THROW(Scene::from_string("m = [{a = 1}, 2]\n", "mixed").canonical_text(), InputError);
 }
 
 }  // namespace

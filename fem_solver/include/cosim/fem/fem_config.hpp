@@ -8,8 +8,9 @@
 //           mesh_cache (folder), initial_temperature [K], initial_position [m, m], velocity [m/s,
 //           m/s]
 //   [tool.material] density [kg/m3], specific_heat [J/(kg K)], conductivity [W/(m K)]
-//   [fem]   backend, scheme, mass, solver, time_step [s], end_time [s], cg_tolerance [1],
+//   [fem]   side, backend, scheme, mass, solver, time_step [s], end_time [s], cg_tolerance [1],
 //           cg_max_iterations, cuda_graphs, output_interval [s], frame_interval [s]
+//   [fem.reference] scheme (the reference solver's: backward_euler or crank_nicolson)
 //   [fem.boundary] contact = [groups], dirichlet = [groups], dirichlet_temperature [K]
 //   [[fem.boundary.convection]] groups, coefficient [W/(m2 K)], ambient_temperature [K]
 //   [[fem.prescribed_contact]] groups, conductance [W/(m2 K)], workpiece_temperature [K],
@@ -56,6 +57,13 @@ struct FemConfig {
   double initial_position[2] = {0, 0};
   double velocity[2] = {0, 0};
   std::string backend = "auto";
+  // Which FEM program the launcher starts for this scene: "fem_solver", "reference" (fem_solver
+  // as the reference solver) or "fenicsx" (the FEniCSx partner).
+  std::string side = "fem_solver";
+  bool reference = false;  // the reference settings below were applied
+  // The scheme the reference solver uses ([fem.reference] scheme; default: the scene's scheme
+  // when it is implicit, else Crank-Nicolson).
+  TimeScheme reference_scheme = TimeScheme::crank_nicolson;
   TimeOptions time;
   double end_time = 0;         // [s] standalone run length
   double output_interval = 0;  // [s] between probes.csv/energy.csv rows (0: every step)
@@ -68,6 +76,12 @@ struct FemConfig {
 };
 
 // Reads the tables above from the scene (every value checked, InputError with file:line).
+// A scene with fem.side = "reference" gets the reference settings at once.
 FemConfig read_fem_config(const Scene& scene);
+
+// The reference solver (fem_solver --reference, or fem.side = "reference"): CPU, double,
+// consistent capacity matrix, the theta scheme config.reference_scheme, Eigen's sparse Cholesky.
+// The mesh, material, boundaries, time step and probes stay the scene's.
+void apply_reference_settings(FemConfig& config);
 
 }  // namespace cosim::fem

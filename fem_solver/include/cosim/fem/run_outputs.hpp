@@ -6,12 +6,17 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cosim/core/backend.hpp"
 #include "cosim/fem/thermal_solver.hpp"
 #include "cosim/fem/tool_model.hpp"
 #include "cosim/io/csv_writer.hpp"
 #include "cosim/io/vtk_writer.hpp"
 
 namespace cosim::fem {
+
+// The solver's settings for summary.json: which FEM side ("fem_solver" or "reference"), backend
+// and card, scheme, capacity matrix, linear solver.
+nlohmann::json solver_settings(const FemConfig& config, const Backend& backend);
 
 class RunOutputs {
  public:
