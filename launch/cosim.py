@@ -25,13 +25,20 @@ ROOT = Path(__file__).resolve().parent.parent
 SCENES = ROOT / "launch" / "scenes"
 EXIT_INTERNAL, EXIT_BAD_INPUT, EXIT_PARTNER = 1, 2, 3
 
-# The FEM sides the launcher knows: name -> (executable, extra arguments).
+# The FEM sides the launcher knows: name -> (executable, extra arguments). "scene" is the
+# default: the side the scene's fem.side names, with the scene's fem.backend.
 FEM_SIDES = {
     "gpu": ("fem_solver", ["--backend", "cuda"]),
     "cpu": ("fem_solver", ["--backend", "cpu"]),
     "auto": ("fem_solver", ["--backend", "auto"]),
+    "reference": ("fem_solver", ["--reference"]),  # CPU, consistent mass, direct Cholesky
+    "fenicsx": ("fenicsx_partner", []),  # the FEniCSx partner (fem_fenicsx/)
     "mock": ("mock_fem", []),
 }
+SCENE_FEM_SIDES = {"fem_solver": ("fem_solver", []), "reference": FEM_SIDES["reference"],
+                   "fenicsx": FEM_SIDES["fenicsx"]}
+FENICSX_PYTHON = "/usr/bin/python3"  # Debian's Python, the one python3-dolfinx is built for
+FENICSX_PACKAGES = ROOT / "tools" / "debian-packages-fenicsx.txt"
 SPH_SIDES = {
     "solver": ("sph_solver", []),
     "mock": ("mock_sph", []),
@@ -93,12 +100,42 @@ def mesh_if_missing(scene: dict) -> None:
     print(f"cosim: meshed {geo.name} -> {path.name}", file=sys.stderr)
 
 
+def fem_side_of_scene(scene: dict, overrides: list[str]) -> str:
+    """The FEM side a scene asks for (fem.side, after --set overrides), as a FEM_SIDES name."""
+    side = scene.get("fem", {}).get("side", "fem_solver")
+    for item in overrides:
+        if item.startswith("fem.side="):
+            side = item.split("=", 1)[1].strip().strip('"')
+    if side not in SCENE_FEM_SIDES:
+        raise LaunchError(EXIT_BAD_INPUT, f"fem.side = {side!r}: allowed values are {', '.join(SCENE_FEM_SIDES)}")
+    return side
+
+
+def ensure_fenicsx() -> None:
+    """The FEniCSx partner's Debian packages, installed when it is first asked for."""
+    probe = [FENICSX_PYTHON, "-c", "import dolfinx, zmq, flatbuffers"]
+    if subprocess.run(probe, capture_output=True).returncode == 0:
+        return
+    print("cosim: the FEniCSx partner needs python3-dolfinx, python3-zmq, python3-flatbuffers: installing",
+          file=sys.stderr)
+    installed = subprocess.run([str(ROOT / "tools" / "install-deps"), str(FENICSX_PACKAGES)])
+    if installed.returncode != 0 or subprocess.run(probe, capture_output=True).returncode != 0:
+        raise LaunchError(EXIT_INTERNAL, f"--fem fenicsx: {FENICSX_PYTHON} cannot import dolfinx, zmq and "
+                          f"flatbuffers; install the packages of {FENICSX_PACKAGES.relative_to(ROOT)} "
+                          f"(tools/install-deps {FENICSX_PACKAGES.relative_to(ROOT)})")
+
+
 def check_scene(path: Path, sides: list["Side"], overrides: list[str]) -> None:
-    """Runs `--check` of each real solver on the scene before anything starts (exit 2 + reason)."""
+    """Runs `--check` of each real solver on the scene before anything starts (exit 2 + reason).
+    A FEniCSx side also gets fem_solver's check: the scene's FEM tables are one contract."""
+    checkers = []
     for side in sides:
         executable = Path(side.command[0])
-        if executable.name not in ("fem_solver", "sph_solver"):
-            continue
+        if executable.name == "fenicsx_partner":
+            checkers.append(executable.with_name("fem_solver"))
+        if executable.name in ("fem_solver", "sph_solver", "fenicsx_partner"):
+            checkers.append(executable)
+    for executable in checkers:
         result = subprocess.run([str(executable), "--scene", str(path), "--check"] + overrides,
                                 capture_output=True, text=True, cwd=ROOT)
         if result.returncode != 0:
@@ -263,7 +300,9 @@ def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(prog="launch/cosim", add_help=True,
                                      description="Runs a scene's SPH and FEM sides as two coupled processes.")
     parser.add_argument("scene", nargs="?", help="scene name in launch/scenes/ or a .toml path")
-    parser.add_argument("--fem", default="auto", help=f"the FEM side: {', '.join(FEM_SIDES)}")
+    parser.add_argument("--fem", default=None,
+                        help=f"the FEM side: {', '.join(FEM_SIDES)} (default: the scene's fem.side, "
+                             "fem_solver on the scene's fem.backend)")
     parser.add_argument("--sph", default="solver", help=f"the SPH side: {', '.join(SPH_SIDES)}")
     parser.add_argument("--backend", default="auto", choices=["cpu", "cuda", "auto"],
                         help="the SPH side's backend")
@@ -292,7 +331,7 @@ def main(argv: list[str]) -> int:
     if default_run:
         # No scene: the two-body test on the best backend found, against its analytic answer.
         args.scene = "two_body"
-    if args.fem not in FEM_SIDES:
+    if args.fem is not None and args.fem not in FEM_SIDES:
         raise LaunchError(EXIT_BAD_INPUT, f"--fem {args.fem}: allowed values are {', '.join(FEM_SIDES)}")
     if args.sph not in SPH_SIDES:
         raise LaunchError(EXIT_BAD_INPUT, f"--sph {args.sph}: allowed values are {', '.join(SPH_SIDES)}")
@@ -314,7 +353,10 @@ def main(argv: list[str]) -> int:
     sides: list[Side] = []
     try:
         if needs_fem:
-            executable, extra = FEM_SIDES[args.fem]
+            fem_side = args.fem or fem_side_of_scene(scene, args.set)
+            executable, extra = FEM_SIDES[fem_side] if args.fem else SCENE_FEM_SIDES[fem_side]
+            if executable == "fenicsx_partner":
+                ensure_fenicsx()
             command = [str(bin_dir() / executable), "--scene", str(path), "--out", str(out / "fem")] + extra
             if coupled:
                 command += ["--endpoint", endpoint]
