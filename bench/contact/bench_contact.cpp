@@ -13,7 +13,9 @@
 #include "cosim/contact/particle_arrays.hpp"
 #include "cosim/contact/tool_outline.hpp"
 #include "cosim/core/app.hpp"
+#include "cosim/core/command_line.hpp"
 #include "cosim/core/backend.hpp"
+#include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 
 namespace {
@@ -48,12 +50,7 @@ int run(int argc, char** argv) {
   app.add_flag("--keep-inside", keep_inside,
                "keep the particles the tool occupies (thousands penetrating, many deep: the "
                "worst case of the narrow phase)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& error) {
-    const int code = app.exit(error);
-    return code == 0 ? 0 : int(ExitCode::bad_input);
-  }
+  if (const auto stop = parse_command_line(app, argc, argv)) return *stop;
   const Backend backend = select_backend(backend_name);
 
   // The paper's tool: rake 0 deg, clearance 11 deg, edge radius 5 um; faces cut into 1 um
