@@ -15,7 +15,6 @@
 #include "cosim/core/app.hpp"
 #include "cosim/core/command_line.hpp"
 #include "cosim/core/backend.hpp"
-#include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 
 namespace {
