@@ -12,7 +12,7 @@ from .scene import NON_NEGATIVE, POSITIVE, Range, Scene
 THETA = {"backward_euler": 1.0, "crank_nicolson": 0.5, "forward_euler": 0.0}
 OWNED_TABLES = ["tool", "fem", "coupling.channel"]
 # Keys fem_solver reads for its own numerics or geometry mesher; accepted, not used here.
-FEM_SOLVER_ONLY = ["backend", "solver", "cg_tolerance", "cg_max_iterations", "end_time", "output_interval",
+FEM_SOLVER_ONLY = ["side", "backend", "solver", "cg_tolerance", "cg_max_iterations", "end_time", "output_interval",
                    "frame_interval"]
 TOOL_GEOMETRY = ["rake_angle", "clearance_angle", "edge_radius", "height", "width", "mesh_size_edge",
                  "mesh_size_far", "mesh_grading", "mesh_cache"]

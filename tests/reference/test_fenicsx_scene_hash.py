@@ -26,6 +26,11 @@ def write(text: str) -> str:
     return path
 
 
+RULES_SCENE = ('name = "s"\nb = true\n[z]\nint = 3\nfloat = 0.1\nwhole = 2.0\n'
+               'text = "a\\"b\\\\c\\nd"\nlist = [1, [2.5, "x"], []]\n[empty]\n'
+               '[[sph.body]]\nshape = "r"\n[[sph.body]]\n[sph.body.inner]\nk = -1\n')
+
+
 class CanonicalText(unittest.TestCase):
     def test_fnv1a_test_vectors(self):  # from the FNV reference (isthe.com/chongo/tech/comp/fnv)
         self.assertEqual(fnv1a64(b""), 0xCBF29CE484222325)
@@ -33,9 +38,7 @@ class CanonicalText(unittest.TestCase):
         self.assertEqual(fnv1a64(b"foobar"), 0x85944171F73967E8)
 
     def test_rules_worked_by_hand(self):
-        scene = write('name = "s"\nb = true\n[z]\nint = 3\nfloat = 0.1\nwhole = 2.0\n'
-                      'text = "a\\"b\\\\c\\nd"\nlist = [1, [2.5, "x"], []]\n[empty]\n'
-                      '[[sph.body]]\nshape = "r"\n[[sph.body]]\n[sph.body.inner]\nk = -1\n')
+        scene = write(RULES_SCENE)
         expected = ('b=true\nempty={}\nname="s"\nsph.body[0].shape="r"\nsph.body[1].inner.k=-1\n'
                     'z.float=0.10000000000000001\nz.int=3\nz.list=[1,[2.5,"x"],[]]\n'
                     'z.text="a\\"b\\\\c\\nd"\nz.whole=2\n')
@@ -77,6 +80,7 @@ class SameAsCpp(unittest.TestCase):
             self.skipTest(missing)
         scenes = sorted(glob.glob(str(support.ROOT / "launch/scenes/*.toml")))
         self.assertGreater(len(scenes), 3)
+        scenes.append(write(RULES_SCENE))  # escapes, nested and empty arrays, empty tables
         for scene in scenes:
             for sets in OVERRIDES:
                 with self.subTest(scene=os.path.basename(scene), sets=sets):
