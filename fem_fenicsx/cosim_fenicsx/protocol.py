@@ -146,9 +146,14 @@ class ToolChannel:
         self.monitor.close(0)
         self.socket.close(linger_ms)
         self.context.term()
-        # libzmq 4.3.4 leaves the socket file of a bound ipc endpoint behind: remove ours.
-        if self.bound_file and os.path.exists(self.bound_file) and stat.S_ISSOCK(os.stat(self.bound_file).st_mode):
-            os.unlink(self.bound_file)
+        # libzmq 4.3.4 leaves the socket file of a bound ipc endpoint behind: remove ours (the
+        # connecting side may be removing it at the same moment).
+        if self.bound_file:
+            try:
+                if stat.S_ISSOCK(os.stat(self.bound_file).st_mode):
+                    os.unlink(self.bound_file)
+            except FileNotFoundError:
+                pass
 
 
 class ToolSession:
