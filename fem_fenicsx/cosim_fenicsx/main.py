@@ -43,9 +43,8 @@ def parse(argv):
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="scene override (repeatable, applied in order before the hash)")
     parser.add_argument("--mesh", help="tool mesh (MSH 4.1) for a scene that gives the tool by geometry")
-    parser.add_argument("--check", action="store_true", help="validate the scene's tool tables and mesh, exit")
-    parser.add_argument("--prepare", action="store_true",
-                        help="build the dolfinx model once (compiles the forms into ~/.cache/fenics), exit")
+    parser.add_argument("--check", action="store_true", help="validate the scene's tool tables, mesh and probes "
+                        "(builds the dolfinx model, so its forms are compiled and cached), exit")
     parser.add_argument("--print-scene-hash", action="store_true", help="print the scene hash (16 hex digits), exit")
     parser.add_argument("--print-canonical-text", action="store_true", help="print the scene's canonical text, exit")
     parser.add_argument("--log-level", default="info", choices=["debug", "info", "warn", "error"])
@@ -92,15 +91,12 @@ def run(args) -> int:
         sys.stdout.write(scene.canonical_text())
         return 0
     scene, settings, mesh, boundary = load(args)
-    if args.check:
-        log.info(f"{args.scene}: the scene is valid for {PROGRAM} ({len(mesh.points)} nodes, "
-                 f"{len(mesh.triangles)} triangles, {len(boundary.segments)} boundary segments)")
-        return 0
-    if args.prepare:
+    if args.check:  # builds the dolfinx model too: probes inside the mesh, forms compiled and cached
         from .tool_model import ToolModel
 
         ToolModel(settings, mesh, boundary)
-        log.info("the dolfinx model is built (forms compiled and cached)")
+        log.info(f"{args.scene}: the scene is valid for {PROGRAM} ({len(mesh.points)} nodes, "
+                 f"{len(mesh.triangles)} triangles, {len(boundary.segments)} boundary segments)")
         return 0
     endpoint = args.endpoint or settings.channel.endpoint
     if not endpoint:
