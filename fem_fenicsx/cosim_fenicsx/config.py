@@ -83,6 +83,7 @@ def read_settings(scene: Scene, mesh_override: str | None = None) -> ToolSetting
     fem = root.section("fem")
     for key in FEM_SOLVER_ONLY:
         fem.skip(key)
+    fem.skip_table("reference")  # fem_solver --reference's own settings ([fem.reference] scheme)
     scheme = fem.string("scheme", default="backward_euler", choices=tuple(THETA))
     mass = fem.string("mass", default="lumped" if scheme == "forward_euler" else "consistent",
                       choices=("consistent", "lumped"))

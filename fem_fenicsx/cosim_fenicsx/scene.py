@@ -220,7 +220,7 @@ class Scene:
 
     def where(self, table_path: str, key: str | None) -> str:
         full = f"{table_path}.{key}" if table_path and key else (key or table_path)
-        if full in self.overridden:
+        if any(o == full or o.startswith(full + ".") for o in self.overridden):
             return "--set"
         line = self._lines.line_of(table_path, key)
         return f"{self.file}:{line if line else '?'}"
@@ -330,3 +330,16 @@ class Section:
     def skip(self, key: str) -> None:
         """A key that fem_solver reads for its own numerics and this partner does not need."""
         self.scene.read_keys.add(self._full(key))
+
+    def skip_table(self, key: str) -> None:
+        """A whole table that belongs to another program (every key under it is known)."""
+        def mark(value, path):
+            self.scene.read_keys.add(path)
+            if isinstance(value, dict):
+                for child, item in value.items():
+                    mark(item, f"{path}.{child}")
+            elif _is_array_of_tables(value):
+                for index, element in enumerate(value):
+                    mark(element, f"{path}[{index}]")
+
+        mark(self.table.get(key), self._full(key))
