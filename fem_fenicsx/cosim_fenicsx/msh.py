@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import InputError
+from .files import read_text
 
 TRIANGLE, LINE, POINT = 2, 1, 15
 
@@ -56,15 +57,7 @@ class _Cursor:
 
 
 def read_msh(file: str) -> MshMesh:
-    try:
-        with open(file, "rb") as stream:
-            raw = stream.read()
-    except OSError as error:
-        raise InputError(f"{file}: cannot open the mesh file ({error.strerror})") from None
-    try:
-        text = raw.decode("ascii")
-    except UnicodeDecodeError:
-        raise InputError(f"{file}: not an ASCII MSH file (binary MSH is not supported)") from None
+    text = read_text(file, "mesh file", "ascii")  # binary MSH is refused here (not ASCII)
     cursor = _Cursor(file, text.splitlines())
 
     names: dict[tuple[int, int], str] = {}

@@ -11,6 +11,7 @@ import tomllib
 from dataclasses import dataclass
 
 from .errors import InputError
+from .files import read_text
 
 FNV_OFFSET = 14695981039346656037
 FNV_PRIME = 1099511628211
@@ -185,16 +186,9 @@ class Scene:
 
     def __init__(self, file: str, overrides: list[str] | None = None):
         self.file = file
+        text = read_text(file, "scene file", "utf-8")
         try:
-            with open(file, "rb") as stream:
-                raw = stream.read()
-        except OSError as error:
-            raise InputError(f"{file}: cannot open the scene file ({error.strerror})") from None
-        try:
-            text = raw.decode("utf-8")
             self.data = tomllib.loads(text)
-        except UnicodeDecodeError:
-            raise InputError(f"{file}: the scene file is not UTF-8 text") from None
         except tomllib.TOMLDecodeError as error:
             raise InputError(f"{file}: {error}") from None
         self.overridden: set[str] = set()

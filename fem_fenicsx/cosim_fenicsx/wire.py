@@ -49,9 +49,6 @@ TABLES = {
 }
 WINDOW_SEGMENT_ARRAYS = ["conductance_aa", "conductance_ab", "conductance_bb", "weighted_temperature_a",
                          "weighted_temperature_b", "friction_heat_a", "friction_heat_b"]
-GENERATED = {Payload.Hello: Hello.Hello, Payload.InterfaceDefinition: InterfaceDefinition.InterfaceDefinition,
-             Payload.WorkpieceToTool: WorkpieceToTool.WorkpieceToTool,
-             Payload.ToolToWorkpiece: ToolToWorkpiece.ToolToWorkpiece, Payload.Control: Control.Control}
 
 
 def _camel(name: str) -> str:
@@ -166,7 +163,7 @@ def check_buffer(buf: bytes):
 def _read(buf: bytes, payload_type: int, position: int) -> dict:
     """Every field through the generated accessors (after check_buffer): numpy copies of vectors,
     None for an absent vector or string."""
-    obj = GENERATED[payload_type]()
+    obj = getattr(MODULES[payload_type], PAYLOAD_NAMES[payload_type])()
     obj.Init(buf, position)
     values = {}
     for slot, (name, kind) in enumerate(TABLES[payload_type][1]):
@@ -228,7 +225,38 @@ def check_window(fields: dict, segments: int) -> None:
 # ------------------------------------------------------------------------------------ encoding
 
 
-def _finish(builder: flatbuffers.Builder, payload_type: int, payload: int) -> bytes:
+NUMPY_TYPES = {"B": np.uint8, "H": np.uint16, "I": np.uint32, "Q": np.uint64, "d": np.float64}
+MODULES = {Payload.Hello: Hello, Payload.InterfaceDefinition: InterfaceDefinition,
+           Payload.WorkpieceToTool: WorkpieceToTool, Payload.ToolToWorkpiece: ToolToWorkpiece,
+           Payload.Control: Control}
+
+
+def encode(payload_type: int, values: dict) -> bytes:
+    """A Message with one payload table, every field of `values` (names as in the schema) set
+    through the generated builder functions; vectors from anything numpy takes."""
+    module, table = MODULES[payload_type], PAYLOAD_NAMES[payload_type]
+    fields = TABLES[payload_type][1]
+    builder = flatbuffers.Builder(1024)
+    builder.ForceDefaults(True)
+    offsets = {}
+    for name, kind in fields:  # vectors and strings first: they cannot be built inside the table
+        if name not in values:
+            continue
+        if isinstance(kind, tuple):
+            offsets[name] = builder.CreateNumpyVector(np.asarray(values[name], dtype=NUMPY_TYPES[kind[1]]).ravel())
+        elif kind == "string":
+            offsets[name] = builder.CreateString(values[name])
+        elif kind == "strings":
+            strings = [builder.CreateString(text) for text in values[name]]
+            builder.StartVector(4, len(strings), 4)
+            for offset in reversed(strings):
+                builder.PrependUOffsetTRelative(offset)
+            offsets[name] = builder.EndVector()
+    getattr(module, f"{table}Start")(builder)
+    for name, _ in fields:
+        if name in values:
+            getattr(module, f"{table}Add{_camel(name)}")(builder, offsets.get(name, values[name]))
+    payload = getattr(module, f"{table}End")(builder)
     Message.MessageStart(builder)
     Message.MessageAddPayloadType(builder, payload_type)
     Message.MessageAddPayload(builder, payload)
@@ -238,89 +266,26 @@ def _finish(builder: flatbuffers.Builder, payload_type: int, payload: int) -> by
 
 def encode_hello(solver_name: str, solver_version: str, role: int, scene_hash: int,
                  capabilities: list[str], major: int = PROTOCOL_MAJOR) -> bytes:
-    builder = flatbuffers.Builder(256)
-    builder.ForceDefaults(True)
-    name, version, units = (builder.CreateString(s) for s in (solver_name, solver_version, "SI"))
-    strings = [builder.CreateString(c) for c in capabilities]
-    Hello.HelloStartCapabilitiesVector(builder, len(strings))
-    for s in reversed(strings):
-        builder.PrependUOffsetTRelative(s)
-    caps = builder.EndVector()
-    Hello.HelloStart(builder)
-    Hello.HelloAddProtocolMajor(builder, major)
-    Hello.HelloAddProtocolMinor(builder, PROTOCOL_MINOR)
-    Hello.HelloAddSolverName(builder, name)
-    Hello.HelloAddSolverVersion(builder, version)
-    Hello.HelloAddRole(builder, role)
-    Hello.HelloAddSceneHash(builder, scene_hash)
-    Hello.HelloAddUnits(builder, units)
-    Hello.HelloAddCapabilities(builder, caps)
-    return _finish(builder, Payload.Hello, Hello.HelloEnd(builder))
+    return encode(Payload.Hello, dict(protocol_major=major, protocol_minor=PROTOCOL_MINOR, solver_name=solver_name,
+                                      solver_version=solver_version, role=role, scene_hash=scene_hash, units="SI",
+                                      capabilities=capabilities))
 
 
 def encode_interface(node_ids, node_x, node_y, segment_nodes, segment_may_contact,
                      initial_position, velocity, initial_temperature) -> bytes:
-    builder = flatbuffers.Builder(1024 + 40 * len(node_x))
-    builder.ForceDefaults(True)
-    ids = builder.CreateNumpyVector(np.asarray(node_ids, dtype=np.uint32))
-    xs = builder.CreateNumpyVector(np.asarray(node_x, dtype=np.float64))
-    ys = builder.CreateNumpyVector(np.asarray(node_y, dtype=np.float64))
-    segments = builder.CreateNumpyVector(np.asarray(segment_nodes, dtype=np.uint32).ravel())
-    may = builder.CreateNumpyVector(np.asarray(segment_may_contact, dtype=np.uint8))
-    I = InterfaceDefinition
-    I.InterfaceDefinitionStart(builder)
-    I.InterfaceDefinitionAddNodeIds(builder, ids)
-    I.InterfaceDefinitionAddNodeX(builder, xs)
-    I.InterfaceDefinitionAddNodeY(builder, ys)
-    I.InterfaceDefinitionAddSegmentNodes(builder, segments)
-    I.InterfaceDefinitionAddSegmentMayContact(builder, may)
-    I.InterfaceDefinitionAddInitialPositionX(builder, initial_position[0])
-    I.InterfaceDefinitionAddInitialPositionY(builder, initial_position[1])
-    I.InterfaceDefinitionAddVelocityX(builder, velocity[0])
-    I.InterfaceDefinitionAddVelocityY(builder, velocity[1])
-    I.InterfaceDefinitionAddInitialTemperature(builder, initial_temperature)
-    return _finish(builder, Payload.InterfaceDefinition, I.InterfaceDefinitionEnd(builder))
+    return encode(Payload.InterfaceDefinition, dict(
+        node_ids=node_ids, node_x=node_x, node_y=node_y, segment_nodes=segment_nodes,
+        segment_may_contact=segment_may_contact, initial_position_x=initial_position[0],
+        initial_position_y=initial_position[1], velocity_x=velocity[0], velocity_y=velocity[1],
+        initial_temperature=initial_temperature))
 
 
 def encode_result(window_index: int, boundary_temperature, heat_into_tool: float,
                   tool_internal_energy: float) -> bytes:
-    builder = flatbuffers.Builder(256 + 8 * len(boundary_temperature))
-    builder.ForceDefaults(True)
-    temperatures = builder.CreateNumpyVector(np.asarray(boundary_temperature, dtype=np.float64))
-    R = ToolToWorkpiece
-    R.ToolToWorkpieceStart(builder)
-    R.ToolToWorkpieceAddWindowIndex(builder, window_index)
-    R.ToolToWorkpieceAddBoundaryTemperature(builder, temperatures)
-    R.ToolToWorkpieceAddHeatIntoTool(builder, heat_into_tool)
-    R.ToolToWorkpieceAddToolInternalEnergy(builder, tool_internal_energy)
-    return _finish(builder, Payload.ToolToWorkpiece, R.ToolToWorkpieceEnd(builder))
-
-
-def encode_window(fields: dict) -> bytes:
-    """A WorkpieceToTool (for the tests' own workpiece): `fields` as check_window reads them."""
-    segments = len(fields["conductance_aa"])
-    builder = flatbuffers.Builder(512 + 60 * segments)
-    builder.ForceDefaults(True)
-    arrays = {name: builder.CreateNumpyVector(np.asarray(fields[name], dtype=np.float64))
-              for name in WINDOW_SEGMENT_ARRAYS}
-    W = WorkpieceToTool
-    W.WorkpieceToToolStart(builder)
-    W.WorkpieceToToolAddWindowIndex(builder, fields["window_index"])
-    for name in ("start_time", "length", "tool_position_x", "tool_position_y"):
-        getattr(W, "WorkpieceToToolAdd" + _camel(name))(builder, fields[name])
-    for name, offset in arrays.items():
-        getattr(W, "WorkpieceToToolAdd" + _camel(name))(builder, offset)
-    W.WorkpieceToToolAddHeatOutOfWorkpiece(builder, fields["heat_out_of_workpiece"])
-    W.WorkpieceToToolAddFrictionHeatToTool(builder, fields["friction_heat_to_tool"])
-    return _finish(builder, Payload.WorkpieceToTool, W.WorkpieceToToolEnd(builder))
+    return encode(Payload.ToolToWorkpiece, dict(window_index=window_index, boundary_temperature=boundary_temperature,
+                                                heat_into_tool=heat_into_tool,
+                                                tool_internal_energy=tool_internal_energy))
 
 
 def encode_control(kind: int, window_index: int, reason: str = "") -> bytes:
-    builder = flatbuffers.Builder(128 + len(reason))
-    builder.ForceDefaults(True)
-    text = builder.CreateString(reason)
-    Control.ControlStart(builder)
-    Control.ControlAddKind(builder, kind)
-    Control.ControlAddWindowIndex(builder, window_index)
-    Control.ControlAddReason(builder, text)
-    return _finish(builder, Payload.Control, Control.ControlEnd(builder))
+    return encode(Payload.Control, dict(kind=kind, window_index=window_index, reason=reason))

@@ -175,7 +175,7 @@ class RobinWorkpiece:
                           weighted_temperature_b=self.hc * self.ambient * length / 2,
                           friction_heat_a=0 * length, friction_heat_b=0 * length, heat_out_of_workpiece=0.0,
                           friction_heat_to_tool=0.0)
-            self.socket.send(wire.encode_window(fields))
+            self.socket.send(wire.encode(wire.Payload.WorkpieceToTool, fields))
             reply = self.receive()
             assert reply.kind_name == "ToolToWorkpiece", reply.kind_name
             results.append(reply.fields)
