@@ -6,6 +6,7 @@ set(COSIM_FENICSX_TEST_ENV "COSIM_BIN=${CMAKE_BINARY_DIR}/bin;OMP_NUM_THREADS=1"
 foreach(fenicsx_test
         "fenicsx_scene_hash_rules|test_fenicsx_scene_hash.py|CanonicalText"
         "fenicsx_scene_hash_same_as_cpp|test_fenicsx_scene_hash.py|SameAsCpp"
+        "fenicsx_wire_decoder|test_fenicsx_wire.py|"
         "fenicsx_protocol_with_mock_sph|test_fenicsx_protocol.py|"
         "fenicsx_robin_slab_and_energy|test_fenicsx_physics.py|")
   string(REPLACE "|" ";" parts "${fenicsx_test}")

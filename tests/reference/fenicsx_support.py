@@ -38,8 +38,8 @@ def have_fenicsx() -> str | None:
     return None if probe.returncode == 0 else probe.stderr.strip().splitlines()[-1]
 
 
-def main_skipping_without_fenicsx() -> None:
-    """unittest.main, or exit 77 (a ctest skip) with the reason when FEniCSx is missing."""
+def skip_unless_fenicsx() -> None:
+    """Exit 77 (a ctest skip) with the reason when FEniCSx or the partner is missing."""
     missing = have_fenicsx()
     if missing:
         print(f"SKIPPED: /usr/bin/python3 lacks FEniCSx ({missing}); install tools/debian-packages-fenicsx.txt")
@@ -47,6 +47,10 @@ def main_skipping_without_fenicsx() -> None:
     if not PARTNER.exists():
         print(f"SKIPPED: {PARTNER} is not built (cmake --build ... --target fenicsx_partner)")
         sys.exit(SKIP_EXIT_CODE)
+
+
+def main_skipping_without_fenicsx() -> None:
+    skip_unless_fenicsx()
     unittest.main(verbosity=2)
 
 
