@@ -36,7 +36,8 @@ mass = "{mass}"
 time_step = {time_step}
 [fem.boundary]
 contact = "contact"
-dirichlet = ""
+dirichlet = "{dirichlet}"
+{boundary_extra}
 [[fem.probe]]
 name = "interface"
 position = [{middle}, 0.0]
@@ -48,7 +49,9 @@ endpoint = "{endpoint}"
 """
 
 
-def run_slab(cells: int, time_step: float, scheme: str = "crank_nicolson", mass: str = "consistent"):
+def run_slab(cells: int, time_step: float, scheme: str = "crank_nicolson", mass: str = "consistent",
+             dirichlet: str = "", boundary_extra: str = "", contact_conductance: float = HC, window: float = WINDOW,
+             end: float = END):
     """(windows' results, probes.csv rows) of one run of the slab."""
     folder = tempfile.mkdtemp(prefix="fenicsx-robin-")
     mesh, scene = os.path.join(folder, "slab.msh"), os.path.join(folder, "slab.toml")
@@ -58,13 +61,14 @@ def run_slab(cells: int, time_step: float, scheme: str = "crank_nicolson", mass:
     with open(scene, "w") as f:
         f.write(SCENE.format(mesh=mesh, initial=INITIAL, density=DENSITY, specific_heat=SPECIFIC_HEAT,
                              conductivity=CONDUCTIVITY, scheme=scheme, mass=mass, time_step=time_step,
-                             middle=width / 2, half=THICKNESS / 2, endpoint=endpoint))
+                             middle=width / 2, half=THICKNESS / 2, endpoint=endpoint, dirichlet=dirichlet,
+                             boundary_extra=boundary_extra))
     out = os.path.join(folder, "out")
     partner = subprocess.Popen([str(support.PARTNER), "--scene", scene, "--out", out], stderr=subprocess.PIPE,
                                text=True)
     try:
-        workpiece = support.RobinWorkpiece(endpoint, support.scene_hash(scene), HC, AMBIENT)
-        results = workpiece.run(round(END / WINDOW), WINDOW)
+        workpiece = support.RobinWorkpiece(endpoint, support.scene_hash(scene), contact_conductance, AMBIENT)
+        results = workpiece.run(round(end / window), window)
     finally:
         _, errors = partner.communicate(timeout=60)
     if partner.returncode != 0:
@@ -97,6 +101,31 @@ class RobinSlabTest(unittest.TestCase):
               f"order {math.log2(e_coarse / e_fine):.3f}")
         self.assertGreater(math.log2(e_coarse / e_fine), 1.8)  # second order, with margin for pre-asymptotics
         self.assertLess(e_fine, 0.01 * (AMBIENT - INITIAL))
+
+    def test_convection_face_is_the_same_robin_face(self):
+        # The face held by [[fem.boundary.convection]] (a dolfinx ds form on facet tags) instead
+        # of the workpiece's contact terms: the same P1 boundary matrix, so the same temperatures.
+        convection = ('[[fem.boundary.convection]]\ngroups = "contact"\n'
+                      f"coefficient = {HC}\nambient_temperature = {AMBIENT}\n")
+        _, by_contact = run_slab(10, 1e-5)
+        _, by_convection = run_slab(10, 1e-5, boundary_extra=convection, contact_conductance=0.0)
+        for a, b in zip(by_contact, by_convection):
+            for name in ("interface [K]", "interior [K]"):
+                self.assertAlmostEqual(a[name], b[name], delta=1e-8)
+        self.assertLess(self.errors(by_convection), 2.1)  # the 10-cell error of the contact run
+
+    def test_dirichlet_top_steady_profile(self):
+        # Top face held at 300 K, Robin face to 1000 K: the steady profile is linear, which P1
+        # holds exactly: T(0) = T_inf - q / hc, q = (T_inf - T_top) / (1 / hc + L / k). Backward
+        # Euler, 60 steps of 1 ms: the slowest mode (rate >= (pi/2)^2 alpha / L^2 = 0.54 /ms)
+        # is damped by 1.54^-60 < 1e-11 of its start, far below the 1e-6 K asserted.
+        top = 300.0
+        extra = "dirichlet_temperature = 300.0\n"
+        _, rows = run_slab(10, 1e-3, "backward_euler", dirichlet="top", boundary_extra=extra, window=1e-3, end=6e-2)
+        flux = (AMBIENT - top) / (1 / HC + THICKNESS / CONDUCTIVITY)
+        face = AMBIENT - flux / HC
+        self.assertAlmostEqual(rows[-1]["interface [K]"], face, delta=1e-6)
+        self.assertAlmostEqual(rows[-1]["interior [K]"], 0.5 * (face + top), delta=1e-6)
 
     def test_energy_balance_insulated(self):
         # Every face but the Robin one is insulated: the heat booked into the tool window by

@@ -34,6 +34,19 @@ class WholeRun(unittest.TestCase):
             summary = json.load(f)
         self.assertEqual((summary["windows"], summary["steps"], summary["status"]), (12, 240, "finished"))
         self.assertTrue(os.path.exists(os.path.join(pair.out, "checkpoint.npz")))
+        # What the mock received (its windows.csv) is what we booked (energy.csv), and with the
+        # two-body tool's other faces insulated all of it is stored: the change of int rho cp T.
+        import csv
+
+        with open(os.path.join(pair.folder, "mock", "windows.csv")) as f:
+            received = [float(row["heat_into_tool [J/m]"]) for row in csv.DictReader(f)]
+        with open(os.path.join(pair.out, "energy.csv")) as f:
+            booked = list(csv.DictReader(f))[1:]
+        total = 0.0
+        for heat, row in zip(received, booked):
+            total += heat
+            self.assertAlmostEqual(float(row["heat_into_tool [J/m]"]) / total, 1.0, delta=1e-12)
+            self.assertAlmostEqual(float(row["tool_internal_energy_change [J/m]"]) / total, 1.0, delta=1e-10)
         self.assertFalse(os.path.exists(pair.endpoint[len("ipc://"):]), "the ipc socket file was left behind")
 
 
