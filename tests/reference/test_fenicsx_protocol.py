@@ -133,6 +133,14 @@ class BadInput(unittest.TestCase):
         self.assert_input_error(self.run_partner("--scene", SCENE, "--endpoint", "tcp://10.1.2.3:5555", "--out", folder),
                                 "leaves the machine")
 
+    def test_a_tool_given_by_geometry_needs_a_mesh_file(self):
+        scene = "launch/scenes/fem_partner.toml"  # rake_angle, edge_radius, ...: fem_solver meshes it
+        self.assert_input_error(self.run_partner("--scene", scene, "--check"), "tool.mesh: the FEniCSx partner reads")
+        mesh = os.path.join(tempfile.mkdtemp(prefix="fenicsx-mesh-"), "strip.msh")
+        support.write_strip_msh(mesh, 1e-4, 2e-5, 4)
+        self.assert_input_error(self.run_partner("--scene", scene, "--check", "--mesh", mesh),
+                                "fem.boundary.contact: group 'rake' is not in the mesh")
+
     def test_mesh_defects_are_named(self):
         folder = tempfile.mkdtemp(prefix="fenicsx-mesh-")
         mesh = os.path.join(folder, "m.msh")
