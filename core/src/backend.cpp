@@ -5,6 +5,8 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <string>
 
@@ -61,6 +63,50 @@ int cuda_device_count() noexcept {
 #endif
 }
 
+std::optional<std::string> environment_value(const char* name) {
+  const char* value = std::getenv(name);
+  if (!value) return std::nullopt;
+  return std::string(value);
+}
+
+std::vector<CudaDeviceInfo> cuda_devices() {
+  std::vector<CudaDeviceInfo> devices;
+#if defined(COSIM_HAVE_CUDA)
+  const int count = cuda_device_count();
+  for (int index = 0; index < count; ++index) {
+    cudaDeviceProp properties{};
+    COSIM_CUDA_CHECK(cudaGetDeviceProperties(&properties, index));
+    char bus_id[32] = {};
+    COSIM_CUDA_CHECK(cudaDeviceGetPCIBusId(bus_id, sizeof bus_id, index));
+    devices.push_back({index, properties.name, bus_id, double(properties.totalGlobalMem)});
+  }
+#endif
+  return devices;
+}
+
+namespace {
+// "CUDA_VISIBLE_DEVICES=1,0" or "CUDA_VISIBLE_DEVICES unset": the device numbers depend on it.
+std::string visible_devices_note() {
+  const auto visible = environment_value("CUDA_VISIBLE_DEVICES");
+  return visible ? "CUDA_VISIBLE_DEVICES=" + *visible : std::string("CUDA_VISIBLE_DEVICES unset");
+}
+
+}  // namespace
+
+std::string describe_cuda_devices() {
+  const std::vector<CudaDeviceInfo> devices = cuda_devices();
+  std::string text = "cuda devices visible: " + std::to_string(devices.size()) + " (" +
+                     visible_devices_note() +
+                     (cuda_compiled() ? "" : "; this build has no CUDA backend") + ")\n";
+  for (const CudaDeviceInfo& device : devices) {
+    char memory[32];
+    std::snprintf(memory, sizeof memory, "%.1f GiB", device.memory_bytes / (1024.0 * 1024 * 1024));
+    text += "device " + std::to_string(device.index) + ": " + device.name + ", PCI " +
+            device.pci_bus_id + ", " + memory + "\n";
+  }
+  return text;
+}
+
 namespace {
 std::string cpu_model_name() {
   std::ifstream cpuinfo("/proc/cpuinfo");
@@ -88,20 +134,26 @@ Backend Backend::cpu() {
 Backend Backend::cuda(int device) {
 #if defined(COSIM_HAVE_CUDA)
   const int count = cuda_device_count();
-  if (count == 0) throw InputError("backend cuda requested, but no CUDA device is present");
+  if (count == 0)
+    throw InputError("backend cuda requested (device " + std::to_string(device) +
+                     "), but no CUDA device is visible (" + visible_devices_note() + ")");
   if (device < 0 || device >= count)
-    throw InputError("CUDA device " + std::to_string(device) + " requested, but only " +
-                     std::to_string(count) + " device(s) are visible (0.." +
-                     std::to_string(count - 1) + ")");
+    throw InputError("CUDA device " + std::to_string(device) + " requested, but " +
+                     std::to_string(count) + " device(s) are visible, numbered 0.." +
+                     std::to_string(count - 1) + " (" + visible_devices_note() + ")");
   COSIM_CUDA_CHECK(cudaSetDevice(device));
   cudaDeviceProp properties{};
   COSIM_CUDA_CHECK(cudaGetDeviceProperties(&properties, device));
+  char bus_id[32] = {};
+  COSIM_CUDA_CHECK(cudaDeviceGetPCIBusId(bus_id, sizeof bus_id, device));
   Backend backend;
   backend.kind_ = BackendKind::cuda;
   backend.device_ = device;
   backend.device_name_ = properties.name;
+  backend.pci_bus_id_ = bus_id;
   backend.description_ = "cuda:" + std::to_string(device) + " (" + properties.name + ", sm_" +
-                         std::to_string(properties.major) + std::to_string(properties.minor) + ")";
+                         std::to_string(properties.major) + std::to_string(properties.minor) +
+                         ", PCI " + bus_id + ")";
   backend.stream_ = std::make_shared<StreamHolder>();
   backend.stream_->device = device;
   COSIM_CUDA_CHECK(cudaStreamCreateWithFlags(&backend.stream_->stream, cudaStreamNonBlocking));
@@ -113,9 +165,9 @@ Backend Backend::cuda(int device) {
   COSIM_CUDA_CHECK(cudaMemPoolSetAttribute(pool, cudaMemPoolAttrReleaseThreshold, &keep_all));
   return backend;
 #else
-  (void)device;
-  throw InputError("backend cuda requested, but this build has no CUDA backend (configure with "
-                   "nvcc present, or use --backend cpu)");
+  throw InputError("backend cuda requested (device " + std::to_string(device) +
+                   "), but this build has no CUDA backend (configure with nvcc present, or use "
+                   "--backend cpu)");
 #endif
 }
 
@@ -133,35 +185,42 @@ void Backend::synchronize() const {
 #endif
 }
 
-const char* to_string(BackendKind kind) noexcept { return kind == BackendKind::cuda ? "cuda" : "cpu"; }
+const char* to_string(BackendKind kind) noexcept {
+  return kind == BackendKind::cuda ? "cuda" : "cpu";
+}
+
+namespace {
+// The CPU backend chosen by select_backend: a device number other than 0 is ignored, said so.
+Backend cpu_ignoring_device(int device, const char* reason) {
+  Backend backend = Backend::cpu();
+  spdlog::info("backend: {} ({})", backend.description(), reason);
+  if (device != 0) spdlog::info("--device {} ignored: the backend is the CPU", device);
+  return backend;
+}
+}  // namespace
 
 Backend select_backend(std::string_view request, int device) {
+  Backend backend;
   if (request == "cpu") {
-    Backend backend = Backend::cpu();
-    spdlog::info("backend: {} (requested cpu)", backend.description());
-    return backend;
-  }
-  if (request == "cuda") {
-    Backend backend = Backend::cuda(device);
+    backend = cpu_ignoring_device(device, "requested cpu");
+  } else if (request == "cuda") {
+    backend = Backend::cuda(device);
     spdlog::info("backend: {} (requested cuda)", backend.description());
-    return backend;
-  }
-  if (request == "auto") {
-    if (!cuda_compiled()) {
-      Backend backend = Backend::cpu();
-      spdlog::info("backend: {} (auto: this build has no CUDA backend)", backend.description());
-      return backend;
+  } else if (request == "auto") {
+    if (!cuda_compiled())
+      backend = cpu_ignoring_device(device, "auto: this build has no CUDA backend");
+    else if (cuda_device_count() == 0)
+      backend = cpu_ignoring_device(device, "auto: no CUDA device found");
+    else {
+      backend = Backend::cuda(device);
+      spdlog::info("backend: {} (auto: CUDA device found)", backend.description());
     }
-    if (cuda_device_count() == 0) {
-      Backend backend = Backend::cpu();
-      spdlog::info("backend: {} (auto: no CUDA device found)", backend.description());
-      return backend;
-    }
-    Backend backend = Backend::cuda(device);
-    spdlog::info("backend: {} (auto: CUDA device found)", backend.description());
-    return backend;
+  } else {
+    throw InputError("unknown backend '" + std::string(request) +
+                     "': allowed values are cpu, cuda, auto");
   }
-  throw InputError("unknown backend '" + std::string(request) + "': allowed values are cpu, cuda, auto");
+  backend.requested_device_ = device;
+  return backend;
 }
 
 }  // namespace cosim

@@ -5,8 +5,8 @@
 #include <filesystem>
 
 #include "cosim/core/app.hpp"
-#include "cosim/core/command_line.hpp"
 #include "cosim/core/backend.hpp"
+#include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
 #include "cosim/coupling/channel.hpp"
@@ -19,15 +19,19 @@ int main(int argc, char** argv) {
     CLI::App app{"fem_solver: transient heat conduction in the cutting tool (P1 FEM)"};
     std::string scene_file, out_dir = "out/fem", backend_request, endpoint, log_level = "info";
     std::vector<std::string> overrides;
+    int device = 0;
     app.add_option("--scene", scene_file, "scene file (TOML)")->required();
-    app.add_option("--out", out_dir, "output folder (summary.json, probes.csv, energy.csv, tool.pvd)");
+    app.add_option("--out", out_dir,
+                   "output folder (summary.json, probes.csv, energy.csv, tool.pvd)");
     app.add_option("--backend", backend_request, "cpu, cuda or auto (overrides fem.backend)")
         ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
+    cosim::add_device_options(app, device);
     app.add_option("--endpoint", endpoint,
                    "run as the tool partner of the coupling on this endpoint (ipc://... or "
                    "tcp://...; overrides the scene's coupling.channel.endpoint)");
     bool partner = false, connect = false, check = false;
-    app.add_flag("--check", check, "validate the scene's FEM tables and exit (0: fine, 2: bad input)");
+    app.add_flag("--check", check,
+                 "validate the scene's FEM tables and exit (0: fine, 2: bad input)");
     app.add_flag("--partner", partner, "run as the tool partner on the scene's coupling.channel");
     app.add_flag("--connect", connect, "connect to the endpoint (the tool binds by default)");
     app.add_option("--set", overrides, "scene override dotted.key=value (repeatable)");
@@ -47,7 +51,8 @@ int main(int argc, char** argv) {
     if (check) {
       scene.check_all_keys_known();
       if (!config.mesh_file.empty() && !std::filesystem::exists(config.mesh_file))
-        throw cosim::InputError(scene_file + ": tool.mesh = \"" + config.mesh_file + "\" does not exist");
+        throw cosim::InputError(scene_file + ": tool.mesh = \"" + config.mesh_file +
+                                "\" does not exist");
       spdlog::info("{}: the scene is valid for fem_solver", scene_file);
       return 0;
     }
@@ -69,7 +74,7 @@ int main(int argc, char** argv) {
           "--partner: the scene has no coupling.channel.endpoint (or give --endpoint)");
     scene.check_all_keys_known();
     const cosim::Backend backend =
-        cosim::select_backend(backend_request.empty() ? config.backend : backend_request);
+        cosim::select_backend(backend_request.empty() ? config.backend : backend_request, device);
     const cosim::fem::ToolModel model = cosim::fem::build_tool_model(config);
     if (!channel.endpoint.empty())
       return cosim::fem::run_tool_partner(model, backend, channel, out_dir, scene.canonical_hash());

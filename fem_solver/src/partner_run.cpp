@@ -115,6 +115,7 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
   summary["endpoint"] = channel.endpoint;
   summary["backend"] = to_string(backend.kind());
   summary["device_name"] = backend.device_name();
+  summary["placement"] = io::placement_record(backend);
   summary["scheme"] = to_string(config.time.scheme);
   summary["nodes"] = model.mesh.node_count();
   summary["triangles"] = model.mesh.triangle_count();

@@ -73,6 +73,7 @@ int run_standalone(const ToolModel& model, const Backend& backend, const std::st
   summary["mode"] = "standalone";
   summary["backend"] = to_string(backend.kind());
   summary["device_name"] = backend.device_name();
+  summary["placement"] = io::placement_record(backend);
   summary["scheme"] = to_string(config.time.scheme);
   summary["mass"] = config.time.mass == MassMatrix::lumped ? "lumped" : "consistent";
   summary["solver"] = config.time.scheme == TimeScheme::forward_euler ? "none"

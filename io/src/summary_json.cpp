@@ -1,4 +1,4 @@
-// summary.json: the common header fields and an atomic write.
+// summary.json: the common header fields, the placement record and an atomic write.
 #include "cosim/io/summary_json.hpp"
 
 #include <chrono>
@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "cosim/core/backend.hpp"
 #include "cosim/core/errors.hpp"
 
 namespace cosim::io {
@@ -30,6 +31,26 @@ nlohmann::json summary_header(const std::string& program, const std::string& sce
   summary["scene_hash"] = hash_hex(scene_hash);
   summary["written_utc"] = when;
   return summary;
+}
+
+nlohmann::json placement_record(const Backend& backend) {
+  auto environment = [](const char* name) -> nlohmann::json {
+    const auto value = environment_value(name);
+    return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
+  };
+  nlohmann::json record;
+  record["backend"] = to_string(backend.kind());
+  record["device_index"] =
+      backend.is_cuda() ? nlohmann::json(backend.device()) : nlohmann::json(nullptr);
+  record["device_requested"] = backend.requested_device() >= 0
+                                   ? nlohmann::json(backend.requested_device())
+                                   : nlohmann::json(nullptr);
+  record["device_name"] = backend.device_name();
+  record["pci_bus_id"] =
+      backend.is_cuda() ? nlohmann::json(backend.pci_bus_id()) : nlohmann::json(nullptr);
+  record["cuda_visible_devices"] = environment("CUDA_VISIBLE_DEVICES");
+  record["cuda_device_order"] = environment("CUDA_DEVICE_ORDER");
+  return record;
 }
 
 void write_json_file(const std::string& path, const nlohmann::json& value) {

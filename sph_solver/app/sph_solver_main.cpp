@@ -5,8 +5,8 @@
 #include <optional>
 
 #include "cosim/core/app.hpp"
-#include "cosim/core/command_line.hpp"
 #include "cosim/core/backend.hpp"
+#include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
 #include "cosim/sph/config.hpp"
@@ -17,12 +17,14 @@ int main(int argc, char** argv) {
   return cosim::run_guarded("sph_solver", [&]() -> int {
     CLI::App app{"sph_solver: the workpiece, 2D plane-strain thermo-mechanical SPH"};
     std::string scene_file, out_dir = "out/sph", backend_request = "auto", endpoint,
-                log_level = "info";
+                            log_level = "info";
     std::vector<std::string> overrides;
+    int device = 0;
     app.add_option("--scene", scene_file, "scene file (TOML)")->required();
     app.add_option("--out", out_dir, "output folder");
     app.add_option("--backend", backend_request, "cpu, cuda or auto")
         ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
+    cosim::add_device_options(app, device);
     app.add_option("--endpoint", endpoint,
                    "run as the workpiece partner of the coupling on this endpoint (connects)");
     bool check = false, partner = false;
@@ -44,15 +46,17 @@ int main(int argc, char** argv) {
       coupling = cosim::sph::coupled::read_coupled_config(
           root, config, endpoint.empty() && check ? "ipc:///tmp/cosim-check" : endpoint);
     for (const char* other : {"scene", "fem", "tool", "coupling", "contact"}) {
-      const bool ours = coupled && (std::string(other) == "coupling" || std::string(other) == "contact");
+      const bool ours =
+          coupled && (std::string(other) == "coupling" || std::string(other) == "contact");
       if (root.has(other) && !ours) root.skip(other);
     }
     scene.check_all_keys_known();
     if (check) {
-      spdlog::info("{}: the scene is valid for sph_solver{}", scene_file, coupled ? " (coupled)" : "");
+      spdlog::info("{}: the scene is valid for sph_solver{}", scene_file,
+                   coupled ? " (coupled)" : "");
       return 0;
     }
-    const cosim::Backend backend = cosim::select_backend(backend_request);
+    const cosim::Backend backend = cosim::select_backend(backend_request, device);
     if (coupling)
       return cosim::sph::coupled::run_workpiece_partner(config, *coupling, backend, out_dir,
                                                         scene.canonical_hash());

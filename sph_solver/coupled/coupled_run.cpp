@@ -319,6 +319,7 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
     summary["scheme"] = to_string(coupled.scheme);
     summary["backend"] = backend.description();
     summary["device"] = backend.device_name();
+    summary["placement"] = io::placement_record(backend);
     summary["particles"] = solver.particle_count();
     summary["steps"] = solver.step_count();
     summary["windows"] = coupled.windows;

@@ -150,6 +150,7 @@ int run(const Config& config, const Backend& backend, const std::string& out_dir
     summary["status"] = status;
     summary["backend"] = backend.description();
     summary["device"] = backend.device_name();
+    summary["placement"] = io::placement_record(backend);
     summary["precision"] = config.precision;
     summary["particles"] = solver.particle_count();
     summary["removed_particles"] = st.removed_particles;

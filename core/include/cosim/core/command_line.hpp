@@ -1,13 +1,14 @@
 // The command-line frame every executable shares: CLI11 parse errors as bad input (exit 2),
-// --help as success, and the scene loaded with its --set overrides applied.
+// --help as success, --device/--list-devices, and the scene loaded with its --set overrides.
 #pragma once
 
 #include <CLI/CLI.hpp>
-
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "cosim/core/backend.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
 
@@ -18,12 +19,36 @@ namespace cosim {
 inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv) {
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& help) {
-    return app.exit(help);
+  } catch (const CLI::Success& stop) {  // --help, --list-devices
+    return app.exit(stop);
   } catch (const CLI::ParseError& error) {
     throw InputError(std::string("command line: ") + error.what() + " (see --help)");
   }
   return std::nullopt;
+}
+
+// --device N: the CUDA device among the visible ones (CUDA_VISIBLE_DEVICES applies, as in CUDA);
+// ignored, with a log line, when the backend is the CPU. --list-devices: prints the visible
+// devices and exits 0 (before any required option is checked).
+inline void add_device_options(CLI::App& app, int& device) {
+  app.add_option("--device", device,
+                 "CUDA device number among the visible ones (default 0; ignored on the CPU)")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            const bool digits = !text.empty() && text.size() <= 4 &&
+                                text.find_first_not_of("0123456789") == std::string::npos;
+            return digits ? std::string()
+                          : "expected a device number 0, 1, ... (as --list-devices shows), got '" +
+                                text + "'";
+          },
+          "N"));
+  app.add_flag_callback(
+      "--list-devices",
+      [] {
+        std::fputs(describe_cuda_devices().c_str(), stdout);
+        throw CLI::Success();
+      },
+      "print the visible CUDA devices (number, name, PCI bus id) and exit");
 }
 
 // Reads a scene file and applies "dotted.key=value" overrides in order, before any key is read.

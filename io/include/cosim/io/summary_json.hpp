@@ -13,12 +13,22 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+namespace cosim {
+class Backend;
+}
+
 namespace cosim::io {
 
 // The fields every summary starts with: program, scene name, scene hash (16 hex digits),
 // and the UTC time of writing (ISO 8601).
 nlohmann::json summary_header(const std::string& program, const std::string& scene_name,
                               std::uint64_t scene_hash);
+
+// Where the run ran, for summary["placement"]: backend ("cpu"/"cuda"), device_index (null on the
+// CPU), device_requested (the --device given, kept when the CPU ignored it), device_name,
+// pci_bus_id (null on the CPU), cuda_visible_devices and cuda_device_order as this process saw
+// them (null when unset).
+nlohmann::json placement_record(const Backend& backend);
 
 // The scene hash as the summary and the logs write it: 16 lower-case hex digits.
 std::string hash_hex(std::uint64_t hash);
