@@ -41,6 +41,10 @@ KEY_VALUE = re.compile(r"(\w+)=(\S+)")
 PLAIN_PROGRESS_EVERY_S = 10.0  # when not on a terminal: one progress line this often
 
 
+DEVICES_FORM = ("--devices sph=N,fem=M, N and M CUDA device numbers among the visible ones "
+                "(CUDA_VISIBLE_DEVICES applies), e.g. sph=0,fem=1; a side left out stays on 0")
+
+
 class LaunchError(Exception):
     def __init__(self, code: int, message: str):
         super().__init__(message)
@@ -50,6 +54,23 @@ class LaunchError(Exception):
 def bin_dir() -> Path:
     preset = os.environ.get("COSIM_PRESET", "release")
     return Path(os.environ.get("COSIM_BIN", ROOT / "build" / preset / "bin"))
+
+
+def parse_devices(text: str | None) -> dict[str, int]:
+    """`--devices sph=0,fem=1` -> {"sph": 0, "fem": 1}; default (None): both sides on device 0."""
+    devices = {"sph": 0, "fem": 0}
+    if text is None:
+        return devices
+    named: set[str] = set()
+    for item in text.split(","):
+        side, equals, number = item.strip().partition("=")
+        if not equals or side not in devices or side in named or not number.isdigit():
+            what = (f"'{side}' named twice" if side in named else
+                    f"unknown side '{side}'" if equals and side not in devices else f"bad item '{item}'")
+            raise LaunchError(EXIT_BAD_INPUT, f"--devices {text}: {what}; expected {DEVICES_FORM}")
+        named.add(side)
+        devices[side] = int(number)
+    return devices
 
 
 def scene_path(name: str) -> Path:
@@ -267,6 +288,8 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--sph", default="solver", help=f"the SPH side: {', '.join(SPH_SIDES)}")
     parser.add_argument("--backend", default="auto", choices=["cpu", "cuda", "auto"],
                         help="the SPH side's backend")
+    parser.add_argument("--devices", metavar="sph=N,fem=M",
+                        help="CUDA devices of the two sides (default: both on device 0)")
     parser.add_argument("--out", help="output folder (default runs/<scene>-<time>)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="override a scene value (repeatable)")
@@ -297,6 +320,7 @@ def main(argv: list[str]) -> int:
     if args.sph not in SPH_SIDES:
         raise LaunchError(EXIT_BAD_INPUT, f"--sph {args.sph}: allowed values are {', '.join(SPH_SIDES)}")
 
+    devices = parse_devices(args.devices)
     path = scene_path(args.scene)
     scene = read_scene(path)
     name = path.stem
@@ -328,6 +352,9 @@ def main(argv: list[str]) -> int:
             if coupled:
                 command += ["--endpoint", endpoint]
             sides.append(Side("sph", command + ([] if mock else overrides) + args.sph_arg, out / "sph.log"))
+        for side in sides:  # the placement: real solvers take --device (ignored on the CPU)
+            if Path(side.command[0]).name in ("fem_solver", "sph_solver"):
+                side.command += ["--device", str(devices[side.name])]
         for side in sides:
             if not Path(side.command[0]).exists():
                 raise LaunchError(EXIT_INTERNAL, f"{side.command[0]} is not built")
