@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "cosim/core/command_line.hpp"
 #include "cosim/core/app.hpp"
 #include "cosim/core/backend.hpp"
+#include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/sph/particles.hpp"
 #include "cosim/sph/solver.hpp"
@@ -154,6 +154,8 @@ int main(int argc, char** argv) {
     int steps = 500, cpu_steps = 5;
     std::size_t cpu_max = 600000;
     app.add_option("--backend", backend_request, "cpu, cuda or auto");
+    int device = 0;
+    cosim::add_device_options(app, device);
     app.add_option("--particles", particle_list, "comma-separated particle counts");
     app.add_option("--precision", precisions, "double, float or both (comma-separated)");
     app.add_option("--steps", steps, "timed steps per case");
@@ -165,7 +167,7 @@ int main(int argc, char** argv) {
                    "GPU threads per particle in the neighbour loops, comma-separated (0: auto)");
     if (const auto stop = cosim::parse_command_line(app, argc, argv)) return *stop;
     cosim::setup_logging("bench_sph", "warn");
-    const cosim::Backend backend = cosim::select_backend(backend_request);
+    const cosim::Backend backend = cosim::select_backend(backend_request, device);
     std::printf(
         "bench_sph on %s; full thermo-mechanics, dx = 2.01 um, h = 1.5 dx, "
         "check every %d steps\n",

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "cosim/core/command_line.hpp"
 #include "cosim/core/app.hpp"
 #include "cosim/core/backend.hpp"
+#include "cosim/core/command_line.hpp"
 #include "cosim/fem/assembly.hpp"
 #include "cosim/fem/mesh.hpp"
 #include "cosim/fem/thermal_solver.hpp"
@@ -130,6 +130,8 @@ int main(int argc, char** argv) {
     app.add_option("--a1-increments", a1_increments,
                    "also run the A1 square for this many increments");
     app.add_option("--mesh-cache", cache, "folder of generated meshes");
+    int device = 0;
+    cosim::add_device_options(app, device);
     bool generate_only = false;
     app.add_flag(
         "--generate-only", generate_only,
@@ -144,7 +146,7 @@ int main(int argc, char** argv) {
     std::vector<Backend> list;
     if (backends != "cuda") list.push_back(Backend::cpu());
     if (backends == "cuda" || (backends == "auto" && cuda_compiled() && cuda_device_count() > 0))
-      list.push_back(Backend::cuda(0));
+      list.push_back(Backend::cuda(device));
     for (const auto& b : list)
       std::printf("backend %s: %s\n", to_string(b.kind()), b.description().c_str());
     std::printf("\n%-10s %8s %9s  %-22s %-5s %14s %10s\n", "mesh", "nodes", "nonzeros", "scheme",

@@ -14,6 +14,7 @@
 #include "cosim/contact/tool_outline.hpp"
 #include "cosim/core/app.hpp"
 #include "cosim/core/backend.hpp"
+#include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 
 namespace {
@@ -33,6 +34,8 @@ int run(int argc, char** argv) {
   bool keep_inside = false;
   CLI::App app{"bench_contact: time the contact kernels at cutting size"};
   app.add_option("--backend", backend_name, "cpu, cuda or auto")->capture_default_str();
+  int device = 0;
+  cosim::add_device_options(app, device);
   app.add_option("--columns", columns, "particle columns")
       ->capture_default_str()
       ->check(CLI::Range(10, 100000));
@@ -54,7 +57,7 @@ int run(int argc, char** argv) {
     const int code = app.exit(error);
     return code == 0 ? 0 : int(ExitCode::bad_input);
   }
-  const Backend backend = select_backend(backend_name);
+  const Backend backend = select_backend(backend_name, device);
 
   // The paper's tool: rake 0 deg, clearance 11 deg, edge radius 5 um; faces cut into 1 um
   // segments near the edge, coarser on the body: about 300 segments.

@@ -17,12 +17,12 @@
 #include <string>
 #include <vector>
 
-#include "cosim/core/command_line.hpp"
 #include "cosim/contact/contact_model.hpp"
 #include "cosim/contact/solver_particles.hpp"
 #include "cosim/contact/tool_outline.hpp"
 #include "cosim/core/app.hpp"
 #include "cosim/core/backend.hpp"
+#include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/sph/solver.hpp"
 
@@ -240,6 +240,8 @@ int main(int argc, char** argv) {
     int steps = 200;
     double exchange_us = 58.4, press = 0.05;
     app.add_option("--backend", backend_request, "cpu, cuda or auto");
+    int device = 0;
+    cosim::add_device_options(app, device);
     app.add_option("--particles", particle_list, "comma-separated particle counts");
     app.add_option("--precision", precisions, "double, float or both (comma-separated)");
     app.add_option("--steps", steps, "timed steps per figure")->check(CLI::Range(1, 1000000));
@@ -257,7 +259,7 @@ int main(int argc, char** argv) {
       windows.push_back(std::stoi(w));
       if (windows.back() < 1) throw cosim::InputError("--windows: lengths must be >= 1 step");
     }
-    const cosim::Backend backend = cosim::select_backend(backend_request);
+    const cosim::Backend backend = cosim::select_backend(backend_request, device);
     std::printf("bench_sph_contact on %s\n", backend.description().c_str());
     std::printf(
         "  SPH: full thermo-mechanics, dx = 2.01 um; tool: rake 0, clearance 11 deg, edge "
