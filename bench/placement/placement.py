@@ -6,7 +6,7 @@ of the placements compared (they must agree to round-off). Writes placement.json
 placement.csv into --out.
 
     python3 bench/placement/placement.py --out runs/placement            # on the GPU machine
-    python3 bench/placement/placement.py --widen 32 --prepare-only       # mesh here (gmsh), carry
+    python3 bench/placement/placement.py --prepare-only                  # mesh here (gmsh), carry
                                                                          # runs/placement-scenes
 Exit codes: 0 fine, 2 bad input, 4 the placements' results differ beyond --tolerance, else the
 failing run's code.
@@ -161,7 +161,7 @@ def print_report(report: dict) -> None:
 
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(prog="bench/placement/placement.py", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--widen", type=int, default=32, help="scene width in two_body widths (default 32)")
+    parser.add_argument("--widen", type=int, default=64, help="scene width in two_body widths (default 64)")
     parser.add_argument("--end", type=float, help="simulated time [s] (default the scene's 1.5e-3: 300 windows)")
     parser.add_argument("--scheme", default="parallel_explicit", choices=["serial_explicit", "parallel_explicit"],
                         help="coupling scheme (default parallel_explicit: the sides overlap)")
