@@ -25,7 +25,8 @@ import cosim  # noqa: E402  launch/cosim.py
 import result_compare  # noqa: E402
 import wide_two_body  # noqa: E402
 
-SOLVER_SCENES = {"sph_solver": SCENES / "sph_heat_block.toml", "fem_solver": SCENES / "fem_ibvp.toml"}
+# Scenes whose meshes travel with launch/meshes (the GPU machine has no gmsh to make fem_ibvp's).
+SOLVER_SCENES = {"sph_solver": SCENES / "sph_heat_block.toml", "fem_solver": SCENES / "two_body.toml"}
 
 
 def visible_devices(env=None) -> int:
@@ -152,6 +153,21 @@ class LauncherPlacement(unittest.TestCase):
             self.assertEqual(placement["cuda_visible_devices"], "5,6", side)
             self.assertTrue(placement["device_name"], side)
             self.assertIn(f"--device {requested} ignored: the backend is the CPU", (out / f"{side}.log").read_text())
+
+    @unittest.skipIf(visible_devices() == 0, "no CUDA device visible")
+    def test_real_pair_on_the_gpu_names_each_card(self):
+        listing = subprocess.run([str(BIN / "sph_solver"), "--list-devices"], capture_output=True, text=True).stdout
+        cards = {int(n): (name, bus) for n, name, bus in re.findall(r"device (\d+): (.+), PCI (\S+), ", listing)}
+        fem_device = max(cards)  # the last card: the second one on a two-GPU host
+        out = self.dir / "gpu-pair"
+        result = launch("two_body", "--fem", "gpu", "--backend", "cuda", "--devices", f"sph=0,fem={fem_device}",
+                        "--out", str(out), "--set", "sph.time.end=2.5e-5")
+        self.assertEqual(result.returncode, 0, result.stderr)
+        for side, device in (("sph", 0), ("fem", fem_device)):
+            placement = json.loads((out / side / "summary.json").read_text())["placement"]
+            self.assertEqual(placement["backend"], "cuda", side)
+            self.assertEqual(placement["device_index"], device, side)
+            self.assertEqual((placement["device_name"], placement["pci_bus_id"]), cards[device], side)
 
     def test_mock_gets_no_device_argument(self):
         out = self.dir / "mock"
