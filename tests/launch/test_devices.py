@@ -127,14 +127,18 @@ class SolverDevice(unittest.TestCase):
         self.assertRegex(placement["pci_bus_id"], r"^[0-9A-Fa-f]{4,8}:[0-9A-Fa-f]{2}:[0-9A-Fa-f]{2}\.\d$")
 
 
-class LauncherPlacement(unittest.TestCase):
-    """The launcher hands --device to the real solvers (not to mocks); both summaries record it."""
+class WithScratchFolder(unittest.TestCase):
+    """A fresh folder per test (self.dir), removed afterwards."""
 
     def setUp(self):
         self.dir = Path(tempfile.mkdtemp(prefix="cosim-devices-"))
 
     def tearDown(self):
         shutil.rmtree(self.dir, ignore_errors=True)
+
+
+class LauncherPlacement(WithScratchFolder):
+    """The launcher hands --device to the real solvers (not to mocks); both summaries record it."""
 
     def test_real_pair_on_the_cpu_records_the_request(self):
         out = self.dir / "pair"
@@ -188,14 +192,8 @@ def write_csv(path: Path, header: list[str], rows: list[list]) -> None:
         writer.writerows(rows)
 
 
-class PlacementBenchmarkLogic(unittest.TestCase):
+class PlacementBenchmarkLogic(WithScratchFolder):
     """bench/placement: the widened scene, the comparison of two runs, a CPU-only run."""
-
-    def setUp(self):
-        self.dir = Path(tempfile.mkdtemp(prefix="cosim-placement-"))
-
-    def tearDown(self):
-        shutil.rmtree(self.dir, ignore_errors=True)
 
     def test_toml_writer_round_trips_the_two_body_scene(self):
         with (SCENES / "two_body.toml").open("rb") as stream:
