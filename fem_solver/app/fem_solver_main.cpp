@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <filesystem>
 
 #include "cosim/core/app.hpp"
@@ -29,7 +30,13 @@ int main(int argc, char** argv) {
     app.add_option("--endpoint", endpoint,
                    "run as the tool partner of the coupling on this endpoint (ipc://... or "
                    "tcp://...; overrides the scene's coupling.channel.endpoint)");
-    bool partner = false, connect = false, check = false;
+    bool partner = false, connect = false, check = false, reference = false,
+         print_scene_hash = false;
+    app.add_flag("--reference", reference,
+                 "run as the reference solver: CPU, double, consistent capacity, direct sparse "
+                 "Cholesky, the scheme of [fem.reference] (as fem.side = \"reference\" does)");
+    app.add_flag("--print-scene-hash", print_scene_hash,
+                 "print the scene's hash (docs/protocol.md, after --set overrides) and exit");
     app.add_flag("--check", check,
                  "validate the scene's FEM tables and exit (0: fine, 2: bad input)");
     app.add_flag("--partner", partner, "run as the tool partner on the scene's coupling.channel");
@@ -39,7 +46,18 @@ int main(int argc, char** argv) {
     if (const auto stop = cosim::parse_command_line(app, argc, argv)) return *stop;
     cosim::setup_logging("fem_solver", log_level);
     cosim::Scene scene = cosim::load_scene(scene_file, overrides);
-    const cosim::fem::FemConfig config = cosim::fem::read_fem_config(scene);
+    if (print_scene_hash) {
+      std::printf("%016llx\n", static_cast<unsigned long long>(scene.canonical_hash()));
+      return 0;
+    }
+    cosim::fem::FemConfig config = cosim::fem::read_fem_config(scene);
+    if (reference) {
+      if (!backend_request.empty() && backend_request != "cpu")
+        throw cosim::InputError("--reference runs on the CPU: --backend " + backend_request +
+                                " cannot be combined with it");
+      cosim::fem::apply_reference_settings(config);
+    }
+    if (config.reference) backend_request = "cpu";
     // The tables of the other programs (the launcher's [scene], the workpiece's [sph] and
     // [contact], the coupling's, which sph_solver checks) are theirs to check; every key of
     // fem_solver's own tables has been read by now, so a misspelt one is an error here.
