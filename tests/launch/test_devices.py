@@ -173,6 +173,15 @@ class LauncherPlacement(WithScratchFolder):
             self.assertEqual(placement["device_index"], device, side)
             self.assertEqual((placement["device_name"], placement["pci_bus_id"]), cards[device], side)
 
+    def test_missing_device_ends_the_pair_with_exit_2(self):
+        missing = max(7, visible_devices())
+        out = self.dir / "missing"
+        result = launch("two_body", "--fem", "cpu", "--backend", "cuda", "--devices", f"sph={missing}", "--out",
+                        str(out))
+        self.assertEqual(result.returncode, 2, result.stderr)
+        self.assertIn("sph failed with exit code 2", result.stderr)
+        self.assertIn(f"device {missing}", result.stderr)
+
     def test_mock_gets_no_device_argument(self):
         out = self.dir / "mock"
         # (no --set: the mock takes no overrides, and its scene hash must match the workpiece's)
