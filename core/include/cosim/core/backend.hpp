@@ -47,7 +47,7 @@ class Backend {
   BackendKind kind() const noexcept { return kind_; }
   bool is_cuda() const noexcept { return kind_ == BackendKind::cuda; }
   int device() const noexcept { return device_; }
-  // "cpu (OpenMP, 2 threads)" or "cuda:0 (NVIDIA H100 80GB HBM3)".
+  // "cpu (OpenMP, 2 threads)" or "cuda:0 (NVIDIA H100 80GB HBM3, sm_90, PCI 0000:19:00.0)".
   const std::string& description() const noexcept { return description_; }
   // The device's product name ("NVIDIA H100 80GB HBM3"), or the CPU's model name.
   const std::string& device_name() const noexcept { return device_name_; }
