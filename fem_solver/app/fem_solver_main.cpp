@@ -20,11 +20,13 @@ int main(int argc, char** argv) {
     CLI::App app{"fem_solver: transient heat conduction in the cutting tool (P1 FEM)"};
     std::string scene_file, out_dir = "out/fem", backend_request, endpoint, log_level = "info";
     std::vector<std::string> overrides;
+    int device = 0;
     app.add_option("--scene", scene_file, "scene file (TOML)")->required();
     app.add_option("--out", out_dir,
                    "output folder (summary.json, probes.csv, energy.csv, tool.pvd)");
     app.add_option("--backend", backend_request, "cpu, cuda or auto (overrides fem.backend)")
         ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
+    cosim::add_device_options(app, device);
     app.add_option("--endpoint", endpoint,
                    "run as the tool partner of the coupling on this endpoint (ipc://... or "
                    "tcp://...; overrides the scene's coupling.channel.endpoint)");
@@ -90,7 +92,7 @@ int main(int argc, char** argv) {
           "--partner: the scene has no coupling.channel.endpoint (or give --endpoint)");
     scene.check_all_keys_known();
     const cosim::Backend backend =
-        cosim::select_backend(backend_request.empty() ? config.backend : backend_request);
+        cosim::select_backend(backend_request.empty() ? config.backend : backend_request, device);
     const cosim::fem::ToolModel model = cosim::fem::build_tool_model(config);
     if (!channel.endpoint.empty())
       return cosim::fem::run_tool_partner(model, backend, channel, out_dir, scene.canonical_hash());
