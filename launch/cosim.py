@@ -80,11 +80,15 @@ def parse_devices(text: str | None) -> dict[str, int]:
     return devices
 
 
+# Other names a shipped scene is known by (the issues' and the paper's names).
+SCENE_ALIASES = {"thermal_contact_two_body": "two_body", "perfect_thermal_contact": "perfect_contact"}
+
+
 def scene_path(name: str) -> Path:
     path = Path(name)
     if path.suffix == ".toml" and path.exists():
         return path.resolve()
-    candidate = SCENES / f"{name}.toml"
+    candidate = SCENES / f"{SCENE_ALIASES.get(name, name)}.toml"
     if candidate.exists():
         return candidate
     known = ", ".join(sorted(p.stem for p in SCENES.glob("*.toml"))) or "(none)"
@@ -173,7 +177,9 @@ def list_scenes() -> int:
             description = scene.get("scene", {}).get("description", "(no description)")
         except LaunchError as error:
             description = f"(unreadable: {error})"
-        print(f"{path.stem:32s} {description}")
+        aliases = [alias for alias, target in SCENE_ALIASES.items() if target == path.stem]
+        also = f" (also: {', '.join(aliases)})" if aliases else ""
+        print(f"{path.stem:32s} {description}{also}")
     return 0
 
 
@@ -420,7 +426,7 @@ def main(argv: list[str]) -> int:
         code = supervise(sides, sys.stderr.isatty(), args.partner_grace)
         if code == 0:
             print(f"cosim: {name} finished; outputs in {out}", file=sys.stderr)
-            if default_run:
+            if name == "two_body" and (out / "fem" / "probes.csv").exists():
                 report_two_body(out, scene, args.set)
         return code
     finally:
