@@ -8,32 +8,6 @@
 
 namespace cosim::sph::coupled {
 
-void add_friction(const Backend& backend, std::size_t n, double* force_x, double* force_y,
-                  const double* friction_x, const double* friction_y) {
-  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
-    force_x[i] += friction_x[i];
-    force_y[i] += friction_y[i];
-  });
-}
-
-void gather_by_id(const Backend& backend, std::size_t n, const std::uint32_t* id,
-                  const double* by_id_x, const double* by_id_y, double* by_position_x,
-                  double* by_position_y) {
-  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
-    by_position_x[i] = by_id_x[id[i]];
-    by_position_y[i] = by_id_y[id[i]];
-  });
-}
-
-void scatter_by_id(const Backend& backend, std::size_t n, const std::uint32_t* id,
-                   const double* by_position_x, const double* by_position_y, double* by_id_x,
-                   double* by_id_y) {
-  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
-    by_id_x[id[i]] = by_position_x[i];
-    by_id_y[id[i]] = by_position_y[i];
-  });
-}
-
 void fill_zero(const Backend& backend, std::size_t n, double* values) {
   forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) { values[i] = 0.0; });
 }

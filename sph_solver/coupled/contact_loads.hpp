@@ -1,27 +1,13 @@
 // The small per-particle passes of the coupled SPH run around the contact step (one source for
-// the CPU and CUDA backends): friction added to the external force, and the energy-defect
-// correction spread over the particles in thermal contact.
+// the CPU and CUDA backends): the energy-defect correction spread over the particles in thermal
+// contact, and the closing step's zeroed loads.
 #pragma once
 
 #include <cstddef>
-#include <cstdint>
 
 #include "cosim/core/backend.hpp"
 
 namespace cosim::sph::coupled {
-
-// force += friction, per particle (backend memory).
-void add_friction(const Backend& backend, std::size_t n, double* force_x, double* force_y,
-                  const double* friction_x, const double* friction_y);
-
-// The friction history follows the particles through the solver's reorderings by their id:
-// by_position[i] = by_id[id[i]] (gather) and back (scatter), for both components.
-void gather_by_id(const Backend& backend, std::size_t n, const std::uint32_t* id,
-                  const double* by_id_x, const double* by_id_y, double* by_position_x,
-                  double* by_position_y);
-void scatter_by_id(const Backend& backend, std::size_t n, const std::uint32_t* id,
-                   const double* by_position_x, const double* by_position_y, double* by_id_x,
-                   double* by_id_y);
 
 // values[i] = 0.
 void fill_zero(const Backend& backend, std::size_t n, double* values);

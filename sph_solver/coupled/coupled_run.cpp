@@ -14,12 +14,14 @@
 #include "contact_loads.hpp"
 #include "cosim/contact/contact_model.hpp"
 #include "cosim/contact/interface_accumulator.hpp"
+#include "cosim/contact/solver_particles.hpp"
 #include "cosim/core/device_array.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/primitives.hpp"
 #include "cosim/coupling/session.hpp"
 #include "cosim/io/csv_writer.hpp"
 #include "cosim/io/summary_json.hpp"
+#include "cosim/sph/particles.hpp"
 #include "cosim/sph/solver.hpp"
 
 namespace cosim::sph::coupled {
@@ -33,17 +35,16 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// The workpiece side's state of the contact between exchanges, driven from the solver's hook.
+// The workpiece side's state of the contact between exchanges, driven from the solver's hook:
+// the contact step through SolverContact (friction history by particle id, loads added to the
+// solver's arrays), the window's interface data, and the return of the energy defect.
 struct ContactDriver {
   const Backend& backend;
-  const contact::ContactModel& model;
+  contact::SolverContact<double> contact;
   contact::InterfaceAccumulator accumulator;
   coupling::InterfaceDefinition definition;
   DeviceArray<double> tool_temperature;  // per boundary node [K], as last received
-  // Friction history (the trial force's last friction force) by particle id, and its copy in the
-  // solver's current order for the contact step (the solver reorders particles at neighbour
-  // builds).
-  DeviceArray<double> history_x, history_y, friction_x, friction_y, weight;
+  DeviceArray<double> weight;            // per particle, for spreading the returned heat
   // Heat [J/m] the tool did not book of what the particles gave (the scheme's defect), to be
   // given back to the particles in contact at the next step; and what was given back so far.
   double pending_return = 0, returned = 0;
@@ -52,17 +53,11 @@ struct ContactDriver {
   ContactDriver(const Backend& b, const contact::ContactModel& m,
                 const coupling::InterfaceDefinition& d, std::size_t particles)
       : backend(b),
-        model(m),
+        contact(m, particles),
         accumulator(b, d.segment_count()),
         definition(d),
         tool_temperature(b, d.node_count()),
-        history_x(b, particles),
-        history_y(b, particles),
-        friction_x(b, particles),
-        friction_y(b, particles),
         weight(b, particles) {
-    history_x.set_zero();
-    history_y.set_zero();
     set_tool_temperature(std::vector<double>(d.node_count(), d.initial_temperature));
   }
 
@@ -77,36 +72,18 @@ struct ContactDriver {
     return m;
   }
 
+  // The solver's loads are zeroed before the hook, so after the contact step they hold exactly
+  // the contact's forces and heat rates.
   void operator()(const ParticleView<double>& p, const ExternalLoads<double>& loads, double time,
                   double dt) {
-    if (friction_x.size() < p.count) throw InternalError("coupled: particle count grew");
     // (Particles removed by the solver are sorted to the end: ids stay below the initial count.)
-    contact::ContactParticles cp;
-    cp.count = p.count;
-    cp.x = p.x;
-    cp.y = p.y;
-    cp.velocity_x = p.vx;
-    cp.velocity_y = p.vy;
-    cp.mass = p.mass;
-    cp.temperature = p.temperature;
-    cp.friction_force_x = friction_x.data();
-    cp.friction_force_y = friction_y.data();
-    cp.contact_force_x = loads.force_x;
-    cp.contact_force_y = loads.force_y;
-    cp.contact_heat_rate = loads.heat;
-    gather_by_id(backend, p.count, p.id, history_x.data(), history_y.data(), friction_x.data(),
-                 friction_y.data());
-    model.step(cp, motion(time), dt, tool_temperature.data(), closing ? nullptr : &accumulator);
+    contact.step(contact::solver_particles_of<double>(p, fixed_temperature_flag),
+                 contact::SolverLoads<double>{loads.force_x, loads.force_y, loads.heat},
+                 motion(time), dt, tool_temperature.data(), closing ? nullptr : &accumulator);
     if (closing) {
-      backend.synchronize();
       // Forces of a step that is not part of any window: none.
       fill_zero(backend, p.count, loads.force_x);
       fill_zero(backend, p.count, loads.force_y);
-    } else {
-      add_friction(backend, p.count, loads.force_x, loads.force_y, friction_x.data(),
-                   friction_y.data());
-      scatter_by_id(backend, p.count, p.id, friction_x.data(), friction_y.data(), history_x.data(),
-                    history_y.data());
     }
     if (pending_return != 0 || closing) {
       const double sum = contact_weights(backend, p.count, loads.heat, weight.data());

@@ -691,7 +691,8 @@ struct Solver<Real>::State {
     auto& p = const_cast<ParticleArrays<Real>&>(particles);
     return {count,         p.id.data(),      p.x.data(),
             p.y.data(),    p.vx.data(),      p.vy.data(),
-            p.mass.data(), p.density.data(), data_or_null(p.temperature)};
+            p.mass.data(), p.density.data(), data_or_null(p.temperature),
+            p.flags.data()};
   }
 
   // Replays from the last good state one step at a time to name the failing step, then leaves

@@ -22,7 +22,7 @@ from analytic import RobinSlab, contact_temperature, effusivity  # noqa: E402
 BIN = Path(os.environ.get("COSIM_BIN", ROOT / "build" / "cpu" / "bin"))
 PAIR = ROOT / "tests" / "contact" / "scenes" / "insulated_pair.toml"
 WC = dict(density=15250.0, specific_heat=292.0, conductivity=88.0)
-PATCH = 0.3e-3  # [m] launch/meshes/two_body_patch.geo
+PATCH = 0.3e-3  # [m] launch/meshes/two_body_graded.geo (and two_body_patch.geo)
 TOLERANCE_K = 0.1
 
 
@@ -63,25 +63,34 @@ class CoupledRuns(unittest.TestCase):
         return self.rows(out / "fem" / "probes.csv")
 
     def check_two_body(self, conductance):
+        """Both probes within 0.1 K of the series at every window, from the first (5 us, Fo = 0.001,
+        when the front is 10 um deep) on. The graded mesh (1.18 um at the face, 4.1 um at the
+        centre) and the FEM step of 1e-7 s make that so: on the 40 x 40 uniform mesh the early
+        front's P1 error reached 0.97 K (docs/validation.md)."""
         slab = RobinSlab(PATCH, WC["conductivity"], WC["conductivity"] / (WC["density"] * WC["specific_heat"]),
                          conductance, 20.0, 1000.0)
-        fo_from = 0.1  # the interior node is compared once the front has passed it (Fo >= 0.1)
-        t_from = fo_from * PATCH**2 / slab.alpha
-        worst = {"interface": 0.0, "interior": 0.0}
-        worst_early = dict(worst)
+        fo_late = 0.1  # reported apart: the late error (the front has passed the interior node)
+        t_late = fo_late * PATCH**2 / slab.alpha
+        worst = {"interface": (0.0, 0.0), "interior": (0.0, 0.0)}
+        worst_late = {"interface": 0.0, "interior": 0.0}
         rows = self.two_body(conductance)
+        self.assertAlmostEqual(rows[1]["time [s]"], 5e-6, delta=1e-12)  # a row every window
         for row in rows[1:]:
             t = row["time [s]"]
             for probe, depth in (("interface", 0.0), ("interior", PATCH / 2)):
                 error = abs(row[f"{probe} [K]"] - slab.temperature(depth, t))
-                target = worst if t >= t_from else worst_early
-                target[probe] = max(target[probe], error)
-        print(f"two_body hc = {conductance:g} (Bi = {slab.biot:.4g}): largest |T - series| for Fo in "
-              f"[{fo_from}, {rows[-1]['time [s]'] * slab.alpha / PATCH**2:.3f}]: interface "
-              f"{worst['interface']:.4f} K, interior {worst['interior']:.4f} K; before: interface "
-              f"{worst_early['interface']:.4f} K, interior {worst_early['interior']:.4f} K")
+                if error > worst[probe][0]:
+                    worst[probe] = (error, t)
+                if t >= t_late:
+                    worst_late[probe] = max(worst_late[probe], error)
+        print(f"two_body hc = {conductance:g} (Bi = {slab.biot:.4g}): largest |T - series| over every window "
+              f"(Fo in [{rows[1]['time [s]'] * slab.alpha / PATCH**2:.4f}, "
+              f"{rows[-1]['time [s]'] * slab.alpha / PATCH**2:.3f}]): interface {worst['interface'][0]:.4f} K "
+              f"at {worst['interface'][1]:.2e} s, interior {worst['interior'][0]:.4f} K at "
+              f"{worst['interior'][1]:.2e} s; from Fo = {fo_late}: interface {worst_late['interface']:.4f} K, "
+              f"interior {worst_late['interior']:.4f} K")
         for probe in worst:
-            self.assertLess(worst[probe], TOLERANCE_K, f"{probe} node at hc = {conductance:g}")
+            self.assertLess(worst[probe][0], TOLERANCE_K, f"{probe} node at hc = {conductance:g}")
         return rows
 
     def test_two_body_hc_1e6(self):

@@ -102,7 +102,10 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
     }
     if (thermal && c.thermal_segment >= 0) {
       const std::size_t s = std::size_t(c.thermal_segment);
-      const double conductance = exponential
+      // The exponential update's effective conductance is the exact heat of the particle's own
+      // relaxation over the step; a held particle does not relax, so it conducts hc l_p.
+      const bool held = q.flags && (q.flags[i] & q.held_temperature_flag) != 0;
+      const double conductance = exponential && !held
                                      ? effective_conductance(hc, contact_length, dt, mass, cp)
                                      : hc * contact_length;
       const double temperature = q.temperature[i];

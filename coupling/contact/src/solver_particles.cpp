@@ -112,6 +112,8 @@ void SolverContact<Real>::step(const SolverParticles<Real>& particles,
     v.mass = mass_.data();
     v.temperature = particles.temperature ? temperature_.data() : nullptr;
   }
+  v.flags = particles.flags;
+  v.held_temperature_flag = particles.held_temperature_flag;
   v.friction_force_x = friction_x_.data();
   v.friction_force_y = friction_y_.data();
   v.contact_force_x = force_x_.data();

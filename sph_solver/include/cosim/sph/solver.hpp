@@ -22,6 +22,7 @@ struct ParticleView {
   const Real *x = nullptr, *y = nullptr, *vx = nullptr, *vy = nullptr;
   const Real *mass = nullptr, *density = nullptr,
              *temperature = nullptr;  // temperature may be null
+  const std::uint8_t* flags = nullptr;  // prescribed_velocity_flag | fixed_temperature_flag
 };
 
 // Per-particle loads the hook adds (device pointers, zeroed before each call): force [N/m] and

@@ -27,6 +27,11 @@ struct ContactParticles {
   const double* velocity_y = nullptr;
   const double* mass = nullptr;         // [kg/m] per unit depth
   const double* temperature = nullptr;  // [K]; may be null when the conductance is 0
+  // In, optional (null: none held): particle i's temperature is held (a reservoir, a region held
+  // at a temperature) where flags[i] & held_temperature_flag. Such a particle's capacity is in
+  // effect infinite, so it takes the full conductance hc l_p under either thermal update.
+  const std::uint8_t* flags = nullptr;
+  std::uint8_t held_temperature_flag = 0;
   // In: last step's friction force (the trial force's history); out: this step's [N/m].
   double* friction_force_x = nullptr;
   double* friction_force_y = nullptr;

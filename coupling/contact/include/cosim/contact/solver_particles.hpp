@@ -22,12 +22,17 @@ struct SolverParticles {
   const Real *velocity_x = nullptr, *velocity_y = nullptr;  // [m/s]
   const Real* mass = nullptr;                               // [kg/m]
   const Real* temperature = nullptr;                        // [K]; may be null when hc = 0
+  // Optional: temperature held where flags[i] & held_temperature_flag (ContactParticles).
+  const std::uint8_t* flags = nullptr;
+  std::uint8_t held_temperature_flag = 0;
 };
 
 // SolverParticles from any view with the SPH solver's field names (count, id, x, y, vx, vy,
-// mass, temperature): sph::ParticleView, without this library depending on the solver.
+// mass, temperature, flags): sph::ParticleView, without this library depending on the solver.
+// held_temperature_flag: the solver's flag bit of a particle whose temperature it holds.
 template <class Real, class View>
-SolverParticles<Real> solver_particles_of(const View& view) {
+SolverParticles<Real> solver_particles_of(const View& view,
+                                          std::uint8_t held_temperature_flag = 0) {
   SolverParticles<Real> s;
   s.count = view.count;
   s.id = view.id;
@@ -37,6 +42,8 @@ SolverParticles<Real> solver_particles_of(const View& view) {
   s.velocity_y = view.vy;
   s.mass = view.mass;
   s.temperature = view.temperature;
+  s.flags = view.flags;
+  s.held_temperature_flag = held_temperature_flag;
   return s;
 }
 
