@@ -198,6 +198,63 @@ TEST_P(ThermalContact, RestingParticleRelaxesAsTheAnalyticExponential) {
   }
 }
 
+// The two-body test's particles: a row resting half a spacing below a flat face, every particle's
+// temperature held at 1000 K (flagged), the tool at 20 K, hc = 1e6, 1e7, 1e8 and a step where
+// x = hc dt / (rho cp dx) is 0.06 to 6. Under the exponential update a held particle must conduct
+// the analytic flux hc l_p (T_p - T_tool), as the explicit update does, and the message must carry
+// the same heat; an unflagged particle in the same row keeps the effective conductance
+// hc l_p (1 - e^-x) / x (the old under-count for a reservoir: 3% at x = 0.06, 84% at x = 6).
+TEST_P(ThermalContact, HeldParticlesConductTheFullFluxUnderTheExponentialUpdate) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Backend b = backend();
+  const auto definition = flat_tool();
+  const std::vector<double> node_temperature(definition.node_count(), 20.0);
+  DeviceArray<double> tool_temperature(b, std::span<const double>(node_temperature));
+  constexpr std::uint8_t held_flag = 2;  // any bit: the caller names it
+  const std::size_t n = 8;
+  std::vector<double> x, y;
+  std::vector<std::uint8_t> flags;
+  for (std::size_t i = 0; i < n; ++i) {
+    x.push_back((double(i) - 3.5) * dx);
+    y.push_back(-0.5 * dx);
+    flags.push_back(i == 0 ? std::uint8_t(1) : std::uint8_t(held_flag | 1));  // 0: not held
+  }
+  DeviceArray<std::uint8_t> device_flags(b, std::span<const std::uint8_t>(flags));
+  const double dt = 5e-7 * (dx / 2.5e-6);  // the two-body step, scaled with the spacing
+  for (double hc : {1e6, 1e7, 1e8}) {
+    const double x_step = contact_stiffness(hc, dx, dt, mass, cp);
+    const double full = hc * dx * (1000.0 - 20.0);  // [W/m] the analytic flux per particle
+    SCOPED_TRACE("hc " + std::to_string(hc) + ", x = " + std::to_string(x_step));
+    double heat_by_update[2] = {0, 0};
+    for (ThermalUpdate update : {ThermalUpdate::exponential, ThermalUpdate::explicit_rate}) {
+      const ContactModel model(b, definition, thermal_parameters(hc, update));
+      ContactParticleArrays particles(b, x, y, std::vector<double>(n, 0),
+                                      std::vector<double>(n, 0), std::vector<double>(n, mass),
+                                      std::vector<double>(n, 1000.0));
+      ContactParticles view = particles.view();
+      view.flags = device_flags.data();
+      view.held_temperature_flag = held_flag;
+      InterfaceAccumulator accumulator(b, definition.segment_count());
+      model.step(view, ToolMotion{}, dt, tool_temperature.data(), &accumulator);
+      const auto rate = particles.contact_heat_rate.to_host();
+      for (std::size_t i = 1; i < n; ++i) EXPECT_NEAR(-rate[i], full, 1e-12 * full) << i;
+      const double unheld = update == ThermalUpdate::exponential ? full * exponential_factor(x_step)
+                                                                 : full;
+      EXPECT_NEAR(-rate[0], unheld, 1e-12 * full);
+      const double origin[2] = {0, 0};
+      const auto message = accumulator.finish_window(0, 0.0, origin);
+      const double expected = (double(n - 1) * full + unheld) * dt;
+      EXPECT_NEAR(message.heat_out_of_workpiece, expected, 1e-12 * expected);
+      EXPECT_NEAR(double(heat_received_by_tool(message, definition, node_temperature)), expected,
+                  1e-12 * expected);
+      heat_by_update[update == ThermalUpdate::exponential ? 0 : 1] = message.heat_out_of_workpiece;
+    }
+    std::printf("hc %.0e, x = %.3g: heat of 7 held + 1 free particle in one step: exponential "
+                "%.12e J/m, explicit %.12e J/m\n",
+                hc, x_step, heat_by_update[0], heat_by_update[1]);
+  }
+}
+
 // hc = 1e8 and windows of 1, 10, 100 and 1000 steps of a step that breaks the explicit bound
 // (x = hc dt / (rho cp dx) = 3): the exponential update never leaves [T_tool, T_0], and a window
 // of N steps ends where one step of the window's length does. The explicit update, for contrast,
