@@ -167,6 +167,20 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
                                {"tool_boundary_temperature_min", "K"},
                                {"workpiece_temperature_min", "K"},
                                {"workpiece_temperature_max", "K"}});
+    // The specific forces [N/m] on the tool, the window's average: along the tool's motion
+    // relative to the workpiece (+x for a tool at rest), Fc the resistance, Fp the push +90
+    // degrees from it (docs/contact.md).
+    io::CsvWriter forces_csv((fs::path(out_dir) / "forces.csv").string(),
+                             {{"window", "1"},
+                              {"time", "s"},
+                              {"force_on_tool_x", "N/m"},
+                              {"force_on_tool_y", "N/m"},
+                              {"cutting_force", "N/m"},
+                              {"passive_force", "N/m"}});
+    const double speed = std::hypot(definition.velocity[0], definition.velocity[1]);
+    const double cutting_direction[2] = {speed > 0 ? definition.velocity[0] / speed : 1.0,
+                                         speed > 0 ? definition.velocity[1] / speed : 0.0};
+    contact::CuttingForces last_forces;
     const double workpiece_initial = solver.energies().thermal;
     double heat_out = 0, friction_to_tool = 0, heat_in = 0, tool_energy = 0, tool_initial = 0;
     // The workpiece's books of the windows whose results are in (parallel: one window behind).
@@ -190,6 +204,11 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
       coupling::WorkpieceToTool loads = driver.accumulator.finish_window(
           std::uint64_t(k), double(k) * coupled.window_length, m.position);
       loads.length = coupled.window_length;
+      const contact::ContactForces& f = driver.accumulator.window_forces();
+      last_forces = contact::cutting_forces(f, cutting_direction);
+      forces_csv.write_row({double(k), end, -(f.normal_x + f.friction_x),
+                            -(f.normal_y + f.friction_y), last_forces.cutting,
+                            last_forces.passive});
       heat_out += loads.heat_out_of_workpiece;
       friction_to_tool += loads.friction_heat_to_tool;
       given_by_window.push_back(loads.heat_out_of_workpiece + loads.friction_heat_to_tool);
@@ -235,6 +254,7 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
             elapsed * (1 - done) / done, mean, peak);
         energy.flush();
         windows_csv.flush();
+        forces_csv.flush();
         last_progress = Clock::now();
       }
     };
@@ -285,6 +305,7 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
     session.finish();
     energy.flush();
     windows_csv.flush();
+    forces_csv.flush();
 
     const double wp_change = solver.energies().thermal - workpiece_initial;
     const double tool_change = tool_energy - tool_initial;
@@ -310,6 +331,8 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
         solver_seconds / double(std::max<std::int64_t>(1, solver.step_count()));
     summary["interface_temperature_mean_K"] =
         mean_contact_temperature(definition, tool_temperature);
+    summary["last_window_cutting_force_N_per_m"] = last_forces.cutting;
+    summary["last_window_passive_force_N_per_m"] = last_forces.passive;
     summary["energy"] = {
         {"heat_out_of_workpiece_J_per_m", heat_out},
         {"friction_heat_to_tool_J_per_m", friction_to_tool},

@@ -2,8 +2,9 @@
 contact): sph_solver and fem_solver started by launch/cosim.py on a private ipc endpoint.
 
 Independent answers: the Robin-slab series (two-body test), conservation of the two bodies'
-total energy, the initial temperature bounds (maximum principle) for hard windows; the error of
-longer windows against the one-step window is printed for the log."""
+total energy, the initial temperature bounds (maximum principle) for hard windows (the error of
+longer windows against the one-step window is printed for the log), the load M g a pressed block
+puts on a tool placed over the channel, and Coulomb's mu N under a tool dragged over it."""
 
 import csv
 import json
@@ -21,6 +22,8 @@ from analytic import RobinSlab, contact_temperature, effusivity  # noqa: E402
 
 BIN = Path(os.environ.get("COSIM_BIN", ROOT / "build" / "cpu" / "bin"))
 PAIR = ROOT / "tests" / "contact" / "scenes" / "insulated_pair.toml"
+PRESSED_BLOCK = ROOT / "tests" / "contact" / "scenes" / "pressed_block.toml"
+BLOCK_DX, BLOCK_BODY_FORCE = 2.5e-6, 4.5e8  # [m], [m/s2] of pressed_block.toml
 WC = dict(density=15250.0, specific_heat=292.0, conductivity=88.0)
 PATCH = 0.3e-3  # [m] launch/meshes/two_body_graded.geo (and two_body_patch.geo)
 TOLERANCE_K = 0.1
@@ -162,6 +165,49 @@ class CoupledRuns(unittest.TestCase):
         self.assertGreater(abs(u["total_change_J_per_m"]), 1e-6 * u["heat_into_tool_J_per_m"])
         self.assertAlmostEqual(u["book_difference_J_per_m"], -u["total_change_J_per_m"],
                                delta=1e-10 * total)
+
+    # --- mechanics between the processes: the tool placed and moved over the channel -----------
+    def block_forces(self, name, *settings):
+        """The window-averaged forces on the tool (sph's forces.csv) over the load M g [N/m]."""
+        out = self.run_pair(PRESSED_BLOCK, name, *settings)
+        particles = json.loads((out / "sph" / "summary.json").read_text())["particles"]
+        load = particles * 4430.0 * BLOCK_DX**2 * BLOCK_BODY_FORCE  # M g per unit depth
+        return self.rows(out / "sph" / "forces.csv"), load
+
+    def test_pressed_block_reaction_equals_the_load(self):
+        # The tool's place reaches sph_solver in fem_solver's InterfaceDefinition; the block,
+        # pushed into it by a body force, rings on the contact (artificial viscosity damps it):
+        # the reaction averaged over the second half of the run, and each of the last ten
+        # windows, equal the load M g (momentum balance: the block ends at rest on the tool).
+        rows, load = self.block_forces("pressed_block")
+        late = rows[len(rows) // 2:]
+        mean = sum(r["passive_force [N/m]"] for r in late) / len(late)
+        last = [r["passive_force [N/m]"] / load for r in rows[-10:]]
+        sideways = max(abs(r["force_on_tool_x [N/m]"]) for r in rows)
+        print(f"pressed block: load M g = {load:.6g} N/m; reaction on the tool over the second half "
+              f"{mean:.6g} N/m ({mean / load - 1:+.3%}); last ten windows {min(last):.4f} .. "
+              f"{max(last):.4f} of the load; largest sideways force {sideways:.3e} N/m")
+        self.assertLess(abs(mean / load - 1), 0.02)
+        for value in last:
+            self.assertLess(abs(value - 1), 0.02)
+        self.assertLess(sideways, 1e-6 * load)
+
+    def test_block_under_a_dragged_tool_slides_with_mu_n(self):
+        # The tool moves along +x at 200 m/s (its velocity over the channel) over the pressed
+        # block, which starts at rest: the block slips under it the whole run (it would reach
+        # the tool's speed only after v / (mu g) = 1.5 us), so the friction on the tool is mu N,
+        # against its motion, in every window; the normal force averaged over the run is M g.
+        mu = 0.3
+        rows, load = self.block_forces("dragged_block", "tool.velocity=[200.0, 0.0]",
+                                       "tool.initial_position=[-2.7e-4, 0.0]", "sph.time.end=1.2e-6")
+        ratios = [r["cutting_force [N/m]"] / r["passive_force [N/m]"] for r in rows]
+        normal = sum(r["passive_force [N/m]"] for r in rows) / len(rows)
+        print(f"dragged block: friction / normal force in every window {min(ratios):.12f} .. "
+              f"{max(ratios):.12f} (mu = {mu}); normal force over the run {normal:.6g} N/m = "
+              f"{normal / load:.5f} of the load M g")
+        for ratio in ratios:
+            self.assertAlmostEqual(ratio, mu, delta=0.02 * mu)
+        self.assertLess(abs(normal / load - 1), 0.02)
 
     # --- hard cases: hc = 1e8 with long windows, all three schemes -------------------------------
     def bounded(self, out, label):

@@ -200,10 +200,10 @@ TEST_P(ThermalContact, RestingParticleRelaxesAsTheAnalyticExponential) {
 
 // The two-body test's particles: a row resting half a spacing below a flat face, every particle's
 // temperature held at 1000 K (flagged), the tool at 20 K, hc = 1e6, 1e7, 1e8 and a step where
-// x = hc dt / (rho cp dx) is 0.06 to 6. Under the exponential update a held particle must conduct
+// x = hc dt / (rho cp dx) is 0.09 to 9. Under the exponential update a held particle must conduct
 // the analytic flux hc l_p (T_p - T_tool), as the explicit update does, and the message must carry
 // the same heat; an unflagged particle in the same row keeps the effective conductance
-// hc l_p (1 - e^-x) / x (the old under-count for a reservoir: 3% at x = 0.06, 84% at x = 6).
+// hc l_p (1 - e^-x) / x (the old under-count for a reservoir: 4% at x = 0.09, 88% at x = 9).
 TEST_P(ThermalContact, HeldParticlesConductTheFullFluxUnderTheExponentialUpdate) {
   COSIM_SKIP_WITHOUT_GPU();
   const Backend b = backend();
