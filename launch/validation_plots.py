@@ -50,8 +50,9 @@ def main():
     args = parser.parse_args()
     runs, out = Path(args.runs), Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    table = ["| case | probe | t [s] | computed [K] | analytic [K] | difference [K] | largest difference, Fo >= 0.1 [K] |",
-             "|---|---|---|---|---|---|---|"]
+    table = ["| case | probe | t [s] | computed [K] | analytic [K] | difference [K] | largest difference, every window [K] | "
+             "largest difference, Fo >= 0.1 [K] |",
+             "|---|---|---|---|---|---|---|---|"]
 
     k, rho, cp = WC
     alpha = k / (rho * cp)
@@ -72,10 +73,11 @@ def main():
             axes[1].plot([1e3 * t for t, _ in errors], [e for _, e in errors], style, color=colour,
                          label=f"hc = {hc:g} W/(m2 K), {probe}")
             late = max(abs(e) for t, e in errors if alpha * t / PATCH**2 >= 0.1)
+            every = max(abs(e) for _, e in errors)
             last = data[-1]
             exact = slab.temperature(depth, last["time [s]"])
             table.append(f"| two-body hc = {hc:g} W/(m2 K), Bi = {slab.biot:.4g} | {probe} | {last['time [s]']:.4g} | "
-                         f"{last[f'{probe} [K]']:.4f} | {exact:.4f} | {last[f'{probe} [K]'] - exact:+.4f} | {late:.4f} |")
+                         f"{last[f'{probe} [K]']:.4f} | {exact:.4f} | {last[f'{probe} [K]'] - exact:+.4f} | {every:.4f} | {late:.4f} |")
     axes[0].set_xlabel("time [ms]")
     axes[0].set_ylabel("tool temperature [K]")
     axes[0].set_title("two-body test: FEM nodes (circles) vs Robin-slab series (lines)")
@@ -83,11 +85,11 @@ def main():
     axes[1].axhline(0.1, color="k", lw=0.5)
     axes[1].axhline(-0.1, color="k", lw=0.5)
     axes[1].axvline(1e3 * 0.1 * PATCH**2 / alpha, color="k", ls=":", lw=0.8)
-    axes[1].text(1e3 * 0.1 * PATCH**2 / alpha, 0.5, " Fo = 0.1: compared from here", fontsize=7)
-    axes[1].set_ylim(-0.6, 0.6)
+    axes[1].text(1e3 * 0.1 * PATCH**2 / alpha, 0.11, " Fo = 0.1", fontsize=7)
+    axes[1].set_ylim(-0.15, 0.15)
     axes[1].set_xlabel("time [ms]")
     axes[1].set_ylabel("computed - series [K]")
-    axes[1].set_title("difference (tolerance +-0.1 K)")
+    axes[1].set_title("difference at every window (tolerance +-0.1 K)")
     axes[1].legend(fontsize=6)
     figure.tight_layout()
     figure.savefig(out / "two_body.png", dpi=120)
@@ -111,7 +113,7 @@ def main():
     worst = max(abs(r["interface [K]"] - expected) for r in compared)
     last = data[-1]
     table.append(f"| perfect contact, hc = 1e8 W/(m2 K) | interface | {last['time [s]']:.4g} | {last['interface [K]']:.4f} | "
-                 f"{expected:.4f} | {last['interface [K]'] - expected:+.4f} | {worst:.4f} (t >= 1e-5 s, {100 * worst / expected:.2f} %) |")
+                 f"{expected:.4f} | {last['interface [K]'] - expected:+.4f} | | {worst:.4f} (t >= 1e-5 s, {100 * worst / expected:.2f} %) |")
     print("\n".join(table))
 
 

@@ -13,7 +13,8 @@
 namespace cosim::sph::coupled {
 
 // Returns the exit code (0). Writes energy.csv, probes.csv (particle probes), windows.csv,
-// forces.csv (the window's specific forces on the tool) and summary.json into out_dir; prints `progress key=value ...` lines for the launcher.
+// forces.csv (the window's specific forces on the tool) and summary.json into out_dir; prints
+// `progress key=value ...` lines for the launcher.
 int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
                           const Backend& backend, const std::string& out_dir,
                           std::uint64_t scene_hash);

@@ -228,9 +228,8 @@ TEST_P(ThermalContact, HeldParticlesConductTheFullFluxUnderTheExponentialUpdate)
     double heat_by_update[2] = {0, 0};
     for (ThermalUpdate update : {ThermalUpdate::exponential, ThermalUpdate::explicit_rate}) {
       const ContactModel model(b, definition, thermal_parameters(hc, update));
-      ContactParticleArrays particles(b, x, y, std::vector<double>(n, 0),
-                                      std::vector<double>(n, 0), std::vector<double>(n, mass),
-                                      std::vector<double>(n, 1000.0));
+      ContactParticleArrays particles(b, x, y, std::vector<double>(n, 0), std::vector<double>(n, 0),
+                                      std::vector<double>(n, mass), std::vector<double>(n, 1000.0));
       ContactParticles view = particles.view();
       view.flags = device_flags.data();
       view.held_temperature_flag = held_flag;
@@ -238,8 +237,8 @@ TEST_P(ThermalContact, HeldParticlesConductTheFullFluxUnderTheExponentialUpdate)
       model.step(view, ToolMotion{}, dt, tool_temperature.data(), &accumulator);
       const auto rate = particles.contact_heat_rate.to_host();
       for (std::size_t i = 1; i < n; ++i) EXPECT_NEAR(-rate[i], full, 1e-12 * full) << i;
-      const double unheld = update == ThermalUpdate::exponential ? full * exponential_factor(x_step)
-                                                                 : full;
+      const double unheld =
+          update == ThermalUpdate::exponential ? full * exponential_factor(x_step) : full;
       EXPECT_NEAR(-rate[0], unheld, 1e-12 * full);
       const double origin[2] = {0, 0};
       const auto message = accumulator.finish_window(0, 0.0, origin);
@@ -249,9 +248,10 @@ TEST_P(ThermalContact, HeldParticlesConductTheFullFluxUnderTheExponentialUpdate)
                   1e-12 * expected);
       heat_by_update[update == ThermalUpdate::exponential ? 0 : 1] = message.heat_out_of_workpiece;
     }
-    std::printf("hc %.0e, x = %.3g: heat of 7 held + 1 free particle in one step: exponential "
-                "%.12e J/m, explicit %.12e J/m\n",
-                hc, x_step, heat_by_update[0], heat_by_update[1]);
+    std::printf(
+        "hc %.0e, x = %.3g: heat of 7 held + 1 free particle in one step: exponential "
+        "%.12e J/m, explicit %.12e J/m\n",
+        hc, x_step, heat_by_update[0], heat_by_update[1]);
   }
 }
 

@@ -21,7 +21,7 @@ struct ParticleView {
   const std::uint32_t* id = nullptr;
   const Real *x = nullptr, *y = nullptr, *vx = nullptr, *vy = nullptr;
   const Real *mass = nullptr, *density = nullptr,
-             *temperature = nullptr;  // temperature may be null
+             *temperature = nullptr;    // temperature may be null
   const std::uint8_t* flags = nullptr;  // prescribed_velocity_flag | fixed_temperature_flag
 };
 
