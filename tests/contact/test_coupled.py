@@ -4,7 +4,8 @@ contact): sph_solver and fem_solver started by launch/cosim.py on a private ipc 
 Independent answers: the Robin-slab series (two-body test), conservation of the two bodies'
 total energy, the initial temperature bounds (maximum principle) for hard windows (the error of
 longer windows against the one-step window is printed for the log), the load M g a pressed block
-puts on a tool placed over the channel, and Coulomb's mu N under a tool dragged over it."""
+puts on a tool placed over the channel, Coulomb's mu N under a tool dragged over it, and the
+hold-back load a sticking block's friction carries."""
 
 import csv
 import json
@@ -208,6 +209,23 @@ class CoupledRuns(unittest.TestCase):
         for ratio in ratios:
             self.assertAlmostEqual(ratio, mu, delta=0.02 * mu)
         self.assertLess(abs(normal / load - 1), 0.02)
+
+    def test_block_under_a_moving_tool_sticks_below_mu_n(self):
+        # The tool moves along +x at 1 m/s; a body force of 0.3 mu g along -x holds the block back.
+        # Below the limit the block sticks and goes with the tool: once the start has rung down,
+        # the friction carries the hold-back load M a (force balance), at 0.3 of mu N.
+        mu, hold_back = 0.3, 0.3 * 0.3 * BLOCK_BODY_FORCE
+        rows, load = self.block_forces("sticking_block", "tool.velocity=[1.0, 0.0]",
+                                       f"sph.mechanics.body_force=[{-hold_back:.17g}, {BLOCK_BODY_FORCE:.17g}]")
+        drag = load * hold_back / BLOCK_BODY_FORCE  # M a
+        late = rows[len(rows) // 2:]
+        friction = sum(r["cutting_force [N/m]"] for r in late) / len(late)
+        ratios = [r["cutting_force [N/m]"] / r["passive_force [N/m]"] for r in rows]
+        print(f"sticking block: hold-back M a = {drag:.6g} N/m; friction over the second half "
+              f"{friction:.6g} N/m ({friction / drag - 1:+.3%}); friction / normal force "
+              f"{min(ratios):.4f} .. {max(ratios):.4f} (mu = {mu}: never at the limit)")
+        self.assertLess(abs(friction / drag - 1), 0.02)
+        self.assertLess(max(ratios), 0.99 * mu)
 
     # --- hard cases: hc = 1e8 with long windows, all three schemes -------------------------------
     def bounded(self, out, label):
