@@ -8,6 +8,7 @@
 //
 //   bench_sph_contact [--backend cuda|cpu|auto] [--particles 150000,4000] [--precision double]
 //                     [--steps 200] [--exchange-us 58.4] [--windows 1,10,100]
+//                     [--history in_order|by_id]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -15,14 +16,15 @@
 #include <cstdio>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
-#include "cosim/core/command_line.hpp"
 #include "cosim/contact/contact_model.hpp"
 #include "cosim/contact/solver_particles.hpp"
 #include "cosim/contact/tool_outline.hpp"
 #include "cosim/core/app.hpp"
 #include "cosim/core/backend.hpp"
+#include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/sph/solver.hpp"
 
@@ -100,9 +102,11 @@ struct Figures {
   std::int64_t sph_builds = 0, hook_builds = 0;  // neighbour builds in the timed steps
 };
 
+// history_in_order: the friction history in the solver's own partner arrays (as the coupled run
+// keeps it; double only), else by particle id inside SolverContact (gathered and scattered).
 template <class Real>
 Figures measure(std::size_t n, const Backend& backend, int steps, double press,
-                const char* precision) {
+                const char* precision, bool history_in_order) {
   sph::Solver<Real> solver(block_scene(n, precision), backend);
   const coupling::InterfaceDefinition tool = paper_tool();
   contact::ContactParameters parameters;
@@ -128,8 +132,16 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
   motion.position[1] = machined - boundary.bounding_box().min_y - press * spacing;
   motion.velocity[0] = cutting_speed;
   const double start_x = motion.position[0];
-  auto particles_of = [](const sph::ParticleView<Real>& p) {
-    return contact::solver_particles_of<Real>(p);
+  const bool in_order = history_in_order && std::is_same_v<Real, double>;
+  const std::size_t history_x = in_order ? solver.add_particle_array() : 0;
+  const std::size_t history_y = in_order ? solver.add_particle_array() : 0;
+  auto particles_of = [&](const sph::ParticleView<Real>& p) {
+    contact::SolverParticles<Real> s = contact::solver_particles_of<Real>(p);
+    if (in_order) {
+      s.friction_history_x = solver.particle_array(history_x);
+      s.friction_history_y = solver.particle_array(history_y);
+    }
+    return s;
   };
 
   Figures f;
@@ -239,6 +251,7 @@ int main(int argc, char** argv) {
                 window_list = "1,10,100";
     int steps = 200;
     double exchange_us = 58.4, press = 0.05;
+    std::string history = "in_order";
     app.add_option("--backend", backend_request, "cpu, cuda or auto");
     app.add_option("--particles", particle_list, "comma-separated particle counts");
     app.add_option("--precision", precisions, "double, float or both (comma-separated)");
@@ -250,6 +263,10 @@ int main(int argc, char** argv) {
     app.add_option("--press", press, "the tool's overlap with the workpiece at the start [dx]")
         ->check(CLI::Range(0.0, 1.0));
     app.add_option("--windows", window_list, "window lengths N [steps] to amortise over");
+    app.add_option("--history", history,
+                   "friction history: in_order (the solver's partner arrays, as the coupled run; "
+                   "double only) or by_id (gathered and scattered by SolverContact)")
+        ->check(CLI::IsMember({"in_order", "by_id"}));
     if (const auto stop = cosim::parse_command_line(app, argc, argv)) return *stop;
     cosim::setup_logging("bench_sph_contact", "warn");
     std::vector<int> windows;
@@ -274,9 +291,9 @@ int main(int argc, char** argv) {
       for (const std::string& precision : split(precisions)) {
         Figures f;
         if (precision == "double")
-          f = measure<double>(n, backend, steps, press, "double");
+          f = measure<double>(n, backend, steps, press, "double", history == "in_order");
         else if (precision == "float")
-          f = measure<float>(n, backend, steps, press, "float");
+          f = measure<float>(n, backend, steps, press, "float", false);
         else
           throw cosim::InputError("--precision: double or float, not " + precision);
         std::printf("%9zu %-6s %5zu %5zu/%-5zu %12.2f %12.2f %10.2f %9.2f %14.2f %4ld/%-4ld %12.2f",
@@ -293,7 +310,7 @@ int main(int argc, char** argv) {
     std::printf(
         "  thermal/pen: particles in thermal contact / penetrating at the end; builds: neighbour "
         "builds in the timed steps without / with the contact; contact: SolverContact::step "
-        "(gather, ContactModel::step, scatter); model: "
+        "(gather by id unless the history is in order, ContactModel::step, scatter); model: "
         "ContactModel::step alone; ratio = contact / SPH step;"
         " N=k: (contact + (round trip + hand-over) / k) / SPH step, serial explicit\n");
     return 0;

@@ -36,8 +36,9 @@ double seconds_since(Clock::time_point start) {
 }
 
 // The workpiece side's state of the contact between exchanges, driven from the solver's hook:
-// the contact step through SolverContact (friction history by particle id, loads added to the
-// solver's arrays), the window's interface data, and the return of the energy defect.
+// the contact step through SolverContact (loads added to the solver's arrays, the friction
+// history in the solver's own partner arrays), the window's interface data, and the return of
+// the energy defect.
 struct ContactDriver {
   const Backend& backend;
   contact::SolverContact<double> contact;
@@ -74,11 +75,15 @@ struct ContactDriver {
 
   // The solver's loads are zeroed before the hook, so after the contact step they hold exactly
   // the contact's forces and heat rates.
+  // history_x, history_y: the friction history in the solver's current order (its partner
+  // arrays, which it reorders with the particles and restores on a failure replay).
   void operator()(const ParticleView<double>& p, const ExternalLoads<double>& loads, double time,
-                  double dt) {
-    // (Particles removed by the solver are sorted to the end: ids stay below the initial count.)
-    contact.step(contact::solver_particles_of<double>(p, fixed_temperature_flag),
-                 contact::SolverLoads<double>{loads.force_x, loads.force_y, loads.heat},
+                  double dt, double* history_x, double* history_y) {
+    contact::SolverParticles<double> particles =
+        contact::solver_particles_of<double>(p, fixed_temperature_flag);
+    particles.friction_history_x = history_x;
+    particles.friction_history_y = history_y;
+    contact.step(particles, contact::SolverLoads<double>{loads.force_x, loads.force_y, loads.heat},
                  motion(time), dt, tool_temperature.data(), closing ? nullptr : &accumulator);
     if (closing) {
       // Forces of a step that is not part of any window: none.
@@ -144,9 +149,13 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
     const coupling::InterfaceDefinition definition = session.receive_interface();
     const contact::ContactModel model(backend, definition, coupled.contact);
     ContactDriver driver(backend, model, definition, solver.particle_count());
-    solver.set_external_load_hook([&driver](const ParticleView<double>& p,
-                                            const ExternalLoads<double>& l, double t,
-                                            double dt) { driver(p, l, t, dt); });
+    const std::size_t history_x = solver.add_particle_array();
+    const std::size_t history_y = solver.add_particle_array();
+    solver.set_external_load_hook(
+        [&driver, &solver, history_x, history_y](
+            const ParticleView<double>& p, const ExternalLoads<double>& l, double t, double dt) {
+          driver(p, l, t, dt, solver.particle_array(history_x), solver.particle_array(history_y));
+        });
 
     io::CsvWriter energy((fs::path(out_dir) / "energy.csv").string(),
                          {{"time", "s"},

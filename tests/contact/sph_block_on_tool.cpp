@@ -84,36 +84,43 @@ BlockOnTool::BlockOnTool(const Backend& backend, const BlockOnToolSpec& spec)
   contact_ = std::make_unique<SolverContact<double>>(*model_, n);
   momentum_x_ = DeviceArray<double>(backend, n);
   momentum_y_ = DeviceArray<double>(backend, n);
-  solver_->set_external_load_hook([this](const sph::ParticleView<double>& p,
-                                         const sph::ExternalLoads<double>& loads, double time,
-                                         double dt) {
-    // No temperatures: the block is elastic and hc = 0.
-    SolverParticles<double> particles = solver_particles_of<double>(p);
-    particles.temperature = nullptr;
-    contact_->step(particles, SolverLoads<double>{loads.force_x, loads.force_y, nullptr},
-                   ToolMotion{}, dt, nullptr, nullptr);
-    momenta(backend_, p, momentum_x_.data(), momentum_y_.data());
-    const double mass = total_mass();
-    BlockSample sample;
-    sample.time = time;
-    sample.velocity_x = reduce_sum(backend_, momentum_x_.data(), p.count) / mass;
-    sample.velocity_y = reduce_sum(backend_, momentum_y_.data(), p.count) / mass;
-    const ContactForces f = contact_->last_forces();
-    sample.reaction_y = f.normal_y + f.friction_y;
-    sample.normal_y = f.normal_y;
-    sample.friction_x = f.friction_x;
-    // Before the drag: plain dynamic relaxation; with it, the damping leaves the block's mean
-    // motion along x free (it sums to zero over the block).
-    const bool dragging = time > spec_.drag_start;
-    BlockLoads l;
-    l.loaded_ids = std::uint32_t(spec_.columns);
-    l.traction = spec_.pressure * spec_.dx;
-    l.drag_per_mass = drag_at(time) / mass;
-    l.damping = spec_.damping_rate;
-    l.free_velocity_x = dragging ? sample.velocity_x : 0.0;
-    add_block_loads(backend_, p, loads, l);
-    samples_.push_back(sample);
-  });
+  // The friction history in the solver's own arrays (it reorders them with the particles), as
+  // the coupled run keeps it; test_solver_contact.cpp covers the history kept by id.
+  const std::size_t history_x = solver_->add_particle_array();
+  const std::size_t history_y = solver_->add_particle_array();
+  solver_->set_external_load_hook(
+      [this, history_x, history_y](const sph::ParticleView<double>& p,
+                                   const sph::ExternalLoads<double>& loads, double time,
+                                   double dt) {
+        // No temperatures: the block is elastic and hc = 0.
+        SolverParticles<double> particles = solver_particles_of<double>(p);
+        particles.temperature = nullptr;
+        particles.friction_history_x = solver_->particle_array(history_x);
+        particles.friction_history_y = solver_->particle_array(history_y);
+        contact_->step(particles, SolverLoads<double>{loads.force_x, loads.force_y, nullptr},
+                       ToolMotion{}, dt, nullptr, nullptr);
+        momenta(backend_, p, momentum_x_.data(), momentum_y_.data());
+        const double mass = total_mass();
+        BlockSample sample;
+        sample.time = time;
+        sample.velocity_x = reduce_sum(backend_, momentum_x_.data(), p.count) / mass;
+        sample.velocity_y = reduce_sum(backend_, momentum_y_.data(), p.count) / mass;
+        const ContactForces f = contact_->last_forces();
+        sample.reaction_y = f.normal_y + f.friction_y;
+        sample.normal_y = f.normal_y;
+        sample.friction_x = f.friction_x;
+        // Before the drag: plain dynamic relaxation; with it, the damping leaves the block's mean
+        // motion along x free (it sums to zero over the block).
+        const bool dragging = time > spec_.drag_start;
+        BlockLoads l;
+        l.loaded_ids = std::uint32_t(spec_.columns);
+        l.traction = spec_.pressure * spec_.dx;
+        l.drag_per_mass = drag_at(time) / mass;
+        l.damping = spec_.damping_rate;
+        l.free_velocity_x = dragging ? sample.velocity_x : 0.0;
+        add_block_loads(backend_, p, loads, l);
+        samples_.push_back(sample);
+      });
 }
 
 double BlockOnTool::load() const { return spec_.pressure * spec_.columns * spec_.dx; }

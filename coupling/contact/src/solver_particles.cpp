@@ -43,23 +43,27 @@ void gather_history(const Backend& backend, std::size_t count, const std::uint32
   });
 }
 
-// The new history back by id, and the loads added. A particle outside the broad-phase grid got
-// nothing from the contact step (all its outputs are zero), so only its history is written
-// (zero); the rest is read and written only near the tool.
+// The new history back by id (history_x null: the caller's in-order history was written in
+// place by the step), and the loads added. A particle outside the broad-phase grid got nothing
+// from the contact step (all its outputs are zero), so only its history is written (zero); the
+// rest is read and written only near the tool.
 template <class Real>
 void scatter(const Backend& backend, std::size_t count, const std::uint32_t* ids,
              ContactParticles in, SegmentGridView grid, Vec2 tool_position, SolverLoads<Real> loads,
              double* history_x, double* history_y) {
   forall(backend, count, [=] COSIM_LAMBDA(std::size_t i) {
-    const std::uint32_t id = ids[i];
     std::uint32_t cx = 0, cy = 0;
     if (!grid.cell_of(Vec2{in.x[i], in.y[i]} - tool_position, cx, cy)) {
-      history_x[id] = 0.0;
-      history_y[id] = 0.0;
+      if (history_x) {
+        history_x[ids[i]] = 0.0;
+        history_y[ids[i]] = 0.0;
+      }
       return;
     }
-    history_x[id] = in.friction_force_x[i];
-    history_y[id] = in.friction_force_y[i];
+    if (history_x) {
+      history_x[ids[i]] = in.friction_force_x[i];
+      history_y[ids[i]] = in.friction_force_y[i];
+    }
     loads.force_x[i] += Real(in.contact_force_x[i] + in.friction_force_x[i]);
     loads.force_y[i] += Real(in.contact_force_y[i] + in.friction_force_y[i]);
     if (loads.heat) loads.heat[i] += Real(in.contact_heat_rate[i]);
@@ -114,17 +118,30 @@ void SolverContact<Real>::step(const SolverParticles<Real>& particles,
   }
   v.flags = particles.flags;
   v.held_temperature_flag = particles.held_temperature_flag;
-  v.friction_force_x = friction_x_.data();
-  v.friction_force_y = friction_y_.data();
+  const bool in_order = particles.friction_history_x != nullptr;
+  if (in_order != (particles.friction_history_y != nullptr))
+    throw InternalError("contact: give both friction history arrays or neither");
+  if constexpr (std::is_same_v<Real, double>) {
+    // The caller's history, in its order: the step reads and writes it in place.
+    v.friction_force_x = in_order ? particles.friction_history_x : friction_x_.data();
+    v.friction_force_y = in_order ? particles.friction_history_y : friction_y_.data();
+  } else {
+    if (in_order)
+      throw InternalError("contact: a friction history in the solver's order needs double");
+    v.friction_force_x = friction_x_.data();
+    v.friction_force_y = friction_y_.data();
+  }
   v.contact_force_x = force_x_.data();
   v.contact_force_y = force_y_.data();
   v.contact_heat_rate = heat_.data();
   view_ = v;
-  gather_history(b, particles.count, particles.id, history_x_.data(), history_y_.data(),
-                 friction_x_.data(), friction_y_.data());
+  if (!in_order)
+    gather_history(b, particles.count, particles.id, history_x_.data(), history_y_.data(),
+                   friction_x_.data(), friction_y_.data());
   model_.step(v, tool, dt, tool_node_temperature, accumulator);
   scatter(b, particles.count, particles.id, v, model_.grid().view(),
-          Vec2{tool.position[0], tool.position[1]}, loads, history_x_.data(), history_y_.data());
+          Vec2{tool.position[0], tool.position[1]}, loads, in_order ? nullptr : history_x_.data(),
+          in_order ? nullptr : history_y_.data());
 }
 
 template <class Real>

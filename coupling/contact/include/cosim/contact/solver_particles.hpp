@@ -25,6 +25,11 @@ struct SolverParticles {
   // Optional: temperature held where flags[i] & held_temperature_flag (ContactParticles).
   const std::uint8_t* flags = nullptr;
   std::uint8_t held_temperature_flag = 0;
+  // Optional, double only: the friction history [N/m] in the solver's current order, which the
+  // solver itself carries through its reorderings (sph::Solver::add_particle_array, zeroed at the
+  // start), read and written in place. Null: SolverContact keeps the history by particle id and
+  // gathers / scatters it around every step (two more passes over all particles).
+  Real *friction_history_x = nullptr, *friction_history_y = nullptr;
 };
 
 // SolverParticles from any view with the SPH solver's field names (count, id, x, y, vx, vy,
@@ -60,10 +65,11 @@ class SolverContact {
   // id_count: one more than the largest particle id (the solver's initial particle count).
   SolverContact(const ContactModel& model, std::size_t id_count);
 
-  // Gathers each particle's friction history by id (and converts the fields when Real is not
-  // double), runs ContactModel::step, keeps the new friction forces by id and adds penalty +
-  // friction force and contact heat to `loads` (only particles inside the broad-phase grid can
-  // get any). The model must outlive this object.
+  // Gathers each particle's friction history by id (or uses the caller's, in its order, when
+  // particles.friction_history_x is set), converts the fields when Real is not double, runs
+  // ContactModel::step, keeps the new friction forces (by id, or in the caller's arrays) and adds
+  // penalty + friction force and contact heat to `loads` (only particles inside the broad-phase
+  // grid can get any). The model must outlive this object.
   void step(const SolverParticles<Real>& particles, const SolverLoads<Real>& loads,
             const ToolMotion& tool, double dt, const double* tool_node_temperature,
             InterfaceAccumulator* accumulator);
