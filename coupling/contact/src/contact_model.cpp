@@ -59,6 +59,8 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
   if (thermal && (!tool_node_temperature || !particles.temperature))
     throw InternalError(
         "contact step: conduction on (hc > 0) needs particle and tool temperatures");
+  if ((particles.add_force_x == nullptr) != (particles.add_force_y == nullptr))
+    throw InternalError("contact step: give both added-force arrays or neither");
   if (accumulator && accumulator->segment_count() != boundary_.segment_count())
     throw InternalError("contact step: the accumulator's segment count differs from the tool's");
 
@@ -122,6 +124,11 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
     q.friction_force_x[i] = friction.x;
     q.friction_force_y[i] = friction.y;
     q.contact_heat_rate[i] = heat_rate;
+    if (q.add_force_x && (c.segment >= 0 || c.thermal_segment >= 0)) {
+      q.add_force_x[i] += normal_force.x + friction.x;
+      q.add_force_y[i] += normal_force.y + friction.y;
+      if (q.add_heat) q.add_heat[i] += heat_rate;
+    }
     if (q.contact_points) q.contact_points[i] = c;
   });
   if (accumulator) accumulator->add_time(dt);

@@ -44,13 +44,13 @@ void gather_history(const Backend& backend, std::size_t count, const std::uint32
 }
 
 // The new history back by id (history_x null: the caller's in-order history was written in
-// place by the step), and the loads added. A particle outside the broad-phase grid got nothing
-// from the contact step (all its outputs are zero), so only its history is written (zero); the
-// rest is read and written only near the tool.
+// place by the step), and the loads added unless the step added them (add_loads false). A
+// particle outside the broad-phase grid got nothing from the contact step (all its outputs are
+// zero), so only its history is written (zero); the rest is read and written only near the tool.
 template <class Real>
 void scatter(const Backend& backend, std::size_t count, const std::uint32_t* ids,
              ContactParticles in, SegmentGridView grid, Vec2 tool_position, SolverLoads<Real> loads,
-             double* history_x, double* history_y) {
+             bool add_loads, double* history_x, double* history_y) {
   forall(backend, count, [=] COSIM_LAMBDA(std::size_t i) {
     std::uint32_t cx = 0, cy = 0;
     if (!grid.cell_of(Vec2{in.x[i], in.y[i]} - tool_position, cx, cy)) {
@@ -64,6 +64,7 @@ void scatter(const Backend& backend, std::size_t count, const std::uint32_t* ids
       history_x[ids[i]] = in.friction_force_x[i];
       history_y[ids[i]] = in.friction_force_y[i];
     }
+    if (!add_loads) return;
     loads.force_x[i] += Real(in.contact_force_x[i] + in.friction_force_x[i]);
     loads.force_y[i] += Real(in.contact_force_y[i] + in.friction_force_y[i]);
     if (loads.heat) loads.heat[i] += Real(in.contact_heat_rate[i]);
@@ -125,6 +126,10 @@ void SolverContact<Real>::step(const SolverParticles<Real>& particles,
     // The caller's history, in its order: the step reads and writes it in place.
     v.friction_force_x = in_order ? particles.friction_history_x : friction_x_.data();
     v.friction_force_y = in_order ? particles.friction_history_y : friction_y_.data();
+    // The step adds the loads itself, only where there is a contact.
+    v.add_force_x = loads.force_x;
+    v.add_force_y = loads.force_y;
+    v.add_heat = loads.heat;
   } else {
     if (in_order)
       throw InternalError("contact: a friction history in the solver's order needs double");
@@ -135,13 +140,17 @@ void SolverContact<Real>::step(const SolverParticles<Real>& particles,
   v.contact_force_y = force_y_.data();
   v.contact_heat_rate = heat_.data();
   view_ = v;
+  view_.add_force_x = view_.add_force_y = view_.add_heat = nullptr;  // a view, not a load sink
   if (!in_order)
     gather_history(b, particles.count, particles.id, history_x_.data(), history_y_.data(),
                    friction_x_.data(), friction_y_.data());
   model_.step(v, tool, dt, tool_node_temperature, accumulator);
-  scatter(b, particles.count, particles.id, v, model_.grid().view(),
-          Vec2{tool.position[0], tool.position[1]}, loads, in_order ? nullptr : history_x_.data(),
-          in_order ? nullptr : history_y_.data());
+  // Double: the loads are in; only a history kept by id is left to scatter. Float: the loads too.
+  constexpr bool add_loads = !std::is_same_v<Real, double>;
+  if (add_loads || !in_order)
+    scatter(b, particles.count, particles.id, v, model_.grid().view(),
+            Vec2{tool.position[0], tool.position[1]}, loads, add_loads,
+            in_order ? nullptr : history_x_.data(), in_order ? nullptr : history_y_.data());
 }
 
 template <class Real>

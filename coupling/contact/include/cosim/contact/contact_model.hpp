@@ -40,6 +40,12 @@ struct ContactParticles {
   double* contact_force_x = nullptr;
   double* contact_force_y = nullptr;
   double* contact_heat_rate = nullptr;
+  // Out, optional (null: not used): load arrays the step adds to, for particles with a contact
+  // only: penalty + friction force [N/m] and the contact heat rate [W/m] (a solver's own loads,
+  // so no second pass adds them; add_heat may be null). Particles far from the tool: untouched.
+  double* add_force_x = nullptr;
+  double* add_force_y = nullptr;
+  double* add_heat = nullptr;
   // Out, optional (null: not written): the contact point of each particle.
   ContactPoint* contact_points = nullptr;
 };

@@ -68,16 +68,17 @@ class SolverContact {
   // Gathers each particle's friction history by id (or uses the caller's, in its order, when
   // particles.friction_history_x is set), converts the fields when Real is not double, runs
   // ContactModel::step, keeps the new friction forces (by id, or in the caller's arrays) and adds
-  // penalty + friction force and contact heat to `loads` (only particles inside the broad-phase
-  // grid can get any). The model must outlive this object.
+  // penalty + friction force and contact heat to `loads` (only particles with a contact get
+  // any; in double the step adds them itself, so double with the history in order is one pass
+  // over the particles). The model must outlive this object.
   void step(const SolverParticles<Real>& particles, const SolverLoads<Real>& loads,
             const ToolMotion& tool, double dt, const double* tool_node_temperature,
             InterfaceAccumulator* accumulator);
 
   // The forces of the last step summed over the particles [N/m] (reductions: for output times).
   ContactForces last_forces() const;
-  // The particles as the last step's ContactModel::step saw them (in double the solver's own
-  // arrays: valid until the solver's next step).
+  // The particles as the last step's ContactModel::step saw them, less the load arrays it added
+  // to (in double the solver's own arrays: valid until the solver's next step).
   ContactParticles last_particles() const { return view_; }
 
  private:
