@@ -14,12 +14,14 @@
 #include "contact_loads.hpp"
 #include "cosim/contact/contact_model.hpp"
 #include "cosim/contact/interface_accumulator.hpp"
+#include "cosim/contact/solver_particles.hpp"
 #include "cosim/core/device_array.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/primitives.hpp"
 #include "cosim/coupling/session.hpp"
 #include "cosim/io/csv_writer.hpp"
 #include "cosim/io/summary_json.hpp"
+#include "cosim/sph/particles.hpp"
 #include "cosim/sph/solver.hpp"
 
 namespace cosim::sph::coupled {
@@ -33,17 +35,17 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// The workpiece side's state of the contact between exchanges, driven from the solver's hook.
+// The workpiece side's state of the contact between exchanges, driven from the solver's hook:
+// the contact step through SolverContact (loads added to the solver's arrays, the friction
+// history in the solver's own partner arrays), the window's interface data, and the return of
+// the energy defect.
 struct ContactDriver {
   const Backend& backend;
-  const contact::ContactModel& model;
+  contact::SolverContact<double> contact;
   contact::InterfaceAccumulator accumulator;
   coupling::InterfaceDefinition definition;
   DeviceArray<double> tool_temperature;  // per boundary node [K], as last received
-  // Friction history (the trial force's last friction force) by particle id, and its copy in the
-  // solver's current order for the contact step (the solver reorders particles at neighbour
-  // builds).
-  DeviceArray<double> history_x, history_y, friction_x, friction_y, weight;
+  DeviceArray<double> weight;            // per particle, for spreading the returned heat
   // Heat [J/m] the tool did not book of what the particles gave (the scheme's defect), to be
   // given back to the particles in contact at the next step; and what was given back so far.
   double pending_return = 0, returned = 0;
@@ -52,17 +54,11 @@ struct ContactDriver {
   ContactDriver(const Backend& b, const contact::ContactModel& m,
                 const coupling::InterfaceDefinition& d, std::size_t particles)
       : backend(b),
-        model(m),
+        contact(m, particles),
         accumulator(b, d.segment_count()),
         definition(d),
         tool_temperature(b, d.node_count()),
-        history_x(b, particles),
-        history_y(b, particles),
-        friction_x(b, particles),
-        friction_y(b, particles),
         weight(b, particles) {
-    history_x.set_zero();
-    history_y.set_zero();
     set_tool_temperature(std::vector<double>(d.node_count(), d.initial_temperature));
   }
 
@@ -77,36 +73,22 @@ struct ContactDriver {
     return m;
   }
 
+  // The solver's loads are zeroed before the hook, so after the contact step they hold exactly
+  // the contact's forces and heat rates.
+  // history_x, history_y: the friction history in the solver's current order (its partner
+  // arrays, which it reorders with the particles and restores on a failure replay).
   void operator()(const ParticleView<double>& p, const ExternalLoads<double>& loads, double time,
-                  double dt) {
-    if (friction_x.size() < p.count) throw InternalError("coupled: particle count grew");
-    // (Particles removed by the solver are sorted to the end: ids stay below the initial count.)
-    contact::ContactParticles cp;
-    cp.count = p.count;
-    cp.x = p.x;
-    cp.y = p.y;
-    cp.velocity_x = p.vx;
-    cp.velocity_y = p.vy;
-    cp.mass = p.mass;
-    cp.temperature = p.temperature;
-    cp.friction_force_x = friction_x.data();
-    cp.friction_force_y = friction_y.data();
-    cp.contact_force_x = loads.force_x;
-    cp.contact_force_y = loads.force_y;
-    cp.contact_heat_rate = loads.heat;
-    gather_by_id(backend, p.count, p.id, history_x.data(), history_y.data(), friction_x.data(),
-                 friction_y.data());
-    model.step(cp, motion(time), dt, tool_temperature.data(), closing ? nullptr : &accumulator);
+                  double dt, double* history_x, double* history_y) {
+    contact::SolverParticles<double> particles =
+        contact::solver_particles_of<double>(p, fixed_temperature_flag);
+    particles.friction_history_x = history_x;
+    particles.friction_history_y = history_y;
+    contact.step(particles, contact::SolverLoads<double>{loads.force_x, loads.force_y, loads.heat},
+                 motion(time), dt, tool_temperature.data(), closing ? nullptr : &accumulator);
     if (closing) {
-      backend.synchronize();
       // Forces of a step that is not part of any window: none.
       fill_zero(backend, p.count, loads.force_x);
       fill_zero(backend, p.count, loads.force_y);
-    } else {
-      add_friction(backend, p.count, loads.force_x, loads.force_y, friction_x.data(),
-                   friction_y.data());
-      scatter_by_id(backend, p.count, p.id, friction_x.data(), friction_y.data(), history_x.data(),
-                    history_y.data());
     }
     if (pending_return != 0 || closing) {
       const double sum = contact_weights(backend, p.count, loads.heat, weight.data());
@@ -167,9 +149,13 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
     const coupling::InterfaceDefinition definition = session.receive_interface();
     const contact::ContactModel model(backend, definition, coupled.contact);
     ContactDriver driver(backend, model, definition, solver.particle_count());
-    solver.set_external_load_hook([&driver](const ParticleView<double>& p,
-                                            const ExternalLoads<double>& l, double t,
-                                            double dt) { driver(p, l, t, dt); });
+    const std::size_t history_x = solver.add_particle_array();
+    const std::size_t history_y = solver.add_particle_array();
+    solver.set_external_load_hook(
+        [&driver, &solver, history_x, history_y](
+            const ParticleView<double>& p, const ExternalLoads<double>& l, double t, double dt) {
+          driver(p, l, t, dt, solver.particle_array(history_x), solver.particle_array(history_y));
+        });
 
     io::CsvWriter energy((fs::path(out_dir) / "energy.csv").string(),
                          {{"time", "s"},
@@ -190,6 +176,20 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
                                {"tool_boundary_temperature_min", "K"},
                                {"workpiece_temperature_min", "K"},
                                {"workpiece_temperature_max", "K"}});
+    // The specific forces [N/m] on the tool, the window's average: along the tool's motion
+    // relative to the workpiece (+x for a tool at rest), Fc the resistance, Fp the push +90
+    // degrees from it (docs/contact.md).
+    io::CsvWriter forces_csv((fs::path(out_dir) / "forces.csv").string(),
+                             {{"window", "1"},
+                              {"time", "s"},
+                              {"force_on_tool_x", "N/m"},
+                              {"force_on_tool_y", "N/m"},
+                              {"cutting_force", "N/m"},
+                              {"passive_force", "N/m"}});
+    const double speed = std::hypot(definition.velocity[0], definition.velocity[1]);
+    const double cutting_direction[2] = {speed > 0 ? definition.velocity[0] / speed : 1.0,
+                                         speed > 0 ? definition.velocity[1] / speed : 0.0};
+    contact::CuttingForces last_forces;
     const double workpiece_initial = solver.energies().thermal;
     double heat_out = 0, friction_to_tool = 0, heat_in = 0, tool_energy = 0, tool_initial = 0;
     // The workpiece's books of the windows whose results are in (parallel: one window behind).
@@ -213,6 +213,11 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
       coupling::WorkpieceToTool loads = driver.accumulator.finish_window(
           std::uint64_t(k), double(k) * coupled.window_length, m.position);
       loads.length = coupled.window_length;
+      const contact::ContactForces& f = driver.accumulator.window_forces();
+      last_forces = contact::cutting_forces(f, cutting_direction);
+      forces_csv.write_row({double(k), end, -(f.normal_x + f.friction_x),
+                            -(f.normal_y + f.friction_y), last_forces.cutting,
+                            last_forces.passive});
       heat_out += loads.heat_out_of_workpiece;
       friction_to_tool += loads.friction_heat_to_tool;
       given_by_window.push_back(loads.heat_out_of_workpiece + loads.friction_heat_to_tool);
@@ -258,6 +263,7 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
             elapsed * (1 - done) / done, mean, peak);
         energy.flush();
         windows_csv.flush();
+        forces_csv.flush();
         last_progress = Clock::now();
       }
     };
@@ -308,6 +314,7 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
     session.finish();
     energy.flush();
     windows_csv.flush();
+    forces_csv.flush();
 
     const double wp_change = solver.energies().thermal - workpiece_initial;
     const double tool_change = tool_energy - tool_initial;
@@ -334,6 +341,8 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
         solver_seconds / double(std::max<std::int64_t>(1, solver.step_count()));
     summary["interface_temperature_mean_K"] =
         mean_contact_temperature(definition, tool_temperature);
+    summary["last_window_cutting_force_N_per_m"] = last_forces.cutting;
+    summary["last_window_passive_force_N_per_m"] = last_forces.passive;
     summary["energy"] = {
         {"heat_out_of_workpiece_J_per_m", heat_out},
         {"friction_heat_to_tool_J_per_m", friction_to_tool},

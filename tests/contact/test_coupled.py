@@ -2,8 +2,10 @@
 contact): sph_solver and fem_solver started by launch/cosim.py on a private ipc endpoint.
 
 Independent answers: the Robin-slab series (two-body test), conservation of the two bodies'
-total energy, the initial temperature bounds (maximum principle) for hard windows; the error of
-longer windows against the one-step window is printed for the log."""
+total energy, the initial temperature bounds (maximum principle) for hard windows (the error of
+longer windows against the one-step window is printed for the log), the load M g a pressed block
+puts on a tool placed over the channel, Coulomb's mu N under a tool dragged over it, and the
+hold-back load a sticking block's friction carries."""
 
 import csv
 import json
@@ -21,8 +23,10 @@ from analytic import RobinSlab, contact_temperature, effusivity  # noqa: E402
 
 BIN = Path(os.environ.get("COSIM_BIN", ROOT / "build" / "cpu" / "bin"))
 PAIR = ROOT / "tests" / "contact" / "scenes" / "insulated_pair.toml"
+PRESSED_BLOCK = ROOT / "tests" / "contact" / "scenes" / "pressed_block.toml"
+BLOCK_DX, BLOCK_BODY_FORCE = 2.5e-6, 4.5e8  # [m], [m/s2] of pressed_block.toml
 WC = dict(density=15250.0, specific_heat=292.0, conductivity=88.0)
-PATCH = 0.3e-3  # [m] launch/meshes/two_body_patch.geo
+PATCH = 0.3e-3  # [m] launch/meshes/two_body_graded.geo (and two_body_patch.geo)
 TOLERANCE_K = 0.1
 
 
@@ -63,25 +67,34 @@ class CoupledRuns(unittest.TestCase):
         return self.rows(out / "fem" / "probes.csv")
 
     def check_two_body(self, conductance):
+        """Both probes within 0.1 K of the series at every window, from the first (5 us, Fo = 0.001,
+        when the front is 10 um deep) on. The graded mesh (1.18 um at the face, 4.1 um at the
+        centre) and the FEM step of 1e-7 s make that so: on the 40 x 40 uniform mesh the early
+        front's P1 error reached 0.97 K (docs/validation.md)."""
         slab = RobinSlab(PATCH, WC["conductivity"], WC["conductivity"] / (WC["density"] * WC["specific_heat"]),
                          conductance, 20.0, 1000.0)
-        fo_from = 0.1  # the interior node is compared once the front has passed it (Fo >= 0.1)
-        t_from = fo_from * PATCH**2 / slab.alpha
-        worst = {"interface": 0.0, "interior": 0.0}
-        worst_early = dict(worst)
+        fo_late = 0.1  # reported apart: the late error (the front has passed the interior node)
+        t_late = fo_late * PATCH**2 / slab.alpha
+        worst = {"interface": (0.0, 0.0), "interior": (0.0, 0.0)}
+        worst_late = {"interface": 0.0, "interior": 0.0}
         rows = self.two_body(conductance)
+        self.assertAlmostEqual(rows[1]["time [s]"], 5e-6, delta=1e-12)  # a row every window
         for row in rows[1:]:
             t = row["time [s]"]
             for probe, depth in (("interface", 0.0), ("interior", PATCH / 2)):
                 error = abs(row[f"{probe} [K]"] - slab.temperature(depth, t))
-                target = worst if t >= t_from else worst_early
-                target[probe] = max(target[probe], error)
-        print(f"two_body hc = {conductance:g} (Bi = {slab.biot:.4g}): largest |T - series| for Fo in "
-              f"[{fo_from}, {rows[-1]['time [s]'] * slab.alpha / PATCH**2:.3f}]: interface "
-              f"{worst['interface']:.4f} K, interior {worst['interior']:.4f} K; before: interface "
-              f"{worst_early['interface']:.4f} K, interior {worst_early['interior']:.4f} K")
+                if error > worst[probe][0]:
+                    worst[probe] = (error, t)
+                if t >= t_late:
+                    worst_late[probe] = max(worst_late[probe], error)
+        print(f"two_body hc = {conductance:g} (Bi = {slab.biot:.4g}): largest |T - series| over every window "
+              f"(Fo in [{rows[1]['time [s]'] * slab.alpha / PATCH**2:.4f}, "
+              f"{rows[-1]['time [s]'] * slab.alpha / PATCH**2:.3f}]): interface {worst['interface'][0]:.4f} K "
+              f"at {worst['interface'][1]:.2e} s, interior {worst['interior'][0]:.4f} K at "
+              f"{worst['interior'][1]:.2e} s; from Fo = {fo_late}: interface {worst_late['interface']:.4f} K, "
+              f"interior {worst_late['interior']:.4f} K")
         for probe in worst:
-            self.assertLess(worst[probe], TOLERANCE_K, f"{probe} node at hc = {conductance:g}")
+            self.assertLess(worst[probe][0], TOLERANCE_K, f"{probe} node at hc = {conductance:g}")
         return rows
 
     def test_two_body_hc_1e6(self):
@@ -153,6 +166,66 @@ class CoupledRuns(unittest.TestCase):
         self.assertGreater(abs(u["total_change_J_per_m"]), 1e-6 * u["heat_into_tool_J_per_m"])
         self.assertAlmostEqual(u["book_difference_J_per_m"], -u["total_change_J_per_m"],
                                delta=1e-10 * total)
+
+    # --- mechanics between the processes: the tool placed and moved over the channel -----------
+    def block_forces(self, name, *settings):
+        """The window-averaged forces on the tool (sph's forces.csv) over the load M g [N/m]."""
+        out = self.run_pair(PRESSED_BLOCK, name, *settings)
+        particles = json.loads((out / "sph" / "summary.json").read_text())["particles"]
+        load = particles * 4430.0 * BLOCK_DX**2 * BLOCK_BODY_FORCE  # M g per unit depth
+        return self.rows(out / "sph" / "forces.csv"), load
+
+    def test_pressed_block_reaction_equals_the_load(self):
+        # The tool's place reaches sph_solver in fem_solver's InterfaceDefinition; the block,
+        # pushed into it by a body force, rings on the contact (artificial viscosity damps it):
+        # the reaction averaged over the second half of the run, and each of the last ten
+        # windows, equal the load M g (momentum balance: the block ends at rest on the tool).
+        rows, load = self.block_forces("pressed_block")
+        late = rows[len(rows) // 2:]
+        mean = sum(r["passive_force [N/m]"] for r in late) / len(late)
+        last = [r["passive_force [N/m]"] / load for r in rows[-10:]]
+        sideways = max(abs(r["force_on_tool_x [N/m]"]) for r in rows)
+        print(f"pressed block: load M g = {load:.6g} N/m; reaction on the tool over the second half "
+              f"{mean:.6g} N/m ({mean / load - 1:+.3%}); last ten windows {min(last):.4f} .. "
+              f"{max(last):.4f} of the load; largest sideways force {sideways:.3e} N/m")
+        self.assertLess(abs(mean / load - 1), 0.02)
+        for value in last:
+            self.assertLess(abs(value - 1), 0.02)
+        self.assertLess(sideways, 1e-6 * load)
+
+    def test_block_under_a_dragged_tool_slides_with_mu_n(self):
+        # The tool moves along +x at 200 m/s (its velocity over the channel) over the pressed
+        # block, which starts at rest: the block slips under it the whole run (it would reach
+        # the tool's speed only after v / (mu g) = 1.5 us), so the friction on the tool is mu N,
+        # against its motion, in every window; the normal force averaged over the run is M g.
+        mu = 0.3
+        rows, load = self.block_forces("dragged_block", "tool.velocity=[200.0, 0.0]",
+                                       "tool.initial_position=[-2.7e-4, 0.0]", "sph.time.end=1.2e-6")
+        ratios = [r["cutting_force [N/m]"] / r["passive_force [N/m]"] for r in rows]
+        normal = sum(r["passive_force [N/m]"] for r in rows) / len(rows)
+        print(f"dragged block: friction / normal force in every window {min(ratios):.12f} .. "
+              f"{max(ratios):.12f} (mu = {mu}); normal force over the run {normal:.6g} N/m = "
+              f"{normal / load:.5f} of the load M g")
+        for ratio in ratios:
+            self.assertAlmostEqual(ratio, mu, delta=0.02 * mu)
+        self.assertLess(abs(normal / load - 1), 0.02)
+
+    def test_block_under_a_moving_tool_sticks_below_mu_n(self):
+        # The tool moves along +x at 1 m/s; a body force of 0.3 mu g along -x holds the block back.
+        # Below the limit the block sticks and goes with the tool: once the start has rung down,
+        # the friction carries the hold-back load M a (force balance), at 0.3 of mu N.
+        mu, hold_back = 0.3, 0.3 * 0.3 * BLOCK_BODY_FORCE
+        rows, load = self.block_forces("sticking_block", "tool.velocity=[1.0, 0.0]",
+                                       f"sph.mechanics.body_force=[{-hold_back:.17g}, {BLOCK_BODY_FORCE:.17g}]")
+        drag = load * hold_back / BLOCK_BODY_FORCE  # M a
+        late = rows[len(rows) // 2:]
+        friction = sum(r["cutting_force [N/m]"] for r in late) / len(late)
+        ratios = [r["cutting_force [N/m]"] / r["passive_force [N/m]"] for r in rows]
+        print(f"sticking block: hold-back M a = {drag:.6g} N/m; friction over the second half "
+              f"{friction:.6g} N/m ({friction / drag - 1:+.3%}); friction / normal force "
+              f"{min(ratios):.4f} .. {max(ratios):.4f} (mu = {mu}: never at the limit)")
+        self.assertLess(abs(friction / drag - 1), 0.02)
+        self.assertLess(max(ratios), 0.99 * mu)
 
     # --- hard cases: hc = 1e8 with long windows, all three schemes -------------------------------
     def bounded(self, out, label):

@@ -59,6 +59,8 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
   if (thermal && (!tool_node_temperature || !particles.temperature))
     throw InternalError(
         "contact step: conduction on (hc > 0) needs particle and tool temperatures");
+  if ((particles.add_force_x == nullptr) != (particles.add_force_y == nullptr))
+    throw InternalError("contact step: give both added-force arrays or neither");
   if (accumulator && accumulator->segment_count() != boundary_.segment_count())
     throw InternalError("contact step: the accumulator's segment count differs from the tool's");
 
@@ -102,7 +104,10 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
     }
     if (thermal && c.thermal_segment >= 0) {
       const std::size_t s = std::size_t(c.thermal_segment);
-      const double conductance = exponential
+      // The exponential update's effective conductance is the exact heat of the particle's own
+      // relaxation over the step; a held particle does not relax, so it conducts hc l_p.
+      const bool held = q.flags && (q.flags[i] & q.held_temperature_flag) != 0;
+      const double conductance = exponential && !held
                                      ? effective_conductance(hc, contact_length, dt, mass, cp)
                                      : hc * contact_length;
       const double temperature = q.temperature[i];
@@ -119,6 +124,11 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
     q.friction_force_x[i] = friction.x;
     q.friction_force_y[i] = friction.y;
     q.contact_heat_rate[i] = heat_rate;
+    if (q.add_force_x && (c.segment >= 0 || c.thermal_segment >= 0)) {
+      q.add_force_x[i] += normal_force.x + friction.x;
+      q.add_force_y[i] += normal_force.y + friction.y;
+      if (q.add_heat) q.add_heat[i] += heat_rate;
+    }
     if (q.contact_points) q.contact_points[i] = c;
   });
   if (accumulator) accumulator->add_time(dt);

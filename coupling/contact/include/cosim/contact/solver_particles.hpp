@@ -22,12 +22,22 @@ struct SolverParticles {
   const Real *velocity_x = nullptr, *velocity_y = nullptr;  // [m/s]
   const Real* mass = nullptr;                               // [kg/m]
   const Real* temperature = nullptr;                        // [K]; may be null when hc = 0
+  // Optional: temperature held where flags[i] & held_temperature_flag (ContactParticles).
+  const std::uint8_t* flags = nullptr;
+  std::uint8_t held_temperature_flag = 0;
+  // Optional, double only: the friction history [N/m] in the solver's current order, which the
+  // solver itself carries through its reorderings (sph::Solver::add_particle_array, zeroed at the
+  // start), read and written in place. Null: SolverContact keeps the history by particle id and
+  // gathers / scatters it around every step (two more passes over all particles).
+  Real *friction_history_x = nullptr, *friction_history_y = nullptr;
 };
 
 // SolverParticles from any view with the SPH solver's field names (count, id, x, y, vx, vy,
-// mass, temperature): sph::ParticleView, without this library depending on the solver.
+// mass, temperature, flags): sph::ParticleView, without this library depending on the solver.
+// held_temperature_flag: the solver's flag bit of a particle whose temperature it holds.
 template <class Real, class View>
-SolverParticles<Real> solver_particles_of(const View& view) {
+SolverParticles<Real> solver_particles_of(const View& view,
+                                          std::uint8_t held_temperature_flag = 0) {
   SolverParticles<Real> s;
   s.count = view.count;
   s.id = view.id;
@@ -37,6 +47,8 @@ SolverParticles<Real> solver_particles_of(const View& view) {
   s.velocity_y = view.vy;
   s.mass = view.mass;
   s.temperature = view.temperature;
+  s.flags = view.flags;
+  s.held_temperature_flag = held_temperature_flag;
   return s;
 }
 
@@ -53,18 +65,20 @@ class SolverContact {
   // id_count: one more than the largest particle id (the solver's initial particle count).
   SolverContact(const ContactModel& model, std::size_t id_count);
 
-  // Gathers each particle's friction history by id (and converts the fields when Real is not
-  // double), runs ContactModel::step, keeps the new friction forces by id and adds penalty +
-  // friction force and contact heat to `loads` (only particles inside the broad-phase grid can
-  // get any). The model must outlive this object.
+  // Gathers each particle's friction history by id (or uses the caller's, in its order, when
+  // particles.friction_history_x is set), converts the fields when Real is not double, runs
+  // ContactModel::step, keeps the new friction forces (by id, or in the caller's arrays) and adds
+  // penalty + friction force and contact heat to `loads` (only particles with a contact get
+  // any; in double the step adds them itself, so double with the history in order is one pass
+  // over the particles). The model must outlive this object.
   void step(const SolverParticles<Real>& particles, const SolverLoads<Real>& loads,
             const ToolMotion& tool, double dt, const double* tool_node_temperature,
             InterfaceAccumulator* accumulator);
 
   // The forces of the last step summed over the particles [N/m] (reductions: for output times).
   ContactForces last_forces() const;
-  // The particles as the last step's ContactModel::step saw them (in double the solver's own
-  // arrays: valid until the solver's next step).
+  // The particles as the last step's ContactModel::step saw them, less the load arrays it added
+  // to (in double the solver's own arrays: valid until the solver's next step).
   ContactParticles last_particles() const { return view_; }
 
  private:
