@@ -22,6 +22,13 @@ function(cosim_add_test)
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# The shipped scenes' meshes (launch/meshes/*.msh, not in git): made once by gmsh before any
+# test that starts a solver on a shipped scene (FIXTURES_REQUIRED launch_meshes).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME launch_meshes COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/launch/make_meshes.py)
+set_tests_properties(launch_meshes PROPERTIES FIXTURES_SETUP launch_meshes TIMEOUT 300
+                     LABELS "launch;contact;reference")
+
 foreach(area core protocol fem sph contact reference launch)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})

@@ -11,7 +11,7 @@ cosim_add_test(NAME contact_tests LABEL contact
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME contact_coupled_processes
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_coupled.py)
-set_tests_properties(contact_coupled_processes PROPERTIES LABELS contact TIMEOUT 200
+set_tests_properties(contact_coupled_processes PROPERTIES FIXTURES_REQUIRED launch_meshes LABELS contact TIMEOUT 200
                      ENVIRONMENT "COSIM_BIN=${CMAKE_BINARY_DIR}/bin;OMP_NUM_THREADS=1")
 
 # The contact with the real SPH solver (single process): a block pressed against and dragged

@@ -3,17 +3,17 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME launcher_supervision
          COMMAND ${Python3_EXECUTABLE} -m unittest -v test_launcher
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(launcher_supervision PROPERTIES LABELS launch TIMEOUT 120)
+set_tests_properties(launcher_supervision PROPERTIES FIXTURES_REQUIRED launch_meshes LABELS launch TIMEOUT 120)
 # The launcher with the built solvers and mocks: scenes validate, bad scenes, failing partners.
 add_test(NAME launcher_with_solvers
          COMMAND ${Python3_EXECUTABLE} -m unittest -v test_launcher_solvers
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(launcher_with_solvers PROPERTIES LABELS "launch;contact" TIMEOUT 120
+set_tests_properties(launcher_with_solvers PROPERTIES FIXTURES_REQUIRED launch_meshes LABELS "launch;contact" TIMEOUT 120
                      ENVIRONMENT "COSIM_BIN=${CMAKE_BINARY_DIR}/bin;OMP_NUM_THREADS=1")
 # Device placement: --devices of the launcher, --device of the solvers, the summaries' placement
 # record, the placement benchmark's logic (CPU; the GPU parts where a device is visible).
 add_test(NAME launcher_devices
          COMMAND ${Python3_EXECUTABLE} -m unittest -v test_devices
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(launcher_devices PROPERTIES LABELS launch TIMEOUT 120
+set_tests_properties(launcher_devices PROPERTIES FIXTURES_REQUIRED launch_meshes LABELS launch TIMEOUT 120
                      ENVIRONMENT "COSIM_BIN=${CMAKE_BINARY_DIR}/bin;OMP_NUM_THREADS=1")

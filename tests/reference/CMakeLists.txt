@@ -15,7 +15,7 @@ foreach(fenicsx_test
   list(GET parts 2 selection)
   add_test(NAME ${name} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/${file} ${selection}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(${name} PROPERTIES LABELS reference TIMEOUT 180 SKIP_RETURN_CODE 77
+  set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED launch_meshes LABELS reference TIMEOUT 180 SKIP_RETURN_CODE 77
                        ENVIRONMENT "${COSIM_FENICSX_TEST_ENV}")
 endforeach()
 # The cross-check of the FEM sides (cpu, gpu where present, reference, fenicsx) on the two-body
@@ -24,5 +24,5 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME fem_sides_cross_check
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_cross_check.py
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-set_tests_properties(fem_sides_cross_check PROPERTIES LABELS reference TIMEOUT 600
+set_tests_properties(fem_sides_cross_check PROPERTIES FIXTURES_REQUIRED launch_meshes LABELS reference TIMEOUT 600
                      ENVIRONMENT "COSIM_BIN=${CMAKE_BINARY_DIR}/bin;OMP_NUM_THREADS=1")

@@ -13,7 +13,8 @@ Tolerances, and why:
   smaller). Its size is estimated independently by Richardson from backward Euler at dt and
   dt/2: e(dt) ~= 2 |T(dt) - T(dt/2)|. Asserted: |T_BE - T_CN| <= 1.25 e(dt) + 1e-6 K (the 25%
   allows for the higher-order terms of the estimate), and the difference is not negligible
-  (> e(dt) / 4), so the check would see a scheme that was not applied.
+  (> e(dt) / 10: right after the step change at t = 0 backward Euler is not yet in its asymptotic
+  range, where the estimate runs about 3x high; a scheme that was not applied gives ~1e-8 K).
 The table of largest differences is printed (docs/validation.md holds a copy); with
 COSIM_CROSS_CHECK_TABLE=FILE it is also written to FILE."""
 
@@ -131,7 +132,7 @@ class CrossCheck(unittest.TestCase):
                 self.record("reference: backward Euler - Crank-Nicolson", conductance, worst, bound)
                 for probe in PROBES:
                     self.assertLessEqual(worst[probe], bound[probe], probe)
-                    self.assertGreater(worst[probe], 0.25 * estimate[probe], probe)
+                    self.assertGreater(worst[probe], 0.1 * estimate[probe], probe)
 
 
 class ChoosingTheReference(unittest.TestCase):

@@ -13,12 +13,15 @@ import unittest
 sys.path.insert(0, os.path.dirname(__file__))
 import fenicsx_support as support  # noqa: E402
 
-SCENE = "launch/scenes/two_body.toml"  # 160 segments; fem.time_step 5e-7 s, mock windows 1e-5 s
+SCENE = "launch/scenes/two_body.toml"
+# On the uniform 40 x 40 patch (160 boundary segments) with fem.time_step 5e-7 s: mock windows of
+# 1e-5 s are 20 steps (the scene itself uses the graded patch and 1e-7 s).
+PATCH = ['tool.mesh="launch/meshes/two_body_patch.msh"', "fem.time_step=5e-7"]
 
 
 class WholeRun(unittest.TestCase):
     def test_all_windows_answered_and_finish_acknowledged(self):
-        pair = support.Pair(SCENE, ["--windows", "12", "--checkpoint-every", "5"])
+        pair = support.Pair(SCENE, ["--windows", "12", "--checkpoint-every", "5"], sets=PATCH)
         partner, partner_err, mock, mock_err, _ = pair.wait()
         self.assertEqual(mock, 0, mock_err)
         self.assertEqual(partner, 0, partner_err)
@@ -52,7 +55,7 @@ class WholeRun(unittest.TestCase):
 
 class FailingPartner(unittest.TestCase):
     def run_misbehaving(self, kind: str, at: int = 3, extra=()):
-        pair = support.Pair(SCENE, ["--windows", "8", "--misbehave", kind, "--at", str(at), *extra])
+        pair = support.Pair(SCENE, ["--windows", "8", "--misbehave", kind, "--at", str(at), *extra], sets=PATCH)
         try:
             return pair.wait(timeout=30)
         finally:
