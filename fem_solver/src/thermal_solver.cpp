@@ -1,6 +1,7 @@
 // Time integration of the tool's heat equation on a backend (one source for CPU and CUDA).
 #include "cosim/fem/thermal_solver.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <span>
@@ -10,8 +11,10 @@
 #include "cosim/core/errors.hpp"
 #include "cosim/core/forall.hpp"
 #include "cosim/core/primitives.hpp"
+#include "cosim/core/team.hpp"
 #include "cosim/fem/direct_solver.hpp"
 #include "cosim/fem/pcg.hpp"
+#include "cosim/fem/team_pcg.hpp"
 
 #if defined(__CUDACC__)
 #include <cuda_runtime.h>
@@ -96,6 +99,88 @@ void explicit_step(const Backend& backend, ExplicitOperator op, Segments g, cons
   });
 }
 
+// The right-hand side of the theta step, (M/dt - (1 - theta) A) T + F - lifting, with the
+// prescribed value at Dirichlet rows.
+struct ThetaRhs {
+  const std::int32_t *row_start, *column;
+  const double *matrix, *load, *lift, *dirichlet_temperature;
+  const std::uint8_t* dirichlet;
+};
+
+COSIM_HD inline double theta_rhs_row(const ThetaRhs& q, std::size_t i, const double* T) {
+  if (q.dirichlet[i]) return q.dirichlet_temperature[i];
+  double value = q.load[i] - q.lift[i];
+  for (std::int32_t k = q.row_start[i]; k < q.row_start[i + 1]; ++k)
+    value += q.matrix[k] * T[q.column[k]];
+  return value;
+}
+
+// Every implicit step of an advance() on one team (team_pcg.hpp): heat books, right-hand side,
+// initial guess 2 T^n - T^(n-1), the CG solve, the update; stops at the first solve that fails.
+struct ImplicitTeam {
+  CsrView system;
+  ThetaRhs rhs_operator;
+  const double* inverse_diagonal;
+  double *temperature, *previous, *next, *rhs;
+  double* work;        // team_pcg_vector_count * n values in global memory
+  int shared_vectors;  // how many of the work vectors live in shared memory instead
+  Segments segments;
+  double dt, theta, tolerance;
+  int max_iterations;
+  std::size_t steps;
+  // [0] CG iterations in all, [1] steps done, [2] 1 if a solve failed, [3] its relative
+  // residual, [4] its iterations.
+  double* status;
+};
+inline constexpr std::size_t implicit_status_count = 5;
+
+void implicit_steps_on_team(const Backend& backend, ImplicitTeam t, unsigned threads,
+                            std::size_t shared_bytes) {
+  run_team(backend, threads, shared_bytes, [=] COSIM_LAMBDA(Team & team) {
+    const std::size_t n = t.system.n;
+    double* vector[team_pcg_vector_count];
+    double* shared = static_cast<double*>(team.shared_memory());
+    for (int k = 0; k < team_pcg_vector_count; ++k)
+      vector[k] = k < t.shared_vectors ? shared + std::size_t(k) * n : t.work + std::size_t(k) * n;
+    const TeamPcgVectors v{vector[0], vector[1], vector[2], vector[3], vector[4]};
+    const Segments g = t.segments;
+    double *T = t.temperature, *previous = t.previous, *next = t.next, *rhs = t.rhs;
+    double iterations = 0;
+    std::size_t step = 0;
+    TeamPcgResult result;
+    for (; step < t.steps; ++step) {
+      const double before = (1 - t.theta) * t.dt, after = t.theta * t.dt;
+      team.for_each(g.count, [&](std::size_t k) {
+        g.heat[k] += before * segment_heat_rate(g.terms + 7 * k, T[g.a[k]], T[g.b[k]]);
+      });
+      team.for_each(n, [&](std::size_t i) {
+        next[i] = 2 * T[i] - previous[i];
+        rhs[i] = theta_rhs_row(t.rhs_operator, i, T);
+      });
+      team.sync();
+      result = team_pcg(team, t.system, t.inverse_diagonal, rhs, next, v, t.tolerance,
+                        t.max_iterations);
+      iterations += result.iterations;
+      if (!result.converged) break;
+      team.for_each(n, [&](std::size_t i) {
+        previous[i] = T[i];
+        T[i] = next[i];
+      });
+      team.sync();
+      team.for_each(g.count, [&](std::size_t k) {
+        g.heat[k] += after * segment_heat_rate(g.terms + 7 * k, T[g.a[k]], T[g.b[k]]);
+      });
+    }
+    if (team.leader()) {
+      t.status[0] = iterations;
+      t.status[1] = double(step);
+      t.status[2] = result.converged || t.steps == 0 ? 0 : 1;
+      t.status[3] = result.relative_residual;
+      t.status[4] = result.iterations;
+    }
+  });
+}
+
 }  // namespace thermal_detail
 
 namespace {
@@ -128,6 +213,11 @@ struct ThermalSolver::State {
   DeviceArray<double> previous_temperature;
   std::unique_ptr<PcgSolver> pcg;
   std::unique_ptr<DirectSolver> direct;
+  // The team path (implicit CG with n <= cg_team_max_rows): work vectors, status, launch shape.
+  bool team = false;
+  DeviceArray<double> team_work, team_status;
+  unsigned team_threads = 0;
+  int team_shared_vectors = 0;
 #if defined(__CUDACC__)
   cudaGraphExec_t explicit_pair = nullptr;
   ~State() {
@@ -135,6 +225,10 @@ struct ThermalSolver::State {
   }
 #endif
 
+  thermal_detail::ThetaRhs rhs_operator() {
+    return {row_start.data(), column.data(),           rhs_values.data(), load.data(),
+            lift.data(),      dirichlet_temperature.data(), dirichlet.data()};
+  }
   thermal_detail::Segments segment_view() {
     return {segments, segment_terms.data(), segment_a.data(), segment_b.data(),
             segment_heat.data()};
@@ -211,11 +305,21 @@ ThermalSolver::ThermalSolver(const Backend& backend, const TriangleMesh& mesh,
     s.inverse_diagonal = DeviceArray<double>(backend, s.n);
     s.rhs = DeviceArray<double>(backend, s.n);
     s.previous_temperature = upload(backend, initial);
-    if (options.solver == LinearSolverKind::cg)
+    if (options.solver == LinearSolverKind::cg && s.n <= options.cg_team_max_rows) {
+      s.team = true;
+      s.team_work = DeviceArray<double>(backend, team_pcg_vector_count * s.n);
+      s.team_status = DeviceArray<double>(backend, thermal_detail::implicit_status_count);
+      const std::size_t warps = (s.n + 31) / 32;
+      s.team_threads = unsigned(std::min<std::size_t>(team_max_threads, 32 * warps));
+      const std::size_t fit = team_max_shared_bytes(backend) / (sizeof(double) * s.n);
+      s.team_shared_vectors = int(std::min<std::size_t>(
+          fit, std::size_t(std::clamp(options.cg_team_shared_vectors, 0, team_pcg_vector_count))));
+    } else if (options.solver == LinearSolverKind::cg) {
       s.pcg = std::make_unique<PcgSolver>(backend, s.row_start.data(), s.column.data(), s.n,
                                           options.cg_check_every, options.cuda_graphs);
-    else
+    } else {
       s.direct = std::make_unique<DirectSolver>();
+    }
   }
   set_interface_data(empty_interface_data(interface));
 }
@@ -350,24 +454,20 @@ void ThermalSolver::advance(std::size_t steps) {
     }
   } else {
     const double theta = theta_of(options_.scheme);
+    if (s.team) {
+      advance_on_team(steps);
+      return;
+    }
+    const thermal_detail::ThetaRhs rhs_operator = s.rhs_operator();
     for (std::size_t step = 0; step < steps; ++step) {
       s.accumulate_heat(s.temperature.data(), (1 - theta) * dt);
-      const std::int32_t *rs = s.row_start.data(), *col = s.column.data();
-      const double *B = s.rhs_values.data(), *F = s.load.data(), *lift = s.lift.data(),
-                   *Td = s.dirichlet_temperature.data(), *T = s.temperature.data();
-      const std::uint8_t* fixed = s.dirichlet.data();
+      const double* T = s.temperature.data();
       double *rhs = s.rhs.data(), *guess = s.next_temperature.data(),
              *previous = s.previous_temperature.data();
       // The right-hand side, and the solve's initial guess by linear extrapolation in time.
       forall(s.backend, s.n, [=] COSIM_LAMBDA(std::size_t i) {
         guess[i] = 2 * T[i] - previous[i];
-        if (fixed[i]) {
-          rhs[i] = Td[i];
-          return;
-        }
-        double value = F[i] - lift[i];
-        for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) value += B[k] * T[col[k]];
-        rhs[i] = value;
+        rhs[i] = thermal_detail::theta_rhs_row(rhs_operator, i, T);
       });
       if (s.direct) {
         s.backend.synchronize();
@@ -388,6 +488,45 @@ void ThermalSolver::advance(std::size_t steps) {
   }
   steps_ += steps;
   time_ += double(steps) * dt;
+}
+
+void ThermalSolver::advance_on_team(std::size_t steps) {
+  State& s = *state_;
+  const thermal_detail::ImplicitTeam team{
+      {s.n, s.row_start.data(), s.column.data(), s.system_values.data()},
+      s.rhs_operator(),
+      s.inverse_diagonal.data(),
+      s.temperature.data(),
+      s.previous_temperature.data(),
+      s.next_temperature.data(),
+      s.rhs.data(),
+      s.team_work.data(),
+      s.team_shared_vectors,
+      s.segment_view(),
+      options_.time_step,
+      theta_of(options_.scheme),
+      options_.cg_tolerance,
+      options_.cg_max_iterations,
+      steps,
+      s.team_status.data()};
+  thermal_detail::implicit_steps_on_team(
+      s.backend, team, s.team_threads,
+      std::size_t(s.team_shared_vectors) * s.n * sizeof(double));
+  double status[thermal_detail::implicit_status_count];
+  s.team_status.copy_to_host(std::span<double>(status, thermal_detail::implicit_status_count));
+  const auto done = std::size_t(status[1]);
+  linear_iterations_ += std::uint64_t(status[0]);
+  steps_ += done;
+  time_ += double(done) * options_.time_step;
+  if (status[2] != 0) {
+    char message[400];
+    std::snprintf(message, sizeof message,
+                  "conjugate gradients did not converge at time step %llu (t = %.6g s): relative "
+                  "residual %.3e after %d iterations (tolerance %.3e, limit %d)",
+                  static_cast<unsigned long long>(steps_ + 1), time_ + options_.time_step,
+                  status[3], int(status[4]), options_.cg_tolerance, options_.cg_max_iterations);
+    throw NumericalError(message);
+  }
 }
 
 void ThermalSolver::set_temperature(const std::vector<double>& temperature) {

@@ -27,8 +27,16 @@ struct TimeOptions {
   double time_step = 1e-3;      // [s]
   double cg_tolerance = 1e-12;  // [1] relative residual
   int cg_max_iterations = 2000;
-  int cg_check_every = 8;   // iterations between host checks of the residual
+  int cg_check_every = 8;   // iterations between host checks of the residual (multi-kernel CG)
   bool cuda_graphs = true;  // capture repeated work into CUDA graphs on the GPU
+  // Systems of up to this many rows run every implicit step of an advance() in one team
+  // launch (team_pcg.hpp: one CUDA block, the CG loop inside); larger ones take the
+  // multi-kernel PCG (pcg.hpp). The same rule on both backends.
+  std::size_t cg_team_max_rows = default_cg_team_max_rows;
+  // Team CG work vectors kept in the block's shared memory where they fit (0 ... 5; the rest in
+  // global memory). Ignored on the CPU.
+  int cg_team_shared_vectors = 5;
+  static constexpr std::size_t default_cg_team_max_rows = 60000;
 };
 
 double theta_of(TimeScheme scheme);
@@ -70,6 +78,7 @@ class ThermalSolver {
   const Backend& backend() const noexcept;
 
  private:
+  void advance_on_team(std::size_t steps);  // the implicit steps by the team CG
   struct State;
   std::unique_ptr<State> state_;
   TimeOptions options_;
