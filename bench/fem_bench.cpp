@@ -1,5 +1,5 @@
 // FEM benchmark: time per step of the tool's heat equation, explicit (forward Euler) and implicit
-// (Crank-Nicolson by PCG; Eigen's Cholesky on the CPU), on the paper's tool mesh size (about
+// (Crank-Nicolson by the team CG, the multi-kernel PCG, and Eigen's Cholesky on the CPU), on the paper's tool mesh size (about
 // 2,700 nodes) and meshes 10x and 100x finer, CPU and GPU on the same mesh in the same run; and
 // optionally the Appendix A1 square for many increments.
 #include <spdlog/spdlog.h>
@@ -17,6 +17,7 @@
 #include "cosim/core/backend.hpp"
 #include "cosim/fem/assembly.hpp"
 #include "cosim/fem/mesh.hpp"
+#include "cosim/fem/team_pcg.hpp"
 #include "cosim/fem/thermal_solver.hpp"
 #include "cosim/fem/tool_mesh.hpp"
 
@@ -65,15 +66,21 @@ struct Timing {
   double iterations_per_step = 0;
 };
 
+// Times `steps` steps after a warm-up, in one advance() (per_call = 0) or in calls of per_call
+// steps each (as a coupled run advances one window at a time).
 Timing time_steps(const Backend& backend, const Problem& p, TimeOptions options,
-                  std::size_t steps) {
+                  std::size_t steps, std::size_t per_call) {
   ThermalSolver solver(backend, p.mesh, p.system, p.interface, options, 300);
   solver.set_interface_data(p.data);
   solver.advance(std::max<std::size_t>(2, steps / 10));  // warm-up (and CUDA graph capture)
   backend.synchronize();
   const std::uint64_t iterations_before = solver.linear_iterations();
   const auto start = std::chrono::steady_clock::now();
-  solver.advance(steps);
+  if (per_call == 0)
+    solver.advance(steps);
+  else
+    for (std::size_t done = 0; done < steps; done += per_call)
+      solver.advance(std::min(per_call, steps - done));
   backend.synchronize();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -120,7 +127,9 @@ int main(int argc, char** argv) {
     std::string backends = "auto", cache = default_mesh_cache();
     std::vector<double> refinements = {1, 10, 100};
     std::size_t explicit_steps = 2000, implicit_steps = 200, a1_increments = 0;
-    double implicit_factor = 100;
+    double implicit_factor = 100, cg_tolerance = 1e-12;
+    std::vector<int> shared_vectors = {team_pcg_vector_count};
+    std::vector<unsigned> team_threads = {0};
     app.add_option("--backends", backends, "cpu, cuda, or auto (cpu, and cuda when present)");
     app.add_option("--refinements", refinements, "node-count factors over the paper's tool mesh");
     app.add_option("--explicit-steps", explicit_steps, "timed forward-Euler steps per case");
@@ -130,6 +139,14 @@ int main(int argc, char** argv) {
     app.add_option("--a1-increments", a1_increments,
                    "also run the A1 square for this many increments");
     app.add_option("--mesh-cache", cache, "folder of generated meshes");
+    app.add_option("--cg-tolerance", cg_tolerance,
+                   "relative residual of the implicit solves (the scene default: 1e-12)");
+    app.add_option("--team-threads", team_threads,
+                   "team CG on the GPU: threads of the block (0: automatic; a list runs each)")
+        ->delimiter(',');
+    app.add_option("--team-shared-vectors", shared_vectors,
+                   "team CG on the GPU: work vectors in shared memory (0 ... 5; a list runs each)")
+        ->delimiter(',');
     bool generate_only = false;
     app.add_flag(
         "--generate-only", generate_only,
@@ -147,39 +164,56 @@ int main(int argc, char** argv) {
       list.push_back(Backend::cuda(0));
     for (const auto& b : list)
       std::printf("backend %s: %s\n", to_string(b.kind()), b.description().c_str());
-    std::printf("\n%-10s %8s %9s  %-22s %-5s %14s %10s\n", "mesh", "nodes", "nonzeros", "scheme",
+    std::printf("implicit solves to a relative residual of %.3g\n", cg_tolerance);
+    std::printf("\n%-10s %8s %9s  %-28s %-5s %14s %10s\n", "mesh", "nodes", "nonzeros", "scheme",
                 "on", "time/step [us]", "CG it/step");
     for (double refinement : refinements) {
       const Problem p = tool_problem(refinement, cache);
       const double bound = explicit_bound(p);
       struct Case {
-        const char* label;
+        std::string label;
         TimeOptions options;
         std::size_t steps;
         bool cpu_only;
+        std::size_t per_call = 0;
+        bool gpu_only = false;  // the GPU's launch shapes beyond the first (the CPU ignores them)
       };
       TimeOptions fe{TimeScheme::forward_euler, MassMatrix::lumped, LinearSolverKind::cg,
                      0.9 * bound};
       TimeOptions cn{TimeScheme::crank_nicolson, MassMatrix::consistent, LinearSolverKind::cg,
                      implicit_factor * bound};
-      cn.cg_tolerance = 1e-10;
-      TimeOptions direct = cn;
+      cn.cg_tolerance = cg_tolerance;
+      TimeOptions team = cn, multi = cn, direct = cn;
+      team.cg_team_max_rows = p.mesh.node_count();
+      multi.cg_team_max_rows = 0;
       direct.solver = LinearSolverKind::direct;
-      const Case cases[] = {{"forward Euler", fe, explicit_steps, false},
-                            {"Crank-Nicolson, PCG", cn, implicit_steps, false},
-                            {"Crank-Nicolson, Cholesky", direct, implicit_steps, true}};
+      std::vector<Case> cases = {{"forward Euler", fe, explicit_steps, false}};
+      for (unsigned threads : team_threads)
+        for (int vectors : shared_vectors) {
+          team.cg_team_shared_vectors = vectors;
+          team.cg_team_threads = threads;
+          cases.push_back({"CN, team CG, " +
+                               (threads ? std::to_string(threads) + " thr, " : std::string()) +
+                               "shared " + std::to_string(vectors),
+                           team, implicit_steps, false, 0, cases.size() > 1});
+        }
+      team.cg_team_shared_vectors = shared_vectors.front();
+      team.cg_team_threads = team_threads.front();
+      cases.push_back({"CN, team CG, 1 step/call", team, implicit_steps, false, 1});
+      cases.push_back({"CN, multi-kernel PCG", multi, implicit_steps, false});
+      cases.push_back({"CN, Cholesky", direct, implicit_steps, true});
       for (const Case& c : cases) {
         std::vector<double> per_backend;
         for (const Backend& backend : list) {
-          if (c.cpu_only && backend.is_cuda()) continue;
-          const Timing t = time_steps(backend, p, c.options, c.steps);
+          if ((c.cpu_only && backend.is_cuda()) || (c.gpu_only && !backend.is_cuda())) continue;
+          const Timing t = time_steps(backend, p, c.options, c.steps, c.per_call);
           per_backend.push_back(t.seconds_per_step);
-          std::printf("%-10s %8zu %9zu  %-22s %-5s %14.3f %10.1f\n", p.name.c_str(),
-                      p.mesh.node_count(), p.system.pattern.nonzeros(), c.label,
+          std::printf("%-10s %8zu %9zu  %-28s %-5s %14.3f %10.1f\n", p.name.c_str(),
+                      p.mesh.node_count(), p.system.pattern.nonzeros(), c.label.c_str(),
                       to_string(backend.kind()), 1e6 * t.seconds_per_step, t.iterations_per_step);
         }
         if (per_backend.size() == 2)
-          std::printf("%-10s %8s %9s  %-22s %-5s %13.2fx\n", "", "", "", c.label, "cpu/gpu",
+          std::printf("%-10s %8s %9s  %-28s %-5s %13.2fx\n", "", "", "", c.label.c_str(), "cpu/gpu",
                       per_backend[0] / per_backend[1]);
       }
       std::printf("%-10s explicit stability bound %.4g s; implicit dt = %.4g s\n", "", bound,

@@ -310,7 +310,9 @@ ThermalSolver::ThermalSolver(const Backend& backend, const TriangleMesh& mesh,
       s.team_work = DeviceArray<double>(backend, team_pcg_vector_count * s.n);
       s.team_status = DeviceArray<double>(backend, thermal_detail::implicit_status_count);
       const std::size_t warps = (s.n + 31) / 32;
-      s.team_threads = unsigned(std::min<std::size_t>(team_max_threads, 32 * warps));
+      s.team_threads = options.cg_team_threads != 0
+                           ? options.cg_team_threads
+                           : unsigned(std::min<std::size_t>(team_max_threads, 32 * warps));
       const std::size_t fit = team_max_shared_bytes(backend) / (sizeof(double) * s.n);
       s.team_shared_vectors = int(std::min<std::size_t>(
           fit, std::size_t(std::clamp(options.cg_team_shared_vectors, 0, team_pcg_vector_count))));

@@ -36,6 +36,9 @@ struct TimeOptions {
   // Team CG work vectors kept in the block's shared memory where they fit (0 ... 5; the rest in
   // global memory). Ignored on the CPU.
   int cg_team_shared_vectors = 5;
+  // Threads of the team on the GPU (a multiple of 32 up to 1,024; 0: the rows rounded up to a
+  // warp, at most 1,024). Ignored on the CPU.
+  unsigned cg_team_threads = 0;
   static constexpr std::size_t default_cg_team_max_rows = 60000;
 };
 
