@@ -130,6 +130,7 @@ int main(int argc, char** argv) {
     double implicit_factor = 100, cg_tolerance = 1e-12;
     std::vector<int> shared_vectors = {team_pcg_vector_count};
     std::vector<unsigned> team_threads = {0};
+    int projection_vectors = TimeOptions{}.cg_projection_vectors;
     app.add_option("--backends", backends, "cpu, cuda, or auto (cpu, and cuda when present)");
     app.add_option("--refinements", refinements, "node-count factors over the paper's tool mesh");
     app.add_option("--explicit-steps", explicit_steps, "timed forward-Euler steps per case");
@@ -141,6 +142,8 @@ int main(int argc, char** argv) {
     app.add_option("--mesh-cache", cache, "folder of generated meshes");
     app.add_option("--cg-tolerance", cg_tolerance,
                    "relative residual of the implicit solves (the scene default: 1e-12)");
+    app.add_option("--projection-vectors", projection_vectors,
+                   "team CG initial guesses: earlier solutions projected on (0: extrapolation)");
     app.add_option("--team-threads", team_threads,
                    "team CG on the GPU: threads of the block (0: automatic; a list runs each)")
         ->delimiter(',');
@@ -183,6 +186,7 @@ int main(int argc, char** argv) {
       TimeOptions cn{TimeScheme::crank_nicolson, MassMatrix::consistent, LinearSolverKind::cg,
                      implicit_factor * bound};
       cn.cg_tolerance = cg_tolerance;
+      cn.cg_projection_vectors = projection_vectors;
       TimeOptions team = cn, multi = cn, direct = cn;
       team.cg_team_max_rows = p.mesh.node_count();
       multi.cg_team_max_rows = 0;

@@ -14,6 +14,7 @@
 #include "cosim/core/team.hpp"
 #include "cosim/fem/direct_solver.hpp"
 #include "cosim/fem/pcg.hpp"
+#include "cosim/fem/solution_projection.hpp"
 #include "cosim/fem/team_pcg.hpp"
 
 #if defined(__CUDACC__)
@@ -122,6 +123,10 @@ struct ImplicitTeam {
   ThetaRhs rhs_operator;
   const double* inverse_diagonal;
   double *temperature, *previous, *next, *rhs;
+  // Initial guesses: projection onto earlier solutions (basis.capacity > 0; guess: n values,
+  // projection_count: the basis size, kept across launches) or 2 T^n - T^(n-1).
+  ProjectionBasis basis;
+  double *guess, *projection_count;
   double* work;        // team_pcg_vector_count * n values in global memory
   int shared_vectors;  // how many of the work vectors live in shared memory instead
   Segments segments;
@@ -145,6 +150,9 @@ void implicit_steps_on_team(const Backend& backend, ImplicitTeam t, unsigned thr
     const TeamPcgVectors v{vector[0], vector[1], vector[2], vector[3], vector[4]};
     const Segments g = t.segments;
     double *T = t.temperature, *previous = t.previous, *next = t.next, *rhs = t.rhs;
+    const bool project = t.basis.capacity > 0;
+    double* guess = t.guess;
+    int count = int(t.projection_count[0]);
     double iterations = 0;
     std::size_t step = 0;
     TeamPcgResult result;
@@ -156,12 +164,28 @@ void implicit_steps_on_team(const Backend& backend, ImplicitTeam t, unsigned thr
       team.for_each(n, [&](std::size_t i) {
         next[i] = 2 * T[i] - previous[i];
         rhs[i] = theta_rhs_row(t.rhs_operator, i, T);
+        if (project && count == 0) v.p[i] = T[i];
       });
       team.sync();
+      if (project) {
+        if (count == 0) count = projection_add(team, t.system, t.basis, 0, v.p, v.w);
+        projection_guess(team, t.basis, count, rhs, guess);
+        team.for_each(n, [&](std::size_t i) { next[i] = guess[i]; });
+        team.sync();
+      }
       result = team_pcg(team, t.system, t.inverse_diagonal, rhs, next, v, t.tolerance,
                         t.max_iterations);
       iterations += result.iterations;
       if (!result.converged) break;
+      if (project) {
+        // The new direction, the solution less its projection; a full basis restarts from the
+        // latest solution at the next step.
+        team.for_each(n, [&](std::size_t i) { v.p[i] = next[i] - guess[i]; });
+        team.sync();
+        count = count < t.basis.capacity
+                    ? projection_add(team, t.system, t.basis, count, v.p, v.w)
+                    : 0;
+      }
       team.for_each(n, [&](std::size_t i) {
         previous[i] = T[i];
         T[i] = next[i];
@@ -172,6 +196,7 @@ void implicit_steps_on_team(const Backend& backend, ImplicitTeam t, unsigned thr
       });
     }
     if (team.leader()) {
+      if (project) t.projection_count[0] = count;
       t.status[0] = iterations;
       t.status[1] = double(step);
       t.status[2] = result.converged || t.steps == 0 ? 0 : 1;
@@ -216,6 +241,9 @@ struct ThermalSolver::State {
   // The team path (implicit CG with n <= cg_team_max_rows): work vectors, status, launch shape.
   bool team = false;
   DeviceArray<double> team_work, team_status;
+  // Projection of the initial guesses: basis (x_k, then A x_k), the guess, the basis size.
+  DeviceArray<double> projection_basis, projection_guess, projection_count;
+  int projection_vectors = 0;
   unsigned team_threads = 0;
   int team_shared_vectors = 0;
 #if defined(__CUDACC__)
@@ -313,6 +341,11 @@ ThermalSolver::ThermalSolver(const Backend& backend, const TriangleMesh& mesh,
       s.team_threads = options.cg_team_threads != 0
                            ? options.cg_team_threads
                            : unsigned(std::min<std::size_t>(team_max_threads, 32 * warps));
+      s.projection_vectors = std::clamp(options.cg_projection_vectors, 0, projection_max_vectors);
+      s.projection_basis = DeviceArray<double>(backend, 2 * projection_max_vectors * s.n);
+      s.projection_guess = DeviceArray<double>(backend, s.n);
+      s.projection_count = DeviceArray<double>(backend, 1);
+      s.projection_count.set_zero();
       const std::size_t fit = team_max_shared_bytes(backend) / (sizeof(double) * s.n);
       s.team_shared_vectors = int(std::min<std::size_t>(
           fit, std::size_t(std::clamp(options.cg_team_shared_vectors, 0, team_pcg_vector_count))));
@@ -372,7 +405,9 @@ void ThermalSolver::set_interface_data(const coupling::WorkpieceToTool& data) {
     }
     return;
   }
-  // Implicit: rebuild S, B, the lifting and the Jacobi diagonal from A (one pass over rows).
+  // Implicit: rebuild S, B, the lifting and the Jacobi diagonal from A (one pass over rows);
+  // earlier solutions no longer span anything useful for the new matrix.
+  if (!s.projection_count.empty()) s.projection_count.set_zero();
   const double theta = theta_of(options_.scheme);
   const bool consistent = options_.mass == MassMatrix::consistent;
   const std::int32_t *rs = s.row_start.data(), *col = s.column.data();
@@ -502,6 +537,10 @@ void ThermalSolver::advance_on_team(std::size_t steps) {
       s.previous_temperature.data(),
       s.next_temperature.data(),
       s.rhs.data(),
+      {s.n, s.projection_vectors, s.projection_basis.data(),
+       s.projection_basis.data() + projection_max_vectors * s.n},
+      s.projection_guess.data(),
+      s.projection_count.data(),
       s.team_work.data(),
       s.team_shared_vectors,
       s.segment_view(),

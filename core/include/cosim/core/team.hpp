@@ -34,7 +34,7 @@
 namespace cosim {
 
 inline constexpr unsigned team_max_threads = 1024;
-inline constexpr int team_max_sums = 4;  // values one sum() may reduce at once
+inline constexpr int team_max_sums = 8;  // values one sum() may reduce at once
 
 // K partial sums reduced together (one barrier for all of them).
 template <int K>

@@ -39,6 +39,9 @@ struct TimeOptions {
   // Threads of the team on the GPU (a multiple of 32 up to 1,024; 0: the rows rounded up to a
   // warp, at most 1,024). Ignored on the CPU.
   unsigned cg_team_threads = 0;
+  // Team CG initial guesses: projection onto up to this many earlier solutions of the window
+  // (solution_projection.hpp; at most 8), or 0 for the extrapolation 2 T^n - T^(n-1).
+  int cg_projection_vectors = 8;
   static constexpr std::size_t default_cg_team_max_rows = 60000;
 };
 
