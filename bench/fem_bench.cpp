@@ -1,7 +1,7 @@
 // FEM benchmark: time per step of the tool's heat equation, explicit (forward Euler) and implicit
-// (Crank-Nicolson by the team CG, the multi-kernel PCG, and Eigen's Cholesky on the CPU), on the paper's tool mesh size (about
-// 2,700 nodes) and meshes 10x and 100x finer, CPU and GPU on the same mesh in the same run; and
-// optionally the Appendix A1 square for many increments.
+// (Crank-Nicolson by the team CG, the multi-kernel PCG, and Eigen's Cholesky on the CPU), on the
+// paper's tool mesh size (about 2,700 nodes) and meshes 10x and 100x finer, CPU and GPU on the same
+// mesh in the same run; and optionally the Appendix A1 square for many increments.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "cosim/core/command_line.hpp"
 #include "cosim/core/app.hpp"
 #include "cosim/core/backend.hpp"
+#include "cosim/core/command_line.hpp"
 #include "cosim/fem/assembly.hpp"
 #include "cosim/fem/mesh.hpp"
 #include "cosim/fem/team_pcg.hpp"
@@ -68,8 +68,8 @@ struct Timing {
 
 // Times `steps` steps after a warm-up, in one advance() (per_call = 0) or in calls of per_call
 // steps each (as a coupled run advances one window at a time).
-Timing time_steps(const Backend& backend, const Problem& p, TimeOptions options,
-                  std::size_t steps, std::size_t per_call) {
+Timing time_steps(const Backend& backend, const Problem& p, TimeOptions options, std::size_t steps,
+                  std::size_t per_call) {
   ThermalSolver solver(backend, p.mesh, p.system, p.interface, options, 300);
   solver.set_interface_data(p.data);
   solver.advance(std::max<std::size_t>(2, steps / 10));  // warm-up (and CUDA graph capture)

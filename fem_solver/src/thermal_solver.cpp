@@ -173,8 +173,8 @@ void implicit_steps_on_team(const Backend& backend, ImplicitTeam t, unsigned thr
         team.for_each(n, [&](std::size_t i) { next[i] = guess[i]; });
         team.sync();
       }
-      result = team_pcg(team, t.system, t.inverse_diagonal, rhs, next, v, t.tolerance,
-                        t.max_iterations);
+      result =
+          team_pcg(team, t.system, t.inverse_diagonal, rhs, next, v, t.tolerance, t.max_iterations);
       iterations += result.iterations;
       if (!result.converged) break;
       if (project) {
@@ -182,9 +182,8 @@ void implicit_steps_on_team(const Backend& backend, ImplicitTeam t, unsigned thr
         // latest solution at the next step.
         team.for_each(n, [&](std::size_t i) { v.p[i] = next[i] - guess[i]; });
         team.sync();
-        count = count < t.basis.capacity
-                    ? projection_add(team, t.system, t.basis, count, v.p, v.w)
-                    : 0;
+        count =
+            count < t.basis.capacity ? projection_add(team, t.system, t.basis, count, v.p, v.w) : 0;
       }
       team.for_each(n, [&](std::size_t i) {
         previous[i] = T[i];
@@ -254,8 +253,9 @@ struct ThermalSolver::State {
 #endif
 
   thermal_detail::ThetaRhs rhs_operator() {
-    return {row_start.data(), column.data(),           rhs_values.data(), load.data(),
-            lift.data(),      dirichlet_temperature.data(), dirichlet.data()};
+    return {row_start.data(), column.data(), rhs_values.data(),
+            load.data(),      lift.data(),   dirichlet_temperature.data(),
+            dirichlet.data()};
   }
   thermal_detail::Segments segment_view() {
     return {segments, segment_terms.data(), segment_a.data(), segment_b.data(),
@@ -550,9 +550,8 @@ void ThermalSolver::advance_on_team(std::size_t steps) {
       options_.cg_max_iterations,
       steps,
       s.team_status.data()};
-  thermal_detail::implicit_steps_on_team(
-      s.backend, team, s.team_threads,
-      std::size_t(s.team_shared_vectors) * s.n * sizeof(double));
+  thermal_detail::implicit_steps_on_team(s.backend, team, s.team_threads,
+                                         std::size_t(s.team_shared_vectors) * s.n * sizeof(double));
   double status[thermal_detail::implicit_status_count];
   s.team_status.copy_to_host(std::span<double>(status, thermal_detail::implicit_status_count));
   const auto done = std::size_t(status[1]);

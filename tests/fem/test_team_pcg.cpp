@@ -88,17 +88,18 @@ TEST_P(TeamPcg, MatchesTheDirectSolveOnThePaperToolMesh) {
     solver.set_interface_data(data);
     solver.advance(5);  // one launch of 5 steps, then steps one call at a time
     for (int k = 0; k < 15; ++k) solver.advance(1);
-    const double difference = max_relative_difference(solver.temperature(), reference.temperature());
+    const double difference =
+        max_relative_difference(solver.temperature(), reference.temperature());
     const char* name = path == Path::team ? "team" : "multi-kernel";
     EXPECT_LT(difference, 1e-10) << name;
-    EXPECT_NEAR(solver.take_heat_in(), reference_heat, 1e-10 * std::abs(reference_heat))
-        << name;
+    EXPECT_NEAR(solver.take_heat_in(), reference_heat, 1e-10 * std::abs(reference_heat)) << name;
     EXPECT_EQ(solver.steps_done(), 20u);
     const double per_step = double(solver.linear_iterations()) / 20;
     EXPECT_GT(per_step, 1.0) << name;
-    std::printf("%s, %s CG: %zu nodes, %.1f CG iterations per step, max |T - T_direct| / max T "
-                "= %.2e\n",
-                backend().description().c_str(), name, c->mesh.node_count(), per_step, difference);
+    std::printf(
+        "%s, %s CG: %zu nodes, %.1f CG iterations per step, max |T - T_direct| / max T "
+        "= %.2e\n",
+        backend().description().c_str(), name, c->mesh.node_count(), per_step, difference);
   }
   const std::vector<double> T = reference.temperature();
   const double max_t = *std::max_element(T.begin(), T.end());
@@ -148,8 +149,9 @@ TEST_P(TeamPcg, TeamSumsAreExactAndTheSameOnEveryThread) {
     cosim::run_team(b, cosim::team_max_threads, 0, [=] COSIM_LAMBDA(cosim::Team & team) {
       team.for_each(n, [&](std::size_t i) { v[i] = double(i); });
       team.sync();
-      const cosim::Sums<2> s = team.sum<2>(
-          n, [&](std::size_t i) { return cosim::Sums<2>{{v[i], v[i] * v[i]}}; });
+      const cosim::Sums<2> s = team.sum<2>(n, [&](std::size_t i) {
+        return cosim::Sums<2>{{v[i], v[i] * v[i]}};
+      });
       o[2 * team.rank()] = s[0];
       o[2 * team.rank() + 1] = s[1];
     });

@@ -6,7 +6,8 @@
 //   cosim::run_team(backend, threads, shared_bytes, [=] COSIM_LAMBDA (cosim::Team& team) {
 //     team.for_each(n, [&](std::size_t i) { y[i] = a * x[i]; });      // index i: one thread
 //     team.sync();                                                    // all writes visible
-//     const auto dot = team.sum<1>(n, [&](std::size_t i) { return cosim::Sums<1>{{x[i] * y[i]}}; });
+//     const auto dot = team.sum<1>(n, [&](std::size_t i) { return cosim::Sums<1>{{x[i] * y[i]}};
+//     });
 //   });
 //
 // Rules: every thread of the team must make the same calls in the same order (sum and sync are
@@ -110,7 +111,8 @@ class Team {
     __syncthreads();
     for (int k = 0; k < K; ++k) {
       double v = lane < warps ? slots[lane * team_max_sums + k] : 0.0;
-      for (unsigned offset = 16; offset > 0; offset /= 2) v += __shfl_xor_sync(0xffffffffu, v, offset);
+      for (unsigned offset = 16; offset > 0; offset /= 2)
+        v += __shfl_xor_sync(0xffffffffu, v, offset);
       total[k] = v;
     }
 #else

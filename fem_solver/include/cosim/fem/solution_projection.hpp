@@ -19,8 +19,8 @@ inline constexpr int projection_max_vectors = team_max_sums;
 struct ProjectionBasis {
   std::size_t n;
   int capacity;  // vectors kept, at most projection_max_vectors
-  double* x;   // projection_max_vectors * n: the A-orthonormal vectors, one after another
-  double* ax;  // A times each of them
+  double* x;     // projection_max_vectors * n: the A-orthonormal vectors, one after another
+  double* ax;    // A times each of them
 };
 
 // guess = sum over the first `count` vectors of (x_k . b) x_k. b must be complete.
@@ -28,13 +28,12 @@ COSIM_HD inline void projection_guess(Team& team, const ProjectionBasis& basis, 
                                       const double* b, double* guess) {
   const std::size_t n = basis.n;
   const double* x = basis.x;
-  const Sums<projection_max_vectors> c =
-      team.sum<projection_max_vectors>(n, [&](std::size_t i) {
-        Sums<projection_max_vectors> s;
-        for (int k = 0; k < projection_max_vectors; ++k)
-          s[k] = k < count ? x[std::size_t(k) * n + i] * b[i] : 0.0;
-        return s;
-      });
+  const Sums<projection_max_vectors> c = team.sum<projection_max_vectors>(n, [&](std::size_t i) {
+    Sums<projection_max_vectors> s;
+    for (int k = 0; k < projection_max_vectors; ++k)
+      s[k] = k < count ? x[std::size_t(k) * n + i] * b[i] : 0.0;
+    return s;
+  });
   team.for_each(n, [&](std::size_t i) {
     double value = 0;
     for (int k = 0; k < count; ++k) value += c[k] * x[std::size_t(k) * n + i];
@@ -51,14 +50,13 @@ COSIM_HD inline int projection_add(Team& team, const CsrView& a, const Projectio
   const std::size_t n = basis.n;
   const double *x = basis.x, *ax = basis.ax;
   // (A x_k) . v for every k, and A v, in one pass.
-  const Sums<projection_max_vectors> c =
-      team.sum<projection_max_vectors>(n, [&](std::size_t i) {
-        av[i] = row_product(a, i, v);
-        Sums<projection_max_vectors> s;
-        for (int k = 0; k < projection_max_vectors; ++k)
-          s[k] = k < count ? ax[std::size_t(k) * n + i] * v[i] : 0.0;
-        return s;
-      });
+  const Sums<projection_max_vectors> c = team.sum<projection_max_vectors>(n, [&](std::size_t i) {
+    av[i] = row_product(a, i, v);
+    Sums<projection_max_vectors> s;
+    for (int k = 0; k < projection_max_vectors; ++k)
+      s[k] = k < count ? ax[std::size_t(k) * n + i] * v[i] : 0.0;
+    return s;
+  });
   const double norm2 = team.sum<1>(n, [&](std::size_t i) {
     for (int k = 0; k < count; ++k) {
       v[i] -= c[k] * x[std::size_t(k) * n + i];
