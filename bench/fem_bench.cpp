@@ -17,7 +17,6 @@
 #include "cosim/core/command_line.hpp"
 #include "cosim/fem/assembly.hpp"
 #include "cosim/fem/mesh.hpp"
-#include "cosim/fem/team_pcg.hpp"
 #include "cosim/fem/thermal_solver.hpp"
 #include "cosim/fem/tool_mesh.hpp"
 
@@ -128,7 +127,7 @@ int main(int argc, char** argv) {
     std::vector<double> refinements = {1, 10, 100};
     std::size_t explicit_steps = 2000, implicit_steps = 200, a1_increments = 0;
     double implicit_factor = 100, cg_tolerance = 1e-12;
-    std::vector<int> shared_vectors = {team_pcg_vector_count};
+    std::vector<int> shared_vectors = {TimeOptions{}.cg_team_shared_vectors};
     std::vector<unsigned> team_threads = {0};
     int projection_vectors = TimeOptions{}.cg_projection_vectors;
     app.add_option("--backends", backends, "cpu, cuda, or auto (cpu, and cuda when present)");
@@ -148,7 +147,7 @@ int main(int argc, char** argv) {
                    "team CG on the GPU: threads of the block (0: automatic; a list runs each)")
         ->delimiter(',');
     app.add_option("--team-shared-vectors", shared_vectors,
-                   "team CG on the GPU: work vectors in shared memory (0 ... 5; a list runs each)")
+                   "team CG on the GPU: work vectors in shared memory (0 ... 6; a list runs each)")
         ->delimiter(',');
     bool generate_only = false;
     app.add_flag(

@@ -122,12 +122,12 @@ struct ImplicitTeam {
   CsrView system;
   ThetaRhs rhs_operator;
   const double* inverse_diagonal;
-  double *temperature, *previous, *next, *rhs;
+  double *temperature, *previous, *rhs;
   // Initial guesses: projection onto earlier solutions (basis.capacity > 0; guess: n values,
   // projection_count: the basis size, kept across launches) or 2 T^n - T^(n-1).
   ProjectionBasis basis;
   double *guess, *projection_count;
-  double* work;        // team_pcg_vector_count * n values in global memory
+  double* work;        // team_step_vector_count * n values in global memory
   int shared_vectors;  // how many of the work vectors live in shared memory instead
   Segments segments;
   double dt, theta, tolerance;
@@ -138,18 +138,21 @@ struct ImplicitTeam {
   double* status;
 };
 inline constexpr std::size_t implicit_status_count = 5;
+// The team CG's vectors and the solution, in this order of priority for shared memory.
+inline constexpr int team_step_vector_count = team_pcg_vector_count + 1;
 
 void implicit_steps_on_team(const Backend& backend, ImplicitTeam t, unsigned threads,
                             std::size_t shared_bytes) {
   run_team(backend, threads, shared_bytes, [=] COSIM_LAMBDA(Team & team) {
     const std::size_t n = t.system.n;
-    double* vector[team_pcg_vector_count];
+    double* vector[team_step_vector_count];
     double* shared = static_cast<double*>(team.shared_memory());
-    for (int k = 0; k < team_pcg_vector_count; ++k)
+    for (int k = 0; k < team_step_vector_count; ++k)
       vector[k] = k < t.shared_vectors ? shared + std::size_t(k) * n : t.work + std::size_t(k) * n;
     const TeamPcgVectors v{vector[0], vector[1], vector[2], vector[3], vector[4]};
     const Segments g = t.segments;
-    double *T = t.temperature, *previous = t.previous, *next = t.next, *rhs = t.rhs;
+    double *T = t.temperature, *previous = t.previous, *rhs = t.rhs;
+    double* next = vector[team_pcg_vector_count];  // the solution, T^(n+1)
     const bool project = t.basis.capacity > 0;
     double* guess = t.guess;
     int count = int(t.projection_count[0]);
@@ -335,7 +338,7 @@ ThermalSolver::ThermalSolver(const Backend& backend, const TriangleMesh& mesh,
     s.previous_temperature = upload(backend, initial);
     if (options.solver == LinearSolverKind::cg && s.n <= options.cg_team_max_rows) {
       s.team = true;
-      s.team_work = DeviceArray<double>(backend, team_pcg_vector_count * s.n);
+      s.team_work = DeviceArray<double>(backend, thermal_detail::team_step_vector_count * s.n);
       s.team_status = DeviceArray<double>(backend, thermal_detail::implicit_status_count);
       const std::size_t warps = (s.n + 31) / 32;
       s.team_threads = options.cg_team_threads != 0
@@ -348,7 +351,8 @@ ThermalSolver::ThermalSolver(const Backend& backend, const TriangleMesh& mesh,
       s.projection_count.set_zero();
       const std::size_t fit = team_max_shared_bytes(backend) / (sizeof(double) * s.n);
       s.team_shared_vectors = int(std::min<std::size_t>(
-          fit, std::size_t(std::clamp(options.cg_team_shared_vectors, 0, team_pcg_vector_count))));
+          fit, std::size_t(std::clamp(options.cg_team_shared_vectors, 0,
+                                          thermal_detail::team_step_vector_count))));
     } else if (options.solver == LinearSolverKind::cg) {
       s.pcg = std::make_unique<PcgSolver>(backend, s.row_start.data(), s.column.data(), s.n,
                                           options.cg_check_every, options.cuda_graphs);
@@ -535,7 +539,6 @@ void ThermalSolver::advance_on_team(std::size_t steps) {
       s.inverse_diagonal.data(),
       s.temperature.data(),
       s.previous_temperature.data(),
-      s.next_temperature.data(),
       s.rhs.data(),
       {s.n, s.projection_vectors, s.projection_basis.data(),
        s.projection_basis.data() + projection_max_vectors * s.n},

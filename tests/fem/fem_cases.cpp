@@ -5,6 +5,7 @@
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -136,6 +137,15 @@ std::vector<double> l2_projection(const Case& c, const Field& f, double boundary
   for (std::size_t i = 0; i < n; ++i)
     if (free_index[i] >= 0) out[i] = u[free_index[i]];
   return out;
+}
+
+double max_relative_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  double diff = 0, scale = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    diff = std::max(diff, std::abs(a[i] - b[i]));
+    scale = std::max(scale, std::abs(b[i]));
+  }
+  return diff / scale;
 }
 
 }  // namespace cosim::fem::testing

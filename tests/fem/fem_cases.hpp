@@ -31,6 +31,9 @@ Case make_case(TriangleMesh mesh, const ThermalMaterial& material,
 // The solver's forward-Euler stability bound [s] for the case with this interface data.
 double explicit_bound(const Case& c, const coupling::WorkpieceToTool& data);
 
+// max_i |a_i - b_i| / max_i |b_i|.
+double max_relative_difference(const std::vector<double>& a, const std::vector<double>& b);
+
 using Field = std::function<double(double x, double y)>;
 
 // ( int (T_h - exact)^2 dA )^(1/2) over the mesh, T_h the P1 interpolant of nodal values.

@@ -32,15 +32,6 @@ std::size_t node_a(const Case& c) {
   return 0;
 }
 
-double max_relative_difference(const std::vector<double>& a, const std::vector<double>& b) {
-  double diff = 0, scale = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    diff = std::max(diff, std::abs(a[i] - b[i]));
-    scale = std::max(scale, std::abs(b[i]));
-  }
-  return diff / scale;
-}
-
 }  // namespace
 
 class A1Backends : public cosim::testing::OnEachBackend {};

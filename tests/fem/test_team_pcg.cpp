@@ -47,15 +47,6 @@ std::optional<Case> paper_tool(cosim::coupling::WorkpieceToTool& data) {
   return c;
 }
 
-double max_relative_difference(const std::vector<double>& a, const std::vector<double>& b) {
-  double diff = 0, scale = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    diff = std::max(diff, std::abs(a[i] - b[i]));
-    scale = std::max(scale, std::abs(b[i]));
-  }
-  return diff / scale;
-}
-
 enum class Path { team, multi_kernel };
 
 }  // namespace

@@ -47,41 +47,42 @@ struct TeamPcgResult {
 // thread returns the same result; on return x is complete for the team (a barrier was last).
 // A recursive residual that meets the tolerance is checked against the true residual b - A x;
 // where that one does not, CG restarts from it (within max_iterations in all).
-COSIM_HD inline TeamPcgResult team_pcg(Team& team, const CsrView& a, const double* inverse_diagonal,
-                                       const double* b, double* x, const TeamPcgVectors& v,
-                                       double tolerance, int max_iterations) {
+COSIM_HD inline TeamPcgResult team_pcg(Team& team, const CsrView& a,
+                                       const double* inverse_diagonal, const double* b, double* x,
+                                       const TeamPcgVectors& v, double tolerance,
+                                       int max_iterations) {
   const std::size_t n = a.n;
   double *r = v.r, *u = v.u, *w = v.w, *p = v.p, *s = v.s;
   TeamPcgResult result;
-  double threshold = 0, bb = 0;
-  for (bool first_start = true;; first_start = false) {
-    // (Re)start from the true residual: r = b - A x, u = D^-1 r, w = A u.
-    team.for_each(n, [&](std::size_t i) {
-      r[i] = b[i] - row_product(a, i, x);
-      u[i] = inverse_diagonal[i] * r[i];
-    });
-    team.sync();
-    Sums<4> start = team.sum<4>(n, [&](std::size_t i) {
-      w[i] = row_product(a, i, u);
-      return Sums<4>{{r[i] * u[i], w[i] * u[i], r[i] * r[i], b[i] * b[i]}};
-    });
-    if (first_start) {
-      bb = start[3];
-      threshold = tolerance * tolerance * bb;
-    }
-    double gamma = start[0], delta = start[1], rr = start[2];
+  // The true residual r = b - A x (and b . b).
+  const Sums<2> first = team.sum<2>(n, [&](std::size_t i) {
+    r[i] = b[i] - row_product(a, i, x);
+    return Sums<2>{{r[i] * r[i], b[i] * b[i]}};
+  });
+  const double bb = first[1], threshold = tolerance * tolerance * bb;
+  double rr = first[0];
+  for (;;) {
     result.relative_residual = bb > 0 ? sqrt(rr / bb) : sqrt(rr);
     if (rr <= threshold) {
       result.converged = true;
       return result;
     }
-    if (result.iterations >= max_iterations || !(delta > 0)) return result;
+    if (result.iterations >= max_iterations) return result;
+    // (Re)start from the true residual: u = D^-1 r, w = A u.
+    team.for_each(n, [&](std::size_t i) { u[i] = inverse_diagonal[i] * r[i]; });
+    team.sync();
+    const Sums<2> start = team.sum<2>(n, [&](std::size_t i) {
+      w[i] = row_product(a, i, u);
+      return Sums<2>{{r[i] * u[i], w[i] * u[i]}};
+    });
+    double gamma = start[0], delta = start[1];
+    if (!(delta > 0)) return result;  // breakdown: not positive definite
     double alpha = gamma / delta, beta = 0;
-    bool first = true;
+    bool first_iteration = true;
     while (result.iterations < max_iterations) {
       team.for_each(n, [&](std::size_t i) {
-        p[i] = first ? u[i] : u[i] + beta * p[i];
-        s[i] = first ? w[i] : w[i] + beta * s[i];
+        p[i] = first_iteration ? u[i] : u[i] + beta * p[i];
+        s[i] = first_iteration ? w[i] : w[i] + beta * s[i];
         x[i] += alpha * p[i];
         r[i] -= alpha * s[i];
         u[i] = inverse_diagonal[i] * r[i];
@@ -92,10 +93,10 @@ COSIM_HD inline TeamPcgResult team_pcg(Team& team, const CsrView& a, const doubl
         return Sums<3>{{r[i] * u[i], w[i] * u[i], r[i] * r[i]}};
       });
       ++result.iterations;
-      first = false;
+      first_iteration = false;
       rr = sums[2];
       result.relative_residual = bb > 0 ? sqrt(rr / bb) : sqrt(rr);
-      if (rr <= threshold) break;  // checked against the true residual at the restart
+      if (rr <= threshold) break;
       const double gamma_next = sums[0];
       delta = sums[1];
       beta = gamma_next / gamma;
@@ -105,6 +106,11 @@ COSIM_HD inline TeamPcgResult team_pcg(Team& team, const CsrView& a, const doubl
       gamma = gamma_next;
     }
     if (!(rr <= threshold)) return result;  // the iteration limit
+    // The recursive residual met the tolerance: check the true one (and restart from it if not).
+    rr = team.sum<1>(n, [&](std::size_t i) {
+      r[i] = b[i] - row_product(a, i, x);
+      return Sums<1>{{r[i] * r[i]}};
+    })[0];
   }
 }
 

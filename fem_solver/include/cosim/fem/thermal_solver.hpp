@@ -33,9 +33,9 @@ struct TimeOptions {
   // launch (team_pcg.hpp: one CUDA block, the CG loop inside); larger ones take the
   // multi-kernel PCG (pcg.hpp). The same rule on both backends.
   std::size_t cg_team_max_rows = default_cg_team_max_rows;
-  // Team CG work vectors kept in the block's shared memory where they fit (0 ... 5; the rest in
-  // global memory). Ignored on the CPU.
-  int cg_team_shared_vectors = 5;
+  // Team CG work vectors (five, and the solution) kept in the block's shared memory where they
+  // fit (0 ... 6; the rest in global memory). Ignored on the CPU.
+  int cg_team_shared_vectors = 6;
   // Threads of the team on the GPU (a multiple of 32 up to 1,024; 0: the rows rounded up to a
   // warp, at most 1,024). Ignored on the CPU.
   unsigned cg_team_threads = 0;
