@@ -336,7 +336,11 @@ ThermalSolver::ThermalSolver(const Backend& backend, const TriangleMesh& mesh,
     s.inverse_diagonal = DeviceArray<double>(backend, s.n);
     s.rhs = DeviceArray<double>(backend, s.n);
     s.previous_temperature = upload(backend, initial);
-    if (options.solver == LinearSolverKind::cg && s.n <= options.cg_team_max_rows) {
+    const std::size_t team_rows = options.cg_team_max_rows != TimeOptions::automatic_team_rows
+                                      ? options.cg_team_max_rows
+                                  : backend.is_cuda() ? TimeOptions::gpu_team_max_rows
+                                                      : TimeOptions::automatic_team_rows;
+    if (options.solver == LinearSolverKind::cg && s.n <= team_rows) {
       s.team = true;
       s.team_work = DeviceArray<double>(backend, thermal_detail::team_step_vector_count * s.n);
       s.team_status = DeviceArray<double>(backend, thermal_detail::implicit_status_count);
@@ -352,7 +356,7 @@ ThermalSolver::ThermalSolver(const Backend& backend, const TriangleMesh& mesh,
       const std::size_t fit = team_max_shared_bytes(backend) / (sizeof(double) * s.n);
       s.team_shared_vectors = int(std::min<std::size_t>(
           fit, std::size_t(std::clamp(options.cg_team_shared_vectors, 0,
-                                          thermal_detail::team_step_vector_count))));
+                                      thermal_detail::team_step_vector_count))));
     } else if (options.solver == LinearSolverKind::cg) {
       s.pcg = std::make_unique<PcgSolver>(backend, s.row_start.data(), s.column.data(), s.n,
                                           options.cg_check_every, options.cuda_graphs);

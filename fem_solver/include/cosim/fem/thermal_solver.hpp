@@ -31,8 +31,10 @@ struct TimeOptions {
   bool cuda_graphs = true;  // capture repeated work into CUDA graphs on the GPU
   // Systems of up to this many rows run every implicit step of an advance() in one team
   // launch (team_pcg.hpp: one CUDA block, the CG loop inside); larger ones take the
-  // multi-kernel PCG (pcg.hpp). The same rule on both backends.
-  std::size_t cg_team_max_rows = default_cg_team_max_rows;
+  // multi-kernel PCG (pcg.hpp). automatic_team_rows: every size on the CPU (the team CG was
+  // 3x faster there at 2.7k to 245k rows), up to gpu_team_max_rows on CUDA (H100: the block
+  // won 3.3x at 2,716 rows and lost 4.4x at 24,988; docs/benchmarks.md).
+  std::size_t cg_team_max_rows = automatic_team_rows;
   // Team CG work vectors (five, and the solution) kept in the block's shared memory where they
   // fit (0 ... 6; the rest in global memory). Ignored on the CPU.
   int cg_team_shared_vectors = 6;
@@ -42,7 +44,8 @@ struct TimeOptions {
   // Team CG initial guesses: projection onto up to this many earlier solutions of the window
   // (solution_projection.hpp; at most 8), or 0 for the extrapolation 2 T^n - T^(n-1).
   int cg_projection_vectors = 8;
-  static constexpr std::size_t default_cg_team_max_rows = 60000;
+  static constexpr std::size_t automatic_team_rows = ~std::size_t(0);
+  static constexpr std::size_t gpu_team_max_rows = 6000;  // interpolated between the two
 };
 
 double theta_of(TimeScheme scheme);
