@@ -27,8 +27,25 @@ struct TimeOptions {
   double time_step = 1e-3;      // [s]
   double cg_tolerance = 1e-12;  // [1] relative residual
   int cg_max_iterations = 2000;
-  int cg_check_every = 8;   // iterations between host checks of the residual
+  int cg_check_every = 8;   // iterations between host checks of the residual (multi-kernel CG)
   bool cuda_graphs = true;  // capture repeated work into CUDA graphs on the GPU
+  // Systems of up to this many rows run every implicit step of an advance() in one team
+  // launch (team_pcg.hpp: one CUDA block, the CG loop inside); larger ones take the
+  // multi-kernel PCG (pcg.hpp). automatic_team_rows: every size on the CPU (the team CG was
+  // 3x faster there at 2.7k to 245k rows), up to gpu_team_max_rows on CUDA (H100: the block
+  // won 3.3x at 2,716 rows and lost 4.4x at 24,988; docs/benchmarks.md).
+  std::size_t cg_team_max_rows = automatic_team_rows;
+  // Team CG work vectors (five, and the solution) kept in the block's shared memory where they
+  // fit (0 ... 6; the rest in global memory). Ignored on the CPU.
+  int cg_team_shared_vectors = 6;
+  // Threads of the team on the GPU (a multiple of 32 up to 1,024; 0: the rows rounded up to a
+  // warp, at most 1,024). Ignored on the CPU.
+  unsigned cg_team_threads = 0;
+  // Team CG initial guesses: projection onto up to this many earlier solutions of the window
+  // (solution_projection.hpp; at most 8), or 0 for the extrapolation 2 T^n - T^(n-1).
+  int cg_projection_vectors = 8;
+  static constexpr std::size_t automatic_team_rows = ~std::size_t(0);
+  static constexpr std::size_t gpu_team_max_rows = 6000;  // interpolated between the two
 };
 
 double theta_of(TimeScheme scheme);
@@ -70,6 +87,7 @@ class ThermalSolver {
   const Backend& backend() const noexcept;
 
  private:
+  void advance_on_team(std::size_t steps);  // the implicit steps by the team CG
   struct State;
   std::unique_ptr<State> state_;
   TimeOptions options_;
