@@ -204,114 +204,119 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
                                  const PackedRecords<Real> in, const PackedRecords<Real> out,
                                  Real* speed2, Real* displacement2, unsigned long long* failure,
                                  std::size_t n, Real dt, unsigned lanes_per_particle) {
-  forall_lanes<neighbour_loop_min_blocks>(backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
-    const PackedParticle<Real> pi = in.load(i);
-    Real lxx = 0, lxy = 0, lyx = 0, lyy = 0, xsph_x = 0, xsph_y = 0;
-    if (prm.modules.mechanics) {
-      const std::uint32_t end = offsets[i + 1];
-      for (std::uint32_t k = offsets[i] + lanes.rank; k < end; k += lanes.size) {
-        const PackedParticle<Real> pj = in.load(list[k]);
-        const Real dx = pi.x - pj.x, dy = pi.y - pj.y, r2 = dx * dx + dy * dy;
-        if (r2 >= prm.support2 || r2 == Real(0)) continue;
-        const Real r = square_root(r2);
-        const Real dw = prm.kernel.derivative(r) / r;
-        const Real gx = dw * dx, gy = dw * dy;
-        const Real volume = pj.mass / pj.density;
-        const Real dvx = pj.vx - pi.vx, dvy = pj.vy - pi.vy;
-        lxx += volume * dvx * gx;
-        lxy += volume * dvx * gy;
-        lyx += volume * dvy * gx;
-        lyy += volume * dvy * gy;
-        if (prm.modules.xsph) {
-          const Real weight = Real(2) * pj.mass / (pi.density + pj.density) * prm.kernel.value(r);
-          xsph_x += weight * dvx;
-          xsph_y += weight * dvy;
+  forall_lanes<neighbour_loop_min_blocks>(
+      backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
+        const PackedParticle<Real> pi = in.load(i);
+        Real lxx = 0, lxy = 0, lyx = 0, lyy = 0, xsph_x = 0, xsph_y = 0;
+        if (prm.modules.mechanics) {
+          const std::uint32_t end = offsets[i + 1];
+          for (std::uint32_t k = offsets[i] + lanes.rank; k < end; k += lanes.size) {
+            const PackedParticle<Real> pj = in.load(list[k]);
+            const Real dx = pi.x - pj.x, dy = pi.y - pj.y, r2 = dx * dx + dy * dy;
+            if (r2 >= prm.support2 || r2 == Real(0)) continue;
+            const Real r = square_root(r2);
+            const Real dw = prm.kernel.derivative(r) / r;
+            const Real gx = dw * dx, gy = dw * dy;
+            const Real volume = pj.mass / pj.density;
+            const Real dvx = pj.vx - pi.vx, dvy = pj.vy - pi.vy;
+            lxx += volume * dvx * gx;
+            lxy += volume * dvx * gy;
+            lyx += volume * dvy * gx;
+            lyy += volume * dvy * gy;
+            if (prm.modules.xsph) {
+              const Real weight =
+                  Real(2) * pj.mass / (pi.density + pj.density) * prm.kernel.value(r);
+              xsph_x += weight * dvx;
+              xsph_y += weight * dvy;
+            }
+          }
+          lxx = lanes.sum(lxx);
+          lxy = lanes.sum(lxy);
+          lyx = lanes.sum(lyx);
+          lyy = lanes.sum(lyy);
+          if (prm.modules.xsph) {
+            xsph_x = lanes.sum(xsph_x);
+            xsph_y = lanes.sum(xsph_y);
+          }
         }
-      }
-      lxx = lanes.sum(lxx);
-      lxy = lanes.sum(lxy);
-      lyx = lanes.sum(lyx);
-      lyy = lanes.sum(lyy);
-      if (prm.modules.xsph) {
-        xsph_x = lanes.sum(xsph_x);
-        xsph_y = lanes.sum(xsph_y);
-      }
-    }
-    if (!lanes.leader()) return;  // the particle's own update: one lane
-    const std::uint8_t flag = f.flags[i];
-    Real mx = pi.vx, my = pi.vy;
-    if (prm.modules.xsph && !(flag & prescribed_velocity_flag)) {
-      mx += prm.xsph_epsilon * xsph_x;
-      my += prm.xsph_epsilon * xsph_y;
-    }
-    const Real x = pi.x + dt * mx, y = pi.y + dt * my;
-    if (dt * dt * (mx * mx + my * my) > prm.h * prm.h)
-      record_failure(failure, i, moved_more_than_h);
-    if (!is_finite(x) || !is_finite(y)) record_failure(failure, i, position_not_finite);
-    if (prm.domain_is_error && !(x >= prm.domain_min_x && x <= prm.domain_max_x &&
-                                 y >= prm.domain_min_y && y <= prm.domain_max_y))
-      record_failure(failure, i, left_domain);
-    const Real density = pi.density * (Real(1) - dt * (lxx + lyy));
-    if (!(density > 0) || !is_finite(density)) record_failure(failure, i, density_not_finite);
-    Real temperature = f.temperature ? f.temperature[i] : Real(0);
-    Real sxx = 0, syy = 0, sxy = 0;
-    if (prm.modules.deviatoric_stress) {
-      sxx = f.sxx[i];
-      syy = f.syy[i];
-      sxy = f.sxy[i];
-      Real szz = f.szz[i];
-      // Jaumann rate in plane strain (Dzz = 0): dS = 2G dev(D) + Omega S - S Omega.
-      const Real dxy = Real(0.5) * (lxy + lyx), spin = Real(0.5) * (lxy - lyx);
-      const Real third_trace = (lxx + lyy) / Real(3);
-      const Real g2 = Real(2) * prm.shear_modulus;
-      const Real dsxx = g2 * (lxx - third_trace) + Real(2) * spin * sxy;
-      const Real dsyy = g2 * (lyy - third_trace) - Real(2) * spin * sxy;
-      const Real dsxy = g2 * dxy + spin * (syy - sxx);
-      const Real dszz = -g2 * third_trace;
-      sxx += dt * dsxx;
-      syy += dt * dsyy;
-      sxy += dt * dsxy;
-      szz += dt * dszz;
-      if (prm.modules.plasticity) {
-        // Radial return in double; S:S counts Sxy twice (Sxy = Syx).
-        const double dxx = sxx, dyy = syy, dxy2 = sxy, dzz = szz;
-        const double q_trial = ::sqrt(1.5 * (dxx * dxx + dyy * dyy + dzz * dzz + 2 * dxy2 * dxy2));
-        const double strain = f.plastic_strain[i];
-        if (q_trial > flow_stress(prm.jc, strain, 0.0, temperature)) {
-          const ReturnResult ret =
-              radial_return(prm.jc, q_trial, prm.shear_modulus, strain, double(dt), temperature);
-          const double scale = ret.flow_stress / q_trial;
-          sxx = Real(dxx * scale);
-          syy = Real(dyy * scale);
-          sxy = Real(dxy2 * scale);
-          szz = Real(dzz * scale);
-          f.plastic_strain[i] = Real(strain + ret.plastic_increment);
-          const double work = ret.flow_stress * ret.plastic_increment;  // [J/m3]
-          f.plastic_work[i] += Real(work * double(pi.mass) / double(density));
-          if (prm.modules.plastic_heat && !(flag & fixed_temperature_flag))
-            temperature += Real(prm.taylor_quinney * work / (double(density) * prm.specific_heat));
+        if (!lanes.leader()) return;  // the particle's own update: one lane
+        const std::uint8_t flag = f.flags[i];
+        Real mx = pi.vx, my = pi.vy;
+        if (prm.modules.xsph && !(flag & prescribed_velocity_flag)) {
+          mx += prm.xsph_epsilon * xsph_x;
+          my += prm.xsph_epsilon * xsph_y;
         }
-      }
-      if (!is_finite(sxx) || !is_finite(syy) || !is_finite(sxy) || !is_finite(szz))
-        record_failure(failure, i, stress_not_finite);
-      f.sxx[i] = sxx;
-      f.syy[i] = syy;
-      f.sxy[i] = sxy;
-      f.szz[i] = szz;
-    }
-    if (f.temperature) {
-      if (!is_finite(temperature)) record_failure(failure, i, temperature_not_finite);
-      f.temperature[i] = temperature;
-    }
-    f.x[i] = x;
-    f.y[i] = y;
-    f.density[i] = density;
-    const Real ux = x - f.x_ref[i], uy = y - f.y_ref[i];
-    displacement2[i] = ux * ux + uy * uy;
-    if (displacement2[i] > prm.half_skin2) record_failure(failure, i, skin_exceeded);
-    speed2[i] = pi.vx * pi.vx + pi.vy * pi.vy;
-    out.store(i, make_packed(prm, x, y, pi.vx, pi.vy, pi.mass, density, sxx, syy, sxy, temperature));
-  });
+        const Real x = pi.x + dt * mx, y = pi.y + dt * my;
+        if (dt * dt * (mx * mx + my * my) > prm.h * prm.h)
+          record_failure(failure, i, moved_more_than_h);
+        if (!is_finite(x) || !is_finite(y)) record_failure(failure, i, position_not_finite);
+        if (prm.domain_is_error && !(x >= prm.domain_min_x && x <= prm.domain_max_x &&
+                                     y >= prm.domain_min_y && y <= prm.domain_max_y))
+          record_failure(failure, i, left_domain);
+        const Real density = pi.density * (Real(1) - dt * (lxx + lyy));
+        if (!(density > 0) || !is_finite(density)) record_failure(failure, i, density_not_finite);
+        Real temperature = f.temperature ? f.temperature[i] : Real(0);
+        Real sxx = 0, syy = 0, sxy = 0;
+        if (prm.modules.deviatoric_stress) {
+          sxx = f.sxx[i];
+          syy = f.syy[i];
+          sxy = f.sxy[i];
+          Real szz = f.szz[i];
+          // Jaumann rate in plane strain (Dzz = 0): dS = 2G dev(D) + Omega S - S Omega.
+          const Real dxy = Real(0.5) * (lxy + lyx), spin = Real(0.5) * (lxy - lyx);
+          const Real third_trace = (lxx + lyy) / Real(3);
+          const Real g2 = Real(2) * prm.shear_modulus;
+          const Real dsxx = g2 * (lxx - third_trace) + Real(2) * spin * sxy;
+          const Real dsyy = g2 * (lyy - third_trace) - Real(2) * spin * sxy;
+          const Real dsxy = g2 * dxy + spin * (syy - sxx);
+          const Real dszz = -g2 * third_trace;
+          sxx += dt * dsxx;
+          syy += dt * dsyy;
+          sxy += dt * dsxy;
+          szz += dt * dszz;
+          if (prm.modules.plasticity) {
+            // Radial return in double; S:S counts Sxy twice (Sxy = Syx).
+            const double dxx = sxx, dyy = syy, dxy2 = sxy, dzz = szz;
+            const double q_trial =
+                ::sqrt(1.5 * (dxx * dxx + dyy * dyy + dzz * dzz + 2 * dxy2 * dxy2));
+            const double strain = f.plastic_strain[i];
+            if (q_trial > flow_stress(prm.jc, strain, 0.0, temperature)) {
+              const ReturnResult ret = radial_return(prm.jc, q_trial, prm.shear_modulus, strain,
+                                                     double(dt), temperature);
+              const double scale = ret.flow_stress / q_trial;
+              sxx = Real(dxx * scale);
+              syy = Real(dyy * scale);
+              sxy = Real(dxy2 * scale);
+              szz = Real(dzz * scale);
+              f.plastic_strain[i] = Real(strain + ret.plastic_increment);
+              const double work = ret.flow_stress * ret.plastic_increment;  // [J/m3]
+              f.plastic_work[i] += Real(work * double(pi.mass) / double(density));
+              if (prm.modules.plastic_heat && !(flag & fixed_temperature_flag))
+                temperature +=
+                    Real(prm.taylor_quinney * work / (double(density) * prm.specific_heat));
+            }
+          }
+          if (!is_finite(sxx) || !is_finite(syy) || !is_finite(sxy) || !is_finite(szz))
+            record_failure(failure, i, stress_not_finite);
+          f.sxx[i] = sxx;
+          f.syy[i] = syy;
+          f.sxy[i] = sxy;
+          f.szz[i] = szz;
+        }
+        if (f.temperature) {
+          if (!is_finite(temperature)) record_failure(failure, i, temperature_not_finite);
+          f.temperature[i] = temperature;
+        }
+        f.x[i] = x;
+        f.y[i] = y;
+        f.density[i] = density;
+        const Real ux = x - f.x_ref[i], uy = y - f.y_ref[i];
+        displacement2[i] = ux * ux + uy * uy;
+        if (displacement2[i] > prm.half_skin2) record_failure(failure, i, skin_exceeded);
+        speed2[i] = pi.vx * pi.vx + pi.vy * pi.vy;
+        out.store(
+            i, make_packed(prm, x, y, pi.vx, pi.vy, pi.mass, density, sxx, syy, sxy, temperature));
+      });
 }
 
 // Loop B: forces and heat conduction; velocities and temperatures.
@@ -324,90 +329,91 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
                                         unsigned long long* failure, std::size_t n,
                                         Real dt_velocity, Real dt_temperature,
                                         unsigned lanes_per_particle) {
-  forall_lanes<neighbour_loop_min_blocks>(backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
-    const PackedParticle<Real> pi = in.load(i);
-    Real ax = 0, ay = 0, heat = 0;
-    const bool conduction = prm.modules.heat_conduction;
-    const std::uint32_t end = offsets[i + 1];
-    for (std::uint32_t k = offsets[i] + lanes.rank; k < end; k += lanes.size) {
-      const PackedParticle<Real> pj = in.load(list[k]);
-      const Real dx = pi.x - pj.x, dy = pi.y - pj.y, r2 = dx * dx + dy * dy;
-      if (r2 >= prm.support2 || r2 == Real(0)) continue;
-      const Real r = square_root(r2);
-      const Real dw = prm.kernel.derivative(r) / r;
-      const Real gx = dw * dx, gy = dw * dy;
-      if (prm.modules.mechanics) {
-        Real txx = pi.stress_xx + pj.stress_xx, tyy = pi.stress_yy + pj.stress_yy,
-             txy = pi.stress_xy + pj.stress_xy;
-        if (prm.modules.artificial_stress) {
-          const Real ratio = prm.kernel.value(r) * prm.inverse_kernel_at_dx;
-          Real fn = ratio;
-          for (int e = 1; e < prm.as_exponent; ++e) fn *= ratio;
-          txx += fn * (pi.artificial_xx + pj.artificial_xx);
-          tyy += fn * (pi.artificial_yy + pj.artificial_yy);
-          txy += fn * (pi.artificial_xy + pj.artificial_xy);
-        }
-        if (prm.modules.artificial_viscosity) {
-          const Real approach = (pi.vx - pj.vx) * dx + (pi.vy - pj.vy) * dy;
-          if (approach < 0) {
-            const Real mu = prm.h * approach / (r2 + prm.regulariser);
-            const Real viscosity =
-                (-prm.viscosity_alpha * prm.sound_speed * mu + prm.viscosity_beta * mu * mu) *
-                Real(2) / (pi.density + pj.density);
-            txx -= viscosity;
-            tyy -= viscosity;
+  forall_lanes<neighbour_loop_min_blocks>(
+      backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
+        const PackedParticle<Real> pi = in.load(i);
+        Real ax = 0, ay = 0, heat = 0;
+        const bool conduction = prm.modules.heat_conduction;
+        const std::uint32_t end = offsets[i + 1];
+        for (std::uint32_t k = offsets[i] + lanes.rank; k < end; k += lanes.size) {
+          const PackedParticle<Real> pj = in.load(list[k]);
+          const Real dx = pi.x - pj.x, dy = pi.y - pj.y, r2 = dx * dx + dy * dy;
+          if (r2 >= prm.support2 || r2 == Real(0)) continue;
+          const Real r = square_root(r2);
+          const Real dw = prm.kernel.derivative(r) / r;
+          const Real gx = dw * dx, gy = dw * dy;
+          if (prm.modules.mechanics) {
+            Real txx = pi.stress_xx + pj.stress_xx, tyy = pi.stress_yy + pj.stress_yy,
+                 txy = pi.stress_xy + pj.stress_xy;
+            if (prm.modules.artificial_stress) {
+              const Real ratio = prm.kernel.value(r) * prm.inverse_kernel_at_dx;
+              Real fn = ratio;
+              for (int e = 1; e < prm.as_exponent; ++e) fn *= ratio;
+              txx += fn * (pi.artificial_xx + pj.artificial_xx);
+              tyy += fn * (pi.artificial_yy + pj.artificial_yy);
+              txy += fn * (pi.artificial_xy + pj.artificial_xy);
+            }
+            if (prm.modules.artificial_viscosity) {
+              const Real approach = (pi.vx - pj.vx) * dx + (pi.vy - pj.vy) * dy;
+              if (approach < 0) {
+                const Real mu = prm.h * approach / (r2 + prm.regulariser);
+                const Real viscosity =
+                    (-prm.viscosity_alpha * prm.sound_speed * mu + prm.viscosity_beta * mu * mu) *
+                    Real(2) / (pi.density + pj.density);
+                txx -= viscosity;
+                tyy -= viscosity;
+              }
+            }
+            ax += pj.mass * (txx * gx + txy * gy);
+            ay += pj.mass * (txy * gx + tyy * gy);
           }
+          if (conduction)
+            heat += pj.mass / pj.density * (pi.temperature - pj.temperature) * (dx * gx + dy * gy) /
+                    (r2 + prm.regulariser);
         }
-        ax += pj.mass * (txx * gx + txy * gy);
-        ay += pj.mass * (txy * gx + tyy * gy);
-      }
-      if (conduction)
-        heat += pj.mass / pj.density * (pi.temperature - pj.temperature) * (dx * gx + dy * gy) /
-                (r2 + prm.regulariser);
-    }
-    if (prm.modules.mechanics) {
-      ax = lanes.sum(ax);
-      ay = lanes.sum(ay);
-    }
-    if (conduction) heat = lanes.sum(heat);
-    if (!lanes.leader()) return;  // the particle's own update: one lane
-    const std::uint8_t flag = f.flags[i];
-    PackedParticle<Real> next = pi;
-    if (prm.modules.mechanics) {
-      if (prm.modules.body_force) {
-        ax += prm.body_x;
-        ay += prm.body_y;
-      }
-      if (external_fx) {
-        ax += external_fx[i] / pi.mass;
-        ay += external_fy[i] / pi.mass;
-      }
-      if (flag & prescribed_velocity_flag) {
-        const int g = f.velocity_group[i];
-        const Real* grad = prm.groups.gradient[g];
-        next.vx = prm.groups.v0[g][0] + grad[0] * pi.x + grad[1] * pi.y;
-        next.vy = prm.groups.v0[g][1] + grad[2] * pi.x + grad[3] * pi.y;
-        ax = ay = 0;
-      } else {
-        next.vx = pi.vx + dt_velocity * ax;
-        next.vy = pi.vy + dt_velocity * ay;
-      }
-      if (!is_finite(next.vx) || !is_finite(next.vy))
-        record_failure(failure, i, velocity_not_finite);
-      f.vx[i] = next.vx;
-      f.vy[i] = next.vy;
-      f.ax[i] = ax;
-      f.ay[i] = ay;
-    }
-    if (f.temperature && !(flag & fixed_temperature_flag)) {
-      Real rate = Real(2) * prm.conductivity * heat / (pi.density * prm.specific_heat);
-      if (external_heat) rate += external_heat[i] / (pi.mass * prm.specific_heat);
-      next.temperature = pi.temperature + dt_temperature * rate;
-      if (!is_finite(next.temperature)) record_failure(failure, i, temperature_not_finite);
-      f.temperature[i] = next.temperature;
-    }
-    out.store(i, next);
-  });
+        if (prm.modules.mechanics) {
+          ax = lanes.sum(ax);
+          ay = lanes.sum(ay);
+        }
+        if (conduction) heat = lanes.sum(heat);
+        if (!lanes.leader()) return;  // the particle's own update: one lane
+        const std::uint8_t flag = f.flags[i];
+        PackedParticle<Real> next = pi;
+        if (prm.modules.mechanics) {
+          if (prm.modules.body_force) {
+            ax += prm.body_x;
+            ay += prm.body_y;
+          }
+          if (external_fx) {
+            ax += external_fx[i] / pi.mass;
+            ay += external_fy[i] / pi.mass;
+          }
+          if (flag & prescribed_velocity_flag) {
+            const int g = f.velocity_group[i];
+            const Real* grad = prm.groups.gradient[g];
+            next.vx = prm.groups.v0[g][0] + grad[0] * pi.x + grad[1] * pi.y;
+            next.vy = prm.groups.v0[g][1] + grad[2] * pi.x + grad[3] * pi.y;
+            ax = ay = 0;
+          } else {
+            next.vx = pi.vx + dt_velocity * ax;
+            next.vy = pi.vy + dt_velocity * ay;
+          }
+          if (!is_finite(next.vx) || !is_finite(next.vy))
+            record_failure(failure, i, velocity_not_finite);
+          f.vx[i] = next.vx;
+          f.vy[i] = next.vy;
+          f.ax[i] = ax;
+          f.ay[i] = ay;
+        }
+        if (f.temperature && !(flag & fixed_temperature_flag)) {
+          Real rate = Real(2) * prm.conductivity * heat / (pi.density * prm.specific_heat);
+          if (external_heat) rate += external_heat[i] / (pi.mass * prm.specific_heat);
+          next.temperature = pi.temperature + dt_temperature * rate;
+          if (!is_finite(next.temperature)) record_failure(failure, i, temperature_not_finite);
+          f.temperature[i] = next.temperature;
+        }
+        out.store(i, next);
+      });
 }
 
 // Packs the state arrays into the record the loops read (after a sort or a restore).
@@ -416,9 +422,10 @@ void pack_state(const Backend& backend, const Parameters<Real> prm, Fields<Real>
                 const PackedRecords<Real> out, std::size_t n) {
   forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
     const bool stress = f.sxx != nullptr;
-    out.store(i, make_packed(prm, f.x[i], f.y[i], f.vx[i], f.vy[i], f.mass[i], f.density[i],
-                         stress ? f.sxx[i] : Real(0), stress ? f.syy[i] : Real(0),
-                         stress ? f.sxy[i] : Real(0), f.temperature ? f.temperature[i] : Real(0)));
+    out.store(i,
+              make_packed(prm, f.x[i], f.y[i], f.vx[i], f.vy[i], f.mass[i], f.density[i],
+                          stress ? f.sxx[i] : Real(0), stress ? f.syy[i] : Real(0),
+                          stress ? f.sxy[i] : Real(0), f.temperature ? f.temperature[i] : Real(0)));
   });
 }
 
@@ -493,8 +500,10 @@ void copy_array(const Backend& backend, Real* to, const Real* from, std::size_t 
 // 600k and more at 1.
 unsigned lanes_for(int requested, std::size_t n, const Backend& backend) {
   if (requested < 0 || requested > 32 || (requested & (requested - 1)) != 0)
-    throw InputError("sph: lanes_per_particle must be 0 (automatic) or a power of two from 1 to "
-                     "32, not " + std::to_string(requested));
+    throw InputError(
+        "sph: lanes_per_particle must be 0 (automatic) or a power of two from 1 to "
+        "32, not " +
+        std::to_string(requested));
   if (!backend.is_cuda()) return 1;
   if (requested > 0) return unsigned(requested);
   unsigned lanes = 1;
@@ -665,10 +674,12 @@ struct Solver<Real>::State {
   void one_step(double step_dt) {
     const Real dt_real = Real(step_dt);
     if (config.modules.mechanics && step_dt != last_kick_dt)
-      correct_kick(backend, fields(), records(packed_a), count, Real(0.5 * (step_dt - last_kick_dt)));
-    update_positions_and_stress(
-        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), records(packed_a),
-        records(packed_b), speed2.data(), displacement2.data(), failure.data(), count, dt_real, lanes);
+      correct_kick(backend, fields(), records(packed_a), count,
+                   Real(0.5 * (step_dt - last_kick_dt)));
+    update_positions_and_stress(backend, prm, fields(), neighbours->offsets(),
+                                neighbours->neighbours(), records(packed_a), records(packed_b),
+                                speed2.data(), displacement2.data(), failure.data(), count, dt_real,
+                                lanes);
     const bool loads = bool(hook);
     if (loads) {
       external_fx.set_zero();
@@ -680,8 +691,9 @@ struct Solver<Real>::State {
     }
     update_velocities_and_temperatures(
         backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), records(packed_b),
-        records(packed_a), loads ? external_fx.data() : nullptr, loads ? external_fy.data() : nullptr,
-        loads ? external_heat.data() : nullptr, failure.data(), count, dt_real, dt_real, lanes);
+        records(packed_a), loads ? external_fx.data() : nullptr,
+        loads ? external_fy.data() : nullptr, loads ? external_heat.data() : nullptr,
+        failure.data(), count, dt_real, dt_real, lanes);
     last_kick_dt = step_dt;
     time += step_dt;
     steps += 1;

@@ -47,10 +47,9 @@ struct TeamPcgResult {
 // thread returns the same result; on return x is complete for the team (a barrier was last).
 // A recursive residual that meets the tolerance is checked against the true residual b - A x;
 // where that one does not, CG restarts from it (within max_iterations in all).
-COSIM_HD inline TeamPcgResult team_pcg(Team& team, const CsrView& a,
-                                       const double* inverse_diagonal, const double* b, double* x,
-                                       const TeamPcgVectors& v, double tolerance,
-                                       int max_iterations) {
+COSIM_HD inline TeamPcgResult team_pcg(Team& team, const CsrView& a, const double* inverse_diagonal,
+                                       const double* b, double* x, const TeamPcgVectors& v,
+                                       double tolerance, int max_iterations) {
   const std::size_t n = a.n;
   double *r = v.r, *u = v.u, *w = v.w, *p = v.p, *s = v.s;
   TeamPcgResult result;
