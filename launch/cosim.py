@@ -25,9 +25,10 @@ ROOT = Path(__file__).resolve().parent.parent
 SCENES = ROOT / "launch" / "scenes"
 EXIT_INTERNAL, EXIT_BAD_INPUT, EXIT_PARTNER = 1, 2, 3
 
-# The FEM sides the launcher knows: name -> (executable, extra arguments). "scene" is the
-# default: the side the scene's fem.side names, with the scene's fem.backend.
+# The FEM sides the launcher knows: name -> (executable, extra arguments). Without --fem the
+# scene's fem.side names one of "fem_solver" (on the scene's fem.backend), "reference", "fenicsx".
 FEM_SIDES = {
+    "fem_solver": ("fem_solver", []),
     "gpu": ("fem_solver", ["--backend", "cuda"]),
     "cpu": ("fem_solver", ["--backend", "cpu"]),
     "auto": ("fem_solver", ["--backend", "auto"]),
@@ -35,8 +36,7 @@ FEM_SIDES = {
     "fenicsx": ("fenicsx_partner", []),  # the FEniCSx partner (fem_fenicsx/)
     "mock": ("mock_fem", []),
 }
-SCENE_FEM_SIDES = {"fem_solver": ("fem_solver", []), "reference": FEM_SIDES["reference"],
-                   "fenicsx": FEM_SIDES["fenicsx"]}
+SCENE_FEM_SIDES = ("fem_solver", "reference", "fenicsx")  # the values of the scene's fem.side
 FENICSX_PYTHON = "/usr/bin/python3"  # Debian's Python, the one python3-dolfinx is built for
 FENICSX_PACKAGES = ROOT / "tools" / "debian-packages-fenicsx.txt"
 SPH_SIDES = {
@@ -328,8 +328,8 @@ def main(argv: list[str]) -> int:
                                      description="Runs a scene's SPH and FEM sides as two coupled processes.")
     parser.add_argument("scene", nargs="?", help="scene name in launch/scenes/ or a .toml path")
     parser.add_argument("--fem", default=None,
-                        help=f"the FEM side: {', '.join(FEM_SIDES)} (default: the scene's fem.side, "
-                             "fem_solver on the scene's fem.backend)")
+                        help=f"the FEM side: {', '.join(FEM_SIDES)} (default: the scene's fem.side; "
+                             "fem_solver runs on the scene's fem.backend)")
     parser.add_argument("--sph", default="solver", help=f"the SPH side: {', '.join(SPH_SIDES)}")
     parser.add_argument("--backend", default="auto", choices=["cpu", "cuda", "auto"],
                         help="the SPH side's backend")
@@ -384,7 +384,7 @@ def main(argv: list[str]) -> int:
     try:
         if needs_fem:
             fem_side = args.fem or fem_side_of_scene(scene, args.set)
-            executable, extra = FEM_SIDES[fem_side] if args.fem else SCENE_FEM_SIDES[fem_side]
+            executable, extra = FEM_SIDES[fem_side]
             if executable == "fenicsx_partner":
                 ensure_fenicsx()
             command = [str(bin_dir() / executable), "--scene", str(path), "--out", str(out / "fem")] + extra

@@ -28,8 +28,10 @@ import tempfile
 import unittest
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
-BIN = Path(os.environ.get("COSIM_BIN", ROOT / "build" / "cpu" / "bin"))
+sys.path.insert(0, os.path.dirname(__file__))
+import fenicsx_support as support  # noqa: E402  (standard library only)
+
+ROOT, BIN = support.ROOT, support.BIN
 SCENE = ROOT / "launch" / "scenes" / "two_body.toml"
 PROBES = ("interface", "interior")
 SAME_SCHEME_K = 1e-6
@@ -44,8 +46,7 @@ def have_gpu() -> bool:
 
 
 def have_fenicsx() -> bool:
-    probe = ["/usr/bin/python3", "-c", "import dolfinx, zmq, flatbuffers"]
-    return (BIN / "fenicsx_partner").exists() and subprocess.run(probe, capture_output=True).returncode == 0
+    return support.PARTNER.exists() and support.have_fenicsx() is None
 
 
 class CrossCheck(unittest.TestCase):
@@ -164,7 +165,11 @@ class ChoosingTheReference(unittest.TestCase):
         result = subprocess.run([str(BIN / "fem_solver"), "--scene", str(SCENE), "--reference", "--backend", "cuda",
                                  "--check"], capture_output=True, text=True, timeout=60)
         self.assertEqual(result.returncode, 2, result.stderr)
-        self.assertIn("--reference runs on the CPU", result.stdout + result.stderr)
+        self.assertIn("runs on the CPU", result.stdout + result.stderr)
+        result = subprocess.run([str(BIN / "fem_solver"), "--scene", str(SCENE), "--set", "fem.side=reference",
+                                 "--backend", "cuda", "--check"], capture_output=True, text=True, timeout=60)
+        self.assertEqual(result.returncode, 2, result.stderr)
+        self.assertIn("runs on the CPU", result.stdout + result.stderr)
 
 
 def main() -> int:
