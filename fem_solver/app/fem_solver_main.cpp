@@ -54,9 +54,10 @@ int main(int argc, char** argv) {
     if (reference) cosim::fem::apply_reference_settings(config);
     // The reference (by --reference or by fem.side) has set fem.backend to the CPU.
     if (config.reference && !backend_request.empty() && backend_request != "cpu")
-      throw cosim::InputError("the reference solver (--reference or fem.side = \"reference\") "
-                              "runs on the CPU: --backend " + backend_request +
-                              " cannot be combined with it");
+      throw cosim::InputError(
+          "the reference solver (--reference or fem.side = \"reference\") "
+          "runs on the CPU: --backend " +
+          backend_request + " cannot be combined with it");
     // The tables of the other programs (the launcher's [scene], the workpiece's [sph] and
     // [contact], the coupling's, which sph_solver checks) are theirs to check; every key of
     // fem_solver's own tables has been read by now, so a misspelt one is an error here.
