@@ -82,8 +82,12 @@ FemConfig read_fem_config(const Scene& scene) {
                     : MassMatrix::consistent;
   if (c.time.scheme == TimeScheme::forward_euler && c.time.mass == MassMatrix::consistent)
     fem.fail("mass", "forward_euler needs the lumped mass (mass = \"lumped\")");
-  c.time.solver = fem.choice("solver", {"cg", "direct"}, "cg") == "cg" ? LinearSolverKind::cg
-                                                                       : LinearSolverKind::direct;
+  const std::string solver = fem.choice("solver", {"cg", "direct", "dense"}, "cg");
+  c.time.solver = solver == "cg"       ? LinearSolverKind::cg
+                  : solver == "direct" ? LinearSolverKind::direct
+                                       : LinearSolverKind::dense;
+  c.time.dense_memory_limit = std::size_t(
+      fem.number("dense_memory_limit", "B", Range{1.0, 1e12}, double(c.time.dense_memory_limit)));
   c.time.time_step = fem.number("time_step", "s", Range{0.0, 1e3, false, true});
   c.time.cg_tolerance = fem.number("cg_tolerance", "1", Range{1e-16, 1e-2}, 1e-12);
   c.time.cg_max_iterations = int(fem.integer("cg_max_iterations", 1, 1000000, 5000));

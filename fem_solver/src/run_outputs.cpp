@@ -18,9 +18,8 @@ nlohmann::json solver_settings(const FemConfig& config, const Backend& backend) 
   settings["placement"] = io::placement_record(backend);
   settings["scheme"] = to_string(config.time.scheme);
   settings["mass"] = config.time.mass == MassMatrix::lumped ? "lumped" : "consistent";
-  settings["solver"] = config.time.scheme == TimeScheme::forward_euler ? "none"
-                       : config.time.solver == LinearSolverKind::cg    ? "cg"
-                                                                       : "direct";
+  settings["solver"] =
+      config.time.scheme == TimeScheme::forward_euler ? "none" : to_string(config.time.solver);
   settings["precision"] = "double";
   return settings;
 }

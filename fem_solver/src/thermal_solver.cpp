@@ -12,6 +12,7 @@
 #include "cosim/core/forall.hpp"
 #include "cosim/core/primitives.hpp"
 #include "cosim/core/team.hpp"
+#include "cosim/fem/dense_solver.hpp"
 #include "cosim/fem/direct_solver.hpp"
 #include "cosim/fem/pcg.hpp"
 #include "cosim/fem/solution_projection.hpp"
@@ -45,6 +46,18 @@ const char* to_string(TimeScheme scheme) {
       return "backward_euler";
     case TimeScheme::crank_nicolson:
       return "crank_nicolson";
+  }
+  return "?";
+}
+
+const char* to_string(LinearSolverKind solver) {
+  switch (solver) {
+    case LinearSolverKind::cg:
+      return "cg";
+    case LinearSolverKind::direct:
+      return "direct";
+    case LinearSolverKind::dense:
+      return "dense";
   }
   return "?";
 }
@@ -208,6 +221,39 @@ void implicit_steps_on_team(const Backend& backend, ImplicitTeam t, unsigned thr
   });
 }
 
+// The dense solver's low-rank part U = theta H[P, P] (k x k, zeroed first): contact entry c
+// at (row[c], column[c]) lands at (local[row], local[column]) when both are rows of P.
+struct ContactEntries {
+  std::size_t count;
+  const std::int32_t *row, *column, *term_start, *term_index;
+};
+
+void scatter_contact_update(const Backend& backend, ContactEntries e, const double* terms,
+                            const std::int32_t* local, std::size_t k, double theta, double* U) {
+  forall(backend, k * k, [=] COSIM_LAMBDA(std::size_t e) { U[e] = 0; });
+  forall(backend, e.count, [=] COSIM_LAMBDA(std::size_t c) {
+    const std::int32_t a = local[e.row[c]], b = local[e.column[c]];
+    if (a < 0 || b < 0) return;
+    double h = 0;
+    for (std::int32_t t = e.term_start[c]; t < e.term_start[c + 1]; ++t)
+      h += terms[e.term_index[t]];
+    U[std::size_t(a) * k + std::size_t(b)] = theta * h;
+  });
+}
+
+// One theta step by the dense solver: the heat books before and the right-hand side (one
+// launch: both only read T), the solve straight into T, the heat books after.
+void dense_step(const Backend& backend, const ThetaRhs& q, Segments g, std::size_t n, double* T,
+                double* rhs, const DenseSolver& dense, double dt, double theta) {
+  const double before = (1 - theta) * dt;
+  forall(backend, n > g.count ? n : g.count, [=] COSIM_LAMBDA(std::size_t i) {
+    if (i < g.count) g.heat[i] += before * segment_heat_rate(g.terms + 7 * i, T[g.a[i]], T[g.b[i]]);
+    if (i < n) rhs[i] = theta_rhs_row(q, i, T);
+  });
+  dense.solve(rhs, T);
+  accumulate_heat(backend, g, T, theta * dt);
+}
+
 }  // namespace thermal_detail
 
 namespace {
@@ -240,6 +286,12 @@ struct ThermalSolver::State {
   DeviceArray<double> previous_temperature;
   std::unique_ptr<PcgSolver> pcg;
   std::unique_ptr<DirectSolver> direct;
+  // The dense solver: the contact entries' rows and columns (host and device), the host copy of
+  // the gather map, the local index of each node in this window's rows P, U = theta H[P, P].
+  std::unique_ptr<DenseSolver> dense;
+  std::vector<std::int32_t> host_contact_row, host_contact_column, host_term_start, host_term_index;
+  DeviceArray<std::int32_t> contact_row, contact_column, dense_local;
+  DeviceArray<double> dense_update;
   // The team path (implicit CG with n <= cg_team_max_rows): work vectors, status, launch shape.
   bool team = false;
   DeviceArray<double> team_work, team_status;
@@ -250,8 +302,10 @@ struct ThermalSolver::State {
   int team_shared_vectors = 0;
 #if defined(__CUDACC__)
   cudaGraphExec_t explicit_pair = nullptr;
+  cudaGraphExec_t dense_step = nullptr;  // one implicit step by the dense solver
   ~State() {
     if (explicit_pair) cudaGraphExecDestroy(explicit_pair);
+    if (dense_step) cudaGraphExecDestroy(dense_step);
   }
 #endif
 
@@ -329,7 +383,7 @@ ThermalSolver::ThermalSolver(const Backend& backend, const TriangleMesh& mesh,
     if (options.solver == LinearSolverKind::direct && backend.is_cuda())
       throw InputError(
           "the direct solver (Eigen sparse Cholesky) runs on the CPU only; use "
-          "solver = \"cg\" with the CUDA backend");
+          "solver = \"cg\" or \"dense\" with the CUDA backend");
     s.system_values = DeviceArray<double>(backend, s.nnz);
     s.rhs_values = DeviceArray<double>(backend, s.nnz);
     s.lift = DeviceArray<double>(backend, s.n);
@@ -360,11 +414,33 @@ ThermalSolver::ThermalSolver(const Backend& backend, const TriangleMesh& mesh,
     } else if (options.solver == LinearSolverKind::cg) {
       s.pcg = std::make_unique<PcgSolver>(backend, s.row_start.data(), s.column.data(), s.n,
                                           options.cg_check_every, options.cuda_graphs);
-    } else {
+    } else if (options.solver == LinearSolverKind::direct) {
       s.direct = std::make_unique<DirectSolver>();
     }
   }
   set_interface_data(empty_interface_data(interface));
+  if (options.scheme != TimeScheme::forward_euler && options.solver == LinearSolverKind::dense) {
+    // S0 = the system without contact (what set_interface_data just built); the correction may
+    // touch every free boundary node.
+    std::size_t free_boundary = 0;
+    for (std::uint32_t node : interface.boundary_node)
+      free_boundary += system.dirichlet[node] ? 0 : 1;
+    s.dense = std::make_unique<DenseSolver>(backend, s.host_row_start, s.host_column,
+                                            s.system_values.to_host(), free_boundary,
+                                            options.dense_memory_limit, options.dense_chunks);
+    for (std::int32_t position : interface.contact_position) {
+      const auto next =
+          std::upper_bound(s.host_row_start.begin(), s.host_row_start.end(), position);
+      s.host_contact_row.push_back(std::int32_t(next - s.host_row_start.begin()) - 1);
+      s.host_contact_column.push_back(s.host_column[std::size_t(position)]);
+    }
+    s.host_term_start = interface.term_start;
+    s.host_term_index = interface.term_index;
+    s.contact_row = upload(backend, s.host_contact_row);
+    s.contact_column = upload(backend, s.host_contact_column);
+    s.dense_local = DeviceArray<std::int32_t>(backend, s.n);
+    s.dense_update = DeviceArray<double>(backend, free_boundary * free_boundary);
+  }
 }
 
 ThermalSolver::~ThermalSolver() = default;
@@ -451,6 +527,37 @@ void ThermalSolver::set_interface_data(const coupling::WorkpieceToTool& data) {
     const std::vector<double> host_system = s.system_values.to_host();
     s.direct->factor(s.host_row_start, s.host_column, host_system);
   }
+  if (s.dense) update_dense(terms);
+}
+
+// The rows P of this window: the free nodes with a nonzero contact term towards a free node (by
+// the symmetry of the gather map, P is closed under those couplings). Then U on the backend.
+void ThermalSolver::update_dense(const std::vector<double>& terms) {
+  State& s = *state_;
+  std::vector<std::int32_t> local(s.n, -1);
+  for (std::size_t c = 0; c < s.host_contact_row.size(); ++c) {
+    const auto i = std::size_t(s.host_contact_row[c]), j = std::size_t(s.host_contact_column[c]);
+    if (s.host_dirichlet[i] || s.host_dirichlet[j]) continue;
+    double h = 0;
+    for (std::int32_t t = s.host_term_start[c]; t < s.host_term_start[c + 1]; ++t)
+      h += terms[std::size_t(s.host_term_index[t])];
+    if (h != 0) local[i] = 0;
+  }
+  std::vector<std::uint32_t> rows;
+  for (std::size_t i = 0; i < s.n; ++i)
+    if (local[i] == 0) {
+      local[i] = std::int32_t(rows.size());
+      rows.push_back(std::uint32_t(i));
+    }
+  const std::size_t k = rows.size();
+  s.dense_local.copy_from_host(local);
+  double* U = s.dense_update.data();
+  thermal_detail::scatter_contact_update(
+      s.backend,
+      {s.host_contact_row.size(), s.contact_row.data(), s.contact_column.data(),
+       s.term_start.data(), s.term_index.data()},
+      s.segment_terms.data(), s.dense_local.data(), k, theta_of(options_.scheme), U);
+  s.dense->update(rows, U);
 }
 
 double ThermalSolver::explicit_stability_bound() const {
@@ -503,6 +610,10 @@ void ThermalSolver::advance(std::size_t steps) {
       advance_on_team(steps);
       return;
     }
+    if (s.dense) {
+      advance_dense(steps);
+      return;
+    }
     const thermal_detail::ThetaRhs rhs_operator = s.rhs_operator();
     for (std::size_t step = 0; step < steps; ++step) {
       s.accumulate_heat(s.temperature.data(), (1 - theta) * dt);
@@ -533,6 +644,39 @@ void ThermalSolver::advance(std::size_t steps) {
   }
   steps_ += steps;
   time_ += double(steps) * dt;
+}
+
+void ThermalSolver::advance_dense(std::size_t steps) {
+  State& s = *state_;
+  const double dt = options_.time_step, theta = theta_of(options_.scheme);
+  auto step = [&] {
+    thermal_detail::dense_step(s.backend, s.rhs_operator(), s.segment_view(), s.n,
+                               s.temperature.data(), s.rhs.data(), *s.dense, dt, theta);
+  };
+  std::size_t left = steps;
+#if defined(__CUDACC__)
+  // The step's launches read every size and pointer from memory that stays put (the correction's
+  // row count included), so one graph serves every window.
+  if (s.backend.is_cuda() && options_.cuda_graphs && left > 0) {
+    auto stream = static_cast<cudaStream_t>(s.backend.stream());
+    if (!s.dense_step) {
+      cudaGraph_t graph = nullptr;
+      COSIM_CUDA_CHECK(cudaStreamBeginCapture(stream, cudaStreamCaptureModeThreadLocal));
+      step();
+      COSIM_CUDA_CHECK(cudaStreamEndCapture(stream, &graph));
+      COSIM_CUDA_CHECK(cudaGraphInstantiate(&s.dense_step, graph, 0));
+      COSIM_CUDA_CHECK(cudaGraphDestroy(graph));
+    }
+    for (; left > 0; --left) COSIM_CUDA_CHECK(cudaGraphLaunch(s.dense_step, stream));
+  }
+#endif
+  for (; left > 0; --left) step();
+  steps_ += steps;
+  time_ += double(steps) * dt;
+}
+
+double ThermalSolver::linear_setup_seconds() const noexcept {
+  return state_->dense ? state_->dense->setup_seconds() : 0.0;
 }
 
 void ThermalSolver::advance_on_team(std::size_t steps) {

@@ -8,9 +8,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <numbers>
 
 #include "cosim/core/backend.hpp"
+#include "cosim/core/errors.hpp"
 #include "cosim/fem/thermal_solver.hpp"
+#include "cosim/fem/tool_mesh.hpp"
 
 namespace cosim::fem::testing {
 
@@ -137,6 +140,43 @@ std::vector<double> l2_projection(const Case& c, const Field& f, double boundary
   for (std::size_t i = 0; i < n; ++i)
     if (free_index[i] >= 0) out[i] = u[free_index[i]];
   return out;
+}
+
+std::optional<TriangleMesh> paper_tool_mesh() {
+  ToolGeometry g;
+  g.clearance_angle = 11 * std::numbers::pi / 180;
+  g.mesh_size_edge = 3.5e-6;
+  g.mesh_size_far = 20.5e-6;
+  g.mesh_grading = 0.1;
+  try {
+    return read_msh41(generate_tool_mesh(g, default_mesh_cache()));
+  } catch (const InputError&) {
+    return std::nullopt;  // no gmsh here and no cached mesh (set COSIM_MESH_CACHE)
+  }
+}
+
+double contact_heat_rate(const Case& c, const coupling::WorkpieceToTool& d,
+                         const std::vector<double>& T) {
+  double q = 0;
+  for (std::size_t s = 0; s < c.interface.segment_count(); ++s) {
+    const double ta = T[c.interface.segment_a[s]], tb = T[c.interface.segment_b[s]];
+    q += d.weighted_temperature_a[s] + d.weighted_temperature_b[s] + d.friction_heat_a[s] +
+         d.friction_heat_b[s] - (d.conductance_aa[s] * ta + d.conductance_ab[s] * tb) -
+         (d.conductance_ab[s] * ta + d.conductance_bb[s] * tb);
+  }
+  return q;
+}
+
+double stored_heat(const Case& c, const ThermalMaterial& material, const std::vector<double>& T,
+                   double T0) {
+  const double capacity = material.density * material.specific_heat;
+  double e = 0;
+  for (std::size_t t = 0; t < c.mesh.triangle_count(); ++t) {
+    const std::uint32_t* v = &c.mesh.triangles[3 * t];
+    const double area = triangle_area(c.mesh, v);
+    for (int k = 0; k < 3; ++k) e += capacity * area / 3 * (T[v[k]] - T0);
+  }
+  return e;
 }
 
 double max_relative_difference(const std::vector<double>& a, const std::vector<double>& b) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,18 @@ double explicit_bound(const Case& c, const coupling::WorkpieceToTool& data);
 
 // max_i |a_i - b_i| / max_i |b_i|.
 double max_relative_difference(const std::vector<double>& a, const std::vector<double>& b);
+
+// The paper's tool (gamma 0, alpha 11 deg, r 5 um, 1 mm x 1 mm, 3.5 um at the edge to 20.5 um),
+// as fem_bench meshes it: 2,716 nodes. Empty when neither gmsh nor a cached mesh is at hand.
+std::optional<TriangleMesh> paper_tool_mesh();
+
+// Heat rate into the tool [W/m] through the contact terms of `data` at nodal temperatures T.
+double contact_heat_rate(const Case& c, const coupling::WorkpieceToTool& data,
+                         const std::vector<double>& T);
+
+// [J/m] int rho cp (T - T0) dA with the lumped quadrature, from the triangle areas.
+double stored_heat(const Case& c, const ThermalMaterial& material, const std::vector<double>& T,
+                   double T0);
 
 using Field = std::function<double(double x, double y)>;
 

@@ -17,32 +17,6 @@ namespace {
 
 constexpr double start_temperature = 300;  // [K]
 
-// Heat rate into the tool [W/m] from the message and nodal temperatures T.
-double contact_heat_rate(const Case& c, const cosim::coupling::WorkpieceToTool& d,
-                         const std::vector<double>& T) {
-  double q = 0;
-  for (std::size_t s = 0; s < c.interface.segment_count(); ++s) {
-    const double ta = T[c.interface.segment_a[s]], tb = T[c.interface.segment_b[s]];
-    q += d.weighted_temperature_a[s] + d.weighted_temperature_b[s] + d.friction_heat_a[s] +
-         d.friction_heat_b[s] - (d.conductance_aa[s] * ta + d.conductance_ab[s] * tb) -
-         (d.conductance_ab[s] * ta + d.conductance_bb[s] * tb);
-  }
-  return q;
-}
-
-double stored_heat(const Case& c, const std::vector<double>& T) {
-  const double capacity = tungsten_carbide.density * tungsten_carbide.specific_heat;
-  double e = 0;
-  for (std::size_t t = 0; t < c.mesh.triangle_count(); ++t) {
-    const std::uint32_t* v = &c.mesh.triangles[3 * t];
-    const double area =
-        0.5 * ((c.mesh.x[v[1]] - c.mesh.x[v[0]]) * (c.mesh.y[v[2]] - c.mesh.y[v[0]]) -
-               (c.mesh.x[v[2]] - c.mesh.x[v[0]]) * (c.mesh.y[v[1]] - c.mesh.y[v[0]]));
-    for (int k = 0; k < 3; ++k) e += capacity * area / 3 * (T[v[k]] - start_temperature);
-  }
-  return e;
-}
-
 }  // namespace
 
 class EnergyBalance : public ::testing::TestWithParam<TimeScheme> {};
@@ -73,7 +47,7 @@ TEST_P(EnergyBalance, StoredHeatEqualsContactHeat) {
                                     theta * contact_heat_rate(c, data, after));
     before = after;
   }
-  const double stored = stored_heat(c, before);
+  const double stored = stored_heat(c, tungsten_carbide, before, start_temperature);
   EXPECT_GT(stored, 0);
   EXPECT_NEAR(stored, heat_in, 1e-10 * std::abs(heat_in)) << "stored " << stored << " J/m";
   EXPECT_NEAR(solver.take_heat_in(), heat_in, 1e-12 * std::abs(heat_in));

@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <numbers>
 #include <optional>
 #include <string>
 
@@ -17,7 +16,6 @@
 #include "cosim/core/errors.hpp"
 #include "cosim/core/team.hpp"
 #include "cosim/fem/thermal_solver.hpp"
-#include "cosim/fem/tool_mesh.hpp"
 #include "fem_cases.hpp"
 
 using namespace cosim::fem;
@@ -25,21 +23,11 @@ using namespace cosim::fem::testing;
 
 namespace {
 
-// The paper's tool (gamma 0, alpha 11 deg, r 5 um, 1 mm x 1 mm, 3.5 um at the edge to 20.5 um),
-// as fem_bench meshes it: 2,716 nodes. Empty when neither gmsh nor a cached mesh is at hand.
+// The paper's tool mesh with contact heating on the rake face and the edge.
 std::optional<Case> paper_tool(cosim::coupling::WorkpieceToTool& data) {
-  ToolGeometry g;
-  g.clearance_angle = 11 * std::numbers::pi / 180;
-  g.mesh_size_edge = 3.5e-6;
-  g.mesh_size_far = 20.5e-6;
-  g.mesh_grading = 0.1;
-  std::string path;
-  try {
-    path = generate_tool_mesh(g, default_mesh_cache());
-  } catch (const cosim::InputError&) {
-    return std::nullopt;  // no gmsh here and no cached mesh (set COSIM_MESH_CACHE)
-  }
-  Case c = make_case(read_msh41(path), tungsten_carbide, {"top", "back"}, 300,
+  std::optional<cosim::fem::TriangleMesh> mesh = paper_tool_mesh();
+  if (!mesh) return std::nullopt;
+  Case c = make_case(std::move(*mesh), tungsten_carbide, {"top", "back"}, 300,
                      {"rake", "edge", "flank"});
   data = empty_interface_data(c.interface);
   for (const char* group : {"rake", "edge"})

@@ -9,7 +9,8 @@
 //           m/s]
 //   [tool.material] density [kg/m3], specific_heat [J/(kg K)], conductivity [W/(m K)]
 //   [fem]   side, backend, scheme, mass, solver, time_step [s], end_time [s], cg_tolerance [1],
-//           cg_max_iterations, cuda_graphs, output_interval [s], frame_interval [s]
+//           cg_max_iterations, cuda_graphs, output_interval [s], frame_interval [s],
+//           dense_memory_limit [B] (solver = "dense": the most bytes its operator may take)
 //   [fem.reference] scheme (the reference solver's: backward_euler or crank_nicolson)
 //   [fem.boundary] contact = [groups], dirichlet = [groups], dirichlet_temperature [K]
 //   [[fem.boundary.convection]] groups, coefficient [W/(m2 K)], ambient_temperature [K]

@@ -1,6 +1,7 @@
 // The tool's transient heat conduction on a backend: M dT/dt + (K + H) T = F + G, by forward
 // Euler with lumped M (stability bound checked) or the theta scheme (backward Euler,
-// Crank-Nicolson) solved by PCG (CPU or CUDA, one source) or Eigen's sparse Cholesky (CPU).
+// Crank-Nicolson) solved by PCG (CPU or CUDA, one source), Eigen's sparse Cholesky (CPU), or the
+// dense inverse with a per-window contact correction (dense_solver.hpp; small meshes).
 // The contact terms H, F, G come each window as a coupling::WorkpieceToTool.
 #pragma once
 
@@ -18,7 +19,7 @@ namespace cosim::fem {
 
 enum class TimeScheme { forward_euler, backward_euler, crank_nicolson };
 enum class MassMatrix { lumped, consistent };
-enum class LinearSolverKind { cg, direct };
+enum class LinearSolverKind { cg, direct, dense };
 
 struct TimeOptions {
   TimeScheme scheme = TimeScheme::forward_euler;
@@ -44,12 +45,17 @@ struct TimeOptions {
   // Team CG initial guesses: projection onto up to this many earlier solutions of the window
   // (solution_projection.hpp; at most 8), or 0 for the extrapolation 2 T^n - T^(n-1).
   int cg_projection_vectors = 8;
+  // Dense solver: refused when its operator (n rows of n + k_max doubles, k_max the free boundary
+  // nodes) would exceed this many bytes; the column chunks of its mat-vec (0: automatic).
+  std::size_t dense_memory_limit = std::size_t(512) << 20;
+  unsigned dense_chunks = 0;
   static constexpr std::size_t automatic_team_rows = ~std::size_t(0);
   static constexpr std::size_t gpu_team_max_rows = 6000;  // interpolated between the two
 };
 
 double theta_of(TimeScheme scheme);
 const char* to_string(TimeScheme scheme);
+const char* to_string(LinearSolverKind solver);  // "cg", "direct", "dense"
 
 class ThermalSolver {
  public:
@@ -83,11 +89,15 @@ class ThermalSolver {
   std::uint64_t steps_done() const noexcept { return steps_; }
   // Total PCG iterations so far (0 for explicit or direct).
   std::uint64_t linear_iterations() const noexcept { return linear_iterations_; }
+  // [s] the once-per-run host setup of the linear solver (dense: the inverse), 0 for the others.
+  double linear_setup_seconds() const noexcept;
   const TimeOptions& options() const noexcept { return options_; }
   const Backend& backend() const noexcept;
 
  private:
-  void advance_on_team(std::size_t steps);  // the implicit steps by the team CG
+  void advance_on_team(std::size_t steps);              // the implicit steps by the team CG
+  void advance_dense(std::size_t steps);                // the implicit steps by the dense solver
+  void update_dense(const std::vector<double>& terms);  // its contact correction per window
   struct State;
   std::unique_ptr<State> state_;
   TimeOptions options_;

@@ -1,0 +1,271 @@
+// The dense solver's setup (host inverse, upload), its per-window Woodbury correction (a k x k
+// Gauss-Jordan in one team) and its per-solve dense mat-vec, written once for CPU and CUDA.
+#include "cosim/fem/dense_solver.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "cosim/core/errors.hpp"
+#include "cosim/core/forall.hpp"
+#include "cosim/core/team.hpp"
+#include "cosim/fem/dense_inverse.hpp"
+
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
+namespace cosim::fem {
+
+// The kernels as free functions over raw pointers (nvcc's extended lambdas may not be defined
+// in private member functions).
+namespace dense_detail {
+
+// The operator: n rows of `stride` = n + k_max values, row j = S0^-1[j, :] then W[:, j].
+struct Operator {
+  std::size_t n, stride;
+  const double* values;
+  const std::uint32_t* row;   // the rows P of the correction
+  const std::int32_t* count;  // k
+};
+
+// partial[c][i] = sum over the columns j of chunk c of operator[j][i] * b[j], for i < n + k: the
+// pieces of y = S0^-1 b (i < n, S0^-1 being symmetric) and of w = W b (i = n + a).
+void partial_products(const Backend& backend, Operator op, std::size_t chunks, const double* b,
+                      double* partial) {
+  const std::size_t width = op.stride, length = (op.n + chunks - 1) / chunks;
+  forall(backend, chunks * width, [=] COSIM_LAMBDA(std::size_t index) {
+    const std::size_t c = index / width, i = index % width;
+    if (i >= op.n + std::size_t(op.count[0])) return;
+    const std::size_t first = c * length, last = first + length < op.n ? first + length : op.n;
+    double sum = 0;
+    for (std::size_t j = first; j < last; ++j) sum += op.values[j * width + i] * b[j];
+    partial[index] = sum;
+  });
+}
+
+// w[a] = sum_c partial[c][n + a], in chunk order.
+void correction_weights(const Backend& backend, Operator op, std::size_t chunks, std::size_t k_max,
+                        const double* partial, double* weight) {
+  forall(backend, k_max, [=] COSIM_LAMBDA(std::size_t a) {
+    if (a >= std::size_t(op.count[0])) return;
+    double sum = 0;
+    for (std::size_t c = 0; c < chunks; ++c) sum += partial[c * op.stride + op.n + a];
+    weight[a] = sum;
+  });
+}
+
+// x[i] = y[i] - sum_a S0^-1[P_a][i] w[a], y[i] = sum_c partial[c][i].
+void corrected_solution(const Backend& backend, Operator op, std::size_t chunks,
+                        const double* partial, const double* weight, double* x) {
+  forall(backend, op.n, [=] COSIM_LAMBDA(std::size_t i) {
+    double y = 0;
+    for (std::size_t c = 0; c < chunks; ++c) y += partial[c * op.stride + i];
+    double correction = 0;
+    const std::size_t k = std::size_t(op.count[0]);
+    for (std::size_t a = 0; a < k; ++a)
+      correction += op.values[op.row[a] * op.stride + i] * weight[a];
+    x[i] = y - correction;
+  });
+}
+
+// G = [I + U C | U] (k x 2k, row-major), C[c][b] = S0^-1[P_c][P_b].
+void build_augmented(const Backend& backend, Operator op, std::size_t k, const double* low_rank,
+                     double* augmented) {
+  forall(backend, k * k, [=] COSIM_LAMBDA(std::size_t index) {
+    const std::size_t a = index / k, b = index % k;
+    double sum = a == b ? 1.0 : 0.0;
+    for (std::size_t c = 0; c < k; ++c)
+      sum += low_rank[a * k + c] * op.values[op.row[c] * op.stride + op.row[b]];
+    augmented[a * 2 * k + b] = sum;
+    augmented[a * 2 * k + k + b] = low_rank[a * k + b];
+  });
+}
+
+struct GaussJordan {
+  std::size_t k;
+  double* augmented;                        // k x 2k
+  double *key, *pivot_row, *column_factor;  // k, 2k, k
+  std::uint32_t* index;                     // k
+  double* status;  // [0] 1 when a pivot was zero or not finite, [1] the column
+};
+
+// Gauss-Jordan elimination with partial pivoting of the left block of [A | B] in one team:
+// leaves A^-1 B in the right block. The pivot is the largest |entry| of the column on or below
+// the diagonal (the first such row on ties: a tree of pairs keeps the left one), found by a
+// reduction tree in team memory; decisions are taken on values every thread reads after a sync.
+void gauss_jordan(const Backend& backend, GaussJordan g) {
+  run_team(backend, team_max_threads, 0, [=] COSIM_LAMBDA(Team & team) {
+    const std::size_t k = g.k, width = 2 * k;
+    double* G = g.augmented;
+    bool singular = false;
+    std::size_t p = 0;
+    for (; p < k; ++p) {
+      const std::size_t m = k - p;
+      team.for_each(m, [&](std::size_t r) {
+        g.key[r] = fabs(G[(p + r) * width + p]);
+        g.index[r] = std::uint32_t(p + r);
+      });
+      team.sync();
+      std::size_t half = 1;
+      while (half < m) half *= 2;
+      for (half /= 2; half >= 1; half /= 2) {
+        team.for_each(half, [&](std::size_t r) {
+          if (r + half < m && g.key[r + half] > g.key[r]) {
+            g.key[r] = g.key[r + half];
+            g.index[r] = g.index[r + half];
+          }
+        });
+        team.sync();
+      }
+      const std::size_t r = g.index[0];
+      const double pivot = G[r * width + p];
+      if (!(fabs(pivot) > 0) || pivot - pivot != 0) {  // zero, or inf / NaN (x - x is NaN)
+        singular = true;
+        break;
+      }
+      // Swap rows p and r; the pivot row scaled by 1 / pivot.
+      team.for_each(width - p, [&](std::size_t c) {
+        const std::size_t j = p + c;
+        const double pivot_value = G[r * width + j];
+        if (r != p) G[r * width + j] = G[p * width + j];
+        G[p * width + j] = pivot_value;
+        g.pivot_row[j] = pivot_value / pivot;
+      });
+      team.sync();
+      team.for_each(k,
+                    [&](std::size_t i) { g.column_factor[i] = i == p ? 0.0 : G[i * width + p]; });
+      team.sync();
+      // Eliminate column p from every other row (columns right of p: column p is not read again).
+      const std::size_t columns = width - p - 1;
+      team.for_each(k * columns, [&](std::size_t e) {
+        const std::size_t i = e / columns, j = p + 1 + e % columns;
+        if (i == p)
+          G[i * width + j] = g.pivot_row[j];
+        else
+          G[i * width + j] -= g.column_factor[i] * g.pivot_row[j];
+      });
+      team.sync();
+    }
+    if (team.leader()) {
+      g.status[0] = singular ? 1.0 : 0.0;
+      g.status[1] = double(p);
+    }
+  });
+}
+
+// operator[j][n + a] = W[a][j] = sum_b M[a][b] S0^-1[P_b][j], M = the right block of G.
+void fold_correction(const Backend& backend, Operator op, std::size_t k, const double* augmented,
+                     double* values) {
+  forall(backend, op.n * k, [=] COSIM_LAMBDA(std::size_t index) {
+    const std::size_t j = index / k, a = index % k;
+    double sum = 0;
+    for (std::size_t b = 0; b < k; ++b)
+      sum += augmented[a * 2 * k + k + b] * op.values[op.row[b] * op.stride + j];
+    values[j * op.stride + op.n + a] = sum;
+  });
+}
+
+}  // namespace dense_detail
+
+std::size_t DenseSolver::memory_bytes(std::size_t n, std::size_t max_update_rows) {
+  return n * (n + max_update_rows) * sizeof(double);
+}
+
+DenseSolver::DenseSolver(const Backend& backend, std::span<const std::int32_t> row_start,
+                         std::span<const std::int32_t> column, std::span<const double> values,
+                         std::size_t max_update_rows, std::size_t memory_limit, unsigned chunks)
+    : backend_(backend),
+      n_(row_start.size() - 1),
+      k_max_(max_update_rows),
+      stride_(n_ + max_update_rows),
+      chunks_(chunks != 0         ? chunks
+              : backend.is_cuda() ? 64
+                                  : 4) {
+  const std::size_t bytes = memory_bytes(n_, k_max_);
+  if (bytes > memory_limit) {
+    char message[600];
+    std::snprintf(message, sizeof message,
+                  "solver = \"dense\" needs %.1f MB for the dense operator of this mesh (%zu rows "
+                  "of %zu + %zu doubles: the inverse and the rows of the contact correction), "
+                  "above the limit fem.dense_memory_limit = %.1f MB; use solver = \"cg\" or raise "
+                  "the limit",
+                  1e-6 * double(bytes), n_, n_, k_max_, 1e-6 * double(memory_limit));
+    throw InputError(message);
+  }
+  chunks_ = std::min<std::size_t>(chunks_, std::max<std::size_t>(1, n_));
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<double> inverse = dense_inverse(row_start, column, values, stride_);
+  setup_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  int threads = 1;
+#if defined(_OPENMP)
+  threads = omp_get_max_threads();
+#endif
+  spdlog::info(
+      "dense solver: inverse of the {}-row system ({:.1f} MB) in {:.3f} s on {} host "
+      "threads",
+      n_, 1e-6 * double(bytes), setup_seconds_, threads);
+  operator_ = DeviceArray<double>(backend, std::span<const double>(inverse));
+  partial_ = DeviceArray<double>(backend, chunks_ * stride_);
+  weight_ = DeviceArray<double>(backend, k_max_);
+  row_ = DeviceArray<std::uint32_t>(backend, k_max_);
+  count_ = DeviceArray<std::int32_t>(backend, 1);
+  count_.set_zero();
+  augmented_ = DeviceArray<double>(backend, 2 * k_max_ * k_max_);
+  pivot_key_ = DeviceArray<double>(backend, k_max_);
+  pivot_index_ = DeviceArray<std::uint32_t>(backend, k_max_);
+  pivot_row_ = DeviceArray<double>(backend, 2 * k_max_);
+  column_factor_ = DeviceArray<double>(backend, k_max_);
+  status_ = DeviceArray<double>(backend, 2);
+}
+
+void DenseSolver::update(std::span<const std::uint32_t> rows, const double* low_rank) {
+  const std::size_t k = rows.size();
+  if (k > k_max_)
+    throw InternalError("DenseSolver::update: " + std::to_string(k) + " rows for at most " +
+                        std::to_string(k_max_));
+  std::vector<std::uint32_t> padded(k_max_, 0);
+  for (std::size_t a = 0; a < k; ++a) {
+    if (rows[a] >= n_) throw InternalError("DenseSolver::update: row out of range");
+    padded[a] = rows[a];
+  }
+  // No correction while the new one is built (k = 0 makes the solve read S0^-1 alone).
+  const std::int32_t none = 0;
+  count_.copy_from_host(std::span<const std::int32_t>(&none, 1));
+  k_ = 0;
+  if (k == 0) return;
+  row_.copy_from_host(padded);
+  const dense_detail::Operator op{n_, stride_, operator_.data(), row_.data(), count_.data()};
+  dense_detail::build_augmented(backend_, op, k, low_rank, augmented_.data());
+  dense_detail::gauss_jordan(
+      backend_, {k, augmented_.data(), pivot_key_.data(), pivot_row_.data(), column_factor_.data(),
+                 pivot_index_.data(), status_.data()});
+  double status[2];
+  status_.copy_to_host(std::span<double>(status, 2));
+  if (status[0] != 0) {
+    char message[300];
+    std::snprintf(message, sizeof message,
+                  "dense solver: the contact correction I + U C (%zu x %zu) is singular at "
+                  "column %d (zero or non-finite pivot)",
+                  k, k, int(status[1]));
+    throw NumericalError(message);
+  }
+  dense_detail::fold_correction(backend_, op, k, augmented_.data(), operator_.data());
+  const std::int32_t count = std::int32_t(k);
+  count_.copy_from_host(std::span<const std::int32_t>(&count, 1));
+  k_ = k;
+}
+
+void DenseSolver::solve(const double* b, double* x) const {
+  const dense_detail::Operator op{n_, stride_, operator_.data(), row_.data(), count_.data()};
+  double* partial = const_cast<double*>(partial_.data());
+  double* weight = const_cast<double*>(weight_.data());
+  dense_detail::partial_products(backend_, op, chunks_, b, partial);
+  dense_detail::correction_weights(backend_, op, chunks_, k_max_, partial, weight);
+  dense_detail::corrected_solution(backend_, op, chunks_, partial, weight, x);
+}
+
+}  // namespace cosim::fem

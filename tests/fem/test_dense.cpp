@@ -1,0 +1,211 @@
+// The dense solver (fem.solver = "dense": the inverse of the contact-free system and a per-window
+// Woodbury correction for the contact rows) against Eigen's sparse Cholesky ("direct") on the
+// paper's tool mesh over windows of different contact data, on each backend; Dirichlet nodes on
+// the contact boundary; the energy balance of an insulated tool; the memory limit refusal.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "backend_params.hpp"
+#include "cosim/core/errors.hpp"
+#include "cosim/fem/dense_solver.hpp"
+#include "cosim/fem/thermal_solver.hpp"
+#include "fem_cases.hpp"
+
+using namespace cosim::fem;
+using namespace cosim::fem::testing;
+using cosim::coupling::WorkpieceToTool;
+
+namespace {
+
+// Prescribed contact (hc [W/(m2 K)], T_wp [K], q_fri [W/m2]) on the named groups.
+WorkpieceToTool contact(const Case& c, const std::vector<std::string>& groups, double hc,
+                        double workpiece_temperature, double friction_flux) {
+  WorkpieceToTool data = empty_interface_data(c.interface);
+  for (const std::string& group : groups)
+    add_prescribed_contact(c.mesh, c.interface, c.mesh.require_group(group), hc,
+                           workpiece_temperature, friction_flux, data);
+  return data;
+}
+
+// Four windows, each with different contact: rake and edge at 1e6; none; edge and flank at 1e8
+// (conductance far above the conduction scale k / h); every face at 1e7 with the conductance of
+// every third segment zero (friction heat still coming in there), as in a cut.
+std::vector<WorkpieceToTool> changing_contact(const Case& c) {
+  std::vector<WorkpieceToTool> windows;
+  windows.push_back(contact(c, {"rake", "edge"}, 1e6, 900, 2e7));
+  windows.push_back(empty_interface_data(c.interface));
+  windows.push_back(contact(c, {"edge", "flank"}, 1e8, 1100, 5e7));
+  WorkpieceToTool partial = contact(c, {"rake", "edge", "flank"}, 1e7, 800, 1e7);
+  for (std::size_t s = 0; s < partial.conductance_aa.size(); s += 3) {
+    partial.conductance_aa[s] = partial.conductance_ab[s] = partial.conductance_bb[s] = 0;
+    partial.weighted_temperature_a[s] = partial.weighted_temperature_b[s] = 0;
+  }
+  windows.push_back(partial);
+  return windows;
+}
+
+struct Window {
+  std::vector<double> temperature;  // [K] at the window's end
+  double heat_in;                   // [J/m] booked in the window
+  double energy;                    // [J/m] at the window's end
+};
+
+// Runs the windows, `steps` steps each (one advance of steps - 1, then one of 1: a captured
+// step replayed, then once more).
+std::vector<Window> run_windows(const cosim::Backend& backend, const Case& c,
+                                const TimeOptions& options,
+                                const std::vector<WorkpieceToTool>& windows, std::size_t steps) {
+  ThermalSolver solver(backend, c.mesh, c.system, c.interface, options, 300);
+  std::vector<Window> out;
+  for (const WorkpieceToTool& data : windows) {
+    solver.set_interface_data(data);
+    solver.advance(steps - 1);
+    solver.advance(1);
+    out.push_back({solver.temperature(), solver.take_heat_in(), solver.internal_energy()});
+  }
+  EXPECT_EQ(solver.steps_done(), windows.size() * steps);
+  EXPECT_EQ(solver.linear_iterations(), 0u);
+  return out;
+}
+
+// Dense against direct, window by window: temperatures to `temperature_tolerance` of max |T|,
+// heat books and energy to 1e-10 relative. Returns the largest temperature difference.
+double compare(const std::vector<Window>& dense, const std::vector<Window>& direct,
+               double temperature_tolerance) {
+  double worst = 0;
+  for (std::size_t w = 0; w < direct.size(); ++w) {
+    const double difference = max_relative_difference(dense[w].temperature, direct[w].temperature);
+    worst = std::max(worst, difference);
+    EXPECT_LT(difference, temperature_tolerance) << "window " << w;
+    EXPECT_NEAR(dense[w].heat_in, direct[w].heat_in, 1e-10 * std::abs(direct[w].heat_in))
+        << "window " << w;
+    EXPECT_NEAR(dense[w].energy, direct[w].energy, 1e-10 * std::abs(direct[w].energy))
+        << "window " << w;
+  }
+  return worst;
+}
+
+}  // namespace
+
+class DenseSolverTest : public cosim::testing::OnEachBackend {};
+
+// Crank-Nicolson (consistent mass) at 100x the explicit bound on the paper's tool mesh, four
+// windows of different contact (new rows P each window, and none): the dense solver on the
+// backend against the sparse Cholesky on the CPU.
+TEST_P(DenseSolverTest, MatchesTheDirectSolveOverWindowsOfChangingContact) {
+  COSIM_SKIP_WITHOUT_GPU();
+  std::optional<TriangleMesh> mesh = paper_tool_mesh();
+  if (!mesh) GTEST_SKIP() << "no gmsh and no cached tool mesh (COSIM_MESH_CACHE)";
+  const Case c = make_case(std::move(*mesh), tungsten_carbide, {"top", "back"}, 300,
+                           {"rake", "edge", "flank"});
+  const std::vector<WorkpieceToTool> windows = changing_contact(c);
+  TimeOptions direct{TimeScheme::crank_nicolson, MassMatrix::consistent, LinearSolverKind::direct,
+                     100 * explicit_bound(c, windows[0])};
+  TimeOptions dense = direct;
+  dense.solver = LinearSolverKind::dense;
+  const std::vector<Window> expected = run_windows(cosim::Backend::cpu(), c, direct, windows, 4);
+  const std::vector<Window> got = run_windows(backend(), c, dense, windows, 4);
+  const double worst = compare(got, expected, 1e-12);
+  std::printf(
+      "%s: dense against direct on %zu nodes, 4 windows: max |T - T_direct| / max T = "
+      "%.2e\n",
+      backend().description().c_str(), c.mesh.node_count(), worst);
+  for (const Window& w : expected) EXPECT_GT(w.temperature.size(), 0u);
+  double peak = 0;
+  for (double t : expected.back().temperature) peak = std::max(peak, t);
+  EXPECT_GT(peak, 305) << "the contact should have heated the tool";
+}
+
+// Contact on Dirichlet nodes: the bottom face is held at 300 K and in contact (hc 1e8: its rows
+// are not part of the correction at all), then the right face, which shares the Dirichlet
+// corner, joins it. Backward Euler, lumped mass.
+TEST_P(DenseSolverTest, DirichletNodesOnTheContactBoundary) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Case c = make_case(structured_rectangle(1e-3, 0.8e-3, 30, 24), tungsten_carbide, {"bottom"},
+                           300, {"bottom", "right"});
+  const std::vector<WorkpieceToTool> windows = {contact(c, {"bottom"}, 1e8, 900, 2e7),
+                                                contact(c, {"bottom", "right"}, 1e8, 900, 2e7)};
+  TimeOptions direct{TimeScheme::backward_euler, MassMatrix::lumped, LinearSolverKind::direct,
+                     100 * explicit_bound(c, windows[1])};
+  TimeOptions dense = direct;
+  dense.solver = LinearSolverKind::dense;
+  const std::vector<Window> expected = run_windows(cosim::Backend::cpu(), c, direct, windows, 3);
+  const std::vector<Window> got = run_windows(backend(), c, dense, windows, 3);
+  const double worst = compare(got, expected, 1e-12);
+  std::printf("%s: Dirichlet contact, max |T - T_direct| / max T = %.2e\n",
+              backend().description().c_str(), worst);
+  for (double t : got[0].temperature)
+    ASSERT_NEAR(t, 300.0, 1e-9) << "contact on Dirichlet nodes alone changes nothing";
+  double peak = 0;
+  for (double t : expected[1].temperature) peak = std::max(peak, t);
+  EXPECT_GT(peak, 305) << "the right face should have heated the plate";
+}
+
+// An insulated tool (no Dirichlet face) by the dense solver: the heat stored (from the triangle
+// areas) equals the heat through the contact computed here from each window's message and the
+// temperatures of every step, to 1e-10, over the changing windows.
+TEST_P(DenseSolverTest, InsulatedToolStoresTheContactHeat) {
+  COSIM_SKIP_WITHOUT_GPU();
+  std::optional<TriangleMesh> mesh = paper_tool_mesh();
+  if (!mesh) GTEST_SKIP() << "no gmsh and no cached tool mesh (COSIM_MESH_CACHE)";
+  const Case c = make_case(std::move(*mesh), tungsten_carbide, {}, 300, {"rake", "edge", "flank"});
+  const std::vector<WorkpieceToTool> windows = changing_contact(c);
+  TimeOptions options{TimeScheme::crank_nicolson, MassMatrix::consistent, LinearSolverKind::dense,
+                      100 * explicit_bound(c, windows[0])};
+  ThermalSolver solver(backend(), c.mesh, c.system, c.interface, options, 300);
+  const double theta = theta_of(options.scheme), dt = options.time_step;
+  double heat_in = 0, booked = 0;
+  std::vector<double> before = solver.temperature();
+  for (const WorkpieceToTool& data : windows) {
+    solver.set_interface_data(data);
+    for (int step = 0; step < 3; ++step) {
+      solver.advance(1);
+      const std::vector<double> after = solver.temperature();
+      heat_in += dt * ((1 - theta) * contact_heat_rate(c, data, before) +
+                       theta * contact_heat_rate(c, data, after));
+      before = after;
+    }
+    booked += solver.take_heat_in();
+  }
+  const double stored = stored_heat(c, tungsten_carbide, before, 300);
+  EXPECT_GT(stored, 0);
+  EXPECT_NEAR(stored, heat_in, 1e-10 * std::abs(heat_in)) << "stored " << stored << " J/m";
+  EXPECT_NEAR(booked, heat_in, 1e-12 * std::abs(heat_in));
+  std::printf("%s: insulated tool, (stored - contact heat) / contact heat = %.2e\n",
+              backend().description().c_str(), (stored - heat_in) / heat_in);
+}
+
+// The operator above the memory limit: an InputError naming the limit and the memory it needs,
+// before any setup (n rows of n + k_max doubles, k_max the free boundary nodes).
+TEST_P(DenseSolverTest, RefusesAboveTheMemoryLimit) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Case c = make_case(structured_rectangle(1e-3, 0.8e-3, 20, 16), tungsten_carbide, {"top"},
+                           300, {"bottom", "left"});
+  std::size_t free_boundary = 0;
+  for (std::uint32_t node : c.interface.boundary_node)
+    free_boundary += c.system.dirichlet[node] ? 0 : 1;
+  const std::size_t n = c.mesh.node_count(), bytes = n * (n + free_boundary) * 8;
+  EXPECT_EQ(DenseSolver::memory_bytes(n, free_boundary), bytes);
+  TimeOptions options{TimeScheme::backward_euler, MassMatrix::lumped, LinearSolverKind::dense,
+                      1e-3};
+  options.dense_memory_limit = bytes - 1;
+  try {
+    ThermalSolver solver(backend(), c.mesh, c.system, c.interface, options, 300);
+    ADD_FAILURE() << "a limit one byte below the operator should be refused";
+  } catch (const cosim::InputError& error) {
+    const std::string message = error.what();
+    char needed[32];
+    std::snprintf(needed, sizeof needed, "%.1f MB", 1e-6 * double(bytes));
+    EXPECT_NE(message.find("dense_memory_limit"), std::string::npos) << message;
+    EXPECT_NE(message.find(needed), std::string::npos) << message << " (wanted " << needed << ")";
+  }
+  options.dense_memory_limit = bytes;
+  EXPECT_NO_THROW(ThermalSolver(backend(), c.mesh, c.system, c.interface, options, 300));
+}
+
+COSIM_INSTANTIATE_ON_EACH_BACKEND(DenseSolverTest);
