@@ -2,12 +2,19 @@
 // the identity's columns solved on the OpenMP threads (Eigen stays out of the nvcc sources).
 #include "cosim/fem/dense_inverse.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <Eigen/Dense>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <algorithm>
+#include <chrono>
 
 #include "cosim/core/errors.hpp"
+
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
 
 namespace cosim::fem {
 
@@ -16,6 +23,7 @@ std::vector<double> dense_inverse(std::span<const std::int32_t> row_start,
                                   std::span<const double> values, std::size_t row_stride) {
   const std::size_t n = row_start.size() - 1;
   if (row_stride < n) throw InternalError("dense_inverse: row stride below the row count");
+  const auto start = std::chrono::steady_clock::now();
   std::vector<Eigen::Triplet<double>> entries;
   entries.reserve(values.size());
   for (std::size_t i = 0; i < n; ++i)
@@ -53,6 +61,13 @@ std::vector<double> dense_inverse(std::span<const std::int32_t> row_start,
       inverse[j * row_stride + i] = mean;
     }
   }
+  int threads = 1;
+#if defined(_OPENMP)
+  threads = omp_get_max_threads();
+#endif
+  spdlog::info("dense solver: inverse of the {}-row system in {:.3f} s on {} host threads", n,
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+               threads);
   return inverse;
 }
 

@@ -2,8 +2,6 @@
 // Gauss-Jordan in one team) and its per-solve dense mat-vec, written once for CPU and CUDA.
 #include "cosim/fem/dense_solver.hpp"
 
-#include <spdlog/spdlog.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,10 +11,6 @@
 #include "cosim/core/forall.hpp"
 #include "cosim/core/team.hpp"
 #include "cosim/fem/dense_inverse.hpp"
-
-#if defined(_OPENMP)
-#include <omp.h>
-#endif
 
 namespace cosim::fem {
 
@@ -87,41 +81,56 @@ void build_augmented(const Backend& backend, Operator op, std::size_t k, const d
 
 struct GaussJordan {
   std::size_t k;
-  double* augmented;                        // k x 2k
-  double *key, *pivot_row, *column_factor;  // k, 2k, k
-  std::uint32_t* index;                     // k
-  double* status;  // [0] 1 when a pivot was zero or not finite, [1] the column
+  double* augmented;    // k x 2k
+  double* scratch;      // 5k: pivot keys, their rows (as doubles), the pivot row, column factors
+  double* status;       // [0] 1 when a pivot was zero or not finite, [1] the column
+  bool in_team_memory;  // work on a copy of augmented and scratch in the team's shared memory
 };
+
+// The team memory that Gauss-Jordan on a copy asks for: [A | B] and its scratch.
+inline std::size_t gauss_jordan_bytes(std::size_t k) {
+  return (2 * k * k + 5 * k) * sizeof(double);
+}
 
 // Gauss-Jordan elimination with partial pivoting of the left block of [A | B] in one team:
 // leaves A^-1 B in the right block. The pivot is the largest |entry| of the column on or below
 // the diagonal (the first such row on ties: a tree of pairs keeps the left one), found by a
-// reduction tree in team memory; decisions are taken on values every thread reads after a sync.
+// reduction tree; decisions are taken on values every thread reads after a sync.
 void gauss_jordan(const Backend& backend, GaussJordan g) {
-  run_team(backend, team_max_threads, 0, [=] COSIM_LAMBDA(Team & team) {
+  const std::size_t shared_bytes = g.in_team_memory ? gauss_jordan_bytes(g.k) : 0;
+  run_team(backend, team_max_threads, shared_bytes, [=] COSIM_LAMBDA(Team & team) {
     const std::size_t k = g.k, width = 2 * k;
     double* G = g.augmented;
+    double* scratch = g.scratch;
+    if (g.in_team_memory) {
+      G = static_cast<double*>(team.shared_memory());
+      scratch = G + k * width;
+      team.for_each(k * width, [&](std::size_t e) { G[e] = g.augmented[e]; });
+      team.sync();
+    }
+    double *key = scratch, *where = scratch + k, *pivot_row = scratch + 2 * k,
+           *column_factor = scratch + 4 * k;
     bool singular = false;
     std::size_t p = 0;
     for (; p < k; ++p) {
       const std::size_t m = k - p;
       team.for_each(m, [&](std::size_t r) {
-        g.key[r] = fabs(G[(p + r) * width + p]);
-        g.index[r] = std::uint32_t(p + r);
+        key[r] = fabs(G[(p + r) * width + p]);
+        where[r] = double(p + r);
       });
       team.sync();
       std::size_t half = 1;
       while (half < m) half *= 2;
       for (half /= 2; half >= 1; half /= 2) {
         team.for_each(half, [&](std::size_t r) {
-          if (r + half < m && g.key[r + half] > g.key[r]) {
-            g.key[r] = g.key[r + half];
-            g.index[r] = g.index[r + half];
+          if (r + half < m && key[r + half] > key[r]) {
+            key[r] = key[r + half];
+            where[r] = where[r + half];
           }
         });
         team.sync();
       }
-      const std::size_t r = g.index[0];
+      const auto r = std::size_t(where[0]);
       const double pivot = G[r * width + p];
       if (!(fabs(pivot) > 0) || pivot - pivot != 0) {  // zero, or inf / NaN (x - x is NaN)
         singular = true;
@@ -133,22 +142,27 @@ void gauss_jordan(const Backend& backend, GaussJordan g) {
         const double pivot_value = G[r * width + j];
         if (r != p) G[r * width + j] = G[p * width + j];
         G[p * width + j] = pivot_value;
-        g.pivot_row[j] = pivot_value / pivot;
+        pivot_row[j] = pivot_value / pivot;
       });
       team.sync();
-      team.for_each(k,
-                    [&](std::size_t i) { g.column_factor[i] = i == p ? 0.0 : G[i * width + p]; });
+      team.for_each(k, [&](std::size_t i) { column_factor[i] = i == p ? 0.0 : G[i * width + p]; });
       team.sync();
       // Eliminate column p from every other row (columns right of p: column p is not read again).
       const std::size_t columns = width - p - 1;
       team.for_each(k * columns, [&](std::size_t e) {
         const std::size_t i = e / columns, j = p + 1 + e % columns;
         if (i == p)
-          G[i * width + j] = g.pivot_row[j];
+          G[i * width + j] = pivot_row[j];
         else
-          G[i * width + j] -= g.column_factor[i] * g.pivot_row[j];
+          G[i * width + j] -= column_factor[i] * pivot_row[j];
       });
       team.sync();
+    }
+    if (g.in_team_memory) {  // the right block back: A^-1 B
+      team.for_each(k * k, [&](std::size_t e) {
+        const std::size_t at = (e / k) * width + k + e % k;
+        g.augmented[at] = G[at];
+      });
     }
     if (team.leader()) {
       g.status[0] = singular ? 1.0 : 0.0;
@@ -200,25 +214,14 @@ DenseSolver::DenseSolver(const Backend& backend, std::span<const std::int32_t> r
   const auto start = std::chrono::steady_clock::now();
   const std::vector<double> inverse = dense_inverse(row_start, column, values, stride_);
   setup_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  int threads = 1;
-#if defined(_OPENMP)
-  threads = omp_get_max_threads();
-#endif
-  spdlog::info(
-      "dense solver: inverse of the {}-row system ({:.1f} MB) in {:.3f} s on {} host "
-      "threads",
-      n_, 1e-6 * double(bytes), setup_seconds_, threads);
-  operator_ = DeviceArray<double>(backend, std::span<const double>(inverse));
+  operator_ = DeviceArray<double>(backend, std::span<const double>(inverse.data(), inverse.size()));
   partial_ = DeviceArray<double>(backend, chunks_ * stride_);
   weight_ = DeviceArray<double>(backend, k_max_);
   row_ = DeviceArray<std::uint32_t>(backend, k_max_);
   count_ = DeviceArray<std::int32_t>(backend, 1);
   count_.set_zero();
   augmented_ = DeviceArray<double>(backend, 2 * k_max_ * k_max_);
-  pivot_key_ = DeviceArray<double>(backend, k_max_);
-  pivot_index_ = DeviceArray<std::uint32_t>(backend, k_max_);
-  pivot_row_ = DeviceArray<double>(backend, 2 * k_max_);
-  column_factor_ = DeviceArray<double>(backend, k_max_);
+  pivot_scratch_ = DeviceArray<double>(backend, 5 * k_max_);
   status_ = DeviceArray<double>(backend, 2);
 }
 
@@ -237,12 +240,16 @@ void DenseSolver::update(std::span<const std::uint32_t> rows, const double* low_
   count_.copy_from_host(std::span<const std::int32_t>(&none, 1));
   k_ = 0;
   if (k == 0) return;
-  row_.copy_from_host(padded);
+  row_.copy_from_host(std::span<const std::uint32_t>(padded.data(), padded.size()));
   const dense_detail::Operator op{n_, stride_, operator_.data(), row_.data(), count_.data()};
   dense_detail::build_augmented(backend_, op, k, low_rank, augmented_.data());
+  // On a copy in the team's shared memory where it fits on the GPU (k up to about 115); on the
+  // CPU always (team memory is host memory there: the copy costs 2k^2 against the k^3 work, and
+  // the CPU runs the path the GPU runs for small k).
+  const bool in_team_memory =
+      !backend_.is_cuda() || dense_detail::gauss_jordan_bytes(k) <= team_max_shared_bytes(backend_);
   dense_detail::gauss_jordan(
-      backend_, {k, augmented_.data(), pivot_key_.data(), pivot_row_.data(), column_factor_.data(),
-                 pivot_index_.data(), status_.data()});
+      backend_, {k, augmented_.data(), pivot_scratch_.data(), status_.data(), in_team_memory});
   double status[2];
   status_.copy_to_host(std::span<double>(status, 2));
   if (status[0] != 0) {

@@ -550,7 +550,7 @@ void ThermalSolver::update_dense(const std::vector<double>& terms) {
       rows.push_back(std::uint32_t(i));
     }
   const std::size_t k = rows.size();
-  s.dense_local.copy_from_host(local);
+  s.dense_local.copy_from_host(std::span<const std::int32_t>(local.data(), local.size()));
   double* U = s.dense_update.data();
   thermal_detail::scatter_contact_update(
       s.backend,

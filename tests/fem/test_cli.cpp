@@ -1,6 +1,5 @@
 // The fem_solver executable: bad scenes and command lines exit with code 2 and a message naming
 // the problem; a small standalone run exits 0 and writes the output contract's files.
-#include "test_paths.hpp"
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,10 +10,12 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "cosim/core/scene.hpp"
 #include "cosim/fem/fem_config.hpp"
 #include "scratch_dir.hpp"
+#include "test_paths.hpp"
 
 namespace fs = std::filesystem;
 
@@ -29,8 +30,9 @@ struct ProcessResult {
 
 ProcessResult run(const std::string& arguments) {
   // One OpenMP thread: these meshes are tiny and the test machine is shared (see fem_cases.cpp).
-  const std::string command =
-      "OMP_NUM_THREADS=1 " + cosim::testing::sibling_executable(FEM_SOLVER_PATH) + " " + arguments + " 2>&1";
+  const std::string command = "OMP_NUM_THREADS=1 " +
+                              cosim::testing::sibling_executable(FEM_SOLVER_PATH) + " " +
+                              arguments + " 2>&1";
   ProcessResult result;
   std::FILE* pipe = ::popen(command.c_str(), "r");
   char buffer[512];
@@ -132,8 +134,53 @@ TEST(FemSolverCli, ShippedScenesAreValid) {
           "/launch/scenes/fem_ibvp.toml --set fem.end_time=1e-6 --out " + out.string());
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(fs::exists(out / "summary.json"));
-  const cosim::Scene partner =
-      cosim::Scene::from_file(cosim::testing::source_dir(COSIM_SOURCE_DIR) + "/launch/scenes/fem_partner.toml");
+  const cosim::Scene partner = cosim::Scene::from_file(
+      cosim::testing::source_dir(COSIM_SOURCE_DIR) + "/launch/scenes/fem_partner.toml");
   const cosim::fem::FemConfig config = cosim::fem::read_fem_config(partner);
   EXPECT_EQ(config.time.scheme, cosim::fem::TimeScheme::backward_euler);
+}
+
+namespace {
+// The last row of a run's probes.csv, as numbers.
+std::vector<double> last_probe_row(const fs::path& out) {
+  std::ifstream probes(out / "probes.csv");
+  std::string line, last;
+  while (std::getline(probes, line))
+    if (!line.empty()) last = line;
+  std::vector<double> values;
+  std::stringstream row(last);
+  for (std::string cell; std::getline(row, cell, ',');) values.push_back(std::stod(cell));
+  return values;
+}
+}  // namespace
+
+// fem.solver = "dense": the run names its solver in summary.json and ends where the sparse
+// Cholesky run of the same scene ends (probes to 1e-10 K relative); a memory limit below its
+// operator exits with code 2 naming the limit.
+TEST(FemSolverCli, DenseSolverRunMatchesTheDirectRunAndNamesItself) {
+  if (!have_gmsh()) GTEST_SKIP() << "gmsh not installed";
+  std::vector<double> rows[2];
+  const char* solvers[2] = {"direct", "dense"};
+  for (int k = 0; k < 2; ++k) {
+    const fs::path out = scratch() / (std::string("out_") + solvers[k]);
+    const std::string text = scene("scheme = \"backward_euler\"\ntime_step = 1e-6\nsolver = \"" +
+                                   std::string(solvers[k]) + "\"");
+    const ProcessResult r = run("--scene " + write_scene(std::string(solvers[k]) + ".toml", text) +
+                                " --out " + out.string());
+    ASSERT_EQ(r.code, 0) << r.output;
+    std::ifstream summary_file(out / "summary.json");
+    const auto summary = nlohmann::json::parse(summary_file);
+    EXPECT_EQ(summary["solver"], solvers[k]);
+    rows[k] = last_probe_row(out);
+  }
+  ASSERT_EQ(rows[0].size(), 3u);
+  ASSERT_EQ(rows[1].size(), 3u);
+  EXPECT_EQ(rows[1][0], rows[0][0]) << "the same end time";
+  for (int c = 1; c < 3; ++c) EXPECT_NEAR(rows[1][c], rows[0][c], 1e-10 * rows[0][c]) << c;
+  const ProcessResult refused =
+      run("--scene " +
+          write_scene("dense_limit.toml", scene("scheme = \"backward_euler\"\ntime_step = 1e-6\n"
+                                                "solver = \"dense\"\ndense_memory_limit = 1000")));
+  EXPECT_EQ(refused.code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("dense_memory_limit"), std::string::npos) << refused.output;
 }

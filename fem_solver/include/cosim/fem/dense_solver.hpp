@@ -50,8 +50,7 @@ class DenseSolver {
   DeviceArray<std::uint32_t> row_;   // the rows P
   DeviceArray<std::int32_t> count_;  // k, read by the kernels (so a captured solve stays valid)
   // Gauss-Jordan: [I + U C | U] (k x 2k), pivot search and elimination scratch, status.
-  DeviceArray<double> augmented_, pivot_key_, pivot_row_, column_factor_, status_;
-  DeviceArray<std::uint32_t> pivot_index_;
+  DeviceArray<double> augmented_, pivot_scratch_, status_;
 };
 
 }  // namespace cosim::fem
