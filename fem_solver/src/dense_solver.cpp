@@ -243,7 +243,7 @@ void DenseSolver::update(std::span<const std::uint32_t> rows, const double* low_
   row_.copy_from_host(std::span<const std::uint32_t>(padded.data(), padded.size()));
   const dense_detail::Operator op{n_, stride_, operator_.data(), row_.data(), count_.data()};
   dense_detail::build_augmented(backend_, op, k, low_rank, augmented_.data());
-  // On a copy in the team's shared memory where it fits on the GPU (k up to about 115); on the
+  // On a copy in the team's shared memory where it fits on the GPU (k <= 118 on the H100); on the
   // CPU always (team memory is host memory there: the copy costs 2k^2 against the k^3 work, and
   // the CPU runs the path the GPU runs for small k).
   const bool in_team_memory =

@@ -4,6 +4,7 @@
 // the contact boundary; the energy balance of an insulated tool; the memory limit refusal.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -90,6 +91,25 @@ double compare(const std::vector<Window>& dense, const std::vector<Window>& dire
   return worst;
 }
 
+// The same windows by the sparse Cholesky on the CPU and by the dense solver on `backend`
+// (options: scheme, mass, dt; its solver is set here), compared; the direct run's windows.
+std::vector<Window> dense_against_direct(const cosim::Backend& backend, const Case& c,
+                                         TimeOptions options,
+                                         const std::vector<WorkpieceToTool>& windows,
+                                         std::size_t steps, const char* what) {
+  options.solver = LinearSolverKind::direct;
+  const std::vector<Window> expected =
+      run_windows(cosim::Backend::cpu(), c, options, windows, steps);
+  options.solver = LinearSolverKind::dense;
+  const std::vector<Window> got = run_windows(backend, c, options, windows, steps);
+  const double worst = compare(got, expected, 1e-12);
+  std::printf("%s, %s (%zu nodes, %zu windows): max |T - T_direct| / max T = %.2e\n",
+              backend.description().c_str(), what, c.mesh.node_count(), windows.size(), worst);
+  return expected;
+}
+
+double peak(const std::vector<double>& T) { return *std::max_element(T.begin(), T.end()); }
+
 }  // namespace
 
 class DenseSolverTest : public cosim::testing::OnEachBackend {};
@@ -104,21 +124,11 @@ TEST_P(DenseSolverTest, MatchesTheDirectSolveOverWindowsOfChangingContact) {
   const Case c = make_case(std::move(*mesh), tungsten_carbide, {"top", "back"}, 300,
                            {"rake", "edge", "flank"});
   const std::vector<WorkpieceToTool> windows = changing_contact(c);
-  TimeOptions direct{TimeScheme::crank_nicolson, MassMatrix::consistent, LinearSolverKind::direct,
-                     100 * explicit_bound(c, windows[0])};
-  TimeOptions dense = direct;
-  dense.solver = LinearSolverKind::dense;
-  const std::vector<Window> expected = run_windows(cosim::Backend::cpu(), c, direct, windows, 4);
-  const std::vector<Window> got = run_windows(backend(), c, dense, windows, 4);
-  const double worst = compare(got, expected, 1e-12);
-  std::printf(
-      "%s: dense against direct on %zu nodes, 4 windows: max |T - T_direct| / max T = "
-      "%.2e\n",
-      backend().description().c_str(), c.mesh.node_count(), worst);
-  for (const Window& w : expected) EXPECT_GT(w.temperature.size(), 0u);
-  double peak = 0;
-  for (double t : expected.back().temperature) peak = std::max(peak, t);
-  EXPECT_GT(peak, 305) << "the contact should have heated the tool";
+  const TimeOptions options{TimeScheme::crank_nicolson, MassMatrix::consistent,
+                            LinearSolverKind::dense, 100 * explicit_bound(c, windows[0])};
+  const std::vector<Window> expected =
+      dense_against_direct(backend(), c, options, windows, 4, "paper tool, changing contact");
+  EXPECT_GT(peak(expected.back().temperature), 305) << "the contact should have heated the tool";
 }
 
 // Contact on Dirichlet nodes: the bottom face is held at 300 K and in contact (hc 1e8: its rows
@@ -130,25 +140,18 @@ TEST_P(DenseSolverTest, DirichletNodesOnTheContactBoundary) {
                            300, {"bottom", "right"});
   const std::vector<WorkpieceToTool> windows = {contact(c, {"bottom"}, 1e8, 900, 2e7),
                                                 contact(c, {"bottom", "right"}, 1e8, 900, 2e7)};
-  TimeOptions direct{TimeScheme::backward_euler, MassMatrix::lumped, LinearSolverKind::direct,
-                     100 * explicit_bound(c, windows[1])};
-  TimeOptions dense = direct;
-  dense.solver = LinearSolverKind::dense;
-  const std::vector<Window> expected = run_windows(cosim::Backend::cpu(), c, direct, windows, 3);
-  const std::vector<Window> got = run_windows(backend(), c, dense, windows, 3);
-  const double worst = compare(got, expected, 1e-12);
-  std::printf("%s: Dirichlet contact, max |T - T_direct| / max T = %.2e\n",
-              backend().description().c_str(), worst);
-  for (double t : got[0].temperature)
+  const TimeOptions options{TimeScheme::backward_euler, MassMatrix::lumped, LinearSolverKind::dense,
+                            100 * explicit_bound(c, windows[1])};
+  const std::vector<Window> expected =
+      dense_against_direct(backend(), c, options, windows, 3, "contact on Dirichlet nodes");
+  for (double t : expected[0].temperature)
     ASSERT_NEAR(t, 300.0, 1e-9) << "contact on Dirichlet nodes alone changes nothing";
-  double peak = 0;
-  for (double t : expected[1].temperature) peak = std::max(peak, t);
-  EXPECT_GT(peak, 305) << "the right face should have heated the plate";
+  EXPECT_GT(peak(expected[1].temperature), 305) << "the right face should have heated the plate";
 }
 
 // An insulated tool (no Dirichlet face) by the dense solver: the heat stored (from the triangle
 // areas) equals the heat through the contact computed here from each window's message and the
-// temperatures of every step, to 1e-10, over the changing windows.
+// temperatures of every step, to 1e-10, over the changing windows; and the Cholesky solve.
 TEST_P(DenseSolverTest, InsulatedToolStoresTheContactHeat) {
   COSIM_SKIP_WITHOUT_GPU();
   std::optional<TriangleMesh> mesh = paper_tool_mesh();
@@ -157,6 +160,9 @@ TEST_P(DenseSolverTest, InsulatedToolStoresTheContactHeat) {
   const std::vector<WorkpieceToTool> windows = changing_contact(c);
   TimeOptions options{TimeScheme::crank_nicolson, MassMatrix::consistent, LinearSolverKind::dense,
                       100 * explicit_bound(c, windows[0])};
+  // Against the Cholesky solve too: here the last window's rows P are 119 (every free boundary
+  // node), so Gauss-Jordan runs in global memory on the H100 (118 still fit shared memory).
+  dense_against_direct(backend(), c, options, windows, 3, "insulated tool");
   ThermalSolver solver(backend(), c.mesh, c.system, c.interface, options, 300);
   const double theta = theta_of(options.scheme), dt = options.time_step;
   double heat_in = 0, booked = 0;
