@@ -22,8 +22,8 @@ namespace dense_detail {
 struct Operator {
   std::size_t n, stride;
   const double* values;
-  const std::uint32_t* row;   // the rows P of the correction
-  const std::int32_t* count;  // k
+  const std::uint32_t* row;    // the rows P of the correction
+  const std::uint32_t* count;  // k
 };
 
 // partial[c][i] = sum over the columns j of chunk c of operator[j][i] * b[j], for i < n + k: the
@@ -171,6 +171,11 @@ void gauss_jordan(const Backend& backend, GaussJordan g) {
   });
 }
 
+// No correction from now on (k = 0), without a host copy.
+void clear_count(const Backend& backend, std::uint32_t* count) {
+  forall(backend, 1, [=] COSIM_LAMBDA(std::size_t) { count[0] = 0; });
+}
+
 // operator[j][n + a] = W[a][j] = sum_b M[a][b] S0^-1[P_b][j], M = the right block of G.
 void fold_correction(const Backend& backend, Operator op, std::size_t k, const double* augmented,
                      double* values) {
@@ -217,31 +222,37 @@ DenseSolver::DenseSolver(const Backend& backend, std::span<const std::int32_t> r
   operator_ = DeviceArray<double>(backend, std::span<const double>(inverse.data(), inverse.size()));
   partial_ = DeviceArray<double>(backend, chunks_ * stride_);
   weight_ = DeviceArray<double>(backend, k_max_);
-  row_ = DeviceArray<std::uint32_t>(backend, k_max_);
-  count_ = DeviceArray<std::int32_t>(backend, 1);
-  count_.set_zero();
+  row_ = DeviceArray<std::uint32_t>(backend, k_max_ + 1);
+  row_.set_zero();
   augmented_ = DeviceArray<double>(backend, 2 * k_max_ * k_max_);
   pivot_scratch_ = DeviceArray<double>(backend, 5 * k_max_);
   status_ = DeviceArray<double>(backend, 2);
 }
 
-void DenseSolver::update(std::span<const std::uint32_t> rows, const double* low_rank) {
+dense_detail::Operator DenseSolver::view() const {
+  return {n_, stride_, operator_.data(), row_.data() + 1, row_.data()};
+}
+
+const std::uint32_t* DenseSolver::begin_update(std::span<const std::uint32_t> rows) {
   const std::size_t k = rows.size();
   if (k > k_max_)
-    throw InternalError("DenseSolver::update: " + std::to_string(k) + " rows for at most " +
+    throw InternalError("DenseSolver::begin_update: " + std::to_string(k) + " rows for at most " +
                         std::to_string(k_max_));
-  std::vector<std::uint32_t> padded(k_max_, 0);
+  std::vector<std::uint32_t> count_and_rows(k_max_ + 1, 0);
+  count_and_rows[0] = std::uint32_t(k);
   for (std::size_t a = 0; a < k; ++a) {
-    if (rows[a] >= n_) throw InternalError("DenseSolver::update: row out of range");
-    padded[a] = rows[a];
+    if (rows[a] >= n_) throw InternalError("DenseSolver::begin_update: row out of range");
+    count_and_rows[a + 1] = rows[a];
   }
-  // No correction while the new one is built (k = 0 makes the solve read S0^-1 alone).
-  const std::int32_t none = 0;
-  count_.copy_from_host(std::span<const std::int32_t>(&none, 1));
-  k_ = 0;
+  row_.copy_from_host(std::span<const std::uint32_t>(count_and_rows.data(), count_and_rows.size()));
+  k_ = k;
+  return row_.data() + 1;
+}
+
+void DenseSolver::finish_update(const double* low_rank) {
+  const std::size_t k = k_;
   if (k == 0) return;
-  row_.copy_from_host(std::span<const std::uint32_t>(padded.data(), padded.size()));
-  const dense_detail::Operator op{n_, stride_, operator_.data(), row_.data(), count_.data()};
+  const dense_detail::Operator op = view();
   dense_detail::build_augmented(backend_, op, k, low_rank, augmented_.data());
   // On a copy in the team's shared memory where it fits on the GPU (k <= 118 on the H100); on the
   // CPU always (team memory is host memory there: the copy costs 2k^2 against the k^3 work, and
@@ -253,6 +264,8 @@ void DenseSolver::update(std::span<const std::uint32_t> rows, const double* low_
   double status[2];
   status_.copy_to_host(std::span<double>(status, 2));
   if (status[0] != 0) {
+    dense_detail::clear_count(backend_, row_.data());  // no correction rather than a stale one
+    k_ = 0;
     char message[300];
     std::snprintf(message, sizeof message,
                   "dense solver: the contact correction I + U C (%zu x %zu) is singular at "
@@ -261,13 +274,10 @@ void DenseSolver::update(std::span<const std::uint32_t> rows, const double* low_
     throw NumericalError(message);
   }
   dense_detail::fold_correction(backend_, op, k, augmented_.data(), operator_.data());
-  const std::int32_t count = std::int32_t(k);
-  count_.copy_from_host(std::span<const std::int32_t>(&count, 1));
-  k_ = k;
 }
 
 void DenseSolver::solve(const double* b, double* x) const {
-  const dense_detail::Operator op{n_, stride_, operator_.data(), row_.data(), count_.data()};
+  const dense_detail::Operator op = view();
   double* partial = const_cast<double*>(partial_.data());
   double* weight = const_cast<double*>(weight_.data());
   dense_detail::partial_products(backend_, op, chunks_, b, partial);

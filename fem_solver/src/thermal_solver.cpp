@@ -221,16 +221,22 @@ void implicit_steps_on_team(const Backend& backend, ImplicitTeam t, unsigned thr
   });
 }
 
-// The dense solver's low-rank part U = theta H[P, P] (k x k, zeroed first): contact entry c
-// at (row[c], column[c]) lands at (local[row], local[column]) when both are rows of P.
+// The dense solver's low-rank part U = theta H[P, P] (k x k): the local index of each node in
+// the rows P (-1 elsewhere), U zeroed, then contact entry c at (row[c], column[c]) lands at
+// (local[row], local[column]) when both are rows of P.
 struct ContactEntries {
   std::size_t count;
   const std::int32_t *row, *column, *term_start, *term_index;
 };
 
-void scatter_contact_update(const Backend& backend, ContactEntries e, const double* terms,
-                            const std::int32_t* local, std::size_t k, double theta, double* U) {
-  forall(backend, k * k, [=] COSIM_LAMBDA(std::size_t e) { U[e] = 0; });
+void build_contact_update(const Backend& backend, ContactEntries e, const double* terms,
+                          std::size_t n, const std::uint32_t* rows, std::size_t k,
+                          std::int32_t* local, double theta, double* U) {
+  forall(backend, n > k * k ? n : k * k, [=] COSIM_LAMBDA(std::size_t i) {
+    if (i < n) local[i] = -1;
+    if (i < k * k) U[i] = 0;
+  });
+  forall(backend, k, [=] COSIM_LAMBDA(std::size_t a) { local[rows[a]] = std::int32_t(a); });
   forall(backend, e.count, [=] COSIM_LAMBDA(std::size_t c) {
     const std::int32_t a = local[e.row[c]], b = local[e.column[c]];
     if (a < 0 || b < 0) return;
@@ -534,30 +540,26 @@ void ThermalSolver::set_interface_data(const coupling::WorkpieceToTool& data) {
 // the symmetry of the gather map, P is closed under those couplings). Then U on the backend.
 void ThermalSolver::update_dense(const std::vector<double>& terms) {
   State& s = *state_;
-  std::vector<std::int32_t> local(s.n, -1);
+  std::vector<std::uint8_t> in_contact(s.n, 0);
   for (std::size_t c = 0; c < s.host_contact_row.size(); ++c) {
     const auto i = std::size_t(s.host_contact_row[c]), j = std::size_t(s.host_contact_column[c]);
     if (s.host_dirichlet[i] || s.host_dirichlet[j]) continue;
     double h = 0;
     for (std::int32_t t = s.host_term_start[c]; t < s.host_term_start[c + 1]; ++t)
       h += terms[std::size_t(s.host_term_index[t])];
-    if (h != 0) local[i] = 0;
+    if (h != 0) in_contact[i] = 1;
   }
   std::vector<std::uint32_t> rows;
   for (std::size_t i = 0; i < s.n; ++i)
-    if (local[i] == 0) {
-      local[i] = std::int32_t(rows.size());
-      rows.push_back(std::uint32_t(i));
-    }
-  const std::size_t k = rows.size();
-  s.dense_local.copy_from_host(std::span<const std::int32_t>(local.data(), local.size()));
-  double* U = s.dense_update.data();
-  thermal_detail::scatter_contact_update(
+    if (in_contact[i]) rows.push_back(std::uint32_t(i));
+  const std::uint32_t* device_rows = s.dense->begin_update(rows);
+  thermal_detail::build_contact_update(
       s.backend,
       {s.host_contact_row.size(), s.contact_row.data(), s.contact_column.data(),
        s.term_start.data(), s.term_index.data()},
-      s.segment_terms.data(), s.dense_local.data(), k, theta_of(options_.scheme), U);
-  s.dense->update(rows, U);
+      s.segment_terms.data(), s.n, device_rows, rows.size(), s.dense_local.data(),
+      theta_of(options_.scheme), s.dense_update.data());
+  s.dense->finish_update(s.dense_update.data());
 }
 
 double ThermalSolver::explicit_stability_bound() const {
