@@ -280,7 +280,7 @@ int main(int argc, char** argv) {
           dense.dense_chunks = chunks;
           cases.push_back(
               {"CN, dense" + (chunks ? ", " + std::to_string(chunks) + " chunks" : std::string()),
-               dense, implicit_steps, false, 0, chunks != dense_chunks.front()});
+               dense, implicit_steps, false, 0});
         }
         dense.dense_chunks = dense_chunks.front();
         cases.push_back({"CN, dense, 1 step/call", dense, implicit_steps, false, 1});

@@ -92,6 +92,20 @@ inline std::size_t gauss_jordan_bytes(std::size_t k) {
   return (2 * k * k + 5 * k) * sizeof(double);
 }
 
+// Up to this many entries per team index in Gauss-Jordan's long loops: on the CPU they then stay
+// below the team's OpenMP threshold for the k of a tool (an OpenMP region per column costs more
+// than the column's work, and far more on a loaded machine); on the GPU ~1,000 indices remain.
+inline constexpr unsigned gauss_jordan_span = 8;
+
+// f(e) for e in [0, n), each team index taking up to gauss_jordan_span of them, n / span apart.
+template <class F>
+COSIM_HD void strided_for_each(const Team& team, std::size_t n, F&& f) {
+  const std::size_t groups = (n + gauss_jordan_span - 1) / gauss_jordan_span;
+  team.for_each(groups, [&](std::size_t g) {
+    for (std::size_t e = g; e < n; e += groups) f(e);
+  });
+}
+
 // Gauss-Jordan elimination with partial pivoting of the left block of [A | B] in one team:
 // leaves A^-1 B in the right block. The pivot is the largest |entry| of the column on or below
 // the diagonal (the first such row on ties: a tree of pairs keeps the left one), found by a
@@ -105,7 +119,7 @@ void gauss_jordan(const Backend& backend, GaussJordan g) {
     if (g.in_team_memory) {
       G = static_cast<double*>(team.shared_memory());
       scratch = G + k * width;
-      team.for_each(k * width, [&](std::size_t e) { G[e] = g.augmented[e]; });
+      strided_for_each(team, k * width, [&](std::size_t e) { G[e] = g.augmented[e]; });
       team.sync();
     }
     double *key = scratch, *where = scratch + k, *pivot_row = scratch + 2 * k,
@@ -147,19 +161,24 @@ void gauss_jordan(const Backend& backend, GaussJordan g) {
       team.sync();
       team.for_each(k, [&](std::size_t i) { column_factor[i] = i == p ? 0.0 : G[i * width + p]; });
       team.sync();
-      // Eliminate column p from every other row (columns right of p: column p is not read again).
-      const std::size_t columns = width - p - 1;
-      team.for_each(k * columns, [&](std::size_t e) {
-        const std::size_t i = e / columns, j = p + 1 + e % columns;
-        if (i == p)
-          G[i * width + j] = pivot_row[j];
-        else
-          G[i * width + j] -= column_factor[i] * pivot_row[j];
+      // Eliminate column p from every other row (columns right of p: column p is not read again);
+      // each index takes up to 8 columns of a row, `groups` apart (neighbouring indices,
+      // neighbouring columns).
+      const unsigned groups = unsigned(width - p - 1 + gauss_jordan_span - 1) / gauss_jordan_span;
+      team.for_each(k * groups, [&](std::size_t e) {
+        const unsigned i = unsigned(e) / groups;
+        const double factor = column_factor[i];
+        for (unsigned j = unsigned(p) + 1 + unsigned(e) % groups; j < width; j += groups) {
+          if (i == p)
+            G[i * width + j] = pivot_row[j];
+          else
+            G[i * width + j] -= factor * pivot_row[j];
+        }
       });
       team.sync();
     }
     if (g.in_team_memory) {  // the right block back: A^-1 B
-      team.for_each(k * k, [&](std::size_t e) {
+      strided_for_each(team, k * k, [&](std::size_t e) {
         const std::size_t at = (e / k) * width + k + e % k;
         g.augmented[at] = G[at];
       });
