@@ -4,6 +4,7 @@
 // the contact boundary; the energy balance of an insulated tool; the memory limit refusal.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "backend_params.hpp"
+#include "cosim/core/device_array.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/fem/dense_solver.hpp"
 #include "cosim/fem/thermal_solver.hpp"
@@ -101,10 +103,15 @@ std::vector<Window> dense_against_direct(const cosim::Backend& backend, const Ca
   const std::vector<Window> expected =
       run_windows(cosim::Backend::cpu(), c, options, windows, steps);
   options.solver = LinearSolverKind::dense;
-  const std::vector<Window> got = run_windows(backend, c, options, windows, steps);
-  const double worst = compare(got, expected, 1e-12);
-  std::printf("%s, %s (%zu nodes, %zu windows): max |T - T_direct| / max T = %.2e\n",
-              backend.description().c_str(), what, c.mesh.node_count(), windows.size(), worst);
+  // On CUDA with the step captured into a graph (one graph for every window) and without.
+  for (bool graphs : backend.is_cuda() ? std::vector<bool>{true, false} : std::vector<bool>{true}) {
+    options.cuda_graphs = graphs;
+    const std::vector<Window> got = run_windows(backend, c, options, windows, steps);
+    const double worst = compare(got, expected, 1e-12);
+    std::printf("%s%s, %s (%zu nodes, %zu windows): max |T - T_direct| / max T = %.2e\n",
+                backend.description().c_str(), graphs ? "" : " without graphs", what,
+                c.mesh.node_count(), windows.size(), worst);
+  }
   return expected;
 }
 
@@ -212,6 +219,73 @@ TEST_P(DenseSolverTest, RefusesAboveTheMemoryLimit) {
   }
   options.dense_memory_limit = bytes;
   EXPECT_NO_THROW(ThermalSolver(backend(), c.mesh, c.system, c.interface, options, 300));
+}
+
+namespace {
+
+// DenseSolver alone on a small matrix: S0 (dense, SPD, stored as CSR), rows P, a symmetric U; x
+// against Eigen's full-pivot LU of S0 + P U P^T. Returns max |x - x_ref|.
+double woodbury_error(const cosim::Backend& backend, const Eigen::MatrixXd& S0,
+                      const std::vector<std::uint32_t>& rows, const Eigen::MatrixXd& U) {
+  const auto n = std::size_t(S0.rows());
+  std::vector<std::int32_t> row_start = {0}, column;
+  std::vector<double> values;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j)
+      if (S0(Eigen::Index(i), Eigen::Index(j)) != 0) {
+        column.push_back(std::int32_t(j));
+        values.push_back(S0(Eigen::Index(i), Eigen::Index(j)));
+      }
+    row_start.push_back(std::int32_t(column.size()));
+  }
+  DenseSolver dense(backend, row_start, column, values, rows.size(), 1 << 20);
+  std::vector<double> low_rank(rows.size() * rows.size());
+  Eigen::MatrixXd S = S0;
+  for (std::size_t a = 0; a < rows.size(); ++a)
+    for (std::size_t b = 0; b < rows.size(); ++b) {
+      low_rank[a * rows.size() + b] = U(Eigen::Index(a), Eigen::Index(b));
+      S(rows[a], rows[b]) += U(Eigen::Index(a), Eigen::Index(b));
+    }
+  cosim::DeviceArray<double> device_low_rank(backend, std::span<const double>(low_rank));
+  dense.begin_update(rows);
+  dense.finish_update(device_low_rank.data());
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(S0.rows());
+  for (std::size_t i = 0; i < n; ++i) b[Eigen::Index(i)] = 1.0 + 0.25 * double(i * i % 7);
+  const Eigen::VectorXd expected = S.fullPivLu().solve(b);
+  cosim::DeviceArray<double> device_b(backend, std::span<const double>(b.data(), n)),
+      device_x(backend, n);
+  dense.solve(device_b.data(), device_x.data());
+  const std::vector<double> x = device_x.to_host();
+  double error = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    error = std::max(error, std::abs(x[i] - expected[Eigen::Index(i)]));
+  return error;
+}
+
+}  // namespace
+
+// The Woodbury correction and its Gauss-Jordan with partial pivoting on matrices small enough to
+// check by hand: a general SPD S0 with an indefinite U; S0 = I with U making the leading pivot of
+// I + U C zero (a row swap is needed); and I + U C singular, a NumericalError.
+TEST_P(DenseSolverTest, WoodburyCorrectionWithPivotingOnSmallMatrices) {
+  COSIM_SKIP_WITHOUT_GPU();
+  Eigen::MatrixXd S0 = 4 * Eigen::MatrixXd::Identity(6, 6);
+  for (int i = 0; i + 1 < 6; ++i) S0(i, i + 1) = S0(i + 1, i) = -1;
+  Eigen::MatrixXd U(3, 3);
+  U << 0.3, -0.2, 0.0, -0.2, -0.5, 0.7, 0.0, 0.7, 2.0;
+  EXPECT_LT(woodbury_error(backend(), S0, {1, 2, 4}, U), 1e-14);
+
+  Eigen::MatrixXd swap(2, 2);
+  swap << -1, 2, 2, 1;  // I + U = [[0, 2], [2, 2]]: the first pivot is zero
+  EXPECT_LT(woodbury_error(backend(), Eigen::MatrixXd::Identity(4, 4), {1, 3}, swap), 1e-14);
+
+  try {
+    woodbury_error(backend(), Eigen::MatrixXd::Identity(3, 3), {0, 2},
+                   -Eigen::MatrixXd::Identity(2, 2));
+    ADD_FAILURE() << "I + U C = 0 should be refused";
+  } catch (const cosim::NumericalError& error) {
+    EXPECT_NE(std::string(error.what()).find("singular"), std::string::npos) << error.what();
+  }
 }
 
 COSIM_INSTANTIATE_ON_EACH_BACKEND(DenseSolverTest);
