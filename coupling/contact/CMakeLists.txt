@@ -7,8 +7,10 @@ add_library(cosim_contact
   src/contact_parameters.cpp
   src/interface_accumulator.cpp
   src/contact_model.cpp
-  src/solver_particles.cpp)
-cosim_kernel_sources(src/segment_grid.cpp src/contact_model.cpp src/solver_particles.cpp)
+  src/solver_particles.cpp
+  src/near_list.cpp)
+cosim_kernel_sources(src/segment_grid.cpp src/contact_model.cpp src/solver_particles.cpp
+                     src/near_list.cpp)
 cosim_target_defaults(cosim_contact)
 target_include_directories(cosim_contact PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include

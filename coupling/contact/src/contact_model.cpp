@@ -8,6 +8,7 @@
 #include "cosim/contact/thermal_contact.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/forall.hpp"
+#include "cosim/core/forall_lanes.hpp"
 #include "cosim/core/primitives.hpp"
 
 namespace cosim::contact {
@@ -50,74 +51,74 @@ void ContactModel::find_contacts(const double* x, const double* y, std::size_t n
   backend_.synchronize();
 }
 
-void ContactModel::step(const ContactParticles& particles, const ToolMotion& tool, double dt,
-                        const double* tool_node_temperature,
-                        InterfaceAccumulator* accumulator) const {
-  if (!(dt > 0)) throw InternalError("contact step: dt must be positive");
-  const ContactParameters& p = parameters_;
-  const bool thermal = p.contact_conductance > 0;
-  if (thermal && (!tool_node_temperature || !particles.temperature))
-    throw InternalError(
-        "contact step: conduction on (hc > 0) needs particle and tool temperatures");
-  if ((particles.add_force_x == nullptr) != (particles.add_force_y == nullptr))
-    throw InternalError("contact step: give both added-force arrays or neither");
-  if (accumulator && accumulator->segment_count() != boundary_.segment_count())
-    throw InternalError("contact step: the accumulator's segment count differs from the tool's");
+namespace {
 
-  const ToolBoundaryView boundary = boundary_.view();
-  const SegmentGridView grid = grid_.view();
-  const bool accumulate = accumulator != nullptr;
-  const InterfaceAccumulatorView interface =
-      accumulate ? accumulator->view() : InterfaceAccumulatorView{};
-  const ContactParticles q = particles;
-  const Vec2 tool_position{tool.position[0], tool.position[1]};
-  const Vec2 tool_velocity{tool.velocity[0], tool.velocity[1]};
-  const double kappa = p.penalty_stiffness, mu = p.friction_coefficient;
-  const double eta = p.friction_heat_fraction, beta = p.friction_heat_to_tool;
-  const double hc = p.contact_conductance, contact_length = p.contact_length;
-  const double cp = p.specific_heat, thermal_distance = p.thermal_contact_distance;
-  const bool exponential = p.thermal_update == ThermalUpdate::exponential;
-  const double* node_temperature = tool_node_temperature;
+// Everything the per-particle contact body reads, by value (a kernel argument).
+struct StepInputs {
+  ToolBoundaryView boundary;
+  SegmentGridView grid;
+  InterfaceAccumulatorView interface;
+  bool accumulate, thermal, exponential;
+  ContactParticles q;
+  Vec2 tool_position, tool_velocity;
+  double dt, kappa, mu, eta, beta, hc, contact_length, cp, thermal_distance;
+  const double* node_temperature;
+};
 
-  forall(backend_, q.count, [=] COSIM_LAMBDA(std::size_t i) {
+// The contact of particles list[k] (list null: k itself), k < n, with `lanes` GPU threads per
+// particle sharing the narrow phase (the CPU: one). The laws and the writes: the group's leader.
+// (A free function: nvcc does not take extended lambdas in functions whose address is not
+// taken.)
+void contact_pass(const Backend& backend, const StepInputs in, const std::uint32_t* list,
+                  std::size_t n, unsigned lanes) {
+  forall_lanes(backend, n, lanes, [=] COSIM_LAMBDA(std::size_t k, Lanes group) {
+    const ContactParticles& q = in.q;
+    const ToolBoundaryView& boundary = in.boundary;
+    const std::size_t i = list ? std::size_t(list[k]) : k;
     const Vec2 position{q.x[i], q.y[i]};
-    const ContactPoint c = find_contact(boundary, grid, position - tool_position, thermal_distance);
+    const ContactPoint c =
+        find_contact(boundary, in.grid, position - in.tool_position, in.thermal_distance, group);
+    if (!group.leader()) return;
+    const double dt = in.dt;
     Vec2 normal_force, friction;
     double heat_rate = 0;
     // Far from the tool (nearly every particle) nothing more than the position is read.
     const double mass = c.segment >= 0 ? q.mass[i] : 0.0;
     if (c.segment >= 0 && c.inside) {
-      normal_force = penalty_force(kappa, mass, c.penetration(), dt, c.normal);
-      const Vec2 relative_velocity = Vec2{q.velocity_x[i], q.velocity_y[i]} - tool_velocity;
+      normal_force = penalty_force(in.kappa, mass, c.penetration(), dt, c.normal);
+      const Vec2 relative_velocity = Vec2{q.velocity_x[i], q.velocity_y[i]} - in.tool_velocity;
       const Vec2 sliding = tangential_part(relative_velocity, c.normal);
       friction = coulomb_friction(Vec2{q.friction_force_x[i], q.friction_force_y[i]}, sliding,
-                                  c.normal, mass, dt, mu, norm(normal_force))
+                                  c.normal, mass, dt, in.mu, norm(normal_force))
                      .force;
-      const double power = friction_power(eta, friction, sliding);
+      const double power = friction_power(in.eta, friction, sliding);
       // The tool takes its share only on segments the FEM side treats as contact boundary;
       // elsewhere all the friction heat stays in the particle (none is lost).
-      const double tool_share = boundary.may_contact[c.segment] ? beta : 0.0;
+      const double tool_share = boundary.may_contact[c.segment] ? in.beta : 0.0;
       heat_rate += (1.0 - tool_share) * power;
-      if (accumulate) interface.add_forces(std::size_t(c.segment), normal_force, friction, dt);
-      if (accumulate && tool_share > 0)
-        interface.add_friction_heat(std::size_t(c.segment), tool_share * power * dt, c.weight_b);
+      if (in.accumulate)
+        in.interface.add_forces(std::size_t(c.segment), normal_force, friction, dt);
+      if (in.accumulate && tool_share > 0)
+        in.interface.add_friction_heat(std::size_t(c.segment), tool_share * power * dt,
+                                       c.weight_b);
     }
-    if (thermal && c.thermal_segment >= 0) {
+    if (in.thermal && c.thermal_segment >= 0) {
       const std::size_t s = std::size_t(c.thermal_segment);
       // The exponential update's effective conductance is the exact heat of the particle's own
       // relaxation over the step; a held particle does not relax, so it conducts hc l_p.
       const bool held = q.flags && (q.flags[i] & q.held_temperature_flag) != 0;
-      const double conductance = exponential && !held
-                                     ? effective_conductance(hc, contact_length, dt, mass, cp)
-                                     : hc * contact_length;
+      const double conductance =
+          in.exponential && !held
+              ? effective_conductance(in.hc, in.contact_length, dt, mass, in.cp)
+              : in.hc * in.contact_length;
       const double temperature = q.temperature[i];
       const double heat_out = contact_heat_rate(conductance, temperature, c.thermal_weight_b,
-                                                node_temperature[boundary.node_a(s)],
-                                                node_temperature[boundary.node_b(s)]);
+                                                in.node_temperature[boundary.node_a(s)],
+                                                in.node_temperature[boundary.node_b(s)]);
       heat_rate -= heat_out;
-      if (accumulate)
-        interface.add_conduction(s, conductance * dt, c.thermal_weight_b, temperature,
-                                 heat_out * dt);
+      if (in.accumulate)
+        in.interface.add_conduction(s, conductance * dt, c.thermal_weight_b, temperature,
+                                    heat_out * dt);
     }
     q.contact_force_x[i] = normal_force.x;
     q.contact_force_y[i] = normal_force.y;
@@ -131,6 +132,81 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
     }
     if (q.contact_points) q.contact_points[i] = c;
   });
+}
+
+// After a near-list build: what the step would write for a particle outside the grid (no
+// contact: zero forces, heat and history; no contact point), written once for every particle the
+// list leaves out. Between builds they stay outside the grid, so these stay what a step over all
+// particles would write.
+void clear_unlisted(const Backend& backend, const ContactParticles q, const std::uint32_t* listed) {
+  forall(backend, q.count, [=] COSIM_LAMBDA(std::size_t i) {
+    if (listed[i]) return;
+    q.contact_force_x[i] = 0.0;
+    q.contact_force_y[i] = 0.0;
+    q.friction_force_x[i] = 0.0;
+    q.friction_force_y[i] = 0.0;
+    q.contact_heat_rate[i] = 0.0;
+    if (q.contact_points) q.contact_points[i] = ContactPoint{};
+  });
+}
+
+// The step's inputs, checked.
+StepInputs step_inputs(const ContactModel& model, const ContactParticles& particles,
+                       const ToolMotion& tool, double dt, const double* tool_node_temperature,
+                       InterfaceAccumulator* accumulator) {
+  if (!(dt > 0)) throw InternalError("contact step: dt must be positive");
+  const ContactParameters& p = model.parameters();
+  const bool thermal = p.contact_conductance > 0;
+  if (thermal && (!tool_node_temperature || !particles.temperature))
+    throw InternalError(
+        "contact step: conduction on (hc > 0) needs particle and tool temperatures");
+  if ((particles.add_force_x == nullptr) != (particles.add_force_y == nullptr))
+    throw InternalError("contact step: give both added-force arrays or neither");
+  if (accumulator && accumulator->segment_count() != model.boundary().segment_count())
+    throw InternalError("contact step: the accumulator's segment count differs from the tool's");
+  StepInputs in;
+  in.boundary = model.boundary().view();
+  in.grid = model.grid().view();
+  in.accumulate = accumulator != nullptr;
+  in.interface = in.accumulate ? accumulator->view() : InterfaceAccumulatorView{};
+  in.thermal = thermal;
+  in.exponential = p.thermal_update == ThermalUpdate::exponential;
+  in.q = particles;
+  in.tool_position = Vec2{tool.position[0], tool.position[1]};
+  in.tool_velocity = Vec2{tool.velocity[0], tool.velocity[1]};
+  in.dt = dt;
+  in.kappa = p.penalty_stiffness;
+  in.mu = p.friction_coefficient;
+  in.eta = p.friction_heat_fraction;
+  in.beta = p.friction_heat_to_tool;
+  in.hc = p.contact_conductance;
+  in.contact_length = p.contact_length;
+  in.cp = p.specific_heat;
+  in.thermal_distance = p.thermal_contact_distance;
+  in.node_temperature = tool_node_temperature;
+  return in;
+}
+
+}  // namespace
+
+void ContactModel::step(const ContactParticles& particles, const ToolMotion& tool, double dt,
+                        const double* tool_node_temperature,
+                        InterfaceAccumulator* accumulator) const {
+  const StepInputs in = step_inputs(*this, particles, tool, dt, tool_node_temperature, accumulator);
+  contact_pass(backend_, in, nullptr, particles.count, 1);
+  if (accumulator) accumulator->add_time(dt);
+}
+
+void ContactModel::step(const ContactParticles& particles, const ToolMotion& tool, double dt,
+                        const double* tool_node_temperature, InterfaceAccumulator* accumulator,
+                        NearList& near, const ParticleMotionBound& bound) const {
+  const StepInputs in = step_inputs(*this, particles, tool, dt, tool_node_temperature, accumulator);
+  if (!near.holds(particles.count, bound, in.tool_position)) {
+    near.rebuild(in.grid, particles.x, particles.y, particles.count, bound, in.tool_position);
+    clear_unlisted(backend_, particles, near.flags_.data());
+  }
+  near.steps_ += 1;
+  contact_pass(backend_, in, near.indices(), near.size(), near_list_lanes);
   if (accumulator) accumulator->add_time(dt);
 }
 

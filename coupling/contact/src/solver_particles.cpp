@@ -75,7 +75,7 @@ void scatter(const Backend& backend, std::size_t count, const std::uint32_t* ids
 
 template <class Real>
 SolverContact<Real>::SolverContact(const ContactModel& model, std::size_t id_count)
-    : model_(model), id_count_(id_count) {
+    : model_(model), id_count_(id_count), near_(model.backend(), model.grid().view().cell_size) {
   const Backend& b = model.backend();
   std::vector<DeviceArray<double>*> arrays{&friction_x_, &friction_y_, &force_x_,  &force_y_,
                                            &heat_,       &history_x_,  &history_y_};
@@ -144,7 +144,10 @@ void SolverContact<Real>::step(const SolverParticles<Real>& particles,
   if (!in_order)
     gather_history(b, particles.count, particles.id, history_x_.data(), history_y_.data(),
                    friction_x_.data(), friction_y_.data());
-  model_.step(v, tool, dt, tool_node_temperature, accumulator);
+  if (particles.motion_bound.displacement >= 0)
+    model_.step(v, tool, dt, tool_node_temperature, accumulator, near_, particles.motion_bound);
+  else
+    model_.step(v, tool, dt, tool_node_temperature, accumulator);
   // Double: the loads are in; only a history kept by id is left to scatter. Float: the loads too.
   constexpr bool add_loads = !std::is_same_v<Real, double>;
   if (add_loads || !in_order)

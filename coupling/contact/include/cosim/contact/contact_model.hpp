@@ -11,6 +11,7 @@
 #include "cosim/contact/contact_parameters.hpp"
 #include "cosim/contact/contact_query.hpp"
 #include "cosim/contact/interface_accumulator.hpp"
+#include "cosim/contact/near_list.hpp"
 #include "cosim/contact/segment_grid.hpp"
 #include "cosim/contact/tool_boundary.hpp"
 #include "cosim/core/backend.hpp"
@@ -55,6 +56,10 @@ struct ToolMotion {
   double velocity[2] = {0, 0};  // [m/s]
 };
 
+// GPU threads sharing one near particle's narrow phase: a cell lists a handful of segments and a
+// row band a few more, so 8 lanes do them in one or two rounds, 4 particles per warp.
+inline constexpr unsigned near_list_lanes = 8;
+
 class ContactModel {
  public:
   // Checks the parameters and the boundary (cosim::InputError) and builds the broad phase.
@@ -63,8 +68,19 @@ class ContactModel {
 
   // One step of length dt [s]. tool_node_temperature: [K] per boundary node (backend memory),
   // held fixed over the step; may be null when the conductance is 0. accumulator: may be null.
+  // Every particle is visited (one thread each on the GPU); the outputs are written for all.
   void step(const ContactParticles& particles, const ToolMotion& tool, double dt,
             const double* tool_node_temperature, InterfaceAccumulator* accumulator) const;
+
+  // The same step, the same results, visiting only the particles of `near` (rebuilt first unless
+  // it still holds every particle that can be inside the grid, given `bound`), with
+  // near_list_lanes GPU threads per particle in the narrow phase. The outputs of the particles
+  // it leaves out are written (zero) at its builds only: between builds the caller must not
+  // change them (the friction history included), which the bound's epoch guarantees for a
+  // solver that reorders its arrays.
+  void step(const ContactParticles& particles, const ToolMotion& tool, double dt,
+            const double* tool_node_temperature, InterfaceAccumulator* accumulator,
+            NearList& near, const ParticleMotionBound& bound) const;
 
   // Contact points only (geometry): for n points (x, y) in the workpiece frame.
   void find_contacts(const double* x, const double* y, std::size_t n, const ToolMotion& tool,

@@ -1,6 +1,7 @@
 // The narrow phase for one particle, on host and device: inside or outside the tool (ray casting
 // over the particle's band), the closest segment with its projection point and linear weights,
-// the escape/outward normal, and the segment the particle is in thermal contact with.
+// the escape/outward normal, and the segment the particle is in thermal contact with; on the GPU
+// optionally by a group of lanes that share the segments (cosim::forall_lanes).
 #pragma once
 
 #include <cstdint>
@@ -8,6 +9,7 @@
 #include "cosim/contact/segment_geometry.hpp"
 #include "cosim/contact/segment_grid.hpp"
 #include "cosim/contact/tool_boundary.hpp"
+#include "cosim/core/forall_lanes.hpp"
 #include "cosim/core/host_device.hpp"
 
 namespace cosim::contact {
@@ -58,6 +60,40 @@ COSIM_HD inline void visit(const ToolBoundaryView& tool, std::uint32_t s, Vec2 q
   if (tool.may_contact[s]) keep_closer(contact, std::int32_t(s), p);
 }
 
+// The closest of the group's candidates, the same on every lane (an xor butterfly; the order
+// (distance, segment index) is total, so every lane ends with the same minimum, which is the
+// one a single lane visiting all the segments finds). On the CPU a group is one lane: no-op.
+COSIM_HD inline void keep_closest_of_group(const Lanes& lanes, Closest& best) {
+#if defined(__CUDA_ARCH__)
+  for (unsigned offset = lanes.size / 2; offset > 0; offset /= 2) {
+    Closest other;
+    other.segment = __shfl_xor_sync(lanes.mask, best.segment, offset, lanes.size);
+    other.projection.distance_squared =
+        __shfl_xor_sync(lanes.mask, best.projection.distance_squared, offset, lanes.size);
+    other.projection.weight_b =
+        __shfl_xor_sync(lanes.mask, best.projection.weight_b, offset, lanes.size);
+    other.projection.point.x =
+        __shfl_xor_sync(lanes.mask, best.projection.point.x, offset, lanes.size);
+    other.projection.point.y =
+        __shfl_xor_sync(lanes.mask, best.projection.point.y, offset, lanes.size);
+    if (other.segment >= 0) keep_closer(best, other.segment, other.projection);
+  }
+#else
+  (void)lanes;
+  (void)best;
+#endif
+}
+
+// Segments [begin, end) of `list` (null: the segment indices themselves) split across the group.
+COSIM_HD inline void visit_all(const ToolBoundaryView& tool, const std::uint32_t* list,
+                               std::uint32_t begin, std::uint32_t end, Vec2 q, const Lanes& lanes,
+                               Closest& any, Closest& contact) {
+  for (std::uint32_t k = begin + lanes.rank; k < end; k += lanes.size)
+    visit(tool, list ? list[k] : k, q, any, contact);
+  keep_closest_of_group(lanes, any);
+  keep_closest_of_group(lanes, contact);
+}
+
 }  // namespace detail
 
 // The normal at a closest point: the direction between the point and q (outward outside, towards
@@ -81,8 +117,12 @@ COSIM_HD inline Vec2 contact_normal(const ToolBoundaryView& tool, std::int32_t s
 // distance (penetrating or not); else, for a penetrating point, its closest segment if that one
 // may contact. A point with no segment within the search radius and outside the tool gets
 // segment -1; one deep inside the tool is resolved over all segments.
+// lanes: the group sharing this point's segments (every lane of it calls with the same q and
+// gets the same answer, bitwise that of one lane); the default is one lane (the CPU, a plain
+// forall).
 COSIM_HD inline ContactPoint find_contact(const ToolBoundaryView& tool, const SegmentGridView& grid,
-                                          Vec2 q, double thermal_contact_distance) {
+                                          Vec2 q, double thermal_contact_distance,
+                                          const Lanes& lanes = Lanes{}) {
   ContactPoint result;
   std::uint32_t cx, cy;
   if (!grid.cell_of(q, cx, cy)) return result;
@@ -94,14 +134,15 @@ COSIM_HD inline ContactPoint find_contact(const ToolBoundaryView& tool, const Se
     if (!grid.cell_inside[cell]) return result;
     inside = true;
   } else {
-    for (std::uint32_t k = begin; k < end; ++k)
-      detail::visit(tool, grid.cell_segments[k], q, any, contact);
-    bool odd = false;
-    for (std::uint32_t k = grid.band_start[cy]; k < grid.band_end[cy]; ++k) {
+    detail::visit_all(tool, grid.cell_segments, begin, end, q, lanes, any, contact);
+    // The parity of the ray's crossings: each lane counts its share, the group adds them.
+    std::uint32_t crossings = 0;
+    for (std::uint32_t k = grid.band_start[cy] + lanes.rank; k < grid.band_end[cy];
+         k += lanes.size) {
       const std::uint32_t s = grid.band_segments[k];
-      if (ray_crosses(q, tool.node(tool.node_a(s)), tool.node(tool.node_b(s)))) odd = !odd;
+      if (ray_crosses(q, tool.node(tool.node_a(s)), tool.node(tool.node_b(s)))) ++crossings;
     }
-    inside = odd;
+    inside = (lanes.sum(crossings) & 1u) != 0;
   }
   const double radius_squared = grid.search_radius * grid.search_radius;
   if (any.segment < 0 || any.projection.distance_squared > radius_squared) {
@@ -111,8 +152,8 @@ COSIM_HD inline ContactPoint find_contact(const ToolBoundaryView& tool, const Se
       // Deep inside: the closest segment may lie beyond the cell's list; search them all.
       any = detail::Closest{};
       contact = detail::Closest{};
-      for (std::uint32_t s = 0; s < tool.segment_count; ++s)
-        detail::visit(tool, s, q, any, contact);
+      detail::visit_all(tool, nullptr, 0, std::uint32_t(tool.segment_count), q, lanes, any,
+                        contact);
     }
   }
   result.segment = any.segment;

@@ -36,6 +36,15 @@ struct SegmentGridView {
     cy = std::uint32_t(fy);
     return true;
   }
+
+  // Whether q (tool frame) lies in the grid grown by margin >= 0 [m] on every side; true
+  // wherever cell_of is (the same cell coordinates, compared with wider bounds).
+  COSIM_HD bool near(Vec2 q, double margin) const {
+    const double fx = (q.x - origin_x) / cell_size;
+    const double fy = (q.y - origin_y) / cell_size;
+    const double m = margin / cell_size;
+    return fx >= -m && fx < double(cells_x) + m && fy >= -m && fy < double(cells_y) + m;
+  }
 };
 
 class SegmentGrid {

@@ -30,6 +30,10 @@ struct SolverParticles {
   // start), read and written in place. Null: SolverContact keeps the history by particle id and
   // gathers / scatters it around every step (two more passes over all particles).
   Real *friction_history_x = nullptr, *friction_history_y = nullptr;
+  // Optional: what the solver guarantees about its order and motion (sph_motion_bound). Given
+  // (displacement >= 0), the step visits only a near list that it rebuilds when the epoch
+  // changes or the travel may have used up its margin; not given, every particle every step.
+  ParticleMotionBound motion_bound;
 };
 
 // SolverParticles from any view with the SPH solver's field names (count, id, x, y, vx, vy,
@@ -80,6 +84,9 @@ class SolverContact {
   // The particles as the last step's ContactModel::step saw them, less the load arrays it added
   // to (in double the solver's own arrays: valid until the solver's next step).
   ContactParticles last_particles() const { return view_; }
+  // The near list the steps with a motion bound use (its builds and steps: the rebuild share).
+  const NearList& near_list() const noexcept { return near_; }
+  NearList& near_list() noexcept { return near_; }
 
  private:
   const ContactModel& model_;
@@ -88,6 +95,7 @@ class SolverContact {
   DeviceArray<double> friction_x_, friction_y_, force_x_, force_y_, heat_;
   DeviceArray<double> history_x_, history_y_;  // the friction force by particle id [N/m]
   ContactParticles view_;
+  NearList near_;
 };
 
 extern template class SolverContact<float>;

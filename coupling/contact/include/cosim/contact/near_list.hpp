@@ -1,0 +1,86 @@
+// The near list: the particles that may be inside the broad-phase grid, a Verlet list for the
+// contact step, so that a step touches only them (a few hundred of 150k) and the list is rebuilt
+// only when the particles' and the tool's travel since the last build may have used up its margin.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "cosim/contact/segment_geometry.hpp"
+#include "cosim/contact/segment_grid.hpp"
+#include "cosim/core/backend.hpp"
+#include "cosim/core/device_array.hpp"
+
+namespace cosim::contact {
+
+// What the caller guarantees about its particles, for the near list's reuse. Particle i keeps
+// index i while `epoch` stays the same (change it whenever the particles are reordered, added or
+// removed), and every particle stays within `displacement` [m] of where it was when `epoch` last
+// changed. displacement < 0: nothing is guaranteed, and the list is rebuilt at every step.
+// The SPH solver gives both (sph_motion_bound): its neighbour builds count the reorderings, and
+// a run in which a particle moved more than half the Verlet skin since a build fails and replays.
+struct ParticleMotionBound {
+  std::uint64_t epoch = 0;
+  double displacement = -1;  // [m]
+};
+
+// The bound of an SPH solver (any type with statistics().neighbour_builds and
+// config().numerics.skin_over_dx, config().dx: sph::Solver, without this library depending on
+// it): between neighbour builds no particle moves more than half the skin from its place at the
+// build (the solver flags skin_exceeded otherwise). Relative slack 1e-6: the solver compares in
+// its own precision (float rounds at 6e-8).
+template <class Solver>
+ParticleMotionBound sph_motion_bound(const Solver& solver) {
+  ParticleMotionBound bound;
+  bound.epoch = std::uint64_t(solver.statistics().neighbour_builds);
+  bound.displacement =
+      0.5 * solver.config().numerics.skin_over_dx * solver.config().dx * (1.0 + 1e-6);
+  return bound;
+}
+
+class NearList {
+ public:
+  // tool_allowance [m] > 0: how far the tool may travel (relative to the workpiece) before the
+  // list is rebuilt; it widens the list by that much around the grid.
+  NearList(const Backend& backend, double tool_allowance);
+
+  // Listed particle indices, ascending (backend memory), and their number.
+  const std::uint32_t* indices() const noexcept { return indices_.data(); }
+  std::size_t size() const noexcept { return size_; }
+  std::vector<std::uint32_t> indices_to_host() const;
+
+  // Whether the list built last still holds every particle that can be inside the grid now:
+  // same epoch and particle count, a bound given, and 2 x bound + the tool's travel since the
+  // build within the margin the list was built with.
+  bool holds(std::size_t count, const ParticleMotionBound& bound, Vec2 tool_position) const;
+  // The margin [m] beyond the grid that a build with this bound lists (2 x bound + allowance).
+  double margin_for(const ParticleMotionBound& bound) const;
+
+  // Statistics: builds and steps that used the list since construction (or reset_statistics).
+  std::int64_t builds() const noexcept { return builds_; }
+  std::int64_t steps() const noexcept { return steps_; }
+  void reset_statistics() { builds_ = steps_ = 0; }
+  // Forces the next step to rebuild.
+  void invalidate() { built_ = false; }
+
+ private:
+  friend class ContactModel;
+  // Lists the particles (workpiece-frame x, y, backend memory) inside the grid grown by
+  // margin_for(bound), for the tool at tool_position; reads the count back (synchronises).
+  void rebuild(const SegmentGridView& grid, const double* x, const double* y, std::size_t count,
+               const ParticleMotionBound& bound, Vec2 tool_position);
+
+  Backend backend_;
+  double tool_allowance_;
+  DeviceArray<std::uint32_t> flags_, offsets_, indices_;
+  std::size_t size_ = 0;
+  bool built_ = false;
+  std::uint64_t epoch_ = 0;
+  std::size_t count_ = 0;
+  double margin_ = 0, displacement_ = 0;
+  Vec2 tool_position_;
+  std::int64_t builds_ = 0, steps_ = 0;
+};
+
+}  // namespace cosim::contact
