@@ -1,0 +1,505 @@
+// The contact step over the near list against the step over every particle (the one-thread-per-
+// particle pass the geometry and law tests verify): the same outputs, friction histories, loads
+// and interface integrals, step after step, while particles enter and leave the grid between
+// rebuilds and the arrays are reordered; and the list itself against the grid's own numbers.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "backend_params.hpp"
+#include "contact_test_support.hpp"
+#include "cosim/contact/contact_model.hpp"
+#include "cosim/contact/particle_arrays.hpp"
+#include "cosim/contact/tool_outline.hpp"
+
+namespace cosim::contact {
+namespace {
+
+constexpr double dx = 2e-6, mass = 4430 * dx * dx, dt = 1e-9;
+
+ContactParameters parameters() {
+  ContactParameters p;
+  p.penalty_stiffness = 0.02;
+  p.friction_coefficient = 0.35;
+  p.contact_conductance = 1e7;
+  p.contact_length = dx;
+  p.thermal_contact_distance = 0.5 * dx;
+  return p;
+}
+
+// Tolerance of the list step against the full step: the same arithmetic on the CPU (serial
+// below 4,096 particles, visiting the listed particles in the same ascending order, so even the
+// atomics add in the same order); on the GPU the lanes' reductions give the same closest segment,
+// and the atomics add in any order.
+double tolerance(const Backend& b) { return b.is_cuda() ? 1e-12 : 0.0; }
+
+void expect_same(const std::vector<double>& list, const std::vector<double>& full, double relative,
+                 const std::string& what) {
+  ASSERT_EQ(list.size(), full.size()) << what;
+  double scale = 0;
+  for (double v : full) scale = std::max(scale, std::abs(v));
+  for (std::size_t i = 0; i < list.size(); ++i)
+    ASSERT_NEAR(list[i], full[i], relative * scale) << what << " [" << i << "]";
+}
+
+void expect_same_points(const std::vector<ContactPoint>& list, const std::vector<ContactPoint>& full,
+                        double relative, const std::string& what) {
+  ASSERT_EQ(list.size(), full.size());
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    ASSERT_EQ(list[i].segment, full[i].segment) << what << " particle " << i;
+    ASSERT_EQ(list[i].inside, full[i].inside) << what << " particle " << i;
+    ASSERT_EQ(list[i].thermal_segment, full[i].thermal_segment) << what << " particle " << i;
+    ASSERT_NEAR(list[i].distance, full[i].distance, relative * dx) << what << " particle " << i;
+    ASSERT_NEAR(list[i].weight_b, full[i].weight_b, relative) << what << " particle " << i;
+  }
+}
+
+// The interface integrals, term by term (each to its own scale).
+void expect_same_terms(const std::vector<double>& a, const std::vector<double>& b,
+                       double relative) {
+  ASSERT_EQ(a.size(), b.size());
+  const std::size_t s = a.size() / interface_term_count;
+  for (std::size_t k = 0; k < interface_term_count; ++k)
+    expect_same(std::vector<double>(a.begin() + k * s, a.begin() + (k + 1) * s),
+                std::vector<double>(b.begin() + k * s, b.begin() + (k + 1) * s), relative,
+                "interface term " + std::to_string(k));
+}
+
+// Two copies of the same particles: one stepped over every particle, one over the near list.
+struct Pair {
+  ContactParticleArrays full, list;
+  DeviceArray<double> full_load_x, full_load_y, full_load_heat;
+  DeviceArray<double> list_load_x, list_load_y, list_load_heat;
+  InterfaceAccumulator full_accumulator, list_accumulator;
+
+  Pair(const Backend& b, const std::vector<double>& x, const std::vector<double>& y,
+       const std::vector<double>& vx, const std::vector<double>& vy,
+       const std::vector<double>& t, std::size_t segments)
+      : full(b, x, y, vx, vy, std::vector<double>(x.size(), mass), t),
+        list(b, x, y, vx, vy, std::vector<double>(x.size(), mass), t),
+        full_load_x(b, x.size()),
+        full_load_y(b, x.size()),
+        full_load_heat(b, x.size()),
+        list_load_x(b, x.size()),
+        list_load_y(b, x.size()),
+        list_load_heat(b, x.size()),
+        full_accumulator(b, segments),
+        list_accumulator(b, segments) {}
+
+  static ContactParticles with_loads(ContactParticleArrays& a, DeviceArray<double>& lx,
+                                     DeviceArray<double>& ly, DeviceArray<double>& lh) {
+    ContactParticles p = a.view();
+    p.add_force_x = lx.data();
+    p.add_force_y = ly.data();
+    p.add_heat = lh.data();
+    return p;
+  }
+  ContactParticles full_view() {
+    return with_loads(full, full_load_x, full_load_y, full_load_heat);
+  }
+  ContactParticles list_view() {
+    return with_loads(list, list_load_x, list_load_y, list_load_heat);
+  }
+
+  // Loads start every step from the same non-zero values, so "untouched" is checked too.
+  void reset_loads(const std::vector<double>& start) {
+    for (DeviceArray<double>* a : {&full_load_x, &full_load_y, &full_load_heat, &list_load_x,
+                                   &list_load_y, &list_load_heat})
+      a->copy_from_host(start);
+  }
+
+  void set_positions(const std::vector<double>& x, const std::vector<double>& y) {
+    full.x.copy_from_host(x);
+    full.y.copy_from_host(y);
+    list.x.copy_from_host(x);
+    list.y.copy_from_host(y);
+  }
+
+  void expect_same_state(double relative, const std::string& when) {
+    expect_same_points(list.contact_points.to_host(), full.contact_points.to_host(), relative,
+                       when);
+    expect_same(list.contact_force_x.to_host(), full.contact_force_x.to_host(), relative,
+                when + ": penalty x");
+    expect_same(list.contact_force_y.to_host(), full.contact_force_y.to_host(), relative,
+                when + ": penalty y");
+    expect_same(list.friction_force_x.to_host(), full.friction_force_x.to_host(), relative,
+                when + ": friction x");
+    expect_same(list.friction_force_y.to_host(), full.friction_force_y.to_host(), relative,
+                when + ": friction y");
+    expect_same(list.contact_heat_rate.to_host(), full.contact_heat_rate.to_host(), relative,
+                when + ": heat rate");
+    expect_same(list_load_x.to_host(), full_load_x.to_host(), relative, when + ": load x");
+    expect_same(list_load_y.to_host(), full_load_y.to_host(), relative, when + ": load y");
+    expect_same(list_load_heat.to_host(), full_load_heat.to_host(), relative,
+                when + ": load heat");
+  }
+
+  void expect_same_integrals(double relative) {
+    expect_same_terms(list_accumulator.integrals(), full_accumulator.integrals(), relative);
+  }
+};
+
+// Whether q (tool frame) is in a grid cell, computed from the grid's numbers here.
+bool in_grid(const SegmentGridView& g, double qx, double qy) {
+  const double fx = (qx - g.origin_x) / g.cell_size, fy = (qy - g.origin_y) / g.cell_size;
+  return fx >= 0 && fx < g.cells_x && fy >= 0 && fy < g.cells_y;
+}
+
+class NearListStep : public testing::OnEachBackend {};
+
+// A lattice whose top the real tool cuts through at 0.07 dx per step, 1.5 dx deep: every
+// particle oscillates about its own place with the declared bound as amplitude (each in its own
+// direction and phase), and every 60 steps (out of step with the rebuilds) the arrays are reordered (the epoch changes), the
+// friction histories permuted with them, the other outputs not (as SolverContact's). The list is
+// rebuilt on the tool's travel and on the epochs; between rebuilds particles enter and leave the
+// grid. Every step: all outputs equal to the full step's, and every particle in the grid listed.
+TEST_P(NearListStep, ParticlesEnteringAndLeavingBetweenRebuildsGetTheFullStepsResults) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Backend b = backend();
+  ToolOutlineSpec spec;
+  spec.rake_length = 30e-6;
+  spec.clearance_length = 20e-6;
+  spec.body_length = 20e-6;
+  spec.segment_length = 1e-6;
+  const auto tool = make_tool_outline(spec);
+  const ContactModel model(b, tool, parameters());
+  const SegmentGridView grid = model.grid().view();
+  const double bound = 0.15 * dx;  // the SPH's half skin at its default 0.3 dx
+
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(0, 1), speed(-3, 3), hot(300, 1300);
+  std::vector<double> x0, y0, vx, vy, t, angle, phase;
+  for (int j = 0; j < 30; ++j)
+    for (int i = 0; i < 60; ++i) {
+      x0.push_back(i * dx);
+      y0.push_back(j * dx);
+      vx.push_back(speed(rng));
+      vy.push_back(speed(rng));
+      t.push_back(hot(rng));
+      angle.push_back(2 * M_PI * unit(rng));
+      phase.push_back(2 * M_PI * unit(rng));
+    }
+  const std::size_t n = x0.size();
+  std::vector<double> node_temperature(tool.node_count());
+  for (double& value : node_temperature) value = hot(rng);
+  DeviceArray<double> tool_temperature(b, std::span<const double>(node_temperature));
+  Pair pair(b, x0, y0, vx, vy, t, tool.segment_count());
+  NearList near(b, grid.cell_size);
+
+  // order[i]: which particle (of the lattice) sits at index i; the epoch counts reorderings.
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  ParticleMotionBound motion{0, bound};
+  ToolMotion tool_motion;
+  tool_motion.velocity[0] = 0.07 * dx / dt;
+  const int steps = 400;
+  int entered_between_builds = 0, left_between_builds = 0, in_contact_steps = 0;
+  std::vector<char> in_grid_at_build(n, 0), in_grid_before(n, 0);
+  std::int64_t builds_seen = 0;
+  const std::vector<double> load_start(n, 0.25);
+  for (int step = 0; step < steps; ++step) {
+    if (step % 60 == 37) {  // out of step with the rebuilds on the tool's travel
+      // Reorder: positions follow from `order`; the histories are permuted with the particles.
+      std::vector<std::size_t> permutation(n);
+      std::iota(permutation.begin(), permutation.end(), std::size_t(0));
+      std::shuffle(permutation.begin(), permutation.end(), rng);
+      for (ContactParticleArrays* a : {&pair.full, &pair.list}) {
+        const auto hx = a->friction_force_x.to_host(), hy = a->friction_force_y.to_host();
+        std::vector<double> px(n), py(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          px[i] = hx[permutation[i]];
+          py[i] = hy[permutation[i]];
+        }
+        a->friction_force_x.copy_from_host(px);
+        a->friction_force_y.copy_from_host(py);
+      }
+      std::vector<std::size_t> reordered(n);
+      std::vector<double> rvx(n), rvy(n), rt(n);
+      for (std::size_t i = 0; i < n; ++i) reordered[i] = order[permutation[i]];
+      order = reordered;
+      for (std::size_t i = 0; i < n; ++i) {
+        rvx[i] = vx[order[i]];
+        rvy[i] = vy[order[i]];
+        rt[i] = t[order[i]];
+      }
+      for (ContactParticleArrays* a : {&pair.full, &pair.list}) {
+        a->velocity_x.copy_from_host(rvx);
+        a->velocity_y.copy_from_host(rvy);
+        a->temperature.copy_from_host(rt);
+      }
+      motion.epoch += 1;
+    }
+    tool_motion.position[0] = 10 * dx + step * 0.07 * dx;
+    tool_motion.position[1] = 27.5 * dx;
+    std::vector<double> x(n), y(n);
+    const double time = step * dt;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t k = order[i];
+      const double s = std::sin(2 * M_PI * time / (37 * dt) + phase[k]);
+      x[i] = x0[k] + 0.999 * bound * s * std::cos(angle[k]);
+      y[i] = y0[k] + 0.999 * bound * s * std::sin(angle[k]);
+    }
+    pair.set_positions(x, y);
+    pair.reset_loads(load_start);
+    model.step(pair.full_view(), tool_motion, dt, tool_temperature.data(),
+               &pair.full_accumulator);
+    model.step(pair.list_view(), tool_motion, dt, tool_temperature.data(),
+               &pair.list_accumulator, near, motion);
+    pair.expect_same_state(tolerance(b), "step " + std::to_string(step));
+    if (HasFatalFailure()) return;
+
+    // Every particle in the grid is listed (checked here from the grid's own numbers).
+    const std::vector<std::uint32_t> listed = near.indices_to_host();
+    ASSERT_TRUE(std::is_sorted(listed.begin(), listed.end())) << "step " << step;
+    const std::set<std::uint32_t> listed_set(listed.begin(), listed.end());
+    ASSERT_EQ(listed_set.size(), listed.size()) << "a particle listed twice";
+    std::vector<char> now(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t k = order[i];
+      now[k] = in_grid(grid, x[i] - tool_motion.position[0], y[i] - tool_motion.position[1]);
+      if (now[k]) {
+        ASSERT_TRUE(listed_set.count(std::uint32_t(i))) << "step " << step << " i " << i;
+      }
+    }
+    if (near.builds() != builds_seen) {
+      builds_seen = near.builds();
+      in_grid_at_build = now;
+    } else {
+      for (std::size_t k = 0; k < n; ++k) {
+        entered_between_builds += now[k] && !in_grid_before[k] && !in_grid_at_build[k];
+        left_between_builds += !now[k] && in_grid_before[k];
+      }
+    }
+    in_grid_before = now;
+    for (const ContactPoint& p : pair.full.contact_points.to_host())
+      if (p.inside) {
+        ++in_contact_steps;
+        break;
+      }
+  }
+  pair.expect_same_integrals(tolerance(b));
+  // The scenario did what it is for: the list was reused, rebuilt on travel and on epochs, and
+  // particles crossed the grid's edge between rebuilds; the tool was pressed into the lattice.
+  EXPECT_EQ(near.steps(), steps);
+  EXPECT_LT(near.builds(), steps / 4);
+  EXPECT_GT(near.builds(), steps / 60 + 1);
+  EXPECT_GT(entered_between_builds, 10);
+  EXPECT_GT(left_between_builds, 10);
+  EXPECT_GT(in_contact_steps, steps / 2);
+}
+
+// The list against the grid's edges: particles a hair inside and outside the margin on all four
+// sides, and exactly on the grid's lower edges; then the reuse test at its limit.
+TEST_P(NearListStep, ParticlesAtTheMarginAreListedExactlyAsTheBoundAllows) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Backend b = backend();
+  const auto tool = test::polygon({{0, 0}, {10 * dx, 0}, {10 * dx, 4 * dx}, {0, 4 * dx}}, 10);
+  const ContactModel model(b, tool, parameters());
+  const SegmentGridView g = model.grid().view();
+  const double allowance = g.cell_size;
+  NearList near(b, allowance);
+  const ParticleMotionBound motion{0, 0.15 * dx};
+  const double margin = near.margin_for(motion);
+  EXPECT_DOUBLE_EQ(margin, 0.3 * dx + allowance);
+  const double x_low = g.origin_x, x_high = g.origin_x + g.cells_x * g.cell_size;
+  const double y_low = g.origin_y, y_high = g.origin_y + g.cells_y * g.cell_size;
+  const double y_mid = 0.5 * (y_low + y_high), x_mid = 0.5 * (x_low + x_high);
+  const double in = 1 - 1e-9, out = 1 + 1e-9;
+  // expected[i]: listed or not.
+  std::vector<double> x, y;
+  std::vector<int> expected;
+  auto add = [&](double px, double py, int listed) {
+    x.push_back(px);
+    y.push_back(py);
+    expected.push_back(listed);
+  };
+  add(x_low - in * margin, y_mid, 1);
+  add(x_low - out * margin, y_mid, 0);
+  add(x_high + in * margin, y_mid, 1);
+  add(x_high + out * margin, y_mid, 0);
+  add(x_mid, y_low - in * margin, 1);
+  add(x_mid, y_low - out * margin, 0);
+  add(x_mid, y_high + in * margin, 1);
+  add(x_mid, y_high + out * margin, 0);
+  add(x_low, y_low, 1);  // the grid's corner cell (0, 0)
+  add(x_low - in * margin, y_low - in * margin, 1);
+  add(x_low - out * margin, y_low - in * margin, 0);
+  add(5 * dx, 2 * dx, 1);  // inside the tool
+  const std::size_t n = x.size();
+  std::vector<double> zero(n, 0), t(n, 500);
+  ContactParticleArrays particles(b, x, y, zero, zero, std::vector<double>(n, mass), t);
+  std::vector<double> node_temperature(tool.node_count(), 400);
+  DeviceArray<double> tool_temperature(b, std::span<const double>(node_temperature));
+  ToolMotion tool_motion;
+  model.step(particles.view(), tool_motion, dt, tool_temperature.data(), nullptr, near, motion);
+  const std::vector<std::uint32_t> listed = near.indices_to_host();
+  for (std::size_t i = 0; i < n; ++i)
+    EXPECT_EQ(std::count(listed.begin(), listed.end(), std::uint32_t(i)), expected[i])
+        << "particle " << i << " at (" << x[i] << ", " << y[i] << ") m";
+  EXPECT_EQ(near.builds(), 1);
+
+  // Reuse at its limit: the particles may have moved 2 x bound since; the tool may travel what
+  // is left of the margin (less the slack), not more.
+  const double left = margin - 2 * motion.displacement;
+  tool_motion.position[0] = -left * (1 - 1e-6);
+  EXPECT_TRUE(near.holds(n, motion, Vec2{tool_motion.position[0], 0}));
+  model.step(particles.view(), tool_motion, dt, tool_temperature.data(), nullptr, near, motion);
+  EXPECT_EQ(near.builds(), 1);
+  EXPECT_FALSE(near.holds(n, motion, Vec2{-left * (1 + 1e-6), 0}));
+  EXPECT_FALSE(near.holds(n, motion, Vec2{0, left * (1 + 1e-6)}));
+  EXPECT_FALSE(near.holds(n, ParticleMotionBound{1, motion.displacement}, Vec2{0, 0}))
+      << "a new epoch (reordered particles) must rebuild";
+  EXPECT_FALSE(near.holds(n - 1, motion, Vec2{0, 0})) << "a new particle count must rebuild";
+  EXPECT_FALSE(near.holds(n, ParticleMotionBound{0, -1}, Vec2{0, 0})) << "no bound: rebuild";
+  EXPECT_FALSE(near.holds(n, ParticleMotionBound{0, 0.5 * left + motion.displacement}, Vec2{0, 0}))
+      << "a larger bound than the build's, using up the margin";
+  tool_motion.position[0] = -left * (1 + 1e-6);
+  model.step(particles.view(), tool_motion, dt, tool_temperature.data(), nullptr, near, motion);
+  EXPECT_EQ(near.builds(), 2);
+}
+
+// No particle near the tool: an empty list, no pass; the outputs read zero, the loads untouched.
+TEST_P(NearListStep, AnEmptyNearSetLeavesEverythingAtRest) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Backend b = backend();
+  const auto tool = test::polygon({{0, 0}, {10 * dx, 0}, {10 * dx, 4 * dx}, {0, 4 * dx}}, 10);
+  const ContactModel model(b, tool, parameters());
+  std::vector<double> x, y;
+  for (int i = 0; i < 50; ++i) {
+    x.push_back(-200 * dx + i * dx);
+    y.push_back(100 * dx);
+  }
+  const std::size_t n = x.size();
+  std::vector<double> one(n, 1.0), t(n, 900);
+  Pair pair(b, x, y, one, one, t, tool.segment_count());
+  // Outputs start non-zero (a particle that was in contact before a reordering, say).
+  for (DeviceArray<double>* a : {&pair.list.contact_force_x, &pair.list.contact_force_y,
+                                 &pair.list.contact_heat_rate})
+    a->copy_from_host(one);
+  std::vector<double> node_temperature(tool.node_count(), 400);
+  DeviceArray<double> tool_temperature(b, std::span<const double>(node_temperature));
+  NearList near(b, model.grid().view().cell_size);
+  for (int step = 0; step < 5; ++step) {
+    pair.reset_loads(one);
+    ToolMotion m;
+    m.position[0] = step * 0.01 * dx;
+    model.step(pair.full_view(), m, dt, tool_temperature.data(), &pair.full_accumulator);
+    model.step(pair.list_view(), m, dt, tool_temperature.data(), &pair.list_accumulator, near,
+               ParticleMotionBound{0, 0.1 * dx});
+    EXPECT_EQ(near.size(), 0u);
+    pair.expect_same_state(0.0, "step " + std::to_string(step));
+    for (double v : pair.list_load_x.to_host()) ASSERT_EQ(v, 1.0) << "a load was touched";
+    for (double v : pair.list.contact_force_x.to_host()) ASSERT_EQ(v, 0.0);
+  }
+  for (double v : pair.list_accumulator.integrals()) EXPECT_EQ(v, 0.0);
+  EXPECT_EQ(near.builds(), 1);
+  EXPECT_DOUBLE_EQ(pair.list_accumulator.accumulated_time(), 5 * dt);
+}
+
+// Every particle near the tool (a cloud over and around it): the list holds them all, in order.
+// Without a bound the list is rebuilt at every step, with the same results.
+TEST_P(NearListStep, AllParticlesNearWithAndWithoutABound) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Backend b = backend();
+  const auto tool = make_tool_outline(ToolOutlineSpec{});
+  const ContactModel model(b, tool, parameters());
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.45, 0.45), speed(-3, 3), hot(300, 1300);
+  // A cloud over the tool's edge, kept where it lies in the grid at every step (the tool moves
+  // 0.1 dx in all), here from the grid's own numbers: over the edge, inside the tool, in the pad.
+  const SegmentGridView g = model.grid().view();
+  std::vector<double> x, y, vx, vy, t;
+  for (int j = -12; j <= 12; ++j)
+    for (int i = -12; i <= 12; ++i) {
+      const double px = (i + jitter(rng)) * dx, py = (j + jitter(rng)) * dx;
+      const double vx_i = speed(rng), vy_i = speed(rng), t_i = hot(rng);
+      if (!in_grid(g, px, py) || !in_grid(g, px - 0.1 * dx, py)) continue;
+      x.push_back(px);
+      y.push_back(py);
+      vx.push_back(vx_i);
+      vy.push_back(vy_i);
+      t.push_back(t_i);
+    }
+  const std::size_t n = x.size();
+  ASSERT_GT(n, 300u);
+  std::vector<double> node_temperature(tool.node_count());
+  for (double& value : node_temperature) value = hot(rng);
+  DeviceArray<double> tool_temperature(b, std::span<const double>(node_temperature));
+  for (const double bound : {0.1 * dx, -1.0}) {
+    Pair pair(b, x, y, vx, vy, t, tool.segment_count());
+    NearList near(b, model.grid().view().cell_size);
+    ToolMotion m;
+    m.velocity[0] = 4;
+    const int steps = 6;
+    for (int step = 0; step < steps; ++step) {
+      m.position[0] = step * 4 * dt;
+      pair.reset_loads(std::vector<double>(n, 0.0));
+      model.step(pair.full_view(), m, dt, tool_temperature.data(), &pair.full_accumulator);
+      model.step(pair.list_view(), m, dt, tool_temperature.data(), &pair.list_accumulator, near,
+                 ParticleMotionBound{0, bound});
+      ASSERT_EQ(near.size(), n);
+      const std::vector<std::uint32_t> listed = near.indices_to_host();
+      for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(listed[i], i);
+      pair.expect_same_state(tolerance(b), "step " + std::to_string(step));
+    }
+    pair.expect_same_integrals(tolerance(b));
+    EXPECT_EQ(near.builds(), bound < 0 ? steps : 1) << "bound " << bound;
+  }
+}
+
+// The list step on the device against the full step on the CPU (the backend agreement the other
+// tests assert for the full step), over the sweep's first rebuilds.
+TEST_P(NearListStep, DeviceListStepAgreesWithTheCpuFullStep) {
+  COSIM_SKIP_WITHOUT_GPU();
+  if (GetParam() == BackendKind::cpu) GTEST_SKIP() << "the CPU full step is the reference";
+  const Backend b = backend(), cpu = Backend::cpu();
+  const auto tool = make_tool_outline(ToolOutlineSpec{});
+  const ContactModel device_model(b, tool, parameters()), cpu_model(cpu, tool, parameters());
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> jitter(-0.45, 0.45), speed(-3, 3), hot(300, 1300);
+  std::vector<double> x, y, vx, vy, t;
+  for (int j = -20; j <= 20; ++j)
+    for (int i = -40; i <= 20; ++i) {
+      x.push_back((i + jitter(rng)) * dx);
+      y.push_back((j + jitter(rng)) * dx);
+      vx.push_back(speed(rng));
+      vy.push_back(speed(rng));
+      t.push_back(hot(rng));
+    }
+  const std::vector<double> masses(x.size(), mass);
+  std::vector<double> node_temperature(tool.node_count());
+  for (double& value : node_temperature) value = hot(rng);
+  DeviceArray<double> device_temperature(b, std::span<const double>(node_temperature)),
+      cpu_temperature(cpu, std::span<const double>(node_temperature));
+  ContactParticleArrays device(b, x, y, vx, vy, masses, t), host(cpu, x, y, vx, vy, masses, t);
+  InterfaceAccumulator device_accumulator(b, tool.segment_count()),
+      cpu_accumulator(cpu, tool.segment_count());
+  NearList near(b, device_model.grid().view().cell_size);
+  ToolMotion m;
+  m.velocity[0] = 4;
+  for (int step = 0; step < 40; ++step) {
+    m.position[0] = step * 0.2 * dx;
+    device_model.step(device.view(), m, dt, device_temperature.data(), &device_accumulator,
+                      near, ParticleMotionBound{0, 0.1 * dx});
+    cpu_model.step(host.view(), m, dt, cpu_temperature.data(), &cpu_accumulator);
+  }
+  EXPECT_GT(near.builds(), 2);
+  EXPECT_LT(near.builds(), 40);
+  expect_same_points(device.contact_points.to_host(), host.contact_points.to_host(), 1e-12,
+                     "device list vs cpu full");
+  expect_same(device.contact_force_x.to_host(), host.contact_force_x.to_host(), 1e-11, "fx");
+  expect_same(device.friction_force_x.to_host(), host.friction_force_x.to_host(), 1e-11, "ffx");
+  expect_same(device.contact_heat_rate.to_host(), host.contact_heat_rate.to_host(), 1e-11, "q");
+  expect_same_terms(device_accumulator.integrals(), cpu_accumulator.integrals(), 1e-11);
+}
+
+COSIM_INSTANTIATE_ON_EACH_BACKEND(NearListStep);
+
+}  // namespace
+}  // namespace cosim::contact
