@@ -97,6 +97,7 @@ BlockOnTool::BlockOnTool(const Backend& backend, const BlockOnToolSpec& spec)
         particles.temperature = nullptr;
         particles.friction_history_x = solver_->particle_array(history_x);
         particles.friction_history_y = solver_->particle_array(history_y);
+        if (spec_.near_list) particles.motion_bound = sph_motion_bound(*solver_);
         contact_->step(particles, SolverLoads<double>{loads.force_x, loads.force_y, nullptr},
                        ToolMotion{}, dt, nullptr, nullptr);
         momenta(backend_, p, momentum_x_.data(), momentum_y_.data());

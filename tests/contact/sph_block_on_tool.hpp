@@ -27,6 +27,7 @@ struct BlockOnToolSpec {
   double damping_rate = 5e7;  // [1/s] c of the damping force -c m v (dynamic relaxation); once
                               //   the drag starts, -c m (v_x - v_cm,x) along x (the block's
                               //   motion along the tool is left free)
+  bool near_list = false;     // the contact over its near list, with the solver's motion bound
 };
 
 // What the run records every step, after the contact step of that step.
@@ -52,6 +53,7 @@ class BlockOnTool {
   double total_mass() const;  // [kg/m]
   const std::vector<BlockSample>& samples() const { return samples_; }
   sph::Solver<double>& solver() { return *solver_; }
+  const SolverContact<double>& contact() const { return *contact_; }
   double drag_at(double time) const;  // [N/m] the drag at a time
 
  private:

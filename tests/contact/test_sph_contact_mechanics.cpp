@@ -185,6 +185,52 @@ TEST_P(SphContactMechanics, AgreesWithTheCpuRunInDouble) {
   EXPECT_LT(position_error, 1e-9 * spec.dx);
 }
 
+// The slide with the contact over its near list (the SPH solver's bound: its neighbour builds as
+// epochs, half its skin as the displacement) against the same run over every particle: the same
+// forces and block velocity every step (bitwise on the CPU), the same final positions; the list
+// rebuilt at the solver's builds only, not at every step.
+TEST_P(SphContactMechanics, NearListRunIsTheFullRun) {
+  COSIM_SKIP_WITHOUT_GPU();
+  BlockOnToolSpec spec;
+  BlockOnTool probe(Backend::cpu(), spec);
+  spec.drag = 2 * spec.friction_coefficient * probe.load();
+  spec.drag_start = 1e-7;
+  spec.drag_ramp = 0.5e-7;
+  const int steps = 1500;
+  BlockOnTool full(backend(), spec);
+  spec.near_list = true;
+  BlockOnTool listed(backend(), spec);
+  full.run_steps(steps);
+  listed.run_steps(steps);
+  const double tolerance = GetParam() == BackendKind::cpu ? 0.0 : 1e-12;
+  const double load = full.load();
+  ASSERT_EQ(full.samples().size(), listed.samples().size());
+  for (std::size_t k = 0; k < full.samples().size(); ++k) {
+    const BlockSample &a = full.samples()[k], &b = listed.samples()[k];
+    ASSERT_NEAR(a.reaction_y, b.reaction_y, tolerance * load) << "step " << k;
+    ASSERT_NEAR(a.friction_x, b.friction_x, tolerance * load) << "step " << k;
+    ASSERT_NEAR(a.velocity_x, b.velocity_x, tolerance * std::abs(a.velocity_x) + 1e-300)
+        << "step " << k;
+  }
+  const sph::HostParticles pa = full.solver().to_host(), pb = listed.solver().to_host();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_EQ(pa.id[i], pb.id[i]);
+    ASSERT_NEAR(pa.x[i], pb.x[i], tolerance * spec.dx);
+    ASSERT_NEAR(pa.y[i], pb.y[i], tolerance * spec.dx);
+  }
+  // The slide moved the block, so the solver rebuilt its neighbours and the list followed.
+  const std::int64_t sph_builds = listed.solver().statistics().neighbour_builds;
+  const NearList& near = listed.contact().near_list();
+  std::printf("%d steps: %lld SPH neighbour builds, %lld near-list builds, %zu listed of %zu\n",
+              steps, static_cast<long long>(sph_builds), static_cast<long long>(near.builds()),
+              near.size(), pa.size());
+  EXPECT_GE(sph_builds, 2);
+  EXPECT_EQ(near.steps(), steps);
+  EXPECT_GE(near.builds(), sph_builds - 1);
+  EXPECT_LT(near.builds(), steps / 10);
+}
+
 COSIM_INSTANTIATE_ON_EACH_BACKEND(SphContactMechanics);
 
 }  // namespace
