@@ -1,14 +1,16 @@
 // The SPH step with the contact: a thermo-mechanical Ti6Al4V block with the paper's tool (about
 // 300 boundary segments) pressed into a 30 um layer on its top and moving at the cutting speed.
-// Times the SPH step alone, the contact step (SolverContact: gather, ContactModel::step, scatter),
-// the SPH step with the contact in its hook, and the window hand-over; then, with the protocol's
+// Times the SPH step alone, the contact step (SolverContact: over the near list with the solver's
+// motion bound, or every particle with --near-list off; gather and scatter by id with --history
+// by_id), a forced near-list rebuild, the SPH step with the contact in its hook (counting the
+// list's rebuilds there), and the window hand-over; then, with the protocol's
 // round trip per window (bench_protocol's figure, given on the command line), the contact plus the
 // exposed channel time as a share of the SPH step for windows of N steps (serial explicit: the
 // whole round trip is exposed; a parallel scheme hides up to all of it).
 //
 //   bench_sph_contact [--backend cuda|cpu|auto] [--particles 150000,4000] [--precision double]
 //                     [--steps 200] [--exchange-us 58.4] [--windows 1,10,100]
-//                     [--history in_order|by_id]
+//                     [--history in_order|by_id] [--near-list on|off]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -96,17 +98,28 @@ double max_speed(const sph::HostParticles& p) {
 }
 
 struct Figures {
-  std::size_t particles = 0, segments = 0, in_contact = 0, penetrating = 0;
-  double sph_us = 0, sph_again_us = 0, contact_us = 0, model_us = 0, with_contact_us = 0,
-         window_us = 0, max_speed = 0;
+  std::size_t particles = 0, segments = 0, in_contact = 0, penetrating = 0, listed = 0;
+  double sph_us = 0, sph_again_us = 0, contact_us = 0, model_us = 0, full_us = 0,
+         rebuild_us = 0, with_contact_us = 0, window_us = 0, max_speed = 0;
   std::int64_t sph_builds = 0, hook_builds = 0;  // neighbour builds in the timed steps
+  std::int64_t list_builds = 0, list_steps = 0;  // near-list builds and steps in the hook phase
+
+  // The contact per step with the near list's rebuilds spread over the steps (as in the hook).
+  double amortised_contact_us() const {
+    if (list_steps == 0) return contact_us;
+    return contact_us + double(list_builds) / double(list_steps) * (rebuild_us - contact_us);
+  }
+  double rebuild_share() const {
+    const double total = amortised_contact_us();
+    return total > 0 ? (total - contact_us) / total : 0.0;
+  }
 };
 
 // history_in_order: the friction history in the solver's own partner arrays (as the coupled run
 // keeps it; double only), else by particle id inside SolverContact (gathered and scattered).
 template <class Real>
 Figures measure(std::size_t n, const Backend& backend, int steps, double press,
-                const char* precision, bool history_in_order) {
+                const char* precision, bool history_in_order, bool near_list) {
   sph::Solver<Real> solver(block_scene(n, precision), backend);
   const coupling::InterfaceDefinition tool = paper_tool();
   contact::ContactParameters parameters;
@@ -141,6 +154,7 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
       s.friction_history_x = solver.particle_array(history_x);
       s.friction_history_y = solver.particle_array(history_y);
     }
+    if (near_list) s.motion_bound = contact::sph_motion_bound(solver);
     return s;
   };
 
@@ -168,13 +182,35 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
                  &accumulator);
   backend.synchronize();
   f.contact_us = 1e6 * seconds_since(start) / steps;
-  // ContactModel::step alone on the gathered arrays (the contact step less gather and scatter).
+  // A step that rebuilds the near list (forced), for the rebuild's cost.
+  if (near_list) {
+    start = clock_type::now();
+    for (int k = 0; k < steps; ++k) {
+      contact.near_list().invalidate();
+      contact.step(particles_of(solver.view()), scratch, motion, dt, tool_temperature.data(),
+                   &accumulator);
+    }
+    backend.synchronize();
+    f.rebuild_us = 1e6 * seconds_since(start) / steps;
+    f.listed = contact.near_list().size();
+  }
+  // ContactModel::step alone on the gathered arrays (the contact step less gather and scatter):
+  // over the near list (the solver's bound), and over every particle (one thread each).
   const contact::ContactParticles gathered = contact.last_particles();
+  const contact::ParticleMotionBound bound = contact::sph_motion_bound(solver);
+  contact::NearList near(backend, model.grid().view().cell_size);
+  model.step(gathered, motion, dt, tool_temperature.data(), &accumulator, near, bound);
+  backend.synchronize();
+  start = clock_type::now();
+  for (int k = 0; k < steps; ++k)
+    model.step(gathered, motion, dt, tool_temperature.data(), &accumulator, near, bound);
+  backend.synchronize();
+  f.model_us = 1e6 * seconds_since(start) / steps;
   start = clock_type::now();
   for (int k = 0; k < steps; ++k)
     model.step(gathered, motion, dt, tool_temperature.data(), &accumulator);
   backend.synchronize();
-  f.model_us = 1e6 * seconds_since(start) / steps;
+  f.full_us = 1e6 * seconds_since(start) / steps;
   accumulator.reset();
 
   // The step with the contact in its hook (the tool moving at the cutting speed).
@@ -188,12 +224,15 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
   });
   for (int k = 0; k < 20; ++k) solver.step();
   backend.synchronize();
+  contact.near_list().reset_statistics();
   start = clock_type::now();
   builds = solver.statistics().neighbour_builds;
   for (int k = 0; k < steps; ++k) solver.step();
   backend.synchronize();
   f.with_contact_us = 1e6 * seconds_since(start) / steps;
   f.hook_builds = solver.statistics().neighbour_builds - builds;
+  f.list_builds = contact.near_list().builds();
+  f.list_steps = contact.near_list().steps();
   f.max_speed = max_speed(solver.to_host());
 
   // The SPH step alone again (the same state, hook off), to show the timing noise.
@@ -251,7 +290,7 @@ int main(int argc, char** argv) {
                 window_list = "1,10,100";
     int steps = 200;
     double exchange_us = 58.4, press = 0.05;
-    std::string history = "in_order";
+    std::string history = "in_order", near_list = "on";
     app.add_option("--backend", backend_request, "cpu, cuda or auto");
     int device = 0;
     cosim::add_device_options(app, device);
@@ -269,6 +308,10 @@ int main(int argc, char** argv) {
                    "friction history: in_order (the solver's partner arrays, as the coupled run; "
                    "double only) or by_id (gathered and scattered by SolverContact)")
         ->check(CLI::IsMember({"in_order", "by_id"}));
+    app.add_option("--near-list", near_list,
+                   "on: the contact over its near list with the solver's motion bound (the "
+                   "coupled run's path); off: every particle every step")
+        ->check(CLI::IsMember({"on", "off"}));
     if (const auto stop = cosim::parse_command_line(app, argc, argv)) return *stop;
     cosim::setup_logging("bench_sph_contact", "warn");
     std::vector<int> windows;
@@ -283,38 +326,51 @@ int main(int argc, char** argv) {
         "5 um, 30 um depth of cut, pressed %.2f dx in, %.0f m/s; hc = 1e7 W/(m2 K); exchange "
         "round trip %.1f us per window (given); %d timed steps\n",
         press, cutting_speed, exchange_us, steps);
-    std::printf("%9s %-6s %5s %11s %12s %12s %10s %9s %14s %9s %12s", "particles", "prec", "segs",
-                "thermal/pen", "SPH [us]", "contact [us]", "model [us]", "ratio [%]",
-                "SPH+hook [us]", "builds", "hand-over [us]");
+    std::printf("%9s %-6s %5s %11s %12s %12s %10s %9s %14s %9s %12s %9s %12s %9s %12s",
+                "particles", "prec", "segs", "thermal/pen", "SPH [us]", "contact [us]",
+                "model [us]", "ratio [%]", "SPH+hook [us]", "builds", "hand-over [us]",
+                "full [us]", "rebuild [us]", "listed", "list b/steps");
     for (int w : windows) std::printf("  N=%-4d [%%]", w);
     std::printf("\n");
     for (const std::string& count : split(particle_list)) {
       const std::size_t n = std::stoul(count);
       for (const std::string& precision : split(precisions)) {
         Figures f;
+        const bool listing = near_list == "on";
         if (precision == "double")
-          f = measure<double>(n, backend, steps, press, "double", history == "in_order");
+          f = measure<double>(n, backend, steps, press, "double", history == "in_order", listing);
         else if (precision == "float")
-          f = measure<float>(n, backend, steps, press, "float", false);
+          f = measure<float>(n, backend, steps, press, "float", false, listing);
         else
           throw cosim::InputError("--precision: double or float, not " + precision);
-        std::printf("%9zu %-6s %5zu %5zu/%-5zu %12.2f %12.2f %10.2f %9.2f %14.2f %4ld/%-4ld %12.2f",
-                    f.particles, precision.c_str(), f.segments, f.in_contact, f.penetrating,
-                    f.sph_us, f.contact_us, f.model_us, 100 * f.contact_us / f.sph_us,
-                    f.with_contact_us, long(f.sph_builds), long(f.hook_builds), f.window_us);
+        const double contact_us = f.amortised_contact_us();
+        std::printf(
+            "%9zu %-6s %5zu %5zu/%-5zu %12.2f %12.2f %10.2f %9.2f %14.2f %4ld/%-4ld %12.2f "
+            "%9.2f %12.2f %9zu %5ld/%-6ld",
+            f.particles, precision.c_str(), f.segments, f.in_contact, f.penetrating, f.sph_us,
+            f.contact_us, f.model_us, 100 * contact_us / f.sph_us, f.with_contact_us,
+            long(f.sph_builds), long(f.hook_builds), f.window_us, f.full_us, f.rebuild_us,
+            f.listed, long(f.list_builds), long(f.list_steps));
         for (int w : windows)
-          std::printf("  %10.2f",
-                      100 * (f.contact_us + (exchange_us + f.window_us) / w) / f.sph_us);
-        std::printf("   SPH again %.2f us, max speed %.3g m/s\n", f.sph_again_us, f.max_speed);
+          std::printf("  %10.2f", 100 * (contact_us + (exchange_us + f.window_us) / w) / f.sph_us);
+        std::printf(
+            "   SPH again %.2f us, max speed %.3g m/s; contact with rebuilds %.2f us, rebuild "
+            "share %.1f%%\n",
+            f.sph_again_us, f.max_speed, contact_us, 100 * f.rebuild_share());
         std::fflush(stdout);
       }
     }
     std::printf(
         "  thermal/pen: particles in thermal contact / penetrating at the end; builds: neighbour "
         "builds in the timed steps without / with the contact; contact: SolverContact::step "
-        "(gather by id unless the history is in order, ContactModel::step, scatter); model: "
-        "ContactModel::step alone; ratio = contact / SPH step;"
-        " N=k: (contact + (round trip + hand-over) / k) / SPH step, serial explicit\n");
+        "(gather by id unless the history is in order, ContactModel::step, scatter), a step "
+        "that reuses the near list; model: ContactModel::step alone over the near list; full: "
+        "ContactModel::step over every particle (one thread each, no list); rebuild: a "
+        "contact step that rebuilds the near list; listed: particles in the near list; list "
+        "b/steps: near-list builds / steps in the hook phase; ratio = contact with rebuilds / "
+        "SPH step, with rebuilds = contact + (builds / steps) (rebuild - contact);"
+        " N=k: (contact with rebuilds + (round trip + hand-over) / k) / SPH step, serial "
+        "explicit\n");
     return 0;
   });
 }

@@ -76,13 +76,16 @@ struct ContactDriver {
   // The solver's loads are zeroed before the hook, so after the contact step they hold exactly
   // the contact's forces and heat rates.
   // history_x, history_y: the friction history in the solver's current order (its partner
-  // arrays, which it reorders with the particles and restores on a failure replay).
+  // arrays, which it reorders with the particles and restores on a failure replay). bound: the
+  // solver's (contact::sph_motion_bound), so the contact steps over its near list.
   void operator()(const ParticleView<double>& p, const ExternalLoads<double>& loads, double time,
-                  double dt, double* history_x, double* history_y) {
+                  double dt, double* history_x, double* history_y,
+                  const contact::ParticleMotionBound& bound) {
     contact::SolverParticles<double> particles =
         contact::solver_particles_of<double>(p, fixed_temperature_flag);
     particles.friction_history_x = history_x;
     particles.friction_history_y = history_y;
+    particles.motion_bound = bound;
     contact.step(particles, contact::SolverLoads<double>{loads.force_x, loads.force_y, loads.heat},
                  motion(time), dt, tool_temperature.data(), closing ? nullptr : &accumulator);
     if (closing) {
@@ -154,7 +157,8 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
     solver.set_external_load_hook(
         [&driver, &solver, history_x, history_y](
             const ParticleView<double>& p, const ExternalLoads<double>& l, double t, double dt) {
-          driver(p, l, t, dt, solver.particle_array(history_x), solver.particle_array(history_y));
+          driver(p, l, t, dt, solver.particle_array(history_x), solver.particle_array(history_y),
+                 contact::sph_motion_bound(solver));
         });
 
     io::CsvWriter energy((fs::path(out_dir) / "energy.csv").string(),
