@@ -10,7 +10,7 @@ add_library(cosim_contact
   src/solver_particles.cpp
   src/near_list.cpp)
 cosim_kernel_sources(src/segment_grid.cpp src/contact_model.cpp src/solver_particles.cpp
-                     src/near_list.cpp)
+                     src/near_list.cpp src/interface_accumulator.cpp)
 cosim_target_defaults(cosim_contact)
 target_include_directories(cosim_contact PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -499,6 +499,76 @@ TEST_P(NearListStep, DeviceListStepAgreesWithTheCpuFullStep) {
   expect_same_terms(device_accumulator.integrals(), cpu_accumulator.integrals(), 1e-11);
 }
 
+// The interface integrals and the force sums of a near-list run: a lattice cut by the real tool
+// over 40 steps (contact, conduction and friction heat on many segments).
+struct RunSums {
+  std::vector<double> integrals;
+  ContactForces forces;
+};
+
+RunSums near_list_run(const Backend& b, InterfaceSummation summation) {
+  const auto tool = make_tool_outline(ToolOutlineSpec{});
+  ContactParameters p = parameters();
+  p.friction_heat_to_tool = 0.5;
+  const ContactModel model(b, tool, p);
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3), speed(-3, 3), hot(300, 1300);
+  std::vector<double> x, y, vx, vy, t;
+  for (int j = -20; j <= 2; ++j)
+    for (int i = -30; i <= 30; ++i) {
+      x.push_back((i + jitter(rng)) * dx);
+      y.push_back((j + jitter(rng)) * dx);
+      vx.push_back(speed(rng));
+      vy.push_back(speed(rng));
+      t.push_back(hot(rng));
+    }
+  std::vector<double> node_temperature(tool.node_count());
+  for (double& value : node_temperature) value = hot(rng);
+  DeviceArray<double> tool_temperature(b, std::span<const double>(node_temperature));
+  ContactParticleArrays particles(b, x, y, vx, vy, std::vector<double>(x.size(), mass), t);
+  InterfaceAccumulator accumulator(b, tool.segment_count(), summation);
+  NearList near(b, model.grid().view().cell_size);
+  ToolMotion m;
+  m.velocity[0] = 4;
+  RunSums r;
+  for (int step = 0; step < 40; ++step) {
+    m.position[0] = -10 * dx + step * 0.1 * dx;
+    m.position[1] = -1.5 * dx;
+    model.step(particles.view(), m, dt, tool_temperature.data(), &accumulator, near,
+               ParticleMotionBound{0, 0.0});
+    const ContactForces f = model.sum_forces(particles.view());
+    r.forces.normal_x += f.normal_x;
+    r.forces.normal_y += f.normal_y;
+    r.forces.friction_x += f.friction_x;
+    r.forces.friction_y += f.friction_y;
+  }
+  r.integrals = accumulator.integrals();
+  return r;
+}
+
+// Bitwise the same interface integrals and force sums run to run (the ordered sum: fixed order
+// per segment), and the same as the atomic sum to round-off.
+TEST_P(NearListStep, InterfaceSumsAreReproducibleRunToRun) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Backend b = backend();
+  const RunSums first = near_list_run(b, InterfaceSummation::ordered);
+  const RunSums second = near_list_run(b, InterfaceSummation::ordered);
+  const RunSums atomic = near_list_run(b, InterfaceSummation::atomic);
+  ASSERT_EQ(first.integrals.size(), second.integrals.size());
+  int non_zero = 0;
+  for (std::size_t k = 0; k < first.integrals.size(); ++k) {
+    ASSERT_EQ(first.integrals[k], second.integrals[k]) << "integral " << k << " changed";
+    non_zero += first.integrals[k] != 0.0;
+  }
+  EXPECT_GT(non_zero, 100) << "the run must touch many segments' terms";
+  EXPECT_EQ(first.forces.normal_x, second.forces.normal_x);
+  EXPECT_EQ(first.forces.normal_y, second.forces.normal_y);
+  EXPECT_EQ(first.forces.friction_x, second.forces.friction_x);
+  EXPECT_EQ(first.forces.friction_y, second.forces.friction_y);
+  EXPECT_NE(first.forces.normal_y, 0.0);
+  expect_same_terms(first.integrals, atomic.integrals, 1e-12);
+}
+
 COSIM_INSTANTIATE_ON_EACH_BACKEND(NearListStep);
 
 }  // namespace

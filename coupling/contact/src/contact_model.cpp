@@ -58,6 +58,7 @@ struct StepInputs {
   ToolBoundaryView boundary;
   SegmentGridView grid;
   InterfaceAccumulatorView interface;
+  PairRecordsView records;  // set: the pairs are recorded per slot (the ordered sum), no atomics
   bool accumulate, thermal, exponential;
   ContactParticles q;
   Vec2 tool_position, tool_velocity;
@@ -67,6 +68,7 @@ struct StepInputs {
 
 // The contact of particles list[k] (list null: k itself), k < n, with `lanes` GPU threads per
 // particle sharing the narrow phase (the CPU: one). The laws and the writes: the group's leader.
+// The pair's interface terms: recorded in slot k (in.records set) or added with atomics.
 // (A free function: nvcc does not take extended lambdas in functions whose address is not
 // taken.)
 void contact_pass(const Backend& backend, const StepInputs in, const std::uint32_t* list,
@@ -82,6 +84,9 @@ void contact_pass(const Backend& backend, const StepInputs in, const std::uint32
     const double dt = in.dt;
     Vec2 normal_force, friction;
     double heat_rate = 0;
+    // This pair's interface terms and the segments they go to (-1: none).
+    double pair[interface_term_count];
+    std::int32_t thermal_segment = -1, contact_segment = -1;
     // Far from the tool (nearly every particle) nothing more than the position is read.
     const double mass = c.segment >= 0 ? q.mass[i] : 0.0;
     if (c.segment >= 0 && c.inside) {
@@ -96,11 +101,9 @@ void contact_pass(const Backend& backend, const StepInputs in, const std::uint32
       // elsewhere all the friction heat stays in the particle (none is lost).
       const double tool_share = boundary.may_contact[c.segment] ? in.beta : 0.0;
       heat_rate += (1.0 - tool_share) * power;
-      if (in.accumulate)
-        in.interface.add_forces(std::size_t(c.segment), normal_force, friction, dt);
-      if (in.accumulate && tool_share > 0)
-        in.interface.add_friction_heat(std::size_t(c.segment), tool_share * power * dt,
-                                       c.weight_b);
+      contact_segment = c.segment;
+      force_terms(pair, normal_force, friction, dt);
+      friction_heat_terms(pair, tool_share > 0 ? tool_share * power * dt : 0.0, c.weight_b);
     }
     if (in.thermal && c.thermal_segment >= 0) {
       const std::size_t s = std::size_t(c.thermal_segment);
@@ -116,10 +119,13 @@ void contact_pass(const Backend& backend, const StepInputs in, const std::uint32
                                                 in.node_temperature[boundary.node_a(s)],
                                                 in.node_temperature[boundary.node_b(s)]);
       heat_rate -= heat_out;
-      if (in.accumulate)
-        in.interface.add_conduction(s, conductance * dt, c.thermal_weight_b, temperature,
-                                    heat_out * dt);
+      thermal_segment = c.thermal_segment;
+      conduction_terms(pair, conductance * dt, c.thermal_weight_b, temperature, heat_out * dt);
     }
+    if (in.records.values)
+      in.records.store(k, pair, thermal_segment, contact_segment);
+    else if (in.accumulate)
+      in.interface.add_pair(pair, thermal_segment, contact_segment);
     q.contact_force_x[i] = normal_force.x;
     q.contact_force_y[i] = normal_force.y;
     q.friction_force_x[i] = friction.x;
@@ -206,7 +212,11 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
     clear_unlisted(backend_, particles, near.flags_.data());
   }
   near.steps_ += 1;
-  contact_pass(backend_, in, near.indices(), near.size(), near_list_lanes);
+  StepInputs listed = in;
+  const bool ordered = accumulator && accumulator->summation() == InterfaceSummation::ordered;
+  if (ordered) listed.records = near.pair_records();
+  contact_pass(backend_, listed, near.indices(), near.size(), near_list_lanes);
+  if (ordered) accumulator->add_ordered(listed.records, near.size());
   if (accumulator) accumulator->add_time(dt);
 }
 

@@ -1,11 +1,56 @@
-// The window's interface data from the per-segment time integrals the contact kernels summed.
+// The window's interface data from the per-segment time integrals the contact kernels summed,
+// and the ordered per-segment sum of a near-list step's pair records.
 #include "cosim/contact/interface_accumulator.hpp"
+
+#include "cosim/core/forall_lanes.hpp"
 
 namespace cosim::contact {
 
-InterfaceAccumulator::InterfaceAccumulator(const Backend& backend, std::size_t segment_count)
-    : segment_count_(segment_count), terms_(backend, interface_term_count * segment_count) {
+namespace {
+
+// Lanes per segment in the ordered sum: a warp strides over the listed particles.
+constexpr unsigned ordered_sum_lanes = 32;
+
+// One group per segment: each lane adds the slots rank, rank + size, ... in order (lane 0 from the
+// segment's running total, so that one lane, the CPU, adds exactly as serial atomics would), then
+// the group's butterfly sum. Each segment has one writer: no atomics. (A free function: nvcc
+// does not take extended lambdas in functions whose address is not taken.)
+void sum_pairs_by_segment(const Backend& backend, InterfaceAccumulatorView out,
+                          PairRecordsView records, std::size_t count) {
+  forall_lanes(backend, out.segment_count, ordered_sum_lanes,
+               [=] COSIM_LAMBDA(std::size_t s, Lanes group) {
+                 double sum[interface_term_count];
+                 for (std::size_t t = 0; t < interface_term_count; ++t)
+                   sum[t] = group.leader() ? *out.term(t, s) : 0.0;
+                 const std::int32_t segment = std::int32_t(s);
+                 for (std::size_t k = group.rank; k < count; k += group.size) {
+                   const bool thermal = records.thermal_segment[k] == segment;
+                   const bool contact = records.contact_segment[k] == segment;
+                   if (!thermal && !contact) continue;
+                   for (std::size_t t = 0; t < interface_term_count; ++t)
+                     if (is_thermal_term(t) ? thermal : contact)
+                       sum[t] += records.values[t * records.capacity + k];
+                 }
+                 for (std::size_t t = 0; t < interface_term_count; ++t) sum[t] = group.sum(sum[t]);
+                 if (group.leader())
+                   for (std::size_t t = 0; t < interface_term_count; ++t) *out.term(t, s) = sum[t];
+               });
+}
+
+}  // namespace
+
+InterfaceAccumulator::InterfaceAccumulator(const Backend& backend, std::size_t segment_count,
+                                           InterfaceSummation summation)
+    : backend_(backend),
+      segment_count_(segment_count),
+      summation_(summation),
+      terms_(backend, interface_term_count * segment_count) {
   reset();
+}
+
+void InterfaceAccumulator::add_ordered(const PairRecordsView& records, std::size_t count) {
+  if (count == 0) return;
+  sum_pairs_by_segment(backend_, view(), records, count);
 }
 
 void InterfaceAccumulator::reset() {

@@ -68,6 +68,20 @@ bool NearList::holds(std::size_t count, const ParticleMotionBound& bound,
   return travel <= margin_ * (1.0 - reuse_slack);
 }
 
+PairRecordsView NearList::pair_records() {
+  if (pair_thermal_segment_.size() < size_) {
+    pair_values_ = DeviceArray<double>(backend_, interface_term_count * size_);
+    pair_thermal_segment_ = DeviceArray<std::int32_t>(backend_, size_);
+    pair_contact_segment_ = DeviceArray<std::int32_t>(backend_, size_);
+  }
+  PairRecordsView v;
+  v.capacity = pair_thermal_segment_.size();
+  v.values = pair_values_.data();
+  v.thermal_segment = pair_thermal_segment_.data();
+  v.contact_segment = pair_contact_segment_.data();
+  return v;
+}
+
 void NearList::rebuild(const SegmentGridView& grid, const double* x, const double* y,
                        std::size_t count, const ParticleMotionBound& bound, Vec2 tool_position) {
   if (flags_.size() < count) {

@@ -1,6 +1,8 @@
 // Sums, per tool boundary segment and over a coupling window, what the particles in contact put
-// on the segment's two nodes (the Robin terms H, F and the friction load G of the FEM side), with
-// atomics from the contact kernels, and hands the window's average over as a WorkpieceToTool.
+// on the segment's two nodes (the Robin terms H, F and the friction load G of the FEM side), and
+// hands the window's average over as a WorkpieceToTool. Two ways to sum: atomics from the
+// contact kernel (any order), or, for the near-list step, each pair's terms recorded per listed
+// particle and summed per segment in a fixed order (bitwise reproducible run to run).
 #pragma once
 
 #include <cstddef>
@@ -34,6 +36,63 @@ enum InterfaceTerm : std::size_t {
   interface_term_count
 };
 
+// Which segment a term belongs to: the pair's thermal segment (conduction) or its contact segment
+// (forces, friction heat).
+COSIM_HD inline bool is_thermal_term(std::size_t k) {
+  return k <= term_weighted_temperature_b || k == term_heat_out;
+}
+
+// A pair's terms over dt, by InterfaceTerm (one source for the atomic and the ordered sums).
+// Conduction: conductance G [W/(m K)] times dt, weight phi_b, particle temperature T_p [K], the
+// heat the particle lost, heat_out = Q_cond dt [J/m].
+COSIM_HD inline void conduction_terms(double* term, double conductance_dt, double weight_b,
+                                      double particle_temperature, double heat_out) {
+  const double wa = 1.0 - weight_b, wb = weight_b;
+  term[term_conductance_aa] = conductance_dt * wa * wa;
+  term[term_conductance_ab] = conductance_dt * wa * wb;
+  term[term_conductance_bb] = conductance_dt * wb * wb;
+  term[term_weighted_temperature_a] = conductance_dt * wa * particle_temperature;
+  term[term_weighted_temperature_b] = conductance_dt * wb * particle_temperature;
+  term[term_heat_out] = heat_out;
+}
+// A penetrating particle's penalty and friction forces over dt [N s/m].
+COSIM_HD inline void force_terms(double* term, Vec2 normal_force, Vec2 friction, double dt) {
+  term[term_normal_force_x] = normal_force.x * dt;
+  term[term_normal_force_y] = normal_force.y * dt;
+  term[term_friction_force_x] = friction.x * dt;
+  term[term_friction_force_y] = friction.y * dt;
+}
+// The tool's share of a pair's friction heat over dt, heat = beta Q_fri dt [J/m].
+COSIM_HD inline void friction_heat_terms(double* term, double heat, double weight_b) {
+  term[term_friction_heat_a] = heat * (1.0 - weight_b);
+  term[term_friction_heat_b] = heat * weight_b;
+}
+
+// This step's pair terms of each listed particle (slot k of the near list), for the ordered sum:
+// values[t * capacity + k] for term t; the thermal and contact segments (-1: none).
+struct PairRecordsView {
+  std::size_t capacity = 0;
+  double* values = nullptr;
+  std::int32_t* thermal_segment = nullptr;
+  std::int32_t* contact_segment = nullptr;
+
+  COSIM_HD void store(std::size_t k, const double* term, std::int32_t thermal,
+                      std::int32_t contact) const {
+    thermal_segment[k] = thermal;
+    contact_segment[k] = contact;
+    for (std::size_t t = 0; t < interface_term_count; ++t) {
+      const bool used = is_thermal_term(t) ? thermal >= 0 : contact >= 0;
+      values[t * capacity + k] = used ? term[t] : 0.0;
+    }
+  }
+};
+
+// How the accumulator sums the pairs of a near-list step: `ordered` (per segment, in the list's
+// order: bitwise reproducible run to run; one more pass over the segments per step) or `atomic`
+// (atomics from the contact kernel, in any order). The step over every particle always uses
+// atomics.
+enum class InterfaceSummation { ordered, atomic };
+
 struct InterfaceAccumulatorView {
   std::size_t segment_count = 0;
   double* terms = nullptr;  // term k of segment s at terms[k * segment_count + s]
@@ -44,36 +103,27 @@ struct InterfaceAccumulatorView {
 
   // One particle-segment pair over dt: conductance G [W/(m K)], weight phi_b, particle
   // temperature T_p [K], the heat the particle lost, heat_out = Q_cond dt [J/m].
-  COSIM_HD void add_conduction(std::size_t s, double conductance_dt, double weight_b,
-                               double particle_temperature, double heat_out) const {
-    const double wa = 1.0 - weight_b, wb = weight_b;
-    atomic_add(term(term_conductance_aa, s), conductance_dt * wa * wa);
-    atomic_add(term(term_conductance_ab, s), conductance_dt * wa * wb);
-    atomic_add(term(term_conductance_bb, s), conductance_dt * wb * wb);
-    atomic_add(term(term_weighted_temperature_a, s), conductance_dt * wa * particle_temperature);
-    atomic_add(term(term_weighted_temperature_b, s), conductance_dt * wb * particle_temperature);
-    atomic_add(term(term_heat_out, s), heat_out);
-  }
-  // A penetrating particle's penalty and friction forces over dt [N s/m], on its segment.
-  COSIM_HD void add_forces(std::size_t s, Vec2 normal_force, Vec2 friction, double dt) const {
-    atomic_add(term(term_normal_force_x, s), normal_force.x * dt);
-    atomic_add(term(term_normal_force_y, s), normal_force.y * dt);
-    atomic_add(term(term_friction_force_x, s), friction.x * dt);
-    atomic_add(term(term_friction_force_y, s), friction.y * dt);
-  }
-  // The tool's share of a pair's friction heat over dt, heat = beta Q_fri dt [J/m].
-  COSIM_HD void add_friction_heat(std::size_t s, double heat, double weight_b) const {
-    atomic_add(term(term_friction_heat_a, s), heat * (1.0 - weight_b));
-    atomic_add(term(term_friction_heat_b, s), heat * weight_b);
+  // A pair's terms (conduction_terms and the others), added with atomics: the thermal terms on
+  // segment `thermal`, the others on `contact` (-1: none).
+  COSIM_HD void add_pair(const double* pair, std::int32_t thermal, std::int32_t contact) const {
+    for (std::size_t t = 0; t < interface_term_count; ++t) {
+      const std::int32_t s = is_thermal_term(t) ? thermal : contact;
+      if (s >= 0) atomic_add(term(t, std::size_t(s)), pair[t]);
+    }
   }
 };
 
 class InterfaceAccumulator {
  public:
-  InterfaceAccumulator(const Backend& backend, std::size_t segment_count);
+  InterfaceAccumulator(const Backend& backend, std::size_t segment_count,
+                       InterfaceSummation summation = InterfaceSummation::ordered);
 
   InterfaceAccumulatorView view() { return {segment_count_, terms_.data()}; }
   std::size_t segment_count() const noexcept { return segment_count_; }
+  InterfaceSummation summation() const noexcept { return summation_; }
+  // Adds the pairs recorded for slots [0, count) to every segment's terms, in slot order on each
+  // segment (a group of GPU lanes per segment; fixed lane assignment and tree: reproducible).
+  void add_ordered(const PairRecordsView& records, std::size_t count);
   // The time summed so far in this window [s] (the contact steps add their dt).
   double accumulated_time() const noexcept { return accumulated_time_; }
   void add_time(double dt) { accumulated_time_ += dt; }
@@ -91,7 +141,9 @@ class InterfaceAccumulator {
   void reset();
 
  private:
+  Backend backend_;
   std::size_t segment_count_;
+  InterfaceSummation summation_;
   DeviceArray<double> terms_;
   double accumulated_time_ = 0;
   ContactForces window_forces_;

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "cosim/contact/interface_accumulator.hpp"
 #include "cosim/contact/segment_geometry.hpp"
 #include "cosim/contact/segment_grid.hpp"
 #include "cosim/core/backend.hpp"
@@ -70,10 +71,14 @@ class NearList {
   // margin_for(bound), for the tool at tool_position; reads the count back (synchronises).
   void rebuild(const SegmentGridView& grid, const double* x, const double* y, std::size_t count,
                const ParticleMotionBound& bound, Vec2 tool_position);
+  // Per-slot storage of the pairs' interface terms (the ordered sum), as large as the list.
+  PairRecordsView pair_records();
 
   Backend backend_;
   double tool_allowance_;
   DeviceArray<std::uint32_t> flags_, offsets_, indices_;
+  DeviceArray<double> pair_values_;
+  DeviceArray<std::int32_t> pair_thermal_segment_, pair_contact_segment_;
   std::size_t size_ = 0;
   bool built_ = false;
   std::uint64_t epoch_ = 0;
