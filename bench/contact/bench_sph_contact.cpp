@@ -11,6 +11,7 @@
 //   bench_sph_contact [--backend cuda|cpu|auto] [--particles 150000,4000] [--precision double]
 //                     [--steps 200] [--exchange-us 58.4] [--windows 1,10,100]
 //                     [--history in_order|by_id] [--near-list on|off]
+//                     [--interface-sums ordered|atomic] [--lanes 8]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -119,7 +120,8 @@ struct Figures {
 // keeps it; double only), else by particle id inside SolverContact (gathered and scattered).
 template <class Real>
 Figures measure(std::size_t n, const Backend& backend, int steps, double press,
-                const char* precision, bool history_in_order, bool near_list) {
+                const char* precision, bool history_in_order, bool near_list,
+                contact::InterfaceSummation summation, unsigned lanes) {
   sph::Solver<Real> solver(block_scene(n, precision), backend);
   const coupling::InterfaceDefinition tool = paper_tool();
   contact::ContactParameters parameters;
@@ -127,9 +129,10 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
   parameters.contact_length = spacing;
   parameters.thermal_contact_distance = 0.5 * spacing;
   parameters.specific_heat = solver.config().material.specific_heat;
-  const contact::ContactModel model(backend, tool, parameters);
+  contact::ContactModel model(backend, tool, parameters);
+  model.set_near_list_lanes(lanes);
   contact::SolverContact<Real> contact(model, solver.particle_count());
-  contact::InterfaceAccumulator accumulator(backend, tool.segment_count());
+  contact::InterfaceAccumulator accumulator(backend, tool.segment_count(), summation);
   const std::vector<double> node_temperature(tool.node_count(), 400.0);
   DeviceArray<double> tool_temperature(backend, std::span<const double>(node_temperature));
   DeviceArray<Real> load_x(backend, solver.particle_count()),
@@ -290,7 +293,8 @@ int main(int argc, char** argv) {
                 window_list = "1,10,100";
     int steps = 200;
     double exchange_us = 58.4, press = 0.05;
-    std::string history = "in_order", near_list = "on";
+    std::string history = "in_order", near_list = "on", sums = "ordered";
+    unsigned lanes = cosim::contact::default_near_list_lanes;
     app.add_option("--backend", backend_request, "cpu, cuda or auto");
     int device = 0;
     cosim::add_device_options(app, device);
@@ -312,6 +316,12 @@ int main(int argc, char** argv) {
                    "on: the contact over its near list with the solver's motion bound (the "
                    "coupled run's path); off: every particle every step")
         ->check(CLI::IsMember({"on", "off"}));
+    app.add_option("--interface-sums", sums,
+                   "ordered: the near-list step's per-segment sums in a fixed order "
+                   "(reproducible; one more pass over the segments); atomic: atomics")
+        ->check(CLI::IsMember({"ordered", "atomic"}));
+    app.add_option("--lanes", lanes, "GPU threads per near particle in the narrow phase")
+        ->check(CLI::IsMember({1u, 2u, 4u, 8u, 16u, 32u}));
     if (const auto stop = cosim::parse_command_line(app, argc, argv)) return *stop;
     cosim::setup_logging("bench_sph_contact", "warn");
     std::vector<int> windows;
@@ -324,8 +334,10 @@ int main(int argc, char** argv) {
     std::printf(
         "  SPH: full thermo-mechanics, dx = 2.01 um; tool: rake 0, clearance 11 deg, edge "
         "5 um, 30 um depth of cut, pressed %.2f dx in, %.0f m/s; hc = 1e7 W/(m2 K); exchange "
-        "round trip %.1f us per window (given); %d timed steps\n",
-        press, cutting_speed, exchange_us, steps);
+        "round trip %.1f us per window (given); %d timed steps; near list %s, history %s, "
+        "interface sums %s, %u lanes\n",
+        press, cutting_speed, exchange_us, steps, near_list.c_str(), history.c_str(),
+        sums.c_str(), lanes);
     std::printf("%9s %-6s %5s %11s %12s %12s %10s %9s %14s %9s %12s %9s %12s %9s %12s",
                 "particles", "prec", "segs", "thermal/pen", "SPH [us]", "contact [us]",
                 "model [us]", "ratio [%]", "SPH+hook [us]", "builds", "hand-over [us]",
@@ -337,10 +349,13 @@ int main(int argc, char** argv) {
       for (const std::string& precision : split(precisions)) {
         Figures f;
         const bool listing = near_list == "on";
+        const auto summation = sums == "ordered" ? cosim::contact::InterfaceSummation::ordered
+                                                 : cosim::contact::InterfaceSummation::atomic;
         if (precision == "double")
-          f = measure<double>(n, backend, steps, press, "double", history == "in_order", listing);
+          f = measure<double>(n, backend, steps, press, "double", history == "in_order", listing,
+                              summation, lanes);
         else if (precision == "float")
-          f = measure<float>(n, backend, steps, press, "float", false, listing);
+          f = measure<float>(n, backend, steps, press, "float", false, listing, summation, lanes);
         else
           throw cosim::InputError("--precision: double or float, not " + precision);
         const double contact_us = f.amortised_contact_us();

@@ -453,14 +453,15 @@ TEST_P(NearListStep, AllParticlesNearWithAndWithoutABound) {
   }
 }
 
-// The list step on the device against the full step on the CPU (the backend agreement the other
-// tests assert for the full step), over the sweep's first rebuilds.
+// The list step on the device, with 1 to 32 lanes per particle, against the full step on the CPU
+// (the backend agreement the other tests assert for the full step), over several rebuilds.
 TEST_P(NearListStep, DeviceListStepAgreesWithTheCpuFullStep) {
   COSIM_SKIP_WITHOUT_GPU();
   if (GetParam() == BackendKind::cpu) GTEST_SKIP() << "the CPU full step is the reference";
   const Backend b = backend(), cpu = Backend::cpu();
   const auto tool = make_tool_outline(ToolOutlineSpec{});
-  const ContactModel device_model(b, tool, parameters()), cpu_model(cpu, tool, parameters());
+  ContactModel device_model(b, tool, parameters());
+  const ContactModel cpu_model(cpu, tool, parameters());
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> jitter(-0.45, 0.45), speed(-3, 3), hot(300, 1300);
   std::vector<double> x, y, vx, vy, t;
@@ -477,26 +478,39 @@ TEST_P(NearListStep, DeviceListStepAgreesWithTheCpuFullStep) {
   for (double& value : node_temperature) value = hot(rng);
   DeviceArray<double> device_temperature(b, std::span<const double>(node_temperature)),
       cpu_temperature(cpu, std::span<const double>(node_temperature));
-  ContactParticleArrays device(b, x, y, vx, vy, masses, t), host(cpu, x, y, vx, vy, masses, t);
-  InterfaceAccumulator device_accumulator(b, tool.segment_count()),
-      cpu_accumulator(cpu, tool.segment_count());
-  NearList near(b, device_model.grid().view().cell_size);
+  ContactParticleArrays host(cpu, x, y, vx, vy, masses, t);
+  InterfaceAccumulator cpu_accumulator(cpu, tool.segment_count());
   ToolMotion m;
   m.velocity[0] = 4;
-  for (int step = 0; step < 40; ++step) {
+  const int steps = 40;
+  for (int step = 0; step < steps; ++step) {
     m.position[0] = step * 0.2 * dx;
-    device_model.step(device.view(), m, dt, device_temperature.data(), &device_accumulator,
-                      near, ParticleMotionBound{0, 0.1 * dx});
     cpu_model.step(host.view(), m, dt, cpu_temperature.data(), &cpu_accumulator);
   }
-  EXPECT_GT(near.builds(), 2);
-  EXPECT_LT(near.builds(), 40);
-  expect_same_points(device.contact_points.to_host(), host.contact_points.to_host(), 1e-12,
-                     "device list vs cpu full");
-  expect_same(device.contact_force_x.to_host(), host.contact_force_x.to_host(), 1e-11, "fx");
-  expect_same(device.friction_force_x.to_host(), host.friction_force_x.to_host(), 1e-11, "ffx");
-  expect_same(device.contact_heat_rate.to_host(), host.contact_heat_rate.to_host(), 1e-11, "q");
-  expect_same_terms(device_accumulator.integrals(), cpu_accumulator.integrals(), 1e-11);
+  // Any number of lanes per particle: the same answers.
+  for (const unsigned lanes : {1u, 4u, 8u, 32u}) {
+    device_model.set_near_list_lanes(lanes);
+    ContactParticleArrays device(b, x, y, vx, vy, masses, t);
+    InterfaceAccumulator device_accumulator(b, tool.segment_count());
+    NearList near(b, device_model.grid().view().cell_size);
+    for (int step = 0; step < steps; ++step) {
+      m.position[0] = step * 0.2 * dx;
+      device_model.step(device.view(), m, dt, device_temperature.data(), &device_accumulator,
+                        near, ParticleMotionBound{0, 0.1 * dx});
+    }
+    SCOPED_TRACE("lanes " + std::to_string(lanes));
+    EXPECT_GT(near.builds(), 2);
+    EXPECT_LT(near.builds(), steps);
+    expect_same_points(device.contact_points.to_host(), host.contact_points.to_host(), 1e-12,
+                       "device list vs cpu full");
+    expect_same(device.contact_force_x.to_host(), host.contact_force_x.to_host(), 1e-11, "fx");
+    expect_same(device.contact_force_y.to_host(), host.contact_force_y.to_host(), 1e-11, "fy");
+    expect_same(device.friction_force_x.to_host(), host.friction_force_x.to_host(), 1e-11,
+                "friction x");
+    expect_same(device.contact_heat_rate.to_host(), host.contact_heat_rate.to_host(), 1e-11,
+                "heat rate");
+    expect_same_terms(device_accumulator.integrals(), cpu_accumulator.integrals(), 1e-11);
+  }
 }
 
 // The interface integrals and the force sums of a near-list run: a lattice cut by the real tool

@@ -3,6 +3,7 @@
 #include "cosim/contact/contact_model.hpp"
 
 #include <algorithm>
+#include <string>
 
 #include "cosim/contact/mechanical_contact.hpp"
 #include "cosim/contact/thermal_contact.hpp"
@@ -215,9 +216,16 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
   StepInputs listed = in;
   const bool ordered = accumulator && accumulator->summation() == InterfaceSummation::ordered;
   if (ordered) listed.records = near.pair_records();
-  contact_pass(backend_, listed, near.indices(), near.size(), near_list_lanes);
+  contact_pass(backend_, listed, near.indices(), near.size(), near_list_lanes_);
   if (ordered) accumulator->add_ordered(listed.records, near.size());
   if (accumulator) accumulator->add_time(dt);
+}
+
+void ContactModel::set_near_list_lanes(unsigned lanes) {
+  if (lanes == 0 || lanes > 32 || (lanes & (lanes - 1)) != 0)
+    throw InputError("contact: near-list lanes must be a power of two from 1 to 32, got " +
+                     std::to_string(lanes));
+  near_list_lanes_ = lanes;
 }
 
 ContactForces ContactModel::sum_forces(const ContactParticles& particles) const {

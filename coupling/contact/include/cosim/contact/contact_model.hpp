@@ -56,9 +56,10 @@ struct ToolMotion {
   double velocity[2] = {0, 0};  // [m/s]
 };
 
-// GPU threads sharing one near particle's narrow phase: a cell lists a handful of segments and a
-// row band a few more, so 8 lanes do them in one or two rounds, 4 particles per warp.
-inline constexpr unsigned near_list_lanes = 8;
+// GPU threads sharing one near particle's narrow phase, by default: a cell lists a handful of
+// segments and a row band a few more, so 8 lanes do them in one or two rounds, 4 particles per
+// warp (ContactModel::set_near_list_lanes to tune it on a card).
+inline constexpr unsigned default_near_list_lanes = 8;
 
 class ContactModel {
  public:
@@ -74,7 +75,7 @@ class ContactModel {
 
   // The same step, the same results, visiting only the particles of `near` (rebuilt first unless
   // it still holds every particle that can be inside the grid, given `bound`), with
-  // near_list_lanes GPU threads per particle in the narrow phase. The outputs of the particles
+  // near_list_lanes() GPU threads per particle in the narrow phase. The outputs of the particles
   // it leaves out are written (zero) at its builds only: between builds the caller must not
   // change them (the friction history included), which the bound's epoch guarantees for a
   // solver that reorders its arrays.
@@ -94,12 +95,16 @@ class ContactModel {
   const SegmentGrid& grid() const noexcept { return grid_; }
   const ContactParameters& parameters() const noexcept { return parameters_; }
   const Backend& backend() const noexcept { return backend_; }
+  unsigned near_list_lanes() const noexcept { return near_list_lanes_; }
+  // A power of two, 1 to 32 (cosim::InputError otherwise); the results do not depend on it.
+  void set_near_list_lanes(unsigned lanes);
 
  private:
   Backend backend_;
   ContactParameters parameters_;
   ToolBoundary boundary_;
   SegmentGrid grid_;
+  unsigned near_list_lanes_ = default_near_list_lanes;
 };
 
 }  // namespace cosim::contact
