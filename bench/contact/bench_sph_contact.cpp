@@ -100,8 +100,8 @@ double max_speed(const sph::HostParticles& p) {
 
 struct Figures {
   std::size_t particles = 0, segments = 0, in_contact = 0, penetrating = 0, listed = 0;
-  double sph_us = 0, sph_again_us = 0, contact_us = 0, model_us = 0, full_us = 0,
-         rebuild_us = 0, with_contact_us = 0, window_us = 0, max_speed = 0;
+  double sph_us = 0, sph_again_us = 0, contact_us = 0, model_us = 0, full_us = 0, rebuild_us = 0,
+         with_contact_us = 0, window_us = 0, max_speed = 0;
   std::int64_t sph_builds = 0, hook_builds = 0;  // neighbour builds in the timed steps
   std::int64_t list_builds = 0, list_steps = 0;  // near-list builds and steps in the hook phase
 
@@ -336,12 +336,12 @@ int main(int argc, char** argv) {
         "5 um, 30 um depth of cut, pressed %.2f dx in, %.0f m/s; hc = 1e7 W/(m2 K); exchange "
         "round trip %.1f us per window (given); %d timed steps; near list %s, history %s, "
         "interface sums %s, %u lanes\n",
-        press, cutting_speed, exchange_us, steps, near_list.c_str(), history.c_str(),
-        sums.c_str(), lanes);
-    std::printf("%9s %-6s %5s %11s %12s %12s %10s %9s %14s %9s %12s %9s %12s %9s %12s",
-                "particles", "prec", "segs", "thermal/pen", "SPH [us]", "contact [us]",
-                "model [us]", "ratio [%]", "SPH+hook [us]", "builds", "hand-over [us]",
-                "full [us]", "rebuild [us]", "listed", "list b/steps");
+        press, cutting_speed, exchange_us, steps, near_list.c_str(), history.c_str(), sums.c_str(),
+        lanes);
+    std::printf("%9s %-6s %5s %11s %12s %12s %10s %9s %14s %9s %12s %9s %12s %9s %12s", "particles",
+                "prec", "segs", "thermal/pen", "SPH [us]", "contact [us]", "model [us]",
+                "ratio [%]", "SPH+hook [us]", "builds", "hand-over [us]", "full [us]",
+                "rebuild [us]", "listed", "list b/steps");
     for (int w : windows) std::printf("  N=%-4d [%%]", w);
     std::printf("\n");
     for (const std::string& count : split(particle_list)) {
@@ -364,8 +364,8 @@ int main(int argc, char** argv) {
             "%9.2f %12.2f %9zu %5ld/%-6ld",
             f.particles, precision.c_str(), f.segments, f.in_contact, f.penetrating, f.sph_us,
             f.contact_us, f.model_us, 100 * contact_us / f.sph_us, f.with_contact_us,
-            long(f.sph_builds), long(f.hook_builds), f.window_us, f.full_us, f.rebuild_us,
-            f.listed, long(f.list_builds), long(f.list_steps));
+            long(f.sph_builds), long(f.hook_builds), f.window_us, f.full_us, f.rebuild_us, f.listed,
+            long(f.list_builds), long(f.list_steps));
         for (int w : windows)
           std::printf("  %10.2f", 100 * (contact_us + (exchange_us + f.window_us) / w) / f.sph_us);
         std::printf(

@@ -48,8 +48,9 @@ void expect_same(const std::vector<double>& list, const std::vector<double>& ful
     ASSERT_NEAR(list[i], full[i], relative * scale) << what << " [" << i << "]";
 }
 
-void expect_same_points(const std::vector<ContactPoint>& list, const std::vector<ContactPoint>& full,
-                        double relative, const std::string& what) {
+void expect_same_points(const std::vector<ContactPoint>& list,
+                        const std::vector<ContactPoint>& full, double relative,
+                        const std::string& what) {
   ASSERT_EQ(list.size(), full.size());
   for (std::size_t i = 0; i < list.size(); ++i) {
     ASSERT_EQ(list[i].segment, full[i].segment) << what << " particle " << i;
@@ -79,8 +80,8 @@ struct Pair {
   InterfaceAccumulator full_accumulator, list_accumulator;
 
   Pair(const Backend& b, const std::vector<double>& x, const std::vector<double>& y,
-       const std::vector<double>& vx, const std::vector<double>& vy,
-       const std::vector<double>& t, std::size_t segments)
+       const std::vector<double>& vx, const std::vector<double>& vy, const std::vector<double>& t,
+       std::size_t segments)
       : full(b, x, y, vx, vy, std::vector<double>(x.size(), mass), t),
         list(b, x, y, vx, vy, std::vector<double>(x.size(), mass), t),
         full_load_x(b, x.size()),
@@ -109,8 +110,8 @@ struct Pair {
 
   // Loads start every step from the same non-zero values, so "untouched" is checked too.
   void reset_loads(const std::vector<double>& start) {
-    for (DeviceArray<double>* a : {&full_load_x, &full_load_y, &full_load_heat, &list_load_x,
-                                   &list_load_y, &list_load_heat})
+    for (DeviceArray<double>* a :
+         {&full_load_x, &full_load_y, &full_load_heat, &list_load_x, &list_load_y, &list_load_heat})
       a->copy_from_host(start);
   }
 
@@ -136,8 +137,7 @@ struct Pair {
                 when + ": heat rate");
     expect_same(list_load_x.to_host(), full_load_x.to_host(), relative, when + ": load x");
     expect_same(list_load_y.to_host(), full_load_y.to_host(), relative, when + ": load y");
-    expect_same(list_load_heat.to_host(), full_load_heat.to_host(), relative,
-                when + ": load heat");
+    expect_same(list_load_heat.to_host(), full_load_heat.to_host(), relative, when + ": load heat");
   }
 
   void expect_same_integrals(double relative) {
@@ -155,10 +155,11 @@ class NearListStep : public testing::OnEachBackend {};
 
 // A lattice whose top the real tool cuts through at 0.07 dx per step, 1.5 dx deep: every
 // particle oscillates about its own place with the declared bound as amplitude (each in its own
-// direction and phase), and every 60 steps (out of step with the rebuilds) the arrays are reordered (the epoch changes), the
-// friction histories permuted with them, the other outputs not (as SolverContact's). The list is
-// rebuilt on the tool's travel and on the epochs; between rebuilds particles enter and leave the
-// grid. Every step: all outputs equal to the full step's, and every particle in the grid listed.
+// direction and phase), and every 60 steps (out of step with the rebuilds) the arrays are reordered
+// (the epoch changes), the friction histories permuted with them, the other outputs not (as
+// SolverContact's). The list is rebuilt on the tool's travel and on the epochs; between rebuilds
+// particles enter and leave the grid. Every step: all outputs equal to the full step's, and every
+// particle in the grid listed.
 TEST_P(NearListStep, ParticlesEnteringAndLeavingBetweenRebuildsGetTheFullStepsResults) {
   COSIM_SKIP_WITHOUT_GPU();
   const Backend b = backend();
@@ -247,10 +248,9 @@ TEST_P(NearListStep, ParticlesEnteringAndLeavingBetweenRebuildsGetTheFullStepsRe
     }
     pair.set_positions(x, y);
     pair.reset_loads(load_start);
-    model.step(pair.full_view(), tool_motion, dt, tool_temperature.data(),
-               &pair.full_accumulator);
-    model.step(pair.list_view(), tool_motion, dt, tool_temperature.data(),
-               &pair.list_accumulator, near, motion);
+    model.step(pair.full_view(), tool_motion, dt, tool_temperature.data(), &pair.full_accumulator);
+    model.step(pair.list_view(), tool_motion, dt, tool_temperature.data(), &pair.list_accumulator,
+               near, motion);
     pair.expect_same_state(tolerance(b), "step " + std::to_string(step));
     if (HasFatalFailure()) return;
 
@@ -379,8 +379,8 @@ TEST_P(NearListStep, AnEmptyNearSetLeavesEverythingAtRest) {
   std::vector<double> one(n, 1.0), t(n, 900);
   Pair pair(b, x, y, one, one, t, tool.segment_count());
   // Outputs start non-zero (a particle that was in contact before a reordering, say).
-  for (DeviceArray<double>* a : {&pair.list.contact_force_x, &pair.list.contact_force_y,
-                                 &pair.list.contact_heat_rate})
+  for (DeviceArray<double>* a :
+       {&pair.list.contact_force_x, &pair.list.contact_force_y, &pair.list.contact_heat_rate})
     a->copy_from_host(one);
   std::vector<double> node_temperature(tool.node_count(), 400);
   DeviceArray<double> tool_temperature(b, std::span<const double>(node_temperature));
@@ -495,8 +495,8 @@ TEST_P(NearListStep, DeviceListStepAgreesWithTheCpuFullStep) {
     NearList near(b, device_model.grid().view().cell_size);
     for (int step = 0; step < steps; ++step) {
       m.position[0] = step * 0.2 * dx;
-      device_model.step(device.view(), m, dt, device_temperature.data(), &device_accumulator,
-                        near, ParticleMotionBound{0, 0.1 * dx});
+      device_model.step(device.view(), m, dt, device_temperature.data(), &device_accumulator, near,
+                        ParticleMotionBound{0, 0.1 * dx});
     }
     SCOPED_TRACE("lanes " + std::to_string(lanes));
     EXPECT_GT(near.builds(), 2);

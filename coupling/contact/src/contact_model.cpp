@@ -112,9 +112,8 @@ void contact_pass(const Backend& backend, const StepInputs in, const std::uint32
       // relaxation over the step; a held particle does not relax, so it conducts hc l_p.
       const bool held = q.flags && (q.flags[i] & q.held_temperature_flag) != 0;
       const double conductance =
-          in.exponential && !held
-              ? effective_conductance(in.hc, in.contact_length, dt, mass, in.cp)
-              : in.hc * in.contact_length;
+          in.exponential && !held ? effective_conductance(in.hc, in.contact_length, dt, mass, in.cp)
+                                  : in.hc * in.contact_length;
       const double temperature = q.temperature[i];
       const double heat_out = contact_heat_rate(conductance, temperature, c.thermal_weight_b,
                                                 in.node_temperature[boundary.node_a(s)],

@@ -64,7 +64,8 @@ bool NearList::holds(std::size_t count, const ParticleMotionBound& bound,
   // A particle not listed was at least margin_ outside the grid (tool frame) at the build. Since
   // then it moved at most 2 x bound (both places within bound of where it was when the epoch
   // began), and the tool by |tool_position - tool_position_|.
-  const double travel = 2.0 * std::max(bound.displacement, displacement_) + norm(tool_position - tool_position_);
+  const double travel =
+      2.0 * std::max(bound.displacement, displacement_) + norm(tool_position - tool_position_);
   return travel <= margin_ * (1.0 - reuse_slack);
 }
 

@@ -80,8 +80,8 @@ class ContactModel {
   // change them (the friction history included), which the bound's epoch guarantees for a
   // solver that reorders its arrays.
   void step(const ContactParticles& particles, const ToolMotion& tool, double dt,
-            const double* tool_node_temperature, InterfaceAccumulator* accumulator,
-            NearList& near, const ParticleMotionBound& bound) const;
+            const double* tool_node_temperature, InterfaceAccumulator* accumulator, NearList& near,
+            const ParticleMotionBound& bound) const;
 
   // Contact points only (geometry): for n points (x, y) in the workpiece frame.
   void find_contacts(const double* x, const double* y, std::size_t n, const ToolMotion& tool,
