@@ -151,6 +151,41 @@ bool in_grid(const SegmentGridView& g, double qx, double qy) {
   return fx >= 0 && fx < g.cells_x && fy >= 0 && fy < g.cells_y;
 }
 
+// A jittered lattice (columns i0..i1, rows j0..j1, spacing dx, each point moved by up to
+// `jitter` dx) with random velocities and temperatures, the points `keep` accepts; and random
+// temperatures for the tool's nodes.
+struct Cloud {
+  std::vector<double> x, y, vx, vy, t, node_temperature;
+};
+
+template <class Keep>
+Cloud jittered_cloud(std::uint64_t seed, int i0, int i1, int j0, int j1, double jitter,
+                     std::size_t tool_nodes, Keep keep) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> shift(-jitter, jitter), speed(-3, 3), hot(300, 1300);
+  Cloud c;
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      const double px = (i + shift(rng)) * dx, py = (j + shift(rng)) * dx;
+      const double vx = speed(rng), vy = speed(rng), t = hot(rng);
+      if (!keep(px, py)) continue;
+      c.x.push_back(px);
+      c.y.push_back(py);
+      c.vx.push_back(vx);
+      c.vy.push_back(vy);
+      c.t.push_back(t);
+    }
+  c.node_temperature.resize(tool_nodes);
+  for (double& value : c.node_temperature) value = hot(rng);
+  return c;
+}
+
+Cloud jittered_cloud(std::uint64_t seed, int i0, int i1, int j0, int j1, double jitter,
+                     std::size_t tool_nodes) {
+  return jittered_cloud(seed, i0, i1, j0, j1, jitter, tool_nodes,
+                        [](double, double) { return true; });
+}
+
 class NearListStep : public testing::OnEachBackend {};
 
 // A lattice whose top the real tool cuts through at 0.07 dx per step, 1.5 dx deep: every
@@ -409,28 +444,16 @@ TEST_P(NearListStep, AllParticlesNearWithAndWithoutABound) {
   const Backend b = backend();
   const auto tool = make_tool_outline(ToolOutlineSpec{});
   const ContactModel model(b, tool, parameters());
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> jitter(-0.45, 0.45), speed(-3, 3), hot(300, 1300);
   // A cloud over the tool's edge, kept where it lies in the grid at every step (the tool moves
   // 0.1 dx in all), here from the grid's own numbers: over the edge, inside the tool, in the pad.
   const SegmentGridView g = model.grid().view();
-  std::vector<double> x, y, vx, vy, t;
-  for (int j = -12; j <= 12; ++j)
-    for (int i = -12; i <= 12; ++i) {
-      const double px = (i + jitter(rng)) * dx, py = (j + jitter(rng)) * dx;
-      const double vx_i = speed(rng), vy_i = speed(rng), t_i = hot(rng);
-      if (!in_grid(g, px, py) || !in_grid(g, px - 0.1 * dx, py)) continue;
-      x.push_back(px);
-      y.push_back(py);
-      vx.push_back(vx_i);
-      vy.push_back(vy_i);
-      t.push_back(t_i);
-    }
+  const Cloud c = jittered_cloud(
+      5, -12, 12, -12, 12, 0.45, tool.node_count(),
+      [&](double px, double py) { return in_grid(g, px, py) && in_grid(g, px - 0.1 * dx, py); });
+  const std::vector<double>&x = c.x, &y = c.y, &vx = c.vx, &vy = c.vy, &t = c.t;
   const std::size_t n = x.size();
   ASSERT_GT(n, 300u);
-  std::vector<double> node_temperature(tool.node_count());
-  for (double& value : node_temperature) value = hot(rng);
-  DeviceArray<double> tool_temperature(b, std::span<const double>(node_temperature));
+  DeviceArray<double> tool_temperature(b, std::span<const double>(c.node_temperature));
   for (const double bound : {0.1 * dx, -1.0}) {
     Pair pair(b, x, y, vx, vy, t, tool.segment_count());
     NearList near(b, model.grid().view().cell_size);
@@ -462,22 +485,11 @@ TEST_P(NearListStep, DeviceListStepAgreesWithTheCpuFullStep) {
   const auto tool = make_tool_outline(ToolOutlineSpec{});
   ContactModel device_model(b, tool, parameters());
   const ContactModel cpu_model(cpu, tool, parameters());
-  std::mt19937_64 rng(9);
-  std::uniform_real_distribution<double> jitter(-0.45, 0.45), speed(-3, 3), hot(300, 1300);
-  std::vector<double> x, y, vx, vy, t;
-  for (int j = -20; j <= 20; ++j)
-    for (int i = -40; i <= 20; ++i) {
-      x.push_back((i + jitter(rng)) * dx);
-      y.push_back((j + jitter(rng)) * dx);
-      vx.push_back(speed(rng));
-      vy.push_back(speed(rng));
-      t.push_back(hot(rng));
-    }
+  const Cloud c = jittered_cloud(9, -40, 20, -20, 20, 0.45, tool.node_count());
+  const std::vector<double>&x = c.x, &y = c.y, &vx = c.vx, &vy = c.vy, &t = c.t;
   const std::vector<double> masses(x.size(), mass);
-  std::vector<double> node_temperature(tool.node_count());
-  for (double& value : node_temperature) value = hot(rng);
-  DeviceArray<double> device_temperature(b, std::span<const double>(node_temperature)),
-      cpu_temperature(cpu, std::span<const double>(node_temperature));
+  DeviceArray<double> device_temperature(b, std::span<const double>(c.node_temperature)),
+      cpu_temperature(cpu, std::span<const double>(c.node_temperature));
   ContactParticleArrays host(cpu, x, y, vx, vy, masses, t);
   InterfaceAccumulator cpu_accumulator(cpu, tool.segment_count());
   ToolMotion m;
@@ -525,21 +537,10 @@ RunSums near_list_run(const Backend& b, InterfaceSummation summation) {
   ContactParameters p = parameters();
   p.friction_heat_to_tool = 0.5;
   const ContactModel model(b, tool, p);
-  std::mt19937_64 rng(21);
-  std::uniform_real_distribution<double> jitter(-0.3, 0.3), speed(-3, 3), hot(300, 1300);
-  std::vector<double> x, y, vx, vy, t;
-  for (int j = -20; j <= 2; ++j)
-    for (int i = -30; i <= 30; ++i) {
-      x.push_back((i + jitter(rng)) * dx);
-      y.push_back((j + jitter(rng)) * dx);
-      vx.push_back(speed(rng));
-      vy.push_back(speed(rng));
-      t.push_back(hot(rng));
-    }
-  std::vector<double> node_temperature(tool.node_count());
-  for (double& value : node_temperature) value = hot(rng);
-  DeviceArray<double> tool_temperature(b, std::span<const double>(node_temperature));
-  ContactParticleArrays particles(b, x, y, vx, vy, std::vector<double>(x.size(), mass), t);
+  const Cloud c = jittered_cloud(21, -30, 30, -20, 2, 0.3, tool.node_count());
+  DeviceArray<double> tool_temperature(b, std::span<const double>(c.node_temperature));
+  ContactParticleArrays particles(b, c.x, c.y, c.vx, c.vy, std::vector<double>(c.x.size(), mass),
+                                  c.t);
   InterfaceAccumulator accumulator(b, tool.segment_count(), summation);
   NearList near(b, model.grid().view().cell_size);
   ToolMotion m;
