@@ -84,12 +84,11 @@ COSIM_HD inline void keep_closest_of_group(const Lanes& lanes, Closest& best) {
 #endif
 }
 
-// Segments [begin, end) of `list` (null: the segment indices themselves) split across the group.
-COSIM_HD inline void visit_all(const ToolBoundaryView& tool, const std::uint32_t* list,
-                               std::uint32_t begin, std::uint32_t end, Vec2 q, const Lanes& lanes,
+// All the tool's segments split across the group (a point deep inside).
+COSIM_HD inline void visit_all(const ToolBoundaryView& tool, Vec2 q, const Lanes& lanes,
                                Closest& any, Closest& contact) {
-  for (std::uint32_t k = begin + lanes.rank; k < end; k += lanes.size)
-    visit(tool, list ? list[k] : k, q, any, contact);
+  for (std::uint32_t s = lanes.rank; s < tool.segment_count; s += lanes.size)
+    visit(tool, s, q, any, contact);
   keep_closest_of_group(lanes, any);
   keep_closest_of_group(lanes, contact);
 }
@@ -134,14 +133,23 @@ COSIM_HD inline ContactPoint find_contact(const ToolBoundaryView& tool, const Se
     if (!grid.cell_inside[cell]) return result;
     inside = true;
   } else {
-    detail::visit_all(tool, grid.cell_segments, begin, end, q, lanes, any, contact);
-    // The parity of the ray's crossings: each lane counts its share, the group adds them.
+    // The cell's segments (closest) and the band's (the ray's crossings) in one loop, so that
+    // their chains of dependent loads overlap; each lane takes every size-th of both.
+    const std::uint32_t cell_count = end - begin;
+    const std::uint32_t band_begin = grid.band_start[cy];
+    const std::uint32_t band_count = grid.band_end[cy] - band_begin;
+    const std::uint32_t rounds = cell_count > band_count ? cell_count : band_count;
     std::uint32_t crossings = 0;
-    for (std::uint32_t k = grid.band_start[cy] + lanes.rank; k < grid.band_end[cy];
-         k += lanes.size) {
-      const std::uint32_t s = grid.band_segments[k];
-      if (ray_crosses(q, tool.node(tool.node_a(s)), tool.node(tool.node_b(s)))) ++crossings;
+    for (std::uint32_t r = lanes.rank; r < rounds; r += lanes.size) {
+      if (r < cell_count) detail::visit(tool, grid.cell_segments[begin + r], q, any, contact);
+      if (r < band_count) {
+        const std::uint32_t s = grid.band_segments[band_begin + r];
+        if (ray_crosses(q, tool.node(tool.node_a(s)), tool.node(tool.node_b(s)))) ++crossings;
+      }
     }
+    detail::keep_closest_of_group(lanes, any);
+    detail::keep_closest_of_group(lanes, contact);
+    // The parity of the crossings: each lane counted its share, the group adds them.
     inside = (lanes.sum(crossings) & 1u) != 0;
   }
   const double radius_squared = grid.search_radius * grid.search_radius;
@@ -152,8 +160,7 @@ COSIM_HD inline ContactPoint find_contact(const ToolBoundaryView& tool, const Se
       // Deep inside: the closest segment may lie beyond the cell's list; search them all.
       any = detail::Closest{};
       contact = detail::Closest{};
-      detail::visit_all(tool, nullptr, 0, std::uint32_t(tool.segment_count), q, lanes, any,
-                        contact);
+      detail::visit_all(tool, q, lanes, any, contact);
     }
   }
   result.segment = any.segment;
