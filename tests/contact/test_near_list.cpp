@@ -16,6 +16,7 @@
 #include "contact_test_support.hpp"
 #include "cosim/contact/contact_model.hpp"
 #include "cosim/contact/particle_arrays.hpp"
+#include "cosim/contact/solver_particles.hpp"
 #include "cosim/contact/tool_outline.hpp"
 
 namespace cosim::contact {
@@ -582,6 +583,78 @@ TEST_P(NearListStep, InterfaceSumsAreReproducibleRunToRun) {
   EXPECT_EQ(first.forces.friction_y, second.forces.friction_y);
   EXPECT_NE(first.forces.normal_y, 0.0);
   expect_same_terms(first.integrals, atomic.integrals, 1e-12);
+}
+
+// SolverContact with a motion bound (over the near list) against SolverContact without one (every
+// particle), for a solver in `Real` with the history kept by id (float converts, gathers and
+// scatters): the same loads on every particle, every step, and the same force sums.
+template <class Real>
+void expect_solver_contact_list_is_full(const Backend& b) {
+  const auto tool = make_tool_outline(ToolOutlineSpec{});
+  const ContactModel model(b, tool, parameters());
+  const Cloud c = jittered_cloud(3, -30, 20, -15, 5, 0.45, tool.node_count());
+  const std::size_t n = c.x.size();
+  auto upload = [&](const std::vector<double>& v) {
+    return DeviceArray<Real>(b, std::span<const Real>(std::vector<Real>(v.begin(), v.end())));
+  };
+  DeviceArray<Real> x = upload(c.x), y = upload(c.y), vx = upload(c.vx), vy = upload(c.vy),
+                    m = upload(std::vector<double>(n, mass)), t = upload(c.t);
+  std::vector<std::uint32_t> id_host(n);
+  std::iota(id_host.begin(), id_host.end(), 0u);
+  DeviceArray<std::uint32_t> ids(b, std::span<const std::uint32_t>(id_host));
+  DeviceArray<double> tool_temperature(b, std::span<const double>(c.node_temperature));
+  SolverParticles<Real> particles;
+  particles.count = n;
+  particles.id = ids.data();
+  particles.x = x.data();
+  particles.y = y.data();
+  particles.velocity_x = vx.data();
+  particles.velocity_y = vy.data();
+  particles.mass = m.data();
+  particles.temperature = t.data();
+  SolverContact<Real> listed(model, n), full(model, n);
+  DeviceArray<Real> listed_x(b, n), listed_y(b, n), listed_heat(b, n);
+  DeviceArray<Real> full_x(b, n), full_y(b, n), full_heat(b, n);
+  const double tolerance = b.is_cuda() ? 1e-6 : 0.0;  // float loads: one rounding apart at most
+  const int steps = 30;
+  for (int step = 0; step < steps; ++step) {
+    for (DeviceArray<Real>* a : {&listed_x, &listed_y, &listed_heat, &full_x, &full_y, &full_heat})
+      a->set_zero();
+    ToolMotion motion;
+    motion.position[0] = -5 * dx + step * 0.1 * dx;
+    motion.velocity[0] = 0.1 * dx / dt;
+    SolverParticles<Real> with_bound = particles;
+    with_bound.motion_bound = ParticleMotionBound{0, 0.0};  // the particles do not move here
+    listed.step(with_bound, SolverLoads<Real>{listed_x.data(), listed_y.data(), listed_heat.data()},
+                motion, dt, tool_temperature.data(), nullptr);
+    full.step(particles, SolverLoads<Real>{full_x.data(), full_y.data(), full_heat.data()}, motion,
+              dt, tool_temperature.data(), nullptr);
+    const std::string when = "step " + std::to_string(step);
+    auto as_double = [](const DeviceArray<Real>& a) {
+      const std::vector<Real> h = a.to_host();
+      return std::vector<double>(h.begin(), h.end());
+    };
+    expect_same(as_double(listed_x), as_double(full_x), tolerance, when + ": load x");
+    expect_same(as_double(listed_y), as_double(full_y), tolerance, when + ": load y");
+    expect_same(as_double(listed_heat), as_double(full_heat), tolerance, when + ": heat");
+    const ContactForces a = listed.last_forces(), f = full.last_forces();
+    const double scale = std::abs(f.normal_x) + std::abs(f.normal_y);
+    EXPECT_NEAR(a.normal_x, f.normal_x, 1e-12 * scale) << when;
+    EXPECT_NEAR(a.normal_y, f.normal_y, 1e-12 * scale) << when;
+    EXPECT_NEAR(a.friction_x, f.friction_x, 1e-12 * scale) << when;
+    EXPECT_NEAR(a.friction_y, f.friction_y, 1e-12 * scale) << when;
+    if (step == steps - 1) {
+      EXPECT_GT(scale, 0.0) << "the tool must press into the cloud";
+    }
+  }
+  EXPECT_EQ(listed.near_list().steps(), steps);
+  EXPECT_LT(listed.near_list().builds(), steps / 3);
+}
+
+TEST_P(NearListStep, SolverContactOverTheListInFloatAndByIdIsTheFullStep) {
+  COSIM_SKIP_WITHOUT_GPU();
+  expect_solver_contact_list_is_full<float>(backend());
+  expect_solver_contact_list_is_full<double>(backend());
 }
 
 COSIM_INSTANTIATE_ON_EACH_BACKEND(NearListStep);
