@@ -1,6 +1,7 @@
 // Times the contact step (broad phase, narrow phase, penalty and friction, thermal accumulation)
 // for a cutting-sized workpiece against a tool of about 300 boundary segments, and the force sum
-// and window hand-over beside it. Prints one line per figure, with units.
+// and window hand-over beside it; the same step over the near list (reused, and rebuilt every
+// step). Prints one line per figure, with units.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -134,6 +135,25 @@ int run(int argc, char** argv) {
   backend.synchronize();
   const double step_us = microseconds_since(start, steps);
 
+  // The same step over the near list (the particles do not move here: bound 0), reused, and with
+  // a rebuild at every step.
+  NearList near(backend, model.grid().view().cell_size);
+  const ParticleMotionBound still{0, 0.0};
+  model.step(view, motion, dt, tool_temperature.data(), &accumulator, near, still);
+  backend.synchronize();
+  start = clock_type::now();
+  for (int k = 0; k < steps; ++k)
+    model.step(view, motion, dt, tool_temperature.data(), &accumulator, near, still);
+  backend.synchronize();
+  const double near_us = microseconds_since(start, steps);
+  start = clock_type::now();
+  for (int k = 0; k < steps; ++k) {
+    near.invalidate();
+    model.step(view, motion, dt, tool_temperature.data(), &accumulator, near, still);
+  }
+  backend.synchronize();
+  const double rebuild_us = microseconds_since(start, steps);
+
   start = clock_type::now();
   ContactForces forces;
   for (int k = 0; k < steps; ++k) forces = model.sum_forces(view);
@@ -164,6 +184,10 @@ int run(int argc, char** argv) {
       "  contact step (broad + narrow phase, penalty, friction, thermal accumulation): "
       "%.2f us per step (%d steps)\n",
       step_us, steps);
+  std::printf(
+      "  the same step over the near list (%zu listed, %u lanes, ordered interface sums): "
+      "%.2f us per step; with a list rebuild at every step: %.2f us\n",
+      near.size(), model.near_list_lanes(), near_us, rebuild_us);
   std::printf("  force sum (4 reductions): %.2f us per call\n", sum_us);
   std::printf("  window hand-over (interface data to host, averaged): %.2f us per window\n",
               window_us);
