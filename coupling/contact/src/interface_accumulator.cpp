@@ -23,13 +23,23 @@ void sum_pairs_by_segment(const Backend& backend, InterfaceAccumulatorView out,
                  for (std::size_t t = 0; t < interface_term_count; ++t)
                    sum[t] = group.leader() ? *out.term(t, s) : 0.0;
                  const std::int32_t segment = std::int32_t(s);
-                 for (std::size_t k = group.rank; k < count; k += group.size) {
-                   const bool thermal = records.thermal_segment[k] == segment;
-                   const bool contact = records.contact_segment[k] == segment;
-                   if (!thermal && !contact) continue;
-                   for (std::size_t t = 0; t < interface_term_count; ++t)
-                     if (is_thermal_term(t) ? thermal : contact)
-                       sum[t] += records.values[t * records.capacity + k];
+                 // Slots rank, rank + size, ... in order, read `chunk` at a time so that their
+                 // loads are in flight together (the same order as a plain strided loop).
+                 constexpr unsigned chunk = 4;
+                 for (std::size_t base = 0; base < count; base += chunk * group.size) {
+                   std::int32_t thermal[chunk], contact[chunk];
+                   for (unsigned u = 0; u < chunk; ++u) {
+                     const std::size_t k = base + u * group.size + group.rank;
+                     thermal[u] = k < count ? records.thermal_segment[k] : -1;
+                     contact[u] = k < count ? records.contact_segment[k] : -1;
+                   }
+                   for (unsigned u = 0; u < chunk; ++u) {
+                     if (thermal[u] != segment && contact[u] != segment) continue;
+                     const std::size_t k = base + u * group.size + group.rank;
+                     for (std::size_t t = 0; t < interface_term_count; ++t)
+                       if (is_thermal_term(t) ? thermal[u] == segment : contact[u] == segment)
+                         sum[t] += records.values[t * records.capacity + k];
+                   }
                  }
                  for (std::size_t t = 0; t < interface_term_count; ++t) sum[t] = group.sum(sum[t]);
                  if (group.leader())
