@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> solvers = {"cg", "direct", "dense"};
     std::size_t windows = 20;
     double dense_memory_limit = double(TimeOptions{}.dense_memory_limit);
-    std::vector<unsigned> dense_chunks = {0};
+    std::vector<unsigned> dense_tiles = {0};
     app.add_option("--backends", backends, "cpu, cuda, or auto (cpu, and cuda when present)");
     app.add_option("--refinements", refinements, "node-count factors over the paper's tool mesh");
     app.add_option("--explicit-steps", explicit_steps, "timed forward-Euler steps per case");
@@ -192,9 +192,11 @@ int main(int argc, char** argv) {
                    "timed windows (new contact data + one step) per solver and case");
     app.add_option("--dense-memory-limit", dense_memory_limit,
                    "[B] the dense solver's operator limit (larger meshes skip it)");
-    app.add_option("--dense-chunks", dense_chunks,
-                   "dense solver: column chunks of the mat-vec (0: automatic; a list runs each)")
-        ->delimiter(',');
+    app.add_option("--dense-tile", dense_tiles,
+                   "dense solver: edge of the inverse's tiles, 16, 32 or 64 (0: automatic, 32; a "
+                   "list runs each)")
+        ->delimiter(',')
+        ->check(CLI::IsMember({0u, 16u, 32u, 64u}));
     bool generate_only = false;
     app.add_flag(
         "--generate-only", generate_only,
@@ -267,7 +269,9 @@ int main(int argc, char** argv) {
       std::size_t free_boundary = 0;
       for (std::uint32_t node : p.interface.boundary_node)
         free_boundary += p.system.dirichlet[node] ? 0 : 1;
-      const std::size_t dense_bytes = DenseSolver::memory_bytes(p.mesh.node_count(), free_boundary);
+      const std::size_t dense_bytes = DenseSolver::memory_bytes(
+          p.mesh.node_count(), free_boundary,
+          dense_tiles.front() ? dense_tiles.front() : cosim::fem::default_symmetric_tile_edge);
       char dense_note[300] = "";
       if (wanted("dense") && dense_bytes > dense.dense_memory_limit) {
         std::snprintf(dense_note, sizeof dense_note,
@@ -276,13 +280,13 @@ int main(int argc, char** argv) {
                       p.name.c_str(), p.mesh.node_count(), p.system.pattern.nonzeros(), "CN, dense",
                       1e-6 * double(dense_bytes), 1e-6 * double(dense.dense_memory_limit));
       } else if (wanted("dense")) {
-        for (unsigned chunks : dense_chunks) {
-          dense.dense_chunks = chunks;
+        for (unsigned edge : dense_tiles) {
+          dense.dense_tile = edge;
           cases.push_back(
-              {"CN, dense" + (chunks ? ", " + std::to_string(chunks) + " chunks" : std::string()),
-               dense, implicit_steps, false, 0});
+              {"CN, dense" + (edge ? ", tile " + std::to_string(edge) : std::string()), dense,
+               implicit_steps, false, 0});
         }
-        dense.dense_chunks = dense_chunks.front();
+        dense.dense_tile = dense_tiles.front();
         cases.push_back({"CN, dense, 1 step/call", dense, implicit_steps, false, 1});
         cases.push_back({"CN, dense, per window", dense, windows, false, 1, false, true});
       }
@@ -298,7 +302,7 @@ int main(int argc, char** argv) {
           if (t.setup_seconds > 0 && c.per_call == 0)
             std::printf(
                 "%-10s %8s %9s  %-34s %-5s setup (host inverse, %d threads): %.3f s, "
-                "operator %.1f MB\n",
+                "operator %.1f MB (first tile edge)\n",
                 "", "", "", c.label.c_str(), to_string(backend.kind()), host_threads(),
                 t.setup_seconds, 1e-6 * double(dense_bytes));
         }

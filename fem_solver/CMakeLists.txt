@@ -7,13 +7,15 @@ add_library(cosim_fem
   src/direct_solver.cpp
   src/dense_inverse.cpp
   src/dense_solver.cpp
+  src/symmetric_tiles.cpp
   src/pcg.cpp
   src/thermal_solver.cpp
   src/fem_config.cpp
   src/tool_model.cpp
   src/run_outputs.cpp
   src/standalone_run.cpp)
-cosim_kernel_sources(src/pcg.cpp src/thermal_solver.cpp src/dense_solver.cpp)
+cosim_kernel_sources(src/pcg.cpp src/thermal_solver.cpp src/dense_solver.cpp
+                     src/symmetric_tiles.cpp)
 cosim_target_defaults(cosim_fem)
 target_include_directories(cosim_fem PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include

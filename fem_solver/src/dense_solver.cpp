@@ -1,5 +1,5 @@
-// The dense solver's setup (host inverse, upload), its per-window Woodbury correction (a k x k
-// Gauss-Jordan in one team) and its per-solve dense mat-vec, written once for CPU and CUDA.
+// The dense solver's setup (host inverse, tiled, upload), its per-window Woodbury correction (a
+// k x k Gauss-Jordan in one team) and its per-solve tiled mat-vec, written once for CPU and CUDA.
 #include "cosim/fem/dense_solver.hpp"
 
 #include <chrono>
@@ -18,62 +18,32 @@ namespace cosim::fem {
 // in private member functions).
 namespace dense_detail {
 
-// The operator: n rows of `stride` = n + k_max values, row j = S0^-1[j, :] then W[:, j].
+// The correction's arrays: Z^T (row a = S0^-1[P_a, :]) and W (k_max rows of n each), the rows P.
 struct Operator {
-  std::size_t n, stride;
-  const double* values;
+  std::size_t n;
+  SymmetricTiles inverse;
+  double* z_rows;              // k_max x n
+  double* w_rows;              // k_max x n
   const std::uint32_t* row;    // the rows P of the correction
   const std::uint32_t* count;  // k
 };
 
-// partial[c][i] = sum over the columns j of chunk c of operator[j][i] * b[j], for i < n + k: the
-// pieces of y = S0^-1 b (i < n, S0^-1 being symmetric) and of w = W b (i = n + a).
-void partial_products(const Backend& backend, Operator op, std::size_t chunks, const double* b,
-                      double* partial) {
-  const std::size_t width = op.stride, length = (op.n + chunks - 1) / chunks;
-  forall(backend, chunks * width, [=] COSIM_LAMBDA(std::size_t index) {
-    const std::size_t c = index / width, i = index % width;
-    if (i >= op.n + std::size_t(op.count[0])) return;
-    const std::size_t first = c * length, last = first + length < op.n ? first + length : op.n;
-    double sum = 0;
-    for (std::size_t j = first; j < last; ++j) sum += op.values[j * width + i] * b[j];
-    partial[index] = sum;
+// Z^T[a][j] = S0^-1[P_a][j], read from the tiles.
+void gather_rows(const Backend& backend, Operator op, std::size_t k) {
+  forall(backend, k * op.n, [=] COSIM_LAMBDA(std::size_t index) {
+    const std::size_t a = index / op.n, j = index % op.n;
+    op.z_rows[index] = op.inverse.entry(op.row[a], j);
   });
 }
 
-// w[a] = sum_c partial[c][n + a], in chunk order.
-void correction_weights(const Backend& backend, Operator op, std::size_t chunks, std::size_t k_max,
-                        const double* partial, double* weight) {
-  forall(backend, k_max, [=] COSIM_LAMBDA(std::size_t a) {
-    if (a >= std::size_t(op.count[0])) return;
-    double sum = 0;
-    for (std::size_t c = 0; c < chunks; ++c) sum += partial[c * op.stride + op.n + a];
-    weight[a] = sum;
-  });
-}
-
-// x[i] = y[i] - sum_a S0^-1[P_a][i] w[a], y[i] = sum_c partial[c][i].
-void corrected_solution(const Backend& backend, Operator op, std::size_t chunks,
-                        const double* partial, const double* weight, double* x) {
-  forall(backend, op.n, [=] COSIM_LAMBDA(std::size_t i) {
-    double y = 0;
-    for (std::size_t c = 0; c < chunks; ++c) y += partial[c * op.stride + i];
-    double correction = 0;
-    const std::size_t k = std::size_t(op.count[0]);
-    for (std::size_t a = 0; a < k; ++a)
-      correction += op.values[op.row[a] * op.stride + i] * weight[a];
-    x[i] = y - correction;
-  });
-}
-
-// G = [I + U C | U] (k x 2k, row-major), C[c][b] = S0^-1[P_c][P_b].
+// G = [I + U C | U] (k x 2k, row-major), C[c][b] = S0^-1[P_c][P_b] = Z^T[c][P_b].
 void build_augmented(const Backend& backend, Operator op, std::size_t k, const double* low_rank,
                      double* augmented) {
   forall(backend, k * k, [=] COSIM_LAMBDA(std::size_t index) {
     const std::size_t a = index / k, b = index % k;
     double sum = a == b ? 1.0 : 0.0;
     for (std::size_t c = 0; c < k; ++c)
-      sum += low_rank[a * k + c] * op.values[op.row[c] * op.stride + op.row[b]];
+      sum += low_rank[a * k + c] * op.z_rows[c * op.n + op.row[b]];
     augmented[a * 2 * k + b] = sum;
     augmented[a * 2 * k + k + b] = low_rank[a * k + b];
   });
@@ -195,51 +165,52 @@ void clear_count(const Backend& backend, std::uint32_t* count) {
   forall(backend, 1, [=] COSIM_LAMBDA(std::size_t) { count[0] = 0; });
 }
 
-// operator[j][n + a] = W[a][j] = sum_b M[a][b] S0^-1[P_b][j], M = the right block of G.
-void fold_correction(const Backend& backend, Operator op, std::size_t k, const double* augmented,
-                     double* values) {
+// W[a][j] = sum_b M[a][b] Z^T[b][j], M = the right block of G.
+void fold_correction(const Backend& backend, Operator op, std::size_t k, const double* augmented) {
   forall(backend, op.n * k, [=] COSIM_LAMBDA(std::size_t index) {
     const std::size_t j = index / k, a = index % k;
     double sum = 0;
     for (std::size_t b = 0; b < k; ++b)
-      sum += augmented[a * 2 * k + k + b] * op.values[op.row[b] * op.stride + j];
-    values[j * op.stride + op.n + a] = sum;
+      sum += augmented[a * 2 * k + k + b] * op.z_rows[b * op.n + j];
+    op.w_rows[a * op.n + j] = sum;
   });
 }
 
 }  // namespace dense_detail
 
-std::size_t DenseSolver::memory_bytes(std::size_t n, std::size_t max_update_rows) {
-  return n * (n + max_update_rows) * sizeof(double);
+std::size_t DenseSolver::memory_bytes(std::size_t n, std::size_t max_update_rows,
+                                      unsigned tile_edge) {
+  const std::size_t doubles = symmetric_tile_values(n, tile_edge) + 2 * max_update_rows * n +
+                              symmetric_tile_partials(n, tile_edge) + max_update_rows;
+  return doubles * sizeof(double);
 }
 
 DenseSolver::DenseSolver(const Backend& backend, std::span<const std::int32_t> row_start,
                          std::span<const std::int32_t> column, std::span<const double> values,
-                         std::size_t max_update_rows, std::size_t memory_limit, unsigned chunks)
+                         std::size_t max_update_rows, std::size_t memory_limit, unsigned tile_edge)
     : backend_(backend),
       n_(row_start.size() - 1),
       k_max_(max_update_rows),
-      stride_(n_ + max_update_rows),
-      chunks_(chunks != 0         ? chunks
-              : backend.is_cuda() ? 64
-                                  : 4) {
-  const std::size_t bytes = memory_bytes(n_, k_max_);
+      edge_(tile_edge != 0 ? tile_edge : default_symmetric_tile_edge) {
+  check_symmetric_tile_edge(edge_);
+  const std::size_t bytes = memory_bytes(n_, k_max_, unsigned(edge_));
   if (bytes > memory_limit) {
     char message[600];
     std::snprintf(message, sizeof message,
-                  "solver = \"dense\" needs %.1f MB for the dense operator of this mesh (%zu rows "
-                  "of %zu + %zu doubles: the inverse and the rows of the contact correction), "
-                  "above the limit fem.dense_memory_limit = %.1f MB; use solver = \"cg\" or raise "
-                  "the limit",
-                  1e-6 * double(bytes), n_, n_, k_max_, 1e-6 * double(memory_limit));
+                  "solver = \"dense\" needs %.1f MB for the dense operator of this mesh (%zu rows: "
+                  "the upper-triangular tiles of the inverse and %zu rows of the contact "
+                  "correction), above the limit fem.dense_memory_limit = %.1f MB; use solver = "
+                  "\"cg\" or raise the limit",
+                  1e-6 * double(bytes), n_, 2 * k_max_, 1e-6 * double(memory_limit));
     throw InputError(message);
   }
-  chunks_ = std::min<std::size_t>(chunks_, std::max<std::size_t>(1, n_));
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<double> inverse = dense_inverse(row_start, column, values, stride_);
+  const std::vector<double> inverse = dense_inverse(row_start, column, values, n_);
+  const std::vector<double> packed = pack_symmetric_tiles(inverse, n_, n_, edge_);
   setup_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  operator_ = DeviceArray<double>(backend, std::span<const double>(inverse.data(), inverse.size()));
-  partial_ = DeviceArray<double>(backend, chunks_ * stride_);
+  tiles_ = DeviceArray<double>(backend, std::span<const double>(packed.data(), packed.size()));
+  correction_ = DeviceArray<double>(backend, 2 * k_max_ * n_);
+  partial_ = DeviceArray<double>(backend, symmetric_tile_partials(n_, edge_));
   weight_ = DeviceArray<double>(backend, k_max_);
   row_ = DeviceArray<std::uint32_t>(backend, k_max_ + 1);
   row_.set_zero();
@@ -248,8 +219,13 @@ DenseSolver::DenseSolver(const Backend& backend, std::span<const std::int32_t> r
   status_ = DeviceArray<double>(backend, 2);
 }
 
+SymmetricTiles DenseSolver::tiles() const {
+  return {n_, edge_, (n_ + edge_ - 1) / edge_, tiles_.data()};
+}
+
 dense_detail::Operator DenseSolver::view() const {
-  return {n_, stride_, operator_.data(), row_.data() + 1, row_.data()};
+  double* z = const_cast<double*>(correction_.data());
+  return {n_, tiles(), z, z + k_max_ * n_, row_.data() + 1, row_.data()};
 }
 
 const std::uint32_t* DenseSolver::begin_update(std::span<const std::uint32_t> rows) {
@@ -272,6 +248,7 @@ void DenseSolver::finish_update(const double* low_rank) {
   const std::size_t k = k_;
   if (k == 0) return;
   const dense_detail::Operator op = view();
+  dense_detail::gather_rows(backend_, op, k);
   dense_detail::build_augmented(backend_, op, k, low_rank, augmented_.data());
   // On a copy in the team's shared memory where it fits on the GPU (k <= 118 on the H100); on the
   // CPU always (team memory is host memory there: the copy costs 2k^2 against the k^3 work, and
@@ -292,16 +269,15 @@ void DenseSolver::finish_update(const double* low_rank) {
                   k, k, int(status[1]));
     throw NumericalError(message);
   }
-  dense_detail::fold_correction(backend_, op, k, augmented_.data(), operator_.data());
+  dense_detail::fold_correction(backend_, op, k, augmented_.data());
 }
 
 void DenseSolver::solve(const double* b, double* x) const {
   const dense_detail::Operator op = view();
   double* partial = const_cast<double*>(partial_.data());
   double* weight = const_cast<double*>(weight_.data());
-  dense_detail::partial_products(backend_, op, chunks_, b, partial);
-  dense_detail::correction_weights(backend_, op, chunks_, k_max_, partial, weight);
-  dense_detail::corrected_solution(backend_, op, chunks_, partial, weight, x);
+  symmetric_tile_products(backend_, op.inverse, b, partial, {op.w_rows, op.count, k_max_, weight});
+  symmetric_tile_sums(backend_, op.inverse, partial, x, {op.z_rows, weight, op.count});
 }
 
 }  // namespace cosim::fem

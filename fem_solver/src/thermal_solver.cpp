@@ -433,7 +433,7 @@ ThermalSolver::ThermalSolver(const Backend& backend, const TriangleMesh& mesh,
       free_boundary += system.dirichlet[node] ? 0 : 1;
     s.dense = std::make_unique<DenseSolver>(backend, s.host_row_start, s.host_column,
                                             s.system_values.to_host(), free_boundary,
-                                            options.dense_memory_limit, options.dense_chunks);
+                                            options.dense_memory_limit, options.dense_tile);
     for (std::int32_t position : interface.contact_position) {
       const auto next =
           std::upper_bound(s.host_row_start.begin(), s.host_row_start.end(), position);

@@ -194,7 +194,7 @@ TEST_P(DenseSolverTest, InsulatedToolStoresTheContactHeat) {
 }
 
 // The operator above the memory limit: an InputError naming the limit and the memory it needs,
-// before any setup (n rows of n + k_max doubles, k_max the free boundary nodes).
+// before any setup (DenseSolver::memory_bytes, k_max the free boundary nodes).
 TEST_P(DenseSolverTest, RefusesAboveTheMemoryLimit) {
   COSIM_SKIP_WITHOUT_GPU();
   const Case c = make_case(structured_rectangle(1e-3, 0.8e-3, 20, 16), tungsten_carbide, {"top"},
@@ -202,7 +202,12 @@ TEST_P(DenseSolverTest, RefusesAboveTheMemoryLimit) {
   std::size_t free_boundary = 0;
   for (std::uint32_t node : c.interface.boundary_node)
     free_boundary += c.system.dirichlet[node] ? 0 : 1;
-  const std::size_t n = c.mesh.node_count(), bytes = n * (n + free_boundary) * 8;
+  // The upper-triangular 32 x 32 tiles of the inverse, W and Z^T (k_max x n each), the partial
+  // sums (blocks x blocks x 32) and w (k_max).
+  const std::size_t n = c.mesh.node_count(), blocks = (n + 31) / 32,
+                    bytes = (blocks * (blocks + 1) / 2 * 32 * 32 + 2 * free_boundary * n +
+                             blocks * blocks * 32 + free_boundary) *
+                            8;
   EXPECT_EQ(DenseSolver::memory_bytes(n, free_boundary), bytes);
   TimeOptions options{TimeScheme::backward_euler, MassMatrix::lumped, LinearSolverKind::dense,
                       1e-3};

@@ -1,7 +1,9 @@
 // The dense direct solver of the implicit steps on small meshes: the inverse of the
 // window-independent system S0, computed once on the host and held on the backend, and a
 // per-window low-rank correction S = S0 + P U P^T (the contact rows, Woodbury) applied in the same
-// dense mat-vec. One source for CPU and CUDA (forall, Team); docs/fem.md gives the algebra.
+// launches. S0^-1 is held as upper-triangular tiles (symmetric_tiles.hpp: half the bytes, ~31 MB
+// for the paper's tool, inside the H100's L2). One source for CPU and CUDA (forall, forall_lanes,
+// Team); docs/fem.md gives the algebra.
 #pragma once
 
 #include <cstdint>
@@ -9,6 +11,7 @@
 
 #include "cosim/core/backend.hpp"
 #include "cosim/core/device_array.hpp"
+#include "cosim/fem/symmetric_tiles.hpp"
 
 namespace cosim::fem {
 
@@ -20,26 +23,29 @@ class DenseSolver {
  public:
   // S0: the n x n symmetric positive definite CSR matrix (host memory). max_update_rows: the most
   // rows P a later update may touch (k_max). Refuses (InputError naming the limit and the memory
-  // asked) when memory_bytes(n, k_max) exceeds memory_limit [bytes]. chunks: the pieces of the
-  // mat-vec's columns summed apart (0: automatic, per backend).
+  // asked) when memory_bytes(n, k_max, tile_edge) exceeds memory_limit [bytes]. tile_edge: the
+  // edge of the inverse's tiles, 16, 32 or 64 (0: default_symmetric_tile_edge); InputError else.
   DenseSolver(const Backend& backend, std::span<const std::int32_t> row_start,
               std::span<const std::int32_t> column, std::span<const double> values,
-              std::size_t max_update_rows, std::size_t memory_limit, unsigned chunks = 0);
+              std::size_t max_update_rows, std::size_t memory_limit, unsigned tile_edge = 0);
 
-  // The bytes of the dense operator on the backend: n rows of n + k_max doubles.
-  static std::size_t memory_bytes(std::size_t n, std::size_t max_update_rows);
+  // The bytes the solver holds on the backend: the tiles of S0^-1, the k_max rows of W and of Z
+  // (n doubles each), the partial sums of one mat-vec (blocks^2 tile_edge doubles) and w.
+  static std::size_t memory_bytes(std::size_t n, std::size_t max_update_rows,
+                                  unsigned tile_edge = default_symmetric_tile_edge);
 
   // A new correction S = S0 + P U P^T, in two calls. begin_update: the k rows P (host, distinct,
   // k <= k_max), uploaded in one copy; returns them on the backend, for the caller to build U.
   // finish_update: U, the symmetric k x k matrix on the backend (row-major); builds I + U C
   // (C = S0^-1[P, P]), solves it by Gauss-Jordan with partial pivoting in one team, and folds the
-  // result into the k extra rows of the operator. Waits for the backend once (NumericalError if
+  // result into the k rows of W = (I + U C)^-1 U Z^T (Z = S0^-1[:, P], also kept). Waits for the backend once (NumericalError if
   // I + U C is singular; the solver then applies no correction).
   const std::uint32_t* begin_update(std::span<const std::uint32_t> rows);
   void finish_update(const double* low_rank);
 
   // x = S^-1 b on the backend (n values each, device pointers; x must not alias b).
-  // Asynchronous on CUDA and free of host work, so it can be captured into a CUDA graph.
+  // Asynchronous on CUDA and free of host work, so it can be captured into a CUDA graph. Two
+  // launches: the tile products with w = W b fused, then y - Z w row by row.
   void solve(const double* b, double* x) const;
 
   std::size_t rows() const noexcept { return n_; }
@@ -48,13 +54,14 @@ class DenseSolver {
 
  private:
   dense_detail::Operator view() const;
+  SymmetricTiles tiles() const;
   Backend backend_;
-  std::size_t n_, k_max_, stride_, chunks_, k_ = 0;
+  std::size_t n_, k_max_, edge_, k_ = 0;
   double setup_seconds_ = 0;
-  // Row j: S0^-1[j, 0 .. n), then W[0 .. k_max)[j] with W = (I + U C)^-1 U S0^-1[P, :].
-  DeviceArray<double> operator_;
-  DeviceArray<double> partial_;  // chunks x (n + k_max) partial sums of one solve
-  DeviceArray<double> weight_;   // k_max: w = W b
+  DeviceArray<double> tiles_;       // S0^-1 as upper-triangular tiles
+  DeviceArray<double> correction_;  // Z^T then W: 2 x k_max rows of n (row a of Z^T: S0^-1[P_a, :])
+  DeviceArray<double> partial_;     // blocks x blocks x edge partial sums of one solve
+  DeviceArray<double> weight_;      // k_max: w = W b
   // [k, P_0 .. P_(k-1), unused]: k is read by the kernels, so a captured solve stays valid.
   DeviceArray<std::uint32_t> row_;
   // Gauss-Jordan: [I + U C | U] (k x 2k), pivot search and elimination scratch, status.

@@ -45,10 +45,11 @@ struct TimeOptions {
   // Team CG initial guesses: projection onto up to this many earlier solutions of the window
   // (solution_projection.hpp; at most 8), or 0 for the extrapolation 2 T^n - T^(n-1).
   int cg_projection_vectors = 8;
-  // Dense solver: refused when its operator (n rows of n + k_max doubles, k_max the free boundary
-  // nodes) would exceed this many bytes; the column chunks of its mat-vec (0: automatic).
+  // Dense solver: refused when its arrays (DenseSolver::memory_bytes: about n^2 / 2 + 2 n k_max
+  // doubles, k_max the free boundary nodes) would exceed this many bytes; the edge of the tiles
+  // of its inverse, 16, 32 or 64 (0: the default, 32).
   std::size_t dense_memory_limit = std::size_t(512) << 20;
-  unsigned dense_chunks = 0;
+  unsigned dense_tile = 0;
   static constexpr std::size_t automatic_team_rows = ~std::size_t(0);
   static constexpr std::size_t gpu_team_max_rows = 6000;  // interpolated between the two
 };

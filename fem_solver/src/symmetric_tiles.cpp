@@ -1,0 +1,149 @@
+// The tiled symmetric mat-vec (symmetric_tiles.hpp): host packing, the tile products with their
+// fused dot products (one launch), the fixed-order row sums (one launch); one source for CPU and
+// CUDA (forall_lanes, forall).
+#include "cosim/fem/symmetric_tiles.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "cosim/core/errors.hpp"
+#include "cosim/core/forall.hpp"
+#include "cosim/core/forall_lanes.hpp"
+
+namespace cosim::fem {
+
+namespace {
+
+std::size_t blocks_of(std::size_t n, std::size_t edge) { return (n + edge - 1) / edge; }
+
+// Tile t's row block: the largest I with tile_index(I, I) <= t (a closed-form guess from the
+// quadratic, then corrected by whole steps against rounding).
+COSIM_HD inline std::size_t tile_row_block(const SymmetricTiles& A, std::size_t t) {
+  const double m = 2.0 * double(A.blocks) + 1.0;
+  const double guess = 0.5 * (m - sqrt(fmax(m * m - 8.0 * double(t), 0.0)));
+  std::size_t I = guess > 0 ? std::size_t(guess) : 0;
+  if (I >= A.blocks) I = A.blocks - 1;
+  while (I > 0 && A.tile_index(I, I) > t) --I;
+  while (I + 1 < A.blocks && A.tile_index(I + 1, I + 1) <= t) ++I;
+  return I;
+}
+
+// Work items 0 .. max_rows - 1 are the fused dot products (long, so started first), then one per
+// tile. A group of Lanes holds a tile's columns: lane `rank` the columns rank + m * lanes; per
+// row r the group sums A[r][c] b_J[c] (to row block I), and each lane keeps A[r][c] b_I[r]
+// summed over r for its columns (A^T b_I, to row block J) in registers, no exchange needed.
+template <unsigned Edge>
+void tile_products(const Backend& backend, SymmetricTiles A, const double* b, double* partial,
+                   FusedRows fused) {
+  constexpr unsigned lanes = Edge < 32 ? Edge : 32;
+  const std::size_t n = A.n;
+  forall_lanes(
+      backend, fused.max_rows + A.tile_count(), lanes,
+      [=] COSIM_LAMBDA(std::size_t item, Lanes group) {
+        if (item < fused.max_rows) {
+          if (item >= std::size_t(fused.count[0])) return;  // the whole group leaves together
+          double sum = 0;
+          for (std::size_t j = group.rank; j < n; j += group.size)
+            sum += fused.rows[item * n + j] * b[j];
+          sum = group.sum(sum);
+          if (group.leader()) fused.out[item] = sum;
+          return;
+        }
+#if defined(__CUDA_ARCH__)
+        constexpr unsigned per_lane = Edge / lanes;  // columns per lane: group.size == lanes
+#else
+        constexpr unsigned per_lane = Edge;  // a group is one thread on the CPU
+#endif
+        const std::size_t t = item - fused.max_rows, I = tile_row_block(A, t),
+                          J = I + (t - A.tile_index(I, I));
+        const double* tile = A.values + t * Edge * Edge;
+        const std::size_t row0 = I * Edge, column0 = J * Edge;
+        double b_column[per_lane], transposed[per_lane];
+        for (unsigned m = 0; m < per_lane; ++m) {
+          const std::size_t j = column0 + group.rank + m * group.size;
+          b_column[m] = j < n ? b[j] : 0.0;
+          transposed[m] = 0;
+        }
+        for (unsigned r = 0; r < Edge; ++r) {
+          const double b_row = row0 + r < n ? b[row0 + r] : 0.0;
+          double sum = 0;
+          for (unsigned m = 0; m < per_lane; ++m) {
+            const double a = tile[r * Edge + group.rank + m * group.size];
+            sum += a * b_column[m];
+            transposed[m] += a * b_row;
+          }
+          sum = group.sum(sum);
+          if (group.leader()) partial[(I * A.blocks + J) * Edge + r] = sum;
+        }
+        if (I != J)
+          for (unsigned m = 0; m < per_lane; ++m)
+            partial[(J * A.blocks + I) * Edge + group.rank + m * group.size] = transposed[m];
+      });
+}
+
+}  // namespace
+
+void check_symmetric_tile_edge(std::size_t edge) {
+  for (unsigned e : symmetric_tile_edges)
+    if (e == edge) return;
+  throw InputError("solver = \"dense\": tile edge " + std::to_string(edge) +
+                   " is not one of 16, 32, 64");
+}
+
+std::size_t symmetric_tile_values(std::size_t n, std::size_t edge) {
+  const std::size_t blocks = blocks_of(n, edge);
+  return blocks * (blocks + 1) / 2 * edge * edge;
+}
+
+std::size_t symmetric_tile_partials(std::size_t n, std::size_t edge) {
+  const std::size_t blocks = blocks_of(n, edge);
+  return blocks * blocks * edge;
+}
+
+std::vector<double> pack_symmetric_tiles(std::span<const double> dense, std::size_t n,
+                                         std::size_t row_stride, std::size_t edge) {
+  check_symmetric_tile_edge(edge);
+  if (n > 0 && dense.size() < (n - 1) * row_stride + n)
+    throw InternalError("pack_symmetric_tiles: fewer values than n rows");
+  SymmetricTiles A{n, edge, blocks_of(n, edge), nullptr};
+  std::vector<double> tiles(symmetric_tile_values(n, edge), 0.0);
+  for (std::size_t I = 0; I < A.blocks; ++I)
+    for (std::size_t J = I; J < A.blocks; ++J) {
+      double* tile = tiles.data() + A.tile_index(I, J) * edge * edge;
+      for (std::size_t r = 0; r < edge && I * edge + r < n; ++r)
+        for (std::size_t c = 0; c < edge && J * edge + c < n; ++c)
+          tile[r * edge + c] = dense[(I * edge + r) * row_stride + J * edge + c];
+    }
+  return tiles;
+}
+
+void symmetric_tile_products(const Backend& backend, const SymmetricTiles& A, const double* b,
+                             double* partial, const FusedRows& fused) {
+  if (A.n == 0) return;
+  switch (A.edge) {
+    case 16: return tile_products<16>(backend, A, b, partial, fused);
+    case 32: return tile_products<32>(backend, A, b, partial, fused);
+    case 64: return tile_products<64>(backend, A, b, partial, fused);
+    default: check_symmetric_tile_edge(A.edge);
+  }
+}
+
+void symmetric_tile_sums(const Backend& backend, const SymmetricTiles& A, const double* partial,
+                         double* x, const RowCorrection& correction) {
+  const std::size_t n = A.n, edge = A.edge, blocks = A.blocks;
+  const RowCorrection z = correction;
+  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
+    const std::size_t I = i / edge, r = i % edge;
+    double y = 0;
+    for (std::size_t J = 0; J < blocks; ++J) y += partial[(I * blocks + J) * edge + r];
+    if (z.count != nullptr) {
+      const std::size_t k = std::size_t(z.count[0]);
+      double sum = 0;
+      for (std::size_t a = 0; a < k; ++a) sum += z.rows[a * n + i] * z.weight[a];
+      y -= sum;
+    }
+    x[i] = y;
+  });
+}
+
+}  // namespace cosim::fem
