@@ -247,17 +247,19 @@ void build_contact_update(const Backend& backend, ContactEntries e, const double
   });
 }
 
-// One theta step by the dense solver: the heat books before and the right-hand side (one
-// launch: both only read T), the solve straight into T, the heat books after.
+// One theta step by the dense solver, 3 launches: the heat books at the step's start temperature
+// and the right-hand side (one launch: both only read T), then the solve straight into T (2).
+// books_weight [s]: the step's (1 - theta) dt, plus the theta dt of the previous step's books
+// after (same T) when the caller left them to this launch; this step's books after are the
+// caller's (the next step, or one launch at the end of the advance).
 void dense_step(const Backend& backend, const ThetaRhs& q, Segments g, std::size_t n, double* T,
-                double* rhs, const DenseSolver& dense, double dt, double theta) {
-  const double before = (1 - theta) * dt;
+                double* rhs, const DenseSolver& dense, double books_weight) {
   forall(backend, n > g.count ? n : g.count, [=] COSIM_LAMBDA(std::size_t i) {
-    if (i < g.count) g.heat[i] += before * segment_heat_rate(g.terms + 7 * i, T[g.a[i]], T[g.b[i]]);
+    if (i < g.count)
+      g.heat[i] += books_weight * segment_heat_rate(g.terms + 7 * i, T[g.a[i]], T[g.b[i]]);
     if (i < n) rhs[i] = theta_rhs_row(q, i, T);
   });
   dense.solve(rhs, T);
-  accumulate_heat(backend, g, T, theta * dt);
 }
 
 }  // namespace thermal_detail
@@ -308,10 +310,13 @@ struct ThermalSolver::State {
   int team_shared_vectors = 0;
 #if defined(__CUDACC__)
   cudaGraphExec_t explicit_pair = nullptr;
-  cudaGraphExec_t dense_step = nullptr;  // one implicit step by the dense solver
+  // One implicit step by the dense solver: the first of an advance (books (1 - theta) dt before)
+  // and the others (books dt: the previous step's after and this one's before).
+  cudaGraphExec_t dense_step[2] = {nullptr, nullptr};
   ~State() {
     if (explicit_pair) cudaGraphExecDestroy(explicit_pair);
-    if (dense_step) cudaGraphExecDestroy(dense_step);
+    for (cudaGraphExec_t graph : dense_step)
+      if (graph) cudaGraphExecDestroy(graph);
   }
 #endif
 
@@ -651,28 +656,38 @@ void ThermalSolver::advance(std::size_t steps) {
 void ThermalSolver::advance_dense(std::size_t steps) {
   State& s = *state_;
   const double dt = options_.time_step, theta = theta_of(options_.scheme);
-  auto step = [&] {
+  if (steps == 0) return;
+  // Step 0 books (1 - theta) dt before; step m > 0 books dt at its start temperature (the theta dt
+  // after step m - 1 and the (1 - theta) dt before step m, both at T^m); the last step's theta dt
+  // after is booked at the end, so the books are whole between advances (take_heat_in, new
+  // contact data).
+  auto step = [&](int kind) {
     thermal_detail::dense_step(s.backend, s.rhs_operator(), s.segment_view(), s.n,
-                               s.temperature.data(), s.rhs.data(), *s.dense, dt, theta);
+                               s.temperature.data(), s.rhs.data(), *s.dense,
+                               kind == 0 ? (1 - theta) * dt : dt);
   };
-  std::size_t left = steps;
+  std::size_t done = 0;
 #if defined(__CUDACC__)
   // The step's launches read every size and pointer from memory that stays put (the correction's
-  // row count included), so one graph serves every window.
-  if (s.backend.is_cuda() && options_.cuda_graphs && left > 0) {
+  // row count included), so these two graphs serve every window.
+  if (s.backend.is_cuda() && options_.cuda_graphs) {
     auto stream = static_cast<cudaStream_t>(s.backend.stream());
-    if (!s.dense_step) {
-      cudaGraph_t graph = nullptr;
-      COSIM_CUDA_CHECK(cudaStreamBeginCapture(stream, cudaStreamCaptureModeThreadLocal));
-      step();
-      COSIM_CUDA_CHECK(cudaStreamEndCapture(stream, &graph));
-      COSIM_CUDA_CHECK(cudaGraphInstantiate(&s.dense_step, graph, 0));
-      COSIM_CUDA_CHECK(cudaGraphDestroy(graph));
+    for (; done < steps; ++done) {
+      const int kind = done == 0 ? 0 : 1;
+      if (!s.dense_step[kind]) {
+        cudaGraph_t graph = nullptr;
+        COSIM_CUDA_CHECK(cudaStreamBeginCapture(stream, cudaStreamCaptureModeThreadLocal));
+        step(kind);
+        COSIM_CUDA_CHECK(cudaStreamEndCapture(stream, &graph));
+        COSIM_CUDA_CHECK(cudaGraphInstantiate(&s.dense_step[kind], graph, 0));
+        COSIM_CUDA_CHECK(cudaGraphDestroy(graph));
+      }
+      COSIM_CUDA_CHECK(cudaGraphLaunch(s.dense_step[kind], stream));
     }
-    for (; left > 0; --left) COSIM_CUDA_CHECK(cudaGraphLaunch(s.dense_step, stream));
   }
 #endif
-  for (; left > 0; --left) step();
+  for (; done < steps; ++done) step(done == 0 ? 0 : 1);
+  s.accumulate_heat(s.temperature.data(), theta * dt);
   steps_ += steps;
   time_ += double(steps) * dt;
 }
