@@ -10,6 +10,13 @@
 #include "cosim/core/forall.hpp"
 #include "cosim/core/forall_lanes.hpp"
 
+// Full unrolling in device code (register arrays indexed by compile-time indices only).
+#if defined(__CUDA_ARCH__)
+#define COSIM_FEM_UNROLL _Pragma("unroll")
+#else
+#define COSIM_FEM_UNROLL
+#endif
+
 namespace cosim::fem {
 
 namespace {
@@ -28,10 +35,44 @@ COSIM_HD inline std::size_t tile_row_block(const SymmetricTiles& A, std::size_t 
   return I;
 }
 
+// One halving step of a reduce-scatter over a group of LaneCount lanes (GPU): `low` and `high` are
+// a lane's values of two rows that differ only in bit Offset; the lane keeps the row whose bit
+// Offset matches its own rank, adding the partner's (lane rank ^ Offset) value of it.
+template <unsigned Offset, unsigned LaneCount>
+COSIM_HD inline double keep_half(double low, double high, const Lanes& group) {
+#if defined(__CUDA_ARCH__)
+  const bool upper = (group.rank & Offset) != 0;
+  return (upper ? high : low) +
+         __shfl_xor_sync(group.mask, upper ? low : high, int(Offset), int(LaneCount));
+#else
+  (void)high;
+  (void)group;
+  return low;  // never called with one lane
+#endif
+}
+
+// The rest of the reduce-scatter from offset Offset down: value[0 .. Live) holds, in order, the
+// rows still shared with the lanes that agree with this one above bit Offset; afterwards lane l
+// holds in value[q] the group's sum for row q * LaneCount + l. Recursive halving: each step keeps
+// the rows whose bit Offset matches the lane's and sends the others to lane rank ^ Offset.
+// Compile-time indices throughout, so the values stay in registers.
+template <unsigned Live, unsigned Offset, unsigned LaneCount, unsigned Rows>
+COSIM_HD inline void scatter_halves(double (&value)[Rows], const Lanes& group) {
+  if constexpr (Offset >= 1) {
+    COSIM_FEM_UNROLL
+    for (unsigned j = 0; j < Live / 2; ++j) {
+      const unsigned low = (j / Offset) * 2 * Offset + j % Offset;  // >= j: read before written
+      value[j] = keep_half<Offset, LaneCount>(value[low], value[low + Offset], group);
+    }
+    scatter_halves<Live / 2, Offset / 2, LaneCount>(value, group);
+  }
+}
+
 // Work items 0 .. max_rows - 1 are the fused dot products (long, so started first), then one per
-// tile. A group of Lanes holds a tile's columns: lane `rank` the columns rank + m * lanes; per
-// row r the group sums A[r][c] b_J[c] (to row block I), and each lane keeps A[r][c] b_I[r]
-// summed over r for its columns (A^T b_I, to row block J) in registers, no exchange needed.
+// tile. A group of Lanes holds a tile's columns: lane `rank` the columns rank + m * lanes. Per row
+// r it sums A[r][c] b_J[c] over its columns (then a reduce-scatter over the group gives A_IJ b_J,
+// to row block I), and keeps A[r][c] b_I[r] summed over r for its columns (A_IJ^T b_I, to row
+// block J) in registers, no exchange needed. Rows read as whole (coalesced), writes coalesced.
 template <unsigned Edge>
 void tile_products(const Backend& backend, SymmetricTiles A, const double* b, double* partial,
                    FusedRows fused) {
@@ -50,34 +91,57 @@ void tile_products(const Backend& backend, SymmetricTiles A, const double* b, do
           return;
         }
 #if defined(__CUDA_ARCH__)
-        constexpr unsigned per_lane = Edge / lanes;  // columns per lane: group.size == lanes
+        constexpr unsigned group_lanes = lanes;  // group.size == lanes
 #else
-        constexpr unsigned per_lane = Edge;  // a group is one thread on the CPU
+        constexpr unsigned group_lanes = 1;  // a group is one thread on the CPU
 #endif
+        constexpr unsigned per_lane = Edge / group_lanes;  // columns (and rows after) per lane
         const std::size_t t = item - fused.max_rows, I = tile_row_block(A, t),
                           J = I + (t - A.tile_index(I, I));
         const double* tile = A.values + t * Edge * Edge;
         const std::size_t row0 = I * Edge, column0 = J * Edge;
         double b_column[per_lane], transposed[per_lane];
+COSIM_FEM_UNROLL
         for (unsigned m = 0; m < per_lane; ++m) {
-          const std::size_t j = column0 + group.rank + m * group.size;
+          const std::size_t j = column0 + group.rank + m * group_lanes;
           b_column[m] = j < n ? b[j] : 0.0;
           transposed[m] = 0;
         }
-        for (unsigned r = 0; r < Edge; ++r) {
+        // Row r: its share of (A_IJ b_J)[r] on this lane; A_IJ^T b_I accumulated on the way.
+        auto row_product = [&](unsigned r) {
           const double b_row = row0 + r < n ? b[row0 + r] : 0.0;
           double sum = 0;
+COSIM_FEM_UNROLL
           for (unsigned m = 0; m < per_lane; ++m) {
-            const double a = tile[r * Edge + group.rank + m * group.size];
+            const double a = tile[r * Edge + group.rank + m * group_lanes];
             sum += a * b_column[m];
             transposed[m] += a * b_row;
           }
-          sum = group.sum(sum);
-          if (group.leader()) partial[(I * A.blocks + J) * Edge + r] = sum;
+          return sum;
+        };
+        // The reduce-scatter's first step is taken as the row pairs come (rows low and
+        // low + first), so only half the rows' sums are live at once.
+        constexpr unsigned first = group_lanes > 1 ? group_lanes / 2 : 1;
+        constexpr unsigned live = group_lanes > 1 ? Edge / 2 : Edge;
+        double row_sum[live];
+COSIM_FEM_UNROLL
+        for (unsigned j = 0; j < live; ++j) {
+          if constexpr (group_lanes > 1) {
+            const unsigned low = (j / first) * 2 * first + j % first;
+            const double low_sum = row_product(low);
+            row_sum[j] = keep_half<first, group_lanes>(low_sum, row_product(low + first), group);
+          } else {
+            row_sum[j] = row_product(j);
+          }
         }
-        if (I != J)
-          for (unsigned m = 0; m < per_lane; ++m)
-            partial[(J * A.blocks + I) * Edge + group.rank + m * group.size] = transposed[m];
+        if constexpr (group_lanes > 1) scatter_halves<live, first / 2, group_lanes>(row_sum, group);
+        double* direct = partial + (I * A.blocks + J) * Edge;
+        double* transpose = partial + (J * A.blocks + I) * Edge;
+COSIM_FEM_UNROLL
+        for (unsigned m = 0; m < per_lane; ++m) {
+          direct[group.rank + m * group_lanes] = row_sum[m];
+          if (I != J) transpose[group.rank + m * group_lanes] = transposed[m];
+        }
       });
 }
 
