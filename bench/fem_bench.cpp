@@ -197,6 +197,9 @@ int main(int argc, char** argv) {
                    "list runs each)")
         ->delimiter(',')
         ->check(CLI::IsMember({0u, 16u, 32u, 64u}));
+    bool dense_l2 = false;
+    app.add_flag("--dense-l2-persisting", dense_l2,
+                 "dense solver on CUDA: also time it with its inverse in persisting L2");
     bool generate_only = false;
     app.add_flag(
         "--generate-only", generate_only,
@@ -289,6 +292,11 @@ int main(int argc, char** argv) {
         dense.dense_tile = dense_tiles.front();
         cases.push_back({"CN, dense, 1 step/call", dense, implicit_steps, false, 1});
         cases.push_back({"CN, dense, per window", dense, windows, false, 1, false, true});
+        if (dense_l2) {
+          TimeOptions persisting = dense;
+          persisting.dense_l2_persisting = true;
+          cases.push_back({"CN, dense, L2 persisting", persisting, implicit_steps, false, 0, true});
+        }
       }
       for (const Case& c : cases) {
         std::vector<double> per_backend;

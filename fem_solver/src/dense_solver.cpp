@@ -2,6 +2,7 @@
 // k x k Gauss-Jordan in one team) and its per-solve tiled mat-vec, written once for CPU and CUDA.
 #include "cosim/fem/dense_solver.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +12,10 @@
 #include "cosim/core/forall.hpp"
 #include "cosim/core/team.hpp"
 #include "cosim/fem/dense_inverse.hpp"
+
+#if defined(__CUDACC__)
+#include <cuda_runtime.h>
+#endif
 
 namespace cosim::fem {
 
@@ -217,6 +222,80 @@ DenseSolver::DenseSolver(const Backend& backend, std::span<const std::int32_t> r
   augmented_ = DeviceArray<double>(backend, 2 * k_max_ * k_max_);
   pivot_scratch_ = DeviceArray<double>(backend, 5 * k_max_);
   status_ = DeviceArray<double>(backend, 2);
+}
+
+bool DenseSolver::persist_in_l2() {
+#if defined(__CUDACC__)
+  if (!backend_.is_cuda() || tiles_.size() == 0) return false;
+  int persisting = 0, window = 0;
+  if (cudaDeviceGetAttribute(&persisting, cudaDevAttrMaxPersistingL2CacheSize,
+                             backend_.device()) != cudaSuccess ||
+      cudaDeviceGetAttribute(&window, cudaDevAttrMaxAccessPolicyWindowSize, backend_.device()) !=
+          cudaSuccess ||
+      persisting <= 0 || window <= 0) {
+    (void)cudaGetLastError();  // unsupported: harmless, nothing set
+    return false;
+  }
+  const std::size_t bytes = std::min(tiles_.size() * sizeof(double), std::size_t(window));
+  const std::size_t set_aside = std::min(bytes, std::size_t(persisting));
+  cudaStreamAttrValue value{};
+  value.accessPolicyWindow.base_ptr = const_cast<double*>(tiles_.data());
+  value.accessPolicyWindow.num_bytes = bytes;
+  value.accessPolicyWindow.hitRatio = float(double(set_aside) / double(bytes));
+  value.accessPolicyWindow.hitProp = cudaAccessPropertyPersisting;
+  value.accessPolicyWindow.missProp = cudaAccessPropertyStreaming;
+  if (cudaDeviceSetLimit(cudaLimitPersistingL2CacheSize, set_aside) != cudaSuccess ||
+      cudaStreamSetAttribute(static_cast<cudaStream_t>(backend_.stream()),
+                             cudaStreamAttributeAccessPolicyWindow, &value) != cudaSuccess) {
+    (void)cudaGetLastError();
+    return false;
+  }
+  l2_window_bytes_ = bytes;
+  l2_hit_ratio_ = value.accessPolicyWindow.hitRatio;
+  return true;
+#else
+  return false;
+#endif
+}
+
+void DenseSolver::apply_l2_window(void* graph_handle) const {
+#if defined(__CUDACC__)
+  if (l2_window_bytes_ == 0 || graph_handle == nullptr) return;
+  auto graph = static_cast<cudaGraph_t>(graph_handle);
+  std::size_t count = 0;
+  COSIM_CUDA_CHECK(cudaGraphGetNodes(graph, nullptr, &count));
+  std::vector<cudaGraphNode_t> nodes(count);
+  COSIM_CUDA_CHECK(cudaGraphGetNodes(graph, nodes.data(), &count));
+  cudaKernelNodeAttrValue value{};
+  value.accessPolicyWindow.base_ptr = const_cast<double*>(tiles_.data());
+  value.accessPolicyWindow.num_bytes = l2_window_bytes_;
+  value.accessPolicyWindow.hitRatio = float(l2_hit_ratio_);
+  value.accessPolicyWindow.hitProp = cudaAccessPropertyPersisting;
+  value.accessPolicyWindow.missProp = cudaAccessPropertyStreaming;
+  for (cudaGraphNode_t node : nodes) {
+    cudaGraphNodeType type;
+    COSIM_CUDA_CHECK(cudaGraphNodeGetType(node, &type));
+    if (type == cudaGraphNodeTypeKernel)
+      COSIM_CUDA_CHECK(cudaGraphKernelNodeSetAttribute(
+          node, cudaKernelNodeAttributeAccessPolicyWindow, &value));
+  }
+#else
+  (void)graph_handle;
+#endif
+}
+
+DenseSolver::~DenseSolver() {
+#if defined(__CUDACC__)
+  if (l2_window_bytes_ == 0) return;
+  // No window on the stream any more (it would point at freed memory), persisting lines normal.
+  cudaStreamAttrValue value{};
+  value.accessPolicyWindow.num_bytes = 0;
+  (void)cudaStreamSetAttribute(static_cast<cudaStream_t>(backend_.stream()),
+                               cudaStreamAttributeAccessPolicyWindow, &value);
+  (void)cudaCtxResetPersistingL2Cache();
+  (void)cudaDeviceSetLimit(cudaLimitPersistingL2CacheSize, 0);
+  (void)cudaGetLastError();
+#endif
 }
 
 SymmetricTiles DenseSolver::tiles() const {

@@ -439,6 +439,7 @@ ThermalSolver::ThermalSolver(const Backend& backend, const TriangleMesh& mesh,
     s.dense = std::make_unique<DenseSolver>(backend, s.host_row_start, s.host_column,
                                             s.system_values.to_host(), free_boundary,
                                             options.dense_memory_limit, options.dense_tile);
+    if (options.dense_l2_persisting) s.dense->persist_in_l2();
     for (std::int32_t position : interface.contact_position) {
       const auto next =
           std::upper_bound(s.host_row_start.begin(), s.host_row_start.end(), position);
@@ -679,6 +680,7 @@ void ThermalSolver::advance_dense(std::size_t steps) {
         COSIM_CUDA_CHECK(cudaStreamBeginCapture(stream, cudaStreamCaptureModeThreadLocal));
         step(kind);
         COSIM_CUDA_CHECK(cudaStreamEndCapture(stream, &graph));
+        s.dense->apply_l2_window(graph);
         COSIM_CUDA_CHECK(cudaGraphInstantiate(&s.dense_step[kind], graph, 0));
         COSIM_CUDA_CHECK(cudaGraphDestroy(graph));
       }

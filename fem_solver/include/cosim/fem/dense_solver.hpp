@@ -48,6 +48,20 @@ class DenseSolver {
   // launches: the tile products with w = W b fused, then y - Z w row by row.
   void solve(const double* b, double* x) const;
 
+  // CUDA only (false elsewhere, or where the device has no persisting L2): sets aside persisting
+  // L2 for the tiles of S0^-1 (cudaLimitPersistingL2CacheSize, up to the device's maximum) and an
+  // access-policy window over them on the backend's stream (hit ratio = the share that fits), so
+  // that other traffic does not evict them between steps. Undone by the destructor. Returns
+  // whether the window is set; l2_window_bytes() gives its size [bytes].
+  bool persist_in_l2();
+  std::size_t l2_window_bytes() const noexcept { return l2_window_bytes_; }
+  // The same window on every kernel node of a captured graph (a cudaGraph_t, before
+  // instantiation), which does not take it from the stream in every CUDA version. No-op without.
+  void apply_l2_window(void* graph) const;
+  ~DenseSolver();
+  DenseSolver(const DenseSolver&) = delete;
+  DenseSolver& operator=(const DenseSolver&) = delete;
+
   std::size_t rows() const noexcept { return n_; }
   std::size_t update_rows() const noexcept { return k_; }
   double setup_seconds() const noexcept { return setup_seconds_; }  // the host inverse [s]
@@ -58,6 +72,8 @@ class DenseSolver {
   Backend backend_;
   std::size_t n_, k_max_, edge_, k_ = 0;
   double setup_seconds_ = 0;
+  std::size_t l2_window_bytes_ = 0;
+  double l2_hit_ratio_ = 0;
   DeviceArray<double> tiles_;       // S0^-1 as upper-triangular tiles
   DeviceArray<double> correction_;  // Z^T then W: 2 x k_max rows of n (row a of Z^T: S0^-1[P_a, :])
   DeviceArray<double> partial_;     // blocks x blocks x edge partial sums of one solve

@@ -50,6 +50,8 @@ struct TimeOptions {
   // of its inverse, 16, 32 or 64 (0: the default, 32).
   std::size_t dense_memory_limit = std::size_t(512) << 20;
   unsigned dense_tile = 0;
+  // Dense solver on CUDA: keep its inverse in persisting L2 (DenseSolver::persist_in_l2).
+  bool dense_l2_persisting = false;
   static constexpr std::size_t automatic_team_rows = ~std::size_t(0);
   static constexpr std::size_t gpu_team_max_rows = 6000;  // interpolated between the two
 };
