@@ -285,9 +285,8 @@ int main(int argc, char** argv) {
       } else if (wanted("dense")) {
         for (unsigned edge : dense_tiles) {
           dense.dense_tile = edge;
-          cases.push_back(
-              {"CN, dense" + (edge ? ", tile " + std::to_string(edge) : std::string()), dense,
-               implicit_steps, false, 0});
+          cases.push_back({"CN, dense" + (edge ? ", tile " + std::to_string(edge) : std::string()),
+                           dense, implicit_steps, false, 0});
         }
         dense.dense_tile = dense_tiles.front();
         cases.push_back({"CN, dense, 1 step/call", dense, implicit_steps, false, 1});
@@ -310,9 +309,13 @@ int main(int argc, char** argv) {
           if (t.setup_seconds > 0 && c.per_call == 0)
             std::printf(
                 "%-10s %8s %9s  %-34s %-5s setup (host inverse, %d threads): %.3f s, "
-                "operator %.1f MB (first tile edge)\n",
+                "operator %.1f MB\n",
                 "", "", "", c.label.c_str(), to_string(backend.kind()), host_threads(),
-                t.setup_seconds, 1e-6 * double(dense_bytes));
+                t.setup_seconds,
+                1e-6 * double(DenseSolver::memory_bytes(
+                           p.mesh.node_count(), free_boundary,
+                           c.options.dense_tile ? c.options.dense_tile
+                                                : cosim::fem::default_symmetric_tile_edge)));
         }
         if (per_backend.size() == 2)
           std::printf("%-10s %8s %9s  %-34s %-5s %13.2fx\n", "", "", "", c.label.c_str(), "cpu/gpu",

@@ -228,8 +228,8 @@ bool DenseSolver::persist_in_l2() {
 #if defined(__CUDACC__)
   if (!backend_.is_cuda() || tiles_.size() == 0) return false;
   int persisting = 0, window = 0;
-  if (cudaDeviceGetAttribute(&persisting, cudaDevAttrMaxPersistingL2CacheSize,
-                             backend_.device()) != cudaSuccess ||
+  if (cudaDeviceGetAttribute(&persisting, cudaDevAttrMaxPersistingL2CacheSize, backend_.device()) !=
+          cudaSuccess ||
       cudaDeviceGetAttribute(&window, cudaDevAttrMaxAccessPolicyWindowSize, backend_.device()) !=
           cudaSuccess ||
       persisting <= 0 || window <= 0) {
@@ -276,8 +276,8 @@ void DenseSolver::apply_l2_window(void* graph_handle) const {
     cudaGraphNodeType type;
     COSIM_CUDA_CHECK(cudaGraphNodeGetType(node, &type));
     if (type == cudaGraphNodeTypeKernel)
-      COSIM_CUDA_CHECK(cudaGraphKernelNodeSetAttribute(
-          node, cudaKernelNodeAttributeAccessPolicyWindow, &value));
+      COSIM_CUDA_CHECK(
+          cudaGraphKernelNodeSetAttribute(node, cudaKernelNodeAttributeAccessPolicyWindow, &value));
   }
 #else
   (void)graph_handle;

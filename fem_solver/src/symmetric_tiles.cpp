@@ -47,7 +47,7 @@ COSIM_HD inline double keep_half(double low, double high, const Lanes& group) {
 #else
   (void)high;
   (void)group;
-  return low;  // never called with one lane
+  return low;  // (not called on the CPU: a group of one lane has nothing to exchange)
 #endif
 }
 
@@ -101,7 +101,7 @@ void tile_products(const Backend& backend, SymmetricTiles A, const double* b, do
         const double* tile = A.values + t * Edge * Edge;
         const std::size_t row0 = I * Edge, column0 = J * Edge;
         double b_column[per_lane], transposed[per_lane];
-COSIM_FEM_UNROLL
+        COSIM_FEM_UNROLL
         for (unsigned m = 0; m < per_lane; ++m) {
           const std::size_t j = column0 + group.rank + m * group_lanes;
           b_column[m] = j < n ? b[j] : 0.0;
@@ -111,7 +111,7 @@ COSIM_FEM_UNROLL
         auto row_product = [&](unsigned r) {
           const double b_row = row0 + r < n ? b[row0 + r] : 0.0;
           double sum = 0;
-COSIM_FEM_UNROLL
+          COSIM_FEM_UNROLL
           for (unsigned m = 0; m < per_lane; ++m) {
             const double a = tile[r * Edge + group.rank + m * group_lanes];
             sum += a * b_column[m];
@@ -124,7 +124,7 @@ COSIM_FEM_UNROLL
         constexpr unsigned first = group_lanes > 1 ? group_lanes / 2 : 1;
         constexpr unsigned live = group_lanes > 1 ? Edge / 2 : Edge;
         double row_sum[live];
-COSIM_FEM_UNROLL
+        COSIM_FEM_UNROLL
         for (unsigned j = 0; j < live; ++j) {
           if constexpr (group_lanes > 1) {
             const unsigned low = (j / first) * 2 * first + j % first;
@@ -137,7 +137,7 @@ COSIM_FEM_UNROLL
         if constexpr (group_lanes > 1) scatter_halves<live, first / 2, group_lanes>(row_sum, group);
         double* direct = partial + (I * A.blocks + J) * Edge;
         double* transpose = partial + (J * A.blocks + I) * Edge;
-COSIM_FEM_UNROLL
+        COSIM_FEM_UNROLL
         for (unsigned m = 0; m < per_lane; ++m) {
           direct[group.rank + m * group_lanes] = row_sum[m];
           if (I != J) transpose[group.rank + m * group_lanes] = transposed[m];
@@ -185,10 +185,14 @@ void symmetric_tile_products(const Backend& backend, const SymmetricTiles& A, co
                              double* partial, const FusedRows& fused) {
   if (A.n == 0) return;
   switch (A.edge) {
-    case 16: return tile_products<16>(backend, A, b, partial, fused);
-    case 32: return tile_products<32>(backend, A, b, partial, fused);
-    case 64: return tile_products<64>(backend, A, b, partial, fused);
-    default: check_symmetric_tile_edge(A.edge);
+    case 16:
+      return tile_products<16>(backend, A, b, partial, fused);
+    case 32:
+      return tile_products<32>(backend, A, b, partial, fused);
+    case 64:
+      return tile_products<64>(backend, A, b, partial, fused);
+    default:
+      check_symmetric_tile_edge(A.edge);
   }
 }
 

@@ -105,9 +105,8 @@ TEST_P(SymmetricTilesTest, MatchesThePlainProductForEveryShape) {
     for (std::size_t n : {std::size_t(1), edge - 1, edge, edge + 1, 3 * edge + 7}) {
       const std::vector<double> A = random_symmetric(n, random), b = random_values(n, random);
       const std::vector<double> none;
-      const double error =
-          relative_error(tiled(backend(), A, n, edge, b, none, none, 0, 0).x,
-                         plain(A, n, b, none, none, 0).x);
+      const double error = relative_error(tiled(backend(), A, n, edge, b, none, none, 0, 0).x,
+                                          plain(A, n, b, none, none, 0).x);
       EXPECT_LT(error, 1e-14) << "edge " << edge << ", n = " << n;
     }
 }

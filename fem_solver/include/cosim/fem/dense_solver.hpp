@@ -38,8 +38,8 @@ class DenseSolver {
   // k <= k_max), uploaded in one copy; returns them on the backend, for the caller to build U.
   // finish_update: U, the symmetric k x k matrix on the backend (row-major); builds I + U C
   // (C = S0^-1[P, P]), solves it by Gauss-Jordan with partial pivoting in one team, and folds the
-  // result into the k rows of W = (I + U C)^-1 U Z^T (Z = S0^-1[:, P], also kept). Waits for the backend once (NumericalError if
-  // I + U C is singular; the solver then applies no correction).
+  // result into the k rows of W = (I + U C)^-1 U Z^T (Z = S0^-1[:, P], also kept). Waits for the
+  // backend once (NumericalError if I + U C is singular; the solver then applies no correction).
   const std::uint32_t* begin_update(std::span<const std::uint32_t> rows);
   void finish_update(const double* low_rank);
 
