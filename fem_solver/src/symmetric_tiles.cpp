@@ -77,17 +77,25 @@ template <unsigned Edge>
 void tile_products(const Backend& backend, SymmetricTiles A, const double* b, double* partial,
                    FusedRows fused) {
   constexpr unsigned lanes = Edge < 32 ? Edge : 32;
+  // Edge 16: at most 128 registers, two blocks of 256 per SM (ptxas: no spill); larger edges
+  // keep all their rows' loads in registers (one block per SM).
+  constexpr unsigned min_blocks = Edge <= 16 ? 2 : 1;
   const std::size_t n = A.n;
-  forall_lanes(
+  forall_lanes<min_blocks>(
       backend, fused.max_rows + A.tile_count(), lanes,
       [=] COSIM_LAMBDA(std::size_t item, Lanes group) {
         if (item < fused.max_rows) {
           if (item >= std::size_t(fused.count[0])) return;  // the whole group leaves together
-          double sum = 0;
-          for (std::size_t j = group.rank; j < n; j += group.size)
-            sum += fused.rows[item * n + j] * b[j];
-          sum = group.sum(sum);
-          if (group.leader()) fused.out[item] = sum;
+          // Four independent sums per lane, so that four loads are in flight.
+          const double* row = fused.rows + item * n;
+          const std::size_t step = group.size;
+          double sum[4] = {0, 0, 0, 0};
+          std::size_t j = group.rank;
+          for (; j + 3 * step < n; j += 4 * step)
+            for (unsigned u = 0; u < 4; ++u) sum[u] += row[j + u * step] * b[j + u * step];
+          for (; j < n; j += step) sum[0] += row[j] * b[j];
+          const double total = group.sum((sum[0] + sum[1]) + (sum[2] + sum[3]));
+          if (group.leader()) fused.out[item] = total;
           return;
         }
 #if defined(__CUDA_ARCH__)
@@ -200,17 +208,21 @@ void symmetric_tile_sums(const Backend& backend, const SymmetricTiles& A, const 
                          double* x, const RowCorrection& correction) {
   const std::size_t n = A.n, edge = A.edge, blocks = A.blocks;
   const RowCorrection z = correction;
-  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
+  // Row i by a group of sum_lanes lanes (GPU), each over every sum_lanes-th column block and
+  // correction row, then a butterfly sum: n x 8 threads rather than n, each with 1/8 of the
+  // ~blocks + k dependent loads.
+  constexpr unsigned sum_lanes = 8;
+  forall_lanes(backend, n, sum_lanes, [=] COSIM_LAMBDA(std::size_t i, Lanes group) {
     const std::size_t I = i / edge, r = i % edge;
     double y = 0;
-    for (std::size_t J = 0; J < blocks; ++J) y += partial[(I * blocks + J) * edge + r];
+    for (std::size_t J = group.rank; J < blocks; J += group.size)
+      y += partial[(I * blocks + J) * edge + r];
     if (z.count != nullptr) {
       const std::size_t k = std::size_t(z.count[0]);
-      double sum = 0;
-      for (std::size_t a = 0; a < k; ++a) sum += z.rows[a * n + i] * z.weight[a];
-      y -= sum;
+      for (std::size_t a = group.rank; a < k; a += group.size) y -= z.rows[a * n + i] * z.weight[a];
     }
-    x[i] = y;
+    y = group.sum(y);
+    if (group.leader()) x[i] = y;
   });
 }
 
