@@ -29,6 +29,7 @@
 #include "cosim/sph/math.hpp"
 #include "cosim/sph/neighbours.hpp"
 #include "log.hpp"
+#include "neighbour_fetch.hpp"
 
 namespace cosim::sph {
 
@@ -43,6 +44,7 @@ enum Failure : unsigned {
   moved_more_than_h,
   left_domain,
   skin_exceeded,
+  near_margin_exceeded,
 };
 
 const char* describe(unsigned code) {
@@ -63,6 +65,8 @@ const char* describe(unsigned code) {
       return "left the domain [sph.domain]";
     case skin_exceeded:
       return "moved more than half the skin since the neighbour list was built";
+    case near_margin_exceeded:
+      return "moved more than half the near-list margin since the near list was refreshed";
   }
   return "unknown failure";
 }
@@ -90,6 +94,8 @@ struct Parameters {
   Real domain_min_x, domain_min_y, domain_max_x, domain_max_y;
   bool domain_is_error;
   Real half_skin2;
+  bool near_lists;   // the loops walk the near lists (pairs within 2h + skin / 2)
+  Real near_limit2;  // (skin / 4)^2: the largest displacement^2 since the near-list refresh
   double taylor_quinney;
   JohnsonCook jc;
   Modules modules;
@@ -104,6 +110,45 @@ struct Fields {
   Real *x, *y, *vx, *vy, *ax, *ay, *density, *mass;
   Real *sxx, *syy, *sxy, *szz, *plastic_strain, *plastic_work, *temperature;
   const Real *x_ref, *y_ref;
+  const Real *x_near, *y_near;  // positions at the last near-list refresh (near lists only)
+};
+
+// The neighbours the loops walk: particle i's are list[offsets[i] .. ends[i]) (the full Verlet
+// list: ends = offsets + 1; the near lists: their own ends and entries, same offsets).
+struct NeighbourLists {
+  const std::uint32_t *offsets, *ends, *list;
+};
+
+// A compile-time choice of how the two neighbour loops compute (numerics.loop_variant, bench_sph
+// --variant), all within round-off of the baseline: Lean takes the volume from the record, forms
+// (dW/dr)/r without dividing by r from one 1/sqrt, and shares one reciprocal of r^2 + 0.01 h^2
+// between viscosity and conduction; Fetch is for_each_neighbour's load order (1 plain, 0 next
+// index prefetched, B >= 2 batches of B records); MinBlocks caps the registers (3: 80, 2: 128).
+template <bool Lean, int Fetch, unsigned MinBlocks>
+struct LoopVariant {
+  static constexpr bool lean = Lean;
+  static constexpr int fetch = Fetch;
+  static constexpr unsigned min_blocks = MinBlocks;
+};
+
+// The kernel terms of one pair at squared distance r2: (dW/dr)/r, and W when asked.
+template <bool Lean, class Real>
+struct PairKernel {
+  Real distance;  // r (baseline) or q = r / h (lean)
+  Real gradient_over_r;
+  COSIM_HD PairKernel(const CubicSpline<Real>& kernel, Real r2) {
+    if constexpr (Lean) {
+      const Real inverse_r = reciprocal_square_root(r2);
+      distance = r2 * inverse_r * kernel.inverse_h;
+      gradient_over_r = kernel.gradient_over_r(distance, inverse_r);
+    } else {
+      distance = square_root(r2);
+      gradient_over_r = kernel.derivative(distance) / distance;
+    }
+  }
+  COSIM_HD Real value(const CubicSpline<Real>& kernel) const {
+    return Lean ? kernel.value_at(distance) : kernel.value(distance);
+  }
 };
 
 template <class T>
@@ -131,7 +176,9 @@ Fields<Real> fields_of(ParticleArrays<Real>& p) {
           data_or_null(p.plastic_work),
           data_or_null(p.temperature),
           p.x_ref.data(),
-          p.y_ref.data()};
+          p.y_ref.data(),
+          nullptr,
+          nullptr};
 }
 
 // Applies f(a, b) to each pair of corresponding arrays of two states.
@@ -164,6 +211,7 @@ COSIM_HD PackedParticle<Real> make_packed(const Parameters<Real>& prm, Real x, R
   out.mass = mass;
   out.density = density;
   out.temperature = temperature;
+  out.volume = mass / density;
   if (!prm.modules.mechanics) return out;
   const Real pressure = prm.sound_speed2 * (density - prm.rest_density);
   const Real sigma_xx = sxx - pressure, sigma_yy = syy - pressure, sigma_xy = sxy;
@@ -198,26 +246,23 @@ COSIM_HD inline void record_failure(unsigned long long* failure, std::size_t i, 
 constexpr unsigned neighbour_loop_min_blocks = COSIM_SPH_MIN_BLOCKS;
 
 // Loop A: velocity gradient, continuity, stress and plasticity, positions.
-template <class Real>
+template <class Variant, class Real>
 void update_positions_and_stress(const Backend& backend, const Parameters<Real> prm, Fields<Real> f,
-                                 const std::uint32_t* offsets, const std::uint32_t* list,
-                                 const PackedRecords<Real> in, const PackedRecords<Real> out,
-                                 Real* speed2, Real* displacement2, unsigned long long* failure,
-                                 std::size_t n, Real dt, unsigned lanes_per_particle) {
-  forall_lanes<neighbour_loop_min_blocks>(
+                                 const NeighbourLists lists, const PackedRecords<Real> in,
+                                 const PackedRecords<Real> out, Real* speed2, Real* displacement2,
+                                 unsigned long long* failure, std::size_t n, Real dt,
+                                 unsigned lanes_per_particle) {
+  forall_lanes<Variant::min_blocks>(
       backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
         const PackedParticle<Real> pi = in.load(i);
         Real lxx = 0, lxy = 0, lyx = 0, lyy = 0, xsph_x = 0, xsph_y = 0;
         if (prm.modules.mechanics) {
-          const std::uint32_t end = offsets[i + 1];
-          for (std::uint32_t k = offsets[i] + lanes.rank; k < end; k += lanes.size) {
-            const PackedParticle<Real> pj = in.load(list[k]);
+          auto pair = [&](const PackedParticle<Real>& pj) {
             const Real dx = pi.x - pj.x, dy = pi.y - pj.y, r2 = dx * dx + dy * dy;
-            if (r2 >= prm.support2 || r2 == Real(0)) continue;
-            const Real r = square_root(r2);
-            const Real dw = prm.kernel.derivative(r) / r;
-            const Real gx = dw * dx, gy = dw * dy;
-            const Real volume = pj.mass / pj.density;
+            if (r2 >= prm.support2 || r2 == Real(0)) return;
+            const PairKernel<Variant::lean, Real> w(prm.kernel, r2);
+            const Real gx = w.gradient_over_r * dx, gy = w.gradient_over_r * dy;
+            const Real volume = Variant::lean ? pj.volume : pj.mass / pj.density;
             const Real dvx = pj.vx - pi.vx, dvy = pj.vy - pi.vy;
             lxx += volume * dvx * gx;
             lxy += volume * dvx * gy;
@@ -225,11 +270,13 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
             lyy += volume * dvy * gy;
             if (prm.modules.xsph) {
               const Real weight =
-                  Real(2) * pj.mass / (pi.density + pj.density) * prm.kernel.value(r);
+                  Real(2) * pj.mass / (pi.density + pj.density) * w.value(prm.kernel);
               xsph_x += weight * dvx;
               xsph_y += weight * dvy;
             }
-          }
+          };
+          for_each_neighbour<Variant::fetch>(in, lists.list, lists.offsets[i] + lanes.rank,
+                                             lists.ends[i], lanes.size, std::uint32_t(i), pair);
           lxx = lanes.sum(lxx);
           lxy = lanes.sum(lxy);
           lyx = lanes.sum(lyx);
@@ -313,6 +360,10 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
         const Real ux = x - f.x_ref[i], uy = y - f.y_ref[i];
         displacement2[i] = ux * ux + uy * uy;
         if (displacement2[i] > prm.half_skin2) record_failure(failure, i, skin_exceeded);
+        if (prm.near_lists) {  // pairs left out of the near list stay beyond the support
+          const Real nx = x - f.x_near[i], ny = y - f.y_near[i];
+          if (nx * nx + ny * ny > prm.near_limit2) record_failure(failure, i, near_margin_exceeded);
+        }
         speed2[i] = pi.vx * pi.vx + pi.vy * pi.vy;
         out.store(
             i, make_packed(prm, x, y, pi.vx, pi.vy, pi.mass, density, sxx, syy, sxy, temperature));
@@ -320,33 +371,32 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
 }
 
 // Loop B: forces and heat conduction; velocities and temperatures.
-template <class Real>
+template <class Variant, class Real>
 void update_velocities_and_temperatures(const Backend& backend, const Parameters<Real> prm,
-                                        Fields<Real> f, const std::uint32_t* offsets,
-                                        const std::uint32_t* list, const PackedRecords<Real> in,
-                                        const PackedRecords<Real> out, const Real* external_fx,
-                                        const Real* external_fy, const Real* external_heat,
-                                        unsigned long long* failure, std::size_t n,
-                                        Real dt_velocity, Real dt_temperature,
+                                        Fields<Real> f, const NeighbourLists lists,
+                                        const PackedRecords<Real> in, const PackedRecords<Real> out,
+                                        const Real* external_fx, const Real* external_fy,
+                                        const Real* external_heat, unsigned long long* failure,
+                                        std::size_t n, Real dt_velocity, Real dt_temperature,
                                         unsigned lanes_per_particle) {
-  forall_lanes<neighbour_loop_min_blocks>(
+  forall_lanes<Variant::min_blocks>(
       backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
         const PackedParticle<Real> pi = in.load(i);
         Real ax = 0, ay = 0, heat = 0;
         const bool conduction = prm.modules.heat_conduction;
-        const std::uint32_t end = offsets[i + 1];
-        for (std::uint32_t k = offsets[i] + lanes.rank; k < end; k += lanes.size) {
-          const PackedParticle<Real> pj = in.load(list[k]);
+        auto pair = [&](const PackedParticle<Real>& pj) {
           const Real dx = pi.x - pj.x, dy = pi.y - pj.y, r2 = dx * dx + dy * dy;
-          if (r2 >= prm.support2 || r2 == Real(0)) continue;
-          const Real r = square_root(r2);
-          const Real dw = prm.kernel.derivative(r) / r;
-          const Real gx = dw * dx, gy = dw * dy;
+          if (r2 >= prm.support2 || r2 == Real(0)) return;
+          const PairKernel<Variant::lean, Real> w(prm.kernel, r2);
+          const Real gx = w.gradient_over_r * dx, gy = w.gradient_over_r * dy;
+          // lean: one reciprocal of r^2 + 0.01 h^2 for the viscosity and the conduction
+          const Real inverse_regularised =
+              Variant::lean ? Real(1) / (r2 + prm.regulariser) : Real(0);
           if (prm.modules.mechanics) {
             Real txx = pi.stress_xx + pj.stress_xx, tyy = pi.stress_yy + pj.stress_yy,
                  txy = pi.stress_xy + pj.stress_xy;
             if (prm.modules.artificial_stress) {
-              const Real ratio = prm.kernel.value(r) * prm.inverse_kernel_at_dx;
+              const Real ratio = w.value(prm.kernel) * prm.inverse_kernel_at_dx;
               Real fn = ratio;
               for (int e = 1; e < prm.as_exponent; ++e) fn *= ratio;
               txx += fn * (pi.artificial_xx + pj.artificial_xx);
@@ -356,7 +406,8 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
             if (prm.modules.artificial_viscosity) {
               const Real approach = (pi.vx - pj.vx) * dx + (pi.vy - pj.vy) * dy;
               if (approach < 0) {
-                const Real mu = prm.h * approach / (r2 + prm.regulariser);
+                const Real mu = Variant::lean ? prm.h * approach * inverse_regularised
+                                              : prm.h * approach / (r2 + prm.regulariser);
                 const Real viscosity =
                     (-prm.viscosity_alpha * prm.sound_speed * mu + prm.viscosity_beta * mu * mu) *
                     Real(2) / (pi.density + pj.density);
@@ -367,10 +418,17 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
             ax += pj.mass * (txx * gx + txy * gy);
             ay += pj.mass * (txy * gx + tyy * gy);
           }
-          if (conduction)
-            heat += pj.mass / pj.density * (pi.temperature - pj.temperature) * (dx * gx + dy * gy) /
-                    (r2 + prm.regulariser);
-        }
+          if (conduction) {
+            if constexpr (Variant::lean)
+              heat += pj.volume * (pi.temperature - pj.temperature) * (dx * gx + dy * gy) *
+                      inverse_regularised;
+            else
+              heat += pj.mass / pj.density * (pi.temperature - pj.temperature) *
+                      (dx * gx + dy * gy) / (r2 + prm.regulariser);
+          }
+        };
+        for_each_neighbour<Variant::fetch>(in, lists.list, lists.offsets[i] + lanes.rank,
+                                           lists.ends[i], lanes.size, std::uint32_t(i), pair);
         if (prm.modules.mechanics) {
           ax = lanes.sum(ax);
           ay = lanes.sum(ay);
@@ -493,6 +551,103 @@ void copy_array(const Backend& backend, Real* to, const Real* from, std::size_t 
   forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) { to[i] = from[i]; });
 }
 
+// The near lists: of each particle's Verlet list (radius 2h + skin) the entries closer than
+// 2h + margin now (margin = near_margin_over_skin x skin), in the list's order, so the loops'
+// sums are bitwise those of the full list while no particle moves more than margin / 2 from here
+// (loop A checks it), and the positions they were taken at. On a square lattice at h = 1.5 dx
+// with a 0.3 dx skin and margin 0.15 dx that is 28 of the 36 listed pairs: the other 8
+// (r = sqrt(10) dx) cost a full iteration each and contribute nothing.
+template <class Real>
+void refresh_near_lists(const Backend& backend, const Real* x, const Real* y,
+                        const std::uint32_t* offsets, const std::uint32_t* list,
+                        std::uint32_t* near_list, std::uint32_t* near_end,
+                        std::uint32_t* near_count, Real* x_near, Real* y_near, Real near_radius2,
+                        std::size_t n) {
+  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
+    const Real xi = x[i], yi = y[i];
+    const std::uint32_t begin = offsets[i], end = offsets[i + 1];
+    std::uint32_t at = begin;
+    for (std::uint32_t k = begin; k < end; ++k) {
+      const std::uint32_t j = list[k];
+      const Real dx = xi - x[j], dy = yi - y[j];
+      if (dx * dx + dy * dy < near_radius2) near_list[at++] = j;
+    }
+    near_end[i] = at;
+    near_count[i] = at - begin;
+    x_near[i] = xi;
+    y_near[i] = yi;
+  });
+}
+
+// What numerics.loop_variant asks for: '+'-joined words (lean, prefetch, batch2, batch4, cap128,
+// near) or "baseline"; near is a run-time switch, the rest pick a compiled LoopVariant.
+struct LoopChoice {
+  bool lean = false, near = false;
+  int fetch = 1;
+  unsigned min_blocks = neighbour_loop_min_blocks;
+};
+
+LoopChoice parse_loop_variant(const std::string& text) {
+  LoopChoice c;
+  if (text == "baseline") return c;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t plus = text.find('+', start);
+    const std::string word =
+        text.substr(start, plus == std::string::npos ? std::string::npos : plus - start);
+    if (word == "lean")
+      c.lean = true;
+    else if (word == "near")
+      c.near = true;
+    else if (word == "prefetch")
+      c.fetch = 0;
+    else if (word == "batch2")
+      c.fetch = 2;
+    else if (word == "batch4")
+      c.fetch = 4;
+    else if (word == "cap128")
+      c.min_blocks = 2;
+    else
+      throw InputError("sph: loop variant '" + text + "': unknown word '" + word +
+                       "' (baseline, or lean, prefetch, batch2, batch4, cap128, near joined by +)");
+    if (plus == std::string::npos) break;
+    start = plus + 1;
+  }
+  return c;
+}
+
+// The two loops of one compiled variant.
+template <class Real>
+struct LoopKernels {
+  decltype(&update_positions_and_stress<LoopVariant<false, 1, 1>, Real>) positions_and_stress;
+  decltype(&update_velocities_and_temperatures<LoopVariant<false, 1, 1>, Real>)
+      velocities_and_temperatures;
+};
+
+template <class Real, bool Lean, int Fetch, unsigned MinBlocks>
+bool pick(const LoopChoice& c, LoopKernels<Real>& out) {
+  if (c.lean != Lean || c.fetch != Fetch || c.min_blocks != MinBlocks) return false;
+  using V = LoopVariant<Lean, Fetch, MinBlocks>;
+  out = {&update_positions_and_stress<V, Real>, &update_velocities_and_temperatures<V, Real>};
+  return true;
+}
+
+// The compiled variants (each is two more kernels per precision: keep the list short).
+template <class Real>
+LoopKernels<Real> select_loops(const LoopChoice& c, const std::string& text) {
+  constexpr unsigned cap80 = neighbour_loop_min_blocks;
+  LoopKernels<Real> k{};
+  if (pick<Real, false, 1, cap80>(c, k) || pick<Real, false, 2, cap80>(c, k) ||
+      pick<Real, true, 1, cap80>(c, k) || pick<Real, true, 0, cap80>(c, k) ||
+      pick<Real, true, 2, cap80>(c, k) || pick<Real, true, 2, 2>(c, k) ||
+      pick<Real, true, 4, 2>(c, k))
+    return k;
+  throw InputError("sph: loop variant '" + text +
+                   "' is not compiled; the compiled ones are baseline, batch2, lean, "
+                   "lean+prefetch, lean+batch2, lean+batch2+cap128, lean+batch4+cap128, each "
+                   "also with +near");
+}
+
 // Lanes per particle: on the GPU enough that n x lanes threads fill it (about 2^18 threads:
 // 132 SMs x 2048), at most 16 (32 lanes leave most idle at ~36 neighbours and spend more on the
 // sums); a small problem otherwise leaves most SMs idle and each thread walks ~36 neighbours with
@@ -547,6 +702,14 @@ struct Solver<Real>::State {
   DeviceArray<unsigned long long> failure;
   DeviceArray<Real> external_fx, external_fy, external_heat;
   std::unique_ptr<NeighbourList<Real>> neighbours;
+  LoopKernels<Real> loops{};  // the compiled loop variant numerics.loop_variant picks
+  bool near_lists = false;
+  // Near lists (numerics.loop_variant with "near"): entries, ends, counts, positions at refresh.
+  DeviceArray<std::uint32_t> near_list, near_end, near_count;
+  DeviceArray<Real> x_near, y_near;
+  double near_margin = 0;  // [m] near radius 2h + near_margin
+  double near_travel = 0;  // [m] bound on any particle's displacement since the refresh
+  double near_speed = 0;   // [m/s] the largest speed at the last check
   std::vector<DeviceArray<Real>> partner_arrays, partner_scratch, partner_snapshot;
   Hook hook;
   SolverStatistics statistics;
@@ -562,7 +725,14 @@ struct Solver<Real>::State {
   double snapshot_time = 0, snapshot_dt = 0, snapshot_kick_dt = 0;
   std::int64_t snapshot_steps = 0;
 
-  Fields<Real> fields() { return fields_of(particles); }
+  Fields<Real> fields() {
+    Fields<Real> f = fields_of(particles);
+    if (near_lists) {
+      f.x_near = x_near.data();
+      f.y_near = y_near.data();
+    }
+    return f;
+  }
   static PackedRecords<Real> records(DeviceArray<Real>& storage) {
     return {storage.data(), storage.size() / packed_fields};
   }
@@ -607,12 +777,36 @@ struct Solver<Real>::State {
         Real(2 * config.smoothing_length() + config.numerics.skin_over_dx * config.dx));
     copy_positions(backend, particles.x.data(), particles.y.data(), particles.x_ref.data(),
                    particles.y_ref.data(), count);
+    if (near_lists) {
+      refresh_near();
+      statistics.near_pairs = reduce_sum(backend, near_count.data(), count);  // synchronises
+    }
     backend.synchronize();
     reordered_since_snapshot = true;
     statistics.neighbour_builds += 1;
     statistics.neighbour_pairs = neighbours->pair_count();
     statistics.neighbour_seconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  }
+
+  // Takes the near lists from the Verlet list at the current positions (no host wait).
+  void refresh_near() {
+    if (near_list.size() < neighbours->pair_count())
+      near_list = DeviceArray<std::uint32_t>(backend, neighbours->pair_count());
+    const double radius = 2 * config.smoothing_length() + near_margin;
+    refresh_near_lists(backend, particles.x.data(), particles.y.data(), neighbours->offsets(),
+                       neighbours->neighbours(), near_list.data(), near_end.data(),
+                       near_count.data(), x_near.data(), y_near.data(), Real(radius * radius),
+                       count);
+    near_travel = 0;
+    statistics.near_refreshes += 1;
+  }
+
+  // The lists the loops walk.
+  NeighbourLists lists() const {
+    const std::uint32_t* offsets = neighbours->offsets();
+    if (near_lists) return {offsets, near_end.data(), near_list.data()};
+    return {offsets, offsets + 1, neighbours->neighbours()};
   }
 
   std::string particle_message(std::uint32_t index, const std::string& what) const {
@@ -657,6 +851,7 @@ struct Solver<Real>::State {
     last_kick_dt = snapshot_kick_dt;
     steps = snapshot_steps;
     pack_state(backend, prm, fields(), records(packed_a), count);
+    near_travel = std::numeric_limits<double>::infinity();  // refresh at the next step
     clear_failure();
   }
 
@@ -676,10 +871,16 @@ struct Solver<Real>::State {
     if (config.modules.mechanics && step_dt != last_kick_dt)
       correct_kick(backend, fields(), records(packed_a), count,
                    Real(0.5 * (step_dt - last_kick_dt)));
-    update_positions_and_stress(backend, prm, fields(), neighbours->offsets(),
-                                neighbours->neighbours(), records(packed_a), records(packed_b),
-                                speed2.data(), displacement2.data(), failure.data(), count, dt_real,
-                                lanes);
+    if (near_lists) {
+      // Refresh before any particle can have moved margin / 2 (twice the largest speed of the
+      // last check, as for the skin); loop A checks the true displacement.
+      const double travel = step_dt * 2 * near_speed;
+      if (near_travel + travel > 0.5 * near_margin) refresh_near();
+      near_travel += travel;
+    }
+    loops.positions_and_stress(backend, prm, fields(), lists(), records(packed_a),
+                               records(packed_b), speed2.data(), displacement2.data(),
+                               failure.data(), count, dt_real, lanes);
     const bool loads = bool(hook);
     if (loads) {
       external_fx.set_zero();
@@ -689,11 +890,10 @@ struct Solver<Real>::State {
            ExternalLoads<Real>{external_fx.data(), external_fy.data(), external_heat.data()},
            time + step_dt, step_dt);
     }
-    update_velocities_and_temperatures(
-        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), records(packed_b),
-        records(packed_a), loads ? external_fx.data() : nullptr,
-        loads ? external_fy.data() : nullptr, loads ? external_heat.data() : nullptr,
-        failure.data(), count, dt_real, dt_real, lanes);
+    loops.velocities_and_temperatures(
+        backend, prm, fields(), lists(), records(packed_b), records(packed_a),
+        loads ? external_fx.data() : nullptr, loads ? external_fy.data() : nullptr,
+        loads ? external_heat.data() : nullptr, failure.data(), count, dt_real, dt_real, lanes);
     last_kick_dt = step_dt;
     time += step_dt;
     steps += 1;
@@ -734,10 +934,9 @@ struct Solver<Real>::State {
   void start() {
     rebuild_neighbours();
     pack_state(backend, prm, fields(), records(packed_b), count);
-    update_velocities_and_temperatures(
-        backend, prm, fields(), neighbours->offsets(), neighbours->neighbours(), records(packed_b),
-        records(packed_a), static_cast<const Real*>(nullptr), static_cast<const Real*>(nullptr),
-        static_cast<const Real*>(nullptr), failure.data(), count, Real(0.5 * dt), Real(0), lanes);
+    loops.velocities_and_temperatures(backend, prm, fields(), lists(), records(packed_b),
+                                      records(packed_a), nullptr, nullptr, nullptr, failure.data(),
+                                      count, Real(0.5 * dt), Real(0), lanes);
     last_kick_dt = dt;  // v is ahead by half of this dt
     started = true;
     if (read_failure() != ~0ull)
@@ -760,6 +959,7 @@ struct Solver<Real>::State {
     if (read_failure() != ~0ull) fail_from_snapshot(limit_time);
     const double max_speed =
         count ? std::sqrt(double(reduce_max(backend, speed2.data(), count))) : 0.0;
+    near_speed = max_speed;
     const double max_displacement =
         count ? std::sqrt(double(reduce_max(backend, displacement2.data(), count))) : 0.0;
     dt = stable_dt(max_speed);
@@ -885,6 +1085,17 @@ Solver<Real>::Solver(const Config& config, const Backend& backend)
   grid.ny = std::uint32_t(std::ceil((c.domain.max[1] - c.domain.min[1]) / double(grid.cell))) + 1;
   s.neighbours = std::make_unique<NeighbourList<Real>>(backend, grid);
   s.lanes = lanes_for(c.numerics.lanes_per_particle, n, backend);
+  const LoopChoice loop = parse_loop_variant(c.numerics.loop_variant);
+  s.loops = select_loops<Real>(loop, c.numerics.loop_variant);
+  s.near_lists = prm.near_lists = loop.near;
+  s.near_margin = c.numerics.near_margin_over_skin * c.numerics.skin_over_dx * c.dx;
+  prm.near_limit2 = Real(0.25 * s.near_margin * s.near_margin);
+  if (loop.near) {
+    s.near_end = DeviceArray<std::uint32_t>(backend, n);
+    s.near_count = DeviceArray<std::uint32_t>(backend, n);
+    s.x_near = DeviceArray<Real>(backend, n);
+    s.y_near = DeviceArray<Real>(backend, n);
+  }
   s.statistics.lanes_per_particle = s.lanes;
 
   double max_speed = 0;
@@ -892,6 +1103,7 @@ Solver<Real>::Solver(const Config& config, const Backend& backend)
     max_speed = std::max(max_speed, std::hypot(host.vx[i], host.vy[i]));
   s.dt = s.stable_dt(max_speed);
   s.initial_max_speed = max_speed;
+  s.near_speed = max_speed;
   if (!(s.dt < 1e299))
     throw InputError("sph: no module limits the time step: set [sph.time] max_dt");
   std::ostringstream message;

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "backend_params.hpp"
+#include "cosim/core/errors.hpp"
 #include "cosim/sph/solver.hpp"
 #include "scene_text.hpp"
 
@@ -85,9 +86,13 @@ double largest_relative_difference(const HostParticles& a, const HostParticles& 
 }
 
 template <class Real>
-HostParticles run_100_steps(const Backend& backend) {
-  Solver<Real> solver(testing::config_from(scene_text), backend);
+HostParticles run_100_steps(const Backend& backend, const std::string& variant = "baseline",
+                            SolverStatistics* statistics = nullptr) {
+  Config config = testing::config_from(scene_text);
+  config.numerics.loop_variant = variant;
+  Solver<Real> solver(config, backend);
   for (int k = 0; k < 100; ++k) solver.step();
+  if (statistics) *statistics = solver.statistics();
   const HostParticles p = solver.to_host();
   double plastic = 0;
   for (double e : p.plastic_strain) plastic = std::max(plastic, e);
@@ -112,7 +117,78 @@ TEST_P(CpuAndGpu, AgreeAfter100Steps) {
   EXPECT_LT(f, 1e-3);
 }
 
+// Every compiled loop variant on the GPU against the CPU's baseline (double: 1e-10).
+const char* const gpu_variants[] = {"baseline",
+                                    "near",
+                                    "batch2",
+                                    "lean",
+                                    "lean+near",
+                                    "lean+prefetch",
+                                    "lean+prefetch+near",
+                                    "lean+batch2",
+                                    "lean+batch2+near",
+                                    "lean+batch2+cap128",
+                                    "lean+batch2+cap128+near",
+                                    "lean+batch4+cap128",
+                                    "lean+batch4+cap128+near"};
+
+TEST_P(CpuAndGpu, LoopVariantsAgreeWithTheCpuBaseline) {
+  COSIM_SKIP_WITHOUT_GPU();
+  if (GetParam() == BackendKind::cpu) GTEST_SKIP() << "the CUDA instance compares with the CPU";
+  const HostParticles reference = run_100_steps<double>(Backend::cpu());
+  for (const char* variant : gpu_variants) {
+    std::printf("double, CPU baseline vs GPU %s:\n", variant);
+    EXPECT_LT(largest_relative_difference(reference, run_100_steps<double>(backend(), variant)),
+              1e-10)
+        << variant;
+  }
+}
+
 COSIM_INSTANTIATE_ON_EACH_BACKEND(CpuAndGpu);
+
+// The loop variants on the CPU (the same lambdas the GPU runs, one lane per particle): the load
+// orders (batch, prefetch) and the near lists keep every sum's terms and order, so they must give
+// bitwise the baseline's (or lean's) state; lean changes the arithmetic, so round-off only. The
+// scene moves at 40 m/s, so the near lists are refreshed between builds (asserted).
+TEST(LoopVariants, SameSumsOnTheCpu) {
+  const Backend cpu = Backend::cpu();
+  const HostParticles baseline = run_100_steps<double>(cpu);
+  for (const char* variant : {"batch2", "near", "batch2+near"}) {
+    std::printf("double, baseline vs %s on the CPU:\n", variant);
+    SolverStatistics statistics;
+    EXPECT_EQ(
+        largest_relative_difference(baseline, run_100_steps<double>(cpu, variant, &statistics)),
+        0.0)
+        << variant;
+    if (std::string(variant).find("near") != std::string::npos) {
+      std::printf("  near lists: %zu of %zu pairs, %lld refreshes in %lld builds\n",
+                  statistics.near_pairs, statistics.neighbour_pairs,
+                  static_cast<long long>(statistics.near_refreshes),
+                  static_cast<long long>(statistics.neighbour_builds));
+      EXPECT_GT(statistics.near_refreshes, statistics.neighbour_builds) << variant;
+      EXPECT_LT(statistics.near_pairs, statistics.neighbour_pairs) << variant;
+    }
+  }
+  std::printf("double, baseline vs lean on the CPU:\n");
+  const HostParticles lean = run_100_steps<double>(cpu, "lean");
+  const double d = largest_relative_difference(baseline, lean);
+  std::printf("recorded: lean vs baseline %.3e\n", d);
+  EXPECT_GT(d, 0.0) << "lean changes the arithmetic: a zero means it did not run";
+  EXPECT_LT(d, 1e-10);
+  for (const char* variant : {"lean+prefetch", "lean+batch2+near", "lean+batch4+cap128"}) {
+    std::printf("double, lean vs %s on the CPU:\n", variant);
+    EXPECT_EQ(largest_relative_difference(lean, run_100_steps<double>(cpu, variant)), 0.0)
+        << variant;
+  }
+}
+
+TEST(LoopVariants, UnknownOrUncompiledVariantsAreInputErrors) {
+  Config config = testing::config_from(scene_text);
+  for (const char* variant : {"lean+turbo", "prefetch", "", "lean++near"}) {
+    config.numerics.loop_variant = variant;
+    EXPECT_THROW(Solver<double>(config, Backend::cpu()), InputError) << variant;
+  }
+}
 
 TEST(Precision, FloatFollowsDoubleOnTheCpu) {
   std::printf("float vs double on the CPU:\n");

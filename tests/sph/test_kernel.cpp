@@ -48,6 +48,22 @@ TEST(CubicSpline, DerivativeMatchesCentralDifferences) {
   }
 }
 
+// The division-free form the lean loops use: (dW/dr)/r from q and 1/r against the derivative
+// divided by r, and W from q against W from r, across the support in both branches.
+TEST(CubicSpline, GradientOverRWithoutDivisionMatchesTheDerivative) {
+  const double h = 3.015e-6;
+  const CubicSpline<double> w(h);
+  const double scale = std::abs(w.derivative(h)) / h;
+  for (double q = 0.013; q < 2.2; q += 0.031) {
+    const double r = q * h;
+    const double expected = w.derivative(r) / r;
+    EXPECT_NEAR(w.gradient_over_r(r * w.inverse_h, 1 / r), expected,
+                1e-14 * std::abs(expected) + 1e-15 * scale)
+        << "q = " << q;
+    EXPECT_NEAR(w.value_at(r * w.inverse_h), w.value(r), 1e-15 * w.value(0)) << "q = " << q;
+  }
+}
+
 TEST(CubicSpline, FloatAgreesWithDouble) {
   const CubicSpline<double> wd(2e-6);
   const CubicSpline<float> wf(2e-6f);

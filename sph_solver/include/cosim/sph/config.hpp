@@ -48,6 +48,12 @@ struct Numerics {
   // GPU threads per particle in the neighbour loops (a power of two up to 32; 0: chosen from the
   // particle count so that small problems still fill the GPU). The CPU always uses one.
   int lanes_per_particle = 0;
+  // How the two neighbour loops compute (not a scene key: bench_sph --variant and tests):
+  // "baseline" or '+'-joined words lean, prefetch, batch2, batch4, cap128, near (solver.cpp,
+  // docs/sph.md "Loop variants"); all give the baseline's results within round-off.
+  std::string loop_variant = "baseline";
+  // near: the near lists keep pairs within 2h + near_margin_over_skin x skin.
+  double near_margin_over_skin = 0.5;
 };
 
 // A region of the initial configuration: a rectangle, or its complement.

@@ -10,6 +10,22 @@ namespace cosim::sph {
 
 COSIM_HD inline double square_root(double x) { return ::sqrt(x); }
 COSIM_HD inline float square_root(float x) { return ::sqrtf(x); }
+// 1 / sqrt(x): the GPU's rsqrt (one rounding step short of exact, about 1 ulp), 1 / sqrt on the
+// CPU; both within round-off of each other.
+COSIM_HD inline double reciprocal_square_root(double x) {
+#if defined(__CUDA_ARCH__)
+  return ::rsqrt(x);
+#else
+  return 1.0 / ::sqrt(x);
+#endif
+}
+COSIM_HD inline float reciprocal_square_root(float x) {
+#if defined(__CUDA_ARCH__)
+  return ::rsqrtf(x);
+#else
+  return 1.0f / ::sqrtf(x);
+#endif
+}
 COSIM_HD inline double power(double x, double y) { return ::pow(x, y); }
 COSIM_HD inline double logarithm(double x) { return ::log(x); }
 COSIM_HD inline double exponential(double x) { return ::exp(x); }

@@ -15,8 +15,9 @@ namespace cosim::sph {
 inline constexpr std::uint8_t prescribed_velocity_flag = 1;  // v = v0 + G x of its group
 inline constexpr std::uint8_t fixed_temperature_flag = 2;    // T held at its initial value
 
-// What one particle shows its neighbours (13 reals). stress_* is sigma / rho^2, artificial_* is
-// R / rho^2-scaled artificial stress (Gray, Monaghan and Swift), both per particle.
+// What one particle shows its neighbours (14 reals). stress_* is sigma / rho^2, artificial_* is
+// R / rho^2-scaled artificial stress (Gray, Monaghan and Swift), both per particle; volume is
+// mass / density, divided once per particle instead of once per pair (the "lean" loops).
 template <class Real>
 struct PackedParticle {
   Real x, y, vx, vy;
@@ -24,8 +25,9 @@ struct PackedParticle {
   Real stress_xx, stress_yy, stress_xy;
   Real artificial_xx, artificial_yy, artificial_xy;
   Real temperature;
+  Real volume;
 };
-inline constexpr std::size_t packed_fields = 13;
+inline constexpr std::size_t packed_fields = 14;
 
 // The packed records of all particles, stored field by field (field f of particle i at
 // data[f * stride + i]): the lanes of a group read neighbours j, j+1, ... that sit together in
@@ -39,8 +41,8 @@ struct PackedRecords {
   COSIM_HD PackedParticle<Real> load(std::size_t i) const {
     const Real* d = data + i;
     const std::size_t s = stride;
-    return {d[0],     d[s],     d[2 * s], d[3 * s],  d[4 * s],  d[5 * s], d[6 * s],
-            d[7 * s], d[8 * s], d[9 * s], d[10 * s], d[11 * s], d[12 * s]};
+    return {d[0],     d[s],     d[2 * s], d[3 * s],  d[4 * s],  d[5 * s],  d[6 * s],
+            d[7 * s], d[8 * s], d[9 * s], d[10 * s], d[11 * s], d[12 * s], d[13 * s]};
   }
   COSIM_HD void store(std::size_t i, const PackedParticle<Real>& p) const {
     Real* d = data + i;
@@ -48,7 +50,7 @@ struct PackedRecords {
     d[0] = p.x, d[s] = p.y, d[2 * s] = p.vx, d[3 * s] = p.vy, d[4 * s] = p.mass;
     d[5 * s] = p.density, d[6 * s] = p.stress_xx, d[7 * s] = p.stress_yy;
     d[8 * s] = p.stress_xy, d[9 * s] = p.artificial_xx, d[10 * s] = p.artificial_yy;
-    d[11 * s] = p.artificial_xy, d[12 * s] = p.temperature;
+    d[11 * s] = p.artificial_xy, d[12 * s] = p.temperature, d[13 * s] = p.volume;
   }
   COSIM_HD void store_velocity(std::size_t i, Real vx, Real vy) const {
     data[2 * stride + i] = vx;

@@ -45,6 +45,8 @@ struct SolverStatistics {
   std::size_t neighbour_pairs = 0;  // entries of the last list
   std::size_t removed_particles = 0;
   unsigned lanes_per_particle = 1;  // GPU threads per particle in the neighbour loops
+  std::size_t near_pairs = 0;       // entries of the near lists at the last build (near only)
+  std::int64_t near_refreshes = 0;  // near-list refreshes (near only)
 };
 
 template <class Real>
