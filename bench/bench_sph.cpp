@@ -6,6 +6,8 @@
 //   bench_sph [--backend cuda|cpu|auto] [--particles 6000,150000,600000,2400000]
 //             [--precision double,float] [--steps 500] [--cpu-steps 5] [--cpu-max 600000]
 //             [--check-interval 10] [--lanes 0,1,8,32]  (lanes per particle; 0: automatic)
+//             [--variant baseline,lean,lean+near,...]  (numerics.loop_variant, docs/sph.md)
+//             [--skin 0.3,0.15]  (Verlet skin / dx)  [--near-margin 0.5]  (near margin / skin)
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
@@ -30,11 +32,17 @@ using namespace cosim::sph;
 // workpiece under a tool (v = vc y / H, vc = 4 m/s), bottom row fixed at 300 K.
 int check_interval = 10;  // --check-interval: steps between host checks (dt, list, failures)
 int lanes = 0;            // --lanes: GPU threads per particle in the neighbour loops (0: auto)
+std::string variant = "baseline";  // --variant: numerics.loop_variant
+double skin_over_dx = 0.3;         // --skin: the Verlet skin / dx
+double near_margin = 0.5;          // --near-margin: the near lists' margin / skin
 
 Config block_scene(std::size_t n, const std::string& precision) {
   Config c;
   c.numerics.dt_interval = check_interval;
   c.numerics.lanes_per_particle = lanes;
+  c.numerics.loop_variant = variant;
+  c.numerics.skin_over_dx = skin_over_dx;
+  c.numerics.near_margin_over_skin = near_margin;
   c.name = "bench block";
   c.precision = precision;
   c.dx = 2.01e-6;
@@ -63,6 +71,8 @@ Config block_scene(std::size_t n, const std::string& precision) {
 
 struct Result {
   double seconds_per_step = 0, neighbour_share = 0, bytes_per_step = 0, pairs_per_particle = 0;
+  double near_pairs_per_particle = 0;           // entries the loops walk with near lists (0: off)
+  std::int64_t builds = 0, near_refreshes = 0;  // in the timed steps
   std::size_t particles = 0;
   unsigned lanes = 1;
 };
@@ -84,6 +94,8 @@ Result measure(std::size_t n, const Backend& backend, int steps) {
   for (int k = 0; k < 20; ++k) solver.step();  // initial build, first checks
   backend.synchronize();
   const double neighbour_before = solver.statistics().neighbour_seconds;
+  const std::int64_t builds_before = solver.statistics().neighbour_builds;
+  const std::int64_t refreshes_before = solver.statistics().near_refreshes;
   const auto begin = std::chrono::steady_clock::now();
   for (int k = 0; k < steps; ++k) solver.step();
   backend.synchronize();
@@ -97,6 +109,9 @@ Result measure(std::size_t n, const Backend& backend, int steps) {
   // lifetime would be fairer; we report the measured share and time one build separately.
   r.neighbour_share = (solver.statistics().neighbour_seconds - neighbour_before) / seconds;
   r.pairs_per_particle = double(solver.statistics().neighbour_pairs) / double(r.particles);
+  r.near_pairs_per_particle = double(solver.statistics().near_pairs) / double(r.particles);
+  r.builds = solver.statistics().neighbour_builds - builds_before;
+  r.near_refreshes = solver.statistics().near_refreshes - refreshes_before;
   r.bytes_per_step = bytes_per_step(r.particles, solver.statistics().neighbour_pairs, sizeof(Real));
   return r;
 }
@@ -131,10 +146,14 @@ void run_case(std::size_t n, const Backend& backend, int steps, int cpu_steps, s
   const double build = build_seconds<Real>(n, backend);
   std::printf(
       "%9zu  %-6s  %-8s  %10.2f us/step  %8.1f GB/s  neighbour share %5.1f%% "
-      "(one build %8.1f us)  %5.1f pairs/particle  %2u lanes",
+      "(one build %8.1f us)  %5.1f pairs/particle  %2u lanes  skin %.2f dx  %s",
       r.particles, precision, backend.is_cuda() ? "cuda" : "cpu", r.seconds_per_step * 1e6,
       r.bytes_per_step / r.seconds_per_step / 1e9, 100 * r.neighbour_share, build * 1e6,
-      r.pairs_per_particle, r.lanes);
+      r.pairs_per_particle, r.lanes, skin_over_dx, variant.c_str());
+  if (r.near_pairs_per_particle > 0)
+    std::printf(" (%.1f near pairs/particle, %lld refreshes)", r.near_pairs_per_particle,
+                static_cast<long long>(r.near_refreshes));
+  std::printf("  %lld builds", static_cast<long long>(r.builds));
   if (backend.is_cuda() && cpu_steps > 0 && n <= cpu_max) {
     const Result cpu = measure<Real>(n, Backend::cpu(), cpu_steps);
     std::printf("  | CPU %10.2f us/step (%.1fx)", cpu.seconds_per_step * 1e6,
@@ -150,7 +169,8 @@ int main(int argc, char** argv) {
   return cosim::run_guarded("bench_sph", [&]() -> int {
     CLI::App app{"bench_sph: time per step of the SPH workpiece solver"};
     std::string backend_request = "auto", particle_list = "6000,150000,600000,2400000",
-                precisions = "double,float", lane_list = "0";
+                precisions = "double,float", lane_list = "0", variant_list = "baseline",
+                skin_list = "0.3";
     int steps = 500, cpu_steps = 5;
     std::size_t cpu_max = 600000;
     app.add_option("--backend", backend_request, "cpu, cuda or auto");
@@ -165,6 +185,12 @@ int main(int argc, char** argv) {
                    "steps between host checks (scene key sph.time.check_interval)");
     app.add_option("--lanes", lane_list,
                    "GPU threads per particle in the neighbour loops, comma-separated (0: auto)");
+    app.add_option("--variant", variant_list,
+                   "neighbour-loop variants, comma-separated: baseline, or lean, prefetch, "
+                   "batch2, batch4, cap128, near joined by + (docs/sph.md)");
+    app.add_option("--skin", skin_list, "Verlet skin / dx, comma-separated (default 0.3)");
+    app.add_option("--near-margin", near_margin, "near lists' margin / skin (variants with near)")
+        ->check(CLI::Range(0.01, 1.0));
     if (const auto stop = cosim::parse_command_line(app, argc, argv)) return *stop;
     cosim::setup_logging("bench_sph", "warn");
     const cosim::Backend backend = cosim::select_backend(backend_request, device);
@@ -174,21 +200,25 @@ int main(int argc, char** argv) {
         backend.description().c_str(), check_interval);
     for (const std::string& count : split(particle_list)) {
       const std::size_t n = std::stoul(count);
-      for (const std::string& lane_count : split(lane_list))
-        for (const std::string& precision : split(precisions)) {
-          try {
-            lanes = std::stoi(lane_count);
-          } catch (const std::exception&) {
-            throw cosim::InputError("--lanes: a comma-separated list of integers, not " +
-                                    lane_count);
-          }
-          if (precision == "double")
-            run_case<double>(n, backend, steps, cpu_steps, cpu_max, "double");
-          else if (precision == "float")
-            run_case<float>(n, backend, steps, cpu_steps, cpu_max, "float");
-          else
-            throw cosim::InputError("--precision: double or float, not " + precision);
-        }
+      for (const std::string& skin : split(skin_list))
+        for (const std::string& variant_name : split(variant_list))
+          for (const std::string& lane_count : split(lane_list))
+            for (const std::string& precision : split(precisions)) {
+              try {
+                lanes = std::stoi(lane_count);
+                skin_over_dx = std::stod(skin);
+              } catch (const std::exception&) {
+                throw cosim::InputError("--lanes, --skin: comma-separated numbers, not " +
+                                        lane_count + " / " + skin);
+              }
+              variant = variant_name;
+              if (precision == "double")
+                run_case<double>(n, backend, steps, cpu_steps, cpu_max, "double");
+              else if (precision == "float")
+                run_case<float>(n, backend, steps, cpu_steps, cpu_max, "float");
+              else
+                throw cosim::InputError("--precision: double or float, not " + precision);
+            }
     }
     return 0;
   });

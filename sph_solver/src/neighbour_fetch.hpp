@@ -14,22 +14,24 @@ namespace cosim::sph {
 // Fetch = 0: the next list entry is loaded before the current neighbour's record and math.
 // Fetch = B >= 2: B list entries, then B records, then the math of each (B neighbours' loads in
 // flight at once; the tail is padded with the particle itself, whose r^2 = 0 the body skips).
+// Paired: the records' layout (PackedRecords::paired), known at compile time here.
 // body(record) gets the neighbours begin, begin + stride, ... below end, in that order.
-template <int Fetch, class Real, class Body>
+template <int Fetch, bool Paired, class Real, class Body>
 COSIM_HD inline void for_each_neighbour(const PackedRecords<Real>& records,
                                         const std::uint32_t* list, std::uint32_t begin,
                                         std::uint32_t end, std::uint32_t stride, std::uint32_t self,
                                         Body& body) {
   static_assert(Fetch >= 0 && Fetch <= 8, "Fetch: 0 (prefetch), 1 (plain) or a batch size");
   if constexpr (Fetch == 1) {
-    for (std::uint32_t k = begin; k < end; k += stride) body(records.load(list[k]));
+    for (std::uint32_t k = begin; k < end; k += stride)
+      body(records.template load_as<Paired>(list[k]));
   } else if constexpr (Fetch == 0) {
     if (begin >= end) return;
     std::uint32_t next = list[begin];
     for (std::uint32_t k = begin; k < end; k += stride) {
       const std::uint32_t j = next;
       if (k + stride < end) next = list[k + stride];
-      body(records.load(j));
+      body(records.template load_as<Paired>(j));
     }
   } else {
     for (std::uint32_t k = begin; k < end; k += Fetch * stride) {
@@ -39,7 +41,7 @@ COSIM_HD inline void for_each_neighbour(const PackedRecords<Real>& records,
         j[u] = at < end ? list[at] : self;
       }
       PackedParticle<Real> neighbour[Fetch];
-      for (int u = 0; u < Fetch; ++u) neighbour[u] = records.load(j[u]);
+      for (int u = 0; u < Fetch; ++u) neighbour[u] = records.template load_as<Paired>(j[u]);
       for (int u = 0; u < Fetch; ++u) body(neighbour[u]);
     }
   }

@@ -123,12 +123,14 @@ struct NeighbourLists {
 // --variant), all within round-off of the baseline: Lean takes the volume from the record, forms
 // (dW/dr)/r without dividing by r from one 1/sqrt, and shares one reciprocal of r^2 + 0.01 h^2
 // between viscosity and conduction; Fetch is for_each_neighbour's load order (1 plain, 0 next
-// index prefetched, B >= 2 batches of B records); MinBlocks caps the registers (3: 80, 2: 128).
-template <bool Lean, int Fetch, unsigned MinBlocks>
+// index prefetched, B >= 2 batches of B records); MinBlocks caps the registers (3: 80, 2: 128);
+// Paired reads the records as vector pairs (PackedRecords::paired, set for the run).
+template <bool Lean, int Fetch, unsigned MinBlocks, bool Paired = false>
 struct LoopVariant {
   static constexpr bool lean = Lean;
   static constexpr int fetch = Fetch;
   static constexpr unsigned min_blocks = MinBlocks;
+  static constexpr bool paired = Paired;
 };
 
 // The kernel terms of one pair at squared distance r2: (dW/dr)/r, and W when asked.
@@ -254,7 +256,7 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
                                  unsigned lanes_per_particle) {
   forall_lanes<Variant::min_blocks>(
       backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
-        const PackedParticle<Real> pi = in.load(i);
+        const PackedParticle<Real> pi = in.template load_as<Variant::paired>(i);
         Real lxx = 0, lxy = 0, lyx = 0, lyy = 0, xsph_x = 0, xsph_y = 0;
         if (prm.modules.mechanics) {
           auto pair = [&](const PackedParticle<Real>& pj) {
@@ -275,8 +277,9 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
               xsph_y += weight * dvy;
             }
           };
-          for_each_neighbour<Variant::fetch>(in, lists.list, lists.offsets[i] + lanes.rank,
-                                             lists.ends[i], lanes.size, std::uint32_t(i), pair);
+          for_each_neighbour<Variant::fetch, Variant::paired>(
+              in, lists.list, lists.offsets[i] + lanes.rank, lists.ends[i], lanes.size,
+              std::uint32_t(i), pair);
           lxx = lanes.sum(lxx);
           lxy = lanes.sum(lxy);
           lyx = lanes.sum(lyx);
@@ -365,7 +368,7 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
           if (nx * nx + ny * ny > prm.near_limit2) record_failure(failure, i, near_margin_exceeded);
         }
         speed2[i] = pi.vx * pi.vx + pi.vy * pi.vy;
-        out.store(
+        out.template store_as<Variant::paired>(
             i, make_packed(prm, x, y, pi.vx, pi.vy, pi.mass, density, sxx, syy, sxy, temperature));
       });
 }
@@ -381,7 +384,7 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
                                         unsigned lanes_per_particle) {
   forall_lanes<Variant::min_blocks>(
       backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
-        const PackedParticle<Real> pi = in.load(i);
+        const PackedParticle<Real> pi = in.template load_as<Variant::paired>(i);
         Real ax = 0, ay = 0, heat = 0;
         const bool conduction = prm.modules.heat_conduction;
         auto pair = [&](const PackedParticle<Real>& pj) {
@@ -427,8 +430,9 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
                       (dx * gx + dy * gy) / (r2 + prm.regulariser);
           }
         };
-        for_each_neighbour<Variant::fetch>(in, lists.list, lists.offsets[i] + lanes.rank,
-                                           lists.ends[i], lanes.size, std::uint32_t(i), pair);
+        for_each_neighbour<Variant::fetch, Variant::paired>(
+            in, lists.list, lists.offsets[i] + lanes.rank, lists.ends[i], lanes.size,
+            std::uint32_t(i), pair);
         if (prm.modules.mechanics) {
           ax = lanes.sum(ax);
           ay = lanes.sum(ay);
@@ -470,7 +474,7 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
           if (!is_finite(next.temperature)) record_failure(failure, i, temperature_not_finite);
           f.temperature[i] = next.temperature;
         }
-        out.store(i, next);
+        out.template store_as<Variant::paired>(i, next);
       });
 }
 
@@ -580,9 +584,9 @@ void refresh_near_lists(const Backend& backend, const Real* x, const Real* y,
 }
 
 // What numerics.loop_variant asks for: '+'-joined words (lean, prefetch, batch2, batch4, cap128,
-// near) or "baseline"; near is a run-time switch, the rest pick a compiled LoopVariant.
+// pairs, near) or "baseline"; near is a run-time switch, the rest pick a compiled LoopVariant.
 struct LoopChoice {
-  bool lean = false, near = false;
+  bool lean = false, near = false, paired = false;
   int fetch = 1;
   unsigned min_blocks = neighbour_loop_min_blocks;
 };
@@ -607,9 +611,12 @@ LoopChoice parse_loop_variant(const std::string& text) {
       c.fetch = 4;
     else if (word == "cap128")
       c.min_blocks = 2;
+    else if (word == "pairs")
+      c.paired = true;
     else
-      throw InputError("sph: loop variant '" + text + "': unknown word '" + word +
-                       "' (baseline, or lean, prefetch, batch2, batch4, cap128, near joined by +)");
+      throw InputError(
+          "sph: loop variant '" + text + "': unknown word '" + word +
+          "' (baseline, or lean, prefetch, batch2, batch4, cap128, pairs, near joined by +)");
     if (plus == std::string::npos) break;
     start = plus + 1;
   }
@@ -624,10 +631,11 @@ struct LoopKernels {
       velocities_and_temperatures;
 };
 
-template <class Real, bool Lean, int Fetch, unsigned MinBlocks>
+template <class Real, bool Lean, int Fetch, unsigned MinBlocks, bool Paired = false>
 bool pick(const LoopChoice& c, LoopKernels<Real>& out) {
-  if (c.lean != Lean || c.fetch != Fetch || c.min_blocks != MinBlocks) return false;
-  using V = LoopVariant<Lean, Fetch, MinBlocks>;
+  if (c.lean != Lean || c.fetch != Fetch || c.min_blocks != MinBlocks || c.paired != Paired)
+    return false;
+  using V = LoopVariant<Lean, Fetch, MinBlocks, Paired>;
   out = {&update_positions_and_stress<V, Real>, &update_velocities_and_temperatures<V, Real>};
   return true;
 }
@@ -640,12 +648,13 @@ LoopKernels<Real> select_loops(const LoopChoice& c, const std::string& text) {
   if (pick<Real, false, 1, cap80>(c, k) || pick<Real, false, 2, cap80>(c, k) ||
       pick<Real, true, 1, cap80>(c, k) || pick<Real, true, 0, cap80>(c, k) ||
       pick<Real, true, 2, cap80>(c, k) || pick<Real, true, 2, 2>(c, k) ||
-      pick<Real, true, 4, 2>(c, k))
+      pick<Real, true, 4, 2>(c, k) || pick<Real, true, 1, cap80, true>(c, k) ||
+      pick<Real, true, 2, 2, true>(c, k))
     return k;
   throw InputError("sph: loop variant '" + text +
                    "' is not compiled; the compiled ones are baseline, batch2, lean, "
-                   "lean+prefetch, lean+batch2, lean+batch2+cap128, lean+batch4+cap128, each "
-                   "also with +near");
+                   "lean+prefetch, lean+batch2, lean+batch2+cap128, lean+batch4+cap128, "
+                   "lean+pairs, lean+pairs+batch2+cap128, each also with +near");
 }
 
 // Lanes per particle: on the GPU enough that n x lanes threads fill it (about 2^18 threads:
@@ -704,6 +713,7 @@ struct Solver<Real>::State {
   std::unique_ptr<NeighbourList<Real>> neighbours;
   LoopKernels<Real> loops{};  // the compiled loop variant numerics.loop_variant picks
   bool near_lists = false;
+  bool paired_records = false;  // PackedRecords::paired ("pairs" variants)
   // Near lists (numerics.loop_variant with "near"): entries, ends, counts, positions at refresh.
   DeviceArray<std::uint32_t> near_list, near_end, near_count;
   DeviceArray<Real> x_near, y_near;
@@ -733,8 +743,8 @@ struct Solver<Real>::State {
     }
     return f;
   }
-  static PackedRecords<Real> records(DeviceArray<Real>& storage) {
-    return {storage.data(), storage.size() / packed_fields};
+  PackedRecords<Real> records(DeviceArray<Real>& storage) const {
+    return {storage.data(), storage.size() / packed_fields, paired_records};
   }
 
   double stable_dt(double max_speed) const {
@@ -1088,6 +1098,7 @@ Solver<Real>::Solver(const Config& config, const Backend& backend)
   const LoopChoice loop = parse_loop_variant(c.numerics.loop_variant);
   s.loops = select_loops<Real>(loop, c.numerics.loop_variant);
   s.near_lists = prm.near_lists = loop.near;
+  s.paired_records = loop.paired;
   s.near_margin = c.numerics.near_margin_over_skin * c.numerics.skin_over_dx * c.dx;
   prm.near_limit2 = Real(0.25 * s.near_margin * s.near_margin);
   if (loop.near) {

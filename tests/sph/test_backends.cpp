@@ -130,7 +130,11 @@ const char* const gpu_variants[] = {"baseline",
                                     "lean+batch2+cap128",
                                     "lean+batch2+cap128+near",
                                     "lean+batch4+cap128",
-                                    "lean+batch4+cap128+near"};
+                                    "lean+batch4+cap128+near",
+                                    "lean+pairs",
+                                    "lean+pairs+near",
+                                    "lean+pairs+batch2+cap128",
+                                    "lean+pairs+batch2+cap128+near"};
 
 TEST_P(CpuAndGpu, LoopVariantsAgreeWithTheCpuBaseline) {
   COSIM_SKIP_WITHOUT_GPU();
@@ -147,9 +151,10 @@ TEST_P(CpuAndGpu, LoopVariantsAgreeWithTheCpuBaseline) {
 COSIM_INSTANTIATE_ON_EACH_BACKEND(CpuAndGpu);
 
 // The loop variants on the CPU (the same lambdas the GPU runs, one lane per particle): the load
-// orders (batch, prefetch) and the near lists keep every sum's terms and order, so they must give
-// bitwise the baseline's (or lean's) state; lean changes the arithmetic, so round-off only. The
-// scene moves at 40 m/s, so the near lists are refreshed between builds (asserted).
+// orders (batch, prefetch), the paired record layout and the near lists keep every sum's terms and
+// order, so they must give bitwise the baseline's (or lean's) state; lean changes the arithmetic,
+// so round-off only. The scene moves at 40 m/s, so the near lists are refreshed between builds
+// (asserted).
 TEST(LoopVariants, SameSumsOnTheCpu) {
   const Backend cpu = Backend::cpu();
   const HostParticles baseline = run_100_steps<double>(cpu);
@@ -175,7 +180,8 @@ TEST(LoopVariants, SameSumsOnTheCpu) {
   std::printf("recorded: lean vs baseline %.3e\n", d);
   EXPECT_GT(d, 0.0) << "lean changes the arithmetic: a zero means it did not run";
   EXPECT_LT(d, 1e-10);
-  for (const char* variant : {"lean+prefetch", "lean+batch2+near", "lean+batch4+cap128"}) {
+  for (const char* variant :
+       {"lean+prefetch", "lean+batch2+near", "lean+batch4+cap128", "lean+pairs+batch2+cap128"}) {
     std::printf("double, lean vs %s on the CPU:\n", variant);
     EXPECT_EQ(largest_relative_difference(lean, run_100_steps<double>(cpu, variant)), 0.0)
         << variant;
@@ -184,7 +190,7 @@ TEST(LoopVariants, SameSumsOnTheCpu) {
 
 TEST(LoopVariants, UnknownOrUncompiledVariantsAreInputErrors) {
   Config config = testing::config_from(scene_text);
-  for (const char* variant : {"lean+turbo", "prefetch", "", "lean++near"}) {
+  for (const char* variant : {"lean+turbo", "prefetch", "", "lean++near", "pairs"}) {
     config.numerics.loop_variant = variant;
     EXPECT_THROW(Solver<double>(config, Backend::cpu()), InputError) << variant;
   }
