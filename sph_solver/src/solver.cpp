@@ -626,9 +626,13 @@ LoopChoice parse_loop_variant(const std::string& text) {
 // The two loops of one compiled variant.
 template <class Real>
 struct LoopKernels {
-  decltype(&update_positions_and_stress<LoopVariant<false, 1, 1>, Real>) positions_and_stress;
-  decltype(&update_velocities_and_temperatures<LoopVariant<false, 1, 1>, Real>)
-      velocities_and_temperatures;
+  void (*positions_and_stress)(const Backend&, Parameters<Real>, Fields<Real>, NeighbourLists,
+                               PackedRecords<Real>, PackedRecords<Real>, Real*, Real*,
+                               unsigned long long*, std::size_t, Real, unsigned);
+  void (*velocities_and_temperatures)(const Backend&, Parameters<Real>, Fields<Real>,
+                                      NeighbourLists, PackedRecords<Real>, PackedRecords<Real>,
+                                      const Real*, const Real*, const Real*, unsigned long long*,
+                                      std::size_t, Real, Real, unsigned);
 };
 
 template <class Real, bool Lean, int Fetch, unsigned MinBlocks, bool Paired = false>
@@ -646,15 +650,16 @@ LoopKernels<Real> select_loops(const LoopChoice& c, const std::string& text) {
   constexpr unsigned cap80 = neighbour_loop_min_blocks;
   LoopKernels<Real> k{};
   if (pick<Real, false, 1, cap80>(c, k) || pick<Real, false, 2, cap80>(c, k) ||
-      pick<Real, true, 1, cap80>(c, k) || pick<Real, true, 0, cap80>(c, k) ||
-      pick<Real, true, 2, cap80>(c, k) || pick<Real, true, 2, 2>(c, k) ||
-      pick<Real, true, 4, 2>(c, k) || pick<Real, true, 1, cap80, true>(c, k) ||
-      pick<Real, true, 2, 2, true>(c, k))
+      pick<Real, true, 1, cap80>(c, k) || pick<Real, true, 1, 2>(c, k) ||
+      pick<Real, true, 0, cap80>(c, k) || pick<Real, true, 2, cap80>(c, k) ||
+      pick<Real, true, 2, 2>(c, k) || pick<Real, true, 4, 2>(c, k) ||
+      pick<Real, true, 1, cap80, true>(c, k) || pick<Real, true, 2, 2, true>(c, k))
     return k;
-  throw InputError("sph: loop variant '" + text +
-                   "' is not compiled; the compiled ones are baseline, batch2, lean, "
-                   "lean+prefetch, lean+batch2, lean+batch2+cap128, lean+batch4+cap128, "
-                   "lean+pairs, lean+pairs+batch2+cap128, each also with +near");
+  throw InputError(
+      "sph: loop variant '" + text +
+      "' is not compiled; the compiled ones are baseline, batch2, lean, "
+      "lean+cap128, lean+prefetch, lean+batch2, lean+batch2+cap128, lean+batch4+cap128, "
+      "lean+pairs, lean+pairs+batch2+cap128, each also with +near");
 }
 
 // Lanes per particle: on the GPU enough that n x lanes threads fill it (about 2^18 threads:
@@ -920,6 +925,13 @@ struct Solver<Real>::State {
   // Replays from the last good state one step at a time to name the failing step, then leaves
   // the state at the step before it and throws.
   [[noreturn]] void fail_from_snapshot(double step_dt_limit_time) {
+    // The near lists' bound failed: a replay refreshes them at other steps, so name it here.
+    const unsigned long long first = read_failure();
+    if ((first & 0xff) == near_margin_exceeded)
+      throw InternalError(
+          particle_message(std::uint32_t(first >> 8), describe(near_margin_exceeded)) +
+          " (the near lists' refresh bound failed: use a loop variant without "
+          "near)");
     restore_snapshot();
     const std::int64_t replay_start = steps;
     for (;;) {

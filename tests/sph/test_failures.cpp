@@ -75,6 +75,31 @@ TEST(Failures, AParticleMovingMoreThanHInOneStepIsNamed) {
   EXPECT_EQ(solver.step_count(), 4);
 }
 
+// The near lists (loop variant "near") hold only pairs within 2h + margin; the solver refreshes
+// them on a speed bound taken at the checks. A particle pushed from rest between checks outruns
+// the bound: loop A must catch it (an internal error naming the particle), not lose pairs.
+TEST(Failures, OutrunningTheNearListsIsCaughtAndNamed) {
+  Config config = testing::config_from(block("", "[0, 0]"));
+  config.numerics.loop_variant = "near";
+  config.numerics.near_margin_over_skin = 0.1;  // margin / 2 = 0.015 dx
+  Solver<double> solver(config, Backend::cpu());
+  const double dt = solver.dt(), dx = 1e-3;
+  // About 0.001 n^2 dx after n steps: past 0.015 dx at step 4, under half the skin (0.15 dx).
+  solver.set_external_load_hook(
+      [&](const ParticleView<double>& view, const ExternalLoads<double>& loads, double, double) {
+        for (std::size_t i = 0; i < view.count; ++i)
+          if (view.id[i] == 17) loads.force_x[i] = view.mass[i] * 0.002 * dx / (dt * dt);
+      });
+  try {
+    for (int k = 0; k < 12; ++k) solver.step();
+    FAIL() << "no error";
+  } catch (const InternalError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("particle id 17"), std::string::npos) << message;
+    EXPECT_NE(message.find("near-list margin"), std::string::npos) << message;
+  }
+}
+
 TEST(Failures, LeavingTheDomainIsAnErrorWithIdAndPosition) {
   Solver<double> solver(testing::config_from(block("", "[0, 300]")), Backend::cpu());
   try {
