@@ -123,14 +123,18 @@ struct NeighbourLists {
 // --variant), all within round-off of the baseline: Lean takes the volume from the record, forms
 // (dW/dr)/r without dividing by r from one 1/sqrt, and shares one reciprocal of r^2 + 0.01 h^2
 // between viscosity and conduction; Fetch is for_each_neighbour's load order (1 plain, 0 next
-// index prefetched, B >= 2 batches of B records); MinBlocks caps the registers (3: 80, 2: 128);
-// Paired reads the records as vector pairs (PackedRecords::paired, set for the run).
-template <bool Lean, int Fetch, unsigned MinBlocks, bool Paired = false>
+// index prefetched, B >= 2 batches of B records); MinBlocks caps the registers (3: 80, 2: 128)
+// of loop A, MinBlocksB those of loop B; Paired reads the records as vector pairs
+// (PackedRecords::paired, set for the run); Hint prefetches each particle's list entries into L1
+// before the walk.
+template <bool Lean, int Fetch, unsigned MinBlocks, bool Paired = false, bool Hint = false,
+          unsigned MinBlocksB = MinBlocks>
 struct LoopVariant {
   static constexpr bool lean = Lean;
   static constexpr int fetch = Fetch;
-  static constexpr unsigned min_blocks = MinBlocks;
+  static constexpr unsigned min_blocks = MinBlocks, min_blocks_b = MinBlocksB;
   static constexpr bool paired = Paired;
+  static constexpr bool hint = Hint;
 };
 
 // The kernel terms of one pair at squared distance r2: (dW/dr)/r, and W when asked.
@@ -277,9 +281,8 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
               xsph_y += weight * dvy;
             }
           };
-          for_each_neighbour<Variant::fetch, Variant::paired>(
-              in, lists.list, lists.offsets[i] + lanes.rank, lists.ends[i], lanes.size,
-              std::uint32_t(i), pair);
+          for_each_neighbour<Variant::fetch, Variant::paired, Variant::hint>(
+              in, lists.list, lists.offsets[i], lists.ends[i], lanes, std::uint32_t(i), pair);
           lxx = lanes.sum(lxx);
           lxy = lanes.sum(lxy);
           lyx = lanes.sum(lyx);
@@ -382,7 +385,7 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
                                         const Real* external_heat, unsigned long long* failure,
                                         std::size_t n, Real dt_velocity, Real dt_temperature,
                                         unsigned lanes_per_particle) {
-  forall_lanes<Variant::min_blocks>(
+  forall_lanes<Variant::min_blocks_b>(
       backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
         const PackedParticle<Real> pi = in.template load_as<Variant::paired>(i);
         Real ax = 0, ay = 0, heat = 0;
@@ -430,9 +433,8 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
                       (dx * gx + dy * gy) / (r2 + prm.regulariser);
           }
         };
-        for_each_neighbour<Variant::fetch, Variant::paired>(
-            in, lists.list, lists.offsets[i] + lanes.rank, lists.ends[i], lanes.size,
-            std::uint32_t(i), pair);
+        for_each_neighbour<Variant::fetch, Variant::paired, Variant::hint>(
+            in, lists.list, lists.offsets[i], lists.ends[i], lanes, std::uint32_t(i), pair);
         if (prm.modules.mechanics) {
           ax = lanes.sum(ax);
           ay = lanes.sum(ay);
@@ -584,22 +586,24 @@ void refresh_near_lists(const Backend& backend, const Real* x, const Real* y,
 }
 
 // What numerics.loop_variant asks for: '+'-joined words (lean, prefetch, batch2, batch4, cap128,
-// pairs, near) or "baseline"; near is a run-time switch, the rest pick a compiled LoopVariant.
+// pairs, hint, near) or "baseline"; near is a run-time switch, the rest pick a compiled
+// LoopVariant.
 struct LoopChoice {
-  bool lean = false, near = false, paired = false;
+  bool lean = false, near = false, paired = false, hint = false;
   int fetch = 1;
-  unsigned min_blocks = neighbour_loop_min_blocks;
+  unsigned min_blocks = neighbour_loop_min_blocks, min_blocks_b = neighbour_loop_min_blocks;
 };
 
 LoopChoice parse_loop_variant(const std::string& text) {
   LoopChoice c;
-  if (text == "baseline") return c;
   std::size_t start = 0;
   while (start <= text.size()) {
     const std::size_t plus = text.find('+', start);
     const std::string word =
         text.substr(start, plus == std::string::npos ? std::string::npos : plus - start);
-    if (word == "lean")
+    if (word == "baseline")
+      ;  // the defaults: "baseline+near" is the baseline's arithmetic on near lists
+    else if (word == "lean")
       c.lean = true;
     else if (word == "near")
       c.near = true;
@@ -610,13 +614,17 @@ LoopChoice parse_loop_variant(const std::string& text) {
     else if (word == "batch4")
       c.fetch = 4;
     else if (word == "cap128")
-      c.min_blocks = 2;
+      c.min_blocks = c.min_blocks_b = 2;
+    else if (word == "capb128")
+      c.min_blocks_b = 2;
     else if (word == "pairs")
       c.paired = true;
+    else if (word == "hint")
+      c.hint = true;
     else
-      throw InputError(
-          "sph: loop variant '" + text + "': unknown word '" + word +
-          "' (baseline, or lean, prefetch, batch2, batch4, cap128, pairs, near joined by +)");
+      throw InputError("sph: loop variant '" + text + "': unknown word '" + word +
+                       "' (baseline, or lean, prefetch, batch2, batch4, cap128, capb128, pairs, "
+                       "hint, near joined by +)");
     if (plus == std::string::npos) break;
     start = plus + 1;
   }
@@ -635,31 +643,47 @@ struct LoopKernels {
                                       std::size_t, Real, Real, unsigned);
 };
 
-template <class Real, bool Lean, int Fetch, unsigned MinBlocks, bool Paired = false>
+template <class Real, bool Lean, int Fetch, unsigned MinBlocks, bool Paired = false,
+          bool Hint = false, unsigned MinBlocksB = MinBlocks>
 bool pick(const LoopChoice& c, LoopKernels<Real>& out) {
-  if (c.lean != Lean || c.fetch != Fetch || c.min_blocks != MinBlocks || c.paired != Paired)
+  if (c.lean != Lean || c.fetch != Fetch || c.min_blocks != MinBlocks ||
+      c.min_blocks_b != MinBlocksB || c.paired != Paired || c.hint != Hint)
     return false;
-  using V = LoopVariant<Lean, Fetch, MinBlocks, Paired>;
+  using V = LoopVariant<Lean, Fetch, MinBlocks, Paired, Hint, MinBlocksB>;
   out = {&update_positions_and_stress<V, Real>, &update_velocities_and_temperatures<V, Real>};
   return true;
 }
 
-// The compiled variants (each is two more kernels per precision: keep the list short).
+// The compiled variants (each is two more kernels per precision: keep the list short); the
+// names compiled_loop_variants() lists, in the same order.
 template <class Real>
 LoopKernels<Real> select_loops(const LoopChoice& c, const std::string& text) {
   constexpr unsigned cap80 = neighbour_loop_min_blocks;
+  constexpr bool lean = true, pairs = true, hint = true;
   LoopKernels<Real> k{};
-  if (pick<Real, false, 1, cap80>(c, k) || pick<Real, false, 2, cap80>(c, k) ||
-      pick<Real, true, 1, cap80>(c, k) || pick<Real, true, 1, 2>(c, k) ||
-      pick<Real, true, 0, cap80>(c, k) || pick<Real, true, 2, cap80>(c, k) ||
-      pick<Real, true, 2, 2>(c, k) || pick<Real, true, 4, 2>(c, k) ||
-      pick<Real, true, 1, cap80, true>(c, k) || pick<Real, true, 2, 2, true>(c, k))
+  if (pick<Real, !lean, 1, cap80>(c, k) ||                   // baseline
+      pick<Real, !lean, 2, cap80>(c, k) ||                   // batch2
+      pick<Real, !lean, 1, cap80, !pairs, hint>(c, k) ||     // hint
+      pick<Real, lean, 1, cap80>(c, k) ||                    // lean
+      pick<Real, lean, 1, 2>(c, k) ||                        // lean+cap128
+      pick<Real, lean, 1, cap80, !pairs, !hint, 2>(c, k) ||  // lean+capb128
+      pick<Real, lean, 1, cap80, !pairs, hint>(c, k) ||      // lean+hint
+      pick<Real, lean, 0, cap80>(c, k) ||                    // lean+prefetch
+      pick<Real, lean, 0, 2>(c, k) ||                        // lean+prefetch+cap128
+      pick<Real, lean, 0, cap80, !pairs, hint>(c, k) ||      // lean+prefetch+hint
+      pick<Real, lean, 0, cap80, !pairs, hint, 2>(c, k) ||   // lean+prefetch+hint+capb128
+      pick<Real, lean, 2, cap80>(c, k) ||                    // lean+batch2
+      pick<Real, lean, 2, 2>(c, k) ||                        // lean+batch2+cap128
+      pick<Real, lean, 4, 2>(c, k) ||                        // lean+batch4+cap128
+      pick<Real, lean, 1, cap80, pairs>(c, k) ||             // lean+pairs
+      pick<Real, lean, 0, cap80, pairs, hint>(c, k) ||       // lean+pairs+prefetch+hint
+      pick<Real, lean, 2, 2, pairs>(c, k))                   // lean+pairs+batch2+cap128
     return k;
-  throw InputError(
-      "sph: loop variant '" + text +
-      "' is not compiled; the compiled ones are baseline, batch2, lean, "
-      "lean+cap128, lean+prefetch, lean+batch2, lean+batch2+cap128, lean+batch4+cap128, "
-      "lean+pairs, lean+pairs+batch2+cap128, each also with +near");
+  std::string names;
+  for (const std::string& name : compiled_loop_variants())
+    names += (names.empty() ? "" : ", ") + name;
+  throw InputError("sph: loop variant '" + text + "' is not compiled; the compiled ones are " +
+                   names + ", each also with +near");
 }
 
 // Lanes per particle: on the GPU enough that n x lanes threads fill it (about 2^18 threads:
@@ -701,6 +725,27 @@ std::vector<double> download_as_double(const DeviceArray<T>& a, std::size_t n) {
 }
 
 }  // namespace
+
+const std::vector<std::string>& compiled_loop_variants() {
+  static const std::vector<std::string> names = {"baseline",
+                                                 "batch2",
+                                                 "hint",
+                                                 "lean",
+                                                 "lean+cap128",
+                                                 "lean+capb128",
+                                                 "lean+hint",
+                                                 "lean+prefetch",
+                                                 "lean+prefetch+cap128",
+                                                 "lean+prefetch+hint",
+                                                 "lean+prefetch+hint+capb128",
+                                                 "lean+batch2",
+                                                 "lean+batch2+cap128",
+                                                 "lean+batch4+cap128",
+                                                 "lean+pairs",
+                                                 "lean+pairs+prefetch+hint",
+                                                 "lean+pairs+batch2+cap128"};
+  return names;
+}
 
 template <class Real>
 struct Solver<Real>::State {

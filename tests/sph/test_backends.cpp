@@ -117,37 +117,19 @@ TEST_P(CpuAndGpu, AgreeAfter100Steps) {
   EXPECT_LT(f, 1e-3);
 }
 
-// Every compiled loop variant on the GPU against the CPU's baseline (double: 1e-10).
-const char* const gpu_variants[] = {"baseline",
-                                    "near",
-                                    "batch2",
-                                    "lean",
-                                    "lean+near",
-                                    "lean+cap128",
-                                    "lean+cap128+near",
-                                    "lean+prefetch",
-                                    "lean+prefetch+near",
-                                    "lean+batch2",
-                                    "lean+batch2+near",
-                                    "lean+batch2+cap128",
-                                    "lean+batch2+cap128+near",
-                                    "lean+batch4+cap128",
-                                    "lean+batch4+cap128+near",
-                                    "lean+pairs",
-                                    "lean+pairs+near",
-                                    "lean+pairs+batch2+cap128",
-                                    "lean+pairs+batch2+cap128+near"};
-
+// Every compiled loop variant, alone and with near lists, on the GPU against the CPU's baseline
+// (double: 1e-10).
 TEST_P(CpuAndGpu, LoopVariantsAgreeWithTheCpuBaseline) {
   COSIM_SKIP_WITHOUT_GPU();
   if (GetParam() == BackendKind::cpu) GTEST_SKIP() << "the CUDA instance compares with the CPU";
   const HostParticles reference = run_100_steps<double>(Backend::cpu());
-  for (const char* variant : gpu_variants) {
-    std::printf("double, CPU baseline vs GPU %s:\n", variant);
-    EXPECT_LT(largest_relative_difference(reference, run_100_steps<double>(backend(), variant)),
-              1e-10)
-        << variant;
-  }
+  for (const std::string& name : compiled_loop_variants())
+    for (const std::string& variant : {name, name + "+near"}) {
+      std::printf("double, CPU baseline vs GPU %s:\n", variant.c_str());
+      EXPECT_LT(largest_relative_difference(reference, run_100_steps<double>(backend(), variant)),
+                1e-10)
+          << variant;
+    }
 }
 
 COSIM_INSTANTIATE_ON_EACH_BACKEND(CpuAndGpu);
@@ -160,7 +142,7 @@ COSIM_INSTANTIATE_ON_EACH_BACKEND(CpuAndGpu);
 TEST(LoopVariants, SameSumsOnTheCpu) {
   const Backend cpu = Backend::cpu();
   const HostParticles baseline = run_100_steps<double>(cpu);
-  for (const char* variant : {"batch2", "near", "batch2+near"}) {
+  for (const char* variant : {"batch2", "hint", "near", "batch2+near"}) {
     std::printf("double, baseline vs %s on the CPU:\n", variant);
     SolverStatistics statistics;
     EXPECT_EQ(
@@ -183,15 +165,21 @@ TEST(LoopVariants, SameSumsOnTheCpu) {
   EXPECT_GT(d, 0.0) << "lean changes the arithmetic: a zero means it did not run";
   EXPECT_LT(d, 1e-10);
   for (const char* variant :
-       {"lean+prefetch", "lean+batch2+near", "lean+batch4+cap128", "lean+pairs+batch2+cap128"}) {
+       {"lean+prefetch", "lean+prefetch+hint", "lean+batch2+near", "lean+batch4+cap128",
+        "lean+pairs+batch2+cap128", "lean+pairs+prefetch+hint+near"}) {
     std::printf("double, lean vs %s on the CPU:\n", variant);
     EXPECT_EQ(largest_relative_difference(lean, run_100_steps<double>(cpu, variant)), 0.0)
         << variant;
   }
 }
 
-TEST(LoopVariants, UnknownOrUncompiledVariantsAreInputErrors) {
+TEST(LoopVariants, EveryListedVariantIsCompiledAndTheOthersAreInputErrors) {
   Config config = testing::config_from(scene_text);
+  for (const std::string& name : compiled_loop_variants())
+    for (const std::string& variant : {name, name + "+near"}) {
+      config.numerics.loop_variant = variant;
+      EXPECT_NO_THROW(Solver<float>(config, Backend::cpu())) << variant;
+    }
   for (const char* variant : {"lean+turbo", "prefetch", "", "lean++near", "pairs"}) {
     config.numerics.loop_variant = variant;
     EXPECT_THROW(Solver<double>(config, Backend::cpu()), InputError) << variant;

@@ -6,6 +6,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cosim/core/backend.hpp"
 #include "cosim/sph/config.hpp"
@@ -48,6 +49,10 @@ struct SolverStatistics {
   std::size_t near_pairs = 0;       // entries of the near lists at the last build (near only)
   std::int64_t near_refreshes = 0;  // near-list refreshes (near only)
 };
+
+// The names of the compiled neighbour-loop variants (numerics.loop_variant; each may also take
+// "+near"): docs/sph.md, "Loop variants".
+const std::vector<std::string>& compiled_loop_variants();
 
 template <class Real>
 class Solver {
