@@ -480,8 +480,7 @@ TEST_P(NearListStep, AllParticlesNearWithAndWithoutABound) {
 // The list step on the device, with 1 to 32 lanes per particle, against the full step on the CPU
 // (the backend agreement the other tests assert for the full step), over several rebuilds.
 TEST_P(NearListStep, DeviceListStepAgreesWithTheCpuFullStep) {
-  COSIM_SKIP_WITHOUT_GPU();
-  if (GetParam() == BackendKind::cpu) GTEST_SKIP() << "the CPU full step is the reference";
+  COSIM_SKIP_WITHOUT_GPU();  // without a GPU the /cpu case would only repeat the other list tests
   const Backend b = backend(), cpu = Backend::cpu();
   const auto tool = make_tool_outline(ToolOutlineSpec{});
   ContactModel device_model(b, tool, parameters());
@@ -496,8 +495,11 @@ TEST_P(NearListStep, DeviceListStepAgreesWithTheCpuFullStep) {
   ToolMotion m;
   m.velocity[0] = 4;
   const int steps = 40;
+  // The tool travels 19.5 dx over the run: several broad-phase cells (4.2 dx for this tool), so
+  // the list is rebuilt on travel a few times (the reuse rule: travel since the build <= a cell).
+  const double travel_per_step = 0.5 * dx;
   for (int step = 0; step < steps; ++step) {
-    m.position[0] = step * 0.2 * dx;
+    m.position[0] = step * travel_per_step;
     cpu_model.step(host.view(), m, dt, cpu_temperature.data(), &cpu_accumulator);
   }
   // Any number of lanes per particle: the same answers.
@@ -507,12 +509,12 @@ TEST_P(NearListStep, DeviceListStepAgreesWithTheCpuFullStep) {
     InterfaceAccumulator device_accumulator(b, tool.segment_count());
     NearList near(b, device_model.grid().view().cell_size);
     for (int step = 0; step < steps; ++step) {
-      m.position[0] = step * 0.2 * dx;
+      m.position[0] = step * travel_per_step;
       device_model.step(device.view(), m, dt, device_temperature.data(), &device_accumulator, near,
                         ParticleMotionBound{0, 0.1 * dx});
     }
     SCOPED_TRACE("lanes " + std::to_string(lanes));
-    EXPECT_GT(near.builds(), 2);
+    EXPECT_GT(near.builds(), 2) << "cell " << device_model.grid().view().cell_size << " m";
     EXPECT_LT(near.builds(), steps);
     expect_same_points(device.contact_points.to_host(), host.contact_points.to_host(), 1e-12,
                        "device list vs cpu full");
