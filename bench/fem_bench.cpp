@@ -193,7 +193,7 @@ int main(int argc, char** argv) {
     app.add_option("--dense-memory-limit", dense_memory_limit,
                    "[B] the dense solver's operator limit (larger meshes skip it)");
     app.add_option("--dense-tile", dense_tiles,
-                   "dense solver: edge of the inverse's tiles, 16, 32 or 64 (0: automatic, 32; a "
+                   "dense solver: edge of the inverse's tiles, 16, 32 or 64 (0: automatic, 64; a "
                    "list runs each)")
         ->delimiter(',')
         ->check(CLI::IsMember({0u, 16u, 32u, 64u}));

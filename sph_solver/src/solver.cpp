@@ -44,7 +44,6 @@ enum Failure : unsigned {
   moved_more_than_h,
   left_domain,
   skin_exceeded,
-  near_margin_exceeded,
 };
 
 const char* describe(unsigned code) {
@@ -65,8 +64,6 @@ const char* describe(unsigned code) {
       return "left the domain [sph.domain]";
     case skin_exceeded:
       return "moved more than half the skin since the neighbour list was built";
-    case near_margin_exceeded:
-      return "moved more than half the near-list margin since the near list was refreshed";
   }
   return "unknown failure";
 }
@@ -114,9 +111,20 @@ struct Fields {
 };
 
 // The neighbours the loops walk: particle i's are list[offsets[i] .. ends[i]) (the full Verlet
-// list: ends = offsets + 1; the near lists: their own ends and entries, same offsets).
+// list: ends = offsets + 1; the near lists: their own ends and entries, same offsets). With near
+// lists, loop A raises `stale` when a particle has moved more than half the near-list margin
+// since their refresh (a pair may then be missing from them); from then until the next refresh
+// every particle walks the full Verlet list `full_list` (the same sums: the near lists only drop
+// pairs beyond the support), so an outrun near list costs speed, never a pair.
 struct NeighbourLists {
   const std::uint32_t *offsets, *ends, *list;
+  const std::uint32_t* full_list = nullptr;  // near lists only
+  unsigned* stale = nullptr;                 // near lists only
+  COSIM_HD bool walk_full() const { return stale && flag_raised(stale); }
+  COSIM_HD const std::uint32_t* entries(bool full) const { return full ? full_list : list; }
+  COSIM_HD std::uint32_t end(std::size_t i, bool full) const {
+    return full ? offsets[i + 1] : ends[i];
+  }
 };
 
 // A compile-time choice of how the two neighbour loops compute (numerics.loop_variant, bench_sph
@@ -281,8 +289,10 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
               xsph_y += weight * dvy;
             }
           };
+          const bool full = lists.walk_full();
           for_each_neighbour<Variant::fetch, Variant::paired, Variant::hint>(
-              in, lists.list, lists.offsets[i], lists.ends[i], lanes, std::uint32_t(i), pair);
+              in, lists.entries(full), lists.offsets[i], lists.end(i, full), lanes,
+              std::uint32_t(i), pair);
           lxx = lanes.sum(lxx);
           lxy = lanes.sum(lxy);
           lyx = lanes.sum(lyx);
@@ -368,7 +378,7 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
         if (displacement2[i] > prm.half_skin2) record_failure(failure, i, skin_exceeded);
         if (prm.near_lists) {  // pairs left out of the near list stay beyond the support
           const Real nx = x - f.x_near[i], ny = y - f.y_near[i];
-          if (nx * nx + ny * ny > prm.near_limit2) record_failure(failure, i, near_margin_exceeded);
+          if (nx * nx + ny * ny > prm.near_limit2) raise_flag(lists.stale);
         }
         speed2[i] = pi.vx * pi.vx + pi.vy * pi.vy;
         out.template store_as<Variant::paired>(
@@ -433,8 +443,10 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
                       (dx * gx + dy * gy) / (r2 + prm.regulariser);
           }
         };
+        const bool full = lists.walk_full();
         for_each_neighbour<Variant::fetch, Variant::paired, Variant::hint>(
-            in, lists.list, lists.offsets[i], lists.ends[i], lanes, std::uint32_t(i), pair);
+            in, lists.entries(full), lists.offsets[i], lists.end(i, full), lanes, std::uint32_t(i),
+            pair);
         if (prm.modules.mechanics) {
           ax = lanes.sum(ax);
           ay = lanes.sum(ay);
@@ -767,6 +779,7 @@ struct Solver<Real>::State {
   // Near lists (numerics.loop_variant with "near"): entries, ends, counts, positions at refresh.
   DeviceArray<std::uint32_t> near_list, near_end, near_count;
   DeviceArray<Real> x_near, y_near;
+  mutable DeviceArray<unsigned> near_stale;  // raised by loop A: walk the full list until refresh
   double near_margin = 0;  // [m] near radius 2h + near_margin
   double near_travel = 0;  // [m] bound on any particle's displacement since the refresh
   double near_speed = 0;   // [m/s] the largest speed at the last check
@@ -865,7 +878,9 @@ struct Solver<Real>::State {
   // The lists the loops walk.
   NeighbourLists lists() const {
     const std::uint32_t* offsets = neighbours->offsets();
-    if (near_lists) return {offsets, near_end.data(), near_list.data()};
+    if (near_lists)
+      return {offsets, near_end.data(), near_list.data(), neighbours->neighbours(),
+              near_stale.data()};
     return {offsets, offsets + 1, neighbours->neighbours()};
   }
 
@@ -920,6 +935,12 @@ struct Solver<Real>::State {
     failure.copy_from_host(std::span<const unsigned long long>(&none, 1));
   }
 
+  bool near_stale_raised() const {
+    unsigned value = 0;
+    near_stale.copy_to_host(std::span<unsigned>(&value, 1));
+    return value != 0;
+  }
+
   unsigned long long read_failure() const {
     unsigned long long value = 0;
     failure.copy_to_host(std::span<unsigned long long>(&value, 1));
@@ -970,13 +991,6 @@ struct Solver<Real>::State {
   // Replays from the last good state one step at a time to name the failing step, then leaves
   // the state at the step before it and throws.
   [[noreturn]] void fail_from_snapshot(double step_dt_limit_time) {
-    // The near lists' bound failed: a replay refreshes them at other steps, so name it here.
-    const unsigned long long first = read_failure();
-    if ((first & 0xff) == near_margin_exceeded)
-      throw InternalError(
-          particle_message(std::uint32_t(first >> 8), describe(near_margin_exceeded)) +
-          " (the near lists' refresh bound failed: use a loop variant without "
-          "near)");
     restore_snapshot();
     const std::int64_t replay_start = steps;
     for (;;) {
@@ -1024,6 +1038,13 @@ struct Solver<Real>::State {
   void check(double limit_time) {
     steps_since_check = 0;
     if (read_failure() != ~0ull) fail_from_snapshot(limit_time);
+    // Outrun since the last check: the loops have walked the full list since; fresh near lists.
+    // (A refresh in between does not lower the flag: it is lowered here, where it is counted.)
+    if (near_lists && near_stale_raised()) {
+      statistics.near_fallbacks += 1;
+      refresh_near();
+      near_stale.set_zero();
+    }
     const double max_speed =
         count ? std::sqrt(double(reduce_max(backend, speed2.data(), count))) : 0.0;
     near_speed = max_speed;
@@ -1159,6 +1180,8 @@ Solver<Real>::Solver(const Config& config, const Backend& backend)
   s.near_margin = c.numerics.near_margin_over_skin * c.numerics.skin_over_dx * c.dx;
   prm.near_limit2 = Real(0.25 * s.near_margin * s.near_margin);
   if (loop.near) {
+    s.near_stale = DeviceArray<unsigned>(backend, 1);
+    s.near_stale.set_zero();
     s.near_end = DeviceArray<std::uint32_t>(backend, n);
     s.near_count = DeviceArray<std::uint32_t>(backend, n);
     s.x_near = DeviceArray<Real>(backend, n);

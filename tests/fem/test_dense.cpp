@@ -202,15 +202,17 @@ TEST_P(DenseSolverTest, RefusesAboveTheMemoryLimit) {
   std::size_t free_boundary = 0;
   for (std::uint32_t node : c.interface.boundary_node)
     free_boundary += c.system.dirichlet[node] ? 0 : 1;
-  // The upper-triangular 32 x 32 tiles of the inverse, W and Z^T (k_max x n each), the partial
-  // sums (blocks x blocks x 32) and w (k_max).
+  // With tiles of 32 (asked for: the count below is for that edge): the upper-triangular 32 x 32
+  // tiles of the inverse, W and Z^T (k_max x n each), the partial sums (blocks x blocks x 32) and
+  // w (k_max).
   const std::size_t n = c.mesh.node_count(), blocks = (n + 31) / 32,
                     bytes = (blocks * (blocks + 1) / 2 * 32 * 32 + 2 * free_boundary * n +
                              blocks * blocks * 32 + free_boundary) *
                             8;
-  EXPECT_EQ(DenseSolver::memory_bytes(n, free_boundary), bytes);
+  EXPECT_EQ(DenseSolver::memory_bytes(n, free_boundary, 32), bytes);
   TimeOptions options{TimeScheme::backward_euler, MassMatrix::lumped, LinearSolverKind::dense,
                       1e-3};
+  options.dense_tile = 32;
   options.dense_memory_limit = bytes - 1;
   try {
     ThermalSolver solver(backend(), c.mesh, c.system, c.interface, options, 300);

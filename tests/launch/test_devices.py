@@ -73,8 +73,9 @@ class SolverDevice(unittest.TestCase):
 
     def run_solver(self, solver, *args, env=None):
         environment = dict(os.environ, OMP_NUM_THREADS="1", **(env or {}))
+        # From the repository root: the scenes name their meshes relative to it.
         return subprocess.run([str(BIN / solver), "--scene", str(SOLVER_SCENES[solver]), *args],
-                              capture_output=True, text=True, env=environment, timeout=60)
+                              capture_output=True, text=True, env=environment, timeout=60, cwd=ROOT)
 
     def test_device_out_of_range_exits_2_naming_it(self):
         count = visible_devices()

@@ -77,26 +77,40 @@ TEST(Failures, AParticleMovingMoreThanHInOneStepIsNamed) {
 
 // The near lists (loop variant "near") hold only pairs within 2h + margin; the solver refreshes
 // them on a speed bound taken at the checks. A particle pushed from rest between checks outruns
-// the bound: loop A must catch it (an internal error naming the particle), not lose pairs.
-TEST(Failures, OutrunningTheNearListsIsCaughtAndNamed) {
-  Config config = testing::config_from(block("", "[0, 0]"));
-  config.numerics.loop_variant = "near";
-  config.numerics.near_margin_over_skin = 0.1;  // margin / 2 = 0.015 dx
-  Solver<double> solver(config, Backend::cpu());
-  const double dt = solver.dt(), dx = 1e-3;
-  // About 0.001 n^2 dx after n steps: past 0.015 dx at step 4, under half the skin (0.15 dx).
-  solver.set_external_load_hook(
-      [&](const ParticleView<double>& view, const ExternalLoads<double>& loads, double, double) {
-        for (std::size_t i = 0; i < view.count; ++i)
-          if (view.id[i] == 17) loads.force_x[i] = view.mass[i] * 0.002 * dx / (dt * dt);
-      });
-  try {
-    for (int k = 0; k < 12; ++k) solver.step();
-    FAIL() << "no error";
-  } catch (const InternalError& e) {
-    const std::string message = e.what();
-    EXPECT_NE(message.find("particle id 17"), std::string::npos) << message;
-    EXPECT_NE(message.find("near-list margin"), std::string::npos) << message;
+// that bound: loop A raises the fallback flag and the loops walk the full Verlet list until the
+// next check refreshes the near lists, so no pair is lost: the run equals the full-list run
+// (bitwise on the CPU, one lane: the same pairs in the same order). The push moves particle 17
+// by 0.021 n (n - 1) dx in n steps: past the guard (margin / 2 = 0.05 dx) in step 3, and in
+// step 4 past 0.172 dx, where its lattice neighbour at (3, 1) dx comes inside the support
+// 2h = 3 dx (3.16 dx at the refresh: not in its near list), before the first check (after step
+// 4, check_interval = 4) and under half the skin (0.5 dx) through step 5.
+TEST(Failures, OutrunningTheNearListsFallsBackToTheFullList) {
+  auto run = [](const std::string& variant, SolverStatistics* statistics) {
+    Config config = testing::config_from(block("", "[0, 0]"));
+    config.numerics.loop_variant = variant;
+    config.numerics.skin_over_dx = 1.0;
+    config.numerics.near_margin_over_skin = 0.1;  // margin 0.1 dx
+    Solver<double> solver(config, Backend::cpu());
+    const double dt = solver.dt(), dx = 1e-3;
+    solver.set_external_load_hook(
+        [&](const ParticleView<double>& view, const ExternalLoads<double>& loads, double, double) {
+          for (std::size_t i = 0; i < view.count; ++i)
+            if (view.id[i] == 17) loads.force_x[i] = view.mass[i] * 0.042 * dx / (dt * dt);
+        });
+    for (int k = 0; k < 5; ++k) solver.step();
+    if (statistics) *statistics = solver.statistics();
+    return solver.to_host();
+  };
+  SolverStatistics near_statistics;
+  const HostParticles full = run("baseline", nullptr), near = run("near", &near_statistics);
+  EXPECT_GE(near_statistics.near_fallbacks, 1);
+  ASSERT_EQ(near.size(), full.size());
+  for (std::size_t i = 0; i < full.size(); ++i) {
+    ASSERT_EQ(near.id[i], full.id[i]) << i;
+    EXPECT_EQ(near.x[i], full.x[i]) << "particle id " << full.id[i];
+    EXPECT_EQ(near.y[i], full.y[i]) << "particle id " << full.id[i];
+    EXPECT_EQ(near.vx[i], full.vx[i]) << "particle id " << full.id[i];
+    EXPECT_EQ(near.vy[i], full.vy[i]) << "particle id " << full.id[i];
   }
 }
 

@@ -16,7 +16,8 @@ namespace cosim::fem {
 // The tile edges the mat-vec is compiled for (a warp of 32 lanes holds the columns of one tile of
 // 32 or 64, or of two tiles of 16).
 inline constexpr unsigned symmetric_tile_edges[] = {16, 32, 64};
-inline constexpr unsigned default_symmetric_tile_edge = 32;
+// 64: a CN step on the H100 at 2,716 rows took 24.9 us, against 27.0 (32) and 40.7 (16).
+inline constexpr unsigned default_symmetric_tile_edge = 64;
 
 struct SymmetricTiles {
   std::size_t n = 0, edge = 0, blocks = 0;  // blocks = ceil(n / edge) row (and column) blocks

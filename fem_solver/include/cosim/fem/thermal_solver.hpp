@@ -47,7 +47,7 @@ struct TimeOptions {
   int cg_projection_vectors = 8;
   // Dense solver: refused when its arrays (DenseSolver::memory_bytes: about n^2 / 2 + 2 n k_max
   // doubles, k_max the free boundary nodes) would exceed this many bytes; the edge of the tiles
-  // of its inverse, 16, 32 or 64 (0: the default, 32).
+  // of its inverse, 16, 32 or 64 (0: the default, 64: the fastest on the H100, docs/benchmarks.md).
   std::size_t dense_memory_limit = std::size_t(512) << 20;
   unsigned dense_tile = 0;
   // Dense solver on CUDA: keep its inverse in persisting L2 (DenseSolver::persist_in_l2).

@@ -1,4 +1,5 @@
-// Host/device atomic minimum on 64-bit words, used to record the first failing particle.
+// Host/device atomics: a minimum on 64-bit words (the first failing particle) and a flag any
+// thread may raise while others read it (the near lists' fallback).
 #pragma once
 
 #include "cosim/core/host_device.hpp"
@@ -13,6 +14,24 @@ COSIM_HD inline void atomic_min(unsigned long long* address, unsigned long long 
   while (value < old && !__atomic_compare_exchange_n(address, &old, value, true, __ATOMIC_RELAXED,
                                                      __ATOMIC_RELAXED)) {
   }
+#endif
+}
+
+// Sets *flag to 1 (many threads may raise it at once).
+COSIM_HD inline void raise_flag(unsigned* flag) {
+#if defined(__CUDA_ARCH__)
+  atomicExch(flag, 1u);
+#else
+  __atomic_store_n(flag, 1u, __ATOMIC_RELAXED);
+#endif
+}
+
+// Whether *flag is raised (it may be raised by other threads meanwhile: either answer is read).
+COSIM_HD inline bool flag_raised(const unsigned* flag) {
+#if defined(__CUDA_ARCH__)
+  return *static_cast<const volatile unsigned*>(flag) != 0;
+#else
+  return __atomic_load_n(flag, __ATOMIC_RELAXED) != 0;
 #endif
 }
 

@@ -51,7 +51,7 @@ struct Numerics {
   // How the two neighbour loops compute (not a scene key: bench_sph --variant and tests):
   // "baseline" or '+'-joined words lean, prefetch, batch2, batch4, cap128, near (solver.cpp,
   // docs/sph.md "Loop variants"); all give the baseline's results within round-off.
-  std::string loop_variant = "baseline";
+  std::string loop_variant = "lean+prefetch+near";
   // near: the near lists keep pairs within 2h + near_margin_over_skin x skin.
   double near_margin_over_skin = 0.5;
 };

@@ -48,6 +48,9 @@ struct SolverStatistics {
   unsigned lanes_per_particle = 1;  // GPU threads per particle in the neighbour loops
   std::size_t near_pairs = 0;       // entries of the near lists at the last build (near only)
   std::int64_t near_refreshes = 0;  // near-list refreshes (near only)
+  // Checks that found a particle had outrun the near lists (the loops then walked the full
+  // Verlet list until the refresh; near only).
+  std::int64_t near_fallbacks = 0;
 };
 
 // The names of the compiled neighbour-loop variants (numerics.loop_variant; each may also take
