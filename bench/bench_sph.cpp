@@ -32,7 +32,7 @@ using namespace cosim::sph;
 // workpiece under a tool (v = vc y / H, vc = 4 m/s), bottom row fixed at 300 K.
 int check_interval = 10;  // --check-interval: steps between host checks (dt, list, failures)
 int lanes = 0;            // --lanes: GPU threads per particle in the neighbour loops (0: auto)
-std::string variant = "baseline";  // --variant: numerics.loop_variant
+std::string variant = Numerics{}.loop_variant;  // --variant: numerics.loop_variant
 double skin_over_dx = 0.3;         // --skin: the Verlet skin / dx
 double near_margin = 0.5;          // --near-margin: the near lists' margin / skin
 
@@ -72,7 +72,7 @@ Config block_scene(std::size_t n, const std::string& precision) {
 struct Result {
   double seconds_per_step = 0, neighbour_share = 0, bytes_per_step = 0, pairs_per_particle = 0;
   double near_pairs_per_particle = 0;           // entries the loops walk with near lists (0: off)
-  std::int64_t builds = 0, near_refreshes = 0;  // in the timed steps
+  std::int64_t builds = 0, near_refreshes = 0, near_fallbacks = 0;  // in the timed steps
   std::size_t particles = 0;
   unsigned lanes = 1;
 };
@@ -96,6 +96,7 @@ Result measure(std::size_t n, const Backend& backend, int steps) {
   const double neighbour_before = solver.statistics().neighbour_seconds;
   const std::int64_t builds_before = solver.statistics().neighbour_builds;
   const std::int64_t refreshes_before = solver.statistics().near_refreshes;
+  const std::int64_t fallbacks_before = solver.statistics().near_fallbacks;
   const auto begin = std::chrono::steady_clock::now();
   for (int k = 0; k < steps; ++k) solver.step();
   backend.synchronize();
@@ -112,6 +113,7 @@ Result measure(std::size_t n, const Backend& backend, int steps) {
   r.near_pairs_per_particle = double(solver.statistics().near_pairs) / double(r.particles);
   r.builds = solver.statistics().neighbour_builds - builds_before;
   r.near_refreshes = solver.statistics().near_refreshes - refreshes_before;
+  r.near_fallbacks = solver.statistics().near_fallbacks - fallbacks_before;
   r.bytes_per_step = bytes_per_step(r.particles, solver.statistics().neighbour_pairs, sizeof(Real));
   return r;
 }
@@ -151,8 +153,9 @@ void run_case(std::size_t n, const Backend& backend, int steps, int cpu_steps, s
       r.bytes_per_step / r.seconds_per_step / 1e9, 100 * r.neighbour_share, build * 1e6,
       r.pairs_per_particle, r.lanes, skin_over_dx, variant.c_str());
   if (r.near_pairs_per_particle > 0)
-    std::printf(" (%.1f near pairs/particle, %lld refreshes)", r.near_pairs_per_particle,
-                static_cast<long long>(r.near_refreshes));
+    std::printf(" (%.1f near pairs/particle, %lld refreshes, %lld fallbacks)",
+                r.near_pairs_per_particle, static_cast<long long>(r.near_refreshes),
+                static_cast<long long>(r.near_fallbacks));
   std::printf("  %lld builds", static_cast<long long>(r.builds));
   if (backend.is_cuda() && cpu_steps > 0 && n <= cpu_max) {
     const Result cpu = measure<Real>(n, Backend::cpu(), cpu_steps);
@@ -169,7 +172,7 @@ int main(int argc, char** argv) {
   return cosim::run_guarded("bench_sph", [&]() -> int {
     CLI::App app{"bench_sph: time per step of the SPH workpiece solver"};
     std::string backend_request = "auto", particle_list = "6000,150000,600000,2400000",
-                precisions = "double,float", lane_list = "0", variant_list = "baseline",
+                precisions = "double,float", lane_list = "0", variant_list = variant,
                 skin_list = "0.3";
     int steps = 500, cpu_steps = 5;
     std::size_t cpu_max = 600000;
@@ -187,7 +190,7 @@ int main(int argc, char** argv) {
                    "GPU threads per particle in the neighbour loops, comma-separated (0: auto)");
     app.add_option("--variant", variant_list,
                    "neighbour-loop variants, comma-separated: baseline, or lean, prefetch, "
-                   "batch2, batch4, cap128, near joined by + (docs/sph.md)");
+                   "batch2, batch4, cap128, near joined by + (docs/sph.md); default: the solver's");
     app.add_option("--skin", skin_list, "Verlet skin / dx, comma-separated (default 0.3)");
     app.add_option("--near-margin", near_margin, "near lists' margin / skin (variants with near)")
         ->check(CLI::Range(0.01, 1.0));
