@@ -33,8 +33,8 @@ using namespace cosim::sph;
 int check_interval = 10;  // --check-interval: steps between host checks (dt, list, failures)
 int lanes = 0;            // --lanes: GPU threads per particle in the neighbour loops (0: auto)
 std::string variant = Numerics{}.loop_variant;  // --variant: numerics.loop_variant
-double skin_over_dx = 0.3;         // --skin: the Verlet skin / dx
-double near_margin = 0.5;          // --near-margin: the near lists' margin / skin
+double skin_over_dx = 0.3;                      // --skin: the Verlet skin / dx
+double near_margin = 0.5;                       // --near-margin: the near lists' margin / skin
 
 Config block_scene(std::size_t n, const std::string& precision) {
   Config c;
@@ -71,7 +71,7 @@ Config block_scene(std::size_t n, const std::string& precision) {
 
 struct Result {
   double seconds_per_step = 0, neighbour_share = 0, bytes_per_step = 0, pairs_per_particle = 0;
-  double near_pairs_per_particle = 0;           // entries the loops walk with near lists (0: off)
+  double near_pairs_per_particle = 0;  // entries the loops walk with near lists (0: off)
   std::int64_t builds = 0, near_refreshes = 0, near_fallbacks = 0;  // in the timed steps
   std::size_t particles = 0;
   unsigned lanes = 1;

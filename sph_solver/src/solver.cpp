@@ -780,7 +780,7 @@ struct Solver<Real>::State {
   DeviceArray<std::uint32_t> near_list, near_end, near_count;
   DeviceArray<Real> x_near, y_near;
   mutable DeviceArray<unsigned> near_stale;  // raised by loop A: walk the full list until refresh
-  double near_margin = 0;  // [m] near radius 2h + near_margin
+  double near_margin = 0;                    // [m] near radius 2h + near_margin
   double near_travel = 0;  // [m] bound on any particle's displacement since the refresh
   double near_speed = 0;   // [m/s] the largest speed at the last check
   std::vector<DeviceArray<Real>> partner_arrays, partner_scratch, partner_snapshot;
