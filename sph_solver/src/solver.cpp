@@ -115,7 +115,9 @@ struct Fields {
 // lists, loop A raises `stale` when a particle has moved more than half the near-list margin
 // since their refresh (a pair may then be missing from them); from then until the next refresh
 // every particle walks the full Verlet list `full_list` (the same sums: the near lists only drop
-// pairs beyond the support), so an outrun near list costs speed, never a pair.
+// pairs beyond the support), so an outrun near list costs speed, never a pair. The lanes of a
+// particle decide together (a lane sum of their reads): loop A may raise the flag while another
+// group reads it, and lanes walking different lists would miss or repeat pairs.
 struct NeighbourLists {
   const std::uint32_t *offsets, *ends, *list;
   const std::uint32_t* full_list = nullptr;  // near lists only
@@ -289,7 +291,7 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
               xsph_y += weight * dvy;
             }
           };
-          const bool full = lists.walk_full();
+          const bool full = lanes.sum(unsigned(lists.walk_full())) != 0u;  // one answer per group
           for_each_neighbour<Variant::fetch, Variant::paired, Variant::hint>(
               in, lists.entries(full), lists.offsets[i], lists.end(i, full), lanes,
               std::uint32_t(i), pair);
@@ -443,7 +445,7 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
                       (dx * gx + dy * gy) / (r2 + prm.regulariser);
           }
         };
-        const bool full = lists.walk_full();
+        const bool full = lanes.sum(unsigned(lists.walk_full())) != 0u;  // one answer per group
         for_each_neighbour<Variant::fetch, Variant::paired, Variant::hint>(
             in, lists.entries(full), lists.offsets[i], lists.end(i, full), lanes, std::uint32_t(i),
             pair);
