@@ -26,10 +26,12 @@ COSIM_HD inline void raise_flag(unsigned* flag) {
 #endif
 }
 
-// Whether *flag is raised (it may be raised by other threads meanwhile: either answer is read).
+// Whether *flag is raised (it may be raised by other threads meanwhile: either answer may be
+// read). On the device a plain load: L1 is not coherent within a kernel, but the callers accept
+// either answer inside the kernel that raises the flag, and a later kernel reads it afresh.
 COSIM_HD inline bool flag_raised(const unsigned* flag) {
 #if defined(__CUDA_ARCH__)
-  return *static_cast<const volatile unsigned*>(flag) != 0;
+  return *flag != 0;
 #else
   return __atomic_load_n(flag, __ATOMIC_RELAXED) != 0;
 #endif
