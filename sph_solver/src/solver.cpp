@@ -393,9 +393,9 @@ template <class Variant, class Real>
 void update_velocities_and_temperatures(const Backend& backend, const Parameters<Real> prm,
                                         Fields<Real> f, const NeighbourLists lists,
                                         const PackedRecords<Real> in, const PackedRecords<Real> out,
-                                        const Real* external_fx, const Real* external_fy,
-                                        const Real* external_heat, unsigned long long* failure,
-                                        std::size_t n, Real dt_velocity, Real dt_temperature,
+                                        Real* external_fx, Real* external_fy, Real* external_heat,
+                                        unsigned long long* failure, std::size_t n,
+                                        Real dt_velocity, Real dt_temperature,
                                         unsigned lanes_per_particle) {
   forall_lanes<Variant::min_blocks_b>(
       backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
@@ -490,6 +490,12 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
           if (!is_finite(next.temperature)) record_failure(failure, i, temperature_not_finite);
           f.temperature[i] = next.temperature;
         }
+        // The loads are used: zero them for the next step's hook (no memsets between the loops).
+        if (external_fx) {
+          external_fx[i] = 0;
+          external_fy[i] = 0;
+        }
+        if (external_heat) external_heat[i] = 0;
         out.template store_as<Variant::paired>(i, next);
       });
 }
@@ -653,8 +659,8 @@ struct LoopKernels {
                                unsigned long long*, std::size_t, Real, unsigned);
   void (*velocities_and_temperatures)(const Backend&, Parameters<Real>, Fields<Real>,
                                       NeighbourLists, PackedRecords<Real>, PackedRecords<Real>,
-                                      const Real*, const Real*, const Real*, unsigned long long*,
-                                      std::size_t, Real, Real, unsigned);
+                                      Real*, Real*, Real*, unsigned long long*, std::size_t, Real,
+                                      Real, unsigned);
 };
 
 template <class Real, bool Lean, int Fetch, unsigned MinBlocks, bool Paired = false,
@@ -937,6 +943,12 @@ struct Solver<Real>::State {
     failure.copy_from_host(std::span<const unsigned long long>(&none, 1));
   }
 
+  void zero_loads() {
+    external_fx.set_zero();
+    external_fy.set_zero();
+    external_heat.set_zero();
+  }
+
   bool near_stale_raised() const {
     unsigned value = 0;
     near_stale.copy_to_host(std::span<unsigned>(&value, 1));
@@ -966,12 +978,15 @@ struct Solver<Real>::State {
                                failure.data(), count, dt_real, lanes);
     const bool loads = bool(hook);
     if (loads) {
-      external_fx.set_zero();
-      external_fy.set_zero();
-      external_heat.set_zero();
-      hook(view(),
-           ExternalLoads<Real>{external_fx.data(), external_fy.data(), external_heat.data()},
-           time + step_dt, step_dt);
+      // The arrays are zero here: set so at allocation, and loop B zeroes what it used.
+      try {
+        hook(view(),
+             ExternalLoads<Real>{external_fx.data(), external_fy.data(), external_heat.data()},
+             time + step_dt, step_dt);
+      } catch (...) {  // a hook that failed half way must not leave loads for a later step
+        zero_loads();
+        throw;
+      }
     }
     loops.velocities_and_temperatures(
         backend, prm, fields(), lists(), records(packed_b), records(packed_a),
@@ -1277,6 +1292,7 @@ void Solver<Real>::set_external_load_hook(Hook hook) {
     s.external_fx = DeviceArray<Real>(s.backend, n);
     s.external_fy = DeviceArray<Real>(s.backend, n);
     s.external_heat = DeviceArray<Real>(s.backend, n);
+    s.zero_loads();  // from here on zero between steps (loop B zeroes what it used)
   }
 }
 
