@@ -91,7 +91,6 @@ struct Parameters {
   Real domain_min_x, domain_min_y, domain_max_x, domain_max_y;
   bool domain_is_error;
   Real half_skin2;
-  bool near_lists;   // the loops walk the near lists (pairs within 2h + skin / 2)
   Real near_limit2;  // (skin / 4)^2: the largest displacement^2 since the near-list refresh
   double taylor_quinney;
   JohnsonCook jc;
@@ -121,7 +120,7 @@ struct Fields {
 struct NeighbourLists {
   const std::uint32_t *offsets, *ends, *list;
   const std::uint32_t* full_list = nullptr;  // near lists only
-  unsigned* stale = nullptr;                 // near lists only
+  unsigned long long* stale = nullptr;       // near lists only
   COSIM_HD bool walk_full() const { return stale && flag_raised(stale); }
   COSIM_HD const std::uint32_t* entries(bool full) const { return full ? full_list : list; }
   COSIM_HD std::uint32_t end(std::size_t i, bool full) const {
@@ -378,7 +377,7 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
         const Real ux = x - f.x_ref[i], uy = y - f.y_ref[i];
         displacement2[i] = ux * ux + uy * uy;
         if (displacement2[i] > prm.half_skin2) record_failure(failure, i, skin_exceeded);
-        if (prm.near_lists) {  // pairs left out of the near list stay beyond the support
+        if (lists.stale) {  // near lists: pairs left out of them stay beyond the support
           const Real nx = x - f.x_near[i], ny = y - f.y_near[i];
           if (nx * nx + ny * ny > prm.near_limit2) raise_flag(lists.stale);
         }
@@ -712,7 +711,7 @@ LoopKernels<Real> select_loops(const LoopChoice& c, const std::string& text) {
 // dependent loads (latency, not bandwidth). Measured on the H200: 4k best at 16, 150k at 2,
 // 600k and more at 1.
 unsigned lanes_for(int requested, std::size_t n, const Backend& backend) {
-  if (requested < 0 || requested > 32 || (requested & (requested - 1)) != 0)
+  if (requested < 0 || (requested != 0 && !is_lane_count(unsigned(requested))))
     throw InputError(
         "sph: lanes_per_particle must be 0 (automatic) or a power of two from 1 to "
         "32, not " +
@@ -778,7 +777,7 @@ struct Solver<Real>::State {
   ParticleArrays<Real> particles, scratch, snapshot;
   DeviceArray<Real> packed_a, packed_b;  // PackedRecords storage, packed_fields x particles
   DeviceArray<Real> speed2, displacement2;
-  DeviceArray<unsigned long long> failure;
+  mutable DeviceArray<unsigned long long> failure;  // CheckWords (the loops write it, lists() too)
   DeviceArray<Real> external_fx, external_fy, external_heat;
   std::unique_ptr<NeighbourList<Real>> neighbours;
   LoopKernels<Real> loops{};  // the compiled loop variant numerics.loop_variant picks
@@ -787,8 +786,7 @@ struct Solver<Real>::State {
   // Near lists (numerics.loop_variant with "near"): entries, ends, counts, positions at refresh.
   DeviceArray<std::uint32_t> near_list, near_end, near_count;
   DeviceArray<Real> x_near, y_near;
-  mutable DeviceArray<unsigned> near_stale;  // raised by loop A: walk the full list until refresh
-  double near_margin = 0;                    // [m] near radius 2h + near_margin
+  double near_margin = 0;  // [m] near radius 2h + near_margin
   double near_travel = 0;  // [m] bound on any particle's displacement since the refresh
   double near_speed = 0;   // [m/s] the largest speed at the last check
   std::vector<DeviceArray<Real>> partner_arrays, partner_scratch, partner_snapshot;
@@ -888,7 +886,7 @@ struct Solver<Real>::State {
     const std::uint32_t* offsets = neighbours->offsets();
     if (near_lists)
       return {offsets, near_end.data(), near_list.data(), neighbours->neighbours(),
-              near_stale.data()};
+              failure.data() + 1};
     return {offsets, offsets + 1, neighbours->neighbours()};
   }
 
@@ -938,9 +936,22 @@ struct Solver<Real>::State {
     clear_failure();
   }
 
-  void clear_failure() {
-    const unsigned long long none = ~0ull;
-    failure.copy_from_host(std::span<const unsigned long long>(&none, 1));
+  // The words the device raises and the host reads at each check, in one array so that one copy
+  // reads both: [0] the first failure (atomic minimum of index << 8 | code; ~0: none), [1] the
+  // near lists' fallback flag (NeighbourLists::stale; 0: lowered).
+  struct CheckWords {
+    unsigned long long failure, near_stale;
+  };
+
+  void clear_failure() {  // and lower the fallback flag (after a restore the lists are refreshed)
+    const unsigned long long words[2] = {~0ull, 0ull};
+    failure.copy_from_host(std::span<const unsigned long long>(words, 2));
+  }
+
+  void lower_near_stale() {
+    const unsigned long long lowered = 0;
+    copy_bytes(failure.data() + 1, memory_space(backend), &lowered, MemorySpace::host,
+               sizeof(lowered), backend);
   }
 
   void zero_loads() {
@@ -949,17 +960,13 @@ struct Solver<Real>::State {
     external_heat.set_zero();
   }
 
-  bool near_stale_raised() const {
-    unsigned value = 0;
-    near_stale.copy_to_host(std::span<unsigned>(&value, 1));
-    return value != 0;
+  CheckWords read_check_words() const {
+    unsigned long long words[2] = {0, 0};
+    failure.copy_to_host(std::span<unsigned long long>(words, 2));
+    return {words[0], words[1]};
   }
 
-  unsigned long long read_failure() const {
-    unsigned long long value = 0;
-    failure.copy_to_host(std::span<unsigned long long>(&value, 1));
-    return value;
-  }
+  unsigned long long read_failure() const { return read_check_words().failure; }
 
   void one_step(double step_dt) {
     const Real dt_real = Real(step_dt);
@@ -1054,13 +1061,14 @@ struct Solver<Real>::State {
 
   void check(double limit_time) {
     steps_since_check = 0;
-    if (read_failure() != ~0ull) fail_from_snapshot(limit_time);
+    const CheckWords words = read_check_words();
+    if (words.failure != ~0ull) fail_from_snapshot(limit_time);
     // Outrun since the last check: the loops have walked the full list since; fresh near lists.
     // (A refresh in between does not lower the flag: it is lowered here, where it is counted.)
-    if (near_lists && near_stale_raised()) {
+    if (near_lists && words.near_stale != 0) {
       statistics.near_fallbacks += 1;
       refresh_near();
-      near_stale.set_zero();
+      lower_near_stale();
     }
     const double max_speed =
         count ? std::sqrt(double(reduce_max(backend, speed2.data(), count))) : 0.0;
@@ -1147,7 +1155,7 @@ Solver<Real>::Solver(const Config& config, const Backend& backend)
   s.displacement2 = DeviceArray<Real>(backend, n);
   s.speed2.set_zero();
   s.displacement2.set_zero();
-  s.failure = DeviceArray<unsigned long long>(backend, 1);
+  s.failure = DeviceArray<unsigned long long>(backend, 2);  // CheckWords
   s.clear_failure();
 
   Parameters<Real>& prm = s.prm;
@@ -1192,13 +1200,11 @@ Solver<Real>::Solver(const Config& config, const Backend& backend)
   s.lanes = lanes_for(c.numerics.lanes_per_particle, n, backend);
   const LoopChoice loop = parse_loop_variant(c.numerics.loop_variant);
   s.loops = select_loops<Real>(loop, c.numerics.loop_variant);
-  s.near_lists = prm.near_lists = loop.near;
+  s.near_lists = loop.near;
   s.paired_records = loop.paired;
   s.near_margin = c.numerics.near_margin_over_skin * c.numerics.skin_over_dx * c.dx;
   prm.near_limit2 = Real(0.25 * s.near_margin * s.near_margin);
   if (loop.near) {
-    s.near_stale = DeviceArray<unsigned>(backend, 1);
-    s.near_stale.set_zero();
     s.near_end = DeviceArray<std::uint32_t>(backend, n);
     s.near_count = DeviceArray<std::uint32_t>(backend, n);
     s.x_near = DeviceArray<Real>(backend, n);

@@ -206,22 +206,21 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
 void ContactModel::step(const ContactParticles& particles, const ToolMotion& tool, double dt,
                         const double* tool_node_temperature, InterfaceAccumulator* accumulator,
                         NearList& near, const ParticleMotionBound& bound) const {
-  const StepInputs in = step_inputs(*this, particles, tool, dt, tool_node_temperature, accumulator);
+  StepInputs in = step_inputs(*this, particles, tool, dt, tool_node_temperature, accumulator);
   if (!near.holds(particles.count, bound, in.tool_position)) {
     near.rebuild(in.grid, particles.x, particles.y, particles.count, bound, in.tool_position);
     clear_unlisted(backend_, particles, near.flags_.data());
   }
   near.steps_ += 1;
-  StepInputs listed = in;
   const bool ordered = accumulator && accumulator->summation() == InterfaceSummation::ordered;
-  if (ordered) listed.records = near.pair_records();
-  contact_pass(backend_, listed, near.indices(), near.size(), near_list_lanes_);
-  if (ordered) accumulator->add_ordered(listed.records, near.size());
+  if (ordered) in.records = near.pair_records();
+  contact_pass(backend_, in, near.indices(), near.size(), near_list_lanes_);
+  if (ordered) accumulator->add_ordered(in.records, near.size());
   if (accumulator) accumulator->add_time(dt);
 }
 
 void ContactModel::set_near_list_lanes(unsigned lanes) {
-  if (lanes == 0 || lanes > 32 || (lanes & (lanes - 1)) != 0)
+  if (!is_lane_count(lanes))
     throw InputError("contact: near-list lanes must be a power of two from 1 to 32, got " +
                      std::to_string(lanes));
   near_list_lanes_ = lanes;

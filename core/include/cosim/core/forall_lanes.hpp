@@ -60,11 +60,16 @@ __global__ void __launch_bounds__(forall_block_size, MinBlocks)
 }  // namespace detail
 #endif
 
+// Whether a group of `lanes` threads per index can be formed: a power of two from 1 to 32.
+constexpr bool is_lane_count(unsigned lanes) {
+  return lanes >= 1 && lanes <= 32 && (lanes & (lanes - 1)) == 0;
+}
+
 // MinBlocks: blocks of 256 threads that must fit on one SM at once (the compiler caps the
 // registers per thread to allow it: 1 leaves it free, 3 gives at most 80, 4 at most 64).
 template <unsigned MinBlocks = 1, class Body>
 void forall_lanes(const Backend& backend, std::size_t n, unsigned lanes, Body body) {
-  if (lanes == 0 || lanes > 32 || (lanes & (lanes - 1)) != 0)
+  if (!is_lane_count(lanes))
     throw InternalError("forall_lanes: lanes must be a power of two from 1 to 32");
   if (n == 0) return;
   if (backend.is_cuda()) {

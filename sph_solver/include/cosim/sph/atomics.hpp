@@ -18,18 +18,18 @@ COSIM_HD inline void atomic_min(unsigned long long* address, unsigned long long 
 }
 
 // Sets *flag to 1 (many threads may raise it at once).
-COSIM_HD inline void raise_flag(unsigned* flag) {
+COSIM_HD inline void raise_flag(unsigned long long* flag) {
 #if defined(__CUDA_ARCH__)
-  atomicExch(flag, 1u);
+  atomicExch(flag, 1ull);
 #else
-  __atomic_store_n(flag, 1u, __ATOMIC_RELAXED);
+  __atomic_store_n(flag, 1ull, __ATOMIC_RELAXED);
 #endif
 }
 
 // Whether *flag is raised (it may be raised by other threads meanwhile: either answer may be
 // read). On the device a plain load: L1 is not coherent within a kernel, but the callers accept
 // either answer inside the kernel that raises the flag, and a later kernel reads it afresh.
-COSIM_HD inline bool flag_raised(const unsigned* flag) {
+COSIM_HD inline bool flag_raised(const unsigned long long* flag) {
 #if defined(__CUDA_ARCH__)
   return *flag != 0;
 #else
