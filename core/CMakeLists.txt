@@ -5,7 +5,8 @@ add_library(cosim_core
   src/backend.cpp
   src/memory.cpp
   src/primitives.cpp
-  src/scene.cpp)
+  src/scene.cpp
+  src/stream_fork.cpp)
 cosim_kernel_sources(src/primitives.cpp)
 cosim_target_defaults(cosim_core)
 target_include_directories(cosim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

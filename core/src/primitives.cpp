@@ -1,4 +1,5 @@
-// Sort by key, exclusive scan and reductions: CUB on CUDA, the same algorithms with OpenMP on the CPU.
+// Sort by key, exclusive scan and reductions: CUB on CUDA, the same algorithms with OpenMP on the
+// CPU.
 #include "cosim/core/primitives.hpp"
 
 #include <omp.h>
@@ -105,7 +106,9 @@ void cpu_exclusive_scan(const T* in, T* out, std::size_t n) {
 }
 
 #if COSIM_DEVICE_COMPILE
-cudaStream_t stream_of(const Backend& backend) { return static_cast<cudaStream_t>(backend.stream()); }
+cudaStream_t stream_of(const Backend& backend) {
+  return static_cast<cudaStream_t>(backend.stream());
+}
 
 // Runs a CUB call twice (size query, then the work) with stream-ordered scratch memory.
 template <class Call>
@@ -113,7 +116,8 @@ void run_cub(const Backend& backend, Call call) {
   std::size_t scratch_bytes = 0;
   COSIM_CUDA_CHECK(call(nullptr, scratch_bytes));
   void* scratch = nullptr;
-  COSIM_CUDA_CHECK(cudaMallocAsync(&scratch, std::max<std::size_t>(scratch_bytes, 1), stream_of(backend)));
+  COSIM_CUDA_CHECK(
+      cudaMallocAsync(&scratch, std::max<std::size_t>(scratch_bytes, 1), stream_of(backend)));
   const cudaError_t status = call(scratch, scratch_bytes);
   COSIM_CUDA_CHECK(cudaFreeAsync(scratch, stream_of(backend)));
   COSIM_CUDA_CHECK(status);
@@ -205,10 +209,9 @@ T reduce_sum(const Backend& backend, const T* in, std::size_t n) {
   require_cuda_compiled(backend, "reduce_sum");
 #if COSIM_DEVICE_COMPILE
   if (backend.is_cuda())
-    return cuda_reduce(backend, in, n, [](void* s, std::size_t& b, const T* i, T* o, std::size_t c,
-                                          cudaStream_t st) {
-      return cub::DeviceReduce::Sum(s, b, i, o, c, st);
-    });
+    return cuda_reduce(backend, in, n,
+                       [](void* s, std::size_t& b, const T* i, T* o, std::size_t c,
+                          cudaStream_t st) { return cub::DeviceReduce::Sum(s, b, i, o, c, st); });
 #endif
   T sum = T(0);
 #pragma omp parallel for reduction(+ : sum) schedule(static)
@@ -222,10 +225,9 @@ T reduce_min(const Backend& backend, const T* in, std::size_t n) {
   require_cuda_compiled(backend, "reduce_min");
 #if COSIM_DEVICE_COMPILE
   if (backend.is_cuda())
-    return cuda_reduce(backend, in, n, [](void* s, std::size_t& b, const T* i, T* o, std::size_t c,
-                                          cudaStream_t st) {
-      return cub::DeviceReduce::Min(s, b, i, o, c, st);
-    });
+    return cuda_reduce(backend, in, n,
+                       [](void* s, std::size_t& b, const T* i, T* o, std::size_t c,
+                          cudaStream_t st) { return cub::DeviceReduce::Min(s, b, i, o, c, st); });
 #endif
   T result = std::numeric_limits<T>::max();
   if constexpr (std::numeric_limits<T>::has_infinity) result = std::numeric_limits<T>::infinity();
@@ -240,16 +242,30 @@ T reduce_max(const Backend& backend, const T* in, std::size_t n) {
   require_cuda_compiled(backend, "reduce_max");
 #if COSIM_DEVICE_COMPILE
   if (backend.is_cuda())
-    return cuda_reduce(backend, in, n, [](void* s, std::size_t& b, const T* i, T* o, std::size_t c,
-                                          cudaStream_t st) {
-      return cub::DeviceReduce::Max(s, b, i, o, c, st);
-    });
+    return cuda_reduce(backend, in, n,
+                       [](void* s, std::size_t& b, const T* i, T* o, std::size_t c,
+                          cudaStream_t st) { return cub::DeviceReduce::Max(s, b, i, o, c, st); });
 #endif
   T result = std::numeric_limits<T>::lowest();
   if constexpr (std::numeric_limits<T>::has_infinity) result = -std::numeric_limits<T>::infinity();
 #pragma omp parallel for reduction(max : result) schedule(static)
   for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(n); ++i) result = std::max(result, in[i]);
   return result;
+}
+
+template <class T>
+void reduce_max_on_device(const Backend& backend, const T* in, std::size_t n, T* out) {
+  if (n == 0) throw InternalError("reduce_max_on_device of an empty array");
+  require_cuda_compiled(backend, "reduce_max_on_device");
+#if COSIM_DEVICE_COMPILE
+  if (backend.is_cuda()) {
+    run_cub(backend, [&](void* scratch, std::size_t& bytes) {
+      return cub::DeviceReduce::Max(scratch, bytes, in, out, n, stream_of(backend));
+    });
+    return;
+  }
+#endif
+  *out = reduce_max(backend, in, n);
 }
 
 #define COSIM_INSTANTIATE_SORT(Key, Value) \
@@ -259,11 +275,12 @@ COSIM_INSTANTIATE_SORT(std::uint32_t, std::uint64_t)
 COSIM_INSTANTIATE_SORT(std::uint64_t, std::uint32_t)
 COSIM_INSTANTIATE_SORT(std::uint64_t, std::uint64_t)
 
-#define COSIM_INSTANTIATE_ARITHMETIC(T)                                         \
+#define COSIM_INSTANTIATE_ARITHMETIC(T)                                       \
   template void exclusive_scan<T>(const Backend&, const T*, T*, std::size_t); \
   template T reduce_sum<T>(const Backend&, const T*, std::size_t);            \
   template T reduce_min<T>(const Backend&, const T*, std::size_t);            \
-  template T reduce_max<T>(const Backend&, const T*, std::size_t);
+  template T reduce_max<T>(const Backend&, const T*, std::size_t);            \
+  template void reduce_max_on_device<T>(const Backend&, const T*, std::size_t, T*);
 COSIM_INSTANTIATE_ARITHMETIC(std::int32_t)
 COSIM_INSTANTIATE_ARITHMETIC(std::uint32_t)
 COSIM_INSTANTIATE_ARITHMETIC(std::int64_t)

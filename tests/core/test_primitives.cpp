@@ -90,7 +90,8 @@ void check_scan(const Backend& backend, std::size_t n, bool in_place) {
   const auto result = (in_place ? in : out).to_host();
   for (std::size_t i = 0; i < n; ++i) {
     if constexpr (std::is_floating_point_v<T>)
-      ASSERT_NEAR(result[i], expected[i], 1e-9 * (1 + std::abs(expected[i])) * (sizeof(T) == 4 ? 1e4 : 1))
+      ASSERT_NEAR(result[i], expected[i],
+                  1e-9 * (1 + std::abs(expected[i])) * (sizeof(T) == 4 ? 1e4 : 1))
           << "n=" << n << " i=" << i;
     else
       ASSERT_EQ(result[i], expected[i]) << "n=" << n << " i=" << i;
@@ -123,7 +124,8 @@ void check_reductions(const Backend& backend, std::size_t n, T lo, T hi) {
     long double magnitude = 0;
     for (T v : input) magnitude += std::abs(v);
     const double epsilon = std::numeric_limits<T>::epsilon();
-    EXPECT_NEAR(double(sum), double(exact_sum), 2 * epsilon * std::sqrt(double(n) + 1) * double(magnitude) + 1e-300)
+    EXPECT_NEAR(double(sum), double(exact_sum),
+                2 * epsilon * std::sqrt(double(n) + 1) * double(magnitude) + 1e-300)
         << "n=" << n;
   } else {
     EXPECT_EQ(sum, T(exact_sum)) << "n=" << n;
@@ -133,8 +135,18 @@ void check_reductions(const Backend& backend, std::size_t n, T lo, T hi) {
     EXPECT_THROW(reduce_max(backend, data.data(), n), InternalError);
     return;
   }
-  EXPECT_EQ(reduce_min(backend, data.data(), n), *std::min_element(input.begin(), input.end())) << "n=" << n;
-  EXPECT_EQ(reduce_max(backend, data.data(), n), *std::max_element(input.begin(), input.end())) << "n=" << n;
+  EXPECT_EQ(reduce_min(backend, data.data(), n), *std::min_element(input.begin(), input.end()))
+      << "n=" << n;
+  EXPECT_EQ(reduce_max(backend, data.data(), n), *std::max_element(input.begin(), input.end()))
+      << "n=" << n;
+  // The same max left in the backend's memory (at an offset, beside a value it must not touch).
+  DeviceArray<T> on_device(backend, 2);
+  const T sentinel = lo;  // the lower bound of the draws
+  on_device.copy_from_host(std::span<const T>(std::vector<T>{sentinel, sentinel}));
+  reduce_max_on_device(backend, data.data(), n, on_device.data() + 1);
+  const std::vector<T> back = on_device.to_host();
+  EXPECT_EQ(back[1], *std::max_element(input.begin(), input.end())) << "n=" << n;
+  EXPECT_EQ(back[0], sentinel) << "n=" << n;
 }
 
 TEST_P(Primitives, ReductionsMatchSerialAnswer) {

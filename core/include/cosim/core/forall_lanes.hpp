@@ -40,6 +40,14 @@ struct Lanes {
 #endif
     return v;
   }
+  // The leader's v, on every lane of the group (every lane must call it).
+  template <class T>
+  COSIM_HD T from_leader(T v) const {
+#if defined(__CUDA_ARCH__)
+    v = __shfl_sync(mask, v, 0, size);
+#endif
+    return v;
+  }
 };
 
 #if defined(__CUDACC__)

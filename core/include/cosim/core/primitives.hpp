@@ -29,5 +29,9 @@ template <class T>
 T reduce_min(const Backend& backend, const T* in, std::size_t n);
 template <class T>
 T reduce_max(const Backend& backend, const T* in, std::size_t n);
+// The max of n values written to *out, in the backend's memory, without waiting for it (a caller
+// that needs several results reads them back in one copy: one synchronisation, not one each).
+template <class T>
+void reduce_max_on_device(const Backend& backend, const T* in, std::size_t n, T* out);
 
 }  // namespace cosim
