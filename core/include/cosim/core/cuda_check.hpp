@@ -14,12 +14,11 @@ namespace cosim::detail {
 }  // namespace cosim::detail
 
 // COSIM_CUDA_CHECK(cudaMalloc(...)): throws cosim::InternalError naming the call, file and line.
-#define COSIM_CUDA_CHECK(expression)                                               \
-  do {                                                                             \
-    const cudaError_t cosim_cuda_status_ = (expression);                           \
-    if (cosim_cuda_status_ != cudaSuccess)                                         \
-      ::cosim::detail::throw_cuda_error(cosim_cuda_status_, #expression, __FILE__, \
-                                        __LINE__);                                 \
+#define COSIM_CUDA_CHECK(expression)                                                          \
+  do {                                                                                        \
+    const cudaError_t cosim_cuda_status_ = (expression);                                      \
+    if (cosim_cuda_status_ != cudaSuccess)                                                    \
+      ::cosim::detail::throw_cuda_error(cosim_cuda_status_, #expression, __FILE__, __LINE__); \
   } while (0)
 
 // After a <<<...>>> launch: reports launch-configuration errors at the launch site.

@@ -1,4 +1,5 @@
-// An array that owns its memory on one backend, with explicit, size-checked copies to and from the host.
+// An array that owns its memory on one backend, with explicit, size-checked copies to and from the
+// host.
 #pragma once
 
 #include <cstddef>
@@ -75,8 +76,7 @@ class DeviceArray {
   void check_size(std::size_t other, const char* operation) const {
     if (other != size_)
       throw InternalError(std::string("DeviceArray::") + operation + ": size mismatch, array has " +
-                          std::to_string(size_) + " elements, other side " +
-                          std::to_string(other));
+                          std::to_string(size_) + " elements, other side " + std::to_string(other));
   }
   void release() noexcept {
     if (data_) free_bytes(backend_, data_);

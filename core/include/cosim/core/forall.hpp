@@ -58,7 +58,8 @@ void forall(const Backend& backend, std::size_t n, Body body) {
 #endif
   }
 #pragma omp parallel for schedule(static) if (n >= forall_serial_below)
-  for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i) body(static_cast<std::size_t>(i));
+  for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i)
+    body(static_cast<std::size_t>(i));
 }
 
 }  // namespace cosim
