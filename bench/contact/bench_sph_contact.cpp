@@ -102,8 +102,15 @@ struct Figures {
   std::size_t particles = 0, segments = 0, in_contact = 0, penetrating = 0, listed = 0;
   double sph_us = 0, sph_again_us = 0, contact_us = 0, model_us = 0, full_us = 0, rebuild_us = 0,
          with_contact_us = 0, window_us = 0, max_speed = 0;
+  // The SPH step with the contact inside its position loop (Solver::set_loop_contact; double
+  // with the history in order and the near list only, else < 0), timed after the hook phase.
+  double in_loop_us = -1;
+  std::int64_t in_loop_refreshes = 0;
   std::int64_t sph_builds = 0, hook_builds = 0;  // neighbour builds in the timed steps
   std::int64_t list_builds = 0, list_steps = 0;  // near-list builds and steps in the hook phase
+  // The SPH's near-list refreshes and fallbacks (checks that found a particle had outrun them)
+  // in the timed steps without / with the contact.
+  std::int64_t sph_refreshes = 0, hook_refreshes = 0, sph_fallbacks = 0, hook_fallbacks = 0;
 
   // The contact per step with the near list's rebuilds spread over the steps (as in the hook).
   double amortised_contact_us() const {
@@ -168,10 +175,13 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
   backend.synchronize();
   auto start = clock_type::now();
   std::int64_t builds = solver.statistics().neighbour_builds;
+  sph::SolverStatistics before = solver.statistics();
   for (int k = 0; k < steps; ++k) solver.step();
   backend.synchronize();
   f.sph_us = 1e6 * seconds_since(start) / steps;
   f.sph_builds = solver.statistics().neighbour_builds - builds;
+  f.sph_refreshes = solver.statistics().near_refreshes - before.near_refreshes;
+  f.sph_fallbacks = solver.statistics().near_fallbacks - before.near_fallbacks;
 
   // The contact alone, on the solver's current state, into scratch load arrays.
   const contact::SolverLoads<Real> scratch{load_x.data(), load_y.data(), load_heat.data()};
@@ -230,16 +240,43 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
   contact.near_list().reset_statistics();
   start = clock_type::now();
   builds = solver.statistics().neighbour_builds;
+  before = solver.statistics();
   for (int k = 0; k < steps; ++k) solver.step();
   backend.synchronize();
   f.with_contact_us = 1e6 * seconds_since(start) / steps;
   f.hook_builds = solver.statistics().neighbour_builds - builds;
+  f.hook_refreshes = solver.statistics().near_refreshes - before.near_refreshes;
+  f.hook_fallbacks = solver.statistics().near_fallbacks - before.near_fallbacks;
   f.list_builds = contact.near_list().builds();
   f.list_steps = contact.near_list().steps();
   f.max_speed = max_speed(solver.to_host());
 
-  // The SPH step alone again (the same state, hook off), to show the timing noise.
+  // The step with the contact inside the position loop, on the state the hook phase left.
   solver.set_external_load_hook({});
+  if (in_order && near_list) {
+    typename sph::Solver<Real>::LoopContactHook in_loop;
+    in_loop.plan = [&](const sph::ParticleView<Real>& p, const sph::ExternalLoads<Real>& loads,
+                       double time, double step_dt) {
+      motion.position[0] = start_x + cutting_speed * time;
+      return contact.plan_loop_step(
+          particles_of(p), contact::SolverLoads<Real>{loads.force_x, loads.force_y, loads.heat},
+          motion, step_dt, tool_temperature.data(), &accumulator);
+    };
+    in_loop.finish = [&] { contact.finish_loop_step(&accumulator); };
+    solver.set_loop_contact(std::move(in_loop));
+    for (int k = 0; k < 20; ++k) solver.step();
+    backend.synchronize();
+    before = solver.statistics();
+    start = clock_type::now();
+    for (int k = 0; k < steps; ++k) solver.step();
+    backend.synchronize();
+    f.in_loop_us = 1e6 * seconds_since(start) / steps;
+    f.in_loop_refreshes = solver.statistics().near_refreshes - before.near_refreshes;
+    solver.set_loop_contact({});
+  }
+
+  // The SPH step alone again (the same state, contact off), to show the timing noise and as
+  // the in-loop contact's baseline.
   start = clock_type::now();
   for (int k = 0; k < steps; ++k) solver.step();
   backend.synchronize();
@@ -370,8 +407,22 @@ int main(int argc, char** argv) {
           std::printf("  %10.2f", 100 * (contact_us + (exchange_us + f.window_us) / w) / f.sph_us);
         std::printf(
             "   SPH again %.2f us, max speed %.3g m/s; contact with rebuilds %.2f us, rebuild "
-            "share %.1f%%\n",
-            f.sph_again_us, f.max_speed, contact_us, 100 * f.rebuild_share());
+            "share %.1f%%; SPH near-list refreshes %ld/%ld, fallbacks %ld/%ld\n",
+            f.sph_again_us, f.max_speed, contact_us, 100 * f.rebuild_share(), long(f.sph_refreshes),
+            long(f.hook_refreshes), long(f.sph_fallbacks), long(f.hook_fallbacks));
+        if (f.in_loop_us >= 0) {
+          // The in-loop contact's cost: the step with it less the step without it, same state.
+          const double cost = f.in_loop_us - f.sph_again_us;
+          std::printf(
+              "%9zu %-6s in-loop contact: SPH step with it %.2f us, without %.2f us: "
+              "contact %.2f us = %.2f%% of the step",
+              f.particles, precision.c_str(), f.in_loop_us, f.sph_again_us, cost,
+              100 * cost / f.sph_again_us);
+          for (int w : windows)
+            std::printf("; N=%d %.2f%%", w,
+                        100 * (cost + (exchange_us + f.window_us) / w) / f.sph_again_us);
+          std::printf(" (SPH near-list refreshes %ld)\n", long(f.in_loop_refreshes));
+        }
         std::fflush(stdout);
       }
     }
@@ -382,7 +433,8 @@ int main(int argc, char** argv) {
         "that reuses the near list; model: ContactModel::step alone over the near list; full: "
         "ContactModel::step over every particle (one thread each, no list); rebuild: a "
         "contact step that rebuilds the near list; listed: particles in the near list; list "
-        "b/steps: near-list builds / steps in the hook phase; ratio = contact with rebuilds / "
+        "b/steps: near-list builds / steps in the hook phase; SPH near-list refreshes, "
+        "fallbacks: without / with the contact; ratio = contact with rebuilds / "
         "SPH step, with rebuilds = contact + (builds / steps) (rebuild - contact);"
         " N=k: (contact with rebuilds + (round trip + hand-over) / k) / SPH step, serial "
         "explicit\n");

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The whole GPU check in one device call (about 3 minutes on an H100): every test binary, the
-# Python tests that need a GPU, the benchmarks behind the issues' speed goals, the one-GPU
-# placement. Prepared by bench/gpu/prepare.sh; run on the GPU machine from the repository root:
+# The whole GPU check in one device call (about 3 minutes on an H100): the benchmarks behind the
+# issues' speed goals first, then every test binary, the Python tests that need a GPU, the one-GPU
+# placement; the whole output is kept in $OUT/run.log. Prepared by bench/gpu/prepare.sh; run on
+# the GPU machine from the repository root:
 #   bash .device/run.sh            (the device tool's $OUT receives the logs)
 set -u
 OUT=${OUT:-/tmp/cosim-gpu-check}
@@ -9,8 +10,18 @@ mkdir -p "$OUT/t"
 python3 -c "import tarfile; tarfile.open('.device/bundle.tar.xz').extractall('.')"
 source bundle/env.sh
 export COSIM_SOURCE_DIR=$PWD COSIM_BIN=$PWD/bundle/bin OMP_NUM_THREADS=2 COSIM_MESH_CACHE=$PWD/bundle/m
+exec > >(tee "$OUT/run.log") 2>&1  # the whole output comes back, not only the call's tail
 date -u; nvidia-smi -L
+export OMP_NUM_THREADS=16
+echo "== SPH (issue 5: 150k double <= 150 us, 4k <= 30 us; the solver's default loops)"
+timeout 150 bench_sph --backend cuda --particles 4000,6000,150000,600000,2400000 --precision double,float --steps 500 --cpu-steps 2 --cpu-max 600000 2>&1 | grep us/step | sed 's/  */ /g'
+timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 --variant baseline 2>&1 | grep us/step | sed 's/  */ /g'
+echo "== contact (issue 6: contact + exposed channel < 5% of the SPH step at 150k)"
+for o in "" "--interface-sums atomic"; do timeout 90 bench_sph_contact --backend cuda --particles 150000,4000 --steps 300 --precision double --history in_order --exchange-us 88.6 $o 2>&1 | grep -E "^ +[0-9]" | sed 's/  */ /g'; done
+echo "== registers and stack of the neighbour loops and the contact body (cuobjdump)"
+for b in bundle/bin/bench_sph bundle/lib/*.so; do [ -f "$b" ] && cuobjdump --dump-resource-usage "$b" 2>/dev/null; done | grep -A1 -E "update_positions|update_velocities|particle_contact" | grep -oE "REG:[0-9]+ STACK:[0-9]+ SHARED:[0-9]+ LOCAL:[0-9]+" | sort | uniq -c
 echo "== tests"
+export OMP_NUM_THREADS=2
 for t in core_tests fem_tests fem_cli_tests sph_kernel_tests sph_physics_tests sph_backend_tests contact_tests contact_sph_tests io_tests; do
   ( timeout 150 $t > $OUT/t/$t.log 2>&1; echo "$t rc=$? $(grep -E '^\[  PASSED|^\[  FAILED  \] [0-9]' $OUT/t/$t.log | tr '\n' ' ')" ) &
 done
@@ -19,17 +30,11 @@ done
 ( timeout 150 python3 tests/reference/test_cross_check.py CrossCheck.test_gpu_against_reference > $OUT/t/cross.log 2>&1; echo "cross gpu rc=$? $(tail -1 $OUT/t/cross.log)" ) &
 wait
 grep -h "^\[  FAILED" $OUT/t/*.log | head; grep -hE "^(FAIL|ERROR):" $OUT/t/*.log | head
+grep -h "LoopContactRunIsTheHookRun\|relative difference" $OUT/t/contact_sph_tests.log $OUT/t/sph_backend_tests.log | sort | uniq -c | head -20
 export OMP_NUM_THREADS=16
-echo "== SPH (issue 5: 150k double <= 150 us, 4k <= 30 us)"
-timeout 120 bench_sph --backend cuda --particles 4000,6000,150000,600000,2400000 --precision double,float --steps 300 --cpu-steps 3 --variant baseline,lean+prefetch+near,lean+prefetch+hint+near 2>&1 | grep us/step | sed 's/  */ /g'
-echo "== contact (issue 6: contact + exposed channel < 5% of the SPH step at 150k)"
-for o in "" "--interface-sums atomic"; do timeout 60 bench_sph_contact --backend cuda --particles 150000,4000 --steps 300 --precision double --history in_order --exchange-us 85 $o 2>&1 | grep -E "^ +[0-9]" | sed 's/  */ /g'; done
 echo "== FEM (issue 4: explicit < 5 us, implicit < 50 us at 2,716 nodes)"
 timeout 90 fem_bench --mesh-cache bundle/m --refinements 1 --solvers cg,dense --implicit-steps 400 --windows 50 2>&1 | grep -E "CN|Euler" | sed 's/  */ /g'
 echo "== protocol"; timeout 30 bench_protocol --nodes 286 2>&1 | tail -4
 echo "== placement (one GPU)"
 timeout 100 python3 bench/placement/placement.py --end 1.5e-3 --repeat-shared --scene-dir bundle/placement-scenes --bin bundle/bin --out $OUT/placement 2>&1 | tail -10
-echo "== ncu: the kernels of SPH steps with the contact hook (where the hook's extra time goes)"
-timeout 90 ncu --section SpeedOfLight --section LaunchStats -k regex:'forall|contact' --launch-skip 2000 --launch-count 40 bench_sph_contact --backend cuda --particles 150000 --steps 100 --precision double --history in_order > $OUT/ncu_contact.txt 2>&1; echo "ncu rc=$?"
-grep -E "^  [a-zA-Z_].*\(|Duration" $OUT/ncu_contact.txt | paste - - | sed 's/  */ /g' | cut -c1-160 | head -40
 cd $OUT && tar -czf tests.tar.gz t placement 2>/dev/null; rm -rf t placement; date -u

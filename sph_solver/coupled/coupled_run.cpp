@@ -35,8 +35,8 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// The workpiece side's state of the contact between exchanges, driven from the solver's hook:
-// the contact step through SolverContact (loads added to the solver's arrays, the friction
+// The workpiece side's state of the contact between exchanges, driven from the solver's loop
+// contact: the contact step through SolverContact (loads added to the solver's arrays, the friction
 // history in the solver's own partner arrays), the window's interface data, and the return of
 // the energy defect.
 struct ContactDriver {
@@ -73,38 +73,56 @@ struct ContactDriver {
     return m;
   }
 
-  // The solver's loads are zeroed before the hook, so after the contact step they hold exactly
-  // the contact's forces and heat rates.
+  // The contact runs inside the solver's position loop (Solver::set_loop_contact): plan before
+  // it, finish after it. The solver's loads are zero before the loop, so after it they hold
+  // exactly the contact's forces and heat rates.
   // history_x, history_y: the friction history in the solver's current order (its partner
   // arrays, which it reorders with the particles and restores on a failure replay). bound: the
   // solver's (contact::sph_motion_bound), so the contact steps over its near list.
-  void operator()(const ParticleView<double>& p, const ExternalLoads<double>& loads, double time,
-                  double dt, double* history_x, double* history_y,
-                  const contact::ParticleMotionBound& bound) {
+  contact::LoopContact plan(const ParticleView<double>& p, const ExternalLoads<double>& loads,
+                            double time, double dt, double* history_x, double* history_y,
+                            const contact::ParticleMotionBound& bound) {
     contact::SolverParticles<double> particles =
         contact::solver_particles_of<double>(p, fixed_temperature_flag);
     particles.friction_history_x = history_x;
     particles.friction_history_y = history_y;
     particles.motion_bound = bound;
-    contact.step(particles, contact::SolverLoads<double>{loads.force_x, loads.force_y, loads.heat},
-                 motion(time), dt, tool_temperature.data(), closing ? nullptr : &accumulator);
+    step_accumulator = closing ? nullptr : &accumulator;
+    step_loads = loads;
+    step_count = p.count;
+    step_dt = dt;
+    return contact.plan_loop_step(
+        particles, contact::SolverLoads<double>{loads.force_x, loads.force_y, loads.heat},
+        motion(time), dt, tool_temperature.data(), step_accumulator);
+  }
+
+  void finish() {
+    contact.finish_loop_step(step_accumulator);
+    const ExternalLoads<double>& loads = step_loads;
     if (closing) {
       // Forces of a step that is not part of any window: none.
-      fill_zero(backend, p.count, loads.force_x);
-      fill_zero(backend, p.count, loads.force_y);
+      fill_zero(backend, step_count, loads.force_x);
+      fill_zero(backend, step_count, loads.force_y);
     }
     if (pending_return != 0 || closing) {
-      const double sum = contact_weights(backend, p.count, loads.heat, weight.data());
+      const double sum = contact_weights(backend, step_count, loads.heat, weight.data());
       if (sum > 0) {
-        add_spread_heat(backend, p.count, loads.heat, weight.data(), sum, pending_return / dt,
-                        !closing);
+        add_spread_heat(backend, step_count, loads.heat, weight.data(), sum,
+                        pending_return / step_dt, !closing);
         returned += pending_return;
         pending_return = 0;
       } else if (closing) {
-        fill_zero(backend, p.count, loads.heat);  // nobody in contact: the defect stays booked
+        fill_zero(backend, step_count, loads.heat);  // nobody in contact: the defect stays booked
       }
     }
   }
+
+ private:
+  // The planned step's, for finish().
+  contact::InterfaceAccumulator* step_accumulator = nullptr;
+  ExternalLoads<double> step_loads;
+  std::size_t step_count = 0;
+  double step_dt = 0;
 };
 
 double mean_contact_temperature(const coupling::InterfaceDefinition& d,
@@ -154,12 +172,15 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
     ContactDriver driver(backend, model, definition, solver.particle_count());
     const std::size_t history_x = solver.add_particle_array();
     const std::size_t history_y = solver.add_particle_array();
-    solver.set_external_load_hook(
-        [&driver, &solver, history_x, history_y](
-            const ParticleView<double>& p, const ExternalLoads<double>& l, double t, double dt) {
-          driver(p, l, t, dt, solver.particle_array(history_x), solver.particle_array(history_y),
-                 contact::sph_motion_bound(solver));
-        });
+    Solver<double>::LoopContactHook in_loop;
+    in_loop.plan = [&driver, &solver, history_x, history_y](const ParticleView<double>& p,
+                                                            const ExternalLoads<double>& l,
+                                                            double t, double dt) {
+      return driver.plan(p, l, t, dt, solver.particle_array(history_x),
+                         solver.particle_array(history_y), contact::sph_motion_bound(solver));
+    };
+    in_loop.finish = [&driver] { driver.finish(); };
+    solver.set_loop_contact(std::move(in_loop));
 
     io::CsvWriter energy((fs::path(out_dir) / "energy.csv").string(),
                          {{"time", "s"},

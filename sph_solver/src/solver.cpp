@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <vector>
@@ -260,13 +261,15 @@ COSIM_HD inline void record_failure(unsigned long long* failure, std::size_t i, 
 // Blocks per SM the neighbour loops' register use must allow (forall_lanes' MinBlocks).
 constexpr unsigned neighbour_loop_min_blocks = COSIM_SPH_MIN_BLOCKS;
 
-// Loop A: velocity gradient, continuity, stress and plasticity, positions.
+// Loop A: velocity gradient, continuity, stress and plasticity, positions. speed2 and
+// displacement2 (set only for the step before a check, which reduces them; null otherwise): each
+// particle's v^2 and squared displacement since the neighbour build.
 template <class Variant, class Real>
 void update_positions_and_stress(const Backend& backend, const Parameters<Real> prm, Fields<Real> f,
                                  const NeighbourLists lists, const PackedRecords<Real> in,
                                  const PackedRecords<Real> out, Real* speed2, Real* displacement2,
                                  unsigned long long* failure, std::size_t n, Real dt,
-                                 unsigned lanes_per_particle) {
+                                 unsigned lanes_per_particle, const contact::LoopContact contact) {
   forall_lanes<Variant::min_blocks>(
       backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
         const PackedParticle<Real> pi = in.template load_as<Variant::paired>(i);
@@ -303,87 +306,109 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
             xsph_y = lanes.sum(xsph_y);
           }
         }
-        if (!lanes.leader()) return;  // the particle's own update: one lane
-        const std::uint8_t flag = f.flags[i];
-        Real mx = pi.vx, my = pi.vy;
-        if (prm.modules.xsph && !(flag & prescribed_velocity_flag)) {
-          mx += prm.xsph_epsilon * xsph_x;
-          my += prm.xsph_epsilon * xsph_y;
-        }
-        const Real x = pi.x + dt * mx, y = pi.y + dt * my;
-        if (dt * dt * (mx * mx + my * my) > prm.h * prm.h)
-          record_failure(failure, i, moved_more_than_h);
-        if (!is_finite(x) || !is_finite(y)) record_failure(failure, i, position_not_finite);
-        if (prm.domain_is_error && !(x >= prm.domain_min_x && x <= prm.domain_max_x &&
-                                     y >= prm.domain_min_y && y <= prm.domain_max_y))
-          record_failure(failure, i, left_domain);
-        const Real density = pi.density * (Real(1) - dt * (lxx + lyy));
-        if (!(density > 0) || !is_finite(density)) record_failure(failure, i, density_not_finite);
-        Real temperature = f.temperature ? f.temperature[i] : Real(0);
-        Real sxx = 0, syy = 0, sxy = 0;
-        if (prm.modules.deviatoric_stress) {
-          sxx = f.sxx[i];
-          syy = f.syy[i];
-          sxy = f.sxy[i];
-          Real szz = f.szz[i];
-          // Jaumann rate in plane strain (Dzz = 0): dS = 2G dev(D) + Omega S - S Omega.
-          const Real dxy = Real(0.5) * (lxy + lyx), spin = Real(0.5) * (lxy - lyx);
-          const Real third_trace = (lxx + lyy) / Real(3);
-          const Real g2 = Real(2) * prm.shear_modulus;
-          const Real dsxx = g2 * (lxx - third_trace) + Real(2) * spin * sxy;
-          const Real dsyy = g2 * (lyy - third_trace) - Real(2) * spin * sxy;
-          const Real dsxy = g2 * dxy + spin * (syy - sxx);
-          const Real dszz = -g2 * third_trace;
-          sxx += dt * dsxx;
-          syy += dt * dsyy;
-          sxy += dt * dsxy;
-          szz += dt * dszz;
-          if (prm.modules.plasticity) {
-            // Radial return in double; S:S counts Sxy twice (Sxy = Syx).
-            const double dxx = sxx, dyy = syy, dxy2 = sxy, dzz = szz;
-            const double q_trial =
-                ::sqrt(1.5 * (dxx * dxx + dyy * dyy + dzz * dzz + 2 * dxy2 * dxy2));
-            const double strain = f.plastic_strain[i];
-            if (q_trial > flow_stress(prm.jc, strain, 0.0, temperature)) {
-              const ReturnResult ret = radial_return(prm.jc, q_trial, prm.shear_modulus, strain,
-                                                     double(dt), temperature);
-              const double scale = ret.flow_stress / q_trial;
-              sxx = Real(dxx * scale);
-              syy = Real(dyy * scale);
-              sxy = Real(dxy2 * scale);
-              szz = Real(dzz * scale);
-              f.plastic_strain[i] = Real(strain + ret.plastic_increment);
-              const double work = ret.flow_stress * ret.plastic_increment;  // [J/m3]
-              f.plastic_work[i] += Real(work * double(pi.mass) / double(density));
-              if (prm.modules.plastic_heat && !(flag & fixed_temperature_flag))
-                temperature +=
-                    Real(prm.taylor_quinney * work / (double(density) * prm.specific_heat));
-            }
+        // The particle's own update (one lane), then the in-loop contact (all lanes of the group).
+        struct EndOfStep {
+          Real x, y, temperature;
+        };
+        const auto own_update = [&]() -> EndOfStep {
+          const std::uint8_t flag = f.flags[i];
+          Real mx = pi.vx, my = pi.vy;
+          if (prm.modules.xsph && !(flag & prescribed_velocity_flag)) {
+            mx += prm.xsph_epsilon * xsph_x;
+            my += prm.xsph_epsilon * xsph_y;
           }
-          if (!is_finite(sxx) || !is_finite(syy) || !is_finite(sxy) || !is_finite(szz))
-            record_failure(failure, i, stress_not_finite);
-          f.sxx[i] = sxx;
-          f.syy[i] = syy;
-          f.sxy[i] = sxy;
-          f.szz[i] = szz;
+          const Real x = pi.x + dt * mx, y = pi.y + dt * my;
+          if (dt * dt * (mx * mx + my * my) > prm.h * prm.h)
+            record_failure(failure, i, moved_more_than_h);
+          if (!is_finite(x) || !is_finite(y)) record_failure(failure, i, position_not_finite);
+          if (prm.domain_is_error && !(x >= prm.domain_min_x && x <= prm.domain_max_x &&
+                                       y >= prm.domain_min_y && y <= prm.domain_max_y))
+            record_failure(failure, i, left_domain);
+          const Real density = pi.density * (Real(1) - dt * (lxx + lyy));
+          if (!(density > 0) || !is_finite(density)) record_failure(failure, i, density_not_finite);
+          Real temperature = f.temperature ? f.temperature[i] : Real(0);
+          Real sxx = 0, syy = 0, sxy = 0;
+          if (prm.modules.deviatoric_stress) {
+            sxx = f.sxx[i];
+            syy = f.syy[i];
+            sxy = f.sxy[i];
+            Real szz = f.szz[i];
+            // Jaumann rate in plane strain (Dzz = 0): dS = 2G dev(D) + Omega S - S Omega.
+            const Real dxy = Real(0.5) * (lxy + lyx), spin = Real(0.5) * (lxy - lyx);
+            const Real third_trace = (lxx + lyy) / Real(3);
+            const Real g2 = Real(2) * prm.shear_modulus;
+            const Real dsxx = g2 * (lxx - third_trace) + Real(2) * spin * sxy;
+            const Real dsyy = g2 * (lyy - third_trace) - Real(2) * spin * sxy;
+            const Real dsxy = g2 * dxy + spin * (syy - sxx);
+            const Real dszz = -g2 * third_trace;
+            sxx += dt * dsxx;
+            syy += dt * dsyy;
+            sxy += dt * dsxy;
+            szz += dt * dszz;
+            if (prm.modules.plasticity) {
+              // Radial return in double; S:S counts Sxy twice (Sxy = Syx).
+              const double dxx = sxx, dyy = syy, dxy2 = sxy, dzz = szz;
+              const double q_trial =
+                  ::sqrt(1.5 * (dxx * dxx + dyy * dyy + dzz * dzz + 2 * dxy2 * dxy2));
+              const double strain = f.plastic_strain[i];
+              if (q_trial > flow_stress(prm.jc, strain, 0.0, temperature)) {
+                const ReturnResult ret = radial_return(prm.jc, q_trial, prm.shear_modulus, strain,
+                                                       double(dt), temperature);
+                const double scale = ret.flow_stress / q_trial;
+                sxx = Real(dxx * scale);
+                syy = Real(dyy * scale);
+                sxy = Real(dxy2 * scale);
+                szz = Real(dzz * scale);
+                f.plastic_strain[i] = Real(strain + ret.plastic_increment);
+                const double work = ret.flow_stress * ret.plastic_increment;  // [J/m3]
+                f.plastic_work[i] += Real(work * double(pi.mass) / double(density));
+                if (prm.modules.plastic_heat && !(flag & fixed_temperature_flag))
+                  temperature +=
+                      Real(prm.taylor_quinney * work / (double(density) * prm.specific_heat));
+              }
+            }
+            if (!is_finite(sxx) || !is_finite(syy) || !is_finite(sxy) || !is_finite(szz))
+              record_failure(failure, i, stress_not_finite);
+            f.sxx[i] = sxx;
+            f.syy[i] = syy;
+            f.sxy[i] = sxy;
+            f.szz[i] = szz;
+          }
+          if (f.temperature) {
+            if (!is_finite(temperature)) record_failure(failure, i, temperature_not_finite);
+            f.temperature[i] = temperature;
+          }
+          f.x[i] = x;
+          f.y[i] = y;
+          f.density[i] = density;
+          const Real ux = x - f.x_ref[i], uy = y - f.y_ref[i];
+          const Real displacement_squared = ux * ux + uy * uy;
+          if (displacement_squared > prm.half_skin2) record_failure(failure, i, skin_exceeded);
+          if (lists.stale) {  // near lists: pairs left out of them stay beyond the support
+            const Real nx = x - f.x_near[i], ny = y - f.y_near[i];
+            if (nx * nx + ny * ny > prm.near_limit2) raise_flag(lists.stale);
+          }
+          if (speed2) {  // only the step before a check (the check reduces them)
+            speed2[i] = pi.vx * pi.vx + pi.vy * pi.vy;
+            displacement2[i] = displacement_squared;
+          }
+          out.template store_as<Variant::paired>(
+              i,
+              make_packed(prm, x, y, pi.vx, pi.vy, pi.mass, density, sxx, syy, sxy, temperature));
+          return EndOfStep{x, y, temperature};
+        };
+        EndOfStep end{};
+        if (lanes.leader()) end = own_update();
+        // (Set only for double solvers: set_loop_contact refuses float ones.)
+        if (contact.active && contact.listed[i]) {  // the same i on every lane of the group
+          const contact::ParticleFromValues particle{double(lanes.from_leader(end.x)),
+                                                     double(lanes.from_leader(end.y)),
+                                                     double(pi.vx),
+                                                     double(pi.vy),
+                                                     double(pi.mass),
+                                                     double(lanes.from_leader(end.temperature))};
+          contact::particle_contact(contact.inputs, contact.slot[i], i, particle, lanes);
         }
-        if (f.temperature) {
-          if (!is_finite(temperature)) record_failure(failure, i, temperature_not_finite);
-          f.temperature[i] = temperature;
-        }
-        f.x[i] = x;
-        f.y[i] = y;
-        f.density[i] = density;
-        const Real ux = x - f.x_ref[i], uy = y - f.y_ref[i];
-        displacement2[i] = ux * ux + uy * uy;
-        if (displacement2[i] > prm.half_skin2) record_failure(failure, i, skin_exceeded);
-        if (lists.stale) {  // near lists: pairs left out of them stay beyond the support
-          const Real nx = x - f.x_near[i], ny = y - f.y_near[i];
-          if (nx * nx + ny * ny > prm.near_limit2) raise_flag(lists.stale);
-        }
-        speed2[i] = pi.vx * pi.vx + pi.vy * pi.vy;
-        out.template store_as<Variant::paired>(
-            i, make_packed(prm, x, y, pi.vx, pi.vy, pi.mass, density, sxx, syy, sxy, temperature));
       });
 }
 
@@ -489,12 +514,13 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
           if (!is_finite(next.temperature)) record_failure(failure, i, temperature_not_finite);
           f.temperature[i] = next.temperature;
         }
-        // The loads are used: zero them for the next step's hook (no memsets between the loops).
-        if (external_fx) {
+        // The loads are used: zero them for the next step's hook (no memsets between the loops;
+        // only where set: nearly every particle has none, and its stores are saved).
+        if (external_fx && (external_fx[i] != Real(0) || external_fy[i] != Real(0))) {
           external_fx[i] = 0;
           external_fy[i] = 0;
         }
-        if (external_heat) external_heat[i] = 0;
+        if (external_heat && external_heat[i] != Real(0)) external_heat[i] = 0;
         out.template store_as<Variant::paired>(i, next);
       });
 }
@@ -655,7 +681,8 @@ template <class Real>
 struct LoopKernels {
   void (*positions_and_stress)(const Backend&, Parameters<Real>, Fields<Real>, NeighbourLists,
                                PackedRecords<Real>, PackedRecords<Real>, Real*, Real*,
-                               unsigned long long*, std::size_t, Real, unsigned);
+                               unsigned long long*, std::size_t, Real, unsigned,
+                               contact::LoopContact);
   void (*velocities_and_temperatures)(const Backend&, Parameters<Real>, Fields<Real>,
                                       NeighbourLists, PackedRecords<Real>, PackedRecords<Real>,
                                       Real*, Real*, Real*, unsigned long long*, std::size_t, Real,
@@ -791,6 +818,7 @@ struct Solver<Real>::State {
   double near_speed = 0;   // [m/s] the largest speed at the last check
   std::vector<DeviceArray<Real>> partner_arrays, partner_scratch, partner_snapshot;
   Hook hook;
+  LoopContactHook loop_contact;  // plan and finish, or neither
   SolverStatistics statistics;
   std::size_t count = 0;
   unsigned lanes = 1;  // GPU threads per particle in the neighbour loops (lanes_per_particle)
@@ -936,16 +964,19 @@ struct Solver<Real>::State {
     clear_failure();
   }
 
-  // The words the device raises and the host reads at each check, in one array so that one copy
-  // reads both: [0] the first failure (atomic minimum of index << 8 | code; ~0: none), [1] the
-  // near lists' fallback flag (NeighbourLists::stale; 0: lowered).
+  // The words the host reads at each check, in one array so that one copy (one synchronisation)
+  // reads them all: [0] the first failure (atomic minimum of index << 8 | code; ~0: none), [1] the
+  // near lists' fallback flag (NeighbourLists::stale; 0: lowered), [2] and [3] the largest v^2 and
+  // squared displacement of the last step (Real, reduced on the device just before the copy).
+  static constexpr std::size_t check_word_count = 4;
   struct CheckWords {
     unsigned long long failure, near_stale;
+    double max_speed2, max_displacement2;
   };
 
   void clear_failure() {  // and lower the fallback flag (after a restore the lists are refreshed)
-    const unsigned long long words[2] = {~0ull, 0ull};
-    failure.copy_from_host(std::span<const unsigned long long>(words, 2));
+    const unsigned long long words[check_word_count] = {~0ull, 0ull, 0ull, 0ull};
+    failure.copy_from_host(std::span<const unsigned long long>(words, check_word_count));
   }
 
   void lower_near_stale() {
@@ -954,21 +985,47 @@ struct Solver<Real>::State {
                sizeof(lowered), backend);
   }
 
+  // The load arrays the hook or the loop contact add to, once: zero from here on between steps
+  // (loop B zeroes what it used).
+  void allocate_loads() {
+    if (!external_fx.empty()) return;
+    const std::size_t n = particles.x.size();
+    external_fx = DeviceArray<Real>(backend, n);
+    external_fy = DeviceArray<Real>(backend, n);
+    external_heat = DeviceArray<Real>(backend, n);
+    zero_loads();
+  }
+
   void zero_loads() {
     external_fx.set_zero();
     external_fy.set_zero();
     external_heat.set_zero();
   }
 
-  CheckWords read_check_words() const {
-    unsigned long long words[2] = {0, 0};
-    failure.copy_to_host(std::span<unsigned long long>(words, 2));
-    return {words[0], words[1]};
+  // with_maxima: reduce speed2 and displacement2 into words 2 and 3 first (the last step wrote
+  // them: one_step's before_check).
+  CheckWords read_check_words(bool with_maxima = false) const {
+    static_assert(sizeof(Real) <= sizeof(unsigned long long));
+    if (with_maxima && count > 0) {
+      reduce_max_on_device(backend, speed2.data(), count,
+                           reinterpret_cast<Real*>(failure.data() + 2));
+      reduce_max_on_device(backend, displacement2.data(), count,
+                           reinterpret_cast<Real*>(failure.data() + 3));
+    }
+    unsigned long long words[check_word_count] = {0, 0, 0, 0};
+    failure.copy_to_host(std::span<unsigned long long>(words, check_word_count));
+    Real maxima[2] = {0, 0};
+    if (with_maxima && count > 0) {
+      std::memcpy(&maxima[0], &words[2], sizeof(Real));
+      std::memcpy(&maxima[1], &words[3], sizeof(Real));
+    }
+    return {words[0], words[1], double(maxima[0]), double(maxima[1])};
   }
 
   unsigned long long read_failure() const { return read_check_words().failure; }
 
-  void one_step(double step_dt) {
+  // before_check: the step after which check() runs (loop A then writes speed2, displacement2).
+  void one_step(double step_dt, bool before_check) {
     const Real dt_real = Real(step_dt);
     if (config.modules.mechanics && step_dt != last_kick_dt)
       correct_kick(backend, fields(), records(packed_a), count,
@@ -980,16 +1037,28 @@ struct Solver<Real>::State {
       if (near_travel + travel > 0.5 * near_margin) refresh_near();
       near_travel += travel;
     }
+    const ExternalLoads<Real> load_arrays{external_fx.data(), external_fy.data(),
+                                          external_heat.data()};
+    // The arrays are zero here: set so at allocation, and loop B zeroes what it used.
+    const contact::LoopContact in_loop =
+        loop_contact.plan ? loop_contact.plan(view(), load_arrays, time + step_dt, step_dt)
+                          : contact::LoopContact{};
     loops.positions_and_stress(backend, prm, fields(), lists(), records(packed_a),
-                               records(packed_b), speed2.data(), displacement2.data(),
-                               failure.data(), count, dt_real, lanes);
-    const bool loads = bool(hook);
-    if (loads) {
-      // The arrays are zero here: set so at allocation, and loop B zeroes what it used.
+                               records(packed_b), before_check ? speed2.data() : nullptr,
+                               before_check ? displacement2.data() : nullptr, failure.data(), count,
+                               dt_real, lanes, in_loop);
+    const bool loads = hook || loop_contact.plan;
+    if (loop_contact.finish) {
       try {
-        hook(view(),
-             ExternalLoads<Real>{external_fx.data(), external_fy.data(), external_heat.data()},
-             time + step_dt, step_dt);
+        loop_contact.finish();
+      } catch (...) {  // the loop added loads: they must not stay for a later step
+        zero_loads();
+        throw;
+      }
+    }
+    if (hook) {
+      try {
+        hook(view(), load_arrays, time + step_dt, step_dt);
       } catch (...) {  // a hook that failed half way must not leave loads for a later step
         zero_loads();
         throw;
@@ -1020,7 +1089,7 @@ struct Solver<Real>::State {
     for (;;) {
       take_snapshot();
       const double step_dt = std::min(dt, step_dt_limit_time - time);
-      one_step(step_dt > 0 ? step_dt : dt);
+      one_step(step_dt > 0 ? step_dt : dt, false);
       const unsigned long long code = read_failure();
       if (code != ~0ull) {
         const std::uint32_t index = std::uint32_t(code >> 8);
@@ -1061,7 +1130,7 @@ struct Solver<Real>::State {
 
   void check(double limit_time) {
     steps_since_check = 0;
-    const CheckWords words = read_check_words();
+    const CheckWords words = read_check_words(true);
     if (words.failure != ~0ull) fail_from_snapshot(limit_time);
     // Outrun since the last check: the loops have walked the full list since; fresh near lists.
     // (A refresh in between does not lower the flag: it is lowered here, where it is counted.)
@@ -1070,11 +1139,9 @@ struct Solver<Real>::State {
       refresh_near();
       lower_near_stale();
     }
-    const double max_speed =
-        count ? std::sqrt(double(reduce_max(backend, speed2.data(), count))) : 0.0;
+    const double max_speed = std::sqrt(words.max_speed2);
     near_speed = max_speed;
-    const double max_displacement =
-        count ? std::sqrt(double(reduce_max(backend, displacement2.data(), count))) : 0.0;
+    const double max_displacement = std::sqrt(words.max_displacement2);
     dt = stable_dt(max_speed);
     schedule(max_displacement, max_speed);
     take_snapshot();
@@ -1155,7 +1222,7 @@ Solver<Real>::Solver(const Config& config, const Backend& backend)
   s.displacement2 = DeviceArray<Real>(backend, n);
   s.speed2.set_zero();
   s.displacement2.set_zero();
-  s.failure = DeviceArray<unsigned long long>(backend, 2);  // CheckWords
+  s.failure = DeviceArray<unsigned long long>(backend, State::check_word_count);  // CheckWords
   s.clear_failure();
 
   Parameters<Real>& prm = s.prm;
@@ -1235,7 +1302,7 @@ template <class Real>
 void Solver<Real>::step() {
   State& s = *state_;
   if (!s.started) s.start();
-  s.one_step(s.dt);
+  s.one_step(s.dt, s.steps_since_check + 1 >= s.steps_until_check);
   if (++s.steps_since_check >= s.steps_until_check)
     s.check(std::numeric_limits<double>::infinity());
 }
@@ -1247,7 +1314,9 @@ void Solver<Real>::advance_to(double target) {
   while (s.time < target * (1 - 1e-14)) {
     if (!s.started) s.start();
     const double step_dt = std::min(s.dt, target - s.time);
-    s.one_step(step_dt);
+    // The same test as after the step (one_step adds step_dt to time), made before it.
+    const bool reaches_target = s.time + step_dt >= target * (1 - 1e-14);
+    s.one_step(step_dt, reaches_target || s.steps_since_check + 1 >= s.steps_until_check);
     if (++s.steps_since_check >= s.steps_until_check || s.time >= target * (1 - 1e-14))
       s.check(target);
     if (++guard > s.config.max_steps)
@@ -1292,14 +1361,23 @@ ParticleView<Real> Solver<Real>::view() const {
 template <class Real>
 void Solver<Real>::set_external_load_hook(Hook hook) {
   State& s = *state_;
+  if (hook && s.loop_contact.plan)
+    throw InputError("sph: a loop contact is set; the external load hook replaces it");
   s.hook = std::move(hook);
-  const std::size_t n = s.particles.x.size();
-  if (s.hook && s.external_fx.empty()) {
-    s.external_fx = DeviceArray<Real>(s.backend, n);
-    s.external_fy = DeviceArray<Real>(s.backend, n);
-    s.external_heat = DeviceArray<Real>(s.backend, n);
-    s.zero_loads();  // from here on zero between steps (loop B zeroes what it used)
-  }
+  if (s.hook) s.allocate_loads();
+}
+
+template <class Real>
+void Solver<Real>::set_loop_contact(LoopContactHook contact) {
+  State& s = *state_;
+  if (contact.plan && !std::is_same_v<Real, double>)
+    throw InputError("sph: the contact in the position loop needs double precision");
+  if (bool(contact.plan) != bool(contact.finish))
+    throw InternalError("sph: set_loop_contact takes both plan and finish, or neither");
+  if (contact.plan && s.hook)
+    throw InputError("sph: an external load hook is set; the loop contact replaces it");
+  s.loop_contact = std::move(contact);
+  if (s.loop_contact.plan) s.allocate_loads();
 }
 
 template <class Real>

@@ -88,40 +88,66 @@ BlockOnTool::BlockOnTool(const Backend& backend, const BlockOnToolSpec& spec)
   // the coupled run keeps it; test_solver_contact.cpp covers the history kept by id.
   const std::size_t history_x = solver_->add_particle_array();
   const std::size_t history_y = solver_->add_particle_array();
-  solver_->set_external_load_hook(
-      [this, history_x, history_y](const sph::ParticleView<double>& p,
-                                   const sph::ExternalLoads<double>& loads, double time,
-                                   double dt) {
-        // No temperatures: the block is elastic and hc = 0.
-        SolverParticles<double> particles = solver_particles_of<double>(p);
-        particles.temperature = nullptr;
-        particles.friction_history_x = solver_->particle_array(history_x);
-        particles.friction_history_y = solver_->particle_array(history_y);
-        if (spec_.near_list) particles.motion_bound = sph_motion_bound(*solver_);
-        contact_->step(particles, SolverLoads<double>{loads.force_x, loads.force_y, nullptr},
-                       ToolMotion{}, dt, nullptr, nullptr);
-        momenta(backend_, p, momentum_x_.data(), momentum_y_.data());
-        const double mass = total_mass();
-        BlockSample sample;
-        sample.time = time;
-        sample.velocity_x = reduce_sum(backend_, momentum_x_.data(), p.count) / mass;
-        sample.velocity_y = reduce_sum(backend_, momentum_y_.data(), p.count) / mass;
-        const ContactForces f = contact_->last_forces();
-        sample.reaction_y = f.normal_y + f.friction_y;
-        sample.normal_y = f.normal_y;
-        sample.friction_x = f.friction_x;
-        // Before the drag: plain dynamic relaxation; with it, the damping leaves the block's mean
-        // motion along x free (it sums to zero over the block).
-        const bool dragging = time > spec_.drag_start;
-        BlockLoads l;
-        l.loaded_ids = std::uint32_t(spec_.columns);
-        l.traction = spec_.pressure * spec_.dx;
-        l.drag_per_mass = drag_at(time) / mass;
-        l.damping = spec_.damping_rate;
-        l.free_velocity_x = dragging ? sample.velocity_x : 0.0;
-        add_block_loads(backend_, p, loads, l);
-        samples_.push_back(sample);
-      });
+  auto particles_of = [this, history_x, history_y](const sph::ParticleView<double>& p) {
+    // No temperatures: the block is elastic and hc = 0.
+    SolverParticles<double> particles = solver_particles_of<double>(p);
+    particles.temperature = nullptr;
+    particles.friction_history_x = solver_->particle_array(history_x);
+    particles.friction_history_y = solver_->particle_array(history_y);
+    if (spec_.near_list || spec_.loop_contact) particles.motion_bound = sph_motion_bound(*solver_);
+    return particles;
+  };
+  if (spec_.loop_contact) {
+    // The contact inside the solver's position loop; the block's own loads after it.
+    sph::Solver<double>::LoopContactHook in_loop;
+    in_loop.plan = [this, particles_of](const sph::ParticleView<double>& p,
+                                        const sph::ExternalLoads<double>& loads, double time,
+                                        double dt) {
+      planned_loads_ = loads;
+      planned_time_ = time;
+      return contact_->plan_loop_step(particles_of(p),
+                                      SolverLoads<double>{loads.force_x, loads.force_y, nullptr},
+                                      ToolMotion{}, dt, nullptr, nullptr);
+    };
+    in_loop.finish = [this] {
+      contact_->finish_loop_step(nullptr);
+      sample_and_load(solver_->view(), planned_loads_, planned_time_);
+    };
+    solver_->set_loop_contact(std::move(in_loop));
+    return;
+  }
+  solver_->set_external_load_hook([this, particles_of](const sph::ParticleView<double>& p,
+                                                       const sph::ExternalLoads<double>& loads,
+                                                       double time, double dt) {
+    contact_->step(particles_of(p), SolverLoads<double>{loads.force_x, loads.force_y, nullptr},
+                   ToolMotion{}, dt, nullptr, nullptr);
+    sample_and_load(p, loads, time);
+  });
+}
+
+void BlockOnTool::sample_and_load(const sph::ParticleView<double>& p,
+                                  const sph::ExternalLoads<double>& loads, double time) {
+  momenta(backend_, p, momentum_x_.data(), momentum_y_.data());
+  const double mass = total_mass();
+  BlockSample sample;
+  sample.time = time;
+  sample.velocity_x = reduce_sum(backend_, momentum_x_.data(), p.count) / mass;
+  sample.velocity_y = reduce_sum(backend_, momentum_y_.data(), p.count) / mass;
+  const ContactForces f = contact_->last_forces();
+  sample.reaction_y = f.normal_y + f.friction_y;
+  sample.normal_y = f.normal_y;
+  sample.friction_x = f.friction_x;
+  // Before the drag: plain dynamic relaxation; with it, the damping leaves the block's mean
+  // motion along x free (it sums to zero over the block).
+  const bool dragging = time > spec_.drag_start;
+  BlockLoads l;
+  l.loaded_ids = std::uint32_t(spec_.columns);
+  l.traction = spec_.pressure * spec_.dx;
+  l.drag_per_mass = drag_at(time) / mass;
+  l.damping = spec_.damping_rate;
+  l.free_velocity_x = dragging ? sample.velocity_x : 0.0;
+  add_block_loads(backend_, p, loads, l);
+  samples_.push_back(sample);
 }
 
 double BlockOnTool::load() const { return spec_.pressure * spec_.columns * spec_.dx; }

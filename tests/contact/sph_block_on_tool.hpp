@@ -28,6 +28,8 @@ struct BlockOnToolSpec {
                               //   the drag starts, -c m (v_x - v_cm,x) along x (the block's
                               //   motion along the tool is left free)
   bool near_list = false;     // the contact over its near list, with the solver's motion bound
+  bool loop_contact = false;  // the contact inside the solver's position loop (over its near
+                              //   list; Solver::set_loop_contact) instead of the load hook
 };
 
 // What the run records every step, after the contact step of that step.
@@ -64,6 +66,12 @@ class BlockOnTool {
   std::unique_ptr<SolverContact<double>> contact_;
   DeviceArray<double> momentum_x_, momentum_y_;  // m v per particle, for the reductions
   std::vector<BlockSample> samples_;
+  // The loop contact's step, from plan to finish.
+  sph::ExternalLoads<double> planned_loads_;
+  double planned_time_ = 0;
+  // Records the step's sample (after its contact) and adds the block's own loads.
+  void sample_and_load(const sph::ParticleView<double>& p, const sph::ExternalLoads<double>& loads,
+                       double time);
 };
 
 }  // namespace cosim::contact::test

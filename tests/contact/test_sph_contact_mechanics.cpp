@@ -1,7 +1,8 @@
 // Mechanical contact with the real SPH solver and the real contact library: an elastic Ti6Al4V
 // block pressed against a flat rigid tool by a traction on its far side carries the load (the
 // reaction equals it, the interior stress is the applied pressure); dragged along the tool it
-// slides against mu N above the limit and sticks below it; the CUDA run agrees with the CPU run.
+// slides against mu N above the limit and sticks below it; the CUDA run agrees with the CPU run;
+// the contact inside the position loop (the coupled run's) is the hook's contact.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "backend_params.hpp"
+#include "cosim/core/errors.hpp"
 #include "sph_block_on_tool.hpp"
 
 namespace cosim::contact {
@@ -229,6 +231,99 @@ TEST_P(SphContactMechanics, NearListRunIsTheFullRun) {
   EXPECT_EQ(near.steps(), steps);
   EXPECT_GE(near.builds(), sph_builds - 1);
   EXPECT_LT(near.builds(), steps / 10);
+}
+
+// The contact inside the solver's position loop (Solver::set_loop_contact, what the coupled run
+// uses) against the hook that runs SolverContact::step over the near list after the loop: the
+// same particles get the same forces from the same code, so on the CPU the runs agree to the bit;
+// on the GPU to round-off (the contact's code is compiled into another kernel).
+TEST_P(SphContactMechanics, LoopContactRunIsTheHookRun) {
+  COSIM_SKIP_WITHOUT_GPU();
+  BlockOnToolSpec spec;
+  BlockOnTool probe(Backend::cpu(), spec);
+  spec.drag = 2 * spec.friction_coefficient * probe.load();
+  spec.drag_start = 1e-7;
+  spec.drag_ramp = 0.5e-7;
+  spec.near_list = true;
+  const int steps = 1200;
+  BlockOnTool hooked(backend(), spec);
+  spec.loop_contact = true;
+  BlockOnTool in_loop(backend(), spec);
+  hooked.run_steps(steps);
+  in_loop.run_steps(steps);
+  const double tolerance = GetParam() == BackendKind::cpu ? 0.0 : 1e-12;
+  const double load = hooked.load();
+  ASSERT_EQ(hooked.samples().size(), std::size_t(steps));
+  ASSERT_EQ(in_loop.samples().size(), std::size_t(steps));
+  double largest_reaction = 0;
+  for (std::size_t k = 0; k < hooked.samples().size(); ++k) {
+    const BlockSample &a = hooked.samples()[k], &b = in_loop.samples()[k];
+    ASSERT_EQ(a.time, b.time) << "step " << k;
+    ASSERT_NEAR(a.reaction_y, b.reaction_y, tolerance * load) << "step " << k;
+    ASSERT_NEAR(a.friction_x, b.friction_x, tolerance * load) << "step " << k;
+    ASSERT_NEAR(a.velocity_x, b.velocity_x, tolerance * std::abs(a.velocity_x) + 1e-300)
+        << "step " << k;
+    largest_reaction = std::max(largest_reaction, std::abs(b.reaction_y));
+  }
+  // The tool carried the load (the contact ran in the loop, not nothing in both).
+  EXPECT_GT(largest_reaction, 0.5 * load);
+  const sph::HostParticles pa = hooked.solver().to_host(), pb = in_loop.solver().to_host();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_EQ(pa.id[i], pb.id[i]);
+    ASSERT_NEAR(pa.x[i], pb.x[i], tolerance * spec.dx);
+    ASSERT_NEAR(pa.y[i], pb.y[i], tolerance * spec.dx);
+    ASSERT_NEAR(pa.vx[i], pb.vx[i], tolerance * std::abs(pa.vx[i]) + 1e-300);
+  }
+  EXPECT_EQ(in_loop.contact().near_list().steps(), steps);
+  EXPECT_GE(in_loop.solver().statistics().neighbour_builds, 1);
+}
+
+// A small elastic block (the loop contact's refusals need a solver, not a run).
+sph::Config small_block() {
+  sph::Config c;
+  c.dx = 5e-6;
+  c.end_time = 1;
+  c.modules.mechanics = c.modules.deviatoric_stress = true;
+  sph::Body body;
+  body.shape = "rectangle";
+  body.min = {0, 0};
+  body.max = {4 * c.dx, 4 * c.dx};
+  c.bodies.push_back(body);
+  c.domain.min = {-10 * c.dx, -10 * c.dx};
+  c.domain.max = {10 * c.dx, 10 * c.dx};
+  return c;
+}
+
+template <class Real>
+typename sph::Solver<Real>::LoopContactHook no_contact() {
+  typename sph::Solver<Real>::LoopContactHook h;
+  h.plan = [](const sph::ParticleView<Real>&, const sph::ExternalLoads<Real>&, double, double) {
+    return LoopContact{};
+  };
+  h.finish = [] {};
+  return h;
+}
+
+// Float solvers keep the hook; a loop contact and a hook are one or the other.
+TEST(SphLoopContact, IsRefusedByAFloatSolverAndBesideAHook) {
+  sph::Solver<float> single(small_block(), Backend::cpu());
+  EXPECT_THROW(single.set_loop_contact(no_contact<float>()), InputError);
+  sph::Solver<double> solver(small_block(), Backend::cpu());
+  solver.set_external_load_hook(
+      [](const sph::ParticleView<double>&, const sph::ExternalLoads<double>&, double, double) {});
+  EXPECT_THROW(solver.set_loop_contact(no_contact<double>()), InputError);
+  solver.set_external_load_hook({});
+  solver.set_loop_contact(no_contact<double>());
+  EXPECT_THROW(
+      solver.set_external_load_hook([](const sph::ParticleView<double>&,
+                                       const sph::ExternalLoads<double>&, double, double) {}),
+      InputError);
+  sph::Solver<double>::LoopContactHook half = no_contact<double>();
+  half.finish = nullptr;
+  EXPECT_THROW(solver.set_loop_contact(half), InternalError);
+  solver.step();  // a loop contact that finds nobody: the plain step
+  EXPECT_EQ(solver.step_count(), 1);
 }
 
 COSIM_INSTANTIATE_ON_EACH_BACKEND(SphContactMechanics);

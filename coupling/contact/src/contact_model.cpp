@@ -5,8 +5,6 @@
 #include <algorithm>
 #include <string>
 
-#include "cosim/contact/mechanical_contact.hpp"
-#include "cosim/contact/thermal_contact.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/forall.hpp"
 #include "cosim/core/forall_lanes.hpp"
@@ -54,89 +52,14 @@ void ContactModel::find_contacts(const double* x, const double* y, std::size_t n
 
 namespace {
 
-// Everything the per-particle contact body reads, by value (a kernel argument).
-struct StepInputs {
-  ToolBoundaryView boundary;
-  SegmentGridView grid;
-  InterfaceAccumulatorView interface;
-  PairRecordsView records;  // set: the pairs are recorded per slot (the ordered sum), no atomics
-  bool accumulate, thermal, exponential;
-  ContactParticles q;
-  Vec2 tool_position, tool_velocity;
-  double dt, kappa, mu, eta, beta, hc, contact_length, cp, thermal_distance;
-  const double* node_temperature;
-};
-
 // The contact of particles list[k] (list null: k itself), k < n, with `lanes` GPU threads per
-// particle sharing the narrow phase (the CPU: one). The laws and the writes: the group's leader.
-// The pair's interface terms: recorded in slot k (in.records set) or added with atomics.
-// (A free function: nvcc does not take extended lambdas in functions whose address is not
-// taken.)
-void contact_pass(const Backend& backend, const StepInputs in, const std::uint32_t* list,
+// particle sharing the narrow phase (the CPU: one): particle_contact for each. (A free function:
+// nvcc does not take extended lambdas in functions whose address is not taken.)
+void contact_pass(const Backend& backend, const ContactStepInputs in, const std::uint32_t* list,
                   std::size_t n, unsigned lanes) {
   forall_lanes(backend, n, lanes, [=] COSIM_LAMBDA(std::size_t k, Lanes group) {
-    const ContactParticles& q = in.q;
-    const ToolBoundaryView& boundary = in.boundary;
     const std::size_t i = list ? std::size_t(list[k]) : k;
-    const Vec2 position{q.x[i], q.y[i]};
-    const ContactPoint c =
-        find_contact(boundary, in.grid, position - in.tool_position, in.thermal_distance, group);
-    if (!group.leader()) return;
-    const double dt = in.dt;
-    Vec2 normal_force, friction;
-    double heat_rate = 0;
-    // This pair's interface terms and the segments they go to (-1: none).
-    double pair[interface_term_count];
-    std::int32_t thermal_segment = -1, contact_segment = -1;
-    // Far from the tool (nearly every particle) nothing more than the position is read.
-    const double mass = c.segment >= 0 ? q.mass[i] : 0.0;
-    if (c.segment >= 0 && c.inside) {
-      normal_force = penalty_force(in.kappa, mass, c.penetration(), dt, c.normal);
-      const Vec2 relative_velocity = Vec2{q.velocity_x[i], q.velocity_y[i]} - in.tool_velocity;
-      const Vec2 sliding = tangential_part(relative_velocity, c.normal);
-      friction = coulomb_friction(Vec2{q.friction_force_x[i], q.friction_force_y[i]}, sliding,
-                                  c.normal, mass, dt, in.mu, norm(normal_force))
-                     .force;
-      const double power = friction_power(in.eta, friction, sliding);
-      // The tool takes its share only on segments the FEM side treats as contact boundary;
-      // elsewhere all the friction heat stays in the particle (none is lost).
-      const double tool_share = boundary.may_contact[c.segment] ? in.beta : 0.0;
-      heat_rate += (1.0 - tool_share) * power;
-      contact_segment = c.segment;
-      force_terms(pair, normal_force, friction, dt);
-      friction_heat_terms(pair, tool_share > 0 ? tool_share * power * dt : 0.0, c.weight_b);
-    }
-    if (in.thermal && c.thermal_segment >= 0) {
-      const std::size_t s = std::size_t(c.thermal_segment);
-      // The exponential update's effective conductance is the exact heat of the particle's own
-      // relaxation over the step; a held particle does not relax, so it conducts hc l_p.
-      const bool held = q.flags && (q.flags[i] & q.held_temperature_flag) != 0;
-      const double conductance =
-          in.exponential && !held ? effective_conductance(in.hc, in.contact_length, dt, mass, in.cp)
-                                  : in.hc * in.contact_length;
-      const double temperature = q.temperature[i];
-      const double heat_out = contact_heat_rate(conductance, temperature, c.thermal_weight_b,
-                                                in.node_temperature[boundary.node_a(s)],
-                                                in.node_temperature[boundary.node_b(s)]);
-      heat_rate -= heat_out;
-      thermal_segment = c.thermal_segment;
-      conduction_terms(pair, conductance * dt, c.thermal_weight_b, temperature, heat_out * dt);
-    }
-    if (in.records.values)
-      in.records.store(k, pair, thermal_segment, contact_segment);
-    else if (in.accumulate)
-      in.interface.add_pair(pair, thermal_segment, contact_segment);
-    q.contact_force_x[i] = normal_force.x;
-    q.contact_force_y[i] = normal_force.y;
-    q.friction_force_x[i] = friction.x;
-    q.friction_force_y[i] = friction.y;
-    q.contact_heat_rate[i] = heat_rate;
-    if (q.add_force_x && (c.segment >= 0 || c.thermal_segment >= 0)) {
-      q.add_force_x[i] += normal_force.x + friction.x;
-      q.add_force_y[i] += normal_force.y + friction.y;
-      if (q.add_heat) q.add_heat[i] += heat_rate;
-    }
-    if (q.contact_points) q.contact_points[i] = c;
+    particle_contact(in, k, i, ParticleFromArrays{&in.q, i}, group);
   });
 }
 
@@ -157,9 +80,10 @@ void clear_unlisted(const Backend& backend, const ContactParticles q, const std:
 }
 
 // The step's inputs, checked.
-StepInputs step_inputs(const ContactModel& model, const ContactParticles& particles,
-                       const ToolMotion& tool, double dt, const double* tool_node_temperature,
-                       InterfaceAccumulator* accumulator) {
+ContactStepInputs step_inputs(const ContactModel& model, const ContactParticles& particles,
+                              const ToolMotion& tool, double dt,
+                              const double* tool_node_temperature,
+                              InterfaceAccumulator* accumulator) {
   if (!(dt > 0)) throw InternalError("contact step: dt must be positive");
   const ContactParameters& p = model.parameters();
   const bool thermal = p.contact_conductance > 0;
@@ -170,7 +94,7 @@ StepInputs step_inputs(const ContactModel& model, const ContactParticles& partic
     throw InternalError("contact step: give both added-force arrays or neither");
   if (accumulator && accumulator->segment_count() != model.boundary().segment_count())
     throw InternalError("contact step: the accumulator's segment count differs from the tool's");
-  StepInputs in;
+  ContactStepInputs in;
   in.boundary = model.boundary().view();
   in.grid = model.grid().view();
   in.accumulate = accumulator != nullptr;
@@ -198,7 +122,8 @@ StepInputs step_inputs(const ContactModel& model, const ContactParticles& partic
 void ContactModel::step(const ContactParticles& particles, const ToolMotion& tool, double dt,
                         const double* tool_node_temperature,
                         InterfaceAccumulator* accumulator) const {
-  const StepInputs in = step_inputs(*this, particles, tool, dt, tool_node_temperature, accumulator);
+  const ContactStepInputs in =
+      step_inputs(*this, particles, tool, dt, tool_node_temperature, accumulator);
   contact_pass(backend_, in, nullptr, particles.count, 1);
   if (accumulator) accumulator->add_time(dt);
 }
@@ -206,17 +131,39 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
 void ContactModel::step(const ContactParticles& particles, const ToolMotion& tool, double dt,
                         const double* tool_node_temperature, InterfaceAccumulator* accumulator,
                         NearList& near, const ParticleMotionBound& bound) const {
-  StepInputs in = step_inputs(*this, particles, tool, dt, tool_node_temperature, accumulator);
-  if (!near.holds(particles.count, bound, in.tool_position)) {
-    near.rebuild(in.grid, particles.x, particles.y, particles.count, bound, in.tool_position);
+  const LoopContact plan =
+      plan_loop_step(particles, tool, dt, tool_node_temperature, accumulator, near, bound);
+  contact_pass(backend_, plan.inputs, near.indices(), near.size(), near_list_lanes_);
+  finish_loop_step(plan, accumulator, near);
+}
+
+LoopContact ContactModel::plan_loop_step(const ContactParticles& particles, const ToolMotion& tool,
+                                         double dt, const double* tool_node_temperature,
+                                         InterfaceAccumulator* accumulator, NearList& near,
+                                         const ParticleMotionBound& bound) const {
+  // The last step's ordered sum may still be reading the pair records this step rewrites.
+  if (accumulator) accumulator->join();
+  LoopContact plan;
+  plan.inputs = step_inputs(*this, particles, tool, dt, tool_node_temperature, accumulator);
+  if (!near.holds(particles.count, bound, plan.inputs.tool_position)) {
+    near.rebuild(plan.inputs.grid, particles.x, particles.y, particles.count, bound,
+                 plan.inputs.tool_position);
     clear_unlisted(backend_, particles, near.flags_.data());
   }
   near.steps_ += 1;
-  const bool ordered = accumulator && accumulator->summation() == InterfaceSummation::ordered;
-  if (ordered) in.records = near.pair_records();
-  contact_pass(backend_, in, near.indices(), near.size(), near_list_lanes_);
-  if (ordered) accumulator->add_ordered(in.records, near.size());
-  if (accumulator) accumulator->add_time(dt);
+  if (accumulator && accumulator->summation() == InterfaceSummation::ordered)
+    plan.inputs.records = near.pair_records();
+  plan.active = near.size() > 0;
+  plan.listed = near.flags_.data();
+  plan.slot = near.offsets_.data();
+  return plan;
+}
+
+void ContactModel::finish_loop_step(const LoopContact& contact, InterfaceAccumulator* accumulator,
+                                    const NearList& near) const {
+  if (!accumulator) return;
+  if (contact.inputs.records.values) accumulator->add_ordered(contact.inputs.records, near.size());
+  accumulator->add_time(contact.inputs.dt);
 }
 
 void ContactModel::set_near_list_lanes(unsigned lanes) {

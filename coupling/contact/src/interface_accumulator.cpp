@@ -54,16 +54,20 @@ InterfaceAccumulator::InterfaceAccumulator(const Backend& backend, std::size_t s
     : backend_(backend),
       segment_count_(segment_count),
       summation_(summation),
-      terms_(backend, interface_term_count * segment_count) {
+      terms_(backend, interface_term_count * segment_count),
+      side_(std::make_unique<StreamFork>(backend)) {
   reset();
 }
 
 void InterfaceAccumulator::add_ordered(const PairRecordsView& records, std::size_t count) {
   if (count == 0) return;
-  sum_pairs_by_segment(backend_, view(), records, count);
+  side_->fork();
+  sum_pairs_by_segment(side_->side(), InterfaceAccumulatorView{segment_count_, terms_.data()},
+                       records, count);
 }
 
 void InterfaceAccumulator::reset() {
+  join();
   terms_.set_zero();
   accumulated_time_ = 0;
 }
@@ -71,6 +75,7 @@ void InterfaceAccumulator::reset() {
 coupling::WorkpieceToTool InterfaceAccumulator::finish_window(std::uint64_t window_index,
                                                               double start_time,
                                                               const double tool_position[2]) {
+  join();
   const std::vector<double> host = terms_.to_host();
   const std::size_t n = segment_count_;
   const double length = accumulated_time_;

@@ -157,6 +157,54 @@ void SolverContact<Real>::step(const SolverParticles<Real>& particles,
 }
 
 template <class Real>
+LoopContact SolverContact<Real>::plan_loop_step(const SolverParticles<Real>& particles,
+                                                const SolverLoads<Real>& loads,
+                                                const ToolMotion& tool, double dt,
+                                                const double* tool_node_temperature,
+                                                InterfaceAccumulator* accumulator) {
+  if constexpr (!std::is_same_v<Real, double>) {
+    throw InternalError("contact: the in-loop contact needs a double solver");
+  } else {
+    if (!particles.friction_history_x || !particles.friction_history_y)
+      throw InternalError("contact: the in-loop contact needs the friction history in order");
+    if (particles.motion_bound.displacement < 0)
+      throw InternalError("contact: the in-loop contact needs the solver's motion bound");
+    if (particles.count > id_count_)
+      throw InternalError("contact: " + std::to_string(particles.count) +
+                          " particles, more than the " + std::to_string(id_count_) +
+                          " ids the contact was set up for");
+    ContactParticles v;
+    v.count = particles.count;
+    v.x = particles.x;
+    v.y = particles.y;
+    v.velocity_x = particles.velocity_x;
+    v.velocity_y = particles.velocity_y;
+    v.mass = particles.mass;
+    v.temperature = particles.temperature;
+    v.flags = particles.flags;
+    v.held_temperature_flag = particles.held_temperature_flag;
+    v.friction_force_x = particles.friction_history_x;
+    v.friction_force_y = particles.friction_history_y;
+    v.contact_force_x = force_x_.data();
+    v.contact_force_y = force_y_.data();
+    v.contact_heat_rate = heat_.data();
+    v.add_force_x = loads.force_x;
+    v.add_force_y = loads.force_y;
+    v.add_heat = loads.heat;
+    view_ = v;
+    view_.add_force_x = view_.add_force_y = view_.add_heat = nullptr;
+    plan_ = model_.plan_loop_step(v, tool, dt, tool_node_temperature, accumulator, near_,
+                                  particles.motion_bound);
+    return plan_;
+  }
+}
+
+template <class Real>
+void SolverContact<Real>::finish_loop_step(InterfaceAccumulator* accumulator) {
+  model_.finish_loop_step(plan_, accumulator, near_);
+}
+
+template <class Real>
 ContactForces SolverContact<Real>::last_forces() const {
   return model_.sum_forces(view_);
 }

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "cosim/contact/particle_contact.hpp"
 #include "cosim/core/backend.hpp"
 #include "cosim/sph/config.hpp"
 #include "cosim/sph/particles.hpp"
@@ -87,6 +88,21 @@ class Solver {
 
   // The contact seam: called every step after the positions moved, before forces are summed.
   void set_external_load_hook(Hook hook);
+
+  // The contact inside the position loop (double only; InputError for float), a faster seam for
+  // contact::SolverContact: before each step's position loop, plan(view at the step's start,
+  // the loads, time at the step's end, dt) gives the step's contact::LoopContact; the position
+  // loop evaluates contact::particle_contact for each listed particle at its new position
+  // (adding to the loads, which the force loop applies as the hook's); then finish() runs
+  // (the ordered interface sums). The same results as a hook that runs SolverContact::step, with
+  // no launch or pass of its own. Set either this or the hook, not both (InputError).
+  struct LoopContactHook {
+    std::function<contact::LoopContact(const ParticleView<Real>&, const ExternalLoads<Real>&,
+                                       double time, double dt)>
+        plan;
+    std::function<void()> finish;
+  };
+  void set_loop_contact(LoopContactHook contact);
   ParticleView<Real> view() const;
   // Per-particle arrays of a partner (e.g. the contact's friction-force history), zeroed, kept in
   // the particles' order: reordered at every neighbour build, saved and restored with the state

@@ -12,44 +12,13 @@
 #include "cosim/contact/contact_query.hpp"
 #include "cosim/contact/interface_accumulator.hpp"
 #include "cosim/contact/near_list.hpp"
+#include "cosim/contact/particle_contact.hpp"
 #include "cosim/contact/segment_grid.hpp"
 #include "cosim/contact/tool_boundary.hpp"
 #include "cosim/core/backend.hpp"
 #include "cosim/coupling/interface_data.hpp"
 
 namespace cosim::contact {
-
-// The particles, as pointers into the SPH side's arrays (backend memory), workpiece frame.
-struct ContactParticles {
-  std::size_t count = 0;
-  const double* x = nullptr;  // [m]
-  const double* y = nullptr;
-  const double* velocity_x = nullptr;  // [m/s]
-  const double* velocity_y = nullptr;
-  const double* mass = nullptr;         // [kg/m] per unit depth
-  const double* temperature = nullptr;  // [K]; may be null when the conductance is 0
-  // In, optional (null: none held): particle i's temperature is held (a reservoir, a region held
-  // at a temperature) where flags[i] & held_temperature_flag. Such a particle's capacity is in
-  // effect infinite, so it takes the full conductance hc l_p under either thermal update.
-  const std::uint8_t* flags = nullptr;
-  std::uint8_t held_temperature_flag = 0;
-  // In: last step's friction force (the trial force's history); out: this step's [N/m].
-  double* friction_force_x = nullptr;
-  double* friction_force_y = nullptr;
-  // Out: the penalty force [N/m] and the heat into the particle from the contact [W/m]
-  // (-conduction + (1 - beta_fri) friction power).
-  double* contact_force_x = nullptr;
-  double* contact_force_y = nullptr;
-  double* contact_heat_rate = nullptr;
-  // Out, optional (null: not used): load arrays the step adds to, for particles with a contact
-  // only: penalty + friction force [N/m] and the contact heat rate [W/m] (a solver's own loads,
-  // so no second pass adds them; add_heat may be null). Particles far from the tool: untouched.
-  double* add_force_x = nullptr;
-  double* add_force_y = nullptr;
-  double* add_heat = nullptr;
-  // Out, optional (null: not written): the contact point of each particle.
-  ContactPoint* contact_points = nullptr;
-};
 
 struct ToolMotion {
   double position[2] = {0, 0};  // [m] tool-frame origin in the workpiece frame
@@ -82,6 +51,19 @@ class ContactModel {
   void step(const ContactParticles& particles, const ToolMotion& tool, double dt,
             const double* tool_node_temperature, InterfaceAccumulator* accumulator, NearList& near,
             const ParticleMotionBound& bound) const;
+
+  // The near-list step split for a caller that runs particle_contact inside its own loop over
+  // every particle (the SPH position loop, with particle i at the positions the step ends at):
+  // plan_loop_step rebuilds `near` unless it holds (as step() does, from the positions in
+  // `particles` now: the step's start, within the bound's epoch) and gives the step's inputs;
+  // after the loop, finish_loop_step adds the recorded pairs (ordered sums) and the step's
+  // time. The same results as step() when the loop gives particle_contact the values step()
+  // would read.
+  LoopContact plan_loop_step(const ContactParticles& particles, const ToolMotion& tool, double dt,
+                             const double* tool_node_temperature, InterfaceAccumulator* accumulator,
+                             NearList& near, const ParticleMotionBound& bound) const;
+  void finish_loop_step(const LoopContact& contact, InterfaceAccumulator* accumulator,
+                        const NearList& near) const;
 
   // Contact points only (geometry): for n points (x, y) in the workpiece frame.
   void find_contacts(const double* x, const double* y, std::size_t n, const ToolMotion& tool,

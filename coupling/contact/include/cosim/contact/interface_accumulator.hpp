@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "cosim/contact/atomic_add.hpp"
@@ -15,6 +16,7 @@
 #include "cosim/core/backend.hpp"
 #include "cosim/core/device_array.hpp"
 #include "cosim/core/host_device.hpp"
+#include "cosim/core/stream_fork.hpp"
 #include "cosim/coupling/interface_data.hpp"
 
 namespace cosim::contact {
@@ -118,12 +120,22 @@ class InterfaceAccumulator {
   InterfaceAccumulator(const Backend& backend, std::size_t segment_count,
                        InterfaceSummation summation = InterfaceSummation::ordered);
 
-  InterfaceAccumulatorView view() { return {segment_count_, terms_.data()}; }
+  // The terms for kernels that add to them on the backend (after any ordered sum still running).
+  InterfaceAccumulatorView view() {
+    join();
+    return {segment_count_, terms_.data()};
+  }
   std::size_t segment_count() const noexcept { return segment_count_; }
   InterfaceSummation summation() const noexcept { return summation_; }
   // Adds the pairs recorded for slots [0, count) to every segment's terms, in slot order on each
   // segment (a group of GPU lanes per segment; fixed lane assignment and tree: reproducible).
+  // On CUDA the sum runs on a side stream after the work queued so far, so the backend's next
+  // kernels (the SPH's force loop) do not wait for it; join() before the records are written
+  // again (the contact's next step does) and every use of the terms here joins.
   void add_ordered(const PairRecordsView& records, std::size_t count);
+  // The backend's work queued from now on waits for the ordered sums queued so far (no host
+  // wait; nothing to do on the CPU or when none is running).
+  void join() const { side_->join(); }
   // The time summed so far in this window [s] (the contact steps add their dt).
   double accumulated_time() const noexcept { return accumulated_time_; }
   void add_time(double dt) { accumulated_time_ += dt; }
@@ -137,7 +149,10 @@ class InterfaceAccumulator {
   // (summed over segments; the same as averaging sum_forces over the window's steps).
   const ContactForces& window_forces() const noexcept { return window_forces_; }
   // The raw time integrals (host copy), term-major like the view.
-  std::vector<double> integrals() const { return terms_.to_host(); }
+  std::vector<double> integrals() const {
+    join();
+    return terms_.to_host();
+  }
   void reset();
 
  private:
@@ -145,6 +160,7 @@ class InterfaceAccumulator {
   std::size_t segment_count_;
   InterfaceSummation summation_;
   DeviceArray<double> terms_;
+  std::unique_ptr<StreamFork> side_;  // the ordered sums' stream (after terms_: gone before it)
   double accumulated_time_ = 0;
   ContactForces window_forces_;
 };

@@ -79,6 +79,18 @@ class SolverContact {
             const ToolMotion& tool, double dt, const double* tool_node_temperature,
             InterfaceAccumulator* accumulator);
 
+  // The step split for a solver that runs the contact inside its own position loop
+  // (sph::Solver::set_loop_contact): double, the friction history in the solver's order and a
+  // motion bound only (InternalError otherwise). plan_loop_step takes the particles at the step's
+  // start (it may rebuild the near list from them) and gives what the loop passes to
+  // particle_contact for each listed particle, with the values at the step's end;
+  // finish_loop_step, after the loop, adds the recorded pairs and the step's time. The same
+  // results as step() on the particles at the step's end.
+  LoopContact plan_loop_step(const SolverParticles<Real>& particles, const SolverLoads<Real>& loads,
+                             const ToolMotion& tool, double dt, const double* tool_node_temperature,
+                             InterfaceAccumulator* accumulator);
+  void finish_loop_step(InterfaceAccumulator* accumulator);
+
   // The forces of the last step summed over the particles [N/m] (reductions: for output times).
   ContactForces last_forces() const;
   // The particles as the last step's ContactModel::step saw them, less the load arrays it added
@@ -96,6 +108,7 @@ class SolverContact {
   DeviceArray<double> history_x_, history_y_;  // the friction force by particle id [N/m]
   ContactParticles view_;
   NearList near_;
+  LoopContact plan_;  // the last plan_loop_step's
 };
 
 extern template class SolverContact<float>;
