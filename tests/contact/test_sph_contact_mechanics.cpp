@@ -191,42 +191,61 @@ TEST_P(SphContactMechanics, AgreesWithTheCpuRunInDouble) {
 // epochs, half its skin as the displacement) against the same run over every particle: the same
 // forces and block velocity every step (bitwise on the CPU), the same final positions; the list
 // rebuilt at the solver's builds only, not at every step.
-TEST_P(SphContactMechanics, NearListRunIsTheFullRun) {
-  COSIM_SKIP_WITHOUT_GPU();
+// Two runs of the same block that must agree step by step and particle by particle: to the bit
+// (tolerance 0) or relatively; returns the largest |reaction| of run b.
+double expect_same_runs(BlockOnTool& a, BlockOnTool& b, double tolerance) {
+  const double load = a.load(), dx = a.spec().dx;
+  EXPECT_EQ(a.samples().size(), b.samples().size());
+  double largest_reaction = 0;
+  for (std::size_t k = 0; k < std::min(a.samples().size(), b.samples().size()); ++k) {
+    const BlockSample &sa = a.samples()[k], &sb = b.samples()[k];
+    EXPECT_EQ(sa.time, sb.time) << "step " << k;
+    EXPECT_NEAR(sa.reaction_y, sb.reaction_y, tolerance * load) << "step " << k;
+    EXPECT_NEAR(sa.friction_x, sb.friction_x, tolerance * load) << "step " << k;
+    EXPECT_NEAR(sa.velocity_x, sb.velocity_x, tolerance * std::abs(sa.velocity_x) + 1e-300)
+        << "step " << k;
+    if (::testing::Test::HasFailure()) return largest_reaction;  // one step's report is enough
+    largest_reaction = std::max(largest_reaction, std::abs(sb.reaction_y));
+  }
+  const sph::HostParticles pa = a.solver().to_host(), pb = b.solver().to_host();
+  EXPECT_EQ(pa.size(), pb.size());
+  for (std::size_t i = 0; i < std::min(pa.size(), pb.size()); ++i) {
+    EXPECT_EQ(pa.id[i], pb.id[i]);
+    EXPECT_NEAR(pa.x[i], pb.x[i], tolerance * dx);
+    EXPECT_NEAR(pa.y[i], pb.y[i], tolerance * dx);
+    EXPECT_NEAR(pa.vx[i], pb.vx[i], tolerance * std::abs(pa.vx[i]) + 1e-300);
+    if (::testing::Test::HasFailure()) break;
+  }
+  return largest_reaction;
+}
+
+// The block dragged at twice the friction limit soon after the start (it slides, so the solver
+// rebuilds its neighbours), for comparing two ways of running the contact.
+BlockOnToolSpec dragged_spec() {
   BlockOnToolSpec spec;
   BlockOnTool probe(Backend::cpu(), spec);
   spec.drag = 2 * spec.friction_coefficient * probe.load();
   spec.drag_start = 1e-7;
   spec.drag_ramp = 0.5e-7;
+  return spec;
+}
+
+TEST_P(SphContactMechanics, NearListRunIsTheFullRun) {
+  COSIM_SKIP_WITHOUT_GPU();
+  BlockOnToolSpec spec = dragged_spec();
   const int steps = 1500;
   BlockOnTool full(backend(), spec);
   spec.near_list = true;
   BlockOnTool listed(backend(), spec);
   full.run_steps(steps);
   listed.run_steps(steps);
-  const double tolerance = GetParam() == BackendKind::cpu ? 0.0 : 1e-12;
-  const double load = full.load();
-  ASSERT_EQ(full.samples().size(), listed.samples().size());
-  for (std::size_t k = 0; k < full.samples().size(); ++k) {
-    const BlockSample &a = full.samples()[k], &b = listed.samples()[k];
-    ASSERT_NEAR(a.reaction_y, b.reaction_y, tolerance * load) << "step " << k;
-    ASSERT_NEAR(a.friction_x, b.friction_x, tolerance * load) << "step " << k;
-    ASSERT_NEAR(a.velocity_x, b.velocity_x, tolerance * std::abs(a.velocity_x) + 1e-300)
-        << "step " << k;
-  }
-  const sph::HostParticles pa = full.solver().to_host(), pb = listed.solver().to_host();
-  ASSERT_EQ(pa.size(), pb.size());
-  for (std::size_t i = 0; i < pa.size(); ++i) {
-    ASSERT_EQ(pa.id[i], pb.id[i]);
-    ASSERT_NEAR(pa.x[i], pb.x[i], tolerance * spec.dx);
-    ASSERT_NEAR(pa.y[i], pb.y[i], tolerance * spec.dx);
-  }
+  expect_same_runs(full, listed, GetParam() == BackendKind::cpu ? 0.0 : 1e-12);
   // The slide moved the block, so the solver rebuilt its neighbours and the list followed.
   const std::int64_t sph_builds = listed.solver().statistics().neighbour_builds;
   const NearList& near = listed.contact().near_list();
   std::printf("%d steps: %lld SPH neighbour builds, %lld near-list builds, %zu listed of %zu\n",
               steps, static_cast<long long>(sph_builds), static_cast<long long>(near.builds()),
-              near.size(), pa.size());
+              near.size(), listed.solver().particle_count());
   EXPECT_GE(sph_builds, 2);
   EXPECT_EQ(near.steps(), steps);
   EXPECT_GE(near.builds(), sph_builds - 1);
@@ -239,11 +258,7 @@ TEST_P(SphContactMechanics, NearListRunIsTheFullRun) {
 // on the GPU to round-off (the contact's code is compiled into another kernel).
 TEST_P(SphContactMechanics, LoopContactRunIsTheHookRun) {
   COSIM_SKIP_WITHOUT_GPU();
-  BlockOnToolSpec spec;
-  BlockOnTool probe(Backend::cpu(), spec);
-  spec.drag = 2 * spec.friction_coefficient * probe.load();
-  spec.drag_start = 1e-7;
-  spec.drag_ramp = 0.5e-7;
+  BlockOnToolSpec spec = dragged_spec();
   spec.near_list = true;
   const int steps = 1200;
   BlockOnTool hooked(backend(), spec);
@@ -251,30 +266,11 @@ TEST_P(SphContactMechanics, LoopContactRunIsTheHookRun) {
   BlockOnTool in_loop(backend(), spec);
   hooked.run_steps(steps);
   in_loop.run_steps(steps);
-  const double tolerance = GetParam() == BackendKind::cpu ? 0.0 : 1e-12;
-  const double load = hooked.load();
-  ASSERT_EQ(hooked.samples().size(), std::size_t(steps));
   ASSERT_EQ(in_loop.samples().size(), std::size_t(steps));
-  double largest_reaction = 0;
-  for (std::size_t k = 0; k < hooked.samples().size(); ++k) {
-    const BlockSample &a = hooked.samples()[k], &b = in_loop.samples()[k];
-    ASSERT_EQ(a.time, b.time) << "step " << k;
-    ASSERT_NEAR(a.reaction_y, b.reaction_y, tolerance * load) << "step " << k;
-    ASSERT_NEAR(a.friction_x, b.friction_x, tolerance * load) << "step " << k;
-    ASSERT_NEAR(a.velocity_x, b.velocity_x, tolerance * std::abs(a.velocity_x) + 1e-300)
-        << "step " << k;
-    largest_reaction = std::max(largest_reaction, std::abs(b.reaction_y));
-  }
+  const double largest_reaction =
+      expect_same_runs(hooked, in_loop, GetParam() == BackendKind::cpu ? 0.0 : 1e-12);
   // The tool carried the load (the contact ran in the loop, not nothing in both).
-  EXPECT_GT(largest_reaction, 0.5 * load);
-  const sph::HostParticles pa = hooked.solver().to_host(), pb = in_loop.solver().to_host();
-  ASSERT_EQ(pa.size(), pb.size());
-  for (std::size_t i = 0; i < pa.size(); ++i) {
-    ASSERT_EQ(pa.id[i], pb.id[i]);
-    ASSERT_NEAR(pa.x[i], pb.x[i], tolerance * spec.dx);
-    ASSERT_NEAR(pa.y[i], pb.y[i], tolerance * spec.dx);
-    ASSERT_NEAR(pa.vx[i], pb.vx[i], tolerance * std::abs(pa.vx[i]) + 1e-300);
-  }
+  EXPECT_GT(largest_reaction, 0.5 * hooked.load());
   EXPECT_EQ(in_loop.contact().near_list().steps(), steps);
   EXPECT_GE(in_loop.solver().statistics().neighbour_builds, 1);
 }

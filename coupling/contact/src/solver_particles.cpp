@@ -71,6 +71,27 @@ void scatter(const Backend& backend, std::size_t count, const std::uint32_t* ids
   });
 }
 
+void check_particle_count(std::size_t count, std::size_t id_count) {
+  if (count > id_count)
+    throw InternalError("contact: " + std::to_string(count) + " particles, more than the " +
+                        std::to_string(id_count) + " ids the contact was set up for");
+}
+
+// A double solver's fields as the contact reads them: in place.
+ContactParticles fields_in_place(const SolverParticles<double>& particles) {
+  ContactParticles v;
+  v.count = particles.count;
+  v.x = particles.x;
+  v.y = particles.y;
+  v.velocity_x = particles.velocity_x;
+  v.velocity_y = particles.velocity_y;
+  v.mass = particles.mass;
+  v.temperature = particles.temperature;
+  v.flags = particles.flags;
+  v.held_temperature_flag = particles.held_temperature_flag;
+  return v;
+}
+
 }  // namespace
 
 template <class Real>
@@ -91,22 +112,15 @@ void SolverContact<Real>::step(const SolverParticles<Real>& particles,
                                const SolverLoads<Real>& loads, const ToolMotion& tool, double dt,
                                const double* tool_node_temperature,
                                InterfaceAccumulator* accumulator) {
-  if (particles.count > id_count_)
-    throw InternalError("contact: " + std::to_string(particles.count) +
-                        " particles, more than the " + std::to_string(id_count_) +
-                        " ids the contact was set up for");
+  check_particle_count(particles.count, id_count_);
   ContactParticles v;
-  v.count = particles.count;
   const Backend& b = model_.backend();
   if constexpr (std::is_same_v<Real, double>) {
-    // Double: the contact reads the solver's arrays in place.
-    v.x = particles.x;
-    v.y = particles.y;
-    v.velocity_x = particles.velocity_x;
-    v.velocity_y = particles.velocity_y;
-    v.mass = particles.mass;
-    v.temperature = particles.temperature;
+    v = fields_in_place(particles);  // double: the contact reads the solver's arrays in place
   } else {
+    v.count = particles.count;
+    v.flags = particles.flags;
+    v.held_temperature_flag = particles.held_temperature_flag;
     convert(b, particles,
             Converted{x_.data(), y_.data(), velocity_x_.data(), velocity_y_.data(), mass_.data(),
                       temperature_.data()});
@@ -117,8 +131,6 @@ void SolverContact<Real>::step(const SolverParticles<Real>& particles,
     v.mass = mass_.data();
     v.temperature = particles.temperature ? temperature_.data() : nullptr;
   }
-  v.flags = particles.flags;
-  v.held_temperature_flag = particles.held_temperature_flag;
   const bool in_order = particles.friction_history_x != nullptr;
   if (in_order != (particles.friction_history_y != nullptr))
     throw InternalError("contact: give both friction history arrays or neither");
@@ -169,20 +181,8 @@ LoopContact SolverContact<Real>::plan_loop_step(const SolverParticles<Real>& par
       throw InternalError("contact: the in-loop contact needs the friction history in order");
     if (particles.motion_bound.displacement < 0)
       throw InternalError("contact: the in-loop contact needs the solver's motion bound");
-    if (particles.count > id_count_)
-      throw InternalError("contact: " + std::to_string(particles.count) +
-                          " particles, more than the " + std::to_string(id_count_) +
-                          " ids the contact was set up for");
-    ContactParticles v;
-    v.count = particles.count;
-    v.x = particles.x;
-    v.y = particles.y;
-    v.velocity_x = particles.velocity_x;
-    v.velocity_y = particles.velocity_y;
-    v.mass = particles.mass;
-    v.temperature = particles.temperature;
-    v.flags = particles.flags;
-    v.held_temperature_flag = particles.held_temperature_flag;
+    check_particle_count(particles.count, id_count_);
+    ContactParticles v = fields_in_place(particles);
     v.friction_force_x = particles.friction_history_x;
     v.friction_force_y = particles.friction_history_y;
     v.contact_force_x = force_x_.data();
