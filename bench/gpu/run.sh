@@ -16,6 +16,9 @@ export OMP_NUM_THREADS=16
 echo "== SPH (issue 5: 150k double <= 150 us, 4k <= 30 us; the solver's default loops)"
 timeout 150 bench_sph --backend cuda --particles 4000,6000,150000,600000,2400000 --precision double,float --steps 500 --cpu-steps 2 --cpu-max 600000 2>&1 | grep us/step | sed 's/  */ /g'
 timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 --variant baseline 2>&1 | grep us/step | sed 's/  */ /g'
+echo "-- the same default loops with checks every 20 and 50 steps (the cost of a check)"
+timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 --check-interval 20 2>&1 | grep us/step | sed 's/  */ /g'
+timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 --check-interval 50 2>&1 | grep us/step | sed 's/  */ /g'
 echo "== contact (issue 6: contact + exposed channel < 5% of the SPH step at 150k)"
 for o in "" "--interface-sums atomic"; do timeout 90 bench_sph_contact --backend cuda --particles 150000,4000 --steps 300 --precision double --history in_order --exchange-us 88.6 $o 2>&1 | grep -E "^ +[0-9]" | sed 's/  */ /g'; done
 echo "== registers and stack of the neighbour loops and the contact body (cuobjdump)"

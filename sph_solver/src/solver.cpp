@@ -18,6 +18,7 @@
 #include <cstring>
 #include <limits>
 #include <sstream>
+#include <type_traits>
 #include <vector>
 
 #include "cosim/core/errors.hpp"
@@ -261,15 +262,39 @@ COSIM_HD inline void record_failure(unsigned long long* failure, std::size_t i, 
 // Blocks per SM the neighbour loops' register use must allow (forall_lanes' MinBlocks).
 constexpr unsigned neighbour_loop_min_blocks = COSIM_SPH_MIN_BLOCKS;
 
+// Loop A's contact: none (the plain kernel, which compiles no contact code), or the loop
+// contact's (set_loop_contact), evaluated for a listed particle at its new position with all
+// lanes of its group.
+struct NoLoopContact {};
+
+template <class Real>
+COSIM_HD inline void loop_contact(const NoLoopContact&, std::size_t, Real, Real, Real,
+                                  const PackedParticle<Real>&, const Lanes&) {}
+
+template <class Real>
+COSIM_HD inline void loop_contact(const contact::LoopContact& contact, std::size_t i, Real x,
+                                  Real y, Real temperature, const PackedParticle<Real>& pi,
+                                  const Lanes& lanes) {
+  if (!contact.active || !contact.listed[i]) return;  // the same i on every lane of the group
+  const contact::ParticleFromValues particle{double(lanes.from_leader(x)),
+                                             double(lanes.from_leader(y)),
+                                             double(pi.vx),
+                                             double(pi.vy),
+                                             double(pi.mass),
+                                             double(lanes.from_leader(temperature))};
+  contact::particle_contact(contact.inputs, contact.slot[i], i, particle, lanes);
+}
+
 // Loop A: velocity gradient, continuity, stress and plasticity, positions. speed2 and
 // displacement2 (set only for the step before a check, which reduces them; null otherwise): each
-// particle's v^2 and squared displacement since the neighbour build.
-template <class Variant, class Real>
+// particle's v^2 and squared displacement since the neighbour build. Contact: NoLoopContact or
+// contact::LoopContact (loop_contact above).
+template <class Variant, class Real, class Contact>
 void update_positions_and_stress(const Backend& backend, const Parameters<Real> prm, Fields<Real> f,
                                  const NeighbourLists lists, const PackedRecords<Real> in,
                                  const PackedRecords<Real> out, Real* speed2, Real* displacement2,
                                  unsigned long long* failure, std::size_t n, Real dt,
-                                 unsigned lanes_per_particle, const contact::LoopContact contact) {
+                                 unsigned lanes_per_particle, const Contact contact) {
   forall_lanes<Variant::min_blocks>(
       backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
         const PackedParticle<Real> pi = in.template load_as<Variant::paired>(i);
@@ -399,16 +424,7 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
         };
         EndOfStep end{};
         if (lanes.leader()) end = own_update();
-        // (Set only for double solvers: set_loop_contact refuses float ones.)
-        if (contact.active && contact.listed[i]) {  // the same i on every lane of the group
-          const contact::ParticleFromValues particle{double(lanes.from_leader(end.x)),
-                                                     double(lanes.from_leader(end.y)),
-                                                     double(pi.vx),
-                                                     double(pi.vy),
-                                                     double(pi.mass),
-                                                     double(lanes.from_leader(end.temperature))};
-          contact::particle_contact(contact.inputs, contact.slot[i], i, particle, lanes);
-        }
+        loop_contact(contact, i, end.x, end.y, end.temperature, pi, lanes);
       });
 }
 
@@ -681,8 +697,12 @@ template <class Real>
 struct LoopKernels {
   void (*positions_and_stress)(const Backend&, Parameters<Real>, Fields<Real>, NeighbourLists,
                                PackedRecords<Real>, PackedRecords<Real>, Real*, Real*,
-                               unsigned long long*, std::size_t, Real, unsigned,
-                               contact::LoopContact);
+                               unsigned long long*, std::size_t, Real, unsigned, NoLoopContact);
+  // The same with the loop contact (double only; null for float).
+  void (*positions_stress_and_contact)(const Backend&, Parameters<Real>, Fields<Real>,
+                                       NeighbourLists, PackedRecords<Real>, PackedRecords<Real>,
+                                       Real*, Real*, unsigned long long*, std::size_t, Real,
+                                       unsigned, contact::LoopContact);
   void (*velocities_and_temperatures)(const Backend&, Parameters<Real>, Fields<Real>,
                                       NeighbourLists, PackedRecords<Real>, PackedRecords<Real>,
                                       Real*, Real*, Real*, unsigned long long*, std::size_t, Real,
@@ -696,7 +716,13 @@ bool pick(const LoopChoice& c, LoopKernels<Real>& out) {
       c.min_blocks_b != MinBlocksB || c.paired != Paired || c.hint != Hint)
     return false;
   using V = LoopVariant<Lean, Fetch, MinBlocks, Paired, Hint, MinBlocksB>;
-  out = {&update_positions_and_stress<V, Real>, &update_velocities_and_temperatures<V, Real>};
+  if constexpr (std::is_same_v<Real, double>)
+    out = {&update_positions_and_stress<V, Real, NoLoopContact>,
+           &update_positions_and_stress<V, Real, contact::LoopContact>,
+           &update_velocities_and_temperatures<V, Real>};
+  else
+    out = {&update_positions_and_stress<V, Real, NoLoopContact>, nullptr,
+           &update_velocities_and_temperatures<V, Real>};
   return true;
 }
 
@@ -1040,13 +1066,17 @@ struct Solver<Real>::State {
     const ExternalLoads<Real> load_arrays{external_fx.data(), external_fy.data(),
                                           external_heat.data()};
     // The arrays are zero here: set so at allocation, and loop B zeroes what it used.
-    const contact::LoopContact in_loop =
-        loop_contact.plan ? loop_contact.plan(view(), load_arrays, time + step_dt, step_dt)
-                          : contact::LoopContact{};
-    loops.positions_and_stress(backend, prm, fields(), lists(), records(packed_a),
-                               records(packed_b), before_check ? speed2.data() : nullptr,
-                               before_check ? displacement2.data() : nullptr, failure.data(), count,
-                               dt_real, lanes, in_loop);
+    Real* const check_speed2 = before_check ? speed2.data() : nullptr;
+    Real* const check_displacement2 = before_check ? displacement2.data() : nullptr;
+    if (loop_contact.plan)
+      loops.positions_stress_and_contact(
+          backend, prm, fields(), lists(), records(packed_a), records(packed_b), check_speed2,
+          check_displacement2, failure.data(), count, dt_real, lanes,
+          loop_contact.plan(view(), load_arrays, time + step_dt, step_dt));
+    else
+      loops.positions_and_stress(backend, prm, fields(), lists(), records(packed_a),
+                                 records(packed_b), check_speed2, check_displacement2,
+                                 failure.data(), count, dt_real, lanes, NoLoopContact{});
     const bool loads = hook || loop_contact.plan;
     if (loop_contact.finish) {
       try {

@@ -15,12 +15,6 @@
 #include "cosim/core/forall_lanes.hpp"
 #include "cosim/core/host_device.hpp"
 
-#if defined(__CUDACC__)
-#define COSIM_CONTACT_NOINLINE __noinline__
-#else
-#define COSIM_CONTACT_NOINLINE
-#endif
-
 namespace cosim::contact {
 
 // The particles, as pointers into the SPH side's arrays (backend memory), workpiece frame.
@@ -92,12 +86,12 @@ struct ParticleFromValues {
 
 // The contact of particle i (slot k of the near list; k = i without one) with `group` GPU threads
 // sharing the narrow phase (the CPU: one). The laws and the writes: the group's leader. The
-// pair's interface terms: recorded in slot k (in.records set) or added with atomics. Not inlined
-// on the GPU, so that a caller's registers (the SPH loop's) do not pay for it.
+// pair's interface terms: recorded in slot k (in.records set) or added with atomics. Inlined:
+// a call that is not passes `in` by address, and nvcc then copies the kernel argument to every
+// thread's stack (docs/contact.md: this made the SPH loop that calls it 3x slower).
 template <class Particle>
-COSIM_HD COSIM_CONTACT_NOINLINE void particle_contact(const ContactStepInputs& in, std::size_t k,
-                                                      std::size_t i, const Particle& particle,
-                                                      const Lanes& group) {
+COSIM_HD inline void particle_contact(const ContactStepInputs& in, std::size_t k, std::size_t i,
+                                      const Particle& particle, const Lanes& group) {
   const ContactParticles& q = in.q;
   const ToolBoundaryView& boundary = in.boundary;
   const ContactPoint c = find_contact(boundary, in.grid, particle.position() - in.tool_position,
