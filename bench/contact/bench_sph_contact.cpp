@@ -105,7 +105,10 @@ struct Figures {
   // The SPH step with the contact inside its position loop (Solver::set_loop_contact; double
   // with the history in order and the near list only, else < 0), timed after the hook phase.
   double in_loop_us = -1;
-  std::int64_t in_loop_refreshes = 0;
+  // The SPH's near-list refreshes, fallbacks and neighbour builds in the in-loop phase and in
+  // the "SPH again" phase after it (the in-loop contact's baseline).
+  std::int64_t in_loop_refreshes = 0, in_loop_fallbacks = 0, in_loop_builds = 0;
+  std::int64_t again_refreshes = 0, again_fallbacks = 0, again_builds = 0;
   std::int64_t sph_builds = 0, hook_builds = 0;  // neighbour builds in the timed steps
   std::int64_t list_builds = 0, list_steps = 0;  // near-list builds and steps in the hook phase
   // The SPH's near-list refreshes and fallbacks (checks that found a particle had outrun them)
@@ -272,15 +275,21 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
     backend.synchronize();
     f.in_loop_us = 1e6 * seconds_since(start) / steps;
     f.in_loop_refreshes = solver.statistics().near_refreshes - before.near_refreshes;
+    f.in_loop_fallbacks = solver.statistics().near_fallbacks - before.near_fallbacks;
+    f.in_loop_builds = solver.statistics().neighbour_builds - before.neighbour_builds;
     solver.set_loop_contact({});
   }
 
   // The SPH step alone again (the same state, contact off), to show the timing noise and as
   // the in-loop contact's baseline.
+  before = solver.statistics();
   start = clock_type::now();
   for (int k = 0; k < steps; ++k) solver.step();
   backend.synchronize();
   f.sph_again_us = 1e6 * seconds_since(start) / steps;
+  f.again_refreshes = solver.statistics().near_refreshes - before.near_refreshes;
+  f.again_fallbacks = solver.statistics().near_fallbacks - before.near_fallbacks;
+  f.again_builds = solver.statistics().neighbour_builds - before.neighbour_builds;
 
   // Who is in contact now (thermal pairs), for the record.
   {
@@ -421,7 +430,11 @@ int main(int argc, char** argv) {
           for (int w : windows)
             std::printf("; N=%d %.2f%%", w,
                         100 * (cost + (exchange_us + f.window_us) / w) / f.sph_again_us);
-          std::printf(" (SPH near-list refreshes %ld)\n", long(f.in_loop_refreshes));
+          std::printf(
+              " (with / without: SPH near-list refreshes %ld/%ld, fallbacks %ld/%ld, neighbour "
+              "builds %ld/%ld)\n",
+              long(f.in_loop_refreshes), long(f.again_refreshes), long(f.in_loop_fallbacks),
+              long(f.again_fallbacks), long(f.in_loop_builds), long(f.again_builds));
         }
         std::fflush(stdout);
       }
