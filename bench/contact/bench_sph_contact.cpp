@@ -98,22 +98,37 @@ double max_speed(const sph::HostParticles& p) {
   return largest;
 }
 
+// A timed run of SPH steps: time per step and what the solver did meanwhile.
+struct SphPhase {
+  double us = 0;                                          // per step
+  std::int64_t builds = 0, refreshes = 0, fallbacks = 0;  // neighbour builds, near-list
+                                                          // refreshes and fallbacks
+};
+
+template <class Real>
+SphPhase timed_steps(sph::Solver<Real>& solver, const Backend& backend, int steps) {
+  backend.synchronize();
+  const sph::SolverStatistics before = solver.statistics();
+  const auto start = clock_type::now();
+  for (int k = 0; k < steps; ++k) solver.step();
+  backend.synchronize();
+  SphPhase phase;
+  phase.us = 1e6 * seconds_since(start) / steps;
+  const sph::SolverStatistics& after = solver.statistics();
+  phase.builds = after.neighbour_builds - before.neighbour_builds;
+  phase.refreshes = after.near_refreshes - before.near_refreshes;
+  phase.fallbacks = after.near_fallbacks - before.near_fallbacks;
+  return phase;
+}
+
 struct Figures {
   std::size_t particles = 0, segments = 0, in_contact = 0, penetrating = 0, listed = 0;
-  double sph_us = 0, sph_again_us = 0, contact_us = 0, model_us = 0, full_us = 0, rebuild_us = 0,
-         with_contact_us = 0, window_us = 0, max_speed = 0;
-  // The SPH step with the contact inside its position loop (Solver::set_loop_contact; double
-  // with the history in order and the near list only, else < 0), timed after the hook phase.
-  double in_loop_us = -1;
-  // The SPH's near-list refreshes, fallbacks and neighbour builds in the in-loop phase and in
-  // the "SPH again" phase after it (the in-loop contact's baseline).
-  std::int64_t in_loop_refreshes = 0, in_loop_fallbacks = 0, in_loop_builds = 0;
-  std::int64_t again_refreshes = 0, again_fallbacks = 0, again_builds = 0;
-  std::int64_t sph_builds = 0, hook_builds = 0;  // neighbour builds in the timed steps
+  double contact_us = 0, model_us = 0, full_us = 0, rebuild_us = 0, window_us = 0, max_speed = 0;
+  // The SPH steps: alone, with the contact in the hook, with the contact inside the position
+  // loop (Solver::set_loop_contact; double with the history in order and the near list only,
+  // else us < 0), alone again on the state those left (the in-loop contact's baseline).
+  SphPhase sph, hook, in_loop{-1}, again;
   std::int64_t list_builds = 0, list_steps = 0;  // near-list builds and steps in the hook phase
-  // The SPH's near-list refreshes and fallbacks (checks that found a particle had outrun them)
-  // in the timed steps without / with the contact.
-  std::int64_t sph_refreshes = 0, hook_refreshes = 0, sph_fallbacks = 0, hook_fallbacks = 0;
 
   // The contact per step with the near list's rebuilds spread over the steps (as in the hook).
   double amortised_contact_us() const {
@@ -175,16 +190,7 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
   f.particles = solver.particle_count();
   f.segments = tool.segment_count();
   for (int k = 0; k < 20; ++k) solver.step();  // initial build, first checks
-  backend.synchronize();
-  auto start = clock_type::now();
-  std::int64_t builds = solver.statistics().neighbour_builds;
-  sph::SolverStatistics before = solver.statistics();
-  for (int k = 0; k < steps; ++k) solver.step();
-  backend.synchronize();
-  f.sph_us = 1e6 * seconds_since(start) / steps;
-  f.sph_builds = solver.statistics().neighbour_builds - builds;
-  f.sph_refreshes = solver.statistics().near_refreshes - before.near_refreshes;
-  f.sph_fallbacks = solver.statistics().near_fallbacks - before.near_fallbacks;
+  f.sph = timed_steps(solver, backend, steps);
 
   // The contact alone, on the solver's current state, into scratch load arrays.
   const contact::SolverLoads<Real> scratch{load_x.data(), load_y.data(), load_heat.data()};
@@ -192,7 +198,7 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
   contact.step(particles_of(solver.view()), scratch, motion, dt, tool_temperature.data(),
                &accumulator);
   backend.synchronize();
-  start = clock_type::now();
+  auto start = clock_type::now();
   for (int k = 0; k < steps; ++k)
     contact.step(particles_of(solver.view()), scratch, motion, dt, tool_temperature.data(),
                  &accumulator);
@@ -241,15 +247,7 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
   for (int k = 0; k < 20; ++k) solver.step();
   backend.synchronize();
   contact.near_list().reset_statistics();
-  start = clock_type::now();
-  builds = solver.statistics().neighbour_builds;
-  before = solver.statistics();
-  for (int k = 0; k < steps; ++k) solver.step();
-  backend.synchronize();
-  f.with_contact_us = 1e6 * seconds_since(start) / steps;
-  f.hook_builds = solver.statistics().neighbour_builds - builds;
-  f.hook_refreshes = solver.statistics().near_refreshes - before.near_refreshes;
-  f.hook_fallbacks = solver.statistics().near_fallbacks - before.near_fallbacks;
+  f.hook = timed_steps(solver, backend, steps);
   f.list_builds = contact.near_list().builds();
   f.list_steps = contact.near_list().steps();
   f.max_speed = max_speed(solver.to_host());
@@ -268,28 +266,13 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
     in_loop.finish = [&] { contact.finish_loop_step(&accumulator); };
     solver.set_loop_contact(std::move(in_loop));
     for (int k = 0; k < 20; ++k) solver.step();
-    backend.synchronize();
-    before = solver.statistics();
-    start = clock_type::now();
-    for (int k = 0; k < steps; ++k) solver.step();
-    backend.synchronize();
-    f.in_loop_us = 1e6 * seconds_since(start) / steps;
-    f.in_loop_refreshes = solver.statistics().near_refreshes - before.near_refreshes;
-    f.in_loop_fallbacks = solver.statistics().near_fallbacks - before.near_fallbacks;
-    f.in_loop_builds = solver.statistics().neighbour_builds - before.neighbour_builds;
+    f.in_loop = timed_steps(solver, backend, steps);
     solver.set_loop_contact({});
   }
 
   // The SPH step alone again (the same state, contact off), to show the timing noise and as
   // the in-loop contact's baseline.
-  before = solver.statistics();
-  start = clock_type::now();
-  for (int k = 0; k < steps; ++k) solver.step();
-  backend.synchronize();
-  f.sph_again_us = 1e6 * seconds_since(start) / steps;
-  f.again_refreshes = solver.statistics().near_refreshes - before.near_refreshes;
-  f.again_fallbacks = solver.statistics().near_fallbacks - before.near_fallbacks;
-  f.again_builds = solver.statistics().neighbour_builds - before.neighbour_builds;
+  f.again = timed_steps(solver, backend, steps);
 
   // Who is in contact now (thermal pairs), for the record.
   {
@@ -408,33 +391,33 @@ int main(int argc, char** argv) {
         std::printf(
             "%9zu %-6s %5zu %5zu/%-5zu %12.2f %12.2f %10.2f %9.2f %14.2f %4ld/%-4ld %12.2f "
             "%9.2f %12.2f %9zu %5ld/%-6ld",
-            f.particles, precision.c_str(), f.segments, f.in_contact, f.penetrating, f.sph_us,
-            f.contact_us, f.model_us, 100 * contact_us / f.sph_us, f.with_contact_us,
-            long(f.sph_builds), long(f.hook_builds), f.window_us, f.full_us, f.rebuild_us, f.listed,
+            f.particles, precision.c_str(), f.segments, f.in_contact, f.penetrating, f.sph.us,
+            f.contact_us, f.model_us, 100 * contact_us / f.sph.us, f.hook.us, long(f.sph.builds),
+            long(f.hook.builds), f.window_us, f.full_us, f.rebuild_us, f.listed,
             long(f.list_builds), long(f.list_steps));
         for (int w : windows)
-          std::printf("  %10.2f", 100 * (contact_us + (exchange_us + f.window_us) / w) / f.sph_us);
+          std::printf("  %10.2f", 100 * (contact_us + (exchange_us + f.window_us) / w) / f.sph.us);
         std::printf(
             "   SPH again %.2f us, max speed %.3g m/s; contact with rebuilds %.2f us, rebuild "
             "share %.1f%%; SPH near-list refreshes %ld/%ld, fallbacks %ld/%ld\n",
-            f.sph_again_us, f.max_speed, contact_us, 100 * f.rebuild_share(), long(f.sph_refreshes),
-            long(f.hook_refreshes), long(f.sph_fallbacks), long(f.hook_fallbacks));
-        if (f.in_loop_us >= 0) {
+            f.again.us, f.max_speed, contact_us, 100 * f.rebuild_share(), long(f.sph.refreshes),
+            long(f.hook.refreshes), long(f.sph.fallbacks), long(f.hook.fallbacks));
+        if (f.in_loop.us >= 0) {
           // The in-loop contact's cost: the step with it less the step without it, same state.
-          const double cost = f.in_loop_us - f.sph_again_us;
+          const double cost = f.in_loop.us - f.again.us;
           std::printf(
               "%9zu %-6s in-loop contact: SPH step with it %.2f us, without %.2f us: "
               "contact %.2f us = %.2f%% of the step",
-              f.particles, precision.c_str(), f.in_loop_us, f.sph_again_us, cost,
-              100 * cost / f.sph_again_us);
+              f.particles, precision.c_str(), f.in_loop.us, f.again.us, cost,
+              100 * cost / f.again.us);
           for (int w : windows)
             std::printf("; N=%d %.2f%%", w,
-                        100 * (cost + (exchange_us + f.window_us) / w) / f.sph_again_us);
+                        100 * (cost + (exchange_us + f.window_us) / w) / f.again.us);
           std::printf(
               " (with / without: SPH near-list refreshes %ld/%ld, fallbacks %ld/%ld, neighbour "
               "builds %ld/%ld)\n",
-              long(f.in_loop_refreshes), long(f.again_refreshes), long(f.in_loop_fallbacks),
-              long(f.again_fallbacks), long(f.in_loop_builds), long(f.again_builds));
+              long(f.in_loop.refreshes), long(f.again.refreshes), long(f.in_loop.fallbacks),
+              long(f.again.fallbacks), long(f.in_loop.builds), long(f.again.builds));
         }
         std::fflush(stdout);
       }
