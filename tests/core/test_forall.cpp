@@ -10,6 +10,7 @@
 #include "cosim/core/device_array.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/forall.hpp"
+#include "cosim/core/stream_fork.hpp"
 
 namespace cosim {
 namespace {
@@ -49,8 +50,32 @@ TEST_P(Forall, DaxpyInDoubleIsCorrectlyRoundedOnEachBackend) {
   const auto result = dy.to_host();
   for (std::size_t i = 0; i < n; ++i) {
     const long double exact = (long double)a * x[i] + y[i];
-    const double two_roundings = 2 * std::numeric_limits<double>::epsilon() * double(std::abs(exact));
+    const double two_roundings =
+        2 * std::numeric_limits<double>::epsilon() * double(std::abs(exact));
     ASSERT_LE(double(std::abs(result[i] - exact)), two_roundings) << "i=" << i;
+  }
+}
+
+// Work on the side stream after fork() sees the main stream's earlier writes, and the main
+// stream's work after join() sees the side's: 2 i + 1 everywhere, round after round (without the
+// events the side's kernel would overlap the main's first one on the GPU and read stale values).
+TEST_P(Forall, StreamForkOrdersTheSideAgainstTheMainStream) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Backend b = backend();
+  StreamFork fork(b);
+  if (b.is_cuda()) EXPECT_NE(fork.side().stream(), b.stream());
+  const std::size_t n = std::size_t(1) << 20;
+  DeviceArray<double> values(b, n);
+  double* v = values.data();
+  for (int round = 0; round < 20; ++round) {
+    forall(b, n, [=] COSIM_LAMBDA(std::size_t i) { v[i] = double(i) + round; });
+    fork.fork();
+    forall(fork.side(), n, [=] COSIM_LAMBDA(std::size_t i) { v[i] = 2 * (v[i] - round); });
+    fork.join();
+    forall(b, n, [=] COSIM_LAMBDA(std::size_t i) { v[i] += 1; });
+    const std::vector<double> result = values.to_host();
+    for (std::size_t i = 0; i < n; ++i)
+      ASSERT_EQ(result[i], 2.0 * double(i) + 1) << "round " << round << ", i=" << i;
   }
 }
 
