@@ -28,6 +28,10 @@ struct CoupledConfig {
   double window_length = 0;  // [s] window_steps * sph.time.max_dt
   std::int64_t windows = 0;  // sph.time.end / window_length (a whole number)
   bool conservative = true;
+  // [coupling] contact_pass: "in_position_loop" (the default: the contact inside the SPH's
+  // position loop, Solver::set_loop_contact) or "after_position_loop" (its own pass in the
+  // external-load hook); the same results, the first without launches of its own.
+  bool contact_in_position_loop = true;
   contact::ContactParameters contact;
   coupling::ChannelOptions channel;  // role connect; endpoint from the scene or the command line
 };

@@ -82,11 +82,7 @@ struct ContactDriver {
   contact::LoopContact plan(const ParticleView<double>& p, const ExternalLoads<double>& loads,
                             double time, double dt, double* history_x, double* history_y,
                             const contact::ParticleMotionBound& bound) {
-    contact::SolverParticles<double> particles =
-        contact::solver_particles_of<double>(p, fixed_temperature_flag);
-    particles.friction_history_x = history_x;
-    particles.friction_history_y = history_y;
-    particles.motion_bound = bound;
+    const contact::SolverParticles<double> particles = particles_of(p, history_x, history_y, bound);
     step_accumulator = closing ? nullptr : &accumulator;
     step_loads = loads;
     step_count = p.count;
@@ -98,26 +94,52 @@ struct ContactDriver {
 
   void finish() {
     contact.finish_loop_step(step_accumulator);
-    const ExternalLoads<double>& loads = step_loads;
+    after_contact(step_loads, step_count, step_dt);
+  }
+
+  // The same step as one call of the solver's external-load hook, after its position loop
+  // ([coupling] contact_pass = "after_position_loop").
+  void hook_step(const ParticleView<double>& p, const ExternalLoads<double>& loads, double time,
+                 double dt, double* history_x, double* history_y,
+                 const contact::ParticleMotionBound& bound) {
+    const contact::SolverParticles<double> particles = particles_of(p, history_x, history_y, bound);
+    contact.step(particles, contact::SolverLoads<double>{loads.force_x, loads.force_y, loads.heat},
+                 motion(time), dt, tool_temperature.data(), closing ? nullptr : &accumulator);
+    after_contact(loads, p.count, dt);
+  }
+
+ private:
+  static contact::SolverParticles<double> particles_of(const ParticleView<double>& p,
+                                                       double* history_x, double* history_y,
+                                                       const contact::ParticleMotionBound& bound) {
+    contact::SolverParticles<double> particles =
+        contact::solver_particles_of<double>(p, fixed_temperature_flag);
+    particles.friction_history_x = history_x;
+    particles.friction_history_y = history_y;
+    particles.motion_bound = bound;
+    return particles;
+  }
+
+  // After the contact of a step: a closing step's forces dropped, the pending heat spread.
+  void after_contact(const ExternalLoads<double>& loads, std::size_t count, double dt) {
     if (closing) {
       // Forces of a step that is not part of any window: none.
-      fill_zero(backend, step_count, loads.force_x);
-      fill_zero(backend, step_count, loads.force_y);
+      fill_zero(backend, count, loads.force_x);
+      fill_zero(backend, count, loads.force_y);
     }
     if (pending_return != 0 || closing) {
-      const double sum = contact_weights(backend, step_count, loads.heat, weight.data());
+      const double sum = contact_weights(backend, count, loads.heat, weight.data());
       if (sum > 0) {
-        add_spread_heat(backend, step_count, loads.heat, weight.data(), sum,
-                        pending_return / step_dt, !closing);
+        add_spread_heat(backend, count, loads.heat, weight.data(), sum, pending_return / dt,
+                        !closing);
         returned += pending_return;
         pending_return = 0;
       } else if (closing) {
-        fill_zero(backend, step_count, loads.heat);  // nobody in contact: the defect stays booked
+        fill_zero(backend, count, loads.heat);  // nobody in contact: the defect stays booked
       }
     }
   }
 
- private:
   // The planned step's, for finish().
   contact::InterfaceAccumulator* step_accumulator = nullptr;
   ExternalLoads<double> step_loads;
@@ -172,15 +194,26 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
     ContactDriver driver(backend, model, definition, solver.particle_count());
     const std::size_t history_x = solver.add_particle_array();
     const std::size_t history_y = solver.add_particle_array();
-    Solver<double>::LoopContactHook in_loop;
-    in_loop.plan = [&driver, &solver, history_x, history_y](const ParticleView<double>& p,
-                                                            const ExternalLoads<double>& l,
-                                                            double t, double dt) {
-      return driver.plan(p, l, t, dt, solver.particle_array(history_x),
-                         solver.particle_array(history_y), contact::sph_motion_bound(solver));
-    };
-    in_loop.finish = [&driver] { driver.finish(); };
-    solver.set_loop_contact(std::move(in_loop));
+    spdlog::info("contact pass: {} ([coupling] contact_pass)",
+                 coupled.contact_in_position_loop ? "in_position_loop" : "after_position_loop");
+    if (coupled.contact_in_position_loop) {
+      Solver<double>::LoopContactHook in_loop;
+      in_loop.plan = [&driver, &solver, history_x, history_y](const ParticleView<double>& p,
+                                                              const ExternalLoads<double>& l,
+                                                              double t, double dt) {
+        return driver.plan(p, l, t, dt, solver.particle_array(history_x),
+                           solver.particle_array(history_y), contact::sph_motion_bound(solver));
+      };
+      in_loop.finish = [&driver] { driver.finish(); };
+      solver.set_loop_contact(std::move(in_loop));
+    } else {
+      solver.set_external_load_hook(
+          [&driver, &solver, history_x, history_y](
+              const ParticleView<double>& p, const ExternalLoads<double>& l, double t, double dt) {
+            driver.hook_step(p, l, t, dt, solver.particle_array(history_x),
+                             solver.particle_array(history_y), contact::sph_motion_bound(solver));
+          });
+    }
 
     io::CsvWriter energy((fs::path(out_dir) / "energy.csv").string(),
                          {{"time", "s"},
