@@ -36,9 +36,9 @@ double seconds_since(Clock::time_point start) {
 }
 
 // The workpiece side's state of the contact between exchanges, driven from the solver's loop
-// contact: the contact step through SolverContact (loads added to the solver's arrays, the friction
-// history in the solver's own partner arrays), the window's interface data, and the return of
-// the energy defect.
+// contact or its hook ([coupling] contact_pass): the contact step through SolverContact (loads
+// added to the solver's arrays, the friction history in the solver's own partner arrays), the
+// window's interface data, and the return of the energy defect.
 struct ContactDriver {
   const Backend& backend;
   contact::SolverContact<double> contact;

@@ -1332,9 +1332,10 @@ template <class Real>
 void Solver<Real>::step() {
   State& s = *state_;
   if (!s.started) s.start();
-  s.one_step(s.dt, s.steps_since_check + 1 >= s.steps_until_check);
-  if (++s.steps_since_check >= s.steps_until_check)
-    s.check(std::numeric_limits<double>::infinity());
+  const bool check_due = s.steps_since_check + 1 >= s.steps_until_check;
+  s.one_step(s.dt, check_due);
+  ++s.steps_since_check;
+  if (check_due) s.check(std::numeric_limits<double>::infinity());
 }
 
 template <class Real>
@@ -1344,11 +1345,13 @@ void Solver<Real>::advance_to(double target) {
   while (s.time < target * (1 - 1e-14)) {
     if (!s.started) s.start();
     const double step_dt = std::min(s.dt, target - s.time);
-    // The same test as after the step (one_step adds step_dt to time), made before it.
-    const bool reaches_target = s.time + step_dt >= target * (1 - 1e-14);
-    s.one_step(step_dt, reaches_target || s.steps_since_check + 1 >= s.steps_until_check);
-    if (++s.steps_since_check >= s.steps_until_check || s.time >= target * (1 - 1e-14))
-      s.check(target);
+    // Decided before the step, so that loop A writes what the check reads (one_step adds
+    // step_dt to time: the same sum).
+    const bool check_due =
+        s.steps_since_check + 1 >= s.steps_until_check || s.time + step_dt >= target * (1 - 1e-14);
+    s.one_step(step_dt, check_due);
+    ++s.steps_since_check;
+    if (check_due) s.check(target);
     if (++guard > s.config.max_steps)
       throw NumericalError("sph: more than max_steps steps to reach t = " + std::to_string(target) +
                            " s");
@@ -1392,7 +1395,9 @@ template <class Real>
 void Solver<Real>::set_external_load_hook(Hook hook) {
   State& s = *state_;
   if (hook && s.loop_contact.plan)
-    throw InputError("sph: a loop contact is set; the external load hook replaces it");
+    throw InputError(
+        "sph: a loop contact is set: clear it before setting an external load hook (one or the "
+        "other)");
   s.hook = std::move(hook);
   if (s.hook) s.allocate_loads();
 }
@@ -1405,7 +1410,9 @@ void Solver<Real>::set_loop_contact(LoopContactHook contact) {
   if (bool(contact.plan) != bool(contact.finish))
     throw InternalError("sph: set_loop_contact takes both plan and finish, or neither");
   if (contact.plan && s.hook)
-    throw InputError("sph: an external load hook is set; the loop contact replaces it");
+    throw InputError(
+        "sph: an external load hook is set: clear it before setting a loop contact (one or the "
+        "other)");
   s.loop_contact = std::move(contact);
   if (s.loop_contact.plan) s.allocate_loads();
 }

@@ -148,11 +148,7 @@ void SolverContact<Real>::step(const SolverParticles<Real>& particles,
     v.friction_force_x = friction_x_.data();
     v.friction_force_y = friction_y_.data();
   }
-  v.contact_force_x = force_x_.data();
-  v.contact_force_y = force_y_.data();
-  v.contact_heat_rate = heat_.data();
-  view_ = v;
-  view_.add_force_x = view_.add_force_y = view_.add_heat = nullptr;  // a view, not a load sink
+  keep_view_with_outputs(v);
   if (!in_order)
     gather_history(b, particles.count, particles.id, history_x_.data(), history_y_.data(),
                    friction_x_.data(), friction_y_.data());
@@ -185,14 +181,10 @@ LoopContact SolverContact<Real>::plan_loop_step(const SolverParticles<Real>& par
     ContactParticles v = fields_in_place(particles);
     v.friction_force_x = particles.friction_history_x;
     v.friction_force_y = particles.friction_history_y;
-    v.contact_force_x = force_x_.data();
-    v.contact_force_y = force_y_.data();
-    v.contact_heat_rate = heat_.data();
     v.add_force_x = loads.force_x;
     v.add_force_y = loads.force_y;
     v.add_heat = loads.heat;
-    view_ = v;
-    view_.add_force_x = view_.add_force_y = view_.add_heat = nullptr;
+    keep_view_with_outputs(v);
     plan_ = model_.plan_loop_step(v, tool, dt, tool_node_temperature, accumulator, near_,
                                   particles.motion_bound);
     return plan_;
@@ -202,6 +194,15 @@ LoopContact SolverContact<Real>::plan_loop_step(const SolverParticles<Real>& par
 template <class Real>
 void SolverContact<Real>::finish_loop_step(InterfaceAccumulator* accumulator) {
   model_.finish_loop_step(plan_, accumulator, near_);
+}
+
+template <class Real>
+void SolverContact<Real>::keep_view_with_outputs(ContactParticles& v) {
+  v.contact_force_x = force_x_.data();
+  v.contact_force_y = force_y_.data();
+  v.contact_heat_rate = heat_.data();
+  view_ = v;
+  view_.add_force_x = view_.add_force_y = view_.add_heat = nullptr;  // a view, not a load sink
 }
 
 template <class Real>

@@ -88,7 +88,7 @@ struct ParticleFromValues {
 // sharing the narrow phase (the CPU: one). The laws and the writes: the group's leader. The
 // pair's interface terms: recorded in slot k (in.records set) or added with atomics. Inlined:
 // a call that is not passes `in` by address, and nvcc then copies the kernel argument to every
-// thread's stack (docs/contact.md: this made the SPH loop that calls it 3x slower).
+// thread's stack (docs/sph.md: this made the SPH loop that calls it 3x slower).
 template <class Particle>
 COSIM_HD inline void particle_contact(const ContactStepInputs& in, std::size_t k, std::size_t i,
                                       const Particle& particle, const Lanes& group) {

@@ -109,6 +109,9 @@ class SolverContact {
   ContactParticles view_;
   NearList near_;
   LoopContact plan_;  // the last plan_loop_step's
+
+  // Points v's per-particle outputs at this object's arrays and keeps v as last_particles().
+  void keep_view_with_outputs(ContactParticles& v);
 };
 
 extern template class SolverContact<float>;
