@@ -237,6 +237,13 @@ TEST_P(ContactMechanics, FrictionOnATiltedFaceIsTangential) {
   const Vec2 f{particle.friction_force_x.to_host()[0], particle.friction_force_y.to_host()[0]};
   const Vec2 fn{particle.contact_force_x.to_host()[0], particle.contact_force_y.to_host()[0]};
   const double normal_force = kappa * mass * 0.05 * dx / (dt * dt);
+  const ContactPoint point = particle.contact_points.to_host()[0];
+  SCOPED_TRACE("friction force (" + std::to_string(f.x) + ", " + std::to_string(f.y) +
+               ") N/m, penalty force (" + std::to_string(fn.x) + ", " + std::to_string(fn.y) +
+               ") N/m; contact point: segment " + std::to_string(point.segment) + ", inside " +
+               std::to_string(int(point.inside)) + ", distance " +
+               std::to_string(point.distance / dx) + " dx, normal (" +
+               std::to_string(point.normal.x) + ", " + std::to_string(point.normal.y) + ")");
   EXPECT_NEAR(fn.x, normal_force * n.x, 1e-9 * normal_force);
   EXPECT_NEAR(fn.y, normal_force * n.y, 1e-9 * normal_force);
   EXPECT_NEAR(dot(f, n), 0.0, 1e-12 * normal_force);
