@@ -1,10 +1,14 @@
 #!/usr/bin/env bash
-# The whole GPU check in one device call (about 3 minutes on an H100): the benchmarks behind the
+# The whole GPU check in one device call (about 6 minutes on an H100): the benchmarks behind the
 # issues' speed goals first, then every test binary, the Python tests that need a GPU, the one-GPU
 # placement; the whole output is kept in $OUT/run.log. Prepared by bench/gpu/prepare.sh; run on
 # the GPU machine from the repository root:
 #   bash .device/run.sh            (the device tool's $OUT receives the logs)
+#   SECTIONS="sph contact tests" bash .device/run.sh   (some of: sizes sph contact resources
+#                                  tests fem protocol placement; the default is all of them)
 set -u
+SECTIONS=" ${SECTIONS:-sizes sph contact resources tests fem protocol placement} "
+want() { [[ "$SECTIONS" == *" $1 "* ]]; }
 OUT=${OUT:-/tmp/cosim-gpu-check}
 mkdir -p "$OUT/t"
 python3 -c "import tarfile; tarfile.open('.device/bundle.tar.xz').extractall('.')"
@@ -14,15 +18,25 @@ exec > >(tee "$OUT/run.log") 2>&1  # the whole output comes back, not only the c
 date -u; nvidia-smi -L
 export OMP_NUM_THREADS=16
 echo "== SPH (issue 5: 150k double <= 150 us, 4k <= 30 us; the solver's default loops)"
+if want sizes; then
 timeout 150 bench_sph --backend cuda --particles 4000,6000,150000,600000,2400000 --precision double,float --steps 500 --cpu-steps 2 --cpu-max 600000 2>&1 | grep us/step | sed 's/  */ /g'
+fi
+if want sph; then
+want sizes || timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 2>&1 | grep us/step | sed 's/  */ /g'
 timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 --variant baseline 2>&1 | grep us/step | sed 's/  */ /g'
 echo "-- the same default loops with checks every 20 and 50 steps (the cost of a check)"
 timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 --check-interval 20 2>&1 | grep us/step | sed 's/  */ /g'
 timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 --check-interval 50 2>&1 | grep us/step | sed 's/  */ /g'
+fi
+if want contact; then
 echo "== contact (issue 6: contact + exposed channel < 5% of the SPH step at 150k)"
 for o in "" "--interface-sums atomic"; do timeout 90 bench_sph_contact --backend cuda --particles 150000,4000 --steps 300 --precision double --history in_order --exchange-us 88.6 $o 2>&1 | grep -E "^ +[0-9]" | sed 's/  */ /g'; done
+fi
+if want resources; then
 echo "== registers and stack of the neighbour loops and the contact body (cuobjdump)"
 for b in bundle/bin/bench_sph bundle/lib/*.so; do [ -f "$b" ] && cuobjdump --dump-resource-usage "$b" 2>/dev/null; done | grep -A1 -E "update_positions|update_velocities|particle_contact" | grep -oE "REG:[0-9]+ STACK:[0-9]+ SHARED:[0-9]+ LOCAL:[0-9]+" | sort | uniq -c
+fi
+if want tests; then
 echo "== tests"
 export OMP_NUM_THREADS=2
 for t in core_tests fem_tests fem_cli_tests sph_kernel_tests sph_physics_tests sph_backend_tests contact_tests contact_sph_tests io_tests; do
@@ -34,10 +48,20 @@ done
 wait
 grep -h "^\[  FAILED" $OUT/t/*.log | head; grep -hE "^(FAIL|ERROR):" $OUT/t/*.log | head
 grep -h "LoopContactRunIsTheHookRun\|relative difference" $OUT/t/contact_sph_tests.log $OUT/t/sph_backend_tests.log | sort | uniq -c | head -20
+echo "-- the tilted-face friction test alone, then under compute-sanitizer (memcheck, initcheck)"
+timeout 30 contact_tests --gtest_filter='*TiltedFace*' 2>&1 | grep -E "^\[ +(OK|FAILED) |friction force" | head -4
+if command -v compute-sanitizer > /dev/null; then
+  for tool in memcheck initcheck; do timeout 60 compute-sanitizer --tool $tool contact_tests --gtest_filter='*TiltedFace*/cuda' 2>&1 | grep -E "ERROR SUMMARY|^=+ +(Invalid|Uninitialized)|^\[ +(OK|FAILED) " | head -4; done
+fi
+fi
 export OMP_NUM_THREADS=16
+if want fem; then
 echo "== FEM (issue 4: explicit < 5 us, implicit < 50 us at 2,716 nodes)"
 timeout 90 fem_bench --mesh-cache bundle/m --refinements 1 --solvers cg,dense --implicit-steps 400 --windows 50 2>&1 | grep -E "CN|Euler" | sed 's/  */ /g'
-echo "== protocol"; timeout 30 bench_protocol --nodes 286 2>&1 | tail -4
+fi
+want protocol && { echo "== protocol"; timeout 30 bench_protocol --nodes 286 2>&1 | tail -4; }
+if want placement; then
 echo "== placement (one GPU)"
 timeout 100 python3 bench/placement/placement.py --end 1.5e-3 --repeat-shared --scene-dir bundle/placement-scenes --bin bundle/bin --out $OUT/placement 2>&1 | tail -10
+fi
 cd $OUT && tar -czf tests.tar.gz t placement 2>/dev/null; rm -rf t placement; date -u
