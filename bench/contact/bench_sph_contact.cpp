@@ -3,7 +3,8 @@
 // Times the SPH step alone, the contact step (SolverContact: over the near list with the solver's
 // motion bound, or every particle with --near-list off; gather and scatter by id with --history
 // by_id), a forced near-list rebuild, the SPH step with the contact in its hook (counting the
-// list's rebuilds there), and the window hand-over; then, with the protocol's
+// list's rebuilds there), inside its position loop and beside its force loop, and the window
+// hand-over; then, with the protocol's
 // round trip per window (bench_protocol's figure, given on the command line), the contact plus the
 // exposed channel time as a share of the SPH step for windows of N steps (serial explicit: the
 // whole round trip is exposed; a parallel scheme hides up to all of it).
@@ -125,9 +126,10 @@ struct Figures {
   std::size_t particles = 0, segments = 0, in_contact = 0, penetrating = 0, listed = 0;
   double contact_us = 0, model_us = 0, full_us = 0, rebuild_us = 0, window_us = 0, max_speed = 0;
   // The SPH steps: alone, with the contact in the hook, with the contact inside the position
-  // loop (Solver::set_loop_contact; double with the history in order and the near list only,
-  // else us < 0), alone again on the state those left (the in-loop contact's baseline).
-  SphPhase sph, hook, in_loop{-1}, again;
+  // loop and beside the force loop (Solver::set_loop_contact; double with the history in order
+  // and the near list only, else us < 0), alone again on the state those left (the loop
+  // contacts' baseline).
+  SphPhase sph, hook, in_loop{-1}, beside{-1}, again;
   std::int64_t list_builds = 0, list_steps = 0;  // near-list builds and steps in the hook phase
 
   // The contact per step with the near list's rebuilds spread over the steps (as in the hook).
@@ -252,22 +254,30 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
   f.list_steps = contact.near_list().steps();
   f.max_speed = max_speed(solver.to_host());
 
-  // The step with the contact inside the position loop, on the state the hook phase left.
+  // The step with the contact inside the position loop, then beside the force loop, on the
+  // state the hook phase left.
   solver.set_external_load_hook({});
   if (in_order && near_list) {
-    typename sph::Solver<Real>::LoopContactHook in_loop;
-    in_loop.plan = [&](const sph::ParticleView<Real>& p, const sph::ExternalLoads<Real>& loads,
-                       double time, double step_dt) {
-      motion.position[0] = start_x + cutting_speed * time;
-      return contact.plan_loop_step(
-          particles_of(p), contact::SolverLoads<Real>{loads.force_x, loads.force_y, loads.heat},
-          motion, step_dt, tool_temperature.data(), &accumulator);
+    using Placement = typename sph::Solver<Real>::LoopContactPlacement;
+    auto timed_loop_contact = [&](Placement placement) {
+      typename sph::Solver<Real>::LoopContactHook loop;
+      loop.placement = placement;
+      loop.plan = [&](const sph::ParticleView<Real>& p, const sph::ExternalLoads<Real>& loads,
+                      double time, double step_dt) {
+        motion.position[0] = start_x + cutting_speed * time;
+        return contact.plan_loop_step(
+            particles_of(p), contact::SolverLoads<Real>{loads.force_x, loads.force_y, loads.heat},
+            motion, step_dt, tool_temperature.data(), &accumulator);
+      };
+      loop.finish = [&] { contact.finish_loop_step(&accumulator); };
+      solver.set_loop_contact(std::move(loop));
+      for (int k = 0; k < 20; ++k) solver.step();
+      const SphPhase phase = timed_steps(solver, backend, steps);
+      solver.set_loop_contact({});
+      return phase;
     };
-    in_loop.finish = [&] { contact.finish_loop_step(&accumulator); };
-    solver.set_loop_contact(std::move(in_loop));
-    for (int k = 0; k < 20; ++k) solver.step();
-    f.in_loop = timed_steps(solver, backend, steps);
-    solver.set_loop_contact({});
+    f.in_loop = timed_loop_contact(Placement::in_position_loop);
+    f.beside = timed_loop_contact(Placement::beside_velocity_loop);
   }
 
   // The SPH step alone again (the same state, contact off), to show the timing noise and as
@@ -402,13 +412,14 @@ int main(int argc, char** argv) {
             "share %.1f%%; SPH near-list refreshes %ld/%ld, fallbacks %ld/%ld\n",
             f.again.us, f.max_speed, contact_us, 100 * f.rebuild_share(), long(f.sph.refreshes),
             long(f.hook.refreshes), long(f.sph.fallbacks), long(f.hook.fallbacks));
-        if (f.in_loop.us >= 0) {
-          // The in-loop contact's cost: the step with it less the step without it, same state.
-          const double cost = f.in_loop.us - f.again.us;
+        // A loop contact's cost: the step with it less the step without it, same state.
+        auto print_loop_contact = [&](const char* name, const SphPhase& with) {
+          if (with.us < 0) return;
+          const double cost = with.us - f.again.us;
           std::printf(
-              "%9zu %-6s in-loop contact: SPH step with it %.2f us, without %.2f us: "
-              "contact %.2f us = %.2f%% of the step",
-              f.particles, precision.c_str(), f.in_loop.us, f.again.us, cost,
+              "%9zu %-6s %s: SPH step with it %.2f us, without %.2f us: contact %.2f us = "
+              "%.2f%% of the step",
+              f.particles, precision.c_str(), name, with.us, f.again.us, cost,
               100 * cost / f.again.us);
           for (int w : windows)
             std::printf("; N=%d %.2f%%", w,
@@ -416,9 +427,11 @@ int main(int argc, char** argv) {
           std::printf(
               " (with / without: SPH near-list refreshes %ld/%ld, fallbacks %ld/%ld, neighbour "
               "builds %ld/%ld)\n",
-              long(f.in_loop.refreshes), long(f.again.refreshes), long(f.in_loop.fallbacks),
-              long(f.again.fallbacks), long(f.in_loop.builds), long(f.again.builds));
-        }
+              long(with.refreshes), long(f.again.refreshes), long(with.fallbacks),
+              long(f.again.fallbacks), long(with.builds), long(f.again.builds));
+        };
+        print_loop_contact("in-loop contact", f.in_loop);
+        print_loop_contact("contact beside the force loop", f.beside);
         std::fflush(stdout);
       }
     }

@@ -30,9 +30,12 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
                                              : Scheme::subcycling;
   c.window_steps = coupling.integer("window_steps", 1, 1000000, 1);
   c.conservative = coupling.boolean("conservative", true);
-  c.contact_in_position_loop =
-      coupling.choice("contact_pass", {"in_position_loop", "after_position_loop"},
-                      "in_position_loop") == "in_position_loop";
+  const std::string pass = coupling.choice(
+      "contact_pass", {"beside_velocity_loop", "in_position_loop", "after_position_loop"},
+      "beside_velocity_loop");
+  c.contact_pass = pass == "beside_velocity_loop" ? CoupledConfig::ContactPass::beside_velocity_loop
+                   : pass == "in_position_loop"   ? CoupledConfig::ContactPass::in_position_loop
+                                                  : CoupledConfig::ContactPass::after_position_loop;
   if (!(sph.numerics.max_dt < 1e299))
     root.section("sph").section("time").fail(
         "max_dt",

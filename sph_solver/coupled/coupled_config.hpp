@@ -28,10 +28,13 @@ struct CoupledConfig {
   double window_length = 0;  // [s] window_steps * sph.time.max_dt
   std::int64_t windows = 0;  // sph.time.end / window_length (a whole number)
   bool conservative = true;
-  // [coupling] contact_pass: "in_position_loop" (the default: the contact inside the SPH's
-  // position loop, Solver::set_loop_contact) or "after_position_loop" (its own pass in the
-  // external-load hook); the same results, the first without launches of its own.
-  bool contact_in_position_loop = true;
+  // [coupling] contact_pass: where the SPH step evaluates the contact, the same results each
+  // way (docs/sph.md "The contact in the solver's loops"): "beside_velocity_loop" (the default:
+  // on a side stream beside the force loop, Solver::set_loop_contact), "in_position_loop"
+  // (inside the position loop) or "after_position_loop" (its own pass in the external-load
+  // hook, between the loops).
+  enum class ContactPass { beside_velocity_loop, in_position_loop, after_position_loop };
+  ContactPass contact_pass = ContactPass::beside_velocity_loop;
   contact::ContactParameters contact;
   coupling::ChannelOptions channel;  // role connect; endpoint from the scene or the command line
 };

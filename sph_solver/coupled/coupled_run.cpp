@@ -73,9 +73,10 @@ struct ContactDriver {
     return m;
   }
 
-  // The contact runs inside the solver's position loop (Solver::set_loop_contact): plan before
-  // it, finish after it. The solver's loads are zero before the loop, so after it they hold
-  // exactly the contact's forces and heat rates.
+  // The contact runs in the solver's loops (Solver::set_loop_contact, inside the position loop
+  // or beside the force loop): plan before it, finish once it is done. The solver's loads are
+  // zero before, so at finish they hold exactly the contact's forces and heat rates (on the
+  // listed particles only, which is all after_contact changes: its weights are |heat|).
   // history_x, history_y: the friction history in the solver's current order (its partner
   // arrays, which it reorders with the particles and restores on a failure replay). bound: the
   // solver's (contact::sph_motion_bound), so the contact steps over its near list.
@@ -194,10 +195,16 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
     ContactDriver driver(backend, model, definition, solver.particle_count());
     const std::size_t history_x = solver.add_particle_array();
     const std::size_t history_y = solver.add_particle_array();
+    using Pass = CoupledConfig::ContactPass;
     spdlog::info("contact pass: {} ([coupling] contact_pass)",
-                 coupled.contact_in_position_loop ? "in_position_loop" : "after_position_loop");
-    if (coupled.contact_in_position_loop) {
+                 coupled.contact_pass == Pass::beside_velocity_loop ? "beside_velocity_loop"
+                 : coupled.contact_pass == Pass::in_position_loop   ? "in_position_loop"
+                                                                    : "after_position_loop");
+    if (coupled.contact_pass != Pass::after_position_loop) {
       Solver<double>::LoopContactHook in_loop;
+      in_loop.placement = coupled.contact_pass == Pass::beside_velocity_loop
+                              ? Solver<double>::LoopContactPlacement::beside_velocity_loop
+                              : Solver<double>::LoopContactPlacement::in_position_loop;
       in_loop.plan = [&driver, &solver, history_x, history_y](const ParticleView<double>& p,
                                                               const ExternalLoads<double>& l,
                                                               double t, double dt) {

@@ -25,6 +25,7 @@
 #include "cosim/core/forall.hpp"
 #include "cosim/core/forall_lanes.hpp"
 #include "cosim/core/primitives.hpp"
+#include "cosim/core/stream_fork.hpp"
 #include "cosim/sph/atomics.hpp"
 #include "cosim/sph/johnson_cook.hpp"
 #include "cosim/sph/kernel.hpp"
@@ -428,6 +429,26 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
       });
 }
 
+// A load's part of a particle's update, added after loop B's own (so that loop B with the loads
+// and loop B without them followed by apply_contact_loads give the same bits): force [N/m] and
+// heat rate [W/m] per unit depth; none on a prescribed velocity or a held temperature, no heat
+// without a temperature field.
+template <class Real>
+COSIM_HD inline void add_external_load(const Parameters<Real>& prm, bool temperature_field,
+                                       std::uint8_t flag, Real mass, Real force_x, Real force_y,
+                                       Real heat_rate, Real dt_velocity, Real dt_temperature,
+                                       Real& vx, Real& vy, Real& ax, Real& ay, Real& temperature) {
+  if (prm.modules.mechanics && !(flag & prescribed_velocity_flag)) {
+    const Real load_ax = force_x / mass, load_ay = force_y / mass;
+    ax += load_ax;
+    ay += load_ay;
+    vx += dt_velocity * load_ax;
+    vy += dt_velocity * load_ay;
+  }
+  if (temperature_field && !(flag & fixed_temperature_flag))
+    temperature += dt_temperature * (heat_rate / (mass * prm.specific_heat));
+}
+
 // Loop B: forces and heat conduction; velocities and temperatures.
 template <class Variant, class Real>
 void update_velocities_and_temperatures(const Backend& backend, const Parameters<Real> prm,
@@ -502,10 +523,6 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
             ax += prm.body_x;
             ay += prm.body_y;
           }
-          if (external_fx) {
-            ax += external_fx[i] / pi.mass;
-            ay += external_fy[i] / pi.mass;
-          }
           if (flag & prescribed_velocity_flag) {
             const int g = f.velocity_group[i];
             const Real* grad = prm.groups.gradient[g];
@@ -516,6 +533,26 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
             next.vx = pi.vx + dt_velocity * ax;
             next.vy = pi.vy + dt_velocity * ay;
           }
+        }
+        if (f.temperature && !(flag & fixed_temperature_flag)) {
+          const Real rate = Real(2) * prm.conductivity * heat / (pi.density * prm.specific_heat);
+          next.temperature = pi.temperature + dt_temperature * rate;
+        }
+        if (external_fx || external_heat) {
+          const Real fx = external_fx ? external_fx[i] : Real(0);
+          const Real fy = external_fx ? external_fy[i] : Real(0);
+          const Real q = external_heat ? external_heat[i] : Real(0);
+          add_external_load(prm, f.temperature != nullptr, flag, pi.mass, fx, fy, q, dt_velocity,
+                            dt_temperature, next.vx, next.vy, ax, ay, next.temperature);
+          // The loads are used: zero them for the next step's hook (no memsets between the
+          // loops; only where set: nearly every particle has none, and its stores are saved).
+          if (fx != Real(0) || fy != Real(0)) {
+            external_fx[i] = 0;
+            external_fy[i] = 0;
+          }
+          if (q != Real(0)) external_heat[i] = 0;
+        }
+        if (prm.modules.mechanics) {
           if (!is_finite(next.vx) || !is_finite(next.vy))
             record_failure(failure, i, velocity_not_finite);
           f.vx[i] = next.vx;
@@ -524,21 +561,60 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
           f.ay[i] = ay;
         }
         if (f.temperature && !(flag & fixed_temperature_flag)) {
-          Real rate = Real(2) * prm.conductivity * heat / (pi.density * prm.specific_heat);
-          if (external_heat) rate += external_heat[i] / (pi.mass * prm.specific_heat);
-          next.temperature = pi.temperature + dt_temperature * rate;
           if (!is_finite(next.temperature)) record_failure(failure, i, temperature_not_finite);
           f.temperature[i] = next.temperature;
         }
-        // The loads are used: zero them for the next step's hook (no memsets between the loops;
-        // only where set: nearly every particle has none, and its stores are saved).
-        if (external_fx && (external_fx[i] != Real(0) || external_fy[i] != Real(0))) {
-          external_fx[i] = 0;
-          external_fy[i] = 0;
-        }
-        if (external_heat && external_heat[i] != Real(0)) external_heat[i] = 0;
         out.template store_as<Variant::paired>(i, next);
       });
+}
+
+// The contact beside loop B (LoopContactPlacement::beside_velocity_loop), on the side stream:
+// particle_contact for each listed particle with the values loop A left in its records (loop B
+// only reads them; it writes the other records and the state arrays, which the contact does not
+// read), adding to the contact's load arrays (loop B does not read them either).
+void contact_beside_velocity_loop(const Backend& side, const contact::LoopContact contact,
+                                  const PackedRecords<double> after_positions) {
+  forall_lanes(side, contact.size, contact.lanes, [=] COSIM_LAMBDA(std::size_t k, Lanes lanes) {
+    const std::size_t i = contact.indices[k];
+    const PackedParticle<double> p = after_positions.load(i);
+    const contact::ParticleFromValues particle{p.x, p.y, p.vx, p.vy, p.mass, p.temperature};
+    contact::particle_contact(contact.inputs, k, i, particle, lanes);
+  });
+}
+
+// After loop B and the contact beside it: the loads of the listed particles added to their
+// velocities, accelerations and temperatures as loop B adds a hook's (add_external_load: the
+// same bits), in the state arrays and in the records loop B wrote; the loads zeroed.
+void apply_contact_loads(const Backend& backend, const Parameters<double> prm, Fields<double> f,
+                         const PackedRecords<double> records, const contact::LoopContact contact,
+                         double* load_x, double* load_y, double* load_heat,
+                         unsigned long long* failure, double dt) {
+  forall(backend, contact.size, [=] COSIM_LAMBDA(std::size_t k) {
+    const std::size_t i = contact.indices[k];
+    const double fx = load_x[i], fy = load_y[i], q = load_heat ? load_heat[i] : 0.0;
+    if (fx == 0.0 && fy == 0.0 && q == 0.0) return;  // listed, not in contact
+    const std::uint8_t flag = f.flags[i];
+    PackedParticle<double> next = records.load(i);
+    double ax = prm.modules.mechanics ? f.ax[i] : 0.0, ay = prm.modules.mechanics ? f.ay[i] : 0.0;
+    add_external_load(prm, f.temperature != nullptr, flag, next.mass, fx, fy, q, dt, dt, next.vx,
+                      next.vy, ax, ay, next.temperature);
+    load_x[i] = 0;
+    load_y[i] = 0;
+    if (load_heat) load_heat[i] = 0;
+    if (prm.modules.mechanics && !(flag & prescribed_velocity_flag)) {
+      if (!is_finite(next.vx) || !is_finite(next.vy))
+        record_failure(failure, i, velocity_not_finite);
+      f.vx[i] = next.vx;
+      f.vy[i] = next.vy;
+      f.ax[i] = ax;
+      f.ay[i] = ay;
+    }
+    if (f.temperature && !(flag & fixed_temperature_flag)) {
+      if (!is_finite(next.temperature)) record_failure(failure, i, temperature_not_finite);
+      f.temperature[i] = next.temperature;
+    }
+    records.store(i, next);
+  });
 }
 
 // Packs the state arrays into the record the loops read (after a sort or a restore).
@@ -844,7 +920,8 @@ struct Solver<Real>::State {
   double near_speed = 0;   // [m/s] the largest speed at the last check
   std::vector<DeviceArray<Real>> partner_arrays, partner_scratch, partner_snapshot;
   Hook hook;
-  LoopContactHook loop_contact;  // plan and finish, or neither
+  LoopContactHook loop_contact;                // plan and finish, or neither
+  std::unique_ptr<StreamFork> contact_stream;  // the side stream of a contact beside loop B
   SolverStatistics statistics;
   std::size_t count = 0;
   unsigned lanes = 1;  // GPU threads per particle in the neighbour loops (lanes_per_particle)
@@ -1068,6 +1145,12 @@ struct Solver<Real>::State {
     // The arrays are zero here: set so at allocation, and loop B zeroes what it used.
     Real* const check_speed2 = before_check ? speed2.data() : nullptr;
     Real* const check_displacement2 = before_check ? displacement2.data() : nullptr;
+    const bool beside =
+        loop_contact.plan && loop_contact.placement == LoopContactPlacement::beside_velocity_loop;
+    if (beside) {
+      beside_velocity_loop_step(step_dt, load_arrays, check_speed2, check_displacement2);
+      return;
+    }
     if (loop_contact.plan)
       loops.positions_stress_and_contact(
           backend, prm, fields(), lists(), records(packed_a), records(packed_b), check_speed2,
@@ -1101,6 +1184,44 @@ struct Solver<Real>::State {
     last_kick_dt = step_dt;
     time += step_dt;
     steps += 1;
+  }
+
+  // one_step with the contact beside loop B (LoopContactPlacement::beside_velocity_loop): loop
+  // A; the plan; the contact on the side stream; loop B without loads; the join; finish; the
+  // listed particles' loads applied.
+  void beside_velocity_loop_step(double step_dt, const ExternalLoads<Real>& load_arrays,
+                                 Real* check_speed2, Real* check_displacement2) {
+    if constexpr (!std::is_same_v<Real, double>) {
+      throw InternalError("sph: the contact beside the force loop needs double precision");
+    } else {
+      const Real dt_real = Real(step_dt);
+      loops.positions_and_stress(backend, prm, fields(), lists(), records(packed_a),
+                                 records(packed_b), check_speed2, check_displacement2,
+                                 failure.data(), count, dt_real, lanes, NoLoopContact{});
+      const contact::LoopContact contact =
+          loop_contact.plan(view(), load_arrays, time + step_dt, step_dt);
+      const bool active = contact.active && contact.size > 0;
+      if (active) {
+        contact_stream->fork();
+        contact_beside_velocity_loop(contact_stream->side(), contact, records(packed_b));
+      }
+      loops.velocities_and_temperatures(backend, prm, fields(), lists(), records(packed_b),
+                                        records(packed_a), nullptr, nullptr, nullptr,
+                                        failure.data(), count, dt_real, dt_real, lanes);
+      if (active) contact_stream->join();
+      try {
+        loop_contact.finish();
+      } catch (...) {  // the contact added loads: they must not stay for a later step
+        zero_loads();
+        throw;
+      }
+      if (active)
+        apply_contact_loads(backend, prm, fields(), records(packed_a), contact, external_fx.data(),
+                            external_fy.data(), external_heat.data(), failure.data(), step_dt);
+      last_kick_dt = step_dt;
+      time += step_dt;
+      steps += 1;
+    }
   }
 
   ParticleView<Real> view() const {
@@ -1415,6 +1536,9 @@ void Solver<Real>::set_loop_contact(LoopContactHook contact) {
         "other)");
   s.loop_contact = std::move(contact);
   if (s.loop_contact.plan) s.allocate_loads();
+  if (s.loop_contact.plan &&
+      s.loop_contact.placement == LoopContactPlacement::beside_velocity_loop && !s.contact_stream)
+    s.contact_stream = std::make_unique<StreamFork>(s.backend);
 }
 
 template <class Real>

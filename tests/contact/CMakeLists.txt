@@ -15,9 +15,10 @@ set_tests_properties(contact_coupled_processes PROPERTIES FIXTURES_REQUIRED laun
                      ENVIRONMENT "COSIM_BIN=${CMAKE_BINARY_DIR}/bin;OMP_NUM_THREADS=1")
 
 # The contact with the real SPH solver (single process): a block pressed against and dragged
-# along a flat tool; CPU against CUDA.
+# along a flat tool; CPU against CUDA; the three contact passes of the SPH step give one cut.
 if(TARGET cosim_sph)
   cosim_add_test(NAME contact_sph_tests LABEL contact
+    SOURCES test_sph_contact_passes.cpp
     KERNEL_SOURCES sph_block_on_tool.cpp test_sph_contact_mechanics.cpp
     LIBRARIES cosim_contact cosim_sph)
 endif()

@@ -210,29 +210,32 @@ class CoupledRuns(unittest.TestCase):
             self.assertAlmostEqual(ratio, mu, delta=0.02 * mu)
         self.assertLess(abs(normal / load - 1), 0.02)
 
-    def test_contact_pass_in_and_after_the_position_loop_agree(self):
-        # [coupling] contact_pass: the contact inside the SPH's position loop (the default) and
-        # in its own pass after it (the external-load hook) run the same code on the same values:
-        # on the CPU the two coupled runs of the dragged block (penalty, friction, the channel)
-        # write the same forces and energies to the last digit.
+    def test_contact_passes_agree(self):
+        # [coupling] contact_pass: the contact beside the SPH's force loop (the default), inside
+        # its position loop and in its own pass between them (the external-load hook) run the
+        # same code on the same values: on the CPU the three coupled runs of the dragged block
+        # (penalty, friction, the channel) write the same forces and energies to the last digit.
         settings = ("tool.velocity=[200.0, 0.0]", "tool.initial_position=[-2.7e-4, 0.0]",
                     "sph.time.end=4e-7")
+        passes = ("beside_velocity_loop", "in_position_loop", "after_position_loop")
         runs = {}
-        for contact_pass in ("in_position_loop", "after_position_loop"):
+        for contact_pass in passes:
             out = self.run_pair(PRESSED_BLOCK, f"contact_pass_{contact_pass}", *settings,
                                 f"coupling.contact_pass=\"{contact_pass}\"")
             runs[contact_pass] = {name: (out / "sph" / name).read_text()
                                   for name in ("forces.csv", "energy.csv")}
             logs = "".join(path.read_text() for path in out.rglob("*.log"))
             self.assertIn(f"contact pass: {contact_pass}", logs)  # the choice was taken
-        inside, after = runs["in_position_loop"], runs["after_position_loop"]
-        rows = inside["forces.csv"].splitlines()
-        print(f"contact pass: {len(rows) - 1} windows of forces, the same in and after the loop: "
-              f"{inside == after}; last window {rows[-1]}")
+        first = runs[passes[0]]
+        rows = first["forces.csv"].splitlines()
+        print(f"contact pass: {len(rows) - 1} windows of forces, the same for every pass: "
+              f"{all(runs[p] == first for p in passes)}; last window {rows[-1]}")
         self.assertGreater(len(rows), 10)
-        for name in inside:
-            self.assertEqual(inside[name], after[name], name)
-        last = self.rows_of_text(inside["forces.csv"])[-1]
+        for contact_pass in passes[1:]:
+            for name in first:
+                self.assertEqual(first[name], runs[contact_pass][name],
+                                 f"{name}: {passes[0]} against {contact_pass}")
+        last = self.rows_of_text(first["forces.csv"])[-1]
         self.assertGreater(last["passive_force [N/m]"], 0)  # the tool did carry the block
 
     @staticmethod

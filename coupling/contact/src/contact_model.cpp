@@ -59,7 +59,7 @@ void contact_pass(const Backend& backend, const ContactStepInputs in, const std:
                   std::size_t n, unsigned lanes) {
   forall_lanes(backend, n, lanes, [=] COSIM_LAMBDA(std::size_t k, Lanes group) {
     const std::size_t i = list ? std::size_t(list[k]) : k;
-    particle_contact(in, k, i, ParticleFromArrays{&in.q, i}, group);
+    particle_contact(in, k, i, ParticleFromArrays(in.q, i), group);
   });
 }
 
@@ -156,6 +156,9 @@ LoopContact ContactModel::plan_loop_step(const ContactParticles& particles, cons
   plan.active = near.size() > 0;
   plan.listed = near.flags_.data();
   plan.slot = near.offsets_.data();
+  plan.indices = near.indices();
+  plan.size = near.size();
+  plan.lanes = near_list_lanes_;
   return plan;
 }
 

@@ -89,18 +89,26 @@ class Solver {
   // The contact seam: called every step after the positions moved, before forces are summed.
   void set_external_load_hook(Hook hook);
 
-  // The contact inside the position loop (double only; InputError for float), a faster seam for
-  // contact::SolverContact: before each step's position loop, plan(view at the step's start,
-  // the loads, time at the step's end, dt) gives the step's contact::LoopContact; the position
-  // loop evaluates contact::particle_contact for each listed particle at its new position
-  // (adding to the loads, which the force loop applies as the hook's); then finish() runs
-  // (the ordered interface sums). The same results as a hook that runs SolverContact::step, with
-  // no launch or pass of its own. Set either this or the hook, not both (InputError).
+  // The contact in the solver's own loops (double only; InputError for float), faster seams for
+  // contact::SolverContact than the hook, with the same results (docs/sph.md "The contact in
+  // the solver's loops"). plan(view, the loads, time at the step's end, dt) gives the step's
+  // contact::LoopContact; contact::particle_contact runs for each listed particle at its new
+  // position, adding to the loads; finish() runs once the contact is done and before its loads
+  // are used (the ordered interface sums; a partner may change the loads there). Where:
+  // - in_position_loop: plan before the position loop (view at the step's start); the position
+  //   loop evaluates the contact; finish; the force loop applies the loads as the hook's.
+  // - beside_velocity_loop: plan after the position loop (view as the hook's); the contact runs
+  //   on a side stream beside the force loop (which it does not wait for); finish; then one small
+  //   pass adds the listed particles' loads as the force loop would have. finish may change the
+  //   loads of listed particles only (the others' are not applied).
+  // Set either this or the hook, not both (InputError).
+  enum class LoopContactPlacement { in_position_loop, beside_velocity_loop };
   struct LoopContactHook {
     std::function<contact::LoopContact(const ParticleView<Real>&, const ExternalLoads<Real>&,
                                        double time, double dt)>
         plan;
     std::function<void()> finish;
+    LoopContactPlacement placement = LoopContactPlacement::in_position_loop;
   };
   void set_loop_contact(LoopContactHook contact);
   ParticleView<Real> view() const;

@@ -64,14 +64,24 @@ struct ContactStepInputs {
 };
 
 // A particle's state read from the ContactParticles arrays, each field only when the contact
-// needs it (far from the tool nothing but the position is read).
+// needs it (far from the tool nothing but the position is read). It holds the arrays' pointers,
+// not the address of the ContactParticles: in a kernel that one sits in the kernel's argument,
+// and the FrictionOnATiltedFace test failed on the H100 (CUDA 13.0) with the address taken.
 struct ParticleFromArrays {
-  const ContactParticles* q;
+  const double *x, *y, *velocity_x, *velocity_y, *particle_mass, *particle_temperature;
   std::size_t i;
-  COSIM_HD Vec2 position() const { return Vec2{q->x[i], q->y[i]}; }
-  COSIM_HD Vec2 velocity() const { return Vec2{q->velocity_x[i], q->velocity_y[i]}; }
-  COSIM_HD double mass() const { return q->mass[i]; }
-  COSIM_HD double temperature() const { return q->temperature[i]; }
+  COSIM_HD ParticleFromArrays(const ContactParticles& q, std::size_t index)
+      : x(q.x),
+        y(q.y),
+        velocity_x(q.velocity_x),
+        velocity_y(q.velocity_y),
+        particle_mass(q.mass),
+        particle_temperature(q.temperature),
+        i(index) {}
+  COSIM_HD Vec2 position() const { return Vec2{x[i], y[i]}; }
+  COSIM_HD Vec2 velocity() const { return Vec2{velocity_x[i], velocity_y[i]}; }
+  COSIM_HD double mass() const { return particle_mass[i]; }
+  COSIM_HD double temperature() const { return particle_temperature[i]; }
 };
 
 // A particle's state a solver already holds in registers (its position loop), converted to
@@ -155,12 +165,16 @@ COSIM_HD inline void particle_contact(const ContactStepInputs& in, std::size_t k
 }
 
 // The contact as a solver's own loop evaluates it (SolverContact::plan_loop_step): the step's
-// inputs and the near list as particle -> slot (listed[i] != 0: particle i is in slot slot[i]).
+// inputs and the near list both ways: particle -> slot (listed[i] != 0: particle i is in slot
+// slot[i]) and slot -> particle (indices[k], k < size), with the lanes per listed particle.
 // active false: no contact this step.
 struct LoopContact {
   bool active = false;
   const std::uint32_t* listed = nullptr;
   const std::uint32_t* slot = nullptr;
+  const std::uint32_t* indices = nullptr;
+  std::size_t size = 0;
+  unsigned lanes = 1;
   ContactStepInputs inputs;
 };
 
