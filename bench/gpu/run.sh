@@ -5,7 +5,8 @@
 # the GPU machine from the repository root:
 #   bash .device/run.sh            (the device tool's $OUT receives the logs)
 #   SECTIONS="sph contact tests" bash .device/run.sh   (some of: sizes sph contact resources
-#                                  tests fem protocol placement; the default is all of them)
+#                                  tests fem protocol placement, the default all of them; or the
+#                                  shorter sph-default (the default loops only), contact-ordered)
 set -u
 SECTIONS=" ${SECTIONS:-sizes sph contact resources tests fem protocol placement} "
 want() { [[ "$SECTIONS" == *" $1 "* ]]; }
@@ -21,16 +22,19 @@ echo "== SPH (issue 5: 150k double <= 150 us, 4k <= 30 us; the solver's default 
 if want sizes; then
 timeout 150 bench_sph --backend cuda --particles 4000,6000,150000,600000,2400000 --precision double,float --steps 500 --cpu-steps 2 --cpu-max 600000 2>&1 | grep us/step | sed 's/  */ /g'
 fi
-if want sph; then
+if want sph || want sph-default; then
 want sizes || timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 2>&1 | grep us/step | sed 's/  */ /g'
+fi
+if want sph; then
 timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 --variant baseline 2>&1 | grep us/step | sed 's/  */ /g'
 echo "-- the same default loops with checks every 20 and 50 steps (the cost of a check)"
 timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 --check-interval 20 2>&1 | grep us/step | sed 's/  */ /g'
 timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 --check-interval 50 2>&1 | grep us/step | sed 's/  */ /g'
 fi
-if want contact; then
+if want contact || want contact-ordered; then
 echo "== contact (issue 6: contact + exposed channel < 5% of the SPH step at 150k)"
-for o in "" "--interface-sums atomic"; do timeout 90 bench_sph_contact --backend cuda --particles 150000,4000 --steps 300 --precision double --history in_order --exchange-us 88.6 $o 2>&1 | grep -E "^ +[0-9]" | sed 's/  */ /g'; done
+sums=("" "--interface-sums atomic"); want contact-ordered && sums=("")
+for o in "${sums[@]}"; do timeout 90 bench_sph_contact --backend cuda --particles 150000,4000 --steps 300 --precision double --history in_order --exchange-us 88.6 $o 2>&1 | grep -E "^ +[0-9]" | sed 's/  */ /g'; done
 fi
 if want resources; then
 echo "== registers and stack of the neighbour loops and the contact body (cuobjdump)"
