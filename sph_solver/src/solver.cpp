@@ -449,6 +449,27 @@ COSIM_HD inline void add_external_load(const Parameters<Real>& prm, bool tempera
     temperature += dt_temperature * (heat_rate / (mass * prm.specific_heat));
 }
 
+// The end of a particle's update in loop B (and after it, apply_contact_loads): velocity,
+// acceleration and temperature checked (a NaN or an infinity fails the step) and stored.
+template <class Real>
+COSIM_HD inline void write_velocity_and_temperature(const Parameters<Real>& prm,
+                                                    const Fields<Real>& f, std::size_t i,
+                                                    std::uint8_t flag,
+                                                    const PackedParticle<Real>& next, Real ax,
+                                                    Real ay, unsigned long long* failure) {
+  if (prm.modules.mechanics) {
+    if (!is_finite(next.vx) || !is_finite(next.vy)) record_failure(failure, i, velocity_not_finite);
+    f.vx[i] = next.vx;
+    f.vy[i] = next.vy;
+    f.ax[i] = ax;
+    f.ay[i] = ay;
+  }
+  if (f.temperature && !(flag & fixed_temperature_flag)) {
+    if (!is_finite(next.temperature)) record_failure(failure, i, temperature_not_finite);
+    f.temperature[i] = next.temperature;
+  }
+}
+
 // Loop B: forces and heat conduction; velocities and temperatures.
 template <class Variant, class Real>
 void update_velocities_and_temperatures(const Backend& backend, const Parameters<Real> prm,
@@ -552,18 +573,7 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
           }
           if (q != Real(0)) external_heat[i] = 0;
         }
-        if (prm.modules.mechanics) {
-          if (!is_finite(next.vx) || !is_finite(next.vy))
-            record_failure(failure, i, velocity_not_finite);
-          f.vx[i] = next.vx;
-          f.vy[i] = next.vy;
-          f.ax[i] = ax;
-          f.ay[i] = ay;
-        }
-        if (f.temperature && !(flag & fixed_temperature_flag)) {
-          if (!is_finite(next.temperature)) record_failure(failure, i, temperature_not_finite);
-          f.temperature[i] = next.temperature;
-        }
+        write_velocity_and_temperature(prm, f, i, flag, next, ax, ay, failure);
         out.template store_as<Variant::paired>(i, next);
       });
 }
@@ -601,18 +611,7 @@ void apply_contact_loads(const Backend& backend, const Parameters<double> prm, F
     load_x[i] = 0;
     load_y[i] = 0;
     if (load_heat) load_heat[i] = 0;
-    if (prm.modules.mechanics && !(flag & prescribed_velocity_flag)) {
-      if (!is_finite(next.vx) || !is_finite(next.vy))
-        record_failure(failure, i, velocity_not_finite);
-      f.vx[i] = next.vx;
-      f.vy[i] = next.vy;
-      f.ax[i] = ax;
-      f.ay[i] = ay;
-    }
-    if (f.temperature && !(flag & fixed_temperature_flag)) {
-      if (!is_finite(next.temperature)) record_failure(failure, i, temperature_not_finite);
-      f.temperature[i] = next.temperature;
-    }
+    write_velocity_and_temperature(prm, f, i, flag, next, ax, ay, failure);
     records.store(i, next);
   });
 }
