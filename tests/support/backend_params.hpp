@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <string>
 
 #include "cosim/core/backend.hpp"
@@ -11,8 +12,18 @@ namespace cosim::testing {
 
 class OnEachBackend : public ::testing::TestWithParam<BackendKind> {
  protected:
-  // The backend under test; GTEST_SKIP()s the CUDA case where there is no CUDA build or GPU.
+  // The backend under test, one per test: every call returns a copy of the same Backend, so
+  // everything a test builds works on one stream. (Each Backend::cuda() makes a stream of its
+  // own, and work on two streams is not ordered: a model built on one backend() and arrays on
+  // another let the arrays' copy to the host overtake the model's kernel; the tilted-face
+  // friction test read half-written results that way on the H100.)
   Backend backend() {
+    if (!backend_) backend_ = make_backend();
+    return *backend_;
+  }
+
+ private:
+  Backend make_backend() const {
     if (GetParam() == BackendKind::cpu) return Backend::cpu();
     if (!cuda_compiled()) {
       ADD_FAILURE() << "internal: CUDA case requested in a CPU-only build";
@@ -20,6 +31,7 @@ class OnEachBackend : public ::testing::TestWithParam<BackendKind> {
     }
     return Backend::cuda(0);
   }
+  std::optional<Backend> backend_;
 };
 
 inline std::string backend_name(const ::testing::TestParamInfo<BackendKind>& info) {

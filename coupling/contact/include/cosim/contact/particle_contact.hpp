@@ -64,9 +64,9 @@ struct ContactStepInputs {
 };
 
 // A particle's state read from the ContactParticles arrays, each field only when the contact
-// needs it (far from the tool nothing but the position is read). It holds the arrays' pointers,
-// not the address of the ContactParticles: in a kernel that one sits in the kernel's argument,
-// and the FrictionOnATiltedFace test failed on the H100 (CUDA 13.0) with the address taken.
+// needs it (far from the tool nothing but the position is read). It holds the arrays' pointers
+// by value (in a kernel the ContactParticles sit in the kernel's argument: no address of it is
+// taken).
 struct ParticleFromArrays {
   const double *x, *y, *velocity_x, *velocity_y, *particle_mass, *particle_temperature;
   std::size_t i;
