@@ -211,10 +211,11 @@ class CoupledRuns(unittest.TestCase):
         self.assertLess(abs(normal / load - 1), 0.02)
 
     def test_contact_passes_agree(self):
-        # [coupling] contact_pass: the contact beside the SPH's force loop (the default), inside
-        # its position loop and in its own pass between them (the external-load hook) run the
-        # same code on the same values: on the CPU the three coupled runs of the dragged block
-        # (penalty, friction, the channel) write the same forces and energies to the last digit.
+        # [coupling] contact_pass: the contact in its own pass between the SPH's loops (the
+        # default: the external-load hook), inside its position loop and beside its force loop
+        # (on a side stream) run the same code on the same values: on the CPU the three coupled
+        # runs of the dragged block (penalty, friction, the channel) write the same forces and
+        # energies to the last digit.
         settings = ("tool.velocity=[200.0, 0.0]", "tool.initial_position=[-2.7e-4, 0.0]",
                     "sph.time.end=4e-7")
         passes = ("beside_velocity_loop", "in_position_loop", "after_position_loop")

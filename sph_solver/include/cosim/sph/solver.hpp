@@ -90,8 +90,8 @@ class Solver {
   void set_external_load_hook(Hook hook);
 
   // The contact in the solver's own loops (double only; InputError for float), faster seams for
-  // contact::SolverContact than the hook, with the same results (docs/sph.md "The contact in
-  // the solver's loops"). plan(view, the loads, time at the step's end, dt) gives the step's
+  // contact::SolverContact than the hook, with the same results (docs/sph.md "The contact
+  // seam"). plan(view, the loads, time at the step's end, dt) gives the step's
   // contact::LoopContact; contact::particle_contact runs for each listed particle at its new
   // position, adding to the loads; finish() runs once the contact is done and before its loads
   // are used (the ordered interface sums; a partner may change the loads there). Where:
