@@ -31,8 +31,8 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
   c.window_steps = coupling.integer("window_steps", 1, 1000000, 1);
   c.conservative = coupling.boolean("conservative", true);
   const std::string pass = coupling.choice(
-      "contact_pass", {"after_position_loop", "in_position_loop", "beside_velocity_loop"},
-      "after_position_loop");
+      "contact_pass", {"in_position_loop", "after_position_loop", "beside_velocity_loop"},
+      "in_position_loop");
   c.contact_pass = pass == "beside_velocity_loop" ? CoupledConfig::ContactPass::beside_velocity_loop
                    : pass == "in_position_loop"   ? CoupledConfig::ContactPass::in_position_loop
                                                   : CoupledConfig::ContactPass::after_position_loop;

@@ -29,12 +29,12 @@ struct CoupledConfig {
   std::int64_t windows = 0;  // sph.time.end / window_length (a whole number)
   bool conservative = true;
   // [coupling] contact_pass: where the SPH step evaluates the contact, the same results each
-  // way (docs/sph.md "The contact seam"): "after_position_loop" (the default: its own pass in
-  // the external-load hook, between the loops), "in_position_loop" (inside the position loop,
-  // Solver::set_loop_contact) or "beside_velocity_loop" (on a side stream beside the force
-  // loop; built for the 5% aim, CPU-tested, not yet run on a GPU: docs/contact.md).
-  enum class ContactPass { after_position_loop, in_position_loop, beside_velocity_loop };
-  ContactPass contact_pass = ContactPass::after_position_loop;
+  // way (docs/sph.md "The contact seam"): "in_position_loop" (the default: inside the position
+  // loop, Solver::set_loop_contact), "after_position_loop" (its own pass in the external-load
+  // hook, between the loops) or "beside_velocity_loop" (on a side stream beside the force loop;
+  // built for the 5% aim, CPU-tested, not yet run on a GPU: docs/contact.md).
+  enum class ContactPass { in_position_loop, after_position_loop, beside_velocity_loop };
+  ContactPass contact_pass = ContactPass::in_position_loop;
   contact::ContactParameters contact;
   coupling::ChannelOptions channel;  // role connect; endpoint from the scene or the command line
 };

@@ -211,9 +211,9 @@ class CoupledRuns(unittest.TestCase):
         self.assertLess(abs(normal / load - 1), 0.02)
 
     def test_contact_passes_agree(self):
-        # [coupling] contact_pass: the contact in its own pass between the SPH's loops (the
-        # default: the external-load hook), inside its position loop and beside its force loop
-        # (on a side stream) run the same code on the same values: on the CPU the three coupled
+        # [coupling] contact_pass: the contact inside the SPH's position loop (the default), in
+        # its own pass between its loops (the external-load hook) and beside its force loop (on
+        # a side stream) run the same code on the same values: on the CPU the three coupled
         # runs of the dragged block (penalty, friction, the channel) write the same forces and
         # energies to the last digit.
         settings = ("tool.velocity=[200.0, 0.0]", "tool.initial_position=[-2.7e-4, 0.0]",
