@@ -1,12 +1,15 @@
 // The three places the SPH step can evaluate the contact (the external-load hook between the
 // loops, inside the position loop, beside the force loop on a side stream) give the same run: a
 // thermo-mechanical Ti6Al4V block cut open at its top, the paper's tool pressed in and moving at
-// the cutting speed, conduction into it from a hotter tool and friction heat, 200 steps.
+// the cutting speed, conduction into it from a hotter tool and friction heat, 200 steps; and a
+// partner that fails after a step's contact leaves no loads behind on any of them.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -15,6 +18,7 @@
 #include "cosim/contact/solver_particles.hpp"
 #include "cosim/contact/tool_outline.hpp"
 #include "cosim/core/device_array.hpp"
+#include "cosim/core/memory.hpp"
 #include "cosim/sph/solver.hpp"
 
 namespace cosim::contact {
@@ -73,75 +77,105 @@ struct CutRun {
   double largest_contact_force = 0;     // [N/m] over the steps, on any particle
 };
 
-CutRun run_cut(const Backend& backend, Pass pass, int steps) {
-  sph::Solver<double> solver(cut_block(), backend);
-  const coupling::InterfaceDefinition tool = paper_tool();
-  ContactParameters parameters;
-  parameters.friction_coefficient = 0.3;
-  parameters.contact_conductance = 1e7;
-  parameters.contact_length = spacing;
-  parameters.thermal_contact_distance = 0.5 * spacing;
-  parameters.specific_heat = solver.config().material.specific_heat;
-  const ContactModel model(backend, tool, parameters);
-  SolverContact<double> contact(model, solver.particle_count());
-  InterfaceAccumulator accumulator(backend, tool.segment_count());
-  DeviceArray<double> tool_temperature(
-      backend, std::span<const double>(std::vector<double>(tool.node_count(), 500.0)));
-  const std::size_t history_x = solver.add_particle_array();
-  const std::size_t history_y = solver.add_particle_array();
-  // The rake face 0.3 spacings into the layer, the edge 0.3 spacings below the machined surface.
-  const ToolBoundary boundary(Backend::cpu(), tool);
-  const double machined = (side - 1 - layer_rows) * spacing;
-  const double start_x = (side / 2) * spacing - boundary.bounding_box().max_x + 0.3 * spacing;
-  auto motion = [&](double time) {
+ContactParameters cut_contact(double specific_heat) {
+  ContactParameters p;
+  p.friction_coefficient = 0.3;
+  p.contact_conductance = 1e7;
+  p.contact_length = spacing;
+  p.thermal_contact_distance = 0.5 * spacing;
+  p.specific_heat = specific_heat;
+  return p;
+}
+
+// The block, the tool (its boundary at 500 K, the rake face 0.3 spacings into the layer, the edge
+// 0.3 spacings below the machined surface, moving at the cutting speed) and the contact between
+// them on one of the three passes; after_contact runs after each step's contact, before its loads
+// are used (in the hook, or in the loop contact's finish).
+struct Cut {
+  sph::Solver<double> solver;
+  coupling::InterfaceDefinition tool = paper_tool();
+  ContactModel model;
+  SolverContact<double> contact;
+  InterfaceAccumulator accumulator;
+  DeviceArray<double> tool_temperature;
+  std::size_t history_x, history_y;
+  double start_x = 0, tool_y = 0;
+  sph::ExternalLoads<double> loads;  // the solver's load arrays, as the last step gave them
+
+  explicit Cut(const Backend& backend)
+      : solver(cut_block(), backend),
+        model(backend, tool, cut_contact(solver.config().material.specific_heat)),
+        contact(model, solver.particle_count()),
+        accumulator(backend, tool.segment_count()),
+        tool_temperature(backend,
+                         std::span<const double>(std::vector<double>(tool.node_count(), 500.0))),
+        history_x(solver.add_particle_array()),
+        history_y(solver.add_particle_array()) {
+    const ToolBoundary boundary(Backend::cpu(), tool);
+    const double machined = (side - 1 - layer_rows) * spacing;
+    start_x = (side / 2) * spacing - boundary.bounding_box().max_x + 0.3 * spacing;
+    tool_y = machined - boundary.bounding_box().min_y - 0.3 * spacing;
+  }
+
+  ToolMotion motion(double time) const {
     ToolMotion m;
     m.position[0] = start_x + cutting_speed * time;
-    m.position[1] = machined - boundary.bounding_box().min_y - 0.3 * spacing;
+    m.position[1] = tool_y;
     m.velocity[0] = cutting_speed;
     return m;
-  };
-  auto particles_of = [&](const sph::ParticleView<double>& p) {
+  }
+
+  SolverParticles<double> particles_of(const sph::ParticleView<double>& p) {
     SolverParticles<double> s = solver_particles_of<double>(p);
     s.friction_history_x = solver.particle_array(history_x);
     s.friction_history_y = solver.particle_array(history_y);
     s.motion_bound = sph_motion_bound(solver);
     return s;
-  };
-  CutRun run;
-  auto record_forces = [&] {
-    const ContactForces f = contact.last_forces();
-    run.largest_contact_force =
-        std::max(run.largest_contact_force, std::hypot(f.normal_x, f.normal_y));
-  };
-  if (pass == Pass::hook) {
-    solver.set_external_load_hook([&](const sph::ParticleView<double>& p,
-                                      const sph::ExternalLoads<double>& loads, double time,
-                                      double dt) {
-      contact.step(particles_of(p), SolverLoads<double>{loads.force_x, loads.force_y, loads.heat},
-                   motion(time), dt, tool_temperature.data(), &accumulator);
-      record_forces();
-    });
-  } else {
+  }
+
+  void install(Pass pass, std::function<void()> after_contact) {
+    if (pass == Pass::hook) {
+      solver.set_external_load_hook([this, after_contact](const sph::ParticleView<double>& p,
+                                                          const sph::ExternalLoads<double>& l,
+                                                          double time, double dt) {
+        loads = l;
+        contact.step(particles_of(p), SolverLoads<double>{l.force_x, l.force_y, l.heat},
+                     motion(time), dt, tool_temperature.data(), &accumulator);
+        after_contact();
+      });
+      return;
+    }
     sph::Solver<double>::LoopContactHook loop;
     loop.placement = pass == Pass::in_position_loop
                          ? sph::Solver<double>::LoopContactPlacement::in_position_loop
                          : sph::Solver<double>::LoopContactPlacement::beside_velocity_loop;
-    loop.plan = [&](const sph::ParticleView<double>& p, const sph::ExternalLoads<double>& loads,
-                    double time, double dt) {
+    loop.plan = [this](const sph::ParticleView<double>& p, const sph::ExternalLoads<double>& l,
+                       double time, double dt) {
+      loads = l;
       return contact.plan_loop_step(particles_of(p),
-                                    SolverLoads<double>{loads.force_x, loads.force_y, loads.heat},
-                                    motion(time), dt, tool_temperature.data(), &accumulator);
+                                    SolverLoads<double>{l.force_x, l.force_y, l.heat}, motion(time),
+                                    dt, tool_temperature.data(), &accumulator);
     };
-    loop.finish = [&] {
+    loop.finish = [this, after_contact] {
       contact.finish_loop_step(&accumulator);
-      record_forces();
+      after_contact();
     };
     solver.set_loop_contact(std::move(loop));
   }
-  for (int k = 0; k < steps; ++k) solver.step();
-  run.state = solver.to_host();
+};
+
+CutRun run_cut(const Backend& backend, Pass pass, int steps) {
+  Cut cut(backend);
+  CutRun run;
+  cut.install(pass, [&] {
+    const ContactForces f = cut.contact.last_forces();
+    run.largest_contact_force =
+        std::max(run.largest_contact_force, std::hypot(f.normal_x, f.normal_y));
+  });
+  for (int k = 0; k < steps; ++k) cut.solver.step();
+  run.state = cut.solver.to_host();
   const coupling::WorkpieceToTool message =
-      accumulator.finish_window(0, 0.0, motion(solver.time()).position);
+      cut.accumulator.finish_window(0, 0.0, cut.motion(cut.solver.time()).position);
   for (const auto* terms : {&message.conductance_aa, &message.conductance_bb,
                             &message.weighted_temperature_a, &message.friction_heat_a})
     run.interface_terms.insert(run.interface_terms.end(), terms->begin(), terms->end());
@@ -193,6 +227,56 @@ TEST_P(SphContactPasses, HookPositionLoopAndBesideTheForceLoopGiveTheSameCut) {
     EXPECT_LE(dt, tolerance);
     EXPECT_LE(di, tolerance);
     EXPECT_EQ(other.largest_contact_force > 0, true);
+  }
+}
+
+// A partner that fails after the contact of a step (its hook or its finish throws): the error
+// reaches the caller, and the loads that step's contact wrote do not stay for a later one (the
+// next hook finds them zero, as its contract says), whichever pass ran the contact.
+TEST_P(SphContactPasses, APartnerThatFailsLeavesNoLoadsBehind) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Backend b = backend();
+  for (const Pass pass : {Pass::hook, Pass::in_position_loop, Pass::beside_velocity_loop}) {
+    Cut cut(b);
+    const std::size_t n = cut.solver.particle_count();
+    auto largest_of = [&](const double* device_array) {
+      std::vector<double> host(n);
+      copy_bytes(host.data(), MemorySpace::host, device_array, memory_space(b), n * sizeof(double),
+                 b);
+      double largest = 0;
+      for (double v : host) largest = std::max(largest, std::abs(v));
+      return largest;
+    };
+    int calls = 0;
+    double written_force = 0, written_heat = 0;  // what the failing step's contact wrote
+    cut.install(pass, [&] {
+      if (++calls < 30) return;
+      written_force = largest_of(cut.loads.force_x) + largest_of(cut.loads.force_y);
+      written_heat = largest_of(cut.loads.heat);
+      throw std::runtime_error("the partner failed");
+    });
+    EXPECT_THROW(
+        {
+          for (int k = 0; k < 40; ++k) cut.solver.step();
+        },
+        std::runtime_error);
+    EXPECT_EQ(calls, 30);
+    EXPECT_GT(written_force, 0);  // the failing step's contact did write loads
+    EXPECT_GT(written_heat, 0);
+    if (pass == Pass::hook)
+      cut.solver.set_external_load_hook({});
+    else
+      cut.solver.set_loop_contact({});
+    double left_force = -1, left_heat = -1;
+    cut.solver.set_external_load_hook(
+        [&](const sph::ParticleView<double>&, const sph::ExternalLoads<double>& l, double, double) {
+          if (left_force >= 0) return;
+          left_force = largest_of(l.force_x) + largest_of(l.force_y);
+          left_heat = largest_of(l.heat);
+        });
+    cut.solver.step();
+    EXPECT_EQ(left_force, 0.0) << "forces left from the failed step";
+    EXPECT_EQ(left_heat, 0.0) << "heat left from the failed step";
   }
 }
 
