@@ -1146,11 +1146,7 @@ struct Solver<Real>::State {
     Real* const check_displacement2 = before_check ? displacement2.data() : nullptr;
     const bool beside =
         loop_contact.plan && loop_contact.placement == LoopContactPlacement::beside_velocity_loop;
-    if (beside) {
-      beside_velocity_loop_step(step_dt, load_arrays, check_speed2, check_displacement2);
-      return;
-    }
-    if (loop_contact.plan)
+    if (loop_contact.plan && !beside)
       loops.positions_stress_and_contact(
           backend, prm, fields(), lists(), records(packed_a), records(packed_b), check_speed2,
           check_displacement2, failure.data(), count, dt_real, lanes,
@@ -1159,15 +1155,10 @@ struct Solver<Real>::State {
       loops.positions_and_stress(backend, prm, fields(), lists(), records(packed_a),
                                  records(packed_b), check_speed2, check_displacement2,
                                  failure.data(), count, dt_real, lanes, NoLoopContact{});
-    const bool loads = hook || loop_contact.plan;
-    if (loop_contact.finish) {
-      try {
-        loop_contact.finish();
-      } catch (...) {  // the loop added loads: they must not stay for a later step
-        zero_loads();
-        throw;
-      }
-    }
+    // Beside loop B: the plan now (the view as the hook's), the contact on the side stream.
+    const contact::LoopContact side_contact =
+        beside ? start_contact_beside_loop_b(load_arrays, step_dt) : contact::LoopContact{};
+    if (loop_contact.finish && !beside) finish_loop_contact();
     if (hook) {
       try {
         hook(view(), load_arrays, time + step_dt, step_dt);
@@ -1176,51 +1167,55 @@ struct Solver<Real>::State {
         throw;
       }
     }
+    // Loop B applies the hook's and the position loop's loads; those of the contact beside it
+    // are applied after it.
+    const bool loads = hook || (loop_contact.plan && !beside);
     loops.velocities_and_temperatures(
         backend, prm, fields(), lists(), records(packed_b), records(packed_a),
         loads ? external_fx.data() : nullptr, loads ? external_fy.data() : nullptr,
         loads ? external_heat.data() : nullptr, failure.data(), count, dt_real, dt_real, lanes);
+    if (beside) {
+      if (side_contact.active) contact_stream->join();
+      finish_loop_contact();
+      if (side_contact.active) apply_contact_loads_beside(side_contact, step_dt);
+    }
     last_kick_dt = step_dt;
     time += step_dt;
     steps += 1;
   }
 
-  // one_step with the contact beside loop B (LoopContactPlacement::beside_velocity_loop): loop
-  // A; the plan; the contact on the side stream; loop B without loads; the join; finish; the
-  // listed particles' loads applied.
-  void beside_velocity_loop_step(double step_dt, const ExternalLoads<Real>& load_arrays,
-                                 Real* check_speed2, Real* check_displacement2) {
+  // The loop contact's finish, once its contact is done and before its loads are used.
+  void finish_loop_contact() {
+    try {
+      loop_contact.finish();
+    } catch (...) {  // the contact added loads: they must not stay for a later step
+      zero_loads();
+      throw;
+    }
+  }
+
+  // LoopContactPlacement::beside_velocity_loop, after loop A: the plan, and the contact of the
+  // listed particles launched on the side stream (contact_beside_velocity_loop).
+  contact::LoopContact start_contact_beside_loop_b(const ExternalLoads<Real>& load_arrays,
+                                                   double step_dt) {
     if constexpr (!std::is_same_v<Real, double>) {
       throw InternalError("sph: the contact beside the force loop needs double precision");
     } else {
-      const Real dt_real = Real(step_dt);
-      loops.positions_and_stress(backend, prm, fields(), lists(), records(packed_a),
-                                 records(packed_b), check_speed2, check_displacement2,
-                                 failure.data(), count, dt_real, lanes, NoLoopContact{});
       const contact::LoopContact contact =
           loop_contact.plan(view(), load_arrays, time + step_dt, step_dt);
-      const bool active = contact.active && contact.size > 0;
-      if (active) {
+      if (contact.active) {
         contact_stream->fork();
         contact_beside_velocity_loop(contact_stream->side(), contact, records(packed_b));
       }
-      loops.velocities_and_temperatures(backend, prm, fields(), lists(), records(packed_b),
-                                        records(packed_a), nullptr, nullptr, nullptr,
-                                        failure.data(), count, dt_real, dt_real, lanes);
-      if (active) contact_stream->join();
-      try {
-        loop_contact.finish();
-      } catch (...) {  // the contact added loads: they must not stay for a later step
-        zero_loads();
-        throw;
-      }
-      if (active)
-        apply_contact_loads(backend, prm, fields(), records(packed_a), contact, external_fx.data(),
-                            external_fy.data(), external_heat.data(), failure.data(), step_dt);
-      last_kick_dt = step_dt;
-      time += step_dt;
-      steps += 1;
+      return contact;
     }
+  }
+
+  // After loop B and the join: the listed particles' loads applied (apply_contact_loads).
+  void apply_contact_loads_beside(const contact::LoopContact& contact, double step_dt) {
+    if constexpr (std::is_same_v<Real, double>)
+      apply_contact_loads(backend, prm, fields(), records(packed_a), contact, external_fx.data(),
+                          external_fy.data(), external_heat.data(), failure.data(), step_dt);
   }
 
   ParticleView<Real> view() const {
@@ -1526,7 +1521,9 @@ template <class Real>
 void Solver<Real>::set_loop_contact(LoopContactHook contact) {
   State& s = *state_;
   if (contact.plan && !std::is_same_v<Real, double>)
-    throw InputError("sph: the contact in the position loop needs double precision");
+    throw InputError(
+        "sph: the loop contact (in the position loop or beside the force loop) needs double "
+        "precision");
   if (bool(contact.plan) != bool(contact.finish))
     throw InternalError("sph: set_loop_contact takes both plan and finish, or neither");
   if (contact.plan && s.hook)

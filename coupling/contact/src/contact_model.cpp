@@ -59,7 +59,7 @@ void contact_pass(const Backend& backend, const ContactStepInputs in, const std:
                   std::size_t n, unsigned lanes) {
   forall_lanes(backend, n, lanes, [=] COSIM_LAMBDA(std::size_t k, Lanes group) {
     const std::size_t i = list ? std::size_t(list[k]) : k;
-    particle_contact(in, k, i, ParticleFromArrays(in.q, i), group);
+    particle_contact(in, k, i, ParticleFromArrays{&in.q, i}, group);
   });
 }
 

@@ -1,6 +1,7 @@
 // The contact of one particle with the tool (narrow phase, penalty, friction, thermal pair, its
 // interface terms and its outputs), host/device: the one body behind ContactModel's contact pass
-// and the SPH position loop's in-loop contact (LoopContact), so the two cannot drift apart.
+// and the SPH solver's loop contact (LoopContact: in its position loop or beside its force
+// loop), so they cannot drift apart.
 #pragma once
 
 #include <cstddef>
@@ -64,24 +65,14 @@ struct ContactStepInputs {
 };
 
 // A particle's state read from the ContactParticles arrays, each field only when the contact
-// needs it (far from the tool nothing but the position is read). It holds the arrays' pointers
-// by value (in a kernel the ContactParticles sit in the kernel's argument: no address of it is
-// taken).
+// needs it (far from the tool nothing but the position is read).
 struct ParticleFromArrays {
-  const double *x, *y, *velocity_x, *velocity_y, *particle_mass, *particle_temperature;
+  const ContactParticles* q;
   std::size_t i;
-  COSIM_HD ParticleFromArrays(const ContactParticles& q, std::size_t index)
-      : x(q.x),
-        y(q.y),
-        velocity_x(q.velocity_x),
-        velocity_y(q.velocity_y),
-        particle_mass(q.mass),
-        particle_temperature(q.temperature),
-        i(index) {}
-  COSIM_HD Vec2 position() const { return Vec2{x[i], y[i]}; }
-  COSIM_HD Vec2 velocity() const { return Vec2{velocity_x[i], velocity_y[i]}; }
-  COSIM_HD double mass() const { return particle_mass[i]; }
-  COSIM_HD double temperature() const { return particle_temperature[i]; }
+  COSIM_HD Vec2 position() const { return Vec2{q->x[i], q->y[i]}; }
+  COSIM_HD Vec2 velocity() const { return Vec2{q->velocity_x[i], q->velocity_y[i]}; }
+  COSIM_HD double mass() const { return q->mass[i]; }
+  COSIM_HD double temperature() const { return q->temperature[i]; }
 };
 
 // A particle's state a solver already holds in registers (its position loop), converted to
