@@ -131,7 +131,7 @@ Backend Backend::cpu() {
   return backend;
 }
 
-Backend Backend::cuda(int device) {
+Backend Backend::cuda(int device, StreamPriority priority) {
 #if defined(COSIM_HAVE_CUDA)
   const int count = cuda_device_count();
   if (count == 0)
@@ -156,7 +156,11 @@ Backend Backend::cuda(int device) {
                          ", PCI " + bus_id + ")";
   backend.stream_ = std::make_shared<StreamHolder>();
   backend.stream_->device = device;
-  COSIM_CUDA_CHECK(cudaStreamCreateWithFlags(&backend.stream_->stream, cudaStreamNonBlocking));
+  int least_priority = 0, greatest_priority = 0;  // the greatest is the smallest number
+  COSIM_CUDA_CHECK(cudaDeviceGetStreamPriorityRange(&least_priority, &greatest_priority));
+  COSIM_CUDA_CHECK(cudaStreamCreateWithPriority(
+      &backend.stream_->stream, cudaStreamNonBlocking,
+      priority == StreamPriority::high ? greatest_priority : least_priority));
   // Keep freed stream-ordered memory in the pool: with the default threshold (0) every
   // synchronisation hands it back to the driver, and the next cudaMallocAsync costs ~100 us.
   cudaMemPool_t pool = nullptr;

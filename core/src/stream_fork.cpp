@@ -1,5 +1,6 @@
-// StreamFork: a side stream on the backend's device and the two events that order it against
-// the main stream (cudaEventRecord + cudaStreamWaitEvent: the host never waits).
+// StreamFork: a side stream on the backend's device, of high priority so that its blocks start
+// before a long main-stream kernel's waiting ones, and the two events that order it against the
+// main stream (cudaEventRecord + cudaStreamWaitEvent: the host never waits).
 #include "cosim/core/stream_fork.hpp"
 
 #include "cosim/core/cuda_check.hpp"
@@ -17,7 +18,8 @@ struct StreamFork::Events {
 };
 
 StreamFork::StreamFork(const Backend& main)
-    : main_(main), side_(main.is_cuda() ? Backend::cuda(main.device()) : main) {
+    : main_(main),
+      side_(main.is_cuda() ? Backend::cuda(main.device(), StreamPriority::high) : main) {
   events_ = std::make_unique<Events>();
 #if defined(COSIM_HAVE_CUDA)
   if (main_.is_cuda()) {

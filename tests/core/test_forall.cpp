@@ -12,6 +12,10 @@
 #include "cosim/core/forall.hpp"
 #include "cosim/core/stream_fork.hpp"
 
+#if defined(COSIM_HAVE_CUDA)
+#include <cuda_runtime_api.h>
+#endif
+
 namespace cosim {
 namespace {
 
@@ -63,7 +67,21 @@ TEST_P(Forall, StreamForkOrdersTheSideAgainstTheMainStream) {
   COSIM_SKIP_WITHOUT_GPU();
   const Backend b = backend();
   StreamFork fork(b);
-  if (b.is_cuda()) EXPECT_NE(fork.side().stream(), b.stream());
+  if (b.is_cuda()) {
+    EXPECT_NE(fork.side().stream(), b.stream());
+  }
+#if defined(COSIM_HAVE_CUDA)
+  if (b.is_cuda()) {  // the side's kernels start before the main stream's waiting blocks
+    int least = 0, greatest = 0, side = 0, main = 0;
+    ASSERT_EQ(cudaDeviceGetStreamPriorityRange(&least, &greatest), cudaSuccess);
+    ASSERT_EQ(cudaStreamGetPriority(static_cast<cudaStream_t>(fork.side().stream()), &side),
+              cudaSuccess);
+    ASSERT_EQ(cudaStreamGetPriority(static_cast<cudaStream_t>(b.stream()), &main), cudaSuccess);
+    EXPECT_EQ(side, greatest);
+    EXPECT_EQ(main, least);
+    EXPECT_LT(greatest, least);  // more than one priority on the card
+  }
+#endif
   const std::size_t n = std::size_t(1) << 20;
   DeviceArray<double> values(b, n);
   double* v = values.data();

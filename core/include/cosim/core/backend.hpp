@@ -11,6 +11,12 @@ namespace cosim {
 
 enum class BackendKind { cpu, cuda };
 
+// The scheduling priority of a CUDA backend's stream: when both streams have blocks waiting, the
+// GPU starts a high-priority stream's first (running blocks are never preempted). A side stream
+// whose short kernel runs beside a long one on the main stream needs it, else its blocks wait
+// behind all of the long kernel's (docs/host_device_layer.md).
+enum class StreamPriority { normal, high };
+
 // True when this build contains the CUDA backend.
 bool cuda_compiled() noexcept;
 // Number of usable CUDA devices (0 in a CPU-only build or when no driver/GPU is present).
@@ -42,7 +48,7 @@ class Backend {
   static Backend cpu();
   // CUDA device `device` among the visible ones (throws cosim::InputError naming the device, the
   // number visible and CUDA_VISIBLE_DEVICES when there is no such device, or no CUDA build).
-  static Backend cuda(int device = 0);
+  static Backend cuda(int device = 0, StreamPriority priority = StreamPriority::normal);
 
   BackendKind kind() const noexcept { return kind_; }
   bool is_cuda() const noexcept { return kind_ == BackendKind::cuda; }

@@ -1,7 +1,9 @@
 // A second CUDA stream beside a backend's, for work that the backend's next kernels need not
 // wait for (fork: the side waits for what the main stream queued so far; join: the main stream's
-// later work waits for the side's), with events and no host wait. On the CPU both are the one
-// backend and fork / join do nothing (its work runs in order).
+// later work waits for the side's), with events and no host wait. The side stream has high
+// priority (StreamPriority::high): its short kernels start beside a long main-stream kernel
+// instead of after all of its blocks. On the CPU both are the one backend and fork / join do
+// nothing (its work runs in order).
 #pragma once
 
 #include <memory>
