@@ -41,3 +41,12 @@ if(TARGET cosim_sph AND TARGET cosim_contact)
   cosim_add_benchmark(NAME bench_sph_contact SOURCES contact/bench_sph_contact.cpp
                       LIBRARIES cosim_sph cosim_contact CLI11::CLI11)
 endif()
+
+# A kernel timeline of any of the project's CUDA programs (CUPTI, loaded with
+# CUDA_INJECTION64_PATH; bench/gpu/kernel_timeline.py reads it): where a step's time goes.
+if(COSIM_HAVE_CUDA AND TARGET CUDA::cupti)
+  add_library(cosim_kernel_trace SHARED gpu/kernel_trace.cpp)
+  target_link_libraries(cosim_kernel_trace PRIVATE CUDA::cupti)
+  set_target_properties(cosim_kernel_trace PROPERTIES LIBRARY_OUTPUT_DIRECTORY
+                                                      ${CMAKE_BINARY_DIR}/lib)
+endif()

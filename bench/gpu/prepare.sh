@@ -15,6 +15,11 @@ python3 bench/placement/placement.py --prepare-only >/dev/null 2>&1
 rm -rf bundle .device/bundle.tar.xz && mkdir -p .device
 ../shared/tools/device-bundle "$build" bundle launch/scenes >/dev/null
 cp -r runs/placement-scenes bundle/
+# The kernel tracer (run.sh's trace section) and the CUPTI it needs.
+if [ -f "$build/lib/libcosim_kernel_trace.so" ]; then
+  cp "$build/lib/libcosim_kernel_trace.so" bundle/lib/
+  cp -L "$(ldd "$build/lib/libcosim_kernel_trace.so" | awk '/libcupti/ {print $3}')" bundle/lib/
+fi
 "$build/bin/fem_bench" --generate-only --mesh-cache bundle/m --refinements 1 >/dev/null
 # Left out to stay under the 64 MiB a call carries (CPU-only or host-side programs).
 (cd bundle/bin && rm -f fenicsx_partner coupling_keygen protocol_fuzz_decoder bench_primitives \

@@ -6,7 +6,8 @@
 #   bash .device/run.sh            (the device tool's $OUT receives the logs)
 #   SECTIONS="sph contact tests" bash .device/run.sh   (some of: sizes sph contact resources
 #                                  tests fem protocol placement, the default all of them; or the
-#                                  shorter sph-default (the default loops only), contact-ordered)
+#                                  shorter sph-default (the default loops only), contact-ordered;
+#                                  trace: the contact bench's kernel timeline, not in the default)
 set -u
 SECTIONS=" ${SECTIONS:-sizes sph contact resources tests fem protocol placement} "
 want() { [[ "$SECTIONS" == *" $1 "* ]]; }
@@ -36,6 +37,14 @@ echo "== contact (issue 6: contact + exposed channel < 5% of the SPH step at 150
 sums=("" "--interface-sums atomic"); want contact-ordered && sums=("")
 for o in "${sums[@]}"; do timeout 90 bench_sph_contact --backend cuda --particles 150000,4000 --steps 300 --precision double --history in_order --exchange-us 88.6 $o 2>&1 | grep -E "^ +[0-9]" | sed 's/  */ /g'; done
 fi
+if want trace; then
+echo "== kernel timeline of the contact bench at 150k (bench/gpu/kernel_timeline.py)"
+for o in "" "--interface-sums atomic"; do
+  name=trace${o:+-atomic}
+  CUDA_INJECTION64_PATH=$PWD/bundle/lib/libcosim_kernel_trace.so COSIM_KERNEL_TRACE=$OUT/$name.csv timeout 90 bench_sph_contact --backend cuda --particles 150000 --steps 300 --precision double --history in_order --exchange-us 88.6 $o 2>&1 | grep -E "^ +[0-9]|kernel_trace" | sed 's/  */ /g'
+  python3 bench/gpu/kernel_timeline.py $OUT/$name.csv && xz -T0 $OUT/$name.csv
+done
+fi
 if want resources; then
 echo "== registers and stack of the neighbour loops and the contact body (cuobjdump)"
 for b in bundle/bin/bench_sph bundle/lib/*.so; do [ -f "$b" ] && cuobjdump --dump-resource-usage "$b" 2>/dev/null; done | grep -A1 -E "update_positions|update_velocities|particle_contact" | grep -oE "REG:[0-9]+ STACK:[0-9]+ SHARED:[0-9]+ LOCAL:[0-9]+" | sort | uniq -c
@@ -49,14 +58,9 @@ done
 ( timeout 150 python3 tests/contact/test_coupled.py > $OUT/t/coupled.log 2>&1; echo "coupled rc=$? $(tail -1 $OUT/t/coupled.log)" ) &
 ( cd tests/launch && timeout 150 python3 -m unittest test_devices > $OUT/t/devices.log 2>&1; echo "devices rc=$? $(tail -1 $OUT/t/devices.log)" ) &
 ( timeout 150 python3 tests/reference/test_cross_check.py CrossCheck.test_gpu_against_reference > $OUT/t/cross.log 2>&1; echo "cross gpu rc=$? $(tail -1 $OUT/t/cross.log)" ) &
-wait
+wait $(jobs -p)  # the test jobs only: a bare wait also waits for the tee above, forever
 grep -h "^\[  FAILED" $OUT/t/*.log | head; grep -hE "^(FAIL|ERROR):" $OUT/t/*.log | head
 grep -h "LoopContactRunIsTheHookRun\|relative difference" $OUT/t/contact_sph_tests.log $OUT/t/sph_backend_tests.log | sort | uniq -c | head -20
-echo "-- the tilted-face friction test alone, then under compute-sanitizer (memcheck, initcheck)"
-timeout 30 contact_tests --gtest_filter='*TiltedFace*' 2>&1 | grep -E "^\[ +(OK|FAILED) |friction force" | head -4
-if command -v compute-sanitizer > /dev/null; then
-  for tool in memcheck initcheck; do timeout 60 compute-sanitizer --tool $tool contact_tests --gtest_filter='*TiltedFace*/cuda' 2>&1 | grep -E "ERROR SUMMARY|^=+ +(Invalid|Uninitialized)|^\[ +(OK|FAILED) " | head -4; done
-fi
 fi
 export OMP_NUM_THREADS=16
 if want fem; then

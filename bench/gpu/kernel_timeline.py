@@ -1,0 +1,99 @@
+#!/usr/bin/env python3
+"""Where an SPH step's GPU time goes, from a kernel trace (bench/gpu/kernel_trace.cpp).
+
+Splits the trace into steps at each position loop (loop A), groups consecutive steps of the same
+kind into phases (the SPH step alone, with the contact as a pass of its own, inside loop A,
+beside loop B), and prints per phase the median of each kernel's duration and of the gaps
+between them, in microseconds (GPU clock). Steps with other kernels in them (checks, builds)
+are counted but left out of the medians.
+usage: kernel_timeline.py TRACE.csv
+"""
+import csv
+import statistics
+import sys
+
+KINDS = [  # (short name, a substring of the demangled kernel name); the first match wins
+    ("A+contact", "update_positions_and_stress<"),  # refined below by its contact type
+    ("B", "update_velocities_and_temperatures<"),
+    ("side contact", "contact_beside_velocity_loop"),
+    ("apply", "apply_contact_loads"),
+    ("ordered sum", "sum_pairs_by_segment"),
+    ("contact pass", "contact_pass"),
+]
+
+
+def kind_of(name):
+    for short, key in KINDS:
+        if key in name:
+            if short == "A+contact":
+                return "A" if "NoLoopContact" in name else "A+contact"
+            return short
+    return "other"
+
+
+def main(path):
+    with open(path) as f:
+        rows = [
+            (int(r["start_ns"]), int(r["end_ns"]), int(r["stream"]), kind_of(r["name"]), r["name"])
+            for r in csv.DictReader(f)
+        ]
+    rows.sort()
+    starts = [i for i, r in enumerate(rows) if r[3] in ("A", "A+contact")]
+    steps = []
+    for a, b in zip(starts, starts[1:]):
+        kernels = rows[a:b]
+        steps.append((kernels, rows[b][0] - rows[a][0]))
+    phases = []  # [signature, [steps]]
+    for kernels, length in steps:
+        kinds = [k[3] for k in kernels]
+        signature = tuple(sorted(set(k for k in kinds if k != "other")))
+        clean = "other" not in kinds and len(kinds) == len(set(kinds))
+        if phases and phases[-1][0] == signature:
+            phases[-1][1].append((kernels, length, clean))
+        else:
+            phases.append([signature, [(kernels, length, clean)]])
+    for signature, members in phases:
+        if len(members) < 20:
+            continue
+        clean = [m for m in members if m[2]]
+        if not clean:
+            continue
+        figures = {}
+
+        def add(key, value):
+            figures.setdefault(key, []).append(value / 1000.0)
+
+        for kernels, length, _ in clean:
+            by = {k[3]: k for k in kernels}
+            add("step", length)
+            a = by.get("A") or by.get("A+contact")
+            add("loop A", a[1] - a[0])
+            if "B" in by:
+                b = by["B"]
+                add("loop B", b[1] - b[0])
+                add("A end -> B start", b[0] - a[1])
+                tail_end = b[1]
+                if "side contact" in by:
+                    c = by["side contact"]
+                    add("side contact", c[1] - c[0])
+                    add("A end -> side start", c[0] - a[1])
+                    add("side end - B end", c[1] - b[1])
+                if "apply" in by:
+                    p = by["apply"]
+                    add("apply", p[1] - p[0])
+                    add("B end -> apply start", p[0] - b[1])
+                    tail_end = p[1]
+                if "contact pass" in by:
+                    c = by["contact pass"]
+                    add("contact pass", c[1] - c[0])
+                if "ordered sum" in by:
+                    s = by["ordered sum"]
+                    add("ordered sum", s[1] - s[0])
+                add("last end -> next A", a[0] + length - tail_end)
+        print(f"phase {'+'.join(signature)}: {len(members)} steps, {len(clean)} clean")
+        for key, values in figures.items():
+            print(f"  {key:22s} {statistics.median(values):9.2f} us")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
