@@ -196,13 +196,17 @@ int run_workpiece_partner(const Config& config, const CoupledConfig& coupled,
     const std::size_t history_x = solver.add_particle_array();
     const std::size_t history_y = solver.add_particle_array();
     using Pass = CoupledConfig::ContactPass;
-    spdlog::info("contact pass: {} ([coupling] contact_pass)",
-                 coupled.contact_pass == Pass::beside_velocity_loop ? "beside_velocity_loop"
-                 : coupled.contact_pass == Pass::in_position_loop   ? "in_position_loop"
-                                                                    : "after_position_loop");
-    if (coupled.contact_pass != Pass::after_position_loop) {
+    const Pass contact_pass = contact_pass_for(coupled, solver.particle_count());
+    if (coupled.contact_pass == Pass::automatic)
+      spdlog::info("contact pass: {} ([coupling] contact_pass = \"auto\": {} particles, {} {})",
+                   to_string(contact_pass), solver.particle_count(),
+                   contact_pass == Pass::beside_velocity_loop ? ">=" : "<",
+                   coupled.contact_pass_auto_particles);
+    else
+      spdlog::info("contact pass: {} ([coupling] contact_pass)", to_string(contact_pass));
+    if (contact_pass != Pass::after_position_loop) {
       Solver<double>::LoopContactHook in_loop;
-      in_loop.placement = coupled.contact_pass == Pass::beside_velocity_loop
+      in_loop.placement = contact_pass == Pass::beside_velocity_loop
                               ? Solver<double>::LoopContactPlacement::beside_velocity_loop
                               : Solver<double>::LoopContactPlacement::in_position_loop;
       in_loop.plan = [&driver, &solver, history_x, history_y](const ParticleView<double>& p,
