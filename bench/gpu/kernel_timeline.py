@@ -73,22 +73,16 @@ def main(path):
                 add("loop B", b[1] - b[0])
                 add("A end -> B start", b[0] - a[1])
                 tail_end = b[1]
+                for kind in ("side contact", "apply", "contact pass", "ordered sum"):
+                    if kind in by:
+                        add(kind, by[kind][1] - by[kind][0])
                 if "side contact" in by:
                     c = by["side contact"]
-                    add("side contact", c[1] - c[0])
                     add("A end -> side start", c[0] - a[1])
                     add("side end - B end", c[1] - b[1])
                 if "apply" in by:
-                    p = by["apply"]
-                    add("apply", p[1] - p[0])
-                    add("B end -> apply start", p[0] - b[1])
-                    tail_end = p[1]
-                if "contact pass" in by:
-                    c = by["contact pass"]
-                    add("contact pass", c[1] - c[0])
-                if "ordered sum" in by:
-                    s = by["ordered sum"]
-                    add("ordered sum", s[1] - s[0])
+                    add("B end -> apply start", by["apply"][0] - b[1])
+                    tail_end = by["apply"][1]
                 add("last end -> next A", a[0] + length - tail_end)
         print(f"phase {'+'.join(signature)}: {len(members)} steps, {len(clean)} clean")
         for key, values in figures.items():
