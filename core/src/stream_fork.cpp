@@ -60,4 +60,15 @@ void StreamFork::join() {
 #endif
 }
 
+void StreamFork::join_into(const Backend& waiter) {
+#if defined(COSIM_HAVE_CUDA)
+  if (!pending_ || !waiter.is_cuda()) return;
+  COSIM_CUDA_CHECK(cudaEventRecord(events_->joined, static_cast<cudaStream_t>(side_.stream())));
+  COSIM_CUDA_CHECK(
+      cudaStreamWaitEvent(static_cast<cudaStream_t>(waiter.stream()), events_->joined, 0));
+#else
+  (void)waiter;
+#endif
+}
+
 }  // namespace cosim

@@ -1146,12 +1146,14 @@ struct Solver<Real>::State {
     Real* const check_displacement2 = before_check ? displacement2.data() : nullptr;
     const bool beside =
         loop_contact.plan && loop_contact.placement == LoopContactPlacement::beside_velocity_loop;
-    if (loop_contact.plan && !beside)
-      loops.positions_stress_and_contact(
-          backend, prm, fields(), lists(), records(packed_a), records(packed_b), check_speed2,
-          check_displacement2, failure.data(), count, dt_real, lanes,
-          loop_contact.plan(view(), load_arrays, time + step_dt, step_dt));
-    else
+    if (loop_contact.plan && !beside) {
+      const contact::LoopContact contact =
+          loop_contact.plan(view(), load_arrays, time + step_dt, step_dt);
+      if (contact.sums) contact.sums->join();  // loop A rewrites the pair records
+      loops.positions_stress_and_contact(backend, prm, fields(), lists(), records(packed_a),
+                                         records(packed_b), check_speed2, check_displacement2,
+                                         failure.data(), count, dt_real, lanes, contact);
+    } else
       loops.positions_and_stress(backend, prm, fields(), lists(), records(packed_a),
                                  records(packed_b), check_speed2, check_displacement2,
                                  failure.data(), count, dt_real, lanes, NoLoopContact{});
@@ -1205,6 +1207,9 @@ struct Solver<Real>::State {
           loop_contact.plan(view(), load_arrays, time + step_dt, step_dt);
       if (contact.active) {
         contact_stream->fork();
+        // The last ordered sums before the side's contact rewrites the pair records; the main
+        // stream does not wait for them.
+        if (contact.sums) contact.sums->join_into(contact_stream->side());
         contact_beside_velocity_loop(contact_stream->side(), contact, records(packed_b));
       }
       return contact;

@@ -98,7 +98,8 @@ ContactStepInputs step_inputs(const ContactModel& model, const ContactParticles&
   in.boundary = model.boundary().view();
   in.grid = model.grid().view();
   in.accumulate = accumulator != nullptr;
-  in.interface = in.accumulate ? accumulator->view() : InterfaceAccumulatorView{};
+  // Unjoined: the caller orders the contact after the running ordered sums (LoopContact::sums).
+  in.interface = in.accumulate ? accumulator->view_unjoined() : InterfaceAccumulatorView{};
   in.thermal = thermal;
   in.exponential = p.thermal_update == ThermalUpdate::exponential;
   in.q = particles;
@@ -124,6 +125,7 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
                         InterfaceAccumulator* accumulator) const {
   const ContactStepInputs in =
       step_inputs(*this, particles, tool, dt, tool_node_temperature, accumulator);
+  if (accumulator) accumulator->join();
   contact_pass(backend_, in, nullptr, particles.count, 1);
   if (accumulator) accumulator->add_time(dt);
 }
@@ -133,6 +135,7 @@ void ContactModel::step(const ContactParticles& particles, const ToolMotion& too
                         NearList& near, const ParticleMotionBound& bound) const {
   const LoopContact plan =
       plan_loop_step(particles, tool, dt, tool_node_temperature, accumulator, near, bound);
+  if (plan.sums) plan.sums->join();
   contact_pass(backend_, plan.inputs, near.indices(), near.size(), near_list_lanes_);
   finish_loop_step(plan, accumulator, near);
 }
@@ -141,9 +144,11 @@ LoopContact ContactModel::plan_loop_step(const ContactParticles& particles, cons
                                          double dt, const double* tool_node_temperature,
                                          InterfaceAccumulator* accumulator, NearList& near,
                                          const ParticleMotionBound& bound) const {
-  // The last step's ordered sum may still be reading the pair records this step rewrites.
-  if (accumulator) accumulator->join();
+  // The last step's ordered sum may still be reading the pair records this step rewrites: the
+  // caller joins plan.sums on the stream the contact runs on (no wait here, so that a contact on
+  // a side stream does not hold up the main one).
   LoopContact plan;
+  plan.sums = accumulator;
   plan.inputs = step_inputs(*this, particles, tool, dt, tool_node_temperature, accumulator);
   if (!near.holds(particles.count, bound, plan.inputs.tool_position)) {
     near.rebuild(plan.inputs.grid, particles.x, particles.y, particles.count, bound,

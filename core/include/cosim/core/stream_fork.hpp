@@ -26,6 +26,9 @@ class StreamFork {
   // The main stream's work queued from now on starts after the side's queued so far (only if
   // something was forked since the last join).
   void join();
+  // `waiter`'s work queued from now on starts after the side's queued so far (another stream's
+  // wait, e.g. a second side stream's; the main stream still joins for itself).
+  void join_into(const Backend& waiter);
 
  private:
   struct Events;

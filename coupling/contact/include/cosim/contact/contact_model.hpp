@@ -58,7 +58,8 @@ class ContactModel {
   // `particles` now: the step's start, within the bound's epoch) and gives the step's inputs;
   // after the loop, finish_loop_step adds the recorded pairs (ordered sums) and the step's
   // time. The same results as step() when the loop gives particle_contact the values step()
-  // would read.
+  // would read. Before the contact runs, the caller joins the plan's `sums` (the accumulator's
+  // ordered sums still reading the pair records) on the stream the contact runs on.
   LoopContact plan_loop_step(const ContactParticles& particles, const ToolMotion& tool, double dt,
                              const double* tool_node_temperature, InterfaceAccumulator* accumulator,
                              NearList& near, const ParticleMotionBound& bound) const;

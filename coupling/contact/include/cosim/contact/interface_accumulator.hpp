@@ -125,6 +125,9 @@ class InterfaceAccumulator {
     join();
     return {segment_count_, terms_.data()};
   }
+  // The same terms without the join: for a contact step that orders itself after the running
+  // ordered sums on the stream it runs on (LoopContact::sums, join or join_into).
+  InterfaceAccumulatorView view_unjoined() { return {segment_count_, terms_.data()}; }
   std::size_t segment_count() const noexcept { return segment_count_; }
   InterfaceSummation summation() const noexcept { return summation_; }
   // Adds the pairs recorded for slots [0, count) to every segment's terms, in slot order on each
@@ -136,6 +139,8 @@ class InterfaceAccumulator {
   // The backend's work queued from now on waits for the ordered sums queued so far (no host
   // wait; nothing to do on the CPU or when none is running).
   void join() const { side_->join(); }
+  // The same for the work queued on `waiter` from now on (a side stream that runs the contact).
+  void join_into(const Backend& waiter) const { side_->join_into(waiter); }
   // The time summed so far in this window [s] (the contact steps add their dt).
   double accumulated_time() const noexcept { return accumulated_time_; }
   void add_time(double dt) { accumulated_time_ += dt; }

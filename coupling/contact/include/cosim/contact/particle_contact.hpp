@@ -158,7 +158,9 @@ COSIM_HD inline void particle_contact(const ContactStepInputs& in, std::size_t k
 // The contact as a solver's own loop evaluates it (SolverContact::plan_loop_step): the step's
 // inputs and the near list both ways: particle -> slot (listed[i] != 0: particle i is in slot
 // slot[i]) and slot -> particle (indices[k], k < size), with the lanes per listed particle.
-// active false: no contact this step.
+// active false: no contact this step. sums (host only): the accumulator whose ordered sums may
+// still read the pair records this step rewrites; whoever runs the contact orders it after them
+// first (sums->join() on the stream it runs on, or join_into a side stream).
 struct LoopContact {
   bool active = false;
   const std::uint32_t* listed = nullptr;
@@ -167,6 +169,7 @@ struct LoopContact {
   std::size_t size = 0;
   unsigned lanes = 1;
   ContactStepInputs inputs;
+  const InterfaceAccumulator* sums = nullptr;
 };
 
 }  // namespace cosim::contact
