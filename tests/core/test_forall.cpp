@@ -97,6 +97,30 @@ TEST_P(Forall, StreamForkOrdersTheSideAgainstTheMainStream) {
   }
 }
 
+// join_into orders a second side stream after the first: the first side's 2 (v - round) comes
+// before the second side's + 1 (without it the two side kernels would run at once).
+TEST_P(Forall, StreamForkJoinIntoOrdersAnotherSideStream) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Backend b = backend();
+  StreamFork first(b), second(b);
+  const std::size_t n = std::size_t(1) << 20;
+  DeviceArray<double> values(b, n);
+  double* v = values.data();
+  for (int round = 0; round < 20; ++round) {
+    forall(b, n, [=] COSIM_LAMBDA(std::size_t i) { v[i] = double(i) + round; });
+    first.fork();
+    forall(first.side(), n, [=] COSIM_LAMBDA(std::size_t i) { v[i] = 2 * (v[i] - round); });
+    second.fork();
+    first.join_into(second.side());
+    forall(second.side(), n, [=] COSIM_LAMBDA(std::size_t i) { v[i] += 1; });
+    second.join();
+    first.join();
+    const std::vector<double> result = values.to_host();
+    for (std::size_t i = 0; i < n; ++i)
+      ASSERT_EQ(result[i], 2.0 * double(i) + 1) << "round " << round << ", i=" << i;
+  }
+}
+
 TEST_P(Forall, CopiesRejectSizeMismatch) {
   COSIM_SKIP_WITHOUT_GPU();
   const Backend b = backend();
