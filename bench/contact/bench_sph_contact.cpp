@@ -127,9 +127,11 @@ struct Figures {
   double contact_us = 0, model_us = 0, full_us = 0, rebuild_us = 0, window_us = 0, max_speed = 0;
   // The SPH steps: alone, with the contact in the hook, with the contact inside the position
   // loop and beside the force loop (Solver::set_loop_contact; double with the history in order
-  // and the near list only, else us < 0), alone again on the state those left (the loop
-  // contacts' baseline).
-  SphPhase sph, hook, in_loop{-1}, beside{-1}, again;
+  // and the near list only, else us < 0: beside, its loads applied after the force loop; and
+  // beside_update, final at the contact, with the listed particles' update on the side stream,
+  // the coupled run's usual step), alone again on the state those left (the loop contacts'
+  // baseline).
+  SphPhase sph, hook, in_loop{-1}, beside{-1}, beside_update{-1}, again;
   std::int64_t list_builds = 0, list_steps = 0;  // near-list builds and steps in the hook phase
 
   // The contact per step with the near list's rebuilds spread over the steps (as in the hook).
@@ -259,15 +261,18 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
   solver.set_external_load_hook({});
   if (in_order && near_list) {
     using Placement = typename sph::Solver<Real>::LoopContactPlacement;
-    auto timed_loop_contact = [&](Placement placement) {
+    auto timed_loop_contact = [&](Placement placement, bool loads_final) {
       typename sph::Solver<Real>::LoopContactHook loop;
       loop.placement = placement;
-      loop.plan = [&](const sph::ParticleView<Real>& p, const sph::ExternalLoads<Real>& loads,
-                      double time, double step_dt) {
+      loop.plan = [&, loads_final](const sph::ParticleView<Real>& p,
+                                   const sph::ExternalLoads<Real>& loads, double time,
+                                   double step_dt) {
         motion.position[0] = start_x + cutting_speed * time;
-        return contact.plan_loop_step(
+        contact::LoopContact plan = contact.plan_loop_step(
             particles_of(p), contact::SolverLoads<Real>{loads.force_x, loads.force_y, loads.heat},
             motion, step_dt, tool_temperature.data(), &accumulator);
+        plan.loads_final = loads_final;  // the finish below leaves the loads as they are
+        return plan;
       };
       loop.finish = [&] { contact.finish_loop_step(&accumulator); };
       solver.set_loop_contact(std::move(loop));
@@ -276,8 +281,9 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
       solver.set_loop_contact({});
       return phase;
     };
-    f.in_loop = timed_loop_contact(Placement::in_position_loop);
-    f.beside = timed_loop_contact(Placement::beside_velocity_loop);
+    f.in_loop = timed_loop_contact(Placement::in_position_loop, false);
+    f.beside = timed_loop_contact(Placement::beside_velocity_loop, false);
+    f.beside_update = timed_loop_contact(Placement::beside_velocity_loop, true);
   }
 
   // The SPH step alone again (the same state, contact off), to show the timing noise and as
@@ -431,7 +437,9 @@ int main(int argc, char** argv) {
               long(f.again.fallbacks), long(with.builds), long(f.again.builds));
         };
         print_loop_contact("in-loop contact", f.in_loop);
-        print_loop_contact("contact beside the force loop", f.beside);
+        print_loop_contact("contact beside the force loop, loads applied after it", f.beside);
+        print_loop_contact("contact beside the force loop with the listed particles' update",
+                           f.beside_update);
         std::fflush(stdout);
       }
     }

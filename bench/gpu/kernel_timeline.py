@@ -3,7 +3,7 @@
 
 Splits the trace into steps at each position loop (loop A), groups consecutive steps of the same
 kind into phases (the SPH step alone, with the contact as a pass of its own, inside loop A,
-beside loop B), and prints per phase the median of each kernel's duration and of the gaps
+beside loop B, alone or with the listed particles' update), and prints per phase the median of each kernel's duration and of the gaps
 between them, in microseconds (GPU clock). Steps with other kernels in them (checks, builds)
 are counted but left out of the medians.
 usage: kernel_timeline.py TRACE.csv
@@ -16,6 +16,7 @@ KINDS = [  # (short name, a substring of the demangled kernel name); the first m
     ("A+contact", "update_positions_and_stress<"),  # refined below by its contact type
     ("B", "update_velocities_and_temperatures<"),
     ("side contact", "contact_beside_velocity_loop"),
+    ("side contact+update", "contact_and_velocity_update"),  # with the listed particles' loop B
     ("apply", "apply_contact_loads"),
     ("ordered sum", "sum_pairs_by_segment"),
     ("contact pass", "contact_pass"),
@@ -73,13 +74,14 @@ def main(path):
                 add("loop B", b[1] - b[0])
                 add("A end -> B start", b[0] - a[1])
                 tail_end = b[1]
-                for kind in ("side contact", "apply", "contact pass", "ordered sum"):
+                for kind in ("side contact", "side contact+update", "apply", "contact pass",
+                             "ordered sum"):
                     if kind in by:
                         add(kind, by[kind][1] - by[kind][0])
-                if "side contact" in by:
-                    c = by["side contact"]
-                    add("A end -> side start", c[0] - a[1])
-                    add("side end - B end", c[1] - b[1])
+                side = by.get("side contact") or by.get("side contact+update")
+                if side:
+                    add("A end -> side start", side[0] - a[1])
+                    add("side end - B end", side[1] - b[1])
                 if "apply" in by:
                     add("B end -> apply start", by["apply"][0] - b[1])
                     tail_end = by["apply"][1]

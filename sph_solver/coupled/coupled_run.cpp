@@ -88,9 +88,13 @@ struct ContactDriver {
     step_loads = loads;
     step_count = p.count;
     step_dt = dt;
-    return contact.plan_loop_step(
+    contact::LoopContact planned = contact.plan_loop_step(
         particles, contact::SolverLoads<double>{loads.force_x, loads.force_y, loads.heat},
         motion(time), dt, tool_temperature.data(), step_accumulator);
+    // after_contact changes the loads only on a closing step or with heat to give back (once a
+    // window in a conservative run): on every other step they are final at the contact.
+    planned.loads_final = !closing && pending_return == 0;
+    return planned;
   }
 
   void finish() {

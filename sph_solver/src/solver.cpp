@@ -470,111 +470,125 @@ COSIM_HD inline void write_velocity_and_temperature(const Parameters<Real>& prm,
   }
 }
 
-// Loop B: forces and heat conduction; velocities and temperatures.
+// Loop B's update of particle i by its group of lanes: forces and heat conduction over its
+// neighbours, then its velocity and temperature with the external loads (arrays or null), stored
+// in the state and in `out`. Loop B's body, and the contact beside it for the listed particles.
+template <class Variant, class Real>
+COSIM_HD inline void update_velocity_and_temperature(
+    const Parameters<Real>& prm, const Fields<Real>& f, const NeighbourLists& lists,
+    const PackedRecords<Real>& in, const PackedRecords<Real>& out, Real* external_fx,
+    Real* external_fy, Real* external_heat, unsigned long long* failure, std::size_t i,
+    Real dt_velocity, Real dt_temperature, const Lanes& lanes) {
+  const PackedParticle<Real> pi = in.template load_as<Variant::paired>(i);
+  Real ax = 0, ay = 0, heat = 0;
+  const bool conduction = prm.modules.heat_conduction;
+  auto pair = [&](const PackedParticle<Real>& pj) {
+    const Real dx = pi.x - pj.x, dy = pi.y - pj.y, r2 = dx * dx + dy * dy;
+    if (r2 >= prm.support2 || r2 == Real(0)) return;
+    const PairKernel<Variant::lean, Real> w(prm.kernel, r2);
+    const Real gx = w.gradient_over_r * dx, gy = w.gradient_over_r * dy;
+    // lean: one reciprocal of r^2 + 0.01 h^2 for the viscosity and the conduction
+    const Real inverse_regularised = Variant::lean ? Real(1) / (r2 + prm.regulariser) : Real(0);
+    if (prm.modules.mechanics) {
+      Real txx = pi.stress_xx + pj.stress_xx, tyy = pi.stress_yy + pj.stress_yy,
+           txy = pi.stress_xy + pj.stress_xy;
+      if (prm.modules.artificial_stress) {
+        const Real ratio = w.value(prm.kernel) * prm.inverse_kernel_at_dx;
+        Real fn = ratio;
+        for (int e = 1; e < prm.as_exponent; ++e) fn *= ratio;
+        txx += fn * (pi.artificial_xx + pj.artificial_xx);
+        tyy += fn * (pi.artificial_yy + pj.artificial_yy);
+        txy += fn * (pi.artificial_xy + pj.artificial_xy);
+      }
+      if (prm.modules.artificial_viscosity) {
+        const Real approach = (pi.vx - pj.vx) * dx + (pi.vy - pj.vy) * dy;
+        if (approach < 0) {
+          const Real mu = Variant::lean ? prm.h * approach * inverse_regularised
+                                        : prm.h * approach / (r2 + prm.regulariser);
+          const Real viscosity =
+              (-prm.viscosity_alpha * prm.sound_speed * mu + prm.viscosity_beta * mu * mu) *
+              Real(2) / (pi.density + pj.density);
+          txx -= viscosity;
+          tyy -= viscosity;
+        }
+      }
+      ax += pj.mass * (txx * gx + txy * gy);
+      ay += pj.mass * (txy * gx + tyy * gy);
+    }
+    if (conduction) {
+      if constexpr (Variant::lean)
+        heat += pj.volume * (pi.temperature - pj.temperature) * (dx * gx + dy * gy) *
+                inverse_regularised;
+      else
+        heat += pj.mass / pj.density * (pi.temperature - pj.temperature) * (dx * gx + dy * gy) /
+                (r2 + prm.regulariser);
+    }
+  };
+  const bool full = lanes.sum(unsigned(lists.walk_full())) != 0u;  // one answer per group
+  for_each_neighbour<Variant::fetch, Variant::paired, Variant::hint>(
+      in, lists.entries(full), lists.offsets[i], lists.end(i, full), lanes, std::uint32_t(i), pair);
+  if (prm.modules.mechanics) {
+    ax = lanes.sum(ax);
+    ay = lanes.sum(ay);
+  }
+  if (conduction) heat = lanes.sum(heat);
+  if (!lanes.leader()) return;  // the particle's own update: one lane
+  const std::uint8_t flag = f.flags[i];
+  PackedParticle<Real> next = pi;
+  if (prm.modules.mechanics) {
+    if (prm.modules.body_force) {
+      ax += prm.body_x;
+      ay += prm.body_y;
+    }
+    if (flag & prescribed_velocity_flag) {
+      const int g = f.velocity_group[i];
+      const Real* grad = prm.groups.gradient[g];
+      next.vx = prm.groups.v0[g][0] + grad[0] * pi.x + grad[1] * pi.y;
+      next.vy = prm.groups.v0[g][1] + grad[2] * pi.x + grad[3] * pi.y;
+      ax = ay = 0;
+    } else {
+      next.vx = pi.vx + dt_velocity * ax;
+      next.vy = pi.vy + dt_velocity * ay;
+    }
+  }
+  if (f.temperature && !(flag & fixed_temperature_flag)) {
+    const Real rate = Real(2) * prm.conductivity * heat / (pi.density * prm.specific_heat);
+    next.temperature = pi.temperature + dt_temperature * rate;
+  }
+  if (external_fx || external_heat) {
+    const Real fx = external_fx ? external_fx[i] : Real(0);
+    const Real fy = external_fx ? external_fy[i] : Real(0);
+    const Real q = external_heat ? external_heat[i] : Real(0);
+    add_external_load(prm, f.temperature != nullptr, flag, pi.mass, fx, fy, q, dt_velocity,
+                      dt_temperature, next.vx, next.vy, ax, ay, next.temperature);
+    // The loads are used: zero them for the next step's hook (no memsets between the
+    // loops; only where set: nearly every particle has none, and its stores are saved).
+    if (fx != Real(0) || fy != Real(0)) {
+      external_fx[i] = 0;
+      external_fy[i] = 0;
+    }
+    if (q != Real(0)) external_heat[i] = 0;
+  }
+  write_velocity_and_temperature(prm, f, i, flag, next, ax, ay, failure);
+  out.template store_as<Variant::paired>(i, next);
+}
+
+// Loop B: forces and heat conduction; velocities and temperatures. skip (null: none): particles
+// with skip[i] != 0 are left to the contact beside the loop (contact_and_velocity_update).
 template <class Variant, class Real>
 void update_velocities_and_temperatures(const Backend& backend, const Parameters<Real> prm,
                                         Fields<Real> f, const NeighbourLists lists,
                                         const PackedRecords<Real> in, const PackedRecords<Real> out,
                                         Real* external_fx, Real* external_fy, Real* external_heat,
-                                        unsigned long long* failure, std::size_t n,
-                                        Real dt_velocity, Real dt_temperature,
+                                        const std::uint32_t* skip, unsigned long long* failure,
+                                        std::size_t n, Real dt_velocity, Real dt_temperature,
                                         unsigned lanes_per_particle) {
   forall_lanes<Variant::min_blocks_b>(
       backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
-        const PackedParticle<Real> pi = in.template load_as<Variant::paired>(i);
-        Real ax = 0, ay = 0, heat = 0;
-        const bool conduction = prm.modules.heat_conduction;
-        auto pair = [&](const PackedParticle<Real>& pj) {
-          const Real dx = pi.x - pj.x, dy = pi.y - pj.y, r2 = dx * dx + dy * dy;
-          if (r2 >= prm.support2 || r2 == Real(0)) return;
-          const PairKernel<Variant::lean, Real> w(prm.kernel, r2);
-          const Real gx = w.gradient_over_r * dx, gy = w.gradient_over_r * dy;
-          // lean: one reciprocal of r^2 + 0.01 h^2 for the viscosity and the conduction
-          const Real inverse_regularised =
-              Variant::lean ? Real(1) / (r2 + prm.regulariser) : Real(0);
-          if (prm.modules.mechanics) {
-            Real txx = pi.stress_xx + pj.stress_xx, tyy = pi.stress_yy + pj.stress_yy,
-                 txy = pi.stress_xy + pj.stress_xy;
-            if (prm.modules.artificial_stress) {
-              const Real ratio = w.value(prm.kernel) * prm.inverse_kernel_at_dx;
-              Real fn = ratio;
-              for (int e = 1; e < prm.as_exponent; ++e) fn *= ratio;
-              txx += fn * (pi.artificial_xx + pj.artificial_xx);
-              tyy += fn * (pi.artificial_yy + pj.artificial_yy);
-              txy += fn * (pi.artificial_xy + pj.artificial_xy);
-            }
-            if (prm.modules.artificial_viscosity) {
-              const Real approach = (pi.vx - pj.vx) * dx + (pi.vy - pj.vy) * dy;
-              if (approach < 0) {
-                const Real mu = Variant::lean ? prm.h * approach * inverse_regularised
-                                              : prm.h * approach / (r2 + prm.regulariser);
-                const Real viscosity =
-                    (-prm.viscosity_alpha * prm.sound_speed * mu + prm.viscosity_beta * mu * mu) *
-                    Real(2) / (pi.density + pj.density);
-                txx -= viscosity;
-                tyy -= viscosity;
-              }
-            }
-            ax += pj.mass * (txx * gx + txy * gy);
-            ay += pj.mass * (txy * gx + tyy * gy);
-          }
-          if (conduction) {
-            if constexpr (Variant::lean)
-              heat += pj.volume * (pi.temperature - pj.temperature) * (dx * gx + dy * gy) *
-                      inverse_regularised;
-            else
-              heat += pj.mass / pj.density * (pi.temperature - pj.temperature) *
-                      (dx * gx + dy * gy) / (r2 + prm.regulariser);
-          }
-        };
-        const bool full = lanes.sum(unsigned(lists.walk_full())) != 0u;  // one answer per group
-        for_each_neighbour<Variant::fetch, Variant::paired, Variant::hint>(
-            in, lists.entries(full), lists.offsets[i], lists.end(i, full), lanes, std::uint32_t(i),
-            pair);
-        if (prm.modules.mechanics) {
-          ax = lanes.sum(ax);
-          ay = lanes.sum(ay);
-        }
-        if (conduction) heat = lanes.sum(heat);
-        if (!lanes.leader()) return;  // the particle's own update: one lane
-        const std::uint8_t flag = f.flags[i];
-        PackedParticle<Real> next = pi;
-        if (prm.modules.mechanics) {
-          if (prm.modules.body_force) {
-            ax += prm.body_x;
-            ay += prm.body_y;
-          }
-          if (flag & prescribed_velocity_flag) {
-            const int g = f.velocity_group[i];
-            const Real* grad = prm.groups.gradient[g];
-            next.vx = prm.groups.v0[g][0] + grad[0] * pi.x + grad[1] * pi.y;
-            next.vy = prm.groups.v0[g][1] + grad[2] * pi.x + grad[3] * pi.y;
-            ax = ay = 0;
-          } else {
-            next.vx = pi.vx + dt_velocity * ax;
-            next.vy = pi.vy + dt_velocity * ay;
-          }
-        }
-        if (f.temperature && !(flag & fixed_temperature_flag)) {
-          const Real rate = Real(2) * prm.conductivity * heat / (pi.density * prm.specific_heat);
-          next.temperature = pi.temperature + dt_temperature * rate;
-        }
-        if (external_fx || external_heat) {
-          const Real fx = external_fx ? external_fx[i] : Real(0);
-          const Real fy = external_fx ? external_fy[i] : Real(0);
-          const Real q = external_heat ? external_heat[i] : Real(0);
-          add_external_load(prm, f.temperature != nullptr, flag, pi.mass, fx, fy, q, dt_velocity,
-                            dt_temperature, next.vx, next.vy, ax, ay, next.temperature);
-          // The loads are used: zero them for the next step's hook (no memsets between the
-          // loops; only where set: nearly every particle has none, and its stores are saved).
-          if (fx != Real(0) || fy != Real(0)) {
-            external_fx[i] = 0;
-            external_fy[i] = 0;
-          }
-          if (q != Real(0)) external_heat[i] = 0;
-        }
-        write_velocity_and_temperature(prm, f, i, flag, next, ax, ay, failure);
-        out.template store_as<Variant::paired>(i, next);
+        if (skip && skip[i]) return;  // the same i on every lane of the group
+        update_velocity_and_temperature<Variant>(prm, f, lists, in, out, external_fx, external_fy,
+                                                 external_heat, failure, i, dt_velocity,
+                                                 dt_temperature, lanes);
       });
 }
 
@@ -589,6 +603,30 @@ void contact_beside_velocity_loop(const Backend& side, const contact::LoopContac
     const PackedParticle<double> p = after_positions.load(i);
     const contact::ParticleFromValues particle{p.x, p.y, p.vx, p.vy, p.mass, p.temperature};
     contact::particle_contact(contact.inputs, k, i, particle, lanes);
+  });
+}
+
+// The contact beside loop B with the listed particles' loop B update in the same pass (the
+// contact's loads final at the contact, LoopContact::loads_final; loop B skips these particles):
+// a group of max(contact lanes, loop B's) per listed particle does particle_contact with all its
+// lanes, then loop B's update with its first lanes_per_particle (Lanes::first: loop B's sums to
+// the bit), the loads added and zeroed as loop B adds a hook's. No pass after loop B.
+template <class Variant>
+void contact_and_velocity_update(const Backend& side, const Parameters<double> prm,
+                                 Fields<double> f, const NeighbourLists lists,
+                                 const PackedRecords<double> in, const PackedRecords<double> out,
+                                 const contact::LoopContact contact, double* load_x, double* load_y,
+                                 double* load_heat, unsigned long long* failure, double dt,
+                                 unsigned lanes_per_particle) {
+  const unsigned group = std::max(contact.lanes, lanes_per_particle);
+  forall_lanes(side, contact.size, group, [=] COSIM_LAMBDA(std::size_t k, Lanes lanes) {
+    const std::size_t i = contact.indices[k];
+    const PackedParticle<double> p = in.template load_as<Variant::paired>(i);
+    const contact::ParticleFromValues particle{p.x, p.y, p.vx, p.vy, p.mass, p.temperature};
+    contact::particle_contact(contact.inputs, k, i, particle, lanes);
+    if (lanes.rank >= lanes_per_particle) return;
+    update_velocity_and_temperature<Variant>(prm, f, lists, in, out, load_x, load_y, load_heat,
+                                             failure, i, dt, dt, lanes.first(lanes_per_particle));
   });
 }
 
@@ -780,8 +818,14 @@ struct LoopKernels {
                                        unsigned, contact::LoopContact);
   void (*velocities_and_temperatures)(const Backend&, Parameters<Real>, Fields<Real>,
                                       NeighbourLists, PackedRecords<Real>, PackedRecords<Real>,
-                                      Real*, Real*, Real*, unsigned long long*, std::size_t, Real,
-                                      Real, unsigned);
+                                      Real*, Real*, Real*, const std::uint32_t*,
+                                      unsigned long long*, std::size_t, Real, Real, unsigned);
+  // The contact beside loop B with the listed particles' loop B update (double only; null for
+  // float).
+  void (*contact_and_velocity_update)(const Backend&, Parameters<double>, Fields<double>,
+                                      NeighbourLists, PackedRecords<double>, PackedRecords<double>,
+                                      contact::LoopContact, double*, double*, double*,
+                                      unsigned long long*, double, unsigned);
 };
 
 template <class Real, bool Lean, int Fetch, unsigned MinBlocks, bool Paired = false,
@@ -794,10 +838,10 @@ bool pick(const LoopChoice& c, LoopKernels<Real>& out) {
   if constexpr (std::is_same_v<Real, double>)
     out = {&update_positions_and_stress<V, Real, NoLoopContact>,
            &update_positions_and_stress<V, Real, contact::LoopContact>,
-           &update_velocities_and_temperatures<V, Real>};
+           &update_velocities_and_temperatures<V, Real>, &contact_and_velocity_update<V>};
   else
     out = {&update_positions_and_stress<V, Real, NoLoopContact>, nullptr,
-           &update_velocities_and_temperatures<V, Real>};
+           &update_velocities_and_temperatures<V, Real>, nullptr};
   return true;
 }
 
@@ -1170,16 +1214,19 @@ struct Solver<Real>::State {
       }
     }
     // Loop B applies the hook's and the position loop's loads; those of the contact beside it
-    // are applied after it.
+    // are applied by the contact's own pass (loads final at the contact: loop B skips the
+    // listed particles) or after loop B.
     const bool loads = hook || (loop_contact.plan && !beside);
+    const bool fused = side_contact.active && side_contact.loads_final;
     loops.velocities_and_temperatures(
         backend, prm, fields(), lists(), records(packed_b), records(packed_a),
         loads ? external_fx.data() : nullptr, loads ? external_fy.data() : nullptr,
-        loads ? external_heat.data() : nullptr, failure.data(), count, dt_real, dt_real, lanes);
+        loads ? external_heat.data() : nullptr, fused ? side_contact.listed : nullptr,
+        failure.data(), count, dt_real, dt_real, lanes);
     if (beside) {
       if (side_contact.active) contact_stream->join();
       finish_loop_contact();
-      if (side_contact.active) apply_contact_loads_beside(side_contact, step_dt);
+      if (side_contact.active && !fused) apply_contact_loads_beside(side_contact, step_dt);
     }
     last_kick_dt = step_dt;
     time += step_dt;
@@ -1197,7 +1244,9 @@ struct Solver<Real>::State {
   }
 
   // LoopContactPlacement::beside_velocity_loop, after loop A: the plan, and the contact of the
-  // listed particles launched on the side stream (contact_beside_velocity_loop).
+  // listed particles launched on the side stream: with their loop B update when the loads are
+  // final at the contact (contact_and_velocity_update), else alone (contact_beside_velocity_loop,
+  // its loads applied after loop B and finish).
   contact::LoopContact start_contact_beside_loop_b(const ExternalLoads<Real>& load_arrays,
                                                    double step_dt) {
     if constexpr (!std::is_same_v<Real, double>) {
@@ -1210,7 +1259,13 @@ struct Solver<Real>::State {
         // The last ordered sums before the side's contact rewrites the pair records; the main
         // stream does not wait for them.
         if (contact.sums) contact.sums->join_into(contact_stream->side());
-        contact_beside_velocity_loop(contact_stream->side(), contact, records(packed_b));
+        if (contact.loads_final)
+          loops.contact_and_velocity_update(contact_stream->side(), prm, fields(), lists(),
+                                            records(packed_b), records(packed_a), contact,
+                                            load_arrays.force_x, load_arrays.force_y,
+                                            load_arrays.heat, failure.data(), step_dt, lanes);
+        else
+          contact_beside_velocity_loop(contact_stream->side(), contact, records(packed_b));
       }
       return contact;
     }
@@ -1259,8 +1314,8 @@ struct Solver<Real>::State {
     rebuild_neighbours();
     pack_state(backend, prm, fields(), records(packed_b), count);
     loops.velocities_and_temperatures(backend, prm, fields(), lists(), records(packed_b),
-                                      records(packed_a), nullptr, nullptr, nullptr, failure.data(),
-                                      count, Real(0.5 * dt), Real(0), lanes);
+                                      records(packed_a), nullptr, nullptr, nullptr, nullptr,
+                                      failure.data(), count, Real(0.5 * dt), Real(0), lanes);
     last_kick_dt = dt;  // v is ahead by half of this dt
     started = true;
     if (read_failure() != ~0ull)

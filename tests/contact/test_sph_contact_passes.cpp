@@ -1,5 +1,7 @@
 // The three places the SPH step can evaluate the contact (the external-load hook between the
-// loops, inside the position loop, beside the force loop on a side stream) give the same run: a
+// loops, inside the position loop, beside the force loop on a side stream: its loads applied
+// after the force loop, or final at the contact and applied by the side stream's own update of
+// the listed particles, or the two in turn as a coupled run takes them) give the same run: a
 // thermo-mechanical Ti6Al4V block cut open at its top, the paper's tool pressed in and moving at
 // the cutting speed, conduction into it from a hotter tool and friction heat, 200 steps; and a
 // partner that fails after a step's contact leaves no loads behind on any of them.
@@ -69,7 +71,32 @@ coupling::InterfaceDefinition paper_tool() {
   return make_tool_outline(spec);
 }
 
-enum class Pass { hook, in_position_loop, beside_velocity_loop };
+// beside_velocity_loop: the loads applied after the force loop (a finish that may change them);
+// beside_with_update: final at the contact (LoopContact::loads_final), the listed particles'
+// force-loop update on the side stream; beside_alternating: final on two steps of three.
+enum class Pass {
+  hook,
+  in_position_loop,
+  beside_velocity_loop,
+  beside_with_update,
+  beside_alternating
+};
+
+const char* pass_name(Pass pass) {
+  switch (pass) {
+    case Pass::hook:
+      return "as the hook";
+    case Pass::in_position_loop:
+      return "in the position loop";
+    case Pass::beside_velocity_loop:
+      return "beside the force loop, loads applied after it";
+    case Pass::beside_with_update:
+      return "beside the force loop, with the listed particles' update";
+    case Pass::beside_alternating:
+      return "beside the force loop, the two ways in turn";
+  }
+  return "?";
+}
 
 struct CutRun {
   sph::HostParticles state;
@@ -149,12 +176,17 @@ struct Cut {
     loop.placement = pass == Pass::in_position_loop
                          ? sph::Solver<double>::LoopContactPlacement::in_position_loop
                          : sph::Solver<double>::LoopContactPlacement::beside_velocity_loop;
-    loop.plan = [this](const sph::ParticleView<double>& p, const sph::ExternalLoads<double>& l,
-                       double time, double dt) {
+    loop.plan = [this, pass, planned = 0](const sph::ParticleView<double>& p,
+                                          const sph::ExternalLoads<double>& l, double time,
+                                          double dt) mutable {
       loads = l;
-      return contact.plan_loop_step(particles_of(p),
-                                    SolverLoads<double>{l.force_x, l.force_y, l.heat}, motion(time),
-                                    dt, tool_temperature.data(), &accumulator);
+      LoopContact plan =
+          contact.plan_loop_step(particles_of(p), SolverLoads<double>{l.force_x, l.force_y, l.heat},
+                                 motion(time), dt, tool_temperature.data(), &accumulator);
+      plan.loads_final = pass == Pass::beside_with_update ||
+                         (pass == Pass::beside_alternating && planned % 3 != 0);
+      ++planned;
+      return plan;
     };
     loop.finish = [this, after_contact] {
       contact.finish_loop_step(&accumulator);
@@ -207,10 +239,10 @@ TEST_P(SphContactPasses, HookPositionLoopAndBesideTheForceLoopGiveTheSameCut) {
   // The CPU runs the same code on the same values in the same order: the same bits. On the GPU
   // the contact and the loads' addition are compiled into other kernels: round-off.
   const double tolerance = GetParam() == BackendKind::cpu ? 0.0 : 1e-10;
-  for (const Pass pass : {Pass::in_position_loop, Pass::beside_velocity_loop}) {
+  for (const Pass pass : {Pass::in_position_loop, Pass::beside_velocity_loop,
+                          Pass::beside_with_update, Pass::beside_alternating}) {
     const CutRun other = run_cut(backend(), pass, steps);
-    const char* name =
-        pass == Pass::in_position_loop ? "in the position loop" : "beside the force loop";
+    const char* name = pass_name(pass);
     SCOPED_TRACE(std::string("the contact ") + name + " against the hook");
     const double dx = relative_difference(hook.state.x, other.state.x);
     const double dvx = relative_difference(hook.state.vx, other.state.vx);
@@ -232,11 +264,14 @@ TEST_P(SphContactPasses, HookPositionLoopAndBesideTheForceLoopGiveTheSameCut) {
 
 // A partner that fails after the contact of a step (its hook or its finish throws): the error
 // reaches the caller, and the loads that step's contact wrote do not stay for a later one (the
-// next hook finds them zero, as its contract says), whichever pass ran the contact.
+// next hook finds them zero, as its contract says), whichever pass ran the contact. (With the
+// loads final at the contact the side stream has used them before finish: none to see there.)
 TEST_P(SphContactPasses, APartnerThatFailsLeavesNoLoadsBehind) {
   COSIM_SKIP_WITHOUT_GPU();
   const Backend b = backend();
-  for (const Pass pass : {Pass::hook, Pass::in_position_loop, Pass::beside_velocity_loop}) {
+  for (const Pass pass :
+       {Pass::hook, Pass::in_position_loop, Pass::beside_velocity_loop, Pass::beside_with_update}) {
+    SCOPED_TRACE(pass_name(pass));
     Cut cut(b);
     const std::size_t n = cut.solver.particle_count();
     auto largest_of = [&](const double* device_array) {
@@ -261,8 +296,10 @@ TEST_P(SphContactPasses, APartnerThatFailsLeavesNoLoadsBehind) {
         },
         std::runtime_error);
     EXPECT_EQ(calls, 30);
-    EXPECT_GT(written_force, 0);  // the failing step's contact did write loads
-    EXPECT_GT(written_heat, 0);
+    if (pass != Pass::beside_with_update) {
+      EXPECT_GT(written_force, 0);  // the failing step's contact did write loads
+      EXPECT_GT(written_heat, 0);
+    }
     if (pass == Pass::hook)
       cut.solver.set_external_load_hook({});
     else

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "backend_params.hpp"
@@ -45,6 +46,50 @@ TEST_P(ForallLanes, EveryLaneOfAGroupGetsTheSegmentSum) {
       for (std::size_t i = 0; i < n; ++i) {
         ASSERT_EQ(a[i], expected[i]) << "n=" << n << " lanes=" << lanes << " i=" << i;
         ASSERT_EQ(z[i], expected[i]) << "n=" << n << " lanes=" << lanes << " i=" << i;
+      }
+    }
+  }
+}
+
+// Lanes::first(w): the first w lanes of a larger group sum a segment of inexact terms to the same
+// bits as a group of w lanes launched as such (the sums' order is the lane count's, not the
+// launch's), and every lane of the part gets the total.
+TEST_P(ForallLanes, TheFirstLanesOfAGroupSumAsAGroupOfTheirOwn) {
+  COSIM_SKIP_WITHOUT_GPU();
+  const Backend b = backend();
+  const std::size_t n = 3001;
+  std::vector<std::uint32_t> begin(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) begin[i + 1] = begin[i] + std::uint32_t(i % 45);
+  const DeviceArray<std::uint32_t> offsets(b, std::span<const std::uint32_t>(begin));
+  const std::uint32_t* o = offsets.data();
+  // 1 / (k + 1): the rounding of every partial sum depends on the order of the additions.
+  auto segment_sums = [&](unsigned launched, unsigned width) {
+    DeviceArray<double> first(b, n), last(b, n);
+    first.set_zero();
+    last.set_zero();
+    double* to_first = first.data();
+    double* to_last = last.data();
+    forall_lanes(b, n, launched, [=] COSIM_LAMBDA(std::size_t i, Lanes group) {
+      if (group.rank >= width) return;
+      const Lanes g = group.first(width);
+      double s = 0;
+      for (std::uint32_t k = o[i] + g.rank; k < o[i + 1]; k += g.size) s += 1.0 / (k + 1.0);
+      s = g.sum(s);
+      if (g.leader()) to_first[i] = s;
+      if (g.rank == g.size - 1) to_last[i] = s;
+    });
+    b.synchronize();
+    return std::make_pair(first.to_host(), last.to_host());
+  };
+  for (unsigned width : {1u, 2u, 4u, 8u, 16u}) {
+    const auto alone = segment_sums(width, width);
+    for (unsigned launched = width * 2; launched <= 32; launched *= 2) {
+      const auto part = segment_sums(launched, width);
+      for (std::size_t i = 0; i < n; ++i) {
+        ASSERT_EQ(part.first[i], alone.first[i])
+            << "width " << width << " of " << launched << " lanes, i=" << i;
+        ASSERT_EQ(part.second[i], alone.first[i])
+            << "width " << width << " of " << launched << " lanes, i=" << i << " (last lane)";
       }
     }
   }

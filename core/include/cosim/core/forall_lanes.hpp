@@ -29,6 +29,19 @@ struct Lanes {
   unsigned mask = 1;  // the group's lanes in the warp (GPU only)
 
   COSIM_HD bool leader() const { return rank == 0; }
+  // The group's first `width` lanes as a group of their own (width a power of two, at most
+  // size; on the CPU the group itself): only the lanes with rank < width may use it, and they
+  // sum as a group of `width` lanes launched with that many per index would, to the bit.
+  COSIM_HD Lanes first(unsigned width) const {
+    Lanes part = *this;
+#if defined(__CUDA_ARCH__)
+    part.size = width;
+    part.mask = (width == 32 ? 0xffffffffu : ((1u << width) - 1u)) << (__ffs(mask) - 1);
+#else
+    (void)width;
+#endif
+    return part;
+  }
 
   // The sum of v over the group, the same on every lane (an xor butterfly: lane a computes
   // x_a + x_b where lane b computes x_b + x_a, so the totals agree bitwise).

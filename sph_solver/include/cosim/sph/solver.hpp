@@ -100,7 +100,10 @@ class Solver {
   // - beside_velocity_loop: plan after the position loop (view as the hook's); the contact runs
   //   on a side stream beside the force loop (which it does not wait for); finish; then one small
   //   pass adds the listed particles' loads as the force loop would have. finish may change the
-  //   loads of listed particles only (the others' are not applied).
+  //   loads of listed particles only (the others' are not applied). When the plan says its loads
+  //   are final at the contact (LoopContact::loads_final: finish will not change them), the side
+  //   stream's pass also does the listed particles' force-loop update with them (the force loop
+  //   skips those particles), and there is no pass after the force loop.
   // Set either this or the hook, not both (InputError).
   enum class LoopContactPlacement { in_position_loop, beside_velocity_loop };
   struct LoopContactHook {

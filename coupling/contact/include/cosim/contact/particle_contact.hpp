@@ -160,7 +160,9 @@ COSIM_HD inline void particle_contact(const ContactStepInputs& in, std::size_t k
 // slot[i]) and slot -> particle (indices[k], k < size), with the lanes per listed particle.
 // active false: no contact this step. sums (host only): the accumulator whose ordered sums may
 // still read the pair records this step rewrites; whoever runs the contact orders it after them
-// first (sums->join() on the stream it runs on, or join_into a side stream).
+// first (sums->join() on the stream it runs on, or join_into a side stream). loads_final (set by
+// the plan's caller; false unless it says so): the caller's finish will not change the loads the
+// contact adds, so a solver may use them in the contact's own pass instead of after finish.
 struct LoopContact {
   bool active = false;
   const std::uint32_t* listed = nullptr;
@@ -170,6 +172,7 @@ struct LoopContact {
   unsigned lanes = 1;
   ContactStepInputs inputs;
   const InterfaceAccumulator* sums = nullptr;
+  bool loads_final = false;
 };
 
 }  // namespace cosim::contact
