@@ -3,8 +3,9 @@
 // Times the SPH step alone, the contact step (SolverContact: over the near list with the solver's
 // motion bound, or every particle with --near-list off; gather and scatter by id with --history
 // by_id), a forced near-list rebuild, the SPH step with the contact in its hook (counting the
-// list's rebuilds there), inside its position loop and beside its force loop, and the window
-// hand-over; then, with the protocol's
+// list's rebuilds there), inside its position loop and beside its force loop (each also in
+// blocks of 10 steps that alternate with blocks of the contact off: the same state for both), and
+// the window hand-over; then, with the protocol's
 // round trip per window (bench_protocol's figure, given on the command line), the contact plus the
 // exposed channel time as a share of the SPH step for windows of N steps (serial explicit: the
 // whole round trip is exposed; a parallel scheme hides up to all of it).
@@ -20,7 +21,9 @@
 #include <cstdio>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "cosim/contact/contact_model.hpp"
@@ -104,6 +107,22 @@ struct SphPhase {
   double us = 0;                                          // per step
   std::int64_t builds = 0, refreshes = 0, fallbacks = 0;  // neighbour builds, near-list
                                                           // refreshes and fallbacks
+  // Adds a run of `steps` steps to this one's `total_steps` so far (us stays per step).
+  void add(const SphPhase& run, int steps, int total_steps) {
+    us = (us * total_steps + run.us * steps) / (total_steps + steps);
+    builds += run.builds;
+    refreshes += run.refreshes;
+    fallbacks += run.fallbacks;
+  }
+};
+
+// A loop contact timed in blocks of interleave_block steps that alternate with blocks of the
+// contact off, so that both see (nearly) the same state: the SPH's own cost changes with the
+// state (particles the tool speeds up get near lists refreshed more often), which a baseline
+// taken after the contact phases does not share.
+constexpr int interleave_block = 10;
+struct Interleaved {
+  SphPhase with{-1}, without{-1};
 };
 
 template <class Real>
@@ -132,6 +151,7 @@ struct Figures {
   // the coupled run's usual step), alone again on the state those left (the loop contacts'
   // baseline).
   SphPhase sph, hook, in_loop{-1}, beside{-1}, beside_update{-1}, again;
+  Interleaved in_loop_interleaved, beside_interleaved, beside_update_interleaved;
   std::int64_t list_builds = 0, list_steps = 0;  // near-list builds and steps in the hook phase
 
   // The contact per step with the near list's rebuilds spread over the steps (as in the hook).
@@ -275,15 +295,27 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
         return plan;
       };
       loop.finish = [&] { contact.finish_loop_step(&accumulator); };
-      solver.set_loop_contact(std::move(loop));
+      solver.set_loop_contact(loop);
       for (int k = 0; k < 20; ++k) solver.step();
       const SphPhase phase = timed_steps(solver, backend, steps);
-      solver.set_loop_contact({});
-      return phase;
+      Interleaved interleaved;
+      interleaved.with = interleaved.without = SphPhase{};
+      for (int done = 0; done < steps; done += interleave_block) {
+        solver.set_loop_contact(loop);
+        interleaved.with.add(timed_steps(solver, backend, interleave_block), interleave_block,
+                             done);
+        solver.set_loop_contact({});
+        interleaved.without.add(timed_steps(solver, backend, interleave_block), interleave_block,
+                                done);
+      }
+      return std::make_pair(phase, interleaved);
     };
-    f.in_loop = timed_loop_contact(Placement::in_position_loop, false);
-    f.beside = timed_loop_contact(Placement::beside_velocity_loop, false);
-    f.beside_update = timed_loop_contact(Placement::beside_velocity_loop, true);
+    std::tie(f.in_loop, f.in_loop_interleaved) =
+        timed_loop_contact(Placement::in_position_loop, false);
+    std::tie(f.beside, f.beside_interleaved) =
+        timed_loop_contact(Placement::beside_velocity_loop, false);
+    std::tie(f.beside_update, f.beside_update_interleaved) =
+        timed_loop_contact(Placement::beside_velocity_loop, true);
   }
 
   // The SPH step alone again (the same state, contact off), to show the timing noise and as
@@ -419,7 +451,8 @@ int main(int argc, char** argv) {
             f.again.us, f.max_speed, contact_us, 100 * f.rebuild_share(), long(f.sph.refreshes),
             long(f.hook.refreshes), long(f.sph.fallbacks), long(f.hook.fallbacks));
         // A loop contact's cost: the step with it less the step without it, same state.
-        auto print_loop_contact = [&](const char* name, const SphPhase& with) {
+        auto print_loop_contact = [&](const char* name, const SphPhase& with,
+                                      const Interleaved& interleaved) {
           if (with.us < 0) return;
           const double cost = with.us - f.again.us;
           std::printf(
@@ -435,11 +468,25 @@ int main(int argc, char** argv) {
               "builds %ld/%ld)\n",
               long(with.refreshes), long(f.again.refreshes), long(with.fallbacks),
               long(f.again.fallbacks), long(with.builds), long(f.again.builds));
+          const SphPhase &on = interleaved.with, &off = interleaved.without;
+          const double interleaved_cost = on.us - off.us;
+          std::printf(
+              "%9zu %-6s %s, interleaved with the contact off in blocks of %d steps: SPH step "
+              "with it %.2f us, without %.2f us: contact %.2f us = %.2f%% of the step",
+              f.particles, precision.c_str(), name, interleave_block, on.us, off.us,
+              interleaved_cost, 100 * interleaved_cost / off.us);
+          for (int w : windows)
+            std::printf("; N=%d %.2f%%", w,
+                        100 * (interleaved_cost + (exchange_us + f.window_us) / w) / off.us);
+          std::printf(
+              " (with / without: SPH near-list refreshes %ld/%ld, neighbour builds %ld/%ld)\n",
+              long(on.refreshes), long(off.refreshes), long(on.builds), long(off.builds));
         };
-        print_loop_contact("in-loop contact", f.in_loop);
-        print_loop_contact("contact beside the force loop, loads applied after it", f.beside);
+        print_loop_contact("in-loop contact", f.in_loop, f.in_loop_interleaved);
+        print_loop_contact("contact beside the force loop, loads applied after it", f.beside,
+                           f.beside_interleaved);
         print_loop_contact("contact beside the force loop with the listed particles' update",
-                           f.beside_update);
+                           f.beside_update, f.beside_update_interleaved);
         std::fflush(stdout);
       }
     }
