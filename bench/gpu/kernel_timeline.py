@@ -44,16 +44,32 @@ def main(path):
     for a, b in zip(starts, starts[1:]):
         kernels = rows[a:b]
         steps.append((kernels, rows[b][0] - rows[a][0]))
-    phases = []  # [signature, [steps]]
+    # Phases: the steps of each contact placement; the plain steps (A+B) of a run of their own
+    # (the SPH alone, or again at the end); and the plain steps interleaved with a placement's
+    # (bench_sph_contact's blocks of 10 steps with the contact off, in the same state), each kind
+    # gathered over the whole trace.
+    phases = {}  # signature -> [steps]
+    last_contact, since_contact, plain_runs, previous = None, 1000, 0, None
     for kernels, length in steps:
         kinds = [k[3] for k in kernels]
-        signature = tuple(sorted(set(k for k in kinds if k != "other")))
-        clean = "other" not in kinds and len(kinds) == len(set(kinds))
-        if phases and phases[-1][0] == signature:
-            phases[-1][1].append((kernels, length, clean))
+        # The ordered sum runs beside the next loop A, starting before or after it: a step may
+        # hold none, one or two of them, so it does not mark the phase.
+        marks = [k for k in kinds if k != "ordered sum"]
+        signature = tuple(sorted(set(k for k in marks if k != "other")))
+        clean = "other" not in marks and len(marks) == len(set(marks))
+        if signature == ("A", "B"):
+            since_contact += 1
+            if since_contact <= 12:
+                signature = ("A", "B", "contact off between blocks of " + "+".join(last_contact))
+            else:
+                if not (previous and "plain run" in previous[-1]):
+                    plain_runs += 1
+                signature = ("A", "B", f"plain run {plain_runs}")
         else:
-            phases.append([signature, [(kernels, length, clean)]])
-    for signature, members in phases:
+            last_contact, since_contact = signature, 0
+        previous = signature
+        phases.setdefault(signature, []).append((kernels, length, clean))
+    for signature, members in phases.items():
         if len(members) < 20:
             continue
         clean = [m for m in members if m[2]]
