@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 """Where an SPH step's GPU time goes, from a kernel trace (bench/gpu/kernel_trace.cpp).
 
-Splits the trace into steps at each position loop (loop A), groups consecutive steps of the same
-kind into phases (the SPH step alone, with the contact as a pass of its own, inside loop A,
-beside loop B, alone or with the listed particles' update), and prints per phase the median of each kernel's duration and of the gaps
-between them, in microseconds (GPU clock). Steps with other kernels in them (checks, builds)
-are counted but left out of the medians.
+Splits the trace into steps at each position loop (loop A), gathers the steps of each kind into
+a phase (a plain run of SPH steps; the contact as a pass of its own, inside loop A, beside loop
+B alone or with the listed particles' update; the plain steps between the blocks of a contact
+that bench_sph_contact interleaves with the contact off), and prints per phase the median of
+each kernel's duration and of the gaps between them, in microseconds (GPU clock). Steps with
+other kernels in them (checks, builds) are counted but left out of the medians.
 usage: kernel_timeline.py TRACE.csv
 """
 import csv
