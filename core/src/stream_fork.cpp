@@ -51,13 +51,9 @@ void StreamFork::fork() {
 }
 
 void StreamFork::join() {
-#if defined(COSIM_HAVE_CUDA)
   if (!pending_) return;
-  COSIM_CUDA_CHECK(cudaEventRecord(events_->joined, static_cast<cudaStream_t>(side_.stream())));
-  COSIM_CUDA_CHECK(
-      cudaStreamWaitEvent(static_cast<cudaStream_t>(main_.stream()), events_->joined, 0));
+  join_into(main_);
   pending_ = false;
-#endif
 }
 
 void StreamFork::join_into(const Backend& waiter) {
