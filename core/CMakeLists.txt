@@ -6,6 +6,7 @@ add_library(cosim_core
   src/memory.cpp
   src/primitives.cpp
   src/scene.cpp
+  src/units.cpp
   src/stream_fork.cpp)
 cosim_kernel_sources(src/primitives.cpp)
 cosim_target_defaults(cosim_core)

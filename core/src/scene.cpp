@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -45,6 +46,18 @@ struct Scene::State {
   toml::table root;
   mutable std::set<std::string> read_keys;     // full dotted paths that the program asked for
   mutable std::set<std::string> skipped_keys;  // subtrees that belong to another program
+  // Where a value that has no line in the file came from: "--set key=value", or what a derived
+  // key was derived from; by full dotted path (an array of tables by its own path).
+  std::map<std::string, std::string> origins;
+  // The origin of `path` or of the nearest table above it that has one; empty if none.
+  std::string origin_of(std::string path) const {
+    for (;;) {
+      if (const auto found = origins.find(path); found != origins.end()) return found->second;
+      const auto cut = path.find_last_of(".[");
+      if (cut == std::string::npos || cut == 0) return {};
+      path.resize(cut);
+    }
+  }
 };
 
 Scene::Scene() : state_(std::make_unique<State>()) {}
@@ -98,6 +111,7 @@ void Scene::apply_override(std::string_view assignment) {
     if (part.empty()) throw InputError(origin + ": empty key component");
     if (dot == std::string_view::npos) {
       table->insert_or_assign(part, *parsed.get("value"));
+      state_->origins[key] = origin;
       return;
     }
     toml::node* child = table->get(part);
@@ -113,26 +127,179 @@ void Scene::apply_override(std::string_view assignment) {
 }
 
 namespace {
-void collect_unread(const toml::table& table, const std::string& prefix,
-                    const std::set<std::string>& read, const std::set<std::string>& skipped,
-                    const std::string& file, std::vector<std::string>& problems) {
+
+// Inserts (or replaces) `key` = `value` in `table`.
+void put(toml::table& table, const std::string& key, const SceneValue& value) {
+  std::visit(
+      [&](const auto& v) {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, std::vector<double>>) {
+          toml::array array;
+          for (double x : v) array.push_back(x);
+          table.insert_or_assign(key, std::move(array));
+        } else {
+          table.insert_or_assign(key, v);
+        }
+      },
+      value);
+}
+
+std::string describe_node(const toml::node& node) {
+  std::ostringstream out;
+  if (const auto* n = node.as_floating_point())
+    out << format_number(n->get());
+  else if (const auto* i = node.as_integer())
+    out << i->get();
+  else if (const auto* b = node.as_boolean())
+    out << (b->get() ? "true" : "false");
+  else if (const auto* t = node.as_string())
+    out << '"' << t->get() << '"';
+  else if (const auto* a = node.as_array()) {
+    out << '[';
+    for (std::size_t k = 0; k < a->size(); ++k) out << (k ? ", " : "") << describe_node(*a->get(k));
+    out << ']';
+  } else if (const auto* table = node.as_table()) {
+    out << '{';
+    bool first = true;
+    for (const auto& [key, value] : *table) {
+      out << (first ? "" : ", ") << key.str() << " = " << describe_node(value);
+      first = false;
+    }
+    out << '}';
+  }
+  return out.str();
+}
+
+std::optional<double> number_of(const toml::node& node) {
+  if (const auto* n = node.as_floating_point()) return n->get();
+  if (const auto* i = node.as_integer()) return double(i->get());
+  return std::nullopt;
+}
+
+// The same value, numbers to 1e-12 relative (a scene written out and read back), integers and
+// floats alike.
+bool same_value(const toml::node& a, const toml::node& b) {
+  const auto x = number_of(a), y = number_of(b);
+  if (x || y) return x && y && std::abs(*x - *y) <= 1e-12 * std::max(std::abs(*x), std::abs(*y));
+  if (a.type() != b.type()) return false;
+  if (const auto* s = a.as_string()) return s->get() == b.as_string()->get();
+  if (const auto* f = a.as_boolean()) return f->get() == b.as_boolean()->get();
+  if (const auto* array = a.as_array()) {
+    const auto& other = *b.as_array();
+    if (array->size() != other.size()) return false;
+    for (std::size_t k = 0; k < array->size(); ++k)
+      if (!same_value(*array->get(k), *other.get(k))) return false;
+    return true;
+  }
+  if (const auto* table = a.as_table()) {
+    const auto& other = *b.as_table();
+    if (table->size() != other.size()) return false;
+    for (const auto& [key, value] : *table) {
+      const toml::node* match = other.get(key.str());
+      if (!match || !same_value(value, *match)) return false;
+    }
+    return true;
+  }
+  return false;
+}
+
+// The table at the dotted path `key` less its last part, made where missing; the last part.
+std::pair<toml::table*, std::string> parent_of(toml::table& root, std::string_view key,
+                                               const std::string& origin) {
+  toml::table* table = &root;
+  std::string_view rest = key;
+  for (;;) {
+    const auto dot = rest.find('.');
+    const std::string part(rest.substr(0, dot));
+    if (part.empty())
+      throw InternalError("scene: empty part in the derived key " + std::string(key));
+    if (dot == std::string_view::npos) return {table, part};
+    toml::node* child = table->get(part);
+    if (!child) {
+      table->insert(part, toml::table{});
+      child = table->get(part);
+    }
+    if (!child->is_table())
+      throw InputError(origin + ": '" + part + "' of " + std::string(key) +
+                       " is not a table in the scene");
+    table = child->as_table();
+    rest = rest.substr(dot + 1);
+  }
+}
+
+std::string line_of(const toml::node& node, const std::string& file) {
+  const auto line = node.source().begin.line;
+  return file + ":" + (line ? std::to_string(line) : std::string("?"));
+}
+
+}  // namespace
+
+void Scene::derive(std::string_view key, const SceneValue& value, const std::string& origin) {
+  auto [table, last] = parent_of(state_->root, key, origin);
+  toml::table wrapper;
+  put(wrapper, "value", value);
+  const toml::node& derived = *wrapper.get("value");
+  if (const toml::node* present = table->get(last)) {
+    if (!same_value(*present, derived))
+      throw InputError(line_of(*present, state_->source_name) + ": " + std::string(key) + " = " +
+                       describe_node(*present) + " differs from " + describe_node(derived) +
+                       ", the value " + origin +
+                       ": leave the key out (it is derived) or change what it is derived from");
+    return;
+  }
+  put(*table, last, value);
+  state_->origins[std::string(key)] = origin;
+}
+
+void Scene::derive_records(std::string_view key, const std::vector<SceneRecord>& records,
+                           const std::string& origin) {
+  toml::array array;
+  for (const SceneRecord& record : records) {
+    toml::table table;
+    for (const auto& [name, value] : record) {
+      auto [parent, last] = parent_of(table, name, origin);
+      put(*parent, last, value);
+    }
+    array.push_back(std::move(table));
+  }
+  auto [table, last] = parent_of(state_->root, key, origin);
+  if (const toml::node* present = table->get(last)) {
+    if (!same_value(*present, array))
+      throw InputError(line_of(*present, state_->source_name) + ": [[" + std::string(key) +
+                       "]] differs from the tables " + origin + " (" + describe_node(array) +
+                       "): leave them out (they are derived) or change what they are derived "
+                       "from");
+    return;
+  }
+  table->insert(last, std::move(array));
+  state_->origins[std::string(key)] = origin;
+}
+
+std::string Scene::toml_text() const {
+  std::ostringstream out;
+  out << toml::toml_formatter(state_->root, toml::format_flags::none);
+  return out.str();
+}
+
+namespace {
+void collect_unread(const toml::table& table, const std::string& prefix, const Scene::State& state,
+                    std::vector<std::string>& problems) {
   for (const auto& [key, node] : table) {
     const std::string full =
         prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
-    if (!read.count(full)) {
+    if (!state.read_keys.count(full)) {
       const auto line = node.source().begin.line;
-      problems.push_back(file + ":" + (line ? std::to_string(line) : std::string("?")) +
+      const std::string origin = line ? std::string() : state.origin_of(full);
+      problems.push_back((origin.empty() ? line_of(node, state.source_name) : origin) +
                          ": unknown key '" + full + "'");
       continue;
     }
-    if (skipped.count(full)) continue;
-    if (const auto* sub = node.as_table())
-      collect_unread(*sub, full, read, skipped, file, problems);
+    if (state.skipped_keys.count(full)) continue;
+    if (const auto* sub = node.as_table()) collect_unread(*sub, full, state, problems);
     if (const auto* array = node.as_array()) {
       for (std::size_t i = 0; i < array->size(); ++i)
         if (const auto* element = array->get(i)->as_table())
-          collect_unread(*element, full + "[" + std::to_string(i) + "]", read, skipped, file,
-                         problems);
+          collect_unread(*element, full + "[" + std::to_string(i) + "]", state, problems);
     }
   }
 }
@@ -140,8 +307,7 @@ void collect_unread(const toml::table& table, const std::string& prefix,
 
 void Scene::check_all_keys_known() const {
   std::vector<std::string> problems;
-  collect_unread(state_->root, "", state_->read_keys, state_->skipped_keys, state_->source_name,
-                 problems);
+  collect_unread(state_->root, "", *state_, problems);
   if (problems.empty()) return;
   std::string message;
   for (const auto& problem : problems) message += (message.empty() ? "" : "\n") + problem;
@@ -251,6 +417,10 @@ std::string SceneSection::where(std::string_view key) const {
   toml::source_position position = table.source().begin;
   if (!key.empty())
     if (const toml::node* node = table.get(key)) position = node->source().begin;
+  if (!position.line) {
+    const std::string origin = scene_->state_->origin_of(full_key(key));
+    if (!origin.empty()) return origin;
+  }
   return scene_->source_name() + ":" +
          (position.line ? std::to_string(position.line) : std::string("?"));
 }

@@ -88,8 +88,12 @@ constexpr bool is_lane_count(unsigned lanes) {
 
 // MinBlocks: blocks of 256 threads that must fit on one SM at once (the compiler caps the
 // registers per thread to allow it: 1 leaves it free, 3 gives at most 80, 4 at most 64).
+// serial_below: below this many indices the CPU loop runs on the calling thread (forall's
+// threshold by default; a loop whose index walks a neighbour list, about a microsecond of work,
+// passes a lower one).
 template <unsigned MinBlocks = 1, class Body>
-void forall_lanes(const Backend& backend, std::size_t n, unsigned lanes, Body body) {
+void forall_lanes(const Backend& backend, std::size_t n, unsigned lanes, Body body,
+                  std::size_t serial_below = forall_serial_below) {
   if (!is_lane_count(lanes))
     throw InternalError("forall_lanes: lanes must be a power of two from 1 to 32");
   if (n == 0) return;
@@ -108,7 +112,7 @@ void forall_lanes(const Backend& backend, std::size_t n, unsigned lanes, Body bo
         "list the file in cosim_kernel_sources() in its CMakeLists.txt");
 #endif
   }
-#pragma omp parallel for schedule(static) if (n >= forall_serial_below)
+#pragma omp parallel for schedule(static) if (n >= serial_below)
   for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i)
     body(static_cast<std::size_t>(i), Lanes{});
 }

@@ -8,6 +8,8 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <variant>
 #include <vector>
 
 namespace cosim {
@@ -27,6 +29,11 @@ struct Range {
 };
 
 class Scene;
+
+// A value the program derives into a scene from higher-level keys (Scene::derive).
+using SceneValue = std::variant<double, std::int64_t, bool, std::string, std::vector<double>>;
+// One table of a derived array of tables, flat: a key "region.min" makes a sub-table.
+using SceneRecord = std::vector<std::pair<std::string, SceneValue>>;
 
 // One [table] of a scene. Reading a key marks it as known; Scene::check_all_keys_known() then
 // reports every key nobody read. Errors are cosim::InputError "file:line: what".
@@ -92,6 +99,18 @@ class Scene {
   // any key is read. Throws InputError naming the override.
   void apply_override(std::string_view assignment);
 
+  // Sets the dotted `key` to a value derived from other keys (a [cutting] table, say), before
+  // any key is read. `origin` names what it came from ("derived from [cutting] at cut.toml:12"),
+  // for the messages about that key. A key the scene already holds must hold the same value
+  // (numbers to 1e-12 relative), so a scene written out with its derived keys reads back the
+  // same; otherwise InputError naming the key, both values and the origin.
+  void derive(std::string_view key, const SceneValue& value, const std::string& origin);
+  // The same for a whole array of tables ([[sph.body]]): absent from the scene, or equal.
+  void derive_records(std::string_view key, const std::vector<SceneRecord>& records,
+                      const std::string& origin);
+  // The scene as TOML text (after overrides and derived keys), for the record of a run.
+  std::string toml_text() const;
+
   SceneSection root() const;
   // Throws InputError listing every key present in the file that no part of the program read.
   void check_all_keys_known() const;
@@ -101,10 +120,11 @@ class Scene {
   std::uint64_t canonical_hash() const;
   const std::string& source_name() const noexcept;
 
+  struct State;  // (public only so that the implementation's helpers can name it)
+
  private:
   friend class SceneSection;
   Scene();
-  struct State;
   std::unique_ptr<State> state_;
 };
 
