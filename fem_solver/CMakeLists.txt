@@ -20,7 +20,8 @@ cosim_target_defaults(cosim_fem)
 target_include_directories(cosim_fem PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_SOURCE_DIR}/coupling/include)
-target_link_libraries(cosim_fem PUBLIC cosim_core cosim_io PRIVATE Eigen3::Eigen spdlog::spdlog)
+target_link_libraries(cosim_fem PUBLIC cosim_core cosim_io cosim_coupling_scene
+                        PRIVATE Eigen3::Eigen spdlog::spdlog)
 
 # The tool partner mode needs the coupling protocol (coupling/protocol).
 add_library(cosim_fem_partner src/partner_run.cpp)

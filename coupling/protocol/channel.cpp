@@ -144,8 +144,10 @@ void check_endpoint_security(const ChannelOptions& options) {
 ChannelOptions channel_options_from_scene(const SceneSection& channel, ChannelRole role) {
   ChannelOptions options;
   options.role = role;
-  options.endpoint = channel.string("endpoint");
-  options.address_named_by_scene = true;
+  // The endpoint may come from the command line instead (the launcher's private one); the other
+  // keys of the table apply either way.
+  options.endpoint = channel.string("endpoint", "");
+  options.address_named_by_scene = !options.endpoint.empty();
   auto seconds = [&](const char* key, milliseconds fallback) {
     const double value = channel.number(key, "s", Range::closed(1e-3, 86400.0),
                                         static_cast<double>(fallback.count()) / 1000.0);
@@ -166,6 +168,7 @@ ChannelOptions channel_options_from_scene(const SceneSection& channel, ChannelRo
     options.curve = CurveKeys{channel.string("curve_secret_key_file"),
                               channel.string("curve_partner_public_key_file")};
   }
+  if (options.endpoint.empty()) return options;
   try {
     check_endpoint_security(options);
   } catch (const InputError& error) {

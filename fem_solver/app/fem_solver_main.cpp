@@ -11,6 +11,7 @@
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
 #include "cosim/coupling/channel.hpp"
+#include "cosim/coupling/cutting_scene.hpp"
 #include "cosim/fem/fem_config.hpp"
 #include "cosim/fem/runs.hpp"
 #include "cosim/fem/tool_model.hpp"
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
     if (const auto stop = cosim::parse_command_line(app, argc, argv)) return *stop;
     cosim::setup_logging("fem_solver", log_level);
     cosim::Scene scene = cosim::load_scene(scene_file, overrides);
+    cosim::coupling::derive_cutting_scene(scene);  // a [cutting] scene's keys (docs/cutting.md)
     if (print_scene_hash) {
       std::printf("%016llx\n", static_cast<unsigned long long>(scene.canonical_hash()));
       return 0;
@@ -63,7 +65,7 @@ int main(int argc, char** argv) {
     // fem_solver's own tables has been read by now, so a misspelt one is an error here.
     {
       const cosim::SceneSection root = scene.root();
-      for (const char* other : {"scene", "sph", "contact", "coupling"})
+      for (const char* other : {"scene", "sph", "contact", "coupling", "cutting"})
         if (root.has(other)) root.skip(other);
     }
     if (check) {

@@ -4,6 +4,8 @@
 #include <numbers>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/coupling/scene_defaults.hpp"
+#include "cosim/coupling/tool_shape.hpp"
 
 namespace cosim::fem {
 
@@ -37,14 +39,14 @@ FemConfig read_fem_config(const Scene& scene) {
   const SceneSection root = scene.root();
   c.scene_name = root.string("name", "unnamed");
   c.where = scene.source_name();
-  const double degree = std::numbers::pi / 180;
   const SceneSection tool = root.section("tool");
   ToolGeometry& g = c.geometry;
-  g.rake_angle = tool.number("rake_angle", "deg", Range::closed(-45, 45), 0.0) * degree;
-  g.clearance_angle = tool.number("clearance_angle", "deg", Range::closed(0, 45), 11.0) * degree;
-  g.edge_radius = tool.number("edge_radius", "m", Range::closed(0, 1e-3), 5e-6);
-  g.height = tool.number("height", "m", Range{1e-5, 1.0}, 1e-3);
-  g.width = tool.number("width", "m", Range{1e-5, 1.0}, 1e-3);
+  const coupling::ToolShape shape = coupling::read_tool_shape(tool);
+  g.rake_angle = shape.rake_angle;
+  g.clearance_angle = shape.clearance_angle;
+  g.edge_radius = shape.edge_radius;
+  g.height = shape.height;
+  g.width = shape.width;
   g.mesh_size_edge = tool.number("mesh_size_edge", "m", Range{1e-8, 1e-2}, 10e-6);
   g.mesh_size_far = tool.number("mesh_size_far", "m", Range{1e-8, 1e-1}, 100e-6);
   g.mesh_grading = tool.number("mesh_grading", "1", Range{0.01, 2.0}, 0.25);
@@ -63,10 +65,12 @@ FemConfig read_fem_config(const Scene& scene) {
     c.velocity[1] = v[1];
   }
   if (auto material = tool.optional_section("material")) {
-    c.material.density = material->number("density", "kg/m3", Range::positive(), 15250.0);
+    namespace d = coupling::defaults;
+    c.material.density = material->number("density", "kg/m3", Range::positive(), d::tool_density);
     c.material.specific_heat =
-        material->number("specific_heat", "J/(kg K)", Range::positive(), 292.0);
-    c.material.conductivity = material->number("conductivity", "W/(m K)", Range::positive(), 88.0);
+        material->number("specific_heat", "J/(kg K)", Range::positive(), d::tool_specific_heat);
+    c.material.conductivity =
+        material->number("conductivity", "W/(m K)", Range::positive(), d::tool_conductivity);
   }
 
   const SceneSection fem = root.section("fem");

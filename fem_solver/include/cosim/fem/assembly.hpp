@@ -7,15 +7,16 @@
 #include <vector>
 
 #include "cosim/coupling/interface_data.hpp"
+#include "cosim/coupling/scene_defaults.hpp"
 #include "cosim/fem/mesh.hpp"
 
 namespace cosim::fem {
 
 // The heat-conduction properties of the tool (constant in this model).
 struct ThermalMaterial {
-  double density = 15250;      // [kg/m3]
-  double specific_heat = 292;  // [J/(kg K)]
-  double conductivity = 88;    // [W/(m K)]
+  double density = coupling::defaults::tool_density;              // [kg/m3]
+  double specific_heat = coupling::defaults::tool_specific_heat;  // [J/(kg K)]
+  double conductivity = coupling::defaults::tool_conductivity;    // [W/(m K)]
 };
 
 // -k dT/dn = coefficient (T - ambient_temperature) on the edges of one physical group.
