@@ -5,8 +5,10 @@
 //   cosim::io::write_triangle_mesh_vtu(out / "tool_0007.vtu", x, y, triangles, fields);
 //   series.add(t, "tool_0007.vtu");   // cosim::io::PvdSeries series(out / "tool.pvd");
 //
-// Files are ASCII XML (readable by any XML parser and by ParaView); coordinates in m, 2D points
-// written with z = 0. Field names carry their unit in the file ("temperature [K]").
+// Files are XML (readable by any XML parser and by ParaView), their arrays ASCII or, for large
+// particle frames, VTK's "binary" format (base64 of a UInt64 byte count and the little-endian
+// values, not compressed); coordinates in m, 2D points written with z = 0. Field names carry
+// their unit in the file ("temperature [K]").
 #pragma once
 
 #include <cstdint>
@@ -33,9 +35,14 @@ void write_triangle_mesh_vtu(const std::string& path, std::span<const double> x,
                              std::span<const double> y, std::span<const std::uint32_t> triangles,
                              const std::vector<PointField>& fields);
 
+// How the arrays are written: ASCII text (%.17g, exact), or base64 binary with the reals in
+// single precision (7 digits, a quarter of the ASCII size; for particle frames).
+enum class VtkEncoding { ascii, binary_float32 };
+
 // A point cloud (particles): points (x[i], y[i]) [m], each its own VTK_VERTEX cell.
 void write_point_cloud_vtu(const std::string& path, std::span<const double> x,
-                           std::span<const double> y, const std::vector<PointField>& fields);
+                           std::span<const double> y, const std::vector<PointField>& fields,
+                           VtkEncoding encoding = VtkEncoding::ascii);
 
 // A .pvd collection: one entry per frame (time [s], file name relative to the .pvd's folder).
 // The file is rewritten after every add(), so it is complete whenever a run stops.
