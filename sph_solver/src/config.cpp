@@ -88,7 +88,7 @@ Config read_config(const SceneSection& root) {
   const SceneSection s = root.section("sph");
   c.precision = s.choice("precision", {"double", "float"}, "double");
   c.dx = s.number("dx", "m", Range::positive());
-  c.h_over_dx = s.number("h_over_dx", "-", Range::closed(1.0, 3.0), 1.5);
+  c.h_over_dx = s.number("h_over_dx", "-", Range::closed(1.0, 3.0), c.h_over_dx);
   c.initial_temperature = s.number("reference_temperature", "K", Range::positive(), 300);
 
   const SceneSection time = s.section("time");

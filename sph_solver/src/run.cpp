@@ -8,68 +8,17 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
-#include <map>
 #include <optional>
 
 #include "cosim/core/errors.hpp"
 #include "cosim/io/csv_writer.hpp"
 #include "cosim/io/summary_json.hpp"
-#include "cosim/io/vtk_writer.hpp"
+#include "cosim/sph/particle_outputs.hpp"
 #include "cosim/sph/solver.hpp"
 
 namespace cosim::sph {
 
 namespace {
-
-std::string unit_of(const std::string& field) {
-  if (field == "temperature") return "K";
-  if (field == "velocity_x" || field == "velocity_y") return "m/s";
-  if (field == "plastic_strain") return "1";
-  if (field == "position_x" || field == "position_y") return "m";
-  if (field == "density") return "kg/m3";
-  return "Pa";  // stresses and pressure
-}
-
-double probe_value(const HostParticles& p, std::size_t i, const std::string& field) {
-  if (field == "temperature") return p.temperature[i];
-  if (field == "pressure") return p.pressure[i];
-  if (field == "stress_xx") return p.stress_xx(i);
-  if (field == "stress_yy") return p.stress_yy(i);
-  if (field == "stress_xy") return p.sxy[i];
-  if (field == "stress_zz") return p.stress_zz(i);
-  if (field == "von_mises") return p.von_mises(i);
-  if (field == "velocity_x") return p.vx[i];
-  if (field == "velocity_y") return p.vy[i];
-  if (field == "plastic_strain") return p.plastic_strain[i];
-  if (field == "position_x") return p.x[i];
-  if (field == "position_y") return p.y[i];
-  if (field == "density") return p.density[i];
-  throw InternalError("sph: unknown probe field " + field);
-}
-
-void write_frame(const std::string& path, const HostParticles& p) {
-  const std::size_t n = p.size();
-  std::vector<double> velocity(2 * n), stress(4 * n), von_mises(n), id(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    velocity[2 * i] = p.vx[i];
-    velocity[2 * i + 1] = p.vy[i];
-    stress[4 * i] = p.stress_xx(i);
-    stress[4 * i + 1] = p.stress_yy(i);
-    stress[4 * i + 2] = p.sxy[i];
-    stress[4 * i + 3] = p.stress_zz(i);
-    von_mises[i] = p.von_mises(i);
-    id[i] = double(p.id[i]);
-  }
-  io::write_point_cloud_vtu(path, p.x, p.y,
-                            {{"velocity", "m/s", 2, velocity},
-                             {"stress_xx_yy_xy_zz", "Pa", 4, stress},
-                             {"pressure", "Pa", 1, p.pressure},
-                             {"von_mises", "Pa", 1, von_mises},
-                             {"plastic_strain", "1", 1, p.plastic_strain},
-                             {"temperature", "K", 1, p.temperature},
-                             {"density", "kg/m3", 1, p.density},
-                             {"id", "1", 1, id}});
-}
 
 template <class Real>
 int run(const Config& config, const Backend& backend, const std::string& out_dir,
@@ -79,24 +28,7 @@ int run(const Config& config, const Backend& backend, const std::string& out_dir
   const auto wall_start = std::chrono::steady_clock::now();
   Solver<Real> solver(config, backend);
 
-  // Probes follow the particle nearest to their position at t = 0.
-  std::vector<std::uint32_t> probe_ids;
-  {
-    const HostParticles p = solver.to_host();
-    for (const Probe& probe : config.probes) {
-      std::size_t best = 0;
-      double best_distance = std::numeric_limits<double>::infinity();
-      for (std::size_t i = 0; i < p.size(); ++i) {
-        const double d = std::hypot(p.x[i] - probe.position[0], p.y[i] - probe.position[1]);
-        if (d < best_distance) best_distance = d, best = i;
-      }
-      probe_ids.push_back(p.id[best]);
-    }
-  }
-  std::vector<io::Column> probe_columns = {{"time", "s"}};
-  for (const Probe& probe : config.probes)
-    probe_columns.push_back({probe.name, unit_of(probe.field)});
-  io::CsvWriter probes((fs::path(out_dir) / "probes.csv").string(), probe_columns);
+  ParticleOutputs particles(config, solver.to_host(), out_dir);
   io::CsvWriter energy((fs::path(out_dir) / "energy.csv").string(),
                        {{"time", "s"},
                         {"kinetic", "J/m"},
@@ -104,33 +36,15 @@ int run(const Config& config, const Backend& backend, const std::string& out_dir
                         {"plastic_work", "J/m"},
                         {"thermal", "J/m"},
                         {"kinetic_plus_elastic_plus_thermal", "J/m"}});
-  io::PvdSeries series((fs::path(out_dir) / "particles.pvd").string());
-  int frame = 0;
-  auto record = [&](bool with_frame, const char* frame_name = nullptr) {
+  auto record = [&](bool with_frame) {
     const HostParticles p = solver.to_host();
-    std::map<std::uint32_t, std::size_t> where;
-    for (std::size_t i = 0; i < p.size(); ++i) where[p.id[i]] = i;
-    std::vector<double> row = {solver.time()};
-    for (std::size_t k = 0; k < config.probes.size(); ++k) {
-      const auto found = where.find(probe_ids[k]);
-      row.push_back(found == where.end() ? std::numeric_limits<double>::quiet_NaN()
-                                         : probe_value(p, found->second, config.probes[k].field));
-    }
-    probes.write_row(row);
+    particles.write_probes(solver.time(), p);
     const Energies e = solver.energies();
     energy.write_row({solver.time(), e.kinetic, e.elastic, e.plastic_work, e.thermal,
                       e.kinetic + e.elastic + e.thermal});
-    probes.flush();
+    particles.flush();
     energy.flush();
-    if (with_frame) {
-      char name[64];
-      if (frame_name)
-        std::snprintf(name, sizeof name, "%s", frame_name);
-      else
-        std::snprintf(name, sizeof name, "particles_%04d.vtu", frame++);
-      write_frame((fs::path(out_dir) / name).string(), p);
-      series.add(solver.time(), name);
-    }
+    if (with_frame) particles.write_frame(solver.time(), p);
   };
 
   const double end = config.end_time;
@@ -174,7 +88,11 @@ int run(const Config& config, const Backend& backend, const std::string& out_dir
     while (solver.time() < end * (1 - 1e-12)) {
       const double target = std::min({next_row, next_frame, end});
       const auto begin = std::chrono::steady_clock::now();
+      // A frame's plastic strain rate is that of its last step (recorded over the interval).
+      const bool frame_next = target >= next_frame * (1 - 1e-12) || target >= end * (1 - 1e-12);
+      solver.record_plastic_strain_rate(frame_next);
       solver.advance_to(target);
+      solver.record_plastic_strain_rate(false);
       solver_seconds +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
       const bool frame_due =
@@ -191,7 +109,7 @@ int run(const Config& config, const Backend& backend, const std::string& out_dir
     }
   } catch (const NumericalError& error) {
     spdlog::error("{}", error.what());
-    record(true, "particles_last_good.vtu");
+    particles.write_last_good(solver.time(), solver.to_host());
     summary["failure"] = error.what();
     finish("numerical_failure");
     throw;

@@ -31,6 +31,7 @@
 #include "cosim/sph/kernel.hpp"
 #include "cosim/sph/math.hpp"
 #include "cosim/sph/neighbours.hpp"
+#include "energies.hpp"
 #include "log.hpp"
 #include "neighbour_fetch.hpp"
 
@@ -110,6 +111,8 @@ struct Fields {
   Real *sxx, *syy, *sxy, *szz, *plastic_strain, *plastic_work, *temperature;
   const Real *x_ref, *y_ref;
   const Real *x_near, *y_near;  // positions at the last near-list refresh (near lists only)
+  // Set only on a step that records each particle's plastic strain rate (for an output frame).
+  Real* plastic_strain_rate = nullptr;
 };
 
 // The neighbours the loops walk: particle i's are list[offsets[i] .. ends[i]) (the full Verlet
@@ -171,6 +174,10 @@ struct PairKernel {
 
 template <class T>
 T* data_or_null(DeviceArray<T>& a) {
+  return a.empty() ? nullptr : a.data();
+}
+template <class T>
+const T* data_or_null(const DeviceArray<T>& a) {
   return a.empty() ? nullptr : a.data();
 }
 
@@ -262,6 +269,10 @@ COSIM_HD inline void record_failure(unsigned long long* failure, std::size_t i, 
 #endif
 // Blocks per SM the neighbour loops' register use must allow (forall_lanes' MinBlocks).
 constexpr unsigned neighbour_loop_min_blocks = COSIM_SPH_MIN_BLOCKS;
+// On the CPU, the neighbour loops run on one thread below this many particles only: a particle
+// walks ~30 neighbours, about a microsecond, so a few hundred outweigh an OpenMP region (at
+// forall's 4,096 the coarse cut's 3,600 particles ran on one core of two).
+constexpr std::size_t neighbour_loop_serial_below = 256;
 
 // Loop A's contact: none (the plain kernel, which compiles no contact code), or the loop
 // contact's (set_loop_contact), evaluated for a listed particle at its new position with all
@@ -297,7 +308,8 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
                                  unsigned long long* failure, std::size_t n, Real dt,
                                  unsigned lanes_per_particle, const Contact contact) {
   forall_lanes<Variant::min_blocks>(
-      backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
+      backend, n, lanes_per_particle,
+      [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
         const PackedParticle<Real> pi = in.template load_as<Variant::paired>(i);
         Real lxx = 0, lxy = 0, lyx = 0, lyy = 0, xsph_x = 0, xsph_y = 0;
         if (prm.modules.mechanics) {
@@ -377,6 +389,7 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
               const double q_trial =
                   ::sqrt(1.5 * (dxx * dxx + dyy * dyy + dzz * dzz + 2 * dxy2 * dxy2));
               const double strain = f.plastic_strain[i];
+              if (f.plastic_strain_rate) f.plastic_strain_rate[i] = Real(0);
               if (q_trial > flow_stress(prm.jc, strain, 0.0, temperature)) {
                 const ReturnResult ret = radial_return(prm.jc, q_trial, prm.shear_modulus, strain,
                                                        double(dt), temperature);
@@ -386,6 +399,8 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
                 sxy = Real(dxy2 * scale);
                 szz = Real(dzz * scale);
                 f.plastic_strain[i] = Real(strain + ret.plastic_increment);
+                if (f.plastic_strain_rate)
+                  f.plastic_strain_rate[i] = Real(ret.plastic_increment / double(dt));
                 const double work = ret.flow_stress * ret.plastic_increment;  // [J/m3]
                 f.plastic_work[i] += Real(work * double(pi.mass) / double(density));
                 if (prm.modules.plastic_heat && !(flag & fixed_temperature_flag))
@@ -426,7 +441,8 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
         EndOfStep end{};
         if (lanes.leader()) end = own_update();
         loop_contact(contact, i, end.x, end.y, end.temperature, pi, lanes);
-      });
+      },
+      neighbour_loop_serial_below);
 }
 
 // A load's part of a particle's update, added after loop B's own (so that loop B with the loads
@@ -584,12 +600,14 @@ void update_velocities_and_temperatures(const Backend& backend, const Parameters
                                         std::size_t n, Real dt_velocity, Real dt_temperature,
                                         unsigned lanes_per_particle) {
   forall_lanes<Variant::min_blocks_b>(
-      backend, n, lanes_per_particle, [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
+      backend, n, lanes_per_particle,
+      [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
         if (skip && skip[i]) return;  // the same i on every lane of the group
         update_velocity_and_temperature<Variant>(prm, f, lists, in, out, external_fx, external_fy,
                                                  external_heat, failure, i, dt_velocity,
                                                  dt_temperature, lanes);
-      });
+      },
+      neighbour_loop_serial_below);
 }
 
 // The contact beside loop B (LoopContactPlacement::beside_velocity_loop), on the side stream:
@@ -949,6 +967,11 @@ struct Solver<Real>::State {
   ParticleArrays<Real> particles, scratch, snapshot;
   DeviceArray<Real> packed_a, packed_b;  // PackedRecords storage, packed_fields x particles
   DeviceArray<Real> speed2, displacement2;
+  // Each particle's plastic strain rate of the last step that recorded it (record_rate), in the
+  // particles' order (permuted at builds), and the scratch of its permutation.
+  DeviceArray<Real> plastic_strain_rate, plastic_strain_rate_scratch;
+  bool record_rate = false;
+  mutable DeviceArray<double> energy_scratch;       // sum_energies
   mutable DeviceArray<unsigned long long> failure;  // CheckWords (the loops write it, lists() too)
   DeviceArray<Real> external_fx, external_fy, external_heat;
   std::unique_ptr<NeighbourList<Real>> neighbours;
@@ -984,7 +1007,35 @@ struct Solver<Real>::State {
       f.x_near = x_near.data();
       f.y_near = y_near.data();
     }
+    if (record_rate) f.plastic_strain_rate = plastic_strain_rate.data();
     return f;
+  }
+
+  // The energies of particles [begin, end) in the current order, summed on the backend.
+  Energies energies_of(std::size_t begin, std::size_t end) const {
+    const ParticleArrays<Real>& p = particles;
+    const Config& c = config;
+    EnergyInputs<Real> in{p.mass.data(),
+                          p.density.data(),
+                          p.vx.data(),
+                          p.vy.data(),
+                          p.ax.data(),
+                          p.ay.data(),
+                          data_or_null(p.sxx),
+                          data_or_null(p.syy),
+                          data_or_null(p.sxy),
+                          data_or_null(p.szz),
+                          data_or_null(p.plastic_work),
+                          data_or_null(p.temperature),
+                          last_kick_dt,
+                          c.material.shear_modulus(),
+                          c.material.bulk_modulus(),
+                          c.material.sound_speed() * c.material.sound_speed(),
+                          c.material.density,
+                          c.material.specific_heat,
+                          c.initial_temperature,
+                          c.modules.mechanics};
+    return sum_energies(backend, in, begin, end, energy_scratch);
   }
   PackedRecords<Real> records(DeviceArray<Real>& storage) const {
     return {storage.data(), storage.size() / packed_fields, paired_records};
@@ -1024,6 +1075,14 @@ struct Solver<Real>::State {
                         [&](auto& a, auto& b) { permute(backend, a, b, order, count); });
     for (std::size_t k = 0; k < partner_arrays.size(); ++k)
       permute(backend, partner_arrays[k], partner_scratch[k], order, count);
+    permute(backend, plastic_strain_rate, plastic_strain_rate_scratch, order, count);
+    if (inside < count) {  // the particles that left, now at the end: what they take with them
+      const Energies gone = energies_of(inside, count);
+      statistics.removed_energy.kinetic += gone.kinetic;
+      statistics.removed_energy.elastic += gone.elastic;
+      statistics.removed_energy.plastic_work += gone.plastic_work;
+      statistics.removed_energy.thermal += gone.thermal;
+    }
     count = inside;
     neighbours->build(
         particles.x.data(), particles.y.data(), count,
@@ -1546,6 +1605,10 @@ double Solver<Real>::dt() const {
   return state_->dt;
 }
 template <class Real>
+double Solver<Real>::last_max_speed() const {
+  return state_->near_speed;
+}
+template <class Real>
 std::size_t Solver<Real>::particle_count() const {
   return state_->count;
 }
@@ -1645,6 +1708,7 @@ HostParticles Solver<Real>::to_host() const {
   h.plastic_work = download_as_double(p.plastic_work, n);
   h.temperature = download_as_double(p.temperature, n);
   if (p.temperature.empty()) h.temperature.assign(n, s.config.initial_temperature);
+  h.plastic_strain_rate = download_as_double(s.plastic_strain_rate, n);
   const double c0 = s.config.material.sound_speed(), rho0 = s.config.material.density;
   h.pressure.resize(n);
   for (std::size_t i = 0; i < n; ++i)
@@ -1654,20 +1718,18 @@ HostParticles Solver<Real>::to_host() const {
 
 template <class Real>
 Energies Solver<Real>::energies() const {
-  const HostParticles h = to_host();
-  const Config& c = state_->config;
-  const double g = c.material.shear_modulus(), k = c.material.bulk_modulus();
-  Energies e;
-  for (std::size_t i = 0; i < h.size(); ++i) {
-    const double volume = h.mass[i] / h.density[i];
-    e.kinetic += 0.5 * h.mass[i] * (h.vx[i] * h.vx[i] + h.vy[i] * h.vy[i]);
-    const double ss =
-        h.sxx[i] * h.sxx[i] + h.syy[i] * h.syy[i] + h.szz[i] * h.szz[i] + 2 * h.sxy[i] * h.sxy[i];
-    e.elastic += volume * (ss / (4 * g) + h.pressure[i] * h.pressure[i] / (2 * k));
-    e.plastic_work += h.plastic_work[i];
-    e.thermal += h.mass[i] * c.material.specific_heat * (h.temperature[i] - c.initial_temperature);
+  return state_->energies_of(0, state_->count);
+}
+
+template <class Real>
+void Solver<Real>::record_plastic_strain_rate(bool on) {
+  State& s = *state_;
+  if (on && !s.config.modules.plasticity) return;  // no plasticity: the rate is zero
+  if (on && s.plastic_strain_rate.empty()) {
+    s.plastic_strain_rate = DeviceArray<Real>(s.backend, s.particles.x.size());
+    s.plastic_strain_rate.set_zero();
   }
-  return e;
+  s.record_rate = on;
 }
 
 double HostParticles::von_mises(std::size_t i) const {

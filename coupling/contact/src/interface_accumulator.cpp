@@ -98,11 +98,13 @@ coupling::WorkpieceToTool InterfaceAccumulator::finish_window(std::uint64_t wind
   message.weighted_temperature_b = average(term_weighted_temperature_b);
   message.friction_heat_a = average(term_friction_heat_a);
   message.friction_heat_b = average(term_friction_heat_b);
-  double heat_out = 0, friction = 0;
+  double heat_out = 0, friction = 0, friction_made = 0;
   for (std::size_t s = 0; s < n; ++s) {
     heat_out += host[term_heat_out * n + s];
     friction += host[term_friction_heat_a * n + s] + host[term_friction_heat_b * n + s];
+    friction_made += host[term_friction_heat * n + s];
   }
+  window_friction_heat_ = friction_made;
   ContactForces forces;
   for (std::size_t s = 0; s < n; ++s) {
     forces.normal_x += host[term_normal_force_x * n + s] * per_second;

@@ -10,16 +10,17 @@
 #include <vector>
 
 #include "cosim/core/scene.hpp"
+#include "cosim/coupling/scene_defaults.hpp"
 #include "cosim/sph/johnson_cook.hpp"
 
 namespace cosim::sph {
 
 struct Material {
-  double density = 4430;          // rho0 [kg/m3]
-  double youngs_modulus = 110e9;  // E [Pa]
-  double poisson_ratio = 0.35;    // nu [-]
-  double specific_heat = 526;     // cp [J/(kg K)]
-  double conductivity = 6.8;      // k [W/(m K)]
+  double density = coupling::defaults::workpiece_density;                // rho0 [kg/m3]
+  double youngs_modulus = coupling::defaults::workpiece_youngs_modulus;  // E [Pa]
+  double poisson_ratio = coupling::defaults::workpiece_poisson_ratio;    // nu [-]
+  double specific_heat = coupling::defaults::workpiece_specific_heat;    // cp [J/(kg K)]
+  double conductivity = coupling::defaults::workpiece_conductivity;      // k [W/(m K)]
   double bulk_modulus() const { return youngs_modulus / (3 * (1 - 2 * poisson_ratio)); }
   double shear_modulus() const { return youngs_modulus / (2 * (1 + poisson_ratio)); }
   double sound_speed() const;  // c0 = sqrt(K / rho0) [m/s]
@@ -40,11 +41,11 @@ struct Modules {
 };
 
 struct Numerics {
-  double cfl = 0.3;             // dt = cfl h / (c0 + max|v|)
-  double thermal_safety = 1.0;  // dt <= thermal_safety * 0.25 dx^2 rho cp / k
-  double max_dt = 1e300;        // [s] an upper bound from the scene
-  int dt_interval = 10;         // steps between dt / neighbour-list checks (one device sync)
-  double skin_over_dx = 0.3;    // Verlet skin as a multiple of dx
+  double cfl = coupling::defaults::cfl;                        // dt = cfl h / (c0 + max|v|)
+  double thermal_safety = coupling::defaults::thermal_safety;  // dt <= it 0.25 dx^2 rho cp / k
+  double max_dt = 1e300;                                       // [s] an upper bound from the scene
+  int dt_interval = 10;  // steps between dt / neighbour-list checks (one device sync)
+  double skin_over_dx = coupling::defaults::skin_over_dx;  // Verlet skin as a multiple of dx
   // GPU threads per particle in the neighbour loops (a power of two up to 32; 0: chosen from the
   // particle count so that small problems still fill the GPU). The CPU always uses one.
   int lanes_per_particle = 0;
@@ -108,7 +109,7 @@ struct Config {
   std::string name;
   std::string precision = "double";  // "double" or "float"
   double dx = 0;                     // [m] lattice spacing
-  double h_over_dx = 1.5;
+  double h_over_dx = coupling::defaults::h_over_dx;
   double end_time = 0;  // [s]
   std::int64_t max_steps = 100000000;
   double initial_temperature = 300;  // [K] reference for the thermal energy

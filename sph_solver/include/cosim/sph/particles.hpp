@@ -131,6 +131,7 @@ struct HostParticles {
   std::vector<double> x, y, vx, vy, density, mass, pressure;
   std::vector<double> sxx, syy, sxy, szz;  // deviatoric stress [Pa] (zeros when off)
   std::vector<double> plastic_strain, plastic_work, temperature;
+  std::vector<double> plastic_strain_rate;  // [1/s] of the last recorded step (else zeros)
   std::size_t size() const { return x.size(); }
   double von_mises(std::size_t i) const;  // sqrt(3/2 S:S) [Pa], Sxy counted twice
   double stress_xx(std::size_t i) const { return sxx[i] - pressure[i]; }  // sigma [Pa]

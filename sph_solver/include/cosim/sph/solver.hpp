@@ -46,6 +46,7 @@ struct SolverStatistics {
   double neighbour_seconds = 0;     // host wall time in neighbour-list builds (device synced)
   std::size_t neighbour_pairs = 0;  // entries of the last list
   std::size_t removed_particles = 0;
+  Energies removed_energy;  // [J/m] what the removed particles held when they left the domain
   unsigned lanes_per_particle = 1;  // GPU threads per particle in the neighbour loops
   std::size_t near_pairs = 0;       // entries of the near lists at the last build (near only)
   std::int64_t near_refreshes = 0;  // near-list refreshes (near only)
@@ -77,14 +78,20 @@ class Solver {
 
   double time() const;
   std::int64_t step_count() const;
-  double dt() const;  // the step size in use
+  double dt() const;              // the step size in use
+  double last_max_speed() const;  // [m/s] the largest particle speed at the last check
   std::size_t particle_count() const;
   const Config& config() const;
   const Backend& backend() const;
   const SolverStatistics& statistics() const;
 
   HostParticles to_host() const;
+  // Summed on the backend (no copy of the state), at the positions' time.
   Energies energies() const;
+  // While on, every step records each particle's plastic strain rate dEp/dt [1/s] (0 where the
+  // step was elastic), which to_host() then returns; off by default (it costs a write per
+  // particle and step). No plasticity: nothing is recorded (to_host gives zeros).
+  void record_plastic_strain_rate(bool on);
 
   // The contact seam: called every step after the positions moved, before forces are summed.
   void set_external_load_hook(Hook hook);

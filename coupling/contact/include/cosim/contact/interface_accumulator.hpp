@@ -35,6 +35,7 @@ enum InterfaceTerm : std::size_t {
   term_normal_force_y,
   term_friction_force_x,  // int f_fri dt
   term_friction_force_y,
+  term_friction_heat,  // int eta |f_fri . v_s| dt, both shares [J/m]
   interface_term_count
 };
 
@@ -64,10 +65,13 @@ COSIM_HD inline void force_terms(double* term, Vec2 normal_force, Vec2 friction,
   term[term_friction_force_x] = friction.x * dt;
   term[term_friction_force_y] = friction.y * dt;
 }
-// The tool's share of a pair's friction heat over dt, heat = beta Q_fri dt [J/m].
-COSIM_HD inline void friction_heat_terms(double* term, double heat, double weight_b) {
-  term[term_friction_heat_a] = heat * (1.0 - weight_b);
-  term[term_friction_heat_b] = heat * weight_b;
+// A pair's friction heat over dt, Q_fri dt [J/m], and the tool's share of it, beta Q_fri dt, on
+// the segment's two nodes.
+COSIM_HD inline void friction_heat_terms(double* term, double heat, double tool_heat,
+                                         double weight_b) {
+  term[term_friction_heat] = heat;
+  term[term_friction_heat_a] = tool_heat * (1.0 - weight_b);
+  term[term_friction_heat_b] = tool_heat * weight_b;
 }
 
 // This step's pair terms of each listed particle (slot k of the near list), for the ordered sum:
@@ -153,6 +157,8 @@ class InterfaceAccumulator {
   // The contact forces on the particles averaged over the window that finish_window closed last
   // (summed over segments; the same as averaging sum_forces over the window's steps).
   const ContactForces& window_forces() const noexcept { return window_forces_; }
+  // The friction heat made in that window, both bodies' shares [J/m].
+  double window_friction_heat() const noexcept { return window_friction_heat_; }
   // The raw time integrals (host copy), term-major like the view.
   std::vector<double> integrals() const {
     join();
@@ -168,6 +174,7 @@ class InterfaceAccumulator {
   std::unique_ptr<StreamFork> side_;  // the ordered sums' stream (after terms_: gone before it)
   double accumulated_time_ = 0;
   ContactForces window_forces_;
+  double window_friction_heat_ = 0;
 };
 
 }  // namespace cosim::contact

@@ -120,7 +120,8 @@ COSIM_HD inline void particle_contact(const ContactStepInputs& in, std::size_t k
     heat_rate += (1.0 - tool_share) * power;
     contact_segment = c.segment;
     force_terms(pair, normal_force, friction, dt);
-    friction_heat_terms(pair, tool_share > 0 ? tool_share * power * dt : 0.0, c.weight_b);
+    friction_heat_terms(pair, power * dt, tool_share > 0 ? tool_share * power * dt : 0.0,
+                        c.weight_b);
   }
   if (in.thermal && c.thermal_segment >= 0) {
     const std::size_t s = std::size_t(c.thermal_segment);
