@@ -1,23 +1,30 @@
-// sph_solver: the workpiece (thermo-mechanical SPH), standalone: sph_solver --scene S.toml.
+// sph_solver: the workpiece (thermo-mechanical SPH). Alone (sph_solver --scene S.toml), with a
+// rigid tool when the scene has [tool] and [contact], or as the workpiece partner of the FEM
+// tool (--endpoint E). A [cutting] scene's low-level keys are derived first (docs/cutting.md).
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <fstream>
 #include <optional>
+#include <sstream>
 
 #include "cosim/core/app.hpp"
 #include "cosim/core/backend.hpp"
 #include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
+#include "cosim/core/units.hpp"
+#include "cosim/coupling/cutting_scene.hpp"
 #include "cosim/sph/config.hpp"
 #include "cosim/sph/run.hpp"
 #include "coupled_run.hpp"
+#include "tool_partner.hpp"
 
 int main(int argc, char** argv) {
   return cosim::run_guarded("sph_solver", [&]() -> int {
     CLI::App app{"sph_solver: the workpiece, 2D plane-strain thermo-mechanical SPH"};
     std::string scene_file, out_dir = "out/sph", backend_request = "auto", endpoint,
-                            log_level = "info";
+                            log_level = "info", scene_record;
     std::vector<std::string> overrides;
     int device = 0;
     app.add_option("--scene", scene_file, "scene file (TOML)")->required();
@@ -26,40 +33,83 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
     cosim::add_device_options(app, device);
     app.add_option("--endpoint", endpoint,
-                   "run as the workpiece partner of the coupling on this endpoint (connects)");
+                   "run as the workpiece partner of the FEM tool on this endpoint (connects)");
     bool check = false, partner = false;
-    app.add_flag("--check", check, "validate the scene and exit (0: fine, 2: bad input)");
+    app.add_flag("--check", check,
+                 "validate the scene for the run these arguments ask for, print what a cutting "
+                 "scene derives, and exit (0: fine, 2: bad input)");
     app.add_flag("--partner", partner, "coupled mode on the scene's coupling.channel endpoint");
     app.add_option("--set", overrides, "scene override dotted.key=value (repeatable)");
+    app.add_option("--write-scene", scene_record,
+                   "write the scene as run (overrides and derived keys in) to this TOML file");
     app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
     if (const auto stop = cosim::parse_command_line(app, argc, argv)) return *stop;
     cosim::setup_logging("sph_solver", log_level);
     cosim::Scene scene = cosim::load_scene(scene_file, overrides);
+    const auto plan = cosim::coupling::derive_cutting_scene(scene);
     const cosim::SceneSection root = scene.root();
     const cosim::sph::Config config = cosim::sph::read_config(root);
-    // A scene with a [coupling] table is a coupled scene: its [coupling] and [contact] tables are
-    // ours (read and checked); the tool's tables are the FEM partner's (skipped, so that an
-    // unknown key anywhere else is still caught).
-    const bool coupled = partner || !endpoint.empty() || (check && root.has("coupling"));
-    std::optional<cosim::sph::coupled::CoupledConfig> coupling;
-    if (coupled)
-      coupling = cosim::sph::coupled::read_coupled_config(
-          root, config, endpoint.empty() && check ? "ipc:///tmp/cosim-check" : endpoint);
-    for (const char* other : {"scene", "fem", "tool", "coupling", "contact"}) {
-      const bool ours =
-          coupled && (std::string(other) == "coupling" || std::string(other) == "contact");
-      if (root.has(other) && !ours) root.skip(other);
+    namespace coupled = cosim::sph::coupled;
+    // The run: with the FEM partner (an endpoint), with a rigid tool (the scene has a tool and a
+    // contact, no partner), or the workpiece alone.
+    const bool with_partner = partner || !endpoint.empty();
+    const bool with_tool = with_partner || root.has("tool") || root.has("contact");
+    if (with_tool && !with_partner && (!root.has("tool") || !root.has("contact")))
+      root.fail(root.has("tool") ? "contact" : "tool",
+                "a run with a tool needs both [tool] (its shape and motion) and [contact] (the "
+                "contact law)");
+    std::optional<coupled::CoupledConfig> coupling;
+    std::optional<coupled::RigidToolConfig> rigid;
+    if (with_partner) {
+      coupling = coupled::read_coupled_config(root, config, endpoint, coupled::ToolKind::partner);
+      root.skip("tool");  // the FEM partner's (its shape, mesh, material, motion)
+    } else if (with_tool) {
+      coupling = coupled::read_coupled_config(root, config, "", coupled::ToolKind::rigid);
+      rigid = coupled::read_rigid_tool(root, config.dx);
+    } else {
+      for (const char* other : {"coupling", "fem"})
+        if (root.has(other)) {
+          root.skip(other);
+          spdlog::info("no tool in the scene: [{}] is not used", other);
+        }
     }
+    if (root.has("scene")) root.skip("scene");
     scene.check_all_keys_known();
+    if (plan) {
+      std::istringstream lines(cosim::coupling::describe(*plan));
+      for (std::string line; std::getline(lines, line);) spdlog::info("{}", line);
+    }
+    if (!scene_record.empty()) {
+      std::ofstream file(scene_record);
+      file << "# " << scene_file << " as run: --set overrides and derived keys included\n"
+           << scene.toml_text() << "\n";
+      if (!file) throw cosim::InputError("--write-scene " + scene_record + ": cannot write");
+    }
     if (check) {
-      spdlog::info("{}: the scene is valid for sph_solver{}", scene_file,
-                   coupled ? " (coupled)" : "");
+      spdlog::info("{}: the scene is valid for sph_solver ({})", scene_file,
+                   with_partner ? "with the FEM partner"
+                   : with_tool  ? "with a rigid tool, no FEM partner"
+                                : "the workpiece alone");
       return 0;
     }
     const cosim::Backend backend = cosim::select_backend(backend_request, device);
-    if (coupling)
-      return cosim::sph::coupled::run_workpiece_partner(config, *coupling, backend, out_dir,
-                                                        scene.canonical_hash());
+    if (coupling) {
+      std::unique_ptr<coupled::ToolPartner> tool;
+      if (with_partner) {
+        cosim::coupling::SolverIdentity self;
+        self.solver_name = "sph_solver";
+        self.solver_version = "0.1.0";
+        self.role = cosim::coupling::SolverRole::workpiece;
+        self.scene_hash = scene.canonical_hash();
+        self.capabilities = {coupled::to_string(coupling->scheme),
+                             backend.is_cuda() ? "cuda" : "cpu"};
+        tool = coupled::remote_tool(coupling->channel, self);
+      } else {
+        tool = coupled::rigid_tool(*rigid);
+      }
+      return coupled::run_coupled(config, *coupling, *tool, plan, backend, out_dir,
+                                  scene.canonical_hash());
+    }
     return cosim::sph::run_standalone(config, backend, out_dir, scene.canonical_hash());
   });
 }

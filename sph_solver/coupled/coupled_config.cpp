@@ -1,9 +1,13 @@
 // Reading the workpiece side's coupling tables, every value with its unit and range.
 #include "coupled_config.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <cmath>
+#include <optional>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/units.hpp"
 
 namespace cosim::sph::coupled {
 
@@ -41,25 +45,36 @@ CoupledConfig::ContactPass contact_pass_for(const CoupledConfig& config, std::si
 }
 
 CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
-                                  const std::string& endpoint_override) {
+                                  const std::string& endpoint_override, ToolKind tool) {
   CoupledConfig c;
-  const SceneSection coupling = root.section("coupling");
-  const std::string scheme = coupling.choice(
-      "scheme", {"serial_explicit", "parallel_explicit", "subcycling"}, "serial_explicit");
+  const bool partner = tool == ToolKind::partner;
+  // A rigid tool needs no [coupling] table (windows of one step then); a partner does.
+  const std::optional<SceneSection> table =
+      partner ? std::optional<SceneSection>(root.section("coupling"))
+              : root.optional_section("coupling");
+  auto choice = [&](const char* key, const std::vector<std::string>& choices,
+                    const char* fallback) {
+    return table ? table->choice(key, choices, fallback) : std::string(fallback);
+  };
+  auto integer = [&](const char* key, std::int64_t min, std::int64_t max, std::int64_t fallback) {
+    return table ? table->integer(key, min, max, fallback) : fallback;
+  };
+  const std::string scheme =
+      choice("scheme", {"serial_explicit", "parallel_explicit", "subcycling"}, "serial_explicit");
   c.scheme = scheme == "serial_explicit"     ? Scheme::serial_explicit
              : scheme == "parallel_explicit" ? Scheme::parallel_explicit
                                              : Scheme::subcycling;
-  c.window_steps = coupling.integer("window_steps", 1, 1000000, 1);
-  c.conservative = coupling.boolean("conservative", true);
+  c.window_steps = integer("window_steps", 1, 1000000, 1);
+  c.conservative = table ? table->boolean("conservative", true) : true;
   using Pass = CoupledConfig::ContactPass;
-  const std::string pass = coupling.choice(
-      "contact_pass", {"auto", "in_position_loop", "after_position_loop", "beside_velocity_loop"},
-      "auto");
+  const std::string pass =
+      choice("contact_pass",
+             {"auto", "in_position_loop", "after_position_loop", "beside_velocity_loop"}, "auto");
   for (Pass p : {Pass::automatic, Pass::in_position_loop, Pass::after_position_loop,
                  Pass::beside_velocity_loop})
     if (pass == to_string(p)) c.contact_pass = p;
-  c.contact_pass_auto_particles =
-      coupling.integer("contact_pass_auto_particles", 0, 1000000000000, 50000);
+  c.contact_pass_auto_particles = integer("contact_pass_auto_particles", 0, 1000000000000, 50000);
+  const SceneSection& coupling = table ? *table : root;  // for messages
   if (!(sph.numerics.max_dt < 1e299))
     root.section("sph").section("time").fail(
         "max_dt",
@@ -69,11 +84,15 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
   const double windows = sph.end_time / c.window_length;
   c.windows = std::int64_t(std::llround(windows));
   if (c.windows < 1 || std::abs(windows - double(c.windows)) > 1e-9 * windows)
-    coupling.fail("window_steps", "sph.time.end = " + std::to_string(sph.end_time) +
-                                      " s must be a whole number (>= 1) of windows of " +
-                                      std::to_string(c.window_length) + " s");
+    coupling.fail(table ? "window_steps" : "coupling",
+                  "sph.time.end = " + with_unit(sph.end_time, "s") +
+                      " must be a whole number (>= 1) of windows of " +
+                      with_unit(c.window_length, "s") + " (window_steps x sph.time.max_dt)");
   // The FEM's step must divide the window (sub-cycling: be the window).
-  if (root.has("fem")) {
+  if (root.has("fem") && !partner) {
+    root.skip("fem");
+    spdlog::info("rigid tool: [fem] belongs to the FEM partner and is not used without one");
+  } else if (root.has("fem")) {
     const SceneSection fem = root.section("fem");
     const double fem_dt = fem.number("time_step", "s", Range{0.0, 1e3, false, true});
     const double ratio = c.window_length / fem_dt;
@@ -81,11 +100,24 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
       fem.fail("time_step",
                "coupling.scheme = \"subcycling\" takes one FEM step per window: "
                "fem.time_step must equal window_steps * sph.time.max_dt = " +
-                   std::to_string(c.window_length) + " s");
+                   with_unit(c.window_length, "s"));
     if (std::abs(ratio - std::round(ratio)) > 1e-9 * ratio || ratio < 0.5)
-      fem.fail("time_step", "the coupling window (" + std::to_string(c.window_length) +
-                                " s) must be a whole number of FEM steps");
+      fem.fail("time_step", "the coupling window (" + with_unit(c.window_length, "s") +
+                                ") must be a whole number of FEM steps");
     root.skip("fem");
+  }
+  if (!partner) {
+    if (table && table->has("channel")) {
+      table->skip("channel");
+      spdlog::info("rigid tool: [coupling.channel] is not used without a FEM partner");
+    }
+    if (!sph.modules.temperature() && root.section("contact").has("conductance"))
+      root.section("sph").fail("heat_conduction",
+                               "the contact conducts heat: the workpiece needs a temperature "
+                               "([sph.heat_conduction] or plasticity)");
+    c.contact = contact::read_contact_parameters(root.section("contact"), sph.dx,
+                                                 sph.material.specific_heat);
+    return c;
   }
   if (auto channel = coupling.optional_section("channel"))
     c.channel = coupling::channel_options_from_scene(*channel, coupling::ChannelRole::connect);

@@ -48,9 +48,14 @@ struct CoupledConfig {
 CoupledConfig::ContactPass contact_pass_for(const CoupledConfig& config, std::size_t particles);
 const char* to_string(CoupledConfig::ContactPass pass);
 
-// Reads [coupling] and [contact] (and fem.time_step, to check the window against it), skips the
-// rest of the FEM's tables; InputError naming file:line and the allowed range.
+// Which tool the run has: the FEM partner over the channel, or a rigid tool in this process.
+enum class ToolKind { partner, rigid };
+
+// Reads [coupling] and [contact] (and, with a partner, fem.time_step, to check the window against
+// it, and [coupling.channel]); skips the rest of the FEM's tables; InputError naming file:line
+// and the allowed range. A rigid tool needs no [coupling] (windows of one step) and uses no
+// channel or [fem] (skipped, with a log line).
 CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
-                                  const std::string& endpoint_override);
+                                  const std::string& endpoint_override, ToolKind tool);
 
 }  // namespace cosim::sph::coupled

@@ -276,7 +276,7 @@ class CoupledRuns(unittest.TestCase):
     def bounded(self, out, label):
         windows = self.rows(out / "sph" / "windows.csv")
         lo = min(min(w["tool_boundary_temperature_min [K]"], w["workpiece_temperature_min [K]"]) for w in windows)
-        hi = max(max(w["interface_temperature_max [K]"], w["workpiece_temperature_max [K]"]) for w in windows)
+        hi = max(max(w["tool_boundary_temperature_max [K]"], w["workpiece_temperature_max [K]"]) for w in windows)
         probes = self.rows(out / "fem" / "probes.csv")
         lo = min([lo] + [p["interior [K]"] for p in probes])
         hi = max([hi] + [p["peak_tool_temperature [K]"] for p in probes])

@@ -1,0 +1,55 @@
+// The workpiece side's contact with the tool (contact_driver.hpp): installing it on the solver.
+#include "contact_driver.hpp"
+
+#include <spdlog/spdlog.h>
+
+namespace cosim::sph::coupled {
+
+void install_contact(Solver<double>& solver, ContactDriver& driver, const CoupledConfig& coupled) {
+  const std::size_t history_x = solver.add_particle_array();
+  const std::size_t history_y = solver.add_particle_array();
+  using Pass = CoupledConfig::ContactPass;
+  const Pass contact_pass = contact_pass_for(coupled, solver.particle_count());
+  if (coupled.contact_pass == Pass::automatic)
+    spdlog::info("contact pass: {} ([coupling] contact_pass = \"auto\": {} particles, {} {})",
+                 to_string(contact_pass), solver.particle_count(),
+                 contact_pass == Pass::beside_velocity_loop ? ">=" : "<",
+                 coupled.contact_pass_auto_particles);
+  else
+    spdlog::info("contact pass: {} ([coupling] contact_pass)", to_string(contact_pass));
+  if (contact_pass != Pass::after_position_loop) {
+    Solver<double>::LoopContactHook in_loop;
+    in_loop.placement = contact_pass == Pass::beside_velocity_loop
+                            ? Solver<double>::LoopContactPlacement::beside_velocity_loop
+                            : Solver<double>::LoopContactPlacement::in_position_loop;
+    in_loop.plan = [&driver, &solver, history_x, history_y](const ParticleView<double>& p,
+                                                            const ExternalLoads<double>& l,
+                                                            double t, double dt) {
+      return driver.plan(p, l, t, dt, solver.particle_array(history_x),
+                         solver.particle_array(history_y), contact::sph_motion_bound(solver));
+    };
+    in_loop.finish = [&driver] { driver.finish(); };
+    solver.set_loop_contact(std::move(in_loop));
+  } else {
+    solver.set_external_load_hook(
+        [&driver, &solver, history_x, history_y](
+            const ParticleView<double>& p, const ExternalLoads<double>& l, double t, double dt) {
+          driver.hook_step(p, l, t, dt, solver.particle_array(history_x),
+                           solver.particle_array(history_y), contact::sph_motion_bound(solver));
+        });
+  }
+}
+
+double mean_contact_temperature(const coupling::InterfaceDefinition& d,
+                                const std::vector<double>& temperature) {
+  std::vector<char> on(d.node_count(), 0);
+  for (std::size_t s = 0; s < d.segment_count(); ++s)
+    if (d.segment_may_contact[s]) on[d.segment_nodes[2 * s]] = on[d.segment_nodes[2 * s + 1]] = 1;
+  double sum = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < on.size(); ++i)
+    if (on[i]) sum += temperature[i], ++n;
+  return n ? sum / double(n) : 0.0;
+}
+
+}  // namespace cosim::sph::coupled

@@ -1,0 +1,147 @@
+// The workpiece side's contact with the tool between exchanges: the contact step every SPH step
+// (in the solver's loops or its hook), the window's interface data, and the heat the tool did
+// not book given back to the particles (the conservative scheme, docs/coupling.md).
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "contact_loads.hpp"
+#include "cosim/contact/contact_model.hpp"
+#include "cosim/contact/interface_accumulator.hpp"
+#include "cosim/contact/solver_particles.hpp"
+#include "cosim/core/device_array.hpp"
+#include "cosim/coupling/interface_data.hpp"
+#include "cosim/sph/particles.hpp"
+#include "cosim/sph/solver.hpp"
+#include "coupled_config.hpp"
+
+namespace cosim::sph::coupled {
+
+// The workpiece side's state of the contact between exchanges, driven from the solver's loop
+// contact or its hook ([coupling] contact_pass): the contact step through SolverContact (loads
+// added to the solver's arrays, the friction history in the solver's own partner arrays), the
+// window's interface data, and the return of the energy defect.
+struct ContactDriver {
+  const Backend& backend;
+  contact::SolverContact<double> contact;
+  contact::InterfaceAccumulator accumulator;
+  coupling::InterfaceDefinition definition;
+  DeviceArray<double> tool_temperature;  // per boundary node [K], as last received
+  DeviceArray<double> weight;            // per particle, for spreading the returned heat
+  // Heat [J/m] the tool did not book of what the particles gave (the scheme's defect), to be
+  // given back to the particles in contact at the next step; and what was given back so far.
+  double pending_return = 0, returned = 0;
+  bool closing = false;  // the last step: only the pending heat, no contact
+
+  ContactDriver(const Backend& b, const contact::ContactModel& m,
+                const coupling::InterfaceDefinition& d, std::size_t particles)
+      : backend(b),
+        contact(m, particles),
+        accumulator(b, d.segment_count()),
+        definition(d),
+        tool_temperature(b, d.node_count()),
+        weight(b, particles) {
+    set_tool_temperature(std::vector<double>(d.node_count(), d.initial_temperature));
+  }
+
+  void set_tool_temperature(const std::vector<double>& t) { tool_temperature.copy_from_host(t); }
+
+  contact::ToolMotion motion(double time) const {
+    contact::ToolMotion m;
+    for (int k = 0; k < 2; ++k) {
+      m.position[k] = definition.initial_position[k] + definition.velocity[k] * time;
+      m.velocity[k] = definition.velocity[k];
+    }
+    return m;
+  }
+
+  // The contact runs in the solver's loops (Solver::set_loop_contact, inside the position loop
+  // or beside the force loop): plan before it, finish once it is done. The solver's loads are
+  // zero before, so at finish they hold exactly the contact's forces and heat rates (on the
+  // listed particles only, which is all after_contact changes: its weights are |heat|).
+  // history_x, history_y: the friction history in the solver's current order (its partner
+  // arrays, which it reorders with the particles and restores on a failure replay). bound: the
+  // solver's (contact::sph_motion_bound), so the contact steps over its near list.
+  contact::LoopContact plan(const ParticleView<double>& p, const ExternalLoads<double>& loads,
+                            double time, double dt, double* history_x, double* history_y,
+                            const contact::ParticleMotionBound& bound) {
+    const contact::SolverParticles<double> particles = particles_of(p, history_x, history_y, bound);
+    step_accumulator = closing ? nullptr : &accumulator;
+    step_loads = loads;
+    step_count = p.count;
+    step_dt = dt;
+    contact::LoopContact planned = contact.plan_loop_step(
+        particles, contact::SolverLoads<double>{loads.force_x, loads.force_y, loads.heat},
+        motion(time), dt, tool_temperature.data(), step_accumulator);
+    // after_contact changes the loads only on a closing step or with heat to give back (once a
+    // window in a conservative run): on every other step they are final at the contact.
+    planned.loads_final = !closing && pending_return == 0;
+    return planned;
+  }
+
+  void finish() {
+    contact.finish_loop_step(step_accumulator);
+    after_contact(step_loads, step_count, step_dt);
+  }
+
+  // The same step as one call of the solver's external-load hook, after its position loop
+  // ([coupling] contact_pass = "after_position_loop").
+  void hook_step(const ParticleView<double>& p, const ExternalLoads<double>& loads, double time,
+                 double dt, double* history_x, double* history_y,
+                 const contact::ParticleMotionBound& bound) {
+    const contact::SolverParticles<double> particles = particles_of(p, history_x, history_y, bound);
+    contact.step(particles, contact::SolverLoads<double>{loads.force_x, loads.force_y, loads.heat},
+                 motion(time), dt, tool_temperature.data(), closing ? nullptr : &accumulator);
+    after_contact(loads, p.count, dt);
+  }
+
+ private:
+  static contact::SolverParticles<double> particles_of(const ParticleView<double>& p,
+                                                       double* history_x, double* history_y,
+                                                       const contact::ParticleMotionBound& bound) {
+    contact::SolverParticles<double> particles =
+        contact::solver_particles_of<double>(p, fixed_temperature_flag);
+    particles.friction_history_x = history_x;
+    particles.friction_history_y = history_y;
+    particles.motion_bound = bound;
+    return particles;
+  }
+
+  // After the contact of a step: a closing step's forces dropped, the pending heat spread.
+  void after_contact(const ExternalLoads<double>& loads, std::size_t count, double dt) {
+    if (closing) {
+      // Forces of a step that is not part of any window: none.
+      fill_zero(backend, count, loads.force_x);
+      fill_zero(backend, count, loads.force_y);
+    }
+    if (pending_return != 0 || closing) {
+      const double sum = contact_weights(backend, count, loads.heat, weight.data());
+      if (sum > 0) {
+        add_spread_heat(backend, count, loads.heat, weight.data(), sum, pending_return / dt,
+                        !closing);
+        returned += pending_return;
+        pending_return = 0;
+      } else if (closing) {
+        fill_zero(backend, count, loads.heat);  // nobody in contact: the defect stays booked
+      }
+    }
+  }
+
+  // The planned step's, for finish().
+  contact::InterfaceAccumulator* step_accumulator = nullptr;
+  ExternalLoads<double> step_loads;
+  std::size_t step_count = 0;
+  double step_dt = 0;
+};
+
+// Sets the driver's contact on the solver at the pass `pass` takes for its particle count
+// (contact_pass_for), with the friction history in two of the solver's particle arrays; logs the
+// pass and why.
+void install_contact(Solver<double>& solver, ContactDriver& driver, const CoupledConfig& coupled);
+
+// The mean of the tool temperatures [K] over the nodes of segments that may contact.
+double mean_contact_temperature(const coupling::InterfaceDefinition& d,
+                                const std::vector<double>& temperature);
+
+}  // namespace cosim::sph::coupled
