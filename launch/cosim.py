@@ -35,9 +35,11 @@ FEM_SIDES = {
     "reference": ("fem_solver", ["--reference"]),  # CPU, consistent mass, direct Cholesky
     "fenicsx": ("fenicsx_partner", []),  # the FEniCSx partner (fem_fenicsx/)
     "mock": ("mock_fem", []),
+    "none": (None, []),  # no FEM partner: the SPH side cuts with a rigid tool of the same shape
 }
 SCENE_FEM_SIDES = ("fem_solver", "reference", "fenicsx")  # the values of the scene's fem.side
 FENICSX_PYTHON = "/usr/bin/python3"  # Debian's Python, the one python3-dolfinx is built for
+PLOT_PYTHON = "/usr/bin/python3"  # Debian's Python, with python3-matplotlib
 FENICSX_PACKAGES = ROOT / "tools" / "debian-packages-fenicsx.txt"
 SPH_SIDES = {
     "solver": ("sph_solver", []),
@@ -46,6 +48,15 @@ SPH_SIDES = {
 PROGRESS = re.compile(r"progress\s+(.*)$")
 KEY_VALUE = re.compile(r"(\w+)=(\S+)")
 PLAIN_PROGRESS_EVERY_S = 10.0  # when not on a terminal: one progress line this often
+CAUSE_WAIT_S = 5.0  # how long a side's "partner failed" waits for the other side's own reason
+# With no scene: the paper's cut at its coarsest spacing, long enough for a chip to form (the
+# tool's first 0.5 mm: about 7 minutes on 2 CPU cores, docs/validation.md).
+DEFAULT_SCENE, DEFAULT_SETTINGS = "cutting_ti6al4v", ["cutting.cut_length=0.5e-3"]
+# Table 4 of the seed paper (Sima et al.): the experiment a cut of this scene is compared with.
+EXPERIMENT = (("Fc", "cutting_force_N_per_mm", 193.48, "N/mm"),
+              ("Fp", "passive_force_N_per_mm", 122.47, "N/mm"),
+              ("chip thickness max", "thickness_max_um", 160.0, "um"),
+              ("chip thickness min", "thickness_min_um", 87.0, "um"))
 
 
 DEVICES_FORM = ("--devices sph=N,fem=M, N and M CUDA device numbers among the visible ones "
@@ -150,24 +161,37 @@ def ensure_fenicsx() -> None:
                           f"(tools/install-deps {FENICSX_PACKAGES.relative_to(ROOT)})")
 
 
-def check_scene(path: Path, sides: list["Side"], overrides: list[str]) -> None:
+def check_scene(path: Path, sides: list["Side"], overrides: list[str], record: Path | None,
+                endpoint: str | None) -> list[str]:
     """Runs `--check` of each real solver on the scene before anything starts (exit 2 + reason).
-    A FEniCSx side also gets fem_solver's check: the scene's FEM tables are one contract."""
+    A FEniCSx side also gets fem_solver's check: the scene's FEM tables are one contract. The SPH
+    side checks for the run it will do (with the endpoint when coupled) and writes the scene as it
+    will run to `record`. Returns what the SPH side derived of a cutting scene (its plan lines)."""
     checkers = []
     for side in sides:
         executable = Path(side.command[0])
         if executable.name == "fenicsx_partner":
-            checkers.append(executable.with_name("fem_solver"))
-        if executable.name in ("fem_solver", "sph_solver", "fenicsx_partner"):
-            checkers.append(executable)
-    for executable in checkers:
-        result = subprocess.run([str(executable), "--scene", str(path), "--check"] + overrides,
+            checkers.append((executable.with_name("fem_solver"), []))
+        if executable.name in ("fem_solver", "fenicsx_partner"):
+            checkers.append((executable, []))
+        if executable.name == "sph_solver":
+            extra = ["--endpoint", endpoint] if endpoint else []
+            extra += ["--rigid-tool"] if "--rigid-tool" in side.command else []
+            checkers.append((executable, extra + (["--write-scene", str(record)] if record else [])))
+    plan: list[str] = []
+    for executable, extra in checkers:
+        result = subprocess.run([str(executable), "--scene", str(path), "--check"] + extra + overrides,
                                 capture_output=True, text=True, cwd=ROOT)
         if result.returncode != 0:
             text = (result.stdout + result.stderr).strip()
             errors = [l for l in text.splitlines() if "error" in l]
             message = "\n".join(text.splitlines()[text.splitlines().index(errors[0]):]) if errors else text
             raise LaunchError(result.returncode, message or f"{executable.name} --check failed")
+        if executable.name == "sph_solver":
+            plan = [line.split("info: ", 1)[1] for line in (result.stdout + result.stderr).splitlines()
+                    if "info: " in line and line.split("info: ", 1)[1].split(":")[0] in
+                    ("cut", "workpiece", "tool", "time", "channel", "memory")]
+    return plan
 
 
 def list_scenes() -> int:
@@ -249,8 +273,15 @@ class Side:
 def format_progress(sides: list[Side], started: float) -> str:
     parts = [f"wall {time.monotonic() - started:7.1f} s"]
     for side in sides:
-        if side.progress:
-            parts.append(side.name + ": " + " ".join(f"{k}={v}" for k, v in side.progress.items()))
+        p = side.progress
+        if not p:
+            continue
+        if "cut_length_mm" in p:  # a cut: what a machining engineer watches
+            parts.append(f"cut {p['cut_length_mm']} mm | Fc {p.get('Fc_N_per_mm', '?')} N/mm | "
+                         f"Fp {p.get('Fp_N_per_mm', '?')} N/mm | tool peak {p.get('tool_peak_K', '?')} K | "
+                         f"ETA {p.get('eta_s', '?')} s")
+        else:
+            parts.append(side.name + ": " + " ".join(f"{k}={v}" for k, v in p.items()))
     return " | ".join(parts)
 
 
@@ -259,12 +290,30 @@ def supervise(sides: list[Side], interactive: bool, partner_grace_s: float) -> i
     started = time.monotonic()
     last_plain_line = started
     finished_at: float | None = None
+    ended_at: dict[str, float] = {}
     while True:
         codes = {side.name: side.returncode() for side in sides}
         for side in sides:
             side.read_progress()
-        failed = [s for s in sides if codes[s.name] not in (None, 0)]
+            if codes[side.name] is not None:
+                ended_at.setdefault(side.name, time.monotonic())
+        failed = sorted((s for s in sides if codes[s.name] not in (None, 0)),
+                        key=lambda s: (ended_at[s.name], codes[s.name] == EXIT_PARTNER))
+        if failed and codes[failed[0].name] == EXIT_PARTNER and len(failed) < len(sides):
+            # "Partner failed" is often the echo of the other side's own failure (it aborts, then
+            # writes its outputs and exits): give that side a moment to say so.
+            deadline = time.monotonic() + CAUSE_WAIT_S
+            others = [s for s in sides if s is not failed[0]]
+            while time.monotonic() < deadline and any(s.returncode() is None for s in others):
+                time.sleep(0.05)
+            for other in others:
+                code = other.returncode()
+                if code not in (None, 0, EXIT_PARTNER):
+                    failed = [other] + failed
+                    codes[other.name] = code
         if failed:
+            # The side that failed first (a partner failure after a failure of the other side's
+            # own) is the cause.
             first = failed[0]
             for side in sides:
                 side.stop()
@@ -323,6 +372,52 @@ def report_two_body(out: Path, scene: dict, overrides: list[str]) -> None:
               f"analytic {exact:.4f} K, difference {computed - exact:+.4f} K")
 
 
+def report_cut(out: Path) -> None:
+    """Prints a cut's headline results beside the experiment's (Table 4) and makes its plots."""
+    import json
+
+    results = json.loads((out / "sph" / "summary.json").read_text()).get("results", {})
+    chip = results.get("chip", {})
+    values = {"cutting_force_N_per_mm": results.get("cutting_force_N_per_mm"),
+              "passive_force_N_per_mm": results.get("passive_force_N_per_mm"),
+              "thickness_max_um": chip.get("thickness_max_um"), "thickness_min_um": chip.get("thickness_min_um")}
+    cut = results.get("cut_length_m")
+    print(f"cut of {cut * 1e3:.3f} mm (forces: mean over its second half; chip: at the last frame)"
+          if cut else "cut:", file=sys.stderr)
+    for label, key, experiment, unit in EXPERIMENT:
+        value = values.get(key)
+        if value is None:
+            shown = "not measured" + (f" ({chip.get('reason')})" if "thickness" in key and chip.get("reason") else "")
+        else:
+            shown = f"{value:8.2f} {unit} (experiment {experiment:.2f} {unit}, {value / experiment - 1:+.1%})"
+        print(f"  {label:19s} {shown}", file=sys.stderr)
+    peak = results.get("tool_peak_temperature_K")
+    fem_summary = out / "fem" / "summary.json"
+    if fem_summary.exists():
+        peak = json.loads(fem_summary.read_text()).get("peak_tool_temperature_K", peak)
+    if peak is not None:
+        print(f"  {'peak tool temp.':19s} {peak:8.1f} K", file=sys.stderr)
+    balance = results.get("energy_balance", {})
+    if balance.get("tool_work_J_per_m"):
+        print(f"  {'energy balance':19s} tool work {balance['tool_work_J_per_m']:.4g} J/m, heat made "
+              f"{balance['heat_made_J_per_m']:.4g} J/m, residual {balance['residual_over_tool_work']:+.2%} of the "
+              f"work (docs/cutting.md)", file=sys.stderr)
+    # The plots, by Debian's Python (python3-matplotlib, installed by tools/install-deps); a
+    # convenience: the run's files are complete without them.
+    made = None
+    for python in dict.fromkeys((PLOT_PYTHON, sys.executable)):  # Debian's, else this one
+        if Path(python).exists():
+            made = subprocess.run([python, str(ROOT / "launch" / "cut_plots.py"), str(out)],
+                                  capture_output=True, text=True)
+            if made.returncode == 0 or "No module named" not in made.stderr:
+                break
+    if made.returncode == 0:
+        names = [Path(line.split(" ", 1)[1]).name for line in made.stdout.splitlines() if line.startswith("wrote ")]
+        print(f"cosim: plots in {out}: {', '.join(names)}", file=sys.stderr)
+    else:
+        print(f"cosim: no plots: {(made.stderr.strip().splitlines() or ['?'])[-1]}", file=sys.stderr)
+
+
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(prog="launch/cosim", add_help=True,
                                      description="Runs a scene's SPH and FEM sides as two coupled processes.")
@@ -358,8 +453,9 @@ def main(argv: list[str]) -> int:
         return list_scenes()
     default_run = not args.scene
     if default_run:
-        # No scene: the two-body test on the best backend found, against its analytic answer.
-        args.scene = "two_body"
+        # No scene: the paper's coarse cut on the best backend found, against the experiment.
+        args.scene = DEFAULT_SCENE
+        args.set = DEFAULT_SETTINGS + args.set
     if args.fem is not None and args.fem not in FEM_SIDES:
         raise LaunchError(EXIT_BAD_INPUT, f"--fem {args.fem}: allowed values are {', '.join(FEM_SIDES)}")
     if args.sph not in SPH_SIDES:
@@ -376,7 +472,16 @@ def main(argv: list[str]) -> int:
     needs_fem, needs_sph = "fem" in scene, "sph" in scene
     if not needs_fem and not needs_sph:
         raise LaunchError(EXIT_BAD_INPUT, f"{path}: the scene has neither an [sph] nor a [fem] section")
+    if args.fem == "none":
+        if not needs_sph or "tool" not in scene or "contact" not in scene:
+            raise LaunchError(EXIT_BAD_INPUT, f"--fem none: {path} has no workpiece with a [tool] and a "
+                              "[contact] for a rigid tool to cut (--fem none runs the SPH side alone "
+                              "with a rigid tool of the scene's shape)")
+        needs_fem = False
+        print("cosim: --fem none: no FEM partner; the SPH side cuts with a rigid tool held at its initial "
+              "temperature ([fem] and the tool's mesh and material are not used)", file=sys.stderr)
     coupled = needs_fem and needs_sph
+    cutting = "cutting" in scene
 
     private_dir = Path(tempfile.mkdtemp(prefix="cosim-"))  # mode 0700: the endpoint is ours alone
     endpoint = f"ipc://{private_dir}/channel"
@@ -390,8 +495,8 @@ def main(argv: list[str]) -> int:
             command = [str(bin_dir() / executable), "--scene", str(path), "--out", str(out / "fem")] + extra
             if coupled:
                 command += ["--endpoint", endpoint]
-            mock = executable.startswith("mock_")  # mocks take no scene overrides
-            sides.append(Side("fem", command + ([] if mock else overrides) + args.fem_arg, out / "fem.log"))
+            # The mocks take the overrides too: the scene's hash is of the scene with them.
+            sides.append(Side("fem", command + overrides + args.fem_arg, out / "fem.log"))
         if needs_sph:
             executable, extra = SPH_SIDES[args.sph]
             mock = executable.startswith("mock_")
@@ -399,7 +504,9 @@ def main(argv: list[str]) -> int:
             command += ([] if mock else ["--backend", args.backend]) + extra
             if coupled:
                 command += ["--endpoint", endpoint]
-            sides.append(Side("sph", command + ([] if mock else overrides) + args.sph_arg, out / "sph.log"))
+            elif args.fem == "none" and not mock:
+                command += ["--rigid-tool"]  # the scene's FEM tables, knowingly not used
+            sides.append(Side("sph", command + overrides + args.sph_arg, out / "sph.log"))
         for side in sides:  # the placement: real solvers take --device (ignored on the CPU)
             if Path(side.command[0]).name in ("fem_solver", "sph_solver"):
                 side.command += ["--device", str(devices[side.name])]
@@ -408,7 +515,10 @@ def main(argv: list[str]) -> int:
                 raise LaunchError(EXIT_INTERNAL, f"{side.command[0]} is not built")
         mesh_if_missing(scene)
         if not args.no_check:
-            check_scene(path, sides, overrides)
+            plan = check_scene(path, sides, overrides, out / "scene.toml" if needs_sph else None,
+                               endpoint if coupled else None)
+            for line in plan:
+                print(f"cosim: {line}", file=sys.stderr)
         if args.check:
             print(f"cosim: {path.name} is valid", file=sys.stderr)
             return 0
@@ -428,6 +538,8 @@ def main(argv: list[str]) -> int:
             print(f"cosim: {name} finished; outputs in {out}", file=sys.stderr)
             if name == "two_body" and (out / "fem" / "probes.csv").exists():
                 report_two_body(out, scene, args.set)
+            if cutting and (out / "sph" / "summary.json").exists():
+                report_cut(out)
         return code
     finally:
         for side in sides:

@@ -21,6 +21,8 @@ if [ -f "$build/lib/libcosim_kernel_trace.so" ]; then
   cp -L "$(ldd "$build/lib/libcosim_kernel_trace.so" | awk '/libcupti/ {print $3}')" bundle/lib/
 fi
 "$build/bin/fem_bench" --generate-only --mesh-cache bundle/m --refinements 1 >/dev/null
+# The cutting scene's tool mesh (fem_solver --check meshes it into the cache; no gmsh there).
+COSIM_MESH_CACHE=bundle/m "$build/bin/fem_solver" --scene launch/scenes/cutting_ti6al4v.toml --check >/dev/null
 # Left out to stay under the 64 MiB a call carries (CPU-only or host-side programs).
 (cd bundle/bin && rm -f fenicsx_partner coupling_keygen protocol_fuzz_decoder bench_primitives \
    protocol_tests fem_partner_tests bench_contact && strip --strip-unneeded ./*)

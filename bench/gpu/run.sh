@@ -7,7 +7,9 @@
 #   SECTIONS="sph contact tests" bash .device/run.sh   (some of: sizes sph contact resources
 #                                  tests fem protocol placement, the default all of them; or the
 #                                  shorter sph-default (the default loops only), contact-ordered;
-#                                  trace: the contact bench's kernel timeline, not in the default)
+#                                  trace: the contact bench's kernel timeline, not in the default;
+#                                  cut: the paper's 1 mm cut at CUT_ROWS (default 60 120 210) rows
+#                                  through the launcher, GPU on both sides, not in the default)
 set -u
 SECTIONS=" ${SECTIONS:-sizes sph contact resources tests fem protocol placement} "
 want() { [[ "$SECTIONS" == *" $1 "* ]]; }
@@ -68,6 +70,21 @@ echo "== FEM (issue 4: explicit < 5 us, implicit < 50 us at 2,716 nodes)"
 timeout 90 fem_bench --mesh-cache bundle/m --refinements 1 --solvers cg,dense --implicit-steps 400 --windows 50 2>&1 | grep -E "CN|Euler" | sed 's/  */ /g'
 fi
 want protocol && { echo "== protocol"; timeout 30 bench_protocol --nodes 286 2>&1 | tail -4; }
+if want cut; then
+echo "== the cut (issue 17: the coupled 1.44 um cut <= 150 us per step, the 1 mm cut under 10 minutes)"
+export PYTHONUNBUFFERED=1
+for rows in ${CUT_ROWS:-60 120 210}; do
+  run=$OUT/cut-$rows
+  timeout ${CUT_TIMEOUT:-500} python3 bench/cut/bench_cut.py --rows $rows --cut-length ${CUT_LENGTH:-1e-3} --backend cuda --fem gpu --out $run
+  grep -E "^cut of|^  |plots" $run/launcher.log
+  # Back: the CSVs, summaries, plots and scene; the last frame where it fits (16 MiB a file).
+  last=$(ls $run/sph/particles_0*.vtu 2>/dev/null | tail -1)
+  (cd $OUT && tar -cJf cut-$rows.tar.xz --exclude='*.vtu' --exclude='*.pvd' cut-$rows)
+  [ -n "$last" ] && xz -T0 -c "$last" > $OUT/cut-$rows-last-frame.vtu.xz
+  [ -f $OUT/cut-$rows-last-frame.vtu.xz ] && [ $(stat -c %s $OUT/cut-$rows-last-frame.vtu.xz) -gt 16000000 ] && rm $OUT/cut-$rows-last-frame.vtu.xz
+  rm -rf $run
+done
+fi
 if want placement; then
 echo "== placement (one GPU)"
 timeout 100 python3 bench/placement/placement.py --end 1.5e-3 --repeat-shared --scene-dir bundle/placement-scenes --bin bundle/bin --out $OUT/placement 2>&1 | tail -10

@@ -1,9 +1,11 @@
 // Engineering notation for messages (core/include/cosim/core/units.hpp).
 #include "cosim/core/units.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 namespace cosim {
 
@@ -15,24 +17,24 @@ bool takes_prefix(std::string_view unit) {
   return false;
 }
 
-// The mantissa in [1, 1000) and the exponent (a multiple of 3) of `value`, rounded to `digits`
-// significant digits first so that 999.96 becomes 1.000e3, not 1000.0.
-void split(double value, int digits, double& mantissa, int& exponent) {
-  const double magnitude = std::abs(value);
-  exponent = magnitude > 0 ? int(std::floor(std::log10(magnitude))) : 0;
-  const double scale = std::pow(10.0, digits - 1 - exponent);
-  const double rounded = std::round(magnitude * scale) / scale;
-  exponent = rounded > 0 ? int(std::floor(std::log10(rounded) + 1e-12)) : 0;
-  exponent = exponent >= 0 ? exponent / 3 * 3 : -((-exponent + 2) / 3) * 3;
-  mantissa = std::copysign(rounded / std::pow(10.0, exponent), value);
-}
-
-std::string mantissa_text(double mantissa, int digits) {
-  const double magnitude = std::abs(mantissa);
-  const int before = magnitude >= 100 ? 3 : magnitude >= 10 ? 2 : 1;
-  char text[48];
-  std::snprintf(text, sizeof text, "%.*f", std::max(0, digits - before), mantissa);
-  return text;
+// `value` rounded to `digits` significant digits, as the mantissa's text in [1, 1000) and the
+// exponent (a multiple of 3): 999.96 at 4 digits is "1.000" and 3, not "1000.0" and 0.
+std::string split(double value, int digits, int& exponent) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*e", digits - 1, std::abs(value));  // d.ddde+XX
+  const std::string scientific = text;
+  const auto e = scientific.find('e');
+  const int decimal_exponent = std::stoi(scientific.substr(e + 1));
+  exponent = decimal_exponent >= 0 ? decimal_exponent / 3 * 3 : -((-decimal_exponent + 2) / 3) * 3;
+  const int shift = decimal_exponent - exponent;  // 0, 1 or 2 digits before the point move up
+  std::string significant;                        // the digits of the mantissa, without its point
+  for (char c : scientific.substr(0, e))
+    if (c != '.') significant += c;
+  significant.resize(std::size_t(std::max(digits, shift + 1)), '0');
+  std::string out = significant.substr(0, std::size_t(shift + 1));
+  if (std::size_t(shift + 1) < significant.size())
+    out += "." + significant.substr(std::size_t(shift + 1));
+  return (value < 0 ? "-" : "") + out;
 }
 
 }  // namespace
@@ -41,10 +43,8 @@ std::string with_unit(double value, std::string_view unit, int digits) {
   const std::string suffix = unit.empty() ? "" : " " + std::string(unit);
   if (std::isnan(value)) return "nan" + suffix;
   if (std::isinf(value)) return (value < 0 ? "-inf" : "inf") + suffix;
-  double mantissa = 0;
   int exponent = 0;
-  split(value, digits, mantissa, exponent);
-  const std::string number = mantissa_text(mantissa, digits);
+  const std::string number = split(value, digits, exponent);
   if (exponent == 0) return number + suffix;
   if (takes_prefix(unit) && exponent >= -15 && exponent <= 12) {
     static const std::array<const char*, 10> prefixes = {"f", "p", "n", "u", "m",

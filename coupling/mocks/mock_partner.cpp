@@ -17,10 +17,11 @@
 #include <thread>
 #include <vector>
 
-#include "cosim/core/command_line.hpp"
 #include "cosim/core/app.hpp"
+#include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
+#include "cosim/coupling/cutting_scene.hpp"
 #include "cosim/coupling/session.hpp"
 #include "cosim/coupling/wire_codec.hpp"
 
@@ -418,6 +419,7 @@ void finish_command_line(MockOptions& o, const ChannelCommandLine& c, ChannelRol
   if (!c.scene_file.empty()) {
     Scene scene = Scene::from_file(c.scene_file);
     for (const auto& assignment : c.overrides) scene.apply_override(assignment);
+    derive_cutting_scene(scene);  // the solvers hash a cutting scene with its derived keys
     o.scene_hash = scene.canonical_hash();
     if (const auto coupling = scene.root().optional_section("coupling")) {
       if (const auto channel = coupling->optional_section("channel"))

@@ -73,7 +73,14 @@ int main(int argc, char** argv) {
       if (!config.mesh_file.empty() && !std::filesystem::exists(config.mesh_file))
         throw cosim::InputError(scene_file + ": tool.mesh = \"" + config.mesh_file +
                                 "\" does not exist");
-      spdlog::info("{}: the scene is valid for fem_solver", scene_file);
+      // The mesh as the run will read it (made by gmsh into the cache when it is not there yet):
+      // its groups, the probes inside it, the interface.
+      const cosim::fem::ToolModel model = cosim::fem::build_tool_model(config);
+      spdlog::info(
+          "{}: the scene is valid for fem_solver (tool mesh: {} nodes, {} triangles, {} "
+          "boundary segments)",
+          scene_file, model.mesh.node_count(), model.mesh.triangle_count(),
+          model.interface.segment_count());
       return 0;
     }
     const auto role =

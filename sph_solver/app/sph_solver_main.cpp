@@ -34,11 +34,15 @@ int main(int argc, char** argv) {
     cosim::add_device_options(app, device);
     app.add_option("--endpoint", endpoint,
                    "run as the workpiece partner of the FEM tool on this endpoint (connects)");
-    bool check = false, partner = false;
+    bool check = false, partner = false, rigid_tool = false;
     app.add_flag("--check", check,
                  "validate the scene for the run these arguments ask for, print what a cutting "
                  "scene derives, and exit (0: fine, 2: bad input)");
     app.add_flag("--partner", partner, "coupled mode on the scene's coupling.channel endpoint");
+    app.add_flag("--rigid-tool", rigid_tool,
+                 "cut with a rigid tool held at its initial temperature although the scene has the "
+                 "FEM partner's tables ([fem], the tool's mesh and material), which it then does "
+                 "not use (launch/cosim --fem none)");
     app.add_option("--set", overrides, "scene override dotted.key=value (repeatable)");
     app.add_option("--write-scene", scene_record,
                    "write the scene as run (overrides and derived keys in) to this TOML file");
@@ -65,13 +69,14 @@ int main(int argc, char** argv) {
       root.skip("tool");  // the FEM partner's (its shape, mesh, material, motion)
     } else if (with_tool) {
       coupling = coupled::read_coupled_config(root, config, "", coupled::ToolKind::rigid);
-      rigid = coupled::read_rigid_tool(root, config.dx);
+      rigid = coupled::read_rigid_tool(root, config.dx, rigid_tool);
     } else {
+      // Nothing here would use them: refused rather than ignored.
       for (const char* other : {"coupling", "fem"})
-        if (root.has(other)) {
-          root.skip(other);
-          spdlog::info("no tool in the scene: [{}] is not used", other);
-        }
+        if (root.has(other))
+          root.fail(other, std::string("the scene has no tool ([tool] and [contact]), so the "
+                                       "workpiece alone would not use [") +
+                               other + "]");
     }
     if (root.has("scene")) root.skip("scene");
     scene.check_all_keys_known();

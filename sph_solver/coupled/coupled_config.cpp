@@ -89,10 +89,7 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
                       " must be a whole number (>= 1) of windows of " +
                       with_unit(c.window_length, "s") + " (window_steps x sph.time.max_dt)");
   // The FEM's step must divide the window (sub-cycling: be the window).
-  if (root.has("fem") && !partner) {
-    root.skip("fem");
-    spdlog::info("rigid tool: [fem] belongs to the FEM partner and is not used without one");
-  } else if (root.has("fem")) {
+  if (root.has("fem") && partner) {
     const SceneSection fem = root.section("fem");
     const double fem_dt = fem.number("time_step", "s", Range{0.0, 1e3, false, true});
     const double ratio = c.window_length / fem_dt;
@@ -108,6 +105,7 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
   }
   if (!partner) {
     if (table && table->has("channel")) {
+      // Derived for a partner (receive_deadline) or written by the scene: no channel here.
       table->skip("channel");
       spdlog::info("rigid tool: [coupling.channel] is not used without a FEM partner");
     }

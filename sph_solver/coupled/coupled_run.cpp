@@ -74,7 +74,7 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
   const HostParticles initial = solver.to_host();
   ParticleOutputs particles(config, initial, out_dir);
   CutRecord record(out_dir, config.taylor_quinney, cut);
-  std::int64_t windows_done = 0;
+  std::int64_t windows_done = 0, windows_with_smaller_steps = 0;
   double exchange_seconds = 0, solver_seconds = 0;
   Books books;
   auto write_summary = [&](const std::string& status) {
@@ -85,6 +85,7 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     summary["steps"] = solver.step_count();
     summary["windows"] = coupled.windows;
     summary["windows_completed"] = windows_done;
+    summary["windows_with_smaller_steps"] = windows_with_smaller_steps;
     summary["window_steps"] = coupled.window_steps;
     summary["window_length_s"] = coupled.window_length;
     summary["end_time_s"] = solver.time();
@@ -142,19 +143,22 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
       const auto start = Clock::now();
       const double end = double(k + 1) * coupled.window_length;
       const bool frame_at_end = frames.due(end) || k + 1 == coupled.windows;
-      for (std::int64_t step = 0; step < coupled.window_steps; ++step) {
-        if (frame_at_end && step + 1 == coupled.window_steps)
-          solver.record_plastic_strain_rate(true);
-        solver.step();
-        if (std::abs(solver.dt() - fixed_dt) > 1e-12 * fixed_dt)
-          throw NumericalError(
-              "sph: window " + std::to_string(k) + ", step " + std::to_string(solver.step_count()) +
-              ": the fastest particle moves at " + with_unit(solver.last_max_speed(), "m/s") +
-              ", which the fixed SPH step of " + with_unit(fixed_dt, "s") +
-              " does not allow (its stable step is now " + with_unit(solver.dt(), "s") +
-              "): lower [sph.time] max_dt, or raise cutting.particle_speed_limit");
-      }
+      // The window's steps: the fixed step, or, where a particle has outrun what it allows, as
+      // many equal smaller steps as the stable step asks (Solver::advance_to lands on the end).
+      solver.record_plastic_strain_rate(frame_at_end);
+      const std::int64_t steps_before = solver.step_count();
+      solver.advance_to(end);
       solver.record_plastic_strain_rate(false);
+      const std::int64_t taken = solver.step_count() - steps_before;
+      if (taken > coupled.window_steps) {
+        if (windows_with_smaller_steps++ == 0)
+          spdlog::warn(
+              "window {}: {} steps instead of {}: the fastest particle moves at {}, faster than "
+              "the fixed SPH step of {} allows (its stable step is {}); such windows are counted "
+              "in summary.json",
+              k, taken, coupled.window_steps, with_unit(solver.last_max_speed(), "m/s"),
+              with_unit(fixed_dt, "s"), with_unit(solver.dt(), "s"));
+      }
       solver_seconds += seconds_since(start);
       const double tolerance = 1e-9 * coupled.window_length;
       if (std::abs(driver.accumulator.accumulated_time() - coupled.window_length) > tolerance)

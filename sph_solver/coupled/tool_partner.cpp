@@ -4,6 +4,8 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "cosim/contact/tool_outline.hpp"
 #include "cosim/core/errors.hpp"
@@ -108,7 +110,8 @@ std::unique_ptr<ToolPartner> rigid_tool(const RigidToolConfig& config) {
   return std::make_unique<RigidTool>(config);
 }
 
-RigidToolConfig read_rigid_tool(const SceneSection& root, double particle_spacing) {
+RigidToolConfig read_rigid_tool(const SceneSection& root, double particle_spacing,
+                                bool partner_tables_unused) {
   RigidToolConfig c;
   const SceneSection tool = root.section("tool");
   c.shape = coupling::read_tool_shape(tool);
@@ -122,15 +125,27 @@ RigidToolConfig read_rigid_tool(const SceneSection& root, double particle_spacin
   }
   c.temperature = tool.number("initial_temperature", "K", Range::positive(), 300.0);
   c.segment_length = particle_spacing;
-  std::string unused;
+  // What a FEM partner would have used.
+  std::vector<std::pair<SceneSection, std::string>> unused;
   for (const char* key :
        {"mesh", "mesh_cache", "mesh_size_edge", "mesh_size_far", "mesh_grading", "material"})
-    if (tool.has(key)) {
-      tool.skip(key);
-      unused += std::string(unused.empty() ? "" : ", ") + "tool." + key;
-    }
-  if (!unused.empty())
-    spdlog::info("rigid tool: {} belong to the FEM partner and are not used without one", unused);
+    if (tool.has(key)) unused.emplace_back(tool, key);
+  if (root.has("fem")) unused.emplace_back(root, "fem");
+  if (const auto coupling = root.optional_section("coupling"); coupling && coupling->has("channel"))
+    unused.emplace_back(*coupling, "channel");
+  std::string names;
+  for (const auto& [section, key] : unused) {
+    if (!partner_tables_unused)
+      section.fail(key,
+                   "a run with a rigid tool (no FEM partner) would not use it: give the FEM "
+                   "partner's endpoint (--endpoint, or launch/cosim SCENE), or --rigid-tool "
+                   "(launch/cosim SCENE --fem none) to run without it knowingly");
+    section.skip(key);
+    names +=
+        (names.empty() ? "" : ", ") + (section.path().empty() ? key : section.path() + "." + key);
+  }
+  if (!names.empty())
+    spdlog::info("rigid tool (--rigid-tool): {} belong to the FEM partner and are not used", names);
   return c;
 }
 

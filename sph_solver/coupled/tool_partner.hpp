@@ -47,9 +47,12 @@ struct RigidToolConfig {
   double segment_length = 0;                 // [m]
 };
 
-// Reads [tool]'s shape, initial_position, velocity and initial_temperature; marks the FEM's
-// keys of [tool] (its mesh and material) as the FEM partner's and logs that they are not used.
-RigidToolConfig read_rigid_tool(const SceneSection& root, double particle_spacing);
+// Reads [tool]'s shape, initial_position, velocity and initial_temperature. The FEM partner's
+// keys ([fem], the tool's mesh and material, a [coupling.channel] the scene wrote) would not be
+// used: refused (InputError naming the key) unless `partner_tables_unused` (sph_solver
+// --rigid-tool, launch/cosim --fem none), when they are skipped with a log line naming them.
+RigidToolConfig read_rigid_tool(const SceneSection& root, double particle_spacing,
+                                bool partner_tables_unused);
 std::unique_ptr<ToolPartner> rigid_tool(const RigidToolConfig& config);
 
 }  // namespace cosim::sph::coupled

@@ -1347,12 +1347,24 @@ struct Solver<Real>::State {
 
   // Replays from the last good state one step at a time to name the failing step, then leaves
   // the state at the step before it and throws.
+  // The next step towards `target` (infinity: the stable step): equal steps that land on it,
+  // none above the stable step (to 1e-6), rather than full steps and a short last one (a penalty
+  // contact's kick grows as 1/dt); the stable step itself when it fits (to 1e-9), so that
+  // fixed steps need no kick corrections. The replay of a failure takes the same steps.
+  double step_toward(double target) const {
+    const double remaining = target - time;
+    if (!(remaining < 1e300)) return dt;
+    const double count = std::max(1.0, std::ceil(remaining / dt - 1e-6));
+    const double step_dt = remaining / count;
+    return std::abs(step_dt - dt) <= 1e-9 * dt ? dt : step_dt;
+  }
+
   [[noreturn]] void fail_from_snapshot(double step_dt_limit_time) {
     restore_snapshot();
     const std::int64_t replay_start = steps;
     for (;;) {
       take_snapshot();
-      const double step_dt = std::min(dt, step_dt_limit_time - time);
+      const double step_dt = step_toward(step_dt_limit_time);
       one_step(step_dt > 0 ? step_dt : dt, false);
       const unsigned long long code = read_failure();
       if (code != ~0ull) {
@@ -1578,12 +1590,12 @@ void Solver<Real>::advance_to(double target) {
   std::int64_t guard = 0;
   while (s.time < target * (1 - 1e-14)) {
     if (!s.started) s.start();
-    const double step_dt = std::min(s.dt, target - s.time);
-    // Decided before the step, so that loop A writes what the check reads (one_step adds
-    // step_dt to time: the same sum).
-    const bool check_due =
-        s.steps_since_check + 1 >= s.steps_until_check || s.time + step_dt >= target * (1 - 1e-14);
+    const double step_dt = s.step_toward(target);
+    const bool last = s.time + step_dt >= target * (1 - 1e-12);
+    // Decided before the step, so that loop A writes what the check reads.
+    const bool check_due = s.steps_since_check + 1 >= s.steps_until_check || last;
     s.one_step(step_dt, check_due);
+    if (last) s.time = target;  // exactly, so that the rounding of the sums does not drift
     ++s.steps_since_check;
     if (check_due) s.check(target);
     if (++guard > s.config.max_steps)

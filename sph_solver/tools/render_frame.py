@@ -10,38 +10,16 @@ from __future__ import annotations
 
 import argparse
 import sys
-import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
 import matplotlib
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "launch"))
+from vtk_files import read_pvd, read_vtu  # noqa: E402
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-
-
-def read_pvd(path: Path) -> list[tuple[float, Path]]:
-    root = ElementTree.parse(path).getroot()
-    return [(float(d.get("timestep")), path.parent / d.get("file")) for d in root.iter("DataSet")]
-
-
-def read_vtu(path: Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """Points (n x 3) [m] and the point fields by name ("von_mises [Pa]" -> n or n x k)."""
-    root = ElementTree.parse(path).getroot()
-    points, fields = None, {}
-    for array in root.iter("DataArray"):
-        name = array.get("Name", "")
-        components = int(array.get("NumberOfComponents", "1"))
-        values = np.array(array.text.split(), dtype=float) if array.text else np.zeros(0)
-        if name.startswith("Points"):
-            points = values.reshape(-1, 3)
-        elif components > 1:
-            fields[name] = values.reshape(-1, components)
-        else:
-            fields[name] = values
-    if points is None:
-        raise SystemExit(f"{path}: no Points array")
-    return points, fields
 
 
 def pick_field(fields: dict[str, np.ndarray], wanted: str) -> tuple[str, np.ndarray]:

@@ -155,5 +155,63 @@ TEST(Scene, CanonicalTextFollowsTheDocumentedForm) {
   EXPECT_THROW(Scene::from_string("m = [{a = 1}, 2]\n", "mixed").canonical_text(), InputError);
 }
 
+TEST(Scene, DerivedKeysAreInsertedOrMustAgree) {
+  Scene scene = Scene::from_string("[sph]\ndx = 2e-6\n[tool]\nrake = 0.0\n", "cut.toml");
+  const std::string origin = "derived from [cutting] at cut.toml:1";
+  scene.derive("sph.dx", 2e-6 * (1 + 1e-14), origin);  // the file's value agrees: it stays
+  scene.derive("sph.time.end", 1e-4, origin);          // absent: inserted, tables made
+  scene.derive("tool.velocity", std::vector<double>{4.0, 0.0}, origin);
+  scene.derive("tool.kind", std::string("rigid"), origin);
+  const auto root = scene.root();
+  EXPECT_DOUBLE_EQ(root.section("sph").number("dx", "m", Range::positive()), 2e-6);
+  EXPECT_DOUBLE_EQ(root.section("sph").section("time").number("end", "s", Range::positive()), 1e-4);
+  EXPECT_EQ(root.section("tool").numbers("velocity", "m/s", Range::any(), 2),
+            (std::vector<double>{4.0, 0.0}));
+  // A value the scene sets otherwise: refused, naming the line, both values and the origin.
+  const auto message = error_of([&] { scene.derive("sph.dx", 3e-6, origin); });
+  EXPECT_NE(message.find("cut.toml:2: sph.dx = 2e-06 differs from 3e-06"), std::string::npos)
+      << message;
+  EXPECT_NE(message.find(origin), std::string::npos) << message;
+  // A derived value out of its reader's range is reported where it came from.
+  const auto range = error_of(
+      [&] { root.section("sph").section("time").number("end", "s", Range::closed(0, 1e-5)); });
+  EXPECT_NE(range.find(origin + ": sph.time.end"), std::string::npos) << range;
+}
+
+TEST(Scene, DerivedArraysOfTablesAndTheRoundTrip) {
+  Scene scene = Scene::from_string("name = \"cut\"\n", "cut.toml");
+  const std::vector<SceneRecord> bodies = {{{"shape", std::string("rectangle")},
+                                            {"min", std::vector<double>{0.0, 0.0}},
+                                            {"region.max", std::vector<double>{1e-3, 3e-4}},
+                                            {"rows", std::int64_t(30)}}};
+  scene.derive_records("sph.body", bodies, "derived");
+  const auto body = scene.root().section("sph").sections("body");
+  ASSERT_EQ(body.size(), 1u);
+  EXPECT_EQ(body[0].string("shape"), "rectangle");
+  EXPECT_EQ(body[0].section("region").numbers("max", "m", Range::any(), 2),
+            (std::vector<double>{1e-3, 3e-4}));
+  // Written out and read back, the scene derives to the same (idempotent) with the same hash.
+  Scene back = Scene::from_string(scene.toml_text(), "back.toml");
+  EXPECT_NO_THROW(back.derive_records("sph.body", bodies, "derived"));
+  EXPECT_EQ(back.canonical_hash(), scene.canonical_hash());
+  const std::vector<SceneRecord> other = {{{"shape", std::string("ring")}}};
+  EXPECT_NE(error_of([&] {
+              back.derive_records("sph.body", other, "derived");
+            }).find("[[sph.body]] differs"),
+            std::string::npos);
+}
+
+TEST(Scene, OverriddenValuesAreNamedByTheirSetInMessages) {
+  Scene scene = Scene::from_string(text, "block.toml");
+  scene.apply_override("time.dt=-1");
+  scene.apply_override("time.typo=3");
+  const auto message =
+      error_of([&] { scene.root().section("time").number("dt", "s", Range::positive()); });
+  EXPECT_NE(message.find("--set time.dt=-1: time.dt"), std::string::npos) << message;
+  const auto unknown = error_of([&] { scene.check_all_keys_known(); });
+  EXPECT_NE(unknown.find("--set time.typo=3: unknown key 'time.typo'"), std::string::npos)
+      << unknown;
+}
+
 }  // namespace
 }  // namespace cosim

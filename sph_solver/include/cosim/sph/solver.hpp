@@ -73,7 +73,8 @@ class Solver {
   // One leapfrog step. Throws NumericalError (step, particle id, field) with the state set back
   // to the last good step.
   void step();
-  // Steps until time() reaches `time` (the last step is shortened to land on it).
+  // Steps until time() reaches `time`: equal steps no longer than the stable one that land on it
+  // (the stable step itself when it fits a whole number of times).
   void advance_to(double time);
 
   double time() const;
