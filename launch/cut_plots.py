@@ -106,6 +106,31 @@ def plot_probes(run: Path) -> Path | None:
     return save(figure, run / "tool_probes.png")
 
 
+def scene_value(run: Path, *keys):
+    """A value of the scene as run (scene.toml in the run folder), or None."""
+    import tomllib
+
+    try:
+        value = tomllib.loads((run / "scene.toml").read_text())
+        for key in keys:
+            value = value[key]
+        return value
+    except (OSError, KeyError, IndexError, TypeError, ValueError):
+        return None
+
+
+def particle_spacing(run: Path) -> float | None:
+    """sph.dx [m]."""
+    value = scene_value(run, "sph", "dx")
+    return float(value) if value is not None else None
+
+
+def uncut_surface(run: Path) -> float | None:
+    """The workpiece's top at t = 0 [m] (a cut's derived body)."""
+    value = scene_value(run, "sph", "body", 0, "max")
+    return float(value[1]) if value is not None else None
+
+
 def plot_chip(run: Path, name: str, label: str) -> Path | None:
     pvd = run / "sph" / "particles.pvd"
     if not pvd.exists():
@@ -116,19 +141,29 @@ def plot_chip(run: Path, name: str, label: str) -> Path | None:
     values = field(fields, name)
     forces = run / "sph" / "forces.csv"
     x_tool = rows(forces)[-1]["tool_position_x [m]"] if forces.exists() else float(np.median(points[:, 0]))
-    window = (x_tool - 0.45e-3, x_tool + 0.45e-3, max(points[:, 1].min(), points[:, 1].max() - 0.75e-3))
-    near = (points[:, 0] > window[0]) & (points[:, 0] < window[1]) & (points[:, 1] > window[2])
-    figure, axes = plt.subplots(figsize=(7, 6))
-    spacing = np.sqrt((window[1] - window[0]) * (points[:, 1].max() - window[2]) / max(1, near.sum()))
-    size = max(0.3, (0.8 * 7 * 72 * spacing / (window[1] - window[0])) ** 2)
+    # The cutting zone and the whole chip: from 0.3 mm behind the tool's edge point to 0.5 mm
+    # ahead, from 0.25 mm below the uncut surface to the chip's top.
+    ahead = points[:, 0] > x_tool - 0.3e-3
+    top = points[ahead, 1].max() if ahead.any() else points[:, 1].max()
+    surface = min(uncut_surface(run) or top, top)
+    window = (x_tool - 0.3e-3, x_tool + 0.5e-3, max(points[:, 1].min(), surface - 0.25e-3), top + 0.02e-3)
+    near = ((points[:, 0] > window[0]) & (points[:, 0] < window[1]) & (points[:, 1] > window[2])
+            & (points[:, 1] < window[3]))
+    aspect = (window[3] - window[2]) / (window[1] - window[0])
+    width = 7.0
+    figure, axes = plt.subplots(figsize=(width, min(12.0, max(3.0, 0.85 * width * aspect + 0.8))))
+    spacing = particle_spacing(run) or 0.01 * (window[1] - window[0])
+    size = max(0.2, (0.7 * width * 72 * spacing / (window[1] - window[0])) ** 2)  # a dot per spacing
     scatter = axes.scatter(points[near, 0] * 1e3, points[near, 1] * 1e3, c=values[near], s=size,
                            cmap="inferno" if name == "temperature" else "viridis", linewidths=0)
     figure.colorbar(scatter, ax=axes, label=label)
     axes.axvline(x_tool * 1e3, color="0.5", lw=0.5, ls=":")
     axes.set_aspect("equal")
+    axes.set_xlim(window[0] * 1e3, window[1] * 1e3)
+    axes.set_ylim(window[2] * 1e3, window[3] * 1e3)
     axes.set_xlabel("x [mm]")
     axes.set_ylabel("y [mm]")
-    axes.set_title(f"chip at t = {time * 1e6:.1f} us ({vtu.name}); dotted: the tool's edge point")
+    axes.set_title(f"t = {time * 1e6:.1f} us ({vtu.name}); dotted: the tool's edge point", fontsize=9)
     return save(figure, run / f"chip_{name}.png")
 
 

@@ -1,10 +1,12 @@
 // A kernel timeline for any CUDA program of the project, without changing it: loaded by the CUDA
 // driver (CUDA_INJECTION64_PATH=libcosim_kernel_trace.so), it records every kernel's start and end
 // on the GPU (CUPTI activity API) and writes them at exit to COSIM_KERNEL_TRACE (default
-// kernel_trace.csv): start_ns, end_ns (GPU clock, ns), stream, grid threads, name (demangled).
-// bench/gpu/kernel_timeline.py turns a trace into per-step gaps; docs/benchmarks.md has its use.
+// kernel_trace.csv; "{pid}" in it becomes the process id): start_ns, end_ns (GPU clock, ns),
+// stream, grid threads, name (demangled). bench/gpu/kernel_timeline.py turns a trace into per-step
+// gaps; docs/benchmarks.md has its use.
 #include <cupti.h>
 #include <cxxabi.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -56,10 +58,15 @@ void CUPTIAPI buffer_completed(CUcontext, std::uint32_t, std::uint8_t* buffer, s
 
 void write_trace() {
   cuptiActivityFlushAll(CUPTI_ACTIVITY_FLAG_FLUSH_FORCED);
-  const char* path = std::getenv("COSIM_KERNEL_TRACE");
-  std::FILE* out = std::fopen(path ? path : "kernel_trace.csv", "w");
+  // "{pid}" in the path becomes the process id: two traced processes (the launcher's pair)
+  // write two files.
+  std::string path =
+      std::getenv("COSIM_KERNEL_TRACE") ? std::getenv("COSIM_KERNEL_TRACE") : "kernel_trace.csv";
+  if (const auto at = path.find("{pid}"); at != std::string::npos)
+    path.replace(at, 5, std::to_string(::getpid()));
+  std::FILE* out = std::fopen(path.c_str(), "w");
   if (!out) {
-    std::fprintf(stderr, "kernel_trace: cannot write %s\n", path ? path : "kernel_trace.csv");
+    std::fprintf(stderr, "kernel_trace: cannot write %s\n", path.c_str());
     return;
   }
   std::fprintf(out, "start_ns,end_ns,stream,threads,name\n");

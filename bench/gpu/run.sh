@@ -70,6 +70,16 @@ echo "== FEM (issue 4: explicit < 5 us, implicit < 50 us at 2,716 nodes)"
 timeout 90 fem_bench --mesh-cache bundle/m --refinements 1 --solvers cg,dense --implicit-steps 400 --windows 50 2>&1 | grep -E "CN|Euler" | sed 's/  */ /g'
 fi
 want protocol && { echo "== protocol"; timeout 30 bench_protocol --nodes 286 2>&1 | tail -4; }
+if want cut-trace; then
+echo "== where the cut's GPU time goes: a kernel trace of ${TRACE_ROWS:-60} rows, ${TRACE_CUT:-0.05e-3} m of cut (bench/gpu/trace_summary.py)"
+CUDA_INJECTION64_PATH=$PWD/bundle/lib/libcosim_kernel_trace.so COSIM_KERNEL_TRACE=$OUT/cut-trace-{pid}.csv PYTHONUNBUFFERED=1 \
+  timeout 200 python3 bench/cut/bench_cut.py --rows ${TRACE_ROWS:-60} --cut-length ${TRACE_CUT:-0.05e-3} --backend cuda --fem gpu --out $OUT/trace-run
+grep -E '"(neighbour_builds|near_list_refreshes|near_list_fallbacks|lanes_per_particle|time_per_step_s|steps)"' $OUT/trace-run/sph/summary.json | tr -d '\n'; echo
+for t in $OUT/cut-trace-*.csv; do echo "-- $t"; python3 bench/gpu/trace_summary.py $t; done
+rm -rf $OUT/trace-run $OUT/cut-trace-*.csv
+echo "== the SPH alone at the cut's sizes (bench_sph, double)"
+timeout 120 bench_sph --backend cuda --particles 14700,59400,182700 --precision double --steps 300 --cpu-steps 0 2>&1 | grep us/step | sed 's/  */ /g'
+fi
 if want cut; then
 echo "== the cut (issue 17: the coupled 1.44 um cut <= 150 us per step, the 1 mm cut under 10 minutes)"
 export PYTHONUNBUFFERED=1

@@ -34,15 +34,15 @@ std::string split(double value, int digits, int& exponent) {
   std::string out = significant.substr(0, std::size_t(shift + 1));
   if (std::size_t(shift + 1) < significant.size())
     out += "." + significant.substr(std::size_t(shift + 1));
-  return (value < 0 ? "-" : "") + out;
+  return value < 0 ? std::string("-").append(out) : out;
 }
 
 }  // namespace
 
 std::string with_unit(double value, std::string_view unit, int digits) {
-  const std::string suffix = unit.empty() ? "" : " " + std::string(unit);
-  if (std::isnan(value)) return "nan" + suffix;
-  if (std::isinf(value)) return (value < 0 ? "-inf" : "inf") + suffix;
+  const std::string suffix = unit.empty() ? std::string() : std::string(" ").append(unit);
+  if (std::isnan(value)) return std::string("nan").append(suffix);
+  if (std::isinf(value)) return std::string(value < 0 ? "-inf" : "inf").append(suffix);
   int exponent = 0;
   const std::string number = split(value, digits, exponent);
   if (exponent == 0) return number + suffix;
@@ -64,7 +64,7 @@ std::string count_text(double count, int digits) {
       if (i > 0 && (plain.size() - i) % 3 == 0) grouped += ',';
       grouped += plain[i];
     }
-    return (count < 0 ? "-" : "") + grouped;
+    return count < 0 ? std::string("-").append(grouped) : grouped;
   }
   return with_unit(count, "", digits);
 }

@@ -82,6 +82,12 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     summary["status"] = status;
     summary["particles"] = solver.particle_count();
     summary["removed_particles"] = st.removed_particles;
+    summary["neighbour_builds"] = st.neighbour_builds;
+    summary["neighbour_search_share"] =
+        solver_seconds > 0 ? st.neighbour_seconds / solver_seconds : 0.0;
+    summary["near_list_refreshes"] = st.near_refreshes;
+    summary["near_list_fallbacks"] = st.near_fallbacks;
+    summary["lanes_per_particle"] = st.lanes_per_particle;
     summary["steps"] = solver.step_count();
     summary["windows"] = coupled.windows;
     summary["windows_completed"] = windows_done;

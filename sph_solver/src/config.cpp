@@ -174,6 +174,7 @@ Config read_config(const SceneSection& root) {
     if (!m.mechanics) xs->fail("", "XSPH needs [sph.mechanics]");
     m.xsph = true;
     c.xsph_epsilon = xs->number("epsilon", "-", Range::closed(0, 1), 0.5);
+    c.xsph_velocity_filter = xs->number("velocity_filter", "-", Range::closed(0, 0.5), 0.0);
   }
 
   for (const auto& b : s.sections("body")) c.bodies.push_back(read_body(b));

@@ -89,7 +89,7 @@ struct Parameters {
   Real sound_speed, sound_speed2, rest_density, shear_modulus;
   Real inverse_kernel_at_dx, as_epsilon;
   int as_exponent;
-  Real viscosity_alpha, viscosity_beta, xsph_epsilon;
+  Real viscosity_alpha, viscosity_beta, xsph_epsilon, xsph_velocity_filter;
   Real conductivity, specific_heat;
   Real body_x, body_y;
   Real domain_min_x, domain_min_y, domain_max_x, domain_max_y;
@@ -433,9 +433,16 @@ void update_positions_and_stress(const Backend& backend, const Parameters<Real> 
             speed2[i] = pi.vx * pi.vx + pi.vy * pi.vy;
             displacement2[i] = displacement_squared;
           }
+          // The XSPH velocity filter: a share of the neighbours' mean relative velocity, every
+          // step (zero for a linear velocity field inside the body: it damps the lattice's
+          // zero-energy modes, not the deformation; docs/sph.md). Loop B goes on from it.
+          Real vx = pi.vx, vy = pi.vy;
+          if (prm.modules.xsph && !(flag & prescribed_velocity_flag)) {
+            vx += prm.xsph_velocity_filter * xsph_x;
+            vy += prm.xsph_velocity_filter * xsph_y;
+          }
           out.template store_as<Variant::paired>(
-              i,
-              make_packed(prm, x, y, pi.vx, pi.vy, pi.mass, density, sxx, syy, sxy, temperature));
+              i, make_packed(prm, x, y, vx, vy, pi.mass, density, sxx, syy, sxy, temperature));
           return EndOfStep{x, y, temperature};
         };
         EndOfStep end{};
@@ -1517,6 +1524,7 @@ Solver<Real>::Solver(const Config& config, const Backend& backend)
   prm.viscosity_alpha = Real(c.viscosity_alpha);
   prm.viscosity_beta = Real(c.viscosity_beta);
   prm.xsph_epsilon = Real(c.xsph_epsilon);
+  prm.xsph_velocity_filter = Real(c.xsph_velocity_filter);
   prm.conductivity = Real(c.material.conductivity);
   prm.specific_heat = Real(c.material.specific_heat);
   prm.body_x = Real(c.body_force[0]);

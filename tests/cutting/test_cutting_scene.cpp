@@ -29,6 +29,7 @@ rows = 30
 cut_length = 1.0e-3
 [contact]
 conductance = 1e8
+[sph.material]
 [sph.mechanics]
 [sph.plasticity]
 [sph.heat_conduction]

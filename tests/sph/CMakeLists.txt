@@ -5,7 +5,7 @@ cosim_add_test(NAME sph_kernel_tests LABEL sph
   LIBRARIES cosim_sph)
 cosim_add_test(NAME sph_physics_tests LABEL sph
   SOURCES test_heat_conduction.cpp test_compression.cpp test_elastic_wave.cpp test_rings.cpp
-          test_failures.cpp test_body_force.cpp
+          test_failures.cpp test_body_force.cpp test_velocity_filter.cpp
   LIBRARIES cosim_sph)
 cosim_add_test(NAME sph_backend_tests LABEL sph
   SOURCES test_backends.cpp

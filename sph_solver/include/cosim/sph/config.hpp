@@ -120,6 +120,9 @@ struct Config {
   double artificial_stress_epsilon = 0.3;
   int artificial_stress_exponent = 4;
   double xsph_epsilon = 0.5;
+  // [sph.xsph] velocity_filter: the share of the XSPH mean relative velocity added to each
+  // particle's velocity every step (0: positions only, Monaghan's XSPH), docs/sph.md.
+  double xsph_velocity_filter = 0.0;
   std::array<double, 2> body_force{};  // [m/s2]
   Modules modules;
   Numerics numerics;
