@@ -48,10 +48,10 @@ SPH_SIDES = {
 PROGRESS = re.compile(r"progress\s+(.*)$")
 KEY_VALUE = re.compile(r"(\w+)=(\S+)")
 PLAIN_PROGRESS_EVERY_S = 10.0  # when not on a terminal: one progress line this often
-CAUSE_WAIT_S = 5.0  # how long a side's "partner failed" waits for the other side's own reason
+CAUSE_WAIT_S = 5.0  # after a side fails, how long the other may take to end by itself (and say why)
 # With no scene: the paper's cut at its coarsest spacing, long enough for a chip to form (the
-# tool's first 0.5 mm: about 7 minutes on 2 CPU cores, docs/validation.md).
-DEFAULT_SCENE, DEFAULT_SETTINGS = "cutting_ti6al4v", ["cutting.cut_length=0.5e-3"]
+# tool's first 0.4 mm: about 6 minutes on 2 CPU cores, docs/validation.md).
+DEFAULT_SCENE, DEFAULT_SETTINGS = "cutting_ti6al4v", ["cutting.cut_length=0.4e-3"]
 # Table 4 of the seed paper (Sima et al.): the experiment a cut of this scene is compared with.
 EXPERIMENT = (("Fc", "cutting_force_N_per_mm", 193.48, "N/mm"),
               ("Fp", "passive_force_N_per_mm", 122.47, "N/mm"),
@@ -299,16 +299,18 @@ def supervise(sides: list[Side], interactive: bool, partner_grace_s: float) -> i
                 ended_at.setdefault(side.name, time.monotonic())
         failed = sorted((s for s in sides if codes[s.name] not in (None, 0)),
                         key=lambda s: (ended_at[s.name], codes[s.name] == EXIT_PARTNER))
-        if failed and codes[failed[0].name] == EXIT_PARTNER and len(failed) < len(sides):
-            # "Partner failed" is often the echo of the other side's own failure (it aborts, then
-            # writes its outputs and exits): give that side a moment to say so.
+        if failed and len(failed) < len(sides):
+            # The other side sees its partner gone within seconds, writes its outputs (its
+            # summary.json says why) and exits by itself: give it that time before stopping it.
+            # And "partner failed" is often the echo of the other side's own failure (it aborts,
+            # then writes its outputs and exits): then that side is the cause.
             deadline = time.monotonic() + CAUSE_WAIT_S
             others = [s for s in sides if s is not failed[0]]
             while time.monotonic() < deadline and any(s.returncode() is None for s in others):
                 time.sleep(0.05)
             for other in others:
                 code = other.returncode()
-                if code not in (None, 0, EXIT_PARTNER):
+                if codes[failed[0].name] == EXIT_PARTNER and code not in (None, 0, EXIT_PARTNER):
                     failed = [other] + failed
                     codes[other.name] = code
         if failed:

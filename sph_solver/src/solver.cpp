@@ -176,10 +176,6 @@ template <class T>
 T* data_or_null(DeviceArray<T>& a) {
   return a.empty() ? nullptr : a.data();
 }
-template <class T>
-const T* data_or_null(const DeviceArray<T>& a) {
-  return a.empty() ? nullptr : a.data();
-}
 
 template <class Real>
 Fields<Real> fields_of(ParticleArrays<Real>& p) {
@@ -1020,28 +1016,28 @@ struct Solver<Real>::State {
 
   // The energies of particles [begin, end) in the current order, summed on the backend.
   Energies energies_of(std::size_t begin, std::size_t end) const {
-    const ParticleArrays<Real>& p = particles;
+    const Fields<Real> f = fields_of(const_cast<ParticleArrays<Real>&>(particles));
     const Config& c = config;
-    EnergyInputs<Real> in{p.mass.data(),
-                          p.density.data(),
-                          p.vx.data(),
-                          p.vy.data(),
-                          p.ax.data(),
-                          p.ay.data(),
-                          data_or_null(p.sxx),
-                          data_or_null(p.syy),
-                          data_or_null(p.sxy),
-                          data_or_null(p.szz),
-                          data_or_null(p.plastic_work),
-                          data_or_null(p.temperature),
-                          last_kick_dt,
-                          c.material.shear_modulus(),
-                          c.material.bulk_modulus(),
-                          c.material.sound_speed() * c.material.sound_speed(),
-                          c.material.density,
-                          c.material.specific_heat,
-                          c.initial_temperature,
-                          c.modules.mechanics};
+    const EnergyInputs<Real> in{f.mass,
+                                f.density,
+                                f.vx,
+                                f.vy,
+                                f.ax,
+                                f.ay,
+                                f.sxx,
+                                f.syy,
+                                f.sxy,
+                                f.szz,
+                                f.plastic_work,
+                                f.temperature,
+                                last_kick_dt,
+                                c.material.shear_modulus(),
+                                c.material.bulk_modulus(),
+                                c.material.sound_speed() * c.material.sound_speed(),
+                                c.material.density,
+                                c.material.specific_heat,
+                                c.initial_temperature,
+                                c.modules.mechanics};
     return sum_energies(backend, in, begin, end, energy_scratch);
   }
   PackedRecords<Real> records(DeviceArray<Real>& storage) const {
