@@ -12,11 +12,15 @@ import sys
 from collections import defaultdict
 
 
+GENERIC = {"void", "forall_kernel", "forall_lanes_kernel", "unsigned", "long", "int", "double", "float",
+           "decltype", "operator", "lambda"}
+
+
 def short(name: str) -> str:
-    name = re.sub(r"\(anonymous namespace\)::", "", name)
-    for stop in ("<", "("):
-        name = name.split(stop)[0]
-    return name.split("::")[-1] or name
+    """The kernel's own name, or for the forall dispatchers the function whose loop body it runs
+    (the first name in the template arguments that is followed by its own arguments)."""
+    tokens = [t for t in re.findall(r"([A-Za-z_]\w*)\s*(?=[<(])", name) if t not in GENERIC]
+    return tokens[0] if tokens else name[:45]
 
 
 def main(argv):

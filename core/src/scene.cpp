@@ -240,13 +240,24 @@ void Scene::derive(std::string_view key, const SceneValue& value, const std::str
   put(wrapper, "value", value);
   const toml::node& derived = *wrapper.get("value");
   if (const toml::node* present = table->get(last)) {
+    const std::string set_by = state_->origin_of(std::string(key));
     if (!same_value(*present, derived))
-      throw InputError(line_of(*present, state_->source_name) + ": " + std::string(key) + " = " +
-                       describe_node(*present) + " differs from " + describe_node(derived) +
-                       ", the value " + origin +
+      throw InputError((present->source().begin.line || set_by.empty()
+                            ? line_of(*present, state_->source_name)
+                            : set_by) +
+                       ": " + std::string(key) + " = " + describe_node(*present) +
+                       " differs from " + describe_node(derived) + ", the value " + origin +
                        ": leave the key out (it is derived) or change what it is derived from");
     return;
   }
+  put(*table, last, value);
+  state_->origins[std::string(key)] = origin;
+}
+
+void Scene::derive_default(std::string_view key, const SceneValue& value,
+                           const std::string& origin) {
+  auto [table, last] = parent_of(state_->root, key, origin);
+  if (table->get(last)) return;
   put(*table, last, value);
   state_->origins[std::string(key)] = origin;
 }

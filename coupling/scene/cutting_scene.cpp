@@ -174,6 +174,10 @@ std::optional<CuttingPlan> derive_cutting_scene(Scene& scene) {
   plan.receive_deadline = std::max(30.0, 20.0 * double(plan.window_steps) *
                                              double(plan.particles()) * seconds_per_particle_step);
   plan.receive_deadline = std::min(plan.receive_deadline, 86400.0);
+  if (coupling_table)  // the scene's own deadline, when it gives one
+    if (const auto channel = coupling_table->optional_section("channel"))
+      plan.receive_deadline = channel->number("receive_deadline", "s", Range::closed(1e-3, 86400.0),
+                                              plan.receive_deadline);
 
   // The domain: the workpiece, room behind the tool's start for a chip that curls back, and
   // above the surface for the chip; a particle that leaves it is removed and counted.
@@ -224,7 +228,8 @@ std::optional<CuttingPlan> derive_cutting_scene(Scene& scene) {
   scene.derive("coupling.window_steps", plan.window_steps, origin);
   if (root.has("fem")) {
     scene.derive("fem.time_step", plan.fem_time_step, origin);
-    scene.derive("coupling.channel.receive_deadline", plan.receive_deadline, origin);
+    // A default the scene may give otherwise (the plan then reports the scene's).
+    scene.derive_default("coupling.channel.receive_deadline", plan.receive_deadline, origin);
   }
   return plan;
 }

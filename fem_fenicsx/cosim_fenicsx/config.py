@@ -69,6 +69,15 @@ def read_settings(scene: Scene, mesh_override: str | None = None) -> ToolSetting
     root = scene.section("")
     name = root.string("name", default=os.path.splitext(os.path.basename(scene.file))[0])
     tool = root.section("tool")
+    if root.has("cutting"):
+        # A cutting scene's keys are derived by the C++ solvers (docs/cutting.md); read as run
+        # (with them written out), its [cutting] table is known and not needed here.
+        if not tool.has("initial_position"):
+            root.fail("cutting", "a [cutting] scene's tool placement, time step and windows are derived "
+                      "by sph_solver and fem_solver: give the FEniCSx partner the scene as run "
+                      "(launch/cosim writes it to RUN/scene.toml; sph_solver --scene S --check "
+                      "--write-scene FILE)")
+        root.skip_table("cutting")
     for key in TOOL_GEOMETRY:
         tool.skip(key)
     mesh_file = tool.string("mesh") if tool.has("mesh") else None

@@ -178,6 +178,15 @@ TEST(Scene, DerivedKeysAreInsertedOrMustAgree) {
   EXPECT_NE(range.find(origin + ": sph.time.end"), std::string::npos) << range;
 }
 
+TEST(Scene, DerivedDefaultsGiveWayToTheScenesValue) {
+  Scene scene = Scene::from_string("[channel]\ndeadline = 7.5\n", "cut.toml");
+  scene.derive_default("channel.deadline", 30.0, "derived");
+  scene.derive_default("channel.other", 2.0, "derived");
+  const auto channel = scene.root().section("channel");
+  EXPECT_DOUBLE_EQ(channel.number("deadline", "s", Range::positive()), 7.5);
+  EXPECT_DOUBLE_EQ(channel.number("other", "s", Range::positive()), 2.0);
+}
+
 TEST(Scene, DerivedArraysOfTablesAndTheRoundTrip) {
   Scene scene = Scene::from_string("name = \"cut\"\n", "cut.toml");
   const std::vector<SceneRecord> bodies = {{{"shape", std::string("rectangle")},

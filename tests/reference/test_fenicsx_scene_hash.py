@@ -82,12 +82,31 @@ class SameAsCpp(unittest.TestCase):
         self.assertGreater(len(scenes), 3)
         scenes.append(write(RULES_SCENE))  # escapes, nested and empty arrays, empty tables
         for scene in scenes:
+            cutting = "[cutting]" in open(scene).read()
             for sets in OVERRIDES:
+                if cutting and any(s.startswith("extra.") for s in sets):
+                    continue  # sph_solver writes the scene as run only for a valid one
                 with self.subTest(scene=os.path.basename(scene), sets=sets):
                     args = [a for s in sets for a in ("--set", s)]
                     cpp = subprocess.run([str(support.FEM_SOLVER), "--scene", scene, "--print-scene-hash", *args],
-                                         capture_output=True, text=True, check=True).stdout.split()[-1]
-                    self.assertEqual(Scene(scene, sets).canonical_hash(), int(cpp, 16))
+                                         capture_output=True, text=True)
+                    if cutting and any(s.startswith("fem.time_step=") for s in sets):
+                        # A derived key set otherwise: refused (exit 2), naming it.
+                        self.assertEqual(cpp.returncode, 2, cpp.stderr)
+                        self.assertIn("fem.time_step", cpp.stderr)
+                        continue
+                    self.assertEqual(cpp.returncode, 0, cpp.stderr)
+                    if cutting:
+                        # The C++ solvers hash a cutting scene with its derived keys; the FEniCSx
+                        # partner reads the scene as run (sph_solver --write-scene): the same hash.
+                        with tempfile.TemporaryDirectory() as folder:
+                            written = os.path.join(folder, "scene.toml")
+                            subprocess.run([str(support.BIN / "sph_solver"), "--scene", scene, "--check",
+                                            "--write-scene", written, "--rigid-tool", *args],
+                                           capture_output=True, text=True, check=True)
+                            self.assertEqual(Scene(written).canonical_hash(), int(cpp.stdout.split()[-1], 16))
+                    else:
+                        self.assertEqual(Scene(scene, sets).canonical_hash(), int(cpp.stdout.split()[-1], 16))
 
 
 if __name__ == "__main__":

@@ -105,6 +105,9 @@ class Scene {
   // (numbers to 1e-12 relative), so a scene written out with its derived keys reads back the
   // same; otherwise InputError naming the key, both values and the origin.
   void derive(std::string_view key, const SceneValue& value, const std::string& origin);
+  // A derived default: set only when the scene does not hold the key (a value the scene may give
+  // otherwise, such as a deadline).
+  void derive_default(std::string_view key, const SceneValue& value, const std::string& origin);
   // The same for a whole array of tables ([[sph.body]]): absent from the scene, or equal.
   void derive_records(std::string_view key, const std::vector<SceneRecord>& records,
                       const std::string& origin);
