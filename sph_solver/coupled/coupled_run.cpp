@@ -77,6 +77,12 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
   std::int64_t windows_done = 0, windows_with_smaller_steps = 0;
   double exchange_seconds = 0, solver_seconds = 0;
   Books books;
+  // The contact's near list (the particles its step visits), as of the last window.
+  struct {
+    std::int64_t builds = 0;
+    double mean = 0;
+    std::size_t largest = 0;
+  } contact_list;
   auto write_summary = [&](const std::string& status) {
     const SolverStatistics& st = solver.statistics();
     summary["status"] = status;
@@ -88,6 +94,9 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     summary["near_list_refreshes"] = st.near_refreshes;
     summary["near_list_fallbacks"] = st.near_fallbacks;
     summary["lanes_per_particle"] = st.lanes_per_particle;
+    summary["contact_list_builds"] = contact_list.builds;
+    summary["contact_listed_particles_mean"] = contact_list.mean;
+    summary["contact_listed_particles_max"] = contact_list.largest;
     summary["steps"] = solver.step_count();
     summary["windows"] = coupled.windows;
     summary["windows_completed"] = windows_done;
@@ -155,6 +164,8 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
       const std::int64_t steps_before = solver.step_count();
       solver.advance_to(end);
       solver.record_plastic_strain_rate(false);
+      const contact::NearList& listed = driver.contact.near_list();
+      contact_list = {listed.builds(), listed.mean_size(), listed.largest_size()};
       const std::int64_t taken = solver.step_count() - steps_before;
       if (taken > coupled.window_steps) {
         if (windows_with_smaller_steps++ == 0)

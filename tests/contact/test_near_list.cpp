@@ -146,10 +146,11 @@ struct Pair {
   }
 };
 
-// Whether q (tool frame) is in a grid cell, computed from the grid's numbers here.
-bool in_grid(const SegmentGridView& g, double qx, double qy) {
-  const double fx = (qx - g.origin_x) / g.cell_size, fy = (qy - g.origin_y) / g.cell_size;
-  return fx >= 0 && fx < g.cells_x && fy >= 0 && fy < g.cells_y;
+// Whether q (tool frame) is inside the tool or within `reach` [m] of its outline, from the
+// outline itself: such a particle must be listed when reach is the grid's search radius.
+bool within_reach(const coupling::InterfaceDefinition& tool, double qx, double qy, double reach) {
+  return test::winding_number(tool, qx, qy) != 0 ||
+         test::closest_point(tool, qx, qy).distance <= reach;
 }
 
 // A jittered lattice (columns i0..i1, rows j0..j1, spacing dx, each point moved by up to
@@ -237,7 +238,7 @@ TEST_P(NearListStep, ParticlesEnteringAndLeavingBetweenRebuildsGetTheFullStepsRe
   tool_motion.velocity[0] = 0.07 * dx / dt;
   const int steps = 400;
   int entered_between_builds = 0, left_between_builds = 0, in_contact_steps = 0;
-  std::vector<char> in_grid_at_build(n, 0), in_grid_before(n, 0);
+  std::vector<char> in_reach_at_build(n, 0), in_reach_before(n, 0);
   std::int64_t builds_seen = 0;
   const std::vector<double> load_start(n, 0.25);
   for (int step = 0; step < steps; ++step) {
@@ -290,7 +291,7 @@ TEST_P(NearListStep, ParticlesEnteringAndLeavingBetweenRebuildsGetTheFullStepsRe
     pair.expect_same_state(tolerance(b), "step " + std::to_string(step));
     if (HasFatalFailure()) return;
 
-    // Every particle in the grid is listed (checked here from the grid's own numbers).
+    // Every particle inside the tool or within the search radius of it is listed.
     const std::vector<std::uint32_t> listed = near.indices_to_host();
     ASSERT_TRUE(std::is_sorted(listed.begin(), listed.end())) << "step " << step;
     const std::set<std::uint32_t> listed_set(listed.begin(), listed.end());
@@ -298,21 +299,22 @@ TEST_P(NearListStep, ParticlesEnteringAndLeavingBetweenRebuildsGetTheFullStepsRe
     std::vector<char> now(n, 0);
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t k = order[i];
-      now[k] = in_grid(grid, x[i] - tool_motion.position[0], y[i] - tool_motion.position[1]);
+      now[k] = within_reach(tool, x[i] - tool_motion.position[0], y[i] - tool_motion.position[1],
+                            grid.search_radius);
       if (now[k]) {
         ASSERT_TRUE(listed_set.count(std::uint32_t(i))) << "step " << step << " i " << i;
       }
     }
     if (near.builds() != builds_seen) {
       builds_seen = near.builds();
-      in_grid_at_build = now;
+      in_reach_at_build = now;
     } else {
       for (std::size_t k = 0; k < n; ++k) {
-        entered_between_builds += now[k] && !in_grid_before[k] && !in_grid_at_build[k];
-        left_between_builds += !now[k] && in_grid_before[k];
+        entered_between_builds += now[k] && !in_reach_before[k] && !in_reach_at_build[k];
+        left_between_builds += !now[k] && in_reach_before[k];
       }
     }
-    in_grid_before = now;
+    in_reach_before = now;
     for (const ContactPoint& p : pair.full.contact_points.to_host())
       if (p.inside) {
         ++in_contact_steps;
@@ -321,7 +323,7 @@ TEST_P(NearListStep, ParticlesEnteringAndLeavingBetweenRebuildsGetTheFullStepsRe
   }
   pair.expect_same_integrals(tolerance(b));
   // The scenario did what it is for: the list was reused, rebuilt on travel and on epochs, and
-  // particles crossed the grid's edge between rebuilds; the tool was pressed into the lattice.
+  // particles came within reach and left between rebuilds; the tool was pressed into the lattice.
   EXPECT_EQ(near.steps(), steps);
   EXPECT_LT(near.builds(), steps / 4);
   EXPECT_GT(near.builds(), steps / 60 + 1);
@@ -330,12 +332,15 @@ TEST_P(NearListStep, ParticlesEnteringAndLeavingBetweenRebuildsGetTheFullStepsRe
   EXPECT_GT(in_contact_steps, steps / 2);
 }
 
-// The list against the grid's edges: particles a hair inside and outside the margin on all four
-// sides, and exactly on the grid's lower edges; then the reuse test at its limit.
+// The list at its edges, from the outline: particles a hair closer than margin + search radius to
+// a face (a cell within the margin lists that face's segments: listed), a hair farther than
+// margin + search radius + a cell (no cell within the margin lists one: not listed), on all four
+// faces and off a corner; then the reuse test at its limit.
 TEST_P(NearListStep, ParticlesAtTheMarginAreListedExactlyAsTheBoundAllows) {
   COSIM_SKIP_WITHOUT_GPU();
   const Backend b = backend();
-  const auto tool = test::polygon({{0, 0}, {10 * dx, 0}, {10 * dx, 4 * dx}, {0, 4 * dx}}, 10);
+  const double w = 10 * dx, h = 4 * dx;
+  const auto tool = test::polygon({{0, 0}, {w, 0}, {w, h}, {0, h}}, 10);
   const ContactModel model(b, tool, parameters());
   const SegmentGridView g = model.grid().view();
   const double allowance = g.cell_size;
@@ -343,10 +348,8 @@ TEST_P(NearListStep, ParticlesAtTheMarginAreListedExactlyAsTheBoundAllows) {
   const ParticleMotionBound motion{0, 0.15 * dx};
   const double margin = near.margin_for(motion);
   EXPECT_DOUBLE_EQ(margin, 0.3 * dx + allowance);
-  const double x_low = g.origin_x, x_high = g.origin_x + g.cells_x * g.cell_size;
-  const double y_low = g.origin_y, y_high = g.origin_y + g.cells_y * g.cell_size;
-  const double y_mid = 0.5 * (y_low + y_high), x_mid = 0.5 * (x_low + x_high);
-  const double in = 1 - 1e-9, out = 1 + 1e-9;
+  const double listed_within = (margin + g.search_radius) * (1 - 1e-9);
+  const double unlisted_beyond = (margin + g.search_radius * (1 + 1e-6) + g.cell_size) * (1 + 1e-9);
   // expected[i]: listed or not.
   std::vector<double> x, y;
   std::vector<int> expected;
@@ -355,18 +358,16 @@ TEST_P(NearListStep, ParticlesAtTheMarginAreListedExactlyAsTheBoundAllows) {
     y.push_back(py);
     expected.push_back(listed);
   };
-  add(x_low - in * margin, y_mid, 1);
-  add(x_low - out * margin, y_mid, 0);
-  add(x_high + in * margin, y_mid, 1);
-  add(x_high + out * margin, y_mid, 0);
-  add(x_mid, y_low - in * margin, 1);
-  add(x_mid, y_low - out * margin, 0);
-  add(x_mid, y_high + in * margin, 1);
-  add(x_mid, y_high + out * margin, 0);
-  add(x_low, y_low, 1);  // the grid's corner cell (0, 0)
-  add(x_low - in * margin, y_low - in * margin, 1);
-  add(x_low - out * margin, y_low - in * margin, 0);
-  add(5 * dx, 2 * dx, 1);  // inside the tool
+  for (const auto& [distance, listed] :
+       {std::pair{listed_within, 1}, std::pair{unlisted_beyond, 0}}) {
+    add(-distance, 0.5 * h, listed);
+    add(w + distance, 0.5 * h, listed);
+    add(0.5 * w, -distance, listed);
+    add(0.5 * w, h + distance, listed);
+  }
+  add(-unlisted_beyond, -unlisted_beyond, 0);  // off a corner
+  add(5 * dx, 2 * dx, 1);                      // inside the tool
+  add(-40 * dx, 0, 0);                         // far off
   const std::size_t n = x.size();
   std::vector<double> zero(n, 0), t(n, 500);
   ContactParticleArrays particles(b, x, y, zero, zero, std::vector<double>(n, mass), t);
@@ -445,12 +446,13 @@ TEST_P(NearListStep, AllParticlesNearWithAndWithoutABound) {
   const Backend b = backend();
   const auto tool = make_tool_outline(ToolOutlineSpec{});
   const ContactModel model(b, tool, parameters());
-  // A cloud over the tool's edge, kept where it lies in the grid at every step (the tool moves
-  // 0.1 dx in all), here from the grid's own numbers: over the edge, inside the tool, in the pad.
-  const SegmentGridView g = model.grid().view();
-  const Cloud c = jittered_cloud(
-      5, -12, 12, -12, 12, 0.45, tool.node_count(),
-      [&](double px, double py) { return in_grid(g, px, py) && in_grid(g, px - 0.1 * dx, py); });
+  // A cloud over the tool's edge, kept where it is within reach of the tool at every step (the
+  // tool moves 0.1 dx in all), from the outline: over the edge and inside the tool.
+  const double reach = model.grid().view().search_radius;
+  const Cloud c =
+      jittered_cloud(5, -20, 20, -20, 20, 0.45, tool.node_count(), [&](double px, double py) {
+        return within_reach(tool, px, py, reach) && within_reach(tool, px - 0.1 * dx, py, reach);
+      });
   const std::vector<double>&x = c.x, &y = c.y, &vx = c.vx, &vy = c.vy, &t = c.t;
   const std::size_t n = x.size();
   ASSERT_GT(n, 300u);

@@ -156,6 +156,7 @@ LoopContact ContactModel::plan_loop_step(const ContactParticles& particles, cons
     clear_unlisted(backend_, particles, near.flags_.data());
   }
   near.steps_ += 1;
+  near.listed_sum_ += std::int64_t(near.size());
   if (accumulator && accumulator->summation() == InterfaceSummation::ordered)
     plan.inputs.records = near.pair_records();
   plan.active = near.size() > 0;

@@ -109,6 +109,7 @@ void NearList::rebuild(const SegmentGridView& grid, const double* x, const doubl
   count_ = count;
   tool_position_ = tool_position;
   builds_ += 1;
+  largest_size_ = std::max(largest_size_, size_);
 }
 
 }  // namespace cosim::contact

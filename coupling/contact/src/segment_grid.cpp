@@ -126,9 +126,15 @@ SegmentGrid::SegmentGrid(const ToolBoundary& boundary, double search_radius)
   // A segment is listed in every cell its box grown by slightly more than the search radius
   // meets, so that round-off never drops a segment lying at the search radius.
   const double grow = search_radius * (1.0 + 1e-6);
-  cell_size_ = std::max(search_radius, boundary.mean_segment());
-  const double extent = std::max(box.max_x - box.min_x, box.max_y - box.min_y);
-  while (extent / cell_size_ > 2048.0) cell_size_ *= 2.0;
+  // Cells of the search radius, so that the near list (SegmentGridView::near) holds only the
+  // particles within a few radii of the boundary; coarser where that would exceed 2,048 cells a
+  // side or 2^22 in all.
+  cell_size_ = search_radius;
+  const double extent_x = box.max_x - box.min_x, extent_y = box.max_y - box.min_y;
+  const double extent = std::max(extent_x, extent_y);
+  while (extent / cell_size_ > 2048.0 ||
+         (extent_x / cell_size_ + 3.0) * (extent_y / cell_size_ + 3.0) > double(1u << 22))
+    cell_size_ *= 2.0;
   const double pad = grow + cell_size_;
   origin_x_ = box.min_x - pad;
   origin_y_ = box.min_y - pad;

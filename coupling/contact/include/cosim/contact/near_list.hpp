@@ -1,6 +1,7 @@
-// The near list: the particles that may be inside the broad-phase grid, a Verlet list for the
-// contact step, so that a step touches only them (a few hundred of 150k) and the list is rebuilt
-// only when the particles' and the tool's travel since the last build may have used up its margin.
+// The near list: the particles that may come into a broad-phase cell that can give a contact (one
+// listing a segment or inside the tool, SegmentGridView::near), a Verlet list for the contact step,
+// so that a step touches only them (a few hundred of 150k) and the list is rebuilt only when the
+// particles' and the tool's travel since the last build may have used up its margin.
 #pragma once
 
 #include <cstddef>
@@ -61,14 +62,21 @@ class NearList {
   // Statistics: builds and steps that used the list since construction (or reset_statistics).
   std::int64_t builds() const noexcept { return builds_; }
   std::int64_t steps() const noexcept { return steps_; }
-  void reset_statistics() { builds_ = steps_ = 0; }
+  // The listed particles, mean over those steps and most at a build.
+  double mean_size() const noexcept { return steps_ ? double(listed_sum_) / double(steps_) : 0.0; }
+  std::size_t largest_size() const noexcept { return largest_size_; }
+  void reset_statistics() {
+    builds_ = steps_ = listed_sum_ = 0;
+    largest_size_ = 0;
+  }
   // Forces the next step to rebuild.
   void invalidate() { built_ = false; }
 
  private:
   friend class ContactModel;
-  // Lists the particles (workpiece-frame x, y, backend memory) inside the grid grown by
-  // margin_for(bound), for the tool at tool_position; reads the count back (synchronises).
+  // Lists the particles (workpiece-frame x, y, backend memory) near the tool's contact cells
+  // (SegmentGridView::near with margin_for(bound)), for the tool at tool_position; reads the count
+  // back (synchronises).
   void rebuild(const SegmentGridView& grid, const double* x, const double* y, std::size_t count,
                const ParticleMotionBound& bound, Vec2 tool_position);
   // Per-slot storage of the pairs' interface terms (the ordered sum), as large as the list.
@@ -85,7 +93,8 @@ class NearList {
   std::size_t count_ = 0;
   double margin_ = 0, displacement_ = 0;
   Vec2 tool_position_;
-  std::int64_t builds_ = 0, steps_ = 0;
+  std::int64_t builds_ = 0, steps_ = 0, listed_sum_ = 0;
+  std::size_t largest_size_ = 0;
 };
 
 }  // namespace cosim::contact

@@ -37,14 +37,29 @@ struct SegmentGridView {
     return true;
   }
 
-  // Whether q (tool frame) lies in the grid grown by margin >= 0 [m] on every side; true
-  // wherever cell_of is (the same cell coordinates, compared with wider bounds).
+  // Whether a cell within margin >= 0 [m] of q (tool frame, along each axis) can give a point a
+  // contact: one that lists a segment or lies inside the tool. Where not, q stays, while it moves
+  // less than margin, in cells (or off the grid) where find_contact finds nothing. A box of more
+  // than near_box_cells cells answers true without looking. NaN coordinates are not near.
   COSIM_HD bool near(Vec2 q, double margin) const {
-    const double fx = (q.x - origin_x) / cell_size;
-    const double fy = (q.y - origin_y) / cell_size;
-    const double m = margin / cell_size;
-    return fx >= -m && fx < double(cells_x) + m && fy >= -m && fy < double(cells_y) + m;
+    const double x0 = (q.x - margin - origin_x) / cell_size,
+                 x1 = (q.x + margin - origin_x) / cell_size;
+    const double y0 = (q.y - margin - origin_y) / cell_size,
+                 y1 = (q.y + margin - origin_y) / cell_size;
+    if (!(x1 >= 0.0 && x0 < double(cells_x) && y1 >= 0.0 && y0 < double(cells_y))) return false;
+    const std::uint32_t cx0 = x0 > 0.0 ? std::uint32_t(x0) : 0u;
+    const std::uint32_t cy0 = y0 > 0.0 ? std::uint32_t(y0) : 0u;
+    const std::uint32_t cx1 = x1 < double(cells_x) ? std::uint32_t(x1) : cells_x - 1;
+    const std::uint32_t cy1 = y1 < double(cells_y) ? std::uint32_t(y1) : cells_y - 1;
+    if (double(cx1 - cx0 + 1) * double(cy1 - cy0 + 1) > double(near_box_cells)) return true;
+    for (std::uint32_t cy = cy0; cy <= cy1; ++cy)
+      for (std::uint32_t cx = cx0; cx <= cx1; ++cx) {
+        const std::uint32_t c = cy * cells_x + cx;
+        if (cell_start[c] != cell_end[c] || cell_inside[c]) return true;
+      }
+    return false;
   }
+  static constexpr std::uint32_t near_box_cells = 64;
 };
 
 class SegmentGrid {
