@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -71,8 +72,25 @@ bool is_wildcard(const std::string& host) {
   return host == "*" || host == "0.0.0.0" || host == "::" || host == "[::]";
 }
 
-// A Z85 key file: 40 printable characters, surrounding whitespace ignored.
+// A Z85 key file: 40 printable characters, surrounding whitespace ignored; a regular file of at
+// most 4 KiB (not a FIFO, which would block); a secret key readable by its owner only.
 std::string read_key_file(const std::string& file, const char* what) {
+  struct stat info {};
+  if (::stat(file.c_str(), &info) != 0)
+    throw InputError("cannot read the CURVE " + std::string(what) + " file '" + file +
+                     "': " + std::strerror(errno));
+  if (!S_ISREG(info.st_mode))
+    throw InputError("the CURVE " + std::string(what) + " file '" + file +
+                     "' is not a regular file");
+  if (info.st_size > 4096)
+    throw InputError("the CURVE " + std::string(what) + " file '" + file + "' holds " +
+                     std::to_string(info.st_size) + " bytes, not a key (at most 4096)");
+  if (std::string(what) == "secret key" && (info.st_mode & 077) != 0) {
+    char mode[8];
+    std::snprintf(mode, sizeof mode, "%04o", unsigned(info.st_mode & 07777));
+    throw InputError("the CURVE secret key file '" + file + "' has mode " + mode +
+                     ": others may read it; make it the owner's only (chmod 600 '" + file + "')");
+  }
   std::ifstream in(file);
   if (!in) throw InputError("cannot read the CURVE " + std::string(what) + " file '" + file + "'");
   std::stringstream text;

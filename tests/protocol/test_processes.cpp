@@ -6,10 +6,13 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -24,6 +27,13 @@ namespace {
 using std::chrono::milliseconds;
 using testing::ChildProcess;
 namespace fs = std::filesystem;
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
 
 // Beside the test binary when there (a device bundle), else where the build put them.
 const std::string mock_fem_path = testing::sibling_executable(COSIM_MOCK_FEM);
@@ -181,6 +191,57 @@ TEST_F(Processes, HappyPathOverTcpWithCurveAndAStrangerRefused) {
                          "sph.log");
   expect_ends(*workpiece, milliseconds(20000), 0, "mock_sph");
   expect_ends(*tool, milliseconds(3000), 0, "mock_fem");
+}
+
+TEST_F(Processes, KeygenHelpsRefusesToOverwriteAndWritesAPrivateSecret) {
+  auto run = [&](std::vector<std::string> args) {
+    auto p = std::make_unique<ChildProcess>(keygen, args, (dir_ / "keygen.log").string());
+    EXPECT_TRUE(p->wait_for(milliseconds(5000)));
+    return p;
+  };
+  auto help = run({"--help"});
+  EXPECT_EQ(help->exit_code(), 0);
+  EXPECT_NE(help->output().find("usage: coupling_keygen"), std::string::npos) << help->output();
+  EXPECT_FALSE(fs::exists(dir_ / "--help.key"));
+  EXPECT_FALSE(fs::exists("--help.key"));
+  auto unknown = run({"--frobnicate", (dir_ / "x").string()});
+  EXPECT_EQ(unknown->exit_code(), 2) << unknown->output();
+  const std::string name = (dir_ / "pair").string();
+  auto first = run({name});
+  ASSERT_EQ(first->exit_code(), 0) << first->output();
+  EXPECT_EQ(fs::status(name + ".key").permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write);
+  const std::string secret = read_text(name + ".key");
+  auto again = run({name});
+  EXPECT_EQ(again->exit_code(), 2);
+  EXPECT_NE(again->output().find("exists: give --force"), std::string::npos) << again->output();
+  EXPECT_EQ(read_text(name + ".key"), secret) << "a refused run must leave the key as it was";
+  auto forced = run({"--force", name});
+  EXPECT_EQ(forced->exit_code(), 0) << forced->output();
+  EXPECT_NE(read_text(name + ".key"), secret);
+}
+
+TEST_F(Processes, KeyFilesOthersCanReadOrThatAreNotFilesAreRefused) {
+  for (const char* name : {"fem", "sph"}) {
+    ChildProcess make(keygen, {(dir_ / name).string()}, (dir_ / "keygen.log").string());
+    ASSERT_TRUE(make.wait_for(milliseconds(5000)));
+    ASSERT_EQ(make.exit_code(), 0) << make.output();
+  }
+  const auto key = [&](const char* file) { return (dir_ / file).string(); };
+  const std::string endpoint = "tcp://127.0.0.1:" + std::to_string(free_tcp_port());
+  fs::permissions(key("sph.key"), fs::perms::group_read | fs::perms::others_read,
+                  fs::perm_options::add);
+  auto readable = start(
+      mock_sph, common(endpoint),
+      {"--curve-secret-key", key("sph.key"), "--curve-partner-key", key("fem.pub")}, "sph.log");
+  expect_ends(*readable, milliseconds(5000), 2, "mock_sph");
+  expect_said(*readable, "has mode 0644", "mock_sph");
+  ASSERT_EQ(::mkfifo(key("fifo.pub").c_str(), 0600), 0);
+  auto fifo = start(mock_sph, common(endpoint),
+                    {"--curve-secret-key", key("fem.key"), "--curve-partner-key", key("fifo.pub")},
+                    "fifo.log");
+  expect_ends(*fifo, milliseconds(5000), 2, "mock_sph");
+  expect_said(*fifo, "is not a regular file", "mock_sph");
 }
 
 TEST_F(Processes, VersionMismatchBothRefuseNamingTheField) {
