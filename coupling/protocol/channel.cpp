@@ -65,8 +65,26 @@ ParsedEndpoint parse_endpoint(const std::string& endpoint) {
   return parsed;
 }
 
+// 127.d.d.d (digits and dots only: not a host name that begins with "127."), localhost, ::1.
 bool is_loopback(const std::string& host) {
-  return host == "localhost" || host == "::1" || host == "[::1]" || host.rfind("127.", 0) == 0;
+  const bool dotted_127 = host.rfind("127.", 0) == 0 &&
+                          std::count(host.begin(), host.end(), '.') == 3 &&
+                          std::all_of(host.begin(), host.end(),
+                                      [](char c) { return c == '.' || (c >= '0' && c <= '9'); });
+  return host == "localhost" || host == "::1" || host == "[::1]" || dotted_127;
+}
+
+// The address ZeroMQ is given: localhost as 127.0.0.1 (ZeroMQ binds to interfaces and addresses,
+// not host names), IPv6 literals in brackets; `ipv6`: whether the socket needs ZMQ_IPV6.
+std::string zmq_address(const std::string& endpoint, bool& ipv6) {
+  ipv6 = false;
+  if (endpoint.rfind("tcp://", 0) != 0) return endpoint;
+  const ParsedEndpoint parsed = parse_endpoint(endpoint);
+  std::string host = parsed.host;
+  if (host == "localhost") host = "127.0.0.1";
+  if (host.find(':') != std::string::npos && host.front() != '[') host = "[" + host + "]";
+  ipv6 = host.front() == '[';
+  return "tcp://" + host + ":" + std::to_string(parsed.port);
 }
 bool is_wildcard(const std::string& host) {
   return host == "*" || host == "0.0.0.0" || host == "::" || host == "[::]";
@@ -366,9 +384,11 @@ Channel::Channel(ChannelOptions options)
   s.monitor = zmq_socket(s.context, ZMQ_PAIR);
   set_int(s.monitor, ZMQ_LINGER, 0);
   zmq_connect(s.monitor, monitor_endpoint.c_str());
-  const int rc = options_.role == ChannelRole::bind
-                     ? zmq_bind(s.socket, options_.endpoint.c_str())
-                     : zmq_connect(s.socket, options_.endpoint.c_str());
+  bool ipv6 = false;
+  const std::string address = zmq_address(options_.endpoint, ipv6);
+  if (ipv6) set_int(s.socket, ZMQ_IPV6, 1);
+  const int rc = options_.role == ChannelRole::bind ? zmq_bind(s.socket, address.c_str())
+                                                    : zmq_connect(s.socket, address.c_str());
   if (rc != 0) {
     const std::string why = zmq_strerror(zmq_errno());
     const bool in_use = zmq_errno() == EADDRINUSE;

@@ -167,6 +167,33 @@ TEST_F(Processes, HappyPathOverTcp) {
   expect_ends(*tool, milliseconds(3000), 0, "mock_fem");
 }
 
+// Whether this machine has the IPv6 loopback (containers may not).
+bool has_ipv6_loopback() {
+  const int fd = ::socket(AF_INET6, SOCK_STREAM, 0);
+  if (fd < 0) return false;
+  sockaddr_in6 address{};
+  address.sin6_family = AF_INET6;
+  address.sin6_addr = in6addr_loopback;
+  const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
+  ::close(fd);
+  return ok;
+}
+
+// The loopback names the docs give: localhost and the IPv6 loopback, both roles.
+TEST_F(Processes, HappyPathOverTcpLocalhostAndTheIpv6Loopback) {
+  for (const std::string host : {"localhost", "[::1]"}) {
+    if (host == "[::1]" && !has_ipv6_loopback()) {
+      std::printf("no IPv6 loopback here: tcp://[::1] not tried\n");
+      continue;
+    }
+    const std::string endpoint = "tcp://" + host + ":" + std::to_string(free_tcp_port());
+    auto tool = start(mock_fem, common(endpoint), {}, "fem.log");
+    auto workpiece = start(mock_sph, common(endpoint), {"--windows", "20"}, "sph.log");
+    expect_ends(*workpiece, milliseconds(20000), 0, ("mock_sph " + endpoint).c_str());
+    expect_ends(*tool, milliseconds(3000), 0, ("mock_fem " + endpoint).c_str());
+  }
+}
+
 TEST_F(Processes, HappyPathOverTcpWithCurveAndAStrangerRefused) {
   for (const char* name : {"fem", "sph", "stranger"}) {
     ChildProcess make(keygen, {(dir_ / name).string()}, (dir_ / "keygen.log").string());

@@ -39,6 +39,12 @@ TEST(ChannelSecurity, LoopbackAndIpcAreAllowed) {
       EXPECT_NO_THROW(check_endpoint_security(options_for(endpoint, role))) << endpoint;
 }
 
+TEST(ChannelSecurity, AHostNameThatBeginsWith127IsNotLoopback) {
+  for (const char* endpoint : {"tcp://127.example.org:5555", "tcp://127.0.0.1.example.org:5555"})
+    EXPECT_THROW(check_endpoint_security(options_for(endpoint, ChannelRole::connect)), InputError)
+        << endpoint;
+}
+
 TEST(ChannelSecurity, MalformedEndpointsAreBadInput) {
   for (const char* endpoint :
        {"", "ipc://relative.sock", "tcp://127.0.0.1", "tcp://127.0.0.1:0", "tcp://127.0.0.1:99999",
