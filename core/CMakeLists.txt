@@ -3,6 +3,7 @@
 add_library(cosim_core
   src/app.cpp
   src/backend.cpp
+  src/input_file.cpp
   src/memory.cpp
   src/primitives.cpp
   src/scene.cpp

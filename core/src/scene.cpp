@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/input_file.hpp"
 
 namespace cosim {
 
@@ -79,11 +80,7 @@ Scene Scene::from_string(std::string_view text, std::string source_name) {
 }
 
 Scene Scene::from_file(const std::string& file) {
-  std::ifstream stream(file);
-  if (!stream) throw InputError(file + ": cannot open the scene file");
-  std::stringstream text;
-  text << stream.rdbuf();
-  return from_string(text.str(), file);
+  return from_string(read_input_file(file, max_scene_bytes, "scene file"), file);
 }
 
 const std::string& Scene::source_name() const noexcept { return state_->source_name; }

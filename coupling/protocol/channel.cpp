@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/input_file.hpp"
 #include "cosim/core/scene.hpp"
 #include "cosim/coupling/protocol_errors.hpp"
 
@@ -93,27 +94,17 @@ bool is_wildcard(const std::string& host) {
 // A Z85 key file: 40 printable characters, surrounding whitespace ignored; a regular file of at
 // most 4 KiB (not a FIFO, which would block); a secret key readable by its owner only.
 std::string read_key_file(const std::string& file, const char* what) {
+  const std::string kind = "CURVE " + std::string(what) + " file";
+  check_input_file(file, 4096, kind);
   struct stat info {};
-  if (::stat(file.c_str(), &info) != 0)
-    throw InputError("cannot read the CURVE " + std::string(what) + " file '" + file +
-                     "': " + std::strerror(errno));
-  if (!S_ISREG(info.st_mode))
-    throw InputError("the CURVE " + std::string(what) + " file '" + file +
-                     "' is not a regular file");
-  if (info.st_size > 4096)
-    throw InputError("the CURVE " + std::string(what) + " file '" + file + "' holds " +
-                     std::to_string(info.st_size) + " bytes, not a key (at most 4096)");
-  if (std::string(what) == "secret key" && (info.st_mode & 077) != 0) {
+  if (std::string(what) == "secret key" && ::stat(file.c_str(), &info) == 0 &&
+      (info.st_mode & 077) != 0) {
     char mode[8];
     std::snprintf(mode, sizeof mode, "%04o", unsigned(info.st_mode & 07777));
     throw InputError("the CURVE secret key file '" + file + "' has mode " + mode +
                      ": others may read it; make it the owner's only (chmod 600 '" + file + "')");
   }
-  std::ifstream in(file);
-  if (!in) throw InputError("cannot read the CURVE " + std::string(what) + " file '" + file + "'");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string key = text.str();
+  std::string key = read_input_file(file, 4096, kind);
   key.erase(std::remove_if(key.begin(), key.end(), [](unsigned char c) { return std::isspace(c); }),
             key.end());
   std::uint8_t binary[32];

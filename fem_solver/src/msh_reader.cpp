@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/input_file.hpp"
 #include "cosim/fem/mesh.hpp"
 
 namespace cosim::fem {
@@ -15,7 +16,9 @@ namespace {
 // Whitespace-separated tokens with the line they came from, for messages.
 class Tokens {
  public:
-  Tokens(const std::string& path) : path_(path), in_(path) {
+  // A regular file of at most 1 GiB (a FIFO or /dev/zero would never end).
+  Tokens(const std::string& path)
+      : path_(path), in_((check_input_file(path, std::size_t(1) << 30, "mesh file"), path)) {
     if (!in_) throw InputError(path + ": cannot open the mesh file");
   }
   bool next(std::string& token) {

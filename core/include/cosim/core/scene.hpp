@@ -90,6 +90,8 @@ class Scene {
  public:
   // Parses a scene file; a syntax error is an InputError with the file, line and column.
   static Scene from_file(const std::string& file);
+  // The largest scene file read [bytes] (a scene is a page of keys; more is not a scene).
+  static constexpr std::size_t max_scene_bytes = std::size_t(16) << 20;
   static Scene from_string(std::string_view text, std::string source_name);
   ~Scene();
   Scene(Scene&&) noexcept;
