@@ -3,6 +3,7 @@ side makes the launcher stop the other and exit with the failing side's code, le
 behind; a hanging side is stopped; progress lines are picked up; bad scenes exit 2."""
 
 import os
+import shutil
 import stat
 import subprocess
 import sys
@@ -29,6 +30,7 @@ def alive(pattern: str) -> bool:
 class Launcher(unittest.TestCase):
     def setUp(self):
         self.dir = Path(tempfile.mkdtemp(prefix="cosim-launch-test-"))
+        self.addCleanup(shutil.rmtree, self.dir, ignore_errors=True)
         self.bin = self.dir / "bin"
         self.bin.mkdir()
         self.scene = self.dir / "pair.toml"

@@ -4,13 +4,22 @@ writer, and a minimal workpiece written on the partner's own wire module (for ph
 
 from __future__ import annotations
 
+import atexit
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
 import time
 import unittest
 from pathlib import Path
+
+
+def scratch_folder(prefix: str) -> str:
+    """A fresh folder in the system's temporary folder, removed when the test process ends."""
+    folder = tempfile.mkdtemp(prefix=prefix)
+    atexit.register(shutil.rmtree, folder, ignore_errors=True)
+    return folder
 
 ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(os.environ.get("COSIM_BIN", ROOT / "build" / "cpu" / "bin"))
@@ -66,7 +75,7 @@ class Pair:
     """fenicsx_partner (binds) and mock_sph (connects) on a fresh ipc endpoint."""
 
     def __init__(self, scene: str, mock_args: list[str], partner_args: list[str] = (), sets: list[str] = ()):
-        self.folder = tempfile.mkdtemp(prefix="fenicsx-test-")
+        self.folder = scratch_folder("fenicsx-test-")
         self.endpoint = f"ipc://{self.folder}/channel.sock"
         self.out = os.path.join(self.folder, "fem")
         set_args = [a for s in sets for a in ("--set", s)]

@@ -8,7 +8,6 @@ import math
 import os
 import subprocess
 import sys
-import tempfile
 import unittest
 
 sys.path.insert(0, os.path.dirname(__file__))
@@ -53,7 +52,7 @@ def run_slab(cells: int, time_step: float, scheme: str = "crank_nicolson", mass:
              dirichlet: str = "", boundary_extra: str = "", contact_conductance: float = HC, window: float = WINDOW,
              end: float = END):
     """(windows' results, probes.csv rows) of one run of the slab."""
-    folder = tempfile.mkdtemp(prefix="fenicsx-robin-")
+    folder = support.scratch_folder("fenicsx-robin-")
     mesh, scene = os.path.join(folder, "slab.msh"), os.path.join(folder, "slab.toml")
     width = 2 * THICKNESS / cells
     support.write_strip_msh(mesh, THICKNESS, width, cells)

@@ -6,7 +6,6 @@ partner that never connects; plus the partner's bad-input exits (2) with file:li
 import os
 import subprocess
 import sys
-import tempfile
 import time
 import unittest
 
@@ -91,7 +90,7 @@ class FailingPartner(unittest.TestCase):
         self.assertIn("window.length: expected a whole number of fem.time_step", err)
 
     def test_partner_never_connects(self):
-        out = tempfile.mkdtemp(prefix="fenicsx-alone-")
+        out = support.scratch_folder("fenicsx-alone-")
         began = time.monotonic()
         run = subprocess.run([str(support.PARTNER), "--scene", SCENE, "--endpoint", f"ipc://{out}/c.sock", "--out",
                               out, "--set", "coupling.channel.connect_deadline=1.0"], cwd=support.ROOT,
@@ -117,7 +116,7 @@ class BadInput(unittest.TestCase):
         self.assert_input_error(self.run_partner("--scene", SCENE, "--bogus"), "command line")
 
     def test_scene_errors_name_file_line_and_key(self):
-        folder = tempfile.mkdtemp(prefix="fenicsx-bad-")
+        folder = support.scratch_folder("fenicsx-bad-")
         with open(support.ROOT / SCENE) as f:
             text = f.read()
         bad = os.path.join(folder, "bad.toml")
@@ -139,13 +138,13 @@ class BadInput(unittest.TestCase):
     def test_a_tool_given_by_geometry_needs_a_mesh_file(self):
         scene = "launch/scenes/fem_partner.toml"  # rake_angle, edge_radius, ...: fem_solver meshes it
         self.assert_input_error(self.run_partner("--scene", scene, "--check"), "tool.mesh: the FEniCSx partner reads")
-        mesh = os.path.join(tempfile.mkdtemp(prefix="fenicsx-mesh-"), "strip.msh")
+        mesh = os.path.join(support.scratch_folder("fenicsx-mesh-"), "strip.msh")
         support.write_strip_msh(mesh, 1e-4, 2e-5, 4)
         self.assert_input_error(self.run_partner("--scene", scene, "--check", "--mesh", mesh),
                                 "fem.boundary.contact: group 'rake' is not in the mesh")
 
     def test_mesh_defects_are_named(self):
-        folder = tempfile.mkdtemp(prefix="fenicsx-mesh-")
+        folder = support.scratch_folder("fenicsx-mesh-")
         mesh = os.path.join(folder, "m.msh")
         support.write_strip_msh(mesh, 1e-4, 2e-5, 4)
         with open(mesh) as f:

@@ -20,8 +20,8 @@ OVERRIDES = [[], ["fem.time_step=2.5e-7"], ["coupling.channel.receive_deadline=7
 
 
 def write(text: str) -> str:
-    handle, path = tempfile.mkstemp(suffix=".toml")
-    with os.fdopen(handle, "w") as f:
+    path = os.path.join(support.scratch_folder("fenicsx-hash-"), "scene.toml")
+    with open(path, "w") as f:
         f.write(text)
     return path
 
