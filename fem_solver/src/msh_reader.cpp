@@ -18,7 +18,7 @@ class Tokens {
  public:
   // A regular file of at most 1 GiB (a FIFO or /dev/zero would never end).
   Tokens(const std::string& path)
-      : path_(path), in_((check_input_file(path, std::size_t(1) << 30, "mesh file"), path)) {
+      : path_(path), bytes_(check_input_file(path, std::size_t(1) << 30, "mesh file")), in_(path) {
     if (!in_) throw InputError(path + ": cannot open the mesh file");
   }
   bool next(std::string& token) {
@@ -46,6 +46,15 @@ class Tokens {
     }
     fail(std::string("expected an integer (") + what + "), found '" + token + "'");
   }
+  // A count of items that follow: at least 0, and no more than the file could hold (each item
+  // takes at least two characters), so that a garbled count fails here, not in an allocation.
+  long long count(const char* what) {
+    const long long value = integer(what);
+    if (value < 0 || value > (long long)(bytes_ / 2))
+      fail(std::string(what) + " is " + std::to_string(value) + ": not a count this " +
+           std::to_string(bytes_) + "-byte file can hold");
+    return value;
+  }
   double real(const char* what) {
     const std::string token = word(what);
     try {
@@ -68,6 +77,7 @@ class Tokens {
 
  private:
   std::string path_;
+  std::size_t bytes_ = 0;
   std::ifstream in_;
   std::istringstream line_stream_;
   long line_ = 0;
@@ -105,7 +115,7 @@ TriangleMesh read_msh41(const std::string& path) {
       expect_end(tokens, "MeshFormat");
       have_format = true;
     } else if (section == "$PhysicalNames") {
-      const long long count = tokens.integer("the number of physical names");
+      const long long count = tokens.count("the number of physical names");
       for (long long i = 0; i < count; ++i) {
         const int dim = int(tokens.integer("a physical group dimension"));
         const long long tag = tokens.integer("a physical group tag");
@@ -117,32 +127,32 @@ TriangleMesh read_msh41(const std::string& path) {
       expect_end(tokens, "PhysicalNames");
     } else if (section == "$Entities") {
       long long counts[4];
-      for (auto& c : counts) c = tokens.integer("an entity count");
+      for (auto& c : counts) c = tokens.count("an entity count");
       for (int dim = 0; dim < 4; ++dim)
         for (long long e = 0; e < counts[dim]; ++e) {
           const long long tag = tokens.integer("an entity tag");
           for (int k = 0; k < (dim == 0 ? 3 : 6); ++k) tokens.real("an entity bounding box");
-          const long long physicals = tokens.integer("the number of physical tags");
+          const long long physicals = tokens.count("the number of physical tags");
           for (long long p = 0; p < physicals; ++p) {
             const long long physical = tokens.integer("a physical tag");
             if (dim == 1) curve_physicals[tag].push_back(physical < 0 ? -physical : physical);
           }
           if (dim > 0) {
-            const long long bounding = tokens.integer("the number of bounding entities");
+            const long long bounding = tokens.count("the number of bounding entities");
             for (long long b = 0; b < bounding; ++b) tokens.integer("a bounding entity tag");
           }
         }
       expect_end(tokens, "Entities");
     } else if (section == "$Nodes") {
-      const long long blocks = tokens.integer("the number of node blocks");
-      tokens.integer("the number of nodes");
+      const long long blocks = tokens.count("the number of node blocks");
+      tokens.count("the number of nodes");
       tokens.integer("the minimum node tag");
       tokens.integer("the maximum node tag");
       for (long long b = 0; b < blocks; ++b) {
         tokens.integer("a node block dimension");
         tokens.integer("a node block entity tag");
         const long long parametric = tokens.integer("the parametric flag");
-        const long long count = tokens.integer("the number of nodes in a block");
+        const long long count = tokens.count("the number of nodes in a block");
         if (parametric != 0) tokens.fail("parametric nodes are not supported");
         std::vector<long long> tags(count);
         for (auto& tag : tags) tag = tokens.integer("a node tag");
@@ -160,15 +170,15 @@ TriangleMesh read_msh41(const std::string& path) {
       expect_end(tokens, "Nodes");
       have_nodes = true;
     } else if (section == "$Elements") {
-      const long long blocks = tokens.integer("the number of element blocks");
-      tokens.integer("the number of elements");
+      const long long blocks = tokens.count("the number of element blocks");
+      tokens.count("the number of elements");
       tokens.integer("the minimum element tag");
       tokens.integer("the maximum element tag");
       for (long long b = 0; b < blocks; ++b) {
         const long long dim = tokens.integer("an element block dimension");
         const long long entity = tokens.integer("an element block entity tag");
         const long long type = tokens.integer("an element type");
-        const long long count = tokens.integer("the number of elements in a block");
+        const long long count = tokens.count("the number of elements in a block");
         const int per = type == 1 ? 2 : type == 2 ? 3 : type == 15 ? 1 : 0;
         if (per == 0)
           tokens.fail("element type " + std::to_string(type) +

@@ -159,6 +159,18 @@ TEST(MshReader, BadMeshesAreRefusedNamingTheEntity) {
             std::string::npos)
       << error_reading("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 x\n");
   EXPECT_NE(error_reading("hello\n").find("expected a section"), std::string::npos);
+
+  // A count no file of this size can hold fails at the count, before any allocation.
+  std::string huge = SquareMsh{}.text();
+  const std::string block = "\n2 1 0 4\n";
+  ASSERT_NE(huge.find(block), std::string::npos);
+  huge.replace(huge.find(block), block.size(), "\n2 1 0 999999999999\n");
+  EXPECT_NE(error_reading(huge).find("the number of nodes in a block is 999999999999: not a count"),
+            std::string::npos)
+      << error_reading(huge);
+  EXPECT_NE(error_reading("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n-3 1 1 1\n")
+                .find("the number of node blocks is -3"),
+            std::string::npos);
   EXPECT_THROW(read_msh41("/nonexistent/tool.msh"), cosim::InputError);
 }
 
