@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/units.hpp"
 
 namespace cosim::sph {
 
@@ -179,6 +180,12 @@ Config read_config(const SceneSection& root) {
 
   for (const auto& b : s.sections("body")) c.bodies.push_back(read_body(b));
   if (c.bodies.empty()) s.fail("body", "the scene has no [[sph.body]]");
+  c.max_particles = s.integer("max_particles", 1, std::int64_t(1) << 31, c.max_particles);
+  if (const double count = body_particle_count(c); count > double(c.max_particles))
+    s.fail("dx", with_unit(c.dx, "m") + " makes " + count_text(count) +
+                     " particles of the bodies, more than sph.max_particles = " +
+                     count_text(double(c.max_particles)) +
+                     " (about 1.6 kB each on the device): a coarser dx, or raise max_particles");
   for (const auto& b : s.sections("boundary")) c.boundaries.push_back(read_boundary(b));
   for (const auto& p : s.sections("probe")) {
     Probe probe;

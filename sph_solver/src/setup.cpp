@@ -1,7 +1,9 @@
 // The initial particles of a scene: bodies on square lattices, boundary regions applied.
+#include <array>
 #include <cmath>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/units.hpp"
 #include "cosim/sph/solver.hpp"
 
 namespace cosim::sph {
@@ -26,13 +28,38 @@ void add_particle(HostParticles& p, const Config& c, const Body& body, double x,
 
 }  // namespace
 
+// The lattice of a rectangle body: columns and rows.
+std::array<double, 2> rectangle_lattice(const Body& body, double dx) {
+  const double tolerance = 1e-9 * dx;
+  return {std::floor((body.max[0] - body.min[0] + tolerance) / dx) + 1,
+          std::floor((body.max[1] - body.min[1] + tolerance) / dx) + 1};
+}
+
+double body_particle_count(const Config& c) {
+  double count = 0;
+  for (const Body& body : c.bodies) {
+    if (body.shape == "rectangle") {
+      const auto [nx, ny] = rectangle_lattice(body, c.dx);
+      count += nx * ny;
+    } else {
+      const double n = std::ceil(body.outer_radius / c.dx) + 1;
+      count += 4 * n * n;
+    }
+  }
+  return count;
+}
+
 HostParticles initial_particles(const Config& c) {
+  if (body_particle_count(c) > double(c.max_particles))
+    throw InputError(
+        "sph: the bodies hold " + count_text(body_particle_count(c)) +
+        " particles, more than max_particles = " + count_text(double(c.max_particles)));
   HostParticles p;
   const double dx = c.dx, tolerance = 1e-9 * dx;
   for (const Body& body : c.bodies) {
     if (body.shape == "rectangle") {
-      const long nx = long(std::floor((body.max[0] - body.min[0] + tolerance) / dx)) + 1;
-      const long ny = long(std::floor((body.max[1] - body.min[1] + tolerance) / dx)) + 1;
+      const auto [columns, rows] = rectangle_lattice(body, dx);
+      const long nx = long(columns), ny = long(rows);
       for (long j = 0; j < ny; ++j)
         for (long i = 0; i < nx; ++i)
           add_particle(p, c, body, body.min[0] + double(i) * dx, body.min[1] + double(j) * dx);

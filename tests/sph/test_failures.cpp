@@ -175,5 +175,30 @@ TEST(Failures, BadScenesAreInputErrorsNamingTheKey) {
   EXPECT_THROW(testing::config_from(base + "[sph.xsph]\nepsilon = 0.5\nunknown = 1\n"), InputError);
 }
 
+// A scene whose bodies hold more particles than sph.max_particles is refused at the door, naming
+// dx and the count, before any particle is made; the count is the one the solver makes.
+TEST(Failures, TooManyParticlesAreRefusedAtTheDoor) {
+  const std::string base = block("", "[0, 0]");  // 11 x 11 particles
+  const Config config = testing::config_from(base);
+  EXPECT_EQ(body_particle_count(config), double(initial_particles(config).size()));
+  auto with_limit = [&](int limit) {
+    std::string text = base;
+    text.replace(text.find("dx = 1e-3\n"), 10,
+                 "dx = 1e-3\nmax_particles = " + std::to_string(limit) + "\n");
+    return text;
+  };
+  EXPECT_NO_THROW(testing::config_from(with_limit(121)));
+  try {
+    testing::config_from(with_limit(120));
+    FAIL();
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what())
+                  .find("sph.dx: 1.000 mm makes 121 particles of the bodies, "
+                        "more than sph.max_particles = 120"),
+              std::string::npos)
+        << error.what();
+  }
+}
+
 }  // namespace
 }  // namespace cosim::sph

@@ -112,6 +112,9 @@ struct Config {
   double h_over_dx = coupling::defaults::h_over_dx;
   double end_time = 0;  // [s]
   std::int64_t max_steps = 100000000;
+  // [1] the most particles the bodies may hold ([sph] max_particles): a scene over it is refused
+  // at the door (about 1.6 kB each on the device), not found out by a failed allocation.
+  std::int64_t max_particles = 20000000;
   double initial_temperature = 300;  // [K] reference for the thermal energy
   Material material;
   JohnsonCook johnson_cook;
@@ -141,5 +144,9 @@ std::shared_ptr<const Config> share_config(const Config& config);
 
 // Reads the [sph] table of a scene (and [scene].name); throws InputError naming file:line.
 Config read_config(const SceneSection& root);
+
+// How many particles the bodies make (initial_particles: rectangles exactly, rings at most),
+// computed without making them.
+double body_particle_count(const Config& config);
 
 }  // namespace cosim::sph
