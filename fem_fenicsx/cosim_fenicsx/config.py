@@ -13,7 +13,8 @@ THETA = {"backward_euler": 1.0, "crank_nicolson": 0.5, "forward_euler": 0.0}
 OWNED_TABLES = ["tool", "fem", "coupling.channel"]
 # Keys fem_solver reads for its own numerics or geometry mesher; accepted, not used here.
 FEM_SOLVER_ONLY = ["side", "backend", "solver", "cg_tolerance", "cg_max_iterations", "end_time", "output_interval",
-                   "frame_interval"]
+                   "frame_interval", "max_steps"]
+MAX_STEPS_PER_WINDOW = 100000  # fem_solver's default of fem.max_steps_per_window
 TOOL_GEOMETRY = ["rake_angle", "clearance_angle", "edge_radius", "height", "width", "mesh_size_edge",
                  "mesh_size_far", "mesh_grading", "mesh_cache"]
 
@@ -62,6 +63,7 @@ class ToolSettings:
     convection: list[Convection] = field(default_factory=list)
     probes: list[Probe] = field(default_factory=list)
     channel: ChannelSettings | None = None
+    max_steps_per_window: int = MAX_STEPS_PER_WINDOW  # a partner's window of more is refused
 
 
 def read_settings(scene: Scene, mesh_override: str | None = None) -> ToolSettings:
@@ -100,6 +102,9 @@ def read_settings(scene: Scene, mesh_override: str | None = None) -> ToolSetting
         fem.fail("mass", "forward_euler needs fem.mass = \"lumped\" (an explicit step with a consistent "
                  "mass matrix is a solve)")
     time_step = fem.number("time_step", "s", POSITIVE)
+    max_steps_per_window = fem.number("max_steps_per_window", "1", Range(1, 2.0**40), default=MAX_STEPS_PER_WINDOW)
+    if max_steps_per_window != int(max_steps_per_window):
+        fem.fail("max_steps_per_window", "must be a whole number")
     boundary = fem.section("boundary")
     contact_groups = boundary.group_list("contact", default="rake, edge, flank")
     dirichlet_groups = boundary.group_list("dirichlet", default="")
@@ -144,4 +149,4 @@ def read_settings(scene: Scene, mesh_override: str | None = None) -> ToolSetting
                         theta=THETA[scheme], lumped_mass=(mass == "lumped"), time_step=time_step,
                         contact_groups=contact_groups, dirichlet_groups=dirichlet_groups,
                         dirichlet_temperature=dirichlet_temperature, convection=convection, probes=probes,
-                        channel=settings_channel)
+                        channel=settings_channel, max_steps_per_window=int(max_steps_per_window))

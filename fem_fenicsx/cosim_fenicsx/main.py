@@ -51,9 +51,13 @@ def parse(argv):
     return parser.parse_args(argv)
 
 
-def whole_steps(length: float, time_step: float) -> int:
-    """The window's number of FEM steps; a window that is not a whole number of them is refused."""
+def whole_steps(length: float, time_step: float, max_steps: int) -> int:
+    """The window's number of FEM steps; a window that is not a whole number of them, or asks for
+    more than fem.max_steps_per_window (a window that does not fit the scene), is refused."""
     count = length / time_step
+    if not count <= max_steps * (1 + 1e-9):
+        raise ProtocolError("window.length", f"at most fem.max_steps_per_window = {max_steps} steps of "
+                            f"fem.time_step = {time_step:.17g} s", f"{length:.17g} s ({count:.9g} steps)")
     steps = int(round(count))
     if steps < 1 or abs(steps * time_step - length) > 1e-9 * length:
         raise ProtocolError("window.length", f"a whole number of fem.time_step = {time_step:.17g} s",
@@ -148,7 +152,7 @@ def serve(args, scene, settings, mesh, boundary, endpoint) -> int:
                 session.confirm_checkpoint()
                 continue
             window = message
-            steps = whole_steps(window["length"], settings.time_step)
+            steps = whole_steps(window["length"], settings.time_step, settings.max_steps_per_window)
             if abs(window["start_time"] - model.time) > 1e-9 * max(window["length"], abs(model.time)):
                 log.warning(f"window {window['window_index']} starts at {window['start_time']:.17g} s, "
                             f"the tool is at {model.time:.17g} s")

@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/units.hpp"
 #include "cosim/coupling/scene_defaults.hpp"
 #include "cosim/coupling/tool_shape.hpp"
 
@@ -106,6 +107,13 @@ FemConfig read_fem_config(const Scene& scene) {
         name == "backward_euler" ? TimeScheme::backward_euler : TimeScheme::crank_nicolson;
   }
   c.end_time = fem.number("end_time", "s", Range::non_negative(), 0.0);
+  c.max_steps = fem.integer("max_steps", 1, std::int64_t(1) << 50, c.max_steps);
+  c.max_steps_per_window =
+      fem.integer("max_steps_per_window", 1, std::int64_t(1) << 40, c.max_steps_per_window);
+  if (const double steps = c.end_time / c.time.time_step; steps > double(c.max_steps))
+    fem.fail("time_step", with_unit(c.time.time_step, "s") + " makes " + count_text(steps) +
+                              " steps to fem.end_time = " + with_unit(c.end_time, "s") +
+                              ", more than fem.max_steps = " + count_text(double(c.max_steps)));
   c.output_interval = fem.number("output_interval", "s", Range::non_negative(), 0.0);
   c.frame_interval = fem.number("frame_interval", "s", Range::non_negative(), 0.0);
 

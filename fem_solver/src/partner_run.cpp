@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/units.hpp"
 #include "cosim/coupling/session.hpp"
 #include "cosim/fem/run_outputs.hpp"
 #include "cosim/fem/runs.hpp"
@@ -15,14 +16,22 @@ namespace cosim::fem {
 
 namespace {
 
-// The whole number of time steps in a window; PartnerError when the window is not one.
-std::size_t steps_in_window(const coupling::WorkpieceToTool& window, double dt) {
+// The whole number of time steps in a window, at most max_steps; PartnerError when the window is
+// not one, or asks for more (a window that does not fit the scene).
+std::size_t steps_in_window(const coupling::WorkpieceToTool& window, double dt,
+                            std::int64_t max_steps) {
   const double ratio = window.length / dt;
+  const std::string which = "window " + std::to_string(window.window_index) + " has length " +
+                            with_unit(window.length, "s");
+  if (!(window.length > 0) || !(ratio <= double(max_steps) * (1 + 1e-9)))
+    throw PartnerError(
+        which + ": " + count_text(ratio) + " steps of fem.time_step = " + with_unit(dt, "s") +
+        ", outside 1 .. fem.max_steps_per_window = " + count_text(double(max_steps)) +
+        " (the window does not fit this scene)");
   const double steps = std::round(ratio);
-  if (!(window.length > 0) || steps < 1 || std::abs(ratio - steps) > 1e-9 * steps)
-    throw PartnerError("window " + std::to_string(window.window_index) + " has length " +
-                       std::to_string(window.length) + " s, not a whole number of the tool's " +
-                       "time steps fem.time_step = " + std::to_string(dt) + " s");
+  if (steps < 1 || std::abs(ratio - steps) > 1e-9 * steps)
+    throw PartnerError(which + ", not a whole number of the tool's time steps fem.time_step = " +
+                       with_unit(dt, "s"));
   return std::size_t(steps);
 }
 
@@ -77,7 +86,7 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
         continue;
       }
       const coupling::WorkpieceToTool& window = event.window;
-      const std::size_t steps = steps_in_window(window, dt);
+      const std::size_t steps = steps_in_window(window, dt, config.max_steps_per_window);
       solver.set_interface_data(window);
       const auto start = std::chrono::steady_clock::now();
       solver.advance(steps);

@@ -86,6 +86,16 @@ TEST(FemSolverCli, BadScenesExitWithCode2) {
   const ProcessResult bad_choice =
       run("--scene " + write_scene("choice.toml", scene("time_step = 1e-7\nscheme = \"rk4\"")));
   EXPECT_EQ(bad_choice.code, 2) << bad_choice.output;
+
+  // More steps than fem.max_steps to fem.end_time: refused at the door, naming both.
+  const ProcessResult endless =
+      run("--check --scene " +
+          write_scene("endless.toml", scene("time_step = 1e-10\nmax_steps = 1000")));
+  EXPECT_EQ(endless.code, 2) << endless.output;
+  EXPECT_NE(endless.output.find("makes 200,000 steps to fem.end_time = 20.00 us, more than "
+                                "fem.max_steps = 1,000"),
+            std::string::npos)
+      << endless.output;
 }
 
 TEST(FemSolverCli, ExplicitAboveTheBoundExitsWithCode2AndTheBound) {

@@ -3,7 +3,6 @@
 // boundary; each window's answer carries, for backward Euler with one step per window, exactly
 // the heat that the loads imply at the returned boundary temperatures, and (insulated tool) the
 // internal energy grows by that heat; the run ends with exit code 0 and its summary.
-#include "test_paths.hpp"
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
@@ -19,6 +18,7 @@
 
 #include "cosim/core/scene.hpp"
 #include "cosim/coupling/session.hpp"
+#include "test_paths.hpp"
 
 extern char** environ;
 #include "scratch_dir.hpp"
@@ -107,8 +107,9 @@ TEST(FemSolverPartner, AnswersAWorkpieceThroughAWholeRun) {
                                "[fem.boundary]\ndirichlet = \"\"\n";
   const std::uint64_t hash = cosim::Scene::from_file(scene_file.string()).canonical_hash();
   const std::string endpoint = "ipc://" + (dir / "tool.sock").string();
-  const pid_t tool = spawn({cosim::testing::sibling_executable(FEM_SOLVER_PATH), "--scene", scene_file.string(), "--endpoint", endpoint,
-                            "--out", (dir / "out").string(), "--log-level", "warn"});
+  const pid_t tool =
+      spawn({cosim::testing::sibling_executable(FEM_SOLVER_PATH), "--scene", scene_file.string(),
+             "--endpoint", endpoint, "--out", (dir / "out").string(), "--log-level", "warn"});
   ASSERT_GT(tool, 0);
 
   ChannelOptions options;
@@ -162,4 +163,55 @@ TEST(FemSolverPartner, AnswersAWorkpieceThroughAWholeRun) {
   const auto summary = nlohmann::json::parse(summary_file);
   EXPECT_EQ(summary["windows"], 20);
   EXPECT_EQ(summary["mode"], "tool_partner");
+}
+
+// A window that does not fit the scene (more steps than fem.max_steps_per_window, or a length of
+// 1e300 s) is refused as a protocol error (exit 3, Abort to the partner), not computed for
+// minutes or answered after 0 steps.
+TEST(FemSolverPartner, AWindowOfTooManyStepsIsRefused) {
+  if (!have_gmsh()) GTEST_SKIP() << "gmsh not installed";
+  const fs::path dir = scratch();
+  const fs::path scene_file = dir / "partner.toml";
+  std::ofstream(scene_file) << "name = \"partner_test\"\n"
+                               "[tool]\nmesh_size_edge = 20e-6\nmesh_size_far = 150e-6\n"
+                               "mesh_cache = \""
+                            << (dir / "cache").string()
+                            << "\"\n"
+                               "[fem]\nbackend = \"cpu\"\nscheme = \"backward_euler\"\n"
+                               "solver = \"direct\"\nmax_steps_per_window = 1000\ntime_step = "
+                            << dt << "\n";
+  const std::uint64_t hash = cosim::Scene::from_file(scene_file.string()).canonical_hash();
+  for (const double length : {1001 * dt, 1e300}) {
+    const std::string endpoint = "ipc://" + (dir / "tool.sock").string();
+    const pid_t tool =
+        spawn({cosim::testing::sibling_executable(FEM_SOLVER_PATH), "--scene", scene_file.string(),
+               "--endpoint", endpoint, "--out", (dir / "out").string(), "--log-level", "warn"});
+    ASSERT_GT(tool, 0);
+    ChannelOptions options;
+    options.endpoint = endpoint;
+    options.role = ChannelRole::connect;
+    options.connect_deadline = std::chrono::milliseconds(30000);
+    options.receive_deadline = std::chrono::milliseconds(20000);
+    SolverIdentity self;
+    self.solver_name = "test_workpiece";
+    self.role = SolverRole::workpiece;
+    self.scene_hash = hash;
+    bool refused = false;
+    {
+      WorkpieceSession session(options, self);
+      session.handshake();
+      const InterfaceDefinition d = session.receive_interface();
+      WorkpieceToTool loads = loads_for(d, 0);
+      loads.length = length;
+      session.send_window(loads);
+      try {
+        session.receive_window_result();
+      } catch (const std::exception& error) {
+        refused = std::string(error.what()).find("fem.max_steps_per_window") != std::string::npos;
+        EXPECT_TRUE(refused) << error.what();
+      }
+    }
+    EXPECT_TRUE(refused) << "window of " << length << " s";
+    EXPECT_EQ(wait_for(tool, std::chrono::seconds(30)), 3) << "window of " << length << " s";
+  }
 }

@@ -89,6 +89,16 @@ class FailingPartner(unittest.TestCase):
         self.assertEqual((partner, mock), (3, 3), err)
         self.assertIn("window.length: expected a whole number of fem.time_step", err)
 
+    def test_window_of_more_steps_than_the_scene_allows(self):
+        pair = support.Pair(SCENE, ["--windows", "8", "--window-length", "1.5e-6"],
+                            sets=PATCH + ["fem.max_steps_per_window=2"])
+        try:
+            partner, err, mock, _, _ = pair.wait(timeout=30)
+        finally:
+            pair.kill()
+        self.assertEqual((partner, mock), (3, 3), err)
+        self.assertIn("window.length: expected at most fem.max_steps_per_window = 2 steps", err)
+
     def test_partner_never_connects(self):
         out = support.scratch_folder("fenicsx-alone-")
         began = time.monotonic()

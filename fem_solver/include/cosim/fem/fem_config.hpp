@@ -66,7 +66,11 @@ struct FemConfig {
   // when it is implicit, else Crank-Nicolson).
   TimeScheme reference_scheme = TimeScheme::crank_nicolson;
   TimeOptions time;
-  double end_time = 0;         // [s] standalone run length
+  double end_time = 0;  // [s] standalone run length
+  // Step limits ([fem] max_steps, max_steps_per_window): a standalone run of more steps is
+  // refused at the door; a partner's window of more steps is a protocol error (exit 3).
+  std::int64_t max_steps = 100000000;
+  std::int64_t max_steps_per_window = 100000;
   double output_interval = 0;  // [s] between probes.csv/energy.csv rows (0: every step)
   double frame_interval = 0;   // [s] between .vtu frames (0: first and last only)
   std::vector<std::string> contact_groups, dirichlet_groups;
