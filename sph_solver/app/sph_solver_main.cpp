@@ -71,6 +71,7 @@ int main(int argc, char** argv) {
       coupling = coupled::read_coupled_config(root, config, "", coupled::ToolKind::rigid);
       rigid = coupled::read_rigid_tool(root, config.dx, rigid_tool);
     } else {
+      cosim::sph::check_run_length(config, root);
       // Nothing here would use them: refused rather than ignored.
       for (const char* other : {"coupling", "fem"})
         if (root.has(other))

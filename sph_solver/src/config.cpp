@@ -1,6 +1,7 @@
 // Reads and checks the [sph] table of a scene into cosim::sph::Config.
 #include "cosim/sph/config.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "cosim/core/errors.hpp"
@@ -81,6 +82,20 @@ Boundary read_boundary(const SceneSection& s) {
 
 std::shared_ptr<const Config> share_config(const Config& config) {
   return std::make_shared<const Config>(config);
+}
+
+double stable_time_step(const Config& c, double max_speed) {
+  double dt = c.numerics.max_dt;
+  if (c.modules.mechanics) {
+    dt = std::min(dt,
+                  c.numerics.cfl * c.smoothing_length() / (c.material.sound_speed() + max_speed));
+    // No particle may cross half the neighbour-list skin within one step (with margin 2).
+    if (max_speed > 0) dt = std::min(dt, 0.25 * c.numerics.skin_over_dx * c.dx / max_speed);
+  }
+  if (c.modules.heat_conduction)
+    dt = std::min(dt, c.numerics.thermal_safety * 0.25 * c.dx * c.dx * c.material.density *
+                          c.material.specific_heat / c.material.conductivity);
+  return dt;
 }
 
 Config read_config(const SceneSection& root) {
@@ -199,6 +214,15 @@ Config read_config(const SceneSection& root) {
     c.output.frame_interval = out->number("frame_interval", "s", Range::non_negative(), 0);
   }
   return c;
+}
+
+void check_run_length(const Config& c, const SceneSection& root) {
+  const double largest_step = stable_time_step(c, 0.0);
+  if (const double steps = c.end_time / largest_step; steps > double(c.max_steps))
+    root.section("sph").section("time").fail(
+        "end", with_unit(c.end_time, "s") + " takes at least " + count_text(steps) +
+                   " steps of at most " + with_unit(largest_step, "s") +
+                   ", more than sph.time.max_steps = " + count_text(double(c.max_steps)));
 }
 
 }  // namespace cosim::sph

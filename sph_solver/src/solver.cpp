@@ -1044,20 +1044,7 @@ struct Solver<Real>::State {
     return {storage.data(), storage.size() / packed_fields, paired_records};
   }
 
-  double stable_dt(double max_speed) const {
-    const Config& c = config;
-    double dt = c.numerics.max_dt;
-    if (c.modules.mechanics) {
-      dt = std::min(dt,
-                    c.numerics.cfl * c.smoothing_length() / (c.material.sound_speed() + max_speed));
-      // No particle may cross half the neighbour-list skin within one step (with margin 2).
-      if (max_speed > 0) dt = std::min(dt, 0.25 * c.numerics.skin_over_dx * c.dx / max_speed);
-    }
-    if (c.modules.heat_conduction)
-      dt = std::min(dt, c.numerics.thermal_safety * 0.25 * c.dx * c.dx * c.material.density *
-                            c.material.specific_heat / c.material.conductivity);
-    return dt;
-  }
+  double stable_dt(double max_speed) const { return stable_time_step(config, max_speed); }
 
   void rebuild_neighbours() {
     const auto begin = std::chrono::steady_clock::now();

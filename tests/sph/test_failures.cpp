@@ -200,5 +200,30 @@ TEST(Failures, TooManyParticlesAreRefusedAtTheDoor) {
   }
 }
 
+// A run to sph.time.end that needs more than sph.time.max_steps steps of the largest stable step
+// (the one the solver takes at rest) is refused at the door, naming sph.time.end.
+TEST(Failures, ARunLongerThanMaxStepsIsRefusedAtTheDoor) {
+  const std::string base = block("", "[0, 0]");  // end = 1 s, at rest
+  const double dt = Solver<double>(testing::config_from(base), Backend::cpu()).dt();
+  const double steps = 1.0 / dt;
+  auto refused_with = [&](double max_steps) {
+    std::string text = base;
+    text.replace(text.find("end = 1\n"), 8,
+                 "end = 1\nmax_steps = " + std::to_string(std::int64_t(max_steps)) + "\n");
+    const Scene scene = Scene::from_string(text, "test scene");
+    try {
+      check_run_length(read_config(scene.root()), scene.root());
+    } catch (const InputError& error) {
+      EXPECT_NE(std::string(error.what()).find("sph.time.end: 1.000 s takes at least"),
+                std::string::npos)
+          << error.what();
+      return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(refused_with(std::floor(steps) - 1)) << steps << " steps";
+  EXPECT_FALSE(refused_with(std::ceil(steps) + 1)) << steps << " steps";
+}
+
 }  // namespace
 }  // namespace cosim::sph

@@ -145,6 +145,14 @@ std::shared_ptr<const Config> share_config(const Config& config);
 // Reads the [sph] table of a scene (and [scene].name); throws InputError naming file:line.
 Config read_config(const SceneSection& root);
 
+// The stable time step [s] at the given largest particle speed [m/s] (PHYSICS.md: CFL with
+// c0 + max|v|, half the neighbour skin per step, the thermal limit; at most max_dt).
+double stable_time_step(const Config& config, double max_speed);
+
+// A run to sph.time.end (the workpiece alone) takes at least end / stable_time_step(0) steps:
+// more than max_steps is refused (InputError naming sph.time.end), not run for ever.
+void check_run_length(const Config& config, const SceneSection& root);
+
 // How many particles the bodies make (initial_particles: rectangles exactly, rings at most),
 // computed without making them.
 double body_particle_count(const Config& config);
