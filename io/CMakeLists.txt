@@ -1,6 +1,7 @@
 # io: the output files every run writes (CSV with units, summary.json, VTK XML for ParaView).
 add_library(cosim_io
   src/csv_writer.cpp
+  src/output_folder.cpp
   src/summary_json.cpp
   src/vtk_writer.cpp)
 cosim_target_defaults(cosim_io)

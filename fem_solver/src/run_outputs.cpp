@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/io/output_folder.hpp"
 #include "cosim/io/summary_json.hpp"
 
 namespace cosim::fem {
@@ -25,13 +26,6 @@ nlohmann::json solver_settings(const FemConfig& config, const Backend& backend) 
 }
 
 namespace {
-std::string make_folder(const std::string& out_dir) {
-  std::error_code error;
-  std::filesystem::create_directories(out_dir, error);
-  if (error)
-    throw InputError("cannot create the output folder " + out_dir + ": " + error.message());
-  return out_dir;
-}
 
 std::vector<io::Column> probe_columns(const ToolModel& model) {
   std::vector<io::Column> columns = {{"time", "s"}};
@@ -43,7 +37,7 @@ std::vector<io::Column> probe_columns(const ToolModel& model) {
 
 RunOutputs::RunOutputs(const ToolModel& model, const std::string& out_dir, double initial_energy)
     : model_(model),
-      folder_(make_folder(out_dir)),
+      folder_(io::make_output_folder(out_dir)),
       initial_energy_(initial_energy),
       probes_(folder_ + "/probes.csv", probe_columns(model)),
       energy_(folder_ + "/energy.csv", {{"time", "s"},

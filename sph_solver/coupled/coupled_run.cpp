@@ -16,6 +16,7 @@
 #include "cosim/core/errors.hpp"
 #include "cosim/core/primitives.hpp"
 #include "cosim/core/units.hpp"
+#include "cosim/io/output_folder.hpp"
 #include "cosim/io/summary_json.hpp"
 #include "cosim/sph/particle_outputs.hpp"
 #include "cut_record.hpp"
@@ -56,7 +57,7 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     throw InputError("sph.precision = \"" + config.precision +
                      "\": a run with a tool runs in double (the contact library's arrays)");
   const auto wall_start = Clock::now();
-  fs::create_directories(out_dir);
+  io::make_output_folder(out_dir);
   Solver<double> solver(config, backend);
   const double fixed_dt = config.numerics.max_dt;
   if (std::abs(solver.dt() - fixed_dt) > 1e-12 * fixed_dt)

@@ -12,6 +12,7 @@
 
 #include "cosim/core/errors.hpp"
 #include "cosim/io/csv_writer.hpp"
+#include "cosim/io/output_folder.hpp"
 #include "cosim/io/summary_json.hpp"
 #include "cosim/sph/particle_outputs.hpp"
 #include "cosim/sph/solver.hpp"
@@ -24,7 +25,7 @@ template <class Real>
 int run(const Config& config, const Backend& backend, const std::string& out_dir,
         std::uint64_t scene_hash) {
   namespace fs = std::filesystem;
-  fs::create_directories(out_dir);
+  io::make_output_folder(out_dir);
   const auto wall_start = std::chrono::steady_clock::now();
   Solver<Real> solver(config, backend);
 

@@ -44,6 +44,16 @@ class LauncherWithSolvers(unittest.TestCase):
         for scene in scenes:
             self.assertIn(scene.stem, listing.stdout)
 
+    def test_an_output_folder_that_cannot_be_made_exits_2_naming_it(self):
+        blocker = self.dir / "a_file"
+        blocker.write_text("")
+        out = blocker / "out"
+        for program, scene in (("sph_solver", "sph_heat_block"), ("fem_solver", "fem_ibvp")):
+            result = subprocess.run([str(BIN / program), "--scene", str(ROOT / "launch" / "scenes" / f"{scene}.toml"),
+                                     "--out", str(out)], capture_output=True, text=True, timeout=120, cwd=ROOT)
+            self.assertEqual(result.returncode, 2, f"{program}: {result.stderr}")
+            self.assertIn(f"--out {out}: cannot make the output folder", result.stderr, program)
+
     def test_bad_scene_exits_2_naming_the_line_and_range(self):
         text = (ROOT / "launch" / "scenes" / "two_body.toml").read_text()
         bad = self.dir / "bad.toml"
