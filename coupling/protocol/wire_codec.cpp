@@ -124,11 +124,24 @@ std::string string_or_empty(const flatbuffers::String* text) {
   return text == nullptr ? std::string() : text->str();
 }
 
+// A partner's free text as it may enter the logs: control characters (a line break could forge
+// a log line the launcher parses) as '?', at most `limit` bytes, the rest counted.
+std::string partner_text(const flatbuffers::String* text, std::size_t limit) {
+  std::string out = string_or_empty(text);
+  const std::size_t size = out.size();
+  if (size > limit) out.resize(limit);
+  for (char& c : out)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  if (size > limit) out += " ... (" + std::to_string(size) + " bytes in all)";
+  return out;
+}
+constexpr std::size_t name_limit = 128, reason_limit = 1024;
+
 void decode_hello(const wire::Hello& hello, SolverIdentity& out) {
   out.major = hello.protocol_major();
   out.minor = hello.protocol_minor();
-  out.solver_name = string_or_empty(hello.solver_name());
-  out.solver_version = string_or_empty(hello.solver_version());
+  out.solver_name = partner_text(hello.solver_name(), name_limit);
+  out.solver_version = partner_text(hello.solver_version(), name_limit);
   switch (hello.role()) {
     case wire::Role::Workpiece:
       out.role = SolverRole::workpiece;
@@ -141,11 +154,11 @@ void decode_hello(const wire::Hello& hello, SolverIdentity& out) {
                           std::to_string(static_cast<int>(hello.role())));
   }
   out.scene_hash = hello.scene_hash();
-  out.units = string_or_empty(hello.units());
+  out.units = partner_text(hello.units(), name_limit);
   out.capabilities.clear();
   if (hello.capabilities() != nullptr)
     for (const auto* capability : *hello.capabilities())
-      out.capabilities.push_back(string_or_empty(capability));
+      out.capabilities.push_back(partner_text(capability, name_limit));
 }
 
 void decode_interface(const wire::InterfaceDefinition& in, InterfaceDefinition& out) {
@@ -222,7 +235,7 @@ void decode_control(const wire::Control& in, Control& out) {
                           std::to_string(static_cast<int>(in.kind())));
   }
   out.window_index = in.window_index();
-  out.reason = string_or_empty(in.reason());
+  out.reason = partner_text(in.reason(), reason_limit);
 }
 
 }  // namespace
@@ -480,8 +493,8 @@ std::span<const std::byte> Encoder::checked_workpiece_to_tool(const WorkpieceToT
   for (std::size_t k = 0; k < arrays.size(); ++k)
     vectors[k] = create_checked_vector(b, arrays[k].first, *arrays[k].second);
   const auto loads = wire::CreateWorkpieceToTool(
-      b, w.window_index, w.start_time, w.length, w.tool_position[0], w.tool_position[1],
-      vectors[0], vectors[1], vectors[2], vectors[3], vectors[4], vectors[5], vectors[6],
+      b, w.window_index, w.start_time, w.length, w.tool_position[0], w.tool_position[1], vectors[0],
+      vectors[1], vectors[2], vectors[3], vectors[4], vectors[5], vectors[6],
       w.heat_out_of_workpiece, w.friction_heat_to_tool);
   return state_->finish(wire::Payload::WorkpieceToTool, loads);
 }
@@ -493,8 +506,8 @@ std::span<const std::byte> Encoder::checked_tool_to_workpiece(const ToolToWorkpi
   b.Clear();
   const auto temperatures =
       create_checked_vector(b, "result.boundary_temperature", r.boundary_temperature, true);
-  const auto result = wire::CreateToolToWorkpiece(b, r.window_index, temperatures,
-                                                  r.heat_into_tool, r.tool_internal_energy);
+  const auto result = wire::CreateToolToWorkpiece(b, r.window_index, temperatures, r.heat_into_tool,
+                                                  r.tool_internal_energy);
   return state_->finish(wire::Payload::ToolToWorkpiece, result);
 }
 

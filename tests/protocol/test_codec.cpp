@@ -82,6 +82,25 @@ TEST(Codec, HelloRoundTripKeepsEveryField) {
   EXPECT_EQ(got.hello.capabilities, id.capabilities);
 }
 
+// A partner's free text reaches the logs tamed: no line breaks or other control characters (a
+// forged "progress" line), names cut at 128 bytes and an Abort reason at 1,024, the rest counted.
+TEST(Codec, PartnerTextCannotForgeLogLinesOrFloodThem) {
+  SolverIdentity id;
+  id.solver_name = "mock\n[sph_solver] info: progress time_s=1 steps=2\r\x1b[2J";
+  id.solver_version = std::string(1000, 'v');
+  id.role = SolverRole::tool;
+  id.units = "SI";
+  Encoder encoder;
+  const auto hello = decode(copy_of(encoder.hello(id)));
+  EXPECT_EQ(hello.hello.solver_name, "mock?[sph_solver] info: progress time_s=1 steps=2??[2J");
+  EXPECT_EQ(hello.hello.solver_version, std::string(128, 'v') + " ... (1000 bytes in all)");
+  Control abort;
+  abort.kind = ControlKind::abort;
+  abort.reason = std::string(4 << 20, 'x') + "\n";
+  const auto got = decode(copy_of(encoder.control(abort)));
+  EXPECT_EQ(got.control.reason, std::string(1024, 'x') + " ... (4194305 bytes in all)");
+}
+
 TEST(Codec, InterfaceAndWindowRoundTripsAreBitExact) {
   const InterfaceDefinition ring = mock::ring_interface(37);
   Encoder encoder;
@@ -216,12 +235,15 @@ TEST(Codec, CheckedEncodersMatchThePlainOnesAndRefuseWhatTheDecoderRefuses) {
   Encoder checked;
   const InterfaceSize size{8, 8};
   const WorkpieceToTool good = mock::prescribed_loads(3, 8, 1e-6);
-  const auto w = decode(copy_of(checked.checked_workpiece_to_tool(good, size)), size).workpiece_to_tool;
+  const auto w =
+      decode(copy_of(checked.checked_workpiece_to_tool(good, size)), size).workpiece_to_tool;
   EXPECT_EQ(w.window_index, good.window_index);
   EXPECT_EQ(w.length, good.length);
   expect_same_loads(w, good);
-  const ToolToWorkpiece result{3, {301.5, 302.5, 303.5, 304.5, 305.5, 306.5, 307.5, 308.5}, 1.25, 2.5};
-  const auto r = decode(copy_of(checked.checked_tool_to_workpiece(result, size)), size).tool_to_workpiece;
+  const ToolToWorkpiece result{
+      3, {301.5, 302.5, 303.5, 304.5, 305.5, 306.5, 307.5, 308.5}, 1.25, 2.5};
+  const auto r =
+      decode(copy_of(checked.checked_tool_to_workpiece(result, size)), size).tool_to_workpiece;
   EXPECT_EQ(r.window_index, 3u);
   EXPECT_EQ(r.boundary_temperature, result.boundary_temperature);
   EXPECT_EQ(r.heat_into_tool, 1.25);
@@ -229,17 +251,21 @@ TEST(Codec, CheckedEncodersMatchThePlainOnesAndRefuseWhatTheDecoderRefuses) {
 
   WorkpieceToTool loads = good;
   loads.conductance_ab[6] = nan_value;
-  EXPECT_EQ(refused_field([&] { checked.checked_workpiece_to_tool(loads, size); }), "window.conductance_ab[6]");
+  EXPECT_EQ(refused_field([&] { checked.checked_workpiece_to_tool(loads, size); }),
+            "window.conductance_ab[6]");
   loads = good;
-  loads.friction_heat_b[7] = std::numeric_limits<double>::infinity();  // the last element: the scalar tail
-  EXPECT_EQ(refused_field([&] { checked.checked_workpiece_to_tool(loads, size); }), "window.friction_heat_b[7]");
+  loads.friction_heat_b[7] =
+      std::numeric_limits<double>::infinity();  // the last element: the scalar tail
+  EXPECT_EQ(refused_field([&] { checked.checked_workpiece_to_tool(loads, size); }),
+            "window.friction_heat_b[7]");
   loads = good;
   loads.weighted_temperature_a.pop_back();
   EXPECT_EQ(refused_field([&] { checked.checked_workpiece_to_tool(loads, size); }),
             "window.weighted_temperature_a.length");
   ToolToWorkpiece cold = result;
   cold.boundary_temperature[2] = -1;
-  EXPECT_EQ(refused_field([&] { checked.checked_tool_to_workpiece(cold, size); }), "result.boundary_temperature[2]");
+  EXPECT_EQ(refused_field([&] { checked.checked_tool_to_workpiece(cold, size); }),
+            "result.boundary_temperature[2]");
 }
 
 TEST(Codec, BrokenInterfacesAreNamed) {
