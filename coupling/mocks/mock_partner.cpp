@@ -48,7 +48,8 @@ constexpr NamedMisbehaviour misbehaviour_table[] = {
     {"wrong-length", Misbehaviour::wrong_length},
     {"nan", Misbehaviour::nan},
     {"skip-window", Misbehaviour::skip_window},
-    {"wrong-kind", Misbehaviour::wrong_kind}};
+    {"wrong-kind", Misbehaviour::wrong_kind},
+    {"clockwise-interface", Misbehaviour::clockwise_interface}};
 
 milliseconds seconds_to_ms(double seconds) {
   return milliseconds(static_cast<long long>(std::llround(seconds * 1000.0)));
@@ -278,7 +279,10 @@ int run_mock_tool(const MockOptions& options) {
   const SolverIdentity self = identity(options, "mock_fem", SolverRole::tool);
   ToolSession session(options.channel, self);
   if (const auto code = greet(session, self, options)) return *code;
-  const InterfaceDefinition boundary = ring_interface(options.nodes);
+  InterfaceDefinition boundary = ring_interface(options.nodes);
+  if (options.misbehave == Misbehaviour::clockwise_interface)
+    for (std::size_t s = 0; s < boundary.segment_count(); ++s)
+      std::swap(boundary.segment_nodes[2 * s], boundary.segment_nodes[2 * s + 1]);
   session.send_interface(boundary);
   for (;;) {
     ToolEvent event = session.receive_window();

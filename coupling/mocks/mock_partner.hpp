@@ -19,19 +19,20 @@ namespace cosim::coupling::mock {
 
 enum class Misbehaviour {
   none,
-  wrong_version,     // Hello with protocol major + 1
-  wrong_scene_hash,  // Hello with scene hash + 1
-  wrong_role,        // Hello claiming the partner's role
-  silence,           // at window `at`: sends nothing more, keeps the connection open
-  slow,              // at window `at`: waits `delay` seconds, then goes on normally
-  die,               // at window `at`: kills itself with SIGKILL
-  truncated,         // at window `at`: sends the first half of the message
-  corrupt,           // at window `at`: the root offset overwritten (garbage structure)
-  bad_identifier,    // at window `at`: file identifier "XXXX"
-  wrong_length,      // at window `at`: one array one element short
-  nan,               // at window `at`: one value NaN
-  skip_window,       // at window `at`: window index at + 1
-  wrong_kind         // at window `at`: a Hello instead of the window message
+  wrong_version,       // Hello with protocol major + 1
+  wrong_scene_hash,    // Hello with scene hash + 1
+  wrong_role,          // Hello claiming the partner's role
+  silence,             // at window `at`: sends nothing more, keeps the connection open
+  slow,                // at window `at`: waits `delay` seconds, then goes on normally
+  die,                 // at window `at`: kills itself with SIGKILL
+  truncated,           // at window `at`: sends the first half of the message
+  corrupt,             // at window `at`: the root offset overwritten (garbage structure)
+  bad_identifier,      // at window `at`: file identifier "XXXX"
+  wrong_length,        // at window `at`: one array one element short
+  nan,                 // at window `at`: one value NaN
+  skip_window,         // at window `at`: window index at + 1
+  wrong_kind,          // at window `at`: a Hello instead of the window message
+  clockwise_interface  // the tool: its boundary sent clockwise (a geometry the contact refuses)
 };
 Misbehaviour parse_misbehaviour(const std::string& name);  // throws InputError
 const char* misbehaviour_names();                          // for --help

@@ -133,7 +133,16 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     const coupling::InterfaceDefinition definition = tool.start();
     summary["partner"] = tool.name();
     summary["tool"] = tool.description();
-    const contact::ContactModel model(backend, definition, coupled.contact);
+    // A tool the contact cannot take (a bad geometry) is the partner's fault when it sent it.
+    auto contact_model = [&] {
+      try {
+        return contact::ContactModel(backend, definition, coupled.contact);
+      } catch (const InputError& error) {
+        if (tool.rigid()) throw;
+        throw PartnerError(std::string("the partner's interface definition: ") + error.what());
+      }
+    };
+    const contact::ContactModel model = contact_model();
     ContactDriver driver(backend, model, definition, solver.particle_count());
     install_contact(solver, driver, coupled);
     const CutGauge gauge(definition, initial);

@@ -72,7 +72,8 @@ class LauncherWithSolvers(unittest.TestCase):
         self.assertIn("conductence", result.stderr)
 
     def test_failing_partner_passes_its_code_and_leaves_no_process(self):
-        for misbehaviour, expected in (("die", 137), ("nan", 3), ("wrong-scene-hash", 3)):
+        for misbehaviour, expected in (("die", 137), ("nan", 3), ("wrong-scene-hash", 3),
+                                       ("clockwise-interface", 3)):
             out = self.dir / f"out-{misbehaviour}"
             result = self.launch("two_body", "--fem", "mock", "--backend", "cpu", "--out", str(out),
                                  f"--fem-arg=--misbehave={misbehaviour}", "--fem-arg=--at=3")

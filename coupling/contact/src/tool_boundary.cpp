@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/units.hpp"
 
 namespace cosim::contact {
 
@@ -83,8 +84,8 @@ ToolBoundary::ToolBoundary(const Backend& backend, const coupling::InterfaceDefi
   }
   area_ = 0.5 * area_twice;
   if (!(area_ > 0))
-    reject("the enclosed area is " + std::to_string(area_) +
-           " m2: segments must run counter-clockwise (tool interior on their left)");
+    reject("the enclosed area is " + with_unit(area_, "m2") +
+           ": segments must run counter-clockwise (tool interior on their left)");
   mean_segment_ = total_length / double(segment_count_);
 
   box_ = {INFINITY, INFINITY, -INFINITY, -INFINITY};
