@@ -119,19 +119,43 @@ void set_int(void* socket, int option, int value) {
     throw InternalError(std::string("zmq_setsockopt: ") + zmq_strerror(zmq_errno()));
 }
 
-// True when `path` is a socket file nobody listens on (left by a killed process).
-bool is_stale_socket_file(const std::string& path) {
+// What lies at an ipc path: nothing, something that is not a socket, a socket nobody listens on
+// (left by a killed process), or a socket a process listens on.
+enum class SocketFile { none, not_a_socket, stale, live };
+SocketFile socket_file(const std::string& path) {
   struct stat info {};
-  if (::lstat(path.c_str(), &info) != 0 || !S_ISSOCK(info.st_mode)) return false;
+  if (::lstat(path.c_str(), &info) != 0) return SocketFile::none;
+  if (!S_ISSOCK(info.st_mode)) return SocketFile::not_a_socket;
   const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
-  if (fd < 0) return false;
+  if (fd < 0) return SocketFile::live;  // cannot tell: not ours to remove
   sockaddr_un address{};
   address.sun_family = AF_UNIX;
   std::strncpy(address.sun_path, path.c_str(), sizeof(address.sun_path) - 1);
-  const bool refused = ::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0 &&
-                       errno == ECONNREFUSED;
+  const bool connected = ::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
+  const bool refused = !connected && errno == ECONNREFUSED;
   ::close(fd);
-  return refused;
+  return refused ? SocketFile::stale : SocketFile::live;
+}
+bool is_stale_socket_file(const std::string& path) {
+  return socket_file(path) == SocketFile::stale;
+}
+
+// Before binding an ipc path: a file that is not a socket is refused (ZeroMQ would delete it), a
+// live socket is refused (another run listens there), a stale one is removed.
+void prepare_ipc_bind(const std::string& endpoint, const std::string& path) {
+  switch (socket_file(path)) {
+    case SocketFile::not_a_socket:
+      throw InputError("coupling endpoint '" + endpoint + "': " + path +
+                       " exists and is not a socket: refused (binding would delete it)");
+    case SocketFile::live:
+      throw PartnerError("coupling endpoint '" + endpoint +
+                         "': another process listens on it: refused (another run uses it?)");
+    case SocketFile::stale:
+      ::unlink(path.c_str());
+      break;
+    case SocketFile::none:
+      break;
+  }
 }
 
 std::atomic<int> monitor_counter{0};
@@ -375,6 +399,9 @@ Channel::Channel(ChannelOptions options)
   s.monitor = zmq_socket(s.context, ZMQ_PAIR);
   set_int(s.monitor, ZMQ_LINGER, 0);
   zmq_connect(s.monitor, monitor_endpoint.c_str());
+  const ParsedEndpoint parsed = parse_endpoint(options_.endpoint);
+  if (parsed.ipc && options_.role == ChannelRole::bind)
+    prepare_ipc_bind(options_.endpoint, parsed.path);
   bool ipv6 = false;
   const std::string address = zmq_address(options_.endpoint, ipv6);
   if (ipv6) set_int(s.socket, ZMQ_IPV6, 1);
@@ -390,6 +417,8 @@ Channel::Channel(ChannelOptions options)
     if (in_use) throw PartnerError(text + " (another run uses it?)");
     throw InputError(text);
   }
+  // The socket file is the owner's only, whatever the umask: another user cannot connect.
+  if (parsed.ipc && options_.role == ChannelRole::bind) ::chmod(parsed.path.c_str(), 0600);
 }
 
 Channel::~Channel() = default;

@@ -14,6 +14,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "child_process.hpp"
@@ -269,6 +270,33 @@ TEST_F(Processes, KeyFilesOthersCanReadOrThatAreNotFilesAreRefused) {
                     "fifo.log");
   expect_ends(*fifo, milliseconds(5000), 2, "mock_sph");
   expect_said(*fifo, "is not a regular file", "mock_sph");
+}
+
+// Binding an ipc path: a regular file there is refused and kept, a live endpoint is refused
+// (no takeover), and the socket file is the owner's only (mode 0600) whatever the umask.
+TEST_F(Processes, IpcBindKeepsOthersFilesRefusesALiveEndpointAndIsPrivate) {
+  const std::string path = (dir_ / "taken.sock").string();
+  std::ofstream(path) << "precious";
+  auto over_a_file = start(mock_fem, common("ipc://" + path), {}, "fem-file.log");
+  expect_ends(*over_a_file, milliseconds(5000), 2, "mock_fem over a file");
+  expect_said(*over_a_file, "exists and is not a socket", "mock_fem over a file");
+  EXPECT_EQ(read_text(path), "precious");
+  fs::remove(path);
+
+  const mode_t old_mask = ::umask(0);
+  auto tool = start(mock_fem, common("ipc://" + path), {}, "fem.log");
+  ::umask(old_mask);
+  for (int i = 0; i < 200 && !fs::exists(path); ++i) std::this_thread::sleep_for(milliseconds(10));
+  ASSERT_TRUE(fs::exists(path));
+  std::this_thread::sleep_for(milliseconds(50));
+  EXPECT_EQ(fs::status(path).permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write);
+  auto second = start(mock_fem, common("ipc://" + path), {}, "fem-second.log");
+  expect_ends(*second, milliseconds(5000), 3, "a second mock_fem on a live endpoint");
+  expect_said(*second, "another process listens on it", "a second mock_fem");
+  auto workpiece = start(mock_sph, common("ipc://" + path), {"--windows", "5"}, "sph.log");
+  expect_ends(*workpiece, milliseconds(20000), 0, "mock_sph");
+  expect_ends(*tool, milliseconds(3000), 0, "mock_fem");
 }
 
 TEST_F(Processes, VersionMismatchBothRefuseNamingTheField) {
