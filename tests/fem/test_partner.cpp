@@ -89,38 +89,58 @@ double heat_rate(const InterfaceDefinition& d, const WorkpieceToTool& w,
   return q;
 }
 
+// The tool's scene (backward Euler, direct solver, one step of dt a window) with `fem_extra` keys
+// in [fem] and `tail` after it; its file.
+fs::path write_partner_scene(const fs::path& dir, const std::string& fem_extra,
+                             const std::string& tail = "") {
+  const fs::path file = dir / "partner.toml";
+  std::ofstream(file) << "name = \"partner_test\"\n"
+                         "[tool]\nmesh_size_edge = 20e-6\nmesh_size_far = 150e-6\n"
+                         "mesh_cache = \""
+                      << (dir / "cache").string()
+                      << "\"\n"
+                         "[fem]\nbackend = \"cpu\"\nscheme = \"backward_euler\"\n"
+                         "solver = \"direct\"\n"
+                      << fem_extra << "time_step = " << dt << "\n"
+                      << tail;
+  return file;
+}
+
+// fem_solver as the tool on an ipc endpoint in dir; its pid.
+pid_t start_tool(const fs::path& dir, const fs::path& scene_file, const std::string& endpoint) {
+  return spawn({cosim::testing::sibling_executable(FEM_SOLVER_PATH), "--scene", scene_file.string(),
+                "--endpoint", endpoint, "--out", (dir / "out").string(), "--log-level", "warn"});
+}
+
+// The test's workpiece side: connect options (the tool meshes first) and identity.
+ChannelOptions workpiece_options(const std::string& endpoint) {
+  ChannelOptions options;
+  options.endpoint = endpoint;
+  options.role = ChannelRole::connect;
+  options.connect_deadline = std::chrono::milliseconds(30000);
+  options.receive_deadline = std::chrono::milliseconds(20000);
+  return options;
+}
+SolverIdentity workpiece_identity(std::uint64_t scene_hash) {
+  SolverIdentity self;
+  self.solver_name = "test_workpiece";
+  self.role = SolverRole::workpiece;
+  self.scene_hash = scene_hash;
+  return self;
+}
+
 }  // namespace
 
 TEST(FemSolverPartner, AnswersAWorkpieceThroughAWholeRun) {
   if (!have_gmsh()) GTEST_SKIP() << "gmsh not installed";
   const fs::path dir = scratch();
-  const fs::path scene_file = dir / "partner.toml";
-  std::ofstream(scene_file) << "name = \"partner_test\"\n"
-                               "[tool]\nmesh_size_edge = 20e-6\nmesh_size_far = 150e-6\n"
-                               "mesh_cache = \""
-                            << (dir / "cache").string()
-                            << "\"\n"
-                               "[fem]\nbackend = \"cpu\"\nscheme = \"backward_euler\"\n"
-                               "solver = \"direct\"\ntime_step = "
-                            << dt
-                            << "\n"
-                               "[fem.boundary]\ndirichlet = \"\"\n";
+  const fs::path scene_file = write_partner_scene(dir, "", "[fem.boundary]\ndirichlet = \"\"\n");
   const std::uint64_t hash = cosim::Scene::from_file(scene_file.string()).canonical_hash();
   const std::string endpoint = "ipc://" + (dir / "tool.sock").string();
-  const pid_t tool =
-      spawn({cosim::testing::sibling_executable(FEM_SOLVER_PATH), "--scene", scene_file.string(),
-             "--endpoint", endpoint, "--out", (dir / "out").string(), "--log-level", "warn"});
+  const pid_t tool = start_tool(dir, scene_file, endpoint);
   ASSERT_GT(tool, 0);
-
-  ChannelOptions options;
-  options.endpoint = endpoint;
-  options.role = ChannelRole::connect;
-  options.connect_deadline = std::chrono::milliseconds(30000);  // the tool meshes first
-  options.receive_deadline = std::chrono::milliseconds(20000);
-  SolverIdentity self;
-  self.solver_name = "test_workpiece";
-  self.role = SolverRole::workpiece;
-  self.scene_hash = hash;
+  const ChannelOptions options = workpiece_options(endpoint);
+  const SolverIdentity self = workpiece_identity(hash);
   {
     WorkpieceSession session(options, self);
     const SolverIdentity partner = session.handshake();
@@ -171,31 +191,14 @@ TEST(FemSolverPartner, AnswersAWorkpieceThroughAWholeRun) {
 TEST(FemSolverPartner, AWindowOfTooManyStepsIsRefused) {
   if (!have_gmsh()) GTEST_SKIP() << "gmsh not installed";
   const fs::path dir = scratch();
-  const fs::path scene_file = dir / "partner.toml";
-  std::ofstream(scene_file) << "name = \"partner_test\"\n"
-                               "[tool]\nmesh_size_edge = 20e-6\nmesh_size_far = 150e-6\n"
-                               "mesh_cache = \""
-                            << (dir / "cache").string()
-                            << "\"\n"
-                               "[fem]\nbackend = \"cpu\"\nscheme = \"backward_euler\"\n"
-                               "solver = \"direct\"\nmax_steps_per_window = 1000\ntime_step = "
-                            << dt << "\n";
+  const fs::path scene_file = write_partner_scene(dir, "max_steps_per_window = 1000\n");
   const std::uint64_t hash = cosim::Scene::from_file(scene_file.string()).canonical_hash();
   for (const double length : {1001 * dt, 1e300}) {
     const std::string endpoint = "ipc://" + (dir / "tool.sock").string();
-    const pid_t tool =
-        spawn({cosim::testing::sibling_executable(FEM_SOLVER_PATH), "--scene", scene_file.string(),
-               "--endpoint", endpoint, "--out", (dir / "out").string(), "--log-level", "warn"});
+    const pid_t tool = start_tool(dir, scene_file, endpoint);
     ASSERT_GT(tool, 0);
-    ChannelOptions options;
-    options.endpoint = endpoint;
-    options.role = ChannelRole::connect;
-    options.connect_deadline = std::chrono::milliseconds(30000);
-    options.receive_deadline = std::chrono::milliseconds(20000);
-    SolverIdentity self;
-    self.solver_name = "test_workpiece";
-    self.role = SolverRole::workpiece;
-    self.scene_hash = hash;
+    const ChannelOptions options = workpiece_options(endpoint);
+    const SolverIdentity self = workpiece_identity(hash);
     bool refused = false;
     {
       WorkpieceSession session(options, self);
