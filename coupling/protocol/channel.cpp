@@ -77,10 +77,9 @@ bool is_loopback(const std::string& host) {
 
 // The address ZeroMQ is given: localhost as 127.0.0.1 (ZeroMQ binds to interfaces and addresses,
 // not host names), IPv6 literals in brackets; `ipv6`: whether the socket needs ZMQ_IPV6.
-std::string zmq_address(const std::string& endpoint, bool& ipv6) {
+std::string zmq_address(const std::string& endpoint, const ParsedEndpoint& parsed, bool& ipv6) {
   ipv6 = false;
-  if (endpoint.rfind("tcp://", 0) != 0) return endpoint;
-  const ParsedEndpoint parsed = parse_endpoint(endpoint);
+  if (parsed.ipc) return endpoint;
   std::string host = parsed.host;
   if (host == "localhost") host = "127.0.0.1";
   if (host.find(':') != std::string::npos && host.front() != '[') host = "[" + host + "]";
@@ -95,7 +94,7 @@ bool is_wildcard(const std::string& host) {
 // most 4 KiB (not a FIFO, which would block); a secret key readable by its owner only.
 std::string read_key_file(const std::string& file, const char* what) {
   const std::string kind = "CURVE " + std::string(what) + " file";
-  check_input_file(file, 4096, kind);
+  std::string key = read_input_file(file, 4096, kind);  // a regular file: its mode is known
   struct stat info {};
   if (std::string(what) == "secret key" && ::stat(file.c_str(), &info) == 0 &&
       (info.st_mode & 077) != 0) {
@@ -104,7 +103,6 @@ std::string read_key_file(const std::string& file, const char* what) {
     throw InputError("the CURVE secret key file '" + file + "' has mode " + mode +
                      ": others may read it; make it the owner's only (chmod 600 '" + file + "')");
   }
-  std::string key = read_input_file(file, 4096, kind);
   key.erase(std::remove_if(key.begin(), key.end(), [](unsigned char c) { return std::isspace(c); }),
             key.end());
   std::uint8_t binary[32];
@@ -403,7 +401,7 @@ Channel::Channel(ChannelOptions options)
   if (parsed.ipc && options_.role == ChannelRole::bind)
     prepare_ipc_bind(options_.endpoint, parsed.path);
   bool ipv6 = false;
-  const std::string address = zmq_address(options_.endpoint, ipv6);
+  const std::string address = zmq_address(options_.endpoint, parsed, ipv6);
   if (ipv6) set_int(s.socket, ZMQ_IPV6, 1);
   const int rc = options_.role == ChannelRole::bind ? zmq_bind(s.socket, address.c_str())
                                                     : zmq_connect(s.socket, address.c_str());

@@ -50,9 +50,9 @@ double body_particle_count(const Config& c) {
 }
 
 HostParticles initial_particles(const Config& c) {
-  if (body_particle_count(c) > double(c.max_particles))
+  if (const double count = body_particle_count(c); count > double(c.max_particles))
     throw InputError(
-        "sph: the bodies hold " + count_text(body_particle_count(c)) +
+        "sph: the bodies hold " + count_text(count) +
         " particles, more than max_particles = " + count_text(double(c.max_particles)));
   HostParticles p;
   const double dx = c.dx, tolerance = 1e-9 * dx;
