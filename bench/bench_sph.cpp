@@ -6,8 +6,9 @@
 //   bench_sph [--backend cuda|cpu|auto] [--particles 6000,150000,600000,2400000]
 //             [--precision double,float] [--steps 500] [--cpu-steps 5] [--cpu-max 600000]
 //             [--check-interval 10] [--lanes 0,1,8,32]  (lanes per particle; 0: automatic)
-//             [--variant baseline,lean,lean+near,...]  (numerics.loop_variant, docs/sph.md)
-//             [--skin 0.3,0.15]  (Verlet skin / dx)  [--near-margin 0.5]  (near margin / skin)
+//             [--variant lean,reference]  (numerics.loop_variant, docs/sph.md)
+//             [--near-lists on|off]  [--skin 0.3,0.15]  (Verlet skin / dx)
+//             [--near-margin 0.5]  (near margin / skin)
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
@@ -35,6 +36,7 @@ int lanes = 0;            // --lanes: GPU threads per particle in the neighbour 
 std::string variant = Numerics{}.loop_variant;  // --variant: numerics.loop_variant
 double skin_over_dx = 0.3;                      // --skin: the Verlet skin / dx
 double near_margin = 0.5;                       // --near-margin: the near lists' margin / skin
+bool near_lists = true;                         // --near-lists: numerics.near_lists
 
 Config block_scene(std::size_t n, const std::string& precision) {
   Config c;
@@ -43,6 +45,7 @@ Config block_scene(std::size_t n, const std::string& precision) {
   c.numerics.loop_variant = variant;
   c.numerics.skin_over_dx = skin_over_dx;
   c.numerics.near_margin_over_skin = near_margin;
+  c.numerics.near_lists = near_lists;
   c.name = "bench block";
   c.precision = precision;
   c.dx = 2.01e-6;
@@ -152,6 +155,7 @@ void run_case(std::size_t n, const Backend& backend, int steps, int cpu_steps, s
       r.particles, precision, backend.is_cuda() ? "cuda" : "cpu", r.seconds_per_step * 1e6,
       r.bytes_per_step / r.seconds_per_step / 1e9, 100 * r.neighbour_share, build * 1e6,
       r.pairs_per_particle, r.lanes, skin_over_dx, variant.c_str());
+  if (!near_lists) std::printf(" (full Verlet list)");
   if (r.near_pairs_per_particle > 0)
     std::printf(" (%.1f near pairs/particle, %lld refreshes, %lld fallbacks)",
                 r.near_pairs_per_particle, static_cast<long long>(r.near_refreshes),
@@ -189,12 +193,17 @@ int main(int argc, char** argv) {
     app.add_option("--lanes", lane_list,
                    "GPU threads per particle in the neighbour loops, comma-separated (0: auto)");
     app.add_option("--variant", variant_list,
-                   "neighbour-loop variants, comma-separated: baseline, or lean, prefetch, "
-                   "batch2, batch4, cap128, near joined by + (docs/sph.md); default: the solver's");
+                   "neighbour-loop variants, comma-separated: lean (the default), reference "
+                   "(docs/sph.md)");
+    std::string near_switch = "on";
+    app.add_option("--near-lists", near_switch,
+                   "on: the loops walk the near lists (the default); off: the whole Verlet list")
+        ->check(CLI::IsMember({"on", "off"}));
     app.add_option("--skin", skin_list, "Verlet skin / dx, comma-separated (default 0.3)");
-    app.add_option("--near-margin", near_margin, "near lists' margin / skin (variants with near)")
+    app.add_option("--near-margin", near_margin, "near lists' margin / skin (with --near-lists on)")
         ->check(CLI::Range(0.01, 1.0));
     if (const auto stop = cosim::parse_command_line(app, argc, argv)) return *stop;
+    near_lists = near_switch == "on";
     cosim::setup_logging("bench_sph", "warn");
     const cosim::Backend backend = cosim::select_backend(backend_request, device);
     std::printf(

@@ -29,7 +29,7 @@ if want sph || want sph-default; then
 want sizes || timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 2>&1 | grep us/step | sed 's/  */ /g'
 fi
 if want sph; then
-timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 --variant baseline 2>&1 | grep us/step | sed 's/  */ /g'
+timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 --variant reference 2>&1 | grep us/step | sed 's/  */ /g'
 echo "-- the same default loops with checks every 20 and 50 steps (the cost of a check)"
 timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 --check-interval 20 2>&1 | grep us/step | sed 's/  */ /g'
 timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 --check-interval 50 2>&1 | grep us/step | sed 's/  */ /g'

@@ -5,39 +5,25 @@
 
 namespace cosim::sph::coupled {
 
-void install_contact(Solver<double>& solver, ContactDriver& driver, const CoupledConfig& coupled) {
+void install_contact(Solver<double>& solver, ContactDriver& driver) {
   const std::size_t history_x = solver.add_particle_array();
   const std::size_t history_y = solver.add_particle_array();
-  using Pass = CoupledConfig::ContactPass;
-  const Pass contact_pass = contact_pass_for(coupled, solver.particle_count());
-  if (coupled.contact_pass == Pass::automatic)
-    spdlog::info("contact pass: {} ([coupling] contact_pass = \"auto\": {} particles, {} {})",
-                 to_string(contact_pass), solver.particle_count(),
-                 contact_pass == Pass::beside_velocity_loop ? ">=" : "<",
-                 coupled.contact_pass_auto_particles);
-  else
-    spdlog::info("contact pass: {} ([coupling] contact_pass)", to_string(contact_pass));
-  if (contact_pass != Pass::after_position_loop) {
-    Solver<double>::LoopContactHook in_loop;
-    in_loop.placement = contact_pass == Pass::beside_velocity_loop
-                            ? Solver<double>::LoopContactPlacement::beside_velocity_loop
-                            : Solver<double>::LoopContactPlacement::in_position_loop;
-    in_loop.plan = [&driver, &solver, history_x, history_y](const ParticleView<double>& p,
-                                                            const ExternalLoads<double>& l,
-                                                            double t, double dt) {
-      return driver.plan(p, l, t, dt, solver.particle_array(history_x),
-                         solver.particle_array(history_y), contact::sph_motion_bound(solver));
-    };
-    in_loop.finish = [&driver] { driver.finish(); };
-    solver.set_loop_contact(std::move(in_loop));
-  } else {
-    solver.set_external_load_hook(
-        [&driver, &solver, history_x, history_y](
-            const ParticleView<double>& p, const ExternalLoads<double>& l, double t, double dt) {
-          driver.hook_step(p, l, t, dt, solver.particle_array(history_x),
-                           solver.particle_array(history_y), contact::sph_motion_bound(solver));
-        });
-  }
+  const std::size_t particles = solver.particle_count();
+  const bool beside = particles >= contact_beside_force_loop_from;
+  spdlog::info("contact pass: {} ({} particles, {} {})",
+               beside ? "beside the force loop" : "in the position loop", particles,
+               beside ? ">=" : "<", contact_beside_force_loop_from);
+  Solver<double>::LoopContactHook in_loop;
+  in_loop.placement = beside ? Solver<double>::LoopContactPlacement::beside_velocity_loop
+                             : Solver<double>::LoopContactPlacement::in_position_loop;
+  in_loop.plan = [&driver, &solver, history_x, history_y](const ParticleView<double>& p,
+                                                          const ExternalLoads<double>& l,
+                                                          double t, double dt) {
+    return driver.plan(p, l, t, dt, solver.particle_array(history_x),
+                       solver.particle_array(history_y), contact::sph_motion_bound(solver));
+  };
+  in_loop.finish = [&driver] { driver.finish(); };
+  solver.set_loop_contact(std::move(in_loop));
 }
 
 double mean_contact_temperature(const coupling::InterfaceDefinition& d,

@@ -1,5 +1,5 @@
 // The workpiece side's contact with the tool between exchanges: the contact step every SPH step
-// (in the solver's loops or its hook), the window's interface data, and the heat the tool did
+// (in the solver's loops), the window's interface data, and the heat the tool did
 // not book given back to the particles (the conservative scheme, docs/coupling.md).
 #pragma once
 
@@ -19,7 +19,7 @@
 namespace cosim::sph::coupled {
 
 // The workpiece side's state of the contact between exchanges, driven from the solver's loop
-// contact or its hook ([coupling] contact_pass): the contact step through SolverContact (loads
+// contact (install_contact): the contact step through SolverContact (loads
 // added to the solver's arrays, the friction history in the solver's own partner arrays), the
 // window's interface data, and the return of the energy defect.
 struct ContactDriver {
@@ -85,17 +85,6 @@ struct ContactDriver {
     after_contact(step_loads, step_count, step_dt);
   }
 
-  // The same step as one call of the solver's external-load hook, after its position loop
-  // ([coupling] contact_pass = "after_position_loop").
-  void hook_step(const ParticleView<double>& p, const ExternalLoads<double>& loads, double time,
-                 double dt, double* history_x, double* history_y,
-                 const contact::ParticleMotionBound& bound) {
-    const contact::SolverParticles<double> particles = particles_of(p, history_x, history_y, bound);
-    contact.step(particles, contact::SolverLoads<double>{loads.force_x, loads.force_y, loads.heat},
-                 motion(time), dt, tool_temperature.data(), closing ? nullptr : &accumulator);
-    after_contact(loads, p.count, dt);
-  }
-
  private:
   static contact::SolverParticles<double> particles_of(const ParticleView<double>& p,
                                                        double* history_x, double* history_y,
@@ -135,10 +124,14 @@ struct ContactDriver {
   double step_dt = 0;
 };
 
-// Sets the driver's contact on the solver at the pass `pass` takes for its particle count
-// (contact_pass_for), with the friction history in two of the solver's particle arrays; logs the
-// pass and why.
-void install_contact(Solver<double>& solver, ContactDriver& driver, const CoupledConfig& coupled);
+// From this many particles up the contact runs beside the force loop on a side stream, below it
+// inside the position loop: the faster of the two on the H100 at 150k and at 4k particles (the
+// same results either way: docs/contact.md).
+inline constexpr std::size_t contact_beside_force_loop_from = 50000;
+
+// Sets the driver's contact on the solver, in the place its particle count picks, with the
+// friction history in two of the solver's particle arrays; logs the place and why.
+void install_contact(Solver<double>& solver, ContactDriver& driver);
 
 // The mean of the tool temperatures [K] over the nodes of segments that may contact.
 double mean_contact_temperature(const coupling::InterfaceDefinition& d,

@@ -23,27 +23,6 @@ const char* to_string(Scheme scheme) {
   return "?";
 }
 
-const char* to_string(CoupledConfig::ContactPass pass) {
-  switch (pass) {
-    case CoupledConfig::ContactPass::automatic:
-      return "auto";
-    case CoupledConfig::ContactPass::in_position_loop:
-      return "in_position_loop";
-    case CoupledConfig::ContactPass::after_position_loop:
-      return "after_position_loop";
-    case CoupledConfig::ContactPass::beside_velocity_loop:
-      return "beside_velocity_loop";
-  }
-  return "?";
-}
-
-CoupledConfig::ContactPass contact_pass_for(const CoupledConfig& config, std::size_t particles) {
-  if (config.contact_pass != CoupledConfig::ContactPass::automatic) return config.contact_pass;
-  return std::int64_t(particles) >= config.contact_pass_auto_particles
-             ? CoupledConfig::ContactPass::beside_velocity_loop
-             : CoupledConfig::ContactPass::in_position_loop;
-}
-
 CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
                                   const std::string& endpoint_override, ToolKind tool) {
   CoupledConfig c;
@@ -66,14 +45,6 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
                                              : Scheme::subcycling;
   c.window_steps = integer("window_steps", 1, 1000000, 1);
   c.conservative = table ? table->boolean("conservative", true) : true;
-  using Pass = CoupledConfig::ContactPass;
-  const std::string pass =
-      choice("contact_pass",
-             {"auto", "in_position_loop", "after_position_loop", "beside_velocity_loop"}, "auto");
-  for (Pass p : {Pass::automatic, Pass::in_position_loop, Pass::after_position_loop,
-                 Pass::beside_velocity_loop})
-    if (pass == to_string(p)) c.contact_pass = p;
-  c.contact_pass_auto_particles = integer("contact_pass_auto_particles", 0, 1000000000000, 50000);
   const SceneSection& coupling = table ? *table : root;  // for messages
   if (!(sph.numerics.max_dt < 1e299))
     root.section("sph").section("time").fail(

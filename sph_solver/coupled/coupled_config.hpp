@@ -5,8 +5,6 @@
 //              window_steps = N            SPH steps per coupling window, 1 .. 1e6
 //              conservative = true         the workpiece takes back the heat the tool did not
 //                                          book (see docs/coupling.md), so both books agree
-//              contact_pass = "auto"       where the SPH step evaluates the contact (below)
-//              contact_pass_auto_particles = 50000   auto's threshold [particles]
 //   [coupling.channel] ...                 see cosim/coupling/channel.hpp
 //   [contact] ...                          see cosim/contact/contact_parameters.hpp
 #pragma once
@@ -30,23 +28,9 @@ struct CoupledConfig {
   double window_length = 0;  // [s] window_steps * sph.time.max_dt
   std::int64_t windows = 0;  // sph.time.end / window_length (a whole number)
   bool conservative = true;
-  // [coupling] contact_pass: where the SPH step evaluates the contact, the same results each
-  // way (docs/sph.md "The contact seam"): "in_position_loop" (inside the position loop,
-  // Solver::set_loop_contact), "after_position_loop" (its own pass in the external-load hook,
-  // between the loops), "beside_velocity_loop" (on a side stream beside the force loop) or
-  // "auto" (the default: beside the force loop from contact_pass_auto_particles particles up,
-  // else in the position loop; the faster of the two on the H100 at 150k and at 4k particles,
-  // docs/contact.md). contact_pass_for resolves "auto" for a particle count.
-  enum class ContactPass { automatic, in_position_loop, after_position_loop, beside_velocity_loop };
-  ContactPass contact_pass = ContactPass::automatic;
-  std::int64_t contact_pass_auto_particles = 50000;  // [1] auto's threshold, 0 .. 1e12
   contact::ContactParameters contact;
   coupling::ChannelOptions channel;  // role connect; endpoint from the scene or the command line
 };
-
-// The pass a run takes: `pass` itself, or for ContactPass::automatic the one for `particles`.
-CoupledConfig::ContactPass contact_pass_for(const CoupledConfig& config, std::size_t particles);
-const char* to_string(CoupledConfig::ContactPass pass);
 
 // Which tool the run has: the FEM partner over the channel, or a rigid tool in this process.
 enum class ToolKind { partner, rigid };

@@ -144,7 +144,7 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     };
     const contact::ContactModel model = contact_model();
     ContactDriver driver(backend, model, definition, solver.particle_count());
-    install_contact(solver, driver, coupled);
+    install_contact(solver, driver);
     const CutGauge gauge(definition, initial);
     const double speed = std::hypot(definition.velocity[0], definition.velocity[1]);
     const double cutting_direction[2] = {speed > 0 ? definition.velocity[0] / speed : 1.0,

@@ -55,7 +55,7 @@ HostParticles initial_particles(const Config& c) {
         "sph: the bodies hold " + count_text(count) +
         " particles, more than max_particles = " + count_text(double(c.max_particles)));
   HostParticles p;
-  const double dx = c.dx, tolerance = 1e-9 * dx;
+  const double dx = c.dx;
   for (const Body& body : c.bodies) {
     if (body.shape == "rectangle") {
       const auto [columns, rows] = rectangle_lattice(body, dx);

@@ -210,46 +210,23 @@ class CoupledRuns(unittest.TestCase):
             self.assertAlmostEqual(ratio, mu, delta=0.02 * mu)
         self.assertLess(abs(normal / load - 1), 0.02)
 
-    def test_contact_passes_agree(self):
-        # [coupling] contact_pass: the contact inside the SPH's position loop, in its own pass
-        # between its loops (the external-load hook) and beside its force loop (on a side
-        # stream) run the same code on the same values: on the CPU the three coupled runs of the
-        # dragged block (penalty, friction, the channel) write the same forces and energies to
-        # the last digit. "auto" (the default) takes the position loop below
-        # contact_pass_auto_particles particles and the side stream from it up: the log names
-        # the pass taken, and the results are again the same.
+    def test_the_contact_place_is_the_solvers_choice(self):
+        # Where the SPH step evaluates the contact is not a scene key: the solver takes the
+        # position loop below 50,000 particles and the side stream beside its force loop from
+        # there up (the same loads either way: SphContactPasses in contact_sph_tests), and its
+        # log names the place. The key that once chose it is refused, naming it.
         settings = ("tool.velocity=[200.0, 0.0]", "tool.initial_position=[-2.7e-4, 0.0]",
                     "sph.time.end=4e-7")
-        passes = {  # label: (overrides, the pass the log must name)
-            "beside_velocity_loop": (['coupling.contact_pass="beside_velocity_loop"'],
-                                     "contact pass: beside_velocity_loop ([coupling]"),
-            "in_position_loop": (['coupling.contact_pass="in_position_loop"'],
-                                 "contact pass: in_position_loop ([coupling]"),
-            "after_position_loop": (['coupling.contact_pass="after_position_loop"'],
-                                    "contact pass: after_position_loop ([coupling]"),
-            "auto": ([], 'contact pass: in_position_loop ([coupling] contact_pass = "auto": '),
-            "auto_from_0": (["coupling.contact_pass_auto_particles=0"],
-                            'contact pass: beside_velocity_loop ([coupling] contact_pass = '
-                            '"auto": '),
-        }
-        runs = {}
-        for label, (overrides, logged) in passes.items():
-            out = self.run_pair(PRESSED_BLOCK, f"contact_pass_{label}", *settings, *overrides)
-            runs[label] = {name: (out / "sph" / name).read_text()
-                           for name in ("forces.csv", "energy.csv")}
-            logs = "".join(path.read_text() for path in out.rglob("*.log"))
-            self.assertIn(logged, logs)  # the choice was taken
-        labels = list(passes)
-        first = runs[labels[0]]
-        rows = first["forces.csv"].splitlines()
-        print(f"contact pass: {len(rows) - 1} windows of forces, the same for every pass: "
-              f"{all(runs[p] == first for p in labels)}; last window {rows[-1]}")
-        self.assertGreater(len(rows), 10)
-        for label in labels[1:]:
-            for name in first:
-                self.assertEqual(first[name], runs[label][name], f"{name}: {labels[0]} against {label}")
-        last = self.rows_of_text(first["forces.csv"])[-1]
-        self.assertGreater(last["passive_force [N/m]"], 0)  # the tool did carry the block
+        out = self.run_pair(PRESSED_BLOCK, "contact_place", *settings)
+        logs = "".join(path.read_text() for path in out.rglob("*.log"))
+        self.assertIn("contact pass: in the position loop (", logs)
+        self.assertIn("< 50000)", logs)
+        command = [str(BIN / "sph_solver"), "--scene", str(PRESSED_BLOCK), "--check",
+                   "--endpoint", "tcp://127.0.0.1:5599",
+                   "--set", 'coupling.contact_pass="in_position_loop"']
+        result = subprocess.run(command, capture_output=True, text=True, timeout=60)
+        self.assertEqual(result.returncode, 2, result.stdout + result.stderr)
+        self.assertIn("contact_pass", result.stderr + result.stdout)
 
     @staticmethod
     def rows_of_text(text):

@@ -86,10 +86,11 @@ double largest_relative_difference(const HostParticles& a, const HostParticles& 
 }
 
 template <class Real>
-HostParticles run_100_steps(const Backend& backend, const std::string& variant = "baseline",
-                            SolverStatistics* statistics = nullptr) {
+HostParticles run_100_steps(const Backend& backend, const std::string& variant = "reference",
+                            bool near_lists = true, SolverStatistics* statistics = nullptr) {
   Config config = testing::config_from(scene_text);
   config.numerics.loop_variant = variant;
+  config.numerics.near_lists = near_lists;
   Solver<Real> solver(config, backend);
   for (int k = 0; k < 100; ++k) solver.step();
   if (statistics) *statistics = solver.statistics();
@@ -117,72 +118,71 @@ TEST_P(CpuAndGpu, AgreeAfter100Steps) {
   EXPECT_LT(f, 1e-3);
 }
 
-// Every compiled loop variant, alone and with near lists, on the GPU against the CPU's baseline
-// (double: 1e-10).
-TEST_P(CpuAndGpu, LoopVariantsAgreeWithTheCpuBaseline) {
+// Both compiled loop variants, on the near lists and on the whole Verlet list, on the GPU
+// against the CPU's reference loops on the whole list (double: 1e-10).
+TEST_P(CpuAndGpu, LoopVariantsAgreeWithTheCpuReference) {
   COSIM_SKIP_WITHOUT_GPU();
   if (GetParam() == BackendKind::cpu) GTEST_SKIP() << "the CUDA instance compares with the CPU";
-  const HostParticles reference = run_100_steps<double>(Backend::cpu());
-  for (const std::string& name : compiled_loop_variants())
-    for (const std::string& variant : {name, name + "+near"}) {
-      std::printf("double, CPU baseline vs GPU %s:\n", variant.c_str());
-      EXPECT_LT(largest_relative_difference(reference, run_100_steps<double>(backend(), variant)),
+  const HostParticles reference = run_100_steps<double>(Backend::cpu(), "reference", false);
+  for (const std::string& variant : compiled_loop_variants())
+    for (const bool near_lists : {true, false}) {
+      std::printf("double, CPU reference vs GPU %s%s:\n", variant.c_str(),
+                  near_lists ? "" : " (whole list)");
+      EXPECT_LT(largest_relative_difference(
+                    reference, run_100_steps<double>(backend(), variant, near_lists)),
                 1e-10)
-          << variant;
+          << variant << (near_lists ? "" : " (whole list)");
     }
 }
 
 COSIM_INSTANTIATE_ON_EACH_BACKEND(CpuAndGpu);
 
-// The loop variants on the CPU (the same lambdas the GPU runs, one lane per particle): the load
-// orders (batch, prefetch), the paired record layout and the near lists keep every sum's terms and
-// order, so they must give bitwise the baseline's (or lean's) state; lean changes the arithmetic,
-// so round-off only. The scene moves at 40 m/s, so the near lists are refreshed between builds
-// (asserted).
+// The loop variants on the CPU (the same lambdas the GPU runs, one lane per particle): the near
+// lists keep every sum's terms and order, so they give bitwise the whole list's state, in each
+// variant; the lean loops' load order does not change a sum, their arithmetic does (round-off
+// against the reference). The scene moves at 40 m/s, so the near lists are refreshed between
+// builds (asserted).
 TEST(LoopVariants, SameSumsOnTheCpu) {
   const Backend cpu = Backend::cpu();
-  const HostParticles baseline = run_100_steps<double>(cpu);
-  for (const char* variant : {"batch2", "hint", "near", "batch2+near"}) {
-    std::printf("double, baseline vs %s on the CPU:\n", variant);
+  for (const std::string& variant : compiled_loop_variants()) {
+    std::printf("double, %s: near lists vs the whole list on the CPU:\n", variant.c_str());
     SolverStatistics statistics;
-    EXPECT_EQ(
-        largest_relative_difference(baseline, run_100_steps<double>(cpu, variant, &statistics)),
-        0.0)
+    const HostParticles whole = run_100_steps<double>(cpu, variant, false);
+    EXPECT_EQ(largest_relative_difference(
+                  whole, run_100_steps<double>(cpu, variant, true, &statistics)),
+              0.0)
         << variant;
-    if (std::string(variant).find("near") != std::string::npos) {
-      std::printf("  near lists: %zu of %zu pairs, %lld refreshes in %lld builds\n",
-                  statistics.near_pairs, statistics.neighbour_pairs,
-                  static_cast<long long>(statistics.near_refreshes),
-                  static_cast<long long>(statistics.neighbour_builds));
-      EXPECT_GT(statistics.near_refreshes, statistics.neighbour_builds) << variant;
-      EXPECT_LT(statistics.near_pairs, statistics.neighbour_pairs) << variant;
-    }
+    std::printf("  near lists: %zu of %zu pairs, %lld refreshes in %lld builds\n",
+                statistics.near_pairs, statistics.neighbour_pairs,
+                static_cast<long long>(statistics.near_refreshes),
+                static_cast<long long>(statistics.neighbour_builds));
+    EXPECT_GT(statistics.near_refreshes, statistics.neighbour_builds) << variant;
+    EXPECT_LT(statistics.near_pairs, statistics.neighbour_pairs) << variant;
   }
-  std::printf("double, baseline vs lean on the CPU:\n");
-  const HostParticles lean = run_100_steps<double>(cpu, "lean");
-  const double d = largest_relative_difference(baseline, lean);
-  std::printf("recorded: lean vs baseline %.3e\n", d);
+  std::printf("double, reference vs lean on the CPU:\n");
+  const double d = largest_relative_difference(run_100_steps<double>(cpu, "reference"),
+                                               run_100_steps<double>(cpu, "lean"));
+  std::printf("recorded: lean vs reference %.3e\n", d);
   EXPECT_GT(d, 0.0) << "lean changes the arithmetic: a zero means it did not run";
   EXPECT_LT(d, 1e-10);
-  for (const char* variant :
-       {"lean+prefetch", "lean+prefetch+hint", "lean+batch2+near", "lean+batch4+cap128",
-        "lean+pairs+batch2+cap128", "lean+pairs+prefetch+hint+near"}) {
-    std::printf("double, lean vs %s on the CPU:\n", variant);
-    EXPECT_EQ(largest_relative_difference(lean, run_100_steps<double>(cpu, variant)), 0.0)
-        << variant;
-  }
 }
 
 TEST(LoopVariants, EveryListedVariantIsCompiledAndTheOthersAreInputErrors) {
   Config config = testing::config_from(scene_text);
-  for (const std::string& name : compiled_loop_variants())
-    for (const std::string& variant : {name, name + "+near"}) {
-      config.numerics.loop_variant = variant;
-      EXPECT_NO_THROW(Solver<float>(config, Backend::cpu())) << variant;
-    }
-  for (const char* variant : {"lean+turbo", "prefetch", "", "lean++near", "pairs"}) {
+  for (const std::string& variant : compiled_loop_variants()) {
     config.numerics.loop_variant = variant;
-    EXPECT_THROW(Solver<double>(config, Backend::cpu()), InputError) << variant;
+    EXPECT_NO_THROW(Solver<float>(config, Backend::cpu())) << variant;
+  }
+  for (const char* variant : {"lean+turbo", "baseline", "", "lean+near", "prefetch"}) {
+    config.numerics.loop_variant = variant;
+    try {
+      Solver<double> solver(config, Backend::cpu());
+      ADD_FAILURE() << "no InputError for '" << variant << "'";
+    } catch (const InputError& error) {
+      EXPECT_NE(std::string(error.what()).find("lean (the default) or reference"),
+                std::string::npos)
+          << error.what();
+    }
   }
 }
 

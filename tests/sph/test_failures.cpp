@@ -75,7 +75,7 @@ TEST(Failures, AParticleMovingMoreThanHInOneStepIsNamed) {
   EXPECT_EQ(solver.step_count(), 4);
 }
 
-// The near lists (loop variant "near") hold only pairs within 2h + margin; the solver refreshes
+// The near lists (numerics.near_lists) hold only pairs within 2h + margin; the solver refreshes
 // them on a speed bound taken at the checks. A particle pushed from rest between checks outruns
 // that bound: loop A raises the fallback flag and the loops walk the full Verlet list until the
 // next check refreshes the near lists, so no pair is lost: the run equals the full-list run
@@ -85,9 +85,9 @@ TEST(Failures, AParticleMovingMoreThanHInOneStepIsNamed) {
 // 2h = 3 dx (3.16 dx at the refresh: not in its near list), before the first check (after step
 // 4, check_interval = 4) and under half the skin (0.5 dx) through step 5.
 TEST(Failures, OutrunningTheNearListsFallsBackToTheFullList) {
-  auto run = [](const std::string& variant, SolverStatistics* statistics) {
+  auto run = [](bool near_lists, SolverStatistics* statistics) {
     Config config = testing::config_from(block("", "[0, 0]"));
-    config.numerics.loop_variant = variant;
+    config.numerics.near_lists = near_lists;
     config.numerics.skin_over_dx = 1.0;
     config.numerics.near_margin_over_skin = 0.1;  // margin 0.1 dx
     Solver<double> solver(config, Backend::cpu());
@@ -102,7 +102,7 @@ TEST(Failures, OutrunningTheNearListsFallsBackToTheFullList) {
     return solver.to_host();
   };
   SolverStatistics near_statistics;
-  const HostParticles full = run("baseline", nullptr), near = run("near", &near_statistics);
+  const HostParticles full = run(false, nullptr), near = run(true, &near_statistics);
   EXPECT_GE(near_statistics.near_fallbacks, 1);
   ASSERT_EQ(near.size(), full.size());
   for (std::size_t i = 0; i < full.size(); ++i) {

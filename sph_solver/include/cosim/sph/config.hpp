@@ -50,10 +50,14 @@ struct Numerics {
   // particle count so that small problems still fill the GPU). The CPU always uses one.
   int lanes_per_particle = 0;
   // How the two neighbour loops compute (not a scene key: bench_sph --variant and tests):
-  // "baseline" or '+'-joined words lean, prefetch, batch2, batch4, cap128, near (solver.cpp,
-  // docs/sph.md "Loop variants"); all give the baseline's results within round-off.
-  std::string loop_variant = "lean+prefetch+near";
-  // near: the near lists keep pairs within 2h + near_margin_over_skin x skin.
+  // "lean" (the shipped loops: division-free pair arithmetic, the next neighbour index loaded
+  // ahead) or "reference" (the plain arithmetic and loads the tests compare with); the same
+  // results within round-off (docs/sph.md "Loop variants").
+  std::string loop_variant = "lean";
+  // Whether the loops walk the near lists, the Verlet entries within 2h + near_margin_over_skin
+  // x skin (the same sums bitwise, fewer iterations: docs/sph.md), or the whole Verlet list (not
+  // a scene key: bench_sph --near-lists and tests).
+  bool near_lists = true;
   double near_margin_over_skin = 0.5;
 };
 

@@ -55,8 +55,8 @@ struct SolverStatistics {
   std::int64_t near_fallbacks = 0;
 };
 
-// The names of the compiled neighbour-loop variants (numerics.loop_variant; each may also take
-// "+near"): docs/sph.md, "Loop variants".
+// The names of the compiled neighbour-loop variants (numerics.loop_variant): "lean" and
+// "reference" (docs/sph.md, "Loop variants").
 const std::vector<std::string>& compiled_loop_variants();
 
 template <class Real>

@@ -1,0 +1,78 @@
+// The compiled loop variants as kernel pointers (numerics.loop_variant: lean or reference) and
+// the GPU threads per particle they run with.
+// Included by the solver's own sources only (sph_solver/src).
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <type_traits>
+
+#include "cosim/core/errors.hpp"
+#include "cosim/core/forall_lanes.hpp"
+#include "force_loop.hpp"
+#include "position_loop.hpp"
+
+namespace cosim::sph::detail {
+
+// The two loops of one compiled variant.
+template <class Real>
+struct LoopKernels {
+  void (*positions_and_stress)(const Backend&, Parameters<Real>, Fields<Real>, NeighbourLists,
+                               PackedRecords<Real>, PackedRecords<Real>, Real*, Real*,
+                               unsigned long long*, std::size_t, Real, unsigned, NoLoopContact);
+  // The same with the loop contact (double only; null for float).
+  void (*positions_stress_and_contact)(const Backend&, Parameters<Real>, Fields<Real>,
+                                       NeighbourLists, PackedRecords<Real>, PackedRecords<Real>,
+                                       Real*, Real*, unsigned long long*, std::size_t, Real,
+                                       unsigned, contact::LoopContact);
+  void (*velocities_and_temperatures)(const Backend&, Parameters<Real>, Fields<Real>,
+                                      NeighbourLists, PackedRecords<Real>, PackedRecords<Real>,
+                                      Real*, Real*, Real*, const std::uint32_t*,
+                                      unsigned long long*, std::size_t, Real, Real, unsigned);
+  // The contact beside loop B with the listed particles' loop B update (double only; null for
+  // float).
+  void (*contact_and_velocity_update)(const Backend&, Parameters<double>, Fields<double>,
+                                      NeighbourLists, PackedRecords<double>, PackedRecords<double>,
+                                      contact::LoopContact, double*, double*, double*,
+                                      unsigned long long*, double, unsigned);
+};
+
+template <class Real, class V>
+LoopKernels<Real> kernels_of() {
+  if constexpr (std::is_same_v<Real, double>)
+    return {&update_positions_and_stress<V, Real, NoLoopContact>,
+            &update_positions_and_stress<V, Real, contact::LoopContact>,
+            &update_velocities_and_temperatures<V, Real>, &contact_and_velocity_update<V>};
+  else
+    return {&update_positions_and_stress<V, Real, NoLoopContact>, nullptr,
+            &update_velocities_and_temperatures<V, Real>, nullptr};
+}
+
+// The loops numerics.loop_variant names: "lean" or "reference" (compiled_loop_variants()).
+template <class Real>
+LoopKernels<Real> select_loops(const std::string& name) {
+  if (name == "lean") return kernels_of<Real, LeanLoops>();
+  if (name == "reference") return kernels_of<Real, ReferenceLoops>();
+  throw InputError("sph: loop variant '" + name +
+                   "' is not one of the compiled ones: lean (the default) or reference");
+}
+
+// Lanes per particle: on the GPU enough that n x lanes threads fill it (about 2^18 threads:
+// 132 SMs x 2048), at most 16 (32 lanes leave most idle at ~36 neighbours and spend more on the
+// sums); a small problem otherwise leaves most SMs idle and each thread walks ~36 neighbours with
+// dependent loads (latency, not bandwidth). Measured on the H200: 4k best at 16, 150k at 2,
+// 600k and more at 1.
+inline unsigned lanes_for(int requested, std::size_t n, const Backend& backend) {
+  if (requested < 0 || (requested != 0 && !is_lane_count(unsigned(requested))))
+    throw InputError(
+        "sph: lanes_per_particle must be 0 (automatic) or a power of two from 1 to "
+        "32, not " +
+        std::to_string(requested));
+  if (!backend.is_cuda()) return 1;
+  if (requested > 0) return unsigned(requested);
+  unsigned lanes = 1;
+  while (lanes < 16 && double(n) * lanes < double(1u << 18)) lanes *= 2;
+  return lanes;
+}
+
+}  // namespace cosim::sph::detail
