@@ -16,6 +16,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "cosim/coupling/interface_terms.hpp"
 #include "cosim/coupling/protocol_errors.hpp"
 #include "coupling_generated.h"
 
@@ -179,6 +180,21 @@ void decode_interface(const wire::InterfaceDefinition& in, InterfaceDefinition& 
   check_interface_definition(out);
 }
 
+// The window's segment terms on the wire, in SegmentTerm order (interface_terms.hpp), and their
+// field names in messages ("window.conductance_aa").
+std::array<const flatbuffers::Vector<double>*, segment_term_count> wire_segment_terms(
+    const wire::WorkpieceToTool& in) {
+  return {in.conductance_aa(),         in.conductance_ab(),         in.conductance_bb(),
+          in.weighted_temperature_a(), in.weighted_temperature_b(), in.friction_heat_a(),
+          in.friction_heat_b()};
+}
+const std::array<std::string, segment_term_count> window_field_names = [] {
+  std::array<std::string, segment_term_count> names;
+  for (std::size_t k = 0; k < segment_term_count; ++k)
+    names[k] = std::string("window.") + segment_term_names[k];
+  return names;
+}();
+
 void decode_loads(const wire::WorkpieceToTool& in, const InterfaceSize& size,
                   WorkpieceToTool& out) {
   out.window_index = in.window_index();
@@ -188,15 +204,9 @@ void decode_loads(const wire::WorkpieceToTool& in, const InterfaceSize& size,
   out.tool_position[1] = in.tool_position_y();
   std::size_t segments = size.segments;
   if (segments == 0 && in.conductance_aa() != nullptr) segments = in.conductance_aa()->size();
-  copy_finite(in.conductance_aa(), "window.conductance_aa", segments, out.conductance_aa);
-  copy_finite(in.conductance_ab(), "window.conductance_ab", segments, out.conductance_ab);
-  copy_finite(in.conductance_bb(), "window.conductance_bb", segments, out.conductance_bb);
-  copy_finite(in.weighted_temperature_a(), "window.weighted_temperature_a", segments,
-              out.weighted_temperature_a);
-  copy_finite(in.weighted_temperature_b(), "window.weighted_temperature_b", segments,
-              out.weighted_temperature_b);
-  copy_finite(in.friction_heat_a(), "window.friction_heat_a", segments, out.friction_heat_a);
-  copy_finite(in.friction_heat_b(), "window.friction_heat_b", segments, out.friction_heat_b);
+  const auto arrays = wire_segment_terms(in);
+  for (std::size_t k = 0; k < segment_term_count; ++k)
+    copy_finite(arrays[k], window_field_names[k].c_str(), segments, out.*segment_term_fields[k]);
   out.heat_out_of_workpiece = in.heat_out_of_workpiece();
   out.friction_heat_to_tool = in.friction_heat_to_tool();
   require_finite("window.start_time", out.start_time);
@@ -300,15 +310,12 @@ void check_interface_definition(const InterfaceDefinition& d) {
 
 namespace {
 // The window loads' arrays with their field names, in wire order.
-std::array<std::pair<const char*, const std::vector<double>*>, 7> load_arrays(
+std::array<std::pair<const char*, const std::vector<double>*>, segment_term_count> load_arrays(
     const WorkpieceToTool& w) {
-  return {{{"window.conductance_aa", &w.conductance_aa},
-           {"window.conductance_ab", &w.conductance_ab},
-           {"window.conductance_bb", &w.conductance_bb},
-           {"window.weighted_temperature_a", &w.weighted_temperature_a},
-           {"window.weighted_temperature_b", &w.weighted_temperature_b},
-           {"window.friction_heat_a", &w.friction_heat_a},
-           {"window.friction_heat_b", &w.friction_heat_b}}};
+  std::array<std::pair<const char*, const std::vector<double>*>, segment_term_count> arrays;
+  for (std::size_t k = 0; k < segment_term_count; ++k)
+    arrays[k] = {window_field_names[k].c_str(), &(w.*segment_term_fields[k])};
+  return arrays;
 }
 
 // Everything of check_workpiece_to_tool but the arrays' values (lengths, scalars).
@@ -452,12 +459,15 @@ std::span<const std::byte> Encoder::interface_definition(const InterfaceDefiniti
 std::span<const std::byte> Encoder::workpiece_to_tool(const WorkpieceToTool& w) {
   auto& b = state_->builder;
   b.Clear();
+  std::array<flatbuffers::Offset<flatbuffers::Vector<double>>, segment_term_count> terms;
+  for (std::size_t k = 0; k < segment_term_count; ++k)
+    terms[k] = b.CreateVector(w.*segment_term_fields[k]);
   const auto loads = wire::CreateWorkpieceToTool(
       b, w.window_index, w.start_time, w.length, w.tool_position[0], w.tool_position[1],
-      b.CreateVector(w.conductance_aa), b.CreateVector(w.conductance_ab),
-      b.CreateVector(w.conductance_bb), b.CreateVector(w.weighted_temperature_a),
-      b.CreateVector(w.weighted_temperature_b), b.CreateVector(w.friction_heat_a),
-      b.CreateVector(w.friction_heat_b), w.heat_out_of_workpiece, w.friction_heat_to_tool);
+      terms[term_conductance_aa], terms[term_conductance_ab], terms[term_conductance_bb],
+      terms[term_weighted_temperature_a], terms[term_weighted_temperature_b],
+      terms[term_friction_heat_a], terms[term_friction_heat_b], w.heat_out_of_workpiece,
+      w.friction_heat_to_tool);
   return state_->finish(wire::Payload::WorkpieceToTool, loads);
 }
 

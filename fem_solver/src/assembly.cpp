@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/units.hpp"
 
 namespace cosim::fem {
 
@@ -125,13 +126,18 @@ ToolInterface make_interface(const TriangleMesh& mesh, const CsrPattern& pattern
     const bool contact =
         std::find(contact_groups.begin(), contact_groups.end(), e.group) != contact_groups.end();
     d.segment_may_contact.push_back(contact ? 1 : 0);
-    const std::int32_t base = std::int32_t(s) * segment_term_count;
-    terms_at[pattern.position(e.a, e.a)].push_back(base + 0);
-    terms_at[pattern.position(e.a, e.b)].push_back(base + 1);
-    terms_at[pattern.position(e.b, e.a)].push_back(base + 1);
-    terms_at[pattern.position(e.b, e.b)].push_back(base + 2);
-    for (int k : {3, 5}) loads_at[interface_index.at(e.a)].push_back(base + k);
-    for (int k : {4, 6}) loads_at[interface_index.at(e.b)].push_back(base + k);
+    const auto term = [base = std::int32_t(s * segment_term_count)](coupling::SegmentTerm t) {
+      return base + std::int32_t(t);
+    };
+    using namespace coupling;
+    terms_at[pattern.position(e.a, e.a)].push_back(term(term_conductance_aa));
+    terms_at[pattern.position(e.a, e.b)].push_back(term(term_conductance_ab));
+    terms_at[pattern.position(e.b, e.a)].push_back(term(term_conductance_ab));
+    terms_at[pattern.position(e.b, e.b)].push_back(term(term_conductance_bb));
+    for (SegmentTerm t : {term_weighted_temperature_a, term_friction_heat_a})
+      loads_at[interface_index.at(e.a)].push_back(term(t));
+    for (SegmentTerm t : {term_weighted_temperature_b, term_friction_heat_b})
+      loads_at[interface_index.at(e.b)].push_back(term(t));
   }
   in.term_start.push_back(0);
   for (const auto& [position, terms] : terms_at) {
@@ -150,35 +156,28 @@ ToolInterface make_interface(const TriangleMesh& mesh, const CsrPattern& pattern
 coupling::WorkpieceToTool empty_interface_data(const ToolInterface& interface) {
   coupling::WorkpieceToTool data;
   const std::size_t n = interface.segment_count();
-  for (auto* field : {&data.conductance_aa, &data.conductance_ab, &data.conductance_bb,
-                      &data.weighted_temperature_a, &data.weighted_temperature_b,
-                      &data.friction_heat_a, &data.friction_heat_b})
-    field->assign(n, 0.0);
+  for (auto field : coupling::segment_term_fields) (data.*field).assign(n, 0.0);
   return data;
 }
 
 std::vector<double> pack_segment_terms(std::size_t segment_count,
                                        const coupling::WorkpieceToTool& data) {
   const std::size_t n = segment_count;
-  const std::vector<double>* fields[segment_term_count] = {
-      &data.conductance_aa,         &data.conductance_ab,         &data.conductance_bb,
-      &data.weighted_temperature_a, &data.weighted_temperature_b, &data.friction_heat_a,
-      &data.friction_heat_b};
-  const char* names[segment_term_count] = {
-      "conductance_aa",         "conductance_ab",  "conductance_bb", "weighted_temperature_a",
-      "weighted_temperature_b", "friction_heat_a", "friction_heat_b"};
   std::vector<double> terms(n * segment_term_count);
-  for (int f = 0; f < segment_term_count; ++f) {
-    if (fields[f]->size() != n)
+  for (std::size_t f = 0; f < segment_term_count; ++f) {
+    const std::vector<double>& field = data.*coupling::segment_term_fields[f];
+    const char* const name = coupling::segment_term_names[f];
+    if (field.size() != n)
       throw PartnerError("interface data of window " + std::to_string(data.window_index) +
-                         ": field " + names[f] + " has " + std::to_string(fields[f]->size()) +
+                         ": field " + name + " has " + std::to_string(field.size()) +
                          " values for " + std::to_string(n) + " segments");
     for (std::size_t s = 0; s < n; ++s) {
-      const double value = (*fields[f])[s];
-      if (!std::isfinite(value) || (f != 1 && f < 3 && value < 0))
+      const double value = field[s];
+      if (!std::isfinite(value) || (coupling::is_diagonal_conductance(f) && value < 0))
         throw PartnerError("interface data of window " + std::to_string(data.window_index) +
-                           ": field " + names[f] + "[" + std::to_string(s) + "] = " +
-                           std::to_string(value) + " is not finite or a negative conductance");
+                           ": field " + name + "[" + std::to_string(s) +
+                           "] = " + with_unit(value, coupling::segment_term_units[f], 6) +
+                           " is not finite or a negative conductance");
       terms[s * segment_term_count + f] = value;
     }
   }

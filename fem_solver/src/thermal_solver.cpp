@@ -66,11 +66,7 @@ const char* to_string(LinearSolverKind solver) {
 // in members of a private nested class).
 namespace thermal_detail {
 
-// The heat rate [W/m] into the tool through segment terms t (7 per segment, see assembly.hpp)
-// at the segment's nodal temperatures.
-COSIM_HD inline double segment_heat_rate(const double* t, double ta, double tb) {
-  return (t[3] + t[4] + t[5] + t[6]) - (t[0] * ta + t[1] * tb) - (t[1] * ta + t[2] * tb);
-}
+using coupling::segment_heat_rate;  // the heat rate through one segment's terms
 
 struct Segments {
   std::size_t count;
@@ -82,7 +78,7 @@ struct Segments {
 // Heat into the tool through the contact terms at temperature T, times weight, added per segment.
 void accumulate_heat(const Backend& backend, Segments g, const double* T, double weight) {
   forall(backend, g.count, [=] COSIM_LAMBDA(std::size_t s) {
-    g.heat[s] += weight * segment_heat_rate(g.terms + 7 * s, T[g.a[s]], T[g.b[s]]);
+    g.heat[s] += weight * segment_heat_rate(g.terms + segment_term_count * s, T[g.a[s]], T[g.b[s]]);
   });
 }
 
@@ -100,7 +96,8 @@ void explicit_step(const Backend& backend, ExplicitOperator op, Segments g, cons
   const std::size_t count = op.n > g.count ? op.n : g.count;
   forall(backend, count, [=] COSIM_LAMBDA(std::size_t i) {
     if (i < g.count)
-      g.heat[i] += dt * segment_heat_rate(g.terms + 7 * i, from[g.a[i]], from[g.b[i]]);
+      g.heat[i] +=
+          dt * segment_heat_rate(g.terms + segment_term_count * i, from[g.a[i]], from[g.b[i]]);
     if (i >= op.n) return;
     if (op.dirichlet[i]) {
       to[i] = op.dirichlet_temperature[i];
@@ -175,7 +172,8 @@ void implicit_steps_on_team(const Backend& backend, ImplicitTeam t, unsigned thr
     for (; step < t.steps; ++step) {
       const double before = (1 - t.theta) * t.dt, after = t.theta * t.dt;
       team.for_each(g.count, [&](std::size_t k) {
-        g.heat[k] += before * segment_heat_rate(g.terms + 7 * k, T[g.a[k]], T[g.b[k]]);
+        g.heat[k] +=
+            before * segment_heat_rate(g.terms + segment_term_count * k, T[g.a[k]], T[g.b[k]]);
       });
       team.for_each(n, [&](std::size_t i) {
         next[i] = 2 * T[i] - previous[i];
@@ -207,7 +205,8 @@ void implicit_steps_on_team(const Backend& backend, ImplicitTeam t, unsigned thr
       });
       team.sync();
       team.for_each(g.count, [&](std::size_t k) {
-        g.heat[k] += after * segment_heat_rate(g.terms + 7 * k, T[g.a[k]], T[g.b[k]]);
+        g.heat[k] +=
+            after * segment_heat_rate(g.terms + segment_term_count * k, T[g.a[k]], T[g.b[k]]);
       });
     }
     if (team.leader()) {
@@ -256,7 +255,8 @@ void dense_step(const Backend& backend, const ThetaRhs& q, Segments g, std::size
                 double* rhs, const DenseSolver& dense, double books_weight) {
   forall(backend, n > g.count ? n : g.count, [=] COSIM_LAMBDA(std::size_t i) {
     if (i < g.count)
-      g.heat[i] += books_weight * segment_heat_rate(g.terms + 7 * i, T[g.a[i]], T[g.b[i]]);
+      g.heat[i] +=
+          books_weight * segment_heat_rate(g.terms + segment_term_count * i, T[g.a[i]], T[g.b[i]]);
     if (i < n) rhs[i] = theta_rhs_row(q, i, T);
   });
   dense.solve(rhs, T);

@@ -38,3 +38,9 @@ if(COSIM_CLANGXX AND NOT COSIM_SANITIZE)
             ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_regressions)
   set_tests_properties(protocol_fuzz_decoder PROPERTIES LABELS "protocol;fuzz" TIMEOUT 180)
 endif()
+
+# One layout of the window's segment terms: the header, the schema and the Python wire module.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME protocol_interface_terms
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_interface_terms.py)
+set_tests_properties(protocol_interface_terms PROPERTIES LABELS "protocol" TIMEOUT 30)

@@ -80,7 +80,7 @@ coupling::WorkpieceToTool InterfaceAccumulator::finish_window(std::uint64_t wind
   const std::size_t n = segment_count_;
   const double length = accumulated_time_;
   const double per_second = length > 0 ? 1.0 / length : 0.0;
-  auto average = [&](InterfaceTerm k) {
+  auto average = [&](std::size_t k) {
     std::vector<double> out(n);
     for (std::size_t s = 0; s < n; ++s) out[s] = host[k * n + s] * per_second;
     return out;
@@ -91,13 +91,9 @@ coupling::WorkpieceToTool InterfaceAccumulator::finish_window(std::uint64_t wind
   message.length = length;
   message.tool_position[0] = tool_position[0];
   message.tool_position[1] = tool_position[1];
-  message.conductance_aa = average(term_conductance_aa);
-  message.conductance_ab = average(term_conductance_ab);
-  message.conductance_bb = average(term_conductance_bb);
-  message.weighted_temperature_a = average(term_weighted_temperature_a);
-  message.weighted_temperature_b = average(term_weighted_temperature_b);
-  message.friction_heat_a = average(term_friction_heat_a);
-  message.friction_heat_b = average(term_friction_heat_b);
+  // The window's terms come first in the accumulator's order (InterfaceTerm).
+  for (std::size_t k = 0; k < coupling::segment_term_count; ++k)
+    message.*coupling::segment_term_fields[k] = average(k);
   double heat_out = 0, friction = 0, friction_made = 0;
   for (std::size_t s = 0; s < n; ++s) {
     heat_out += host[term_heat_out * n + s];

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cosim/coupling/interface_data.hpp"
+#include "cosim/coupling/interface_terms.hpp"
 #include "cosim/coupling/scene_defaults.hpp"
 #include "cosim/fem/mesh.hpp"
 
@@ -67,9 +68,9 @@ struct ToolInterface {
   std::size_t segment_count() const { return segment_a.size(); }
 };
 
-// The per-segment terms packed as the gather maps read them: 7 per segment,
-// [aa, ab, bb, weighted_temperature_a, weighted_temperature_b, friction_a, friction_b].
-inline constexpr int segment_term_count = 7;
+// The per-segment terms packed as the gather maps read them: coupling::segment_term_count per
+// segment, in coupling::SegmentTerm order (cosim/coupling/interface_terms.hpp).
+using coupling::segment_term_count;
 
 // Builds the interface; `contact_groups` are the groups whose segments may touch the workpiece.
 ToolInterface make_interface(const TriangleMesh& mesh, const CsrPattern& pattern,

@@ -18,20 +18,24 @@
 #include "cosim/core/host_device.hpp"
 #include "cosim/core/stream_fork.hpp"
 #include "cosim/coupling/interface_data.hpp"
+#include "cosim/coupling/interface_terms.hpp"
 
 namespace cosim::contact {
 
-// The time integrals kept per segment (each an array of segment_count doubles).
+// The time integrals kept per segment (each an array of segment_count doubles): first the
+// window's seven terms in coupling::SegmentTerm's order (cosim/coupling/interface_terms.hpp),
+// integrated over time (int G phi_a phi_a dt [J/(m K)], int G phi_a T_p dt [J/m], int beta Q_fri
+// phi_a dt [J/m], ...: the window's message holds them over its length), then the rest.
+using coupling::term_conductance_aa;
+using coupling::term_conductance_ab;
+using coupling::term_conductance_bb;
+using coupling::term_friction_heat_a;
+using coupling::term_friction_heat_b;
+using coupling::term_weighted_temperature_a;
+using coupling::term_weighted_temperature_b;
 enum InterfaceTerm : std::size_t {
-  term_conductance_aa,          // int G phi_a phi_a dt  [J/(m K)]
-  term_conductance_ab,          // int G phi_a phi_b dt
-  term_conductance_bb,          // int G phi_b phi_b dt
-  term_weighted_temperature_a,  // int G phi_a T_p dt    [J/m]
-  term_weighted_temperature_b,  // int G phi_b T_p dt
-  term_friction_heat_a,         // int beta Q_fri phi_a dt [J/m]
-  term_friction_heat_b,         // int beta Q_fri phi_b dt
-  term_heat_out,                // int Q_cond dt as the particles computed it [J/m]
-  term_normal_force_x,          // int f_cont dt on the particles at this segment [N s/m]
+  term_heat_out = coupling::segment_term_count,  // int Q_cond dt as the particles computed it [J/m]
+  term_normal_force_x,  // int f_cont dt on the particles at this segment [N s/m]
   term_normal_force_y,
   term_friction_force_x,  // int f_fri dt
   term_friction_force_y,
