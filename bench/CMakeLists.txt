@@ -39,7 +39,7 @@ endif()
 # and exposed channel time as a share of the SPH step for windows of N steps.
 if(TARGET cosim_sph AND TARGET cosim_contact)
   cosim_add_benchmark(NAME bench_sph_contact SOURCES contact/bench_sph_contact.cpp
-                      LIBRARIES cosim_sph cosim_contact CLI11::CLI11)
+                      LIBRARIES cosim_sph cosim_contact cosim_sph_coupled CLI11::CLI11)
 endif()
 
 # A kernel timeline of any of the project's CUDA programs (CUPTI, loaded with

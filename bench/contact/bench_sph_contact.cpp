@@ -34,6 +34,7 @@
 #include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/sph/solver.hpp"
+#include "sph_contact_adapter.hpp"
 
 namespace {
 
@@ -201,12 +202,12 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
   const std::size_t history_x = in_order ? solver.add_particle_array() : 0;
   const std::size_t history_y = in_order ? solver.add_particle_array() : 0;
   auto particles_of = [&](const sph::ParticleView<Real>& p) {
-    contact::SolverParticles<Real> s = contact::solver_particles_of<Real>(p);
+    contact::SolverParticles<Real> s = sph::coupled::contact_particles(p);
     if (in_order) {
       s.friction_history_x = solver.particle_array(history_x);
       s.friction_history_y = solver.particle_array(history_y);
     }
-    if (near_list) s.motion_bound = contact::sph_motion_bound(solver);
+    if (near_list) s.motion_bound = sph::coupled::motion_bound(solver);
     return s;
   };
 
@@ -243,7 +244,7 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
   // ContactModel::step alone on the gathered arrays (the contact step less gather and scatter):
   // over the near list (the solver's bound), and over every particle (one thread each).
   const contact::ContactParticles gathered = contact.last_particles();
-  const contact::ParticleMotionBound bound = contact::sph_motion_bound(solver);
+  const contact::ParticleMotionBound bound = sph::coupled::motion_bound(solver);
   contact::NearList near(backend, model.grid().view().cell_size);
   model.step(gathered, motion, dt, tool_temperature.data(), &accumulator, near, bound);
   backend.synchronize();

@@ -17,10 +17,10 @@ void install_contact(Solver<double>& solver, ContactDriver& driver) {
   in_loop.placement = beside ? Solver<double>::LoopContactPlacement::beside_velocity_loop
                              : Solver<double>::LoopContactPlacement::in_position_loop;
   in_loop.plan = [&driver, &solver, history_x, history_y](const ParticleView<double>& p,
-                                                          const ExternalLoads<double>& l,
-                                                          double t, double dt) {
+                                                          const ExternalLoads<double>& l, double t,
+                                                          double dt) {
     return driver.plan(p, l, t, dt, solver.particle_array(history_x),
-                       solver.particle_array(history_y), contact::sph_motion_bound(solver));
+                       solver.particle_array(history_y), motion_bound(solver));
   };
   in_loop.finish = [&driver] { driver.finish(); };
   solver.set_loop_contact(std::move(in_loop));

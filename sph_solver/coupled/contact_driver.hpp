@@ -15,6 +15,7 @@
 #include "cosim/sph/particles.hpp"
 #include "cosim/sph/solver.hpp"
 #include "coupled_config.hpp"
+#include "sph_contact_adapter.hpp"
 
 namespace cosim::sph::coupled {
 
@@ -62,7 +63,7 @@ struct ContactDriver {
   // listed particles only, which is all after_contact changes: its weights are |heat|).
   // history_x, history_y: the friction history in the solver's current order (its partner
   // arrays, which it reorders with the particles and restores on a failure replay). bound: the
-  // solver's (contact::sph_motion_bound), so the contact steps over its near list.
+  // solver's (motion_bound, sph_contact_adapter.hpp), so the contact steps over its near list.
   contact::LoopContact plan(const ParticleView<double>& p, const ExternalLoads<double>& loads,
                             double time, double dt, double* history_x, double* history_y,
                             const contact::ParticleMotionBound& bound) {
@@ -89,8 +90,7 @@ struct ContactDriver {
   static contact::SolverParticles<double> particles_of(const ParticleView<double>& p,
                                                        double* history_x, double* history_y,
                                                        const contact::ParticleMotionBound& bound) {
-    contact::SolverParticles<double> particles =
-        contact::solver_particles_of<double>(p, fixed_temperature_flag);
+    contact::SolverParticles<double> particles = contact_particles(p, fixed_temperature_flag);
     particles.friction_history_x = history_x;
     particles.friction_history_y = history_y;
     particles.motion_bound = bound;

@@ -20,5 +20,5 @@ if(TARGET cosim_sph)
   cosim_add_test(NAME contact_sph_tests LABEL contact
     SOURCES test_sph_contact_passes.cpp
     KERNEL_SOURCES sph_block_on_tool.cpp test_sph_contact_mechanics.cpp
-    LIBRARIES cosim_contact cosim_sph)
+    LIBRARIES cosim_contact cosim_sph cosim_sph_coupled)
 endif()

@@ -7,6 +7,7 @@
 #include "contact_test_support.hpp"
 #include "cosim/core/forall.hpp"
 #include "cosim/core/primitives.hpp"
+#include "sph_contact_adapter.hpp"
 
 namespace cosim::contact::test {
 
@@ -90,11 +91,12 @@ BlockOnTool::BlockOnTool(const Backend& backend, const BlockOnToolSpec& spec)
   const std::size_t history_y = solver_->add_particle_array();
   auto particles_of = [this, history_x, history_y](const sph::ParticleView<double>& p) {
     // No temperatures: the block is elastic and hc = 0.
-    SolverParticles<double> particles = solver_particles_of<double>(p);
+    SolverParticles<double> particles = sph::coupled::contact_particles(p);
     particles.temperature = nullptr;
     particles.friction_history_x = solver_->particle_array(history_x);
     particles.friction_history_y = solver_->particle_array(history_y);
-    if (spec_.near_list || spec_.loop_contact) particles.motion_bound = sph_motion_bound(*solver_);
+    if (spec_.near_list || spec_.loop_contact)
+      particles.motion_bound = sph::coupled::motion_bound(*solver_);
     return particles;
   };
   if (spec_.loop_contact) {

@@ -22,6 +22,7 @@
 #include "cosim/core/device_array.hpp"
 #include "cosim/core/memory.hpp"
 #include "cosim/sph/solver.hpp"
+#include "sph_contact_adapter.hpp"
 
 namespace cosim::contact {
 namespace {
@@ -153,10 +154,10 @@ struct Cut {
   }
 
   SolverParticles<double> particles_of(const sph::ParticleView<double>& p) {
-    SolverParticles<double> s = solver_particles_of<double>(p);
+    SolverParticles<double> s = sph::coupled::contact_particles(p);
     s.friction_history_x = solver.particle_array(history_x);
     s.friction_history_y = solver.particle_array(history_y);
-    s.motion_bound = sph_motion_bound(solver);
+    s.motion_bound = sph::coupled::motion_bound(solver);
     return s;
   }
 

@@ -20,26 +20,12 @@ namespace cosim::contact {
 // index i while `epoch` stays the same (change it whenever the particles are reordered, added or
 // removed), and every particle stays within `displacement` [m] of where it was when `epoch` last
 // changed. displacement < 0: nothing is guaranteed, and the list is rebuilt at every step.
-// The SPH solver gives both (sph_motion_bound): its neighbour builds count the reorderings, and
-// a run in which a particle moved more than half the Verlet skin since a build fails and replays.
+// A particle solver gives both (the SPH solver's adapter:
+// sph_solver/coupled/sph_contact_adapter.hpp).
 struct ParticleMotionBound {
   std::uint64_t epoch = 0;
   double displacement = -1;  // [m]
 };
-
-// The bound of an SPH solver (any type with statistics().neighbour_builds and
-// config().numerics.skin_over_dx, config().dx: sph::Solver, without this library depending on
-// it): between neighbour builds no particle moves more than half the skin from its place at the
-// build (the solver flags skin_exceeded otherwise). Relative slack 1e-6: the solver compares in
-// its own precision (float rounds at 6e-8).
-template <class Solver>
-ParticleMotionBound sph_motion_bound(const Solver& solver) {
-  ParticleMotionBound bound;
-  bound.epoch = std::uint64_t(solver.statistics().neighbour_builds);
-  bound.displacement =
-      0.5 * solver.config().numerics.skin_over_dx * solver.config().dx * (1.0 + 1e-6);
-  return bound;
-}
 
 class NearList {
  public:

@@ -26,35 +26,15 @@ struct SolverParticles {
   const std::uint8_t* flags = nullptr;
   std::uint8_t held_temperature_flag = 0;
   // Optional, double only: the friction history [N/m] in the solver's current order, which the
-  // solver itself carries through its reorderings (sph::Solver::add_particle_array, zeroed at the
-  // start), read and written in place. Null: SolverContact keeps the history by particle id and
+  // solver itself carries through its reorderings (a per-particle array of the solver, zeroed at
+  // the start), read and written in place. Null: SolverContact keeps the history by particle id and
   // gathers / scatters it around every step (two more passes over all particles).
   Real *friction_history_x = nullptr, *friction_history_y = nullptr;
-  // Optional: what the solver guarantees about its order and motion (sph_motion_bound). Given
-  // (displacement >= 0), the step visits only a near list that it rebuilds when the epoch
-  // changes or the travel may have used up its margin; not given, every particle every step.
+  // Optional: what the solver guarantees about its order and motion (the solver's adapter gives
+  // it). Given (displacement >= 0), the step visits only a near list that it rebuilds when the
+  // epoch changes or the travel may have used up its margin; not given, every particle every step.
   ParticleMotionBound motion_bound;
 };
-
-// SolverParticles from any view with the SPH solver's field names (count, id, x, y, vx, vy,
-// mass, temperature, flags): sph::ParticleView, without this library depending on the solver.
-// held_temperature_flag: the solver's flag bit of a particle whose temperature it holds.
-template <class Real, class View>
-SolverParticles<Real> solver_particles_of(const View& view,
-                                          std::uint8_t held_temperature_flag = 0) {
-  SolverParticles<Real> s;
-  s.count = view.count;
-  s.id = view.id;
-  s.x = view.x;
-  s.y = view.y;
-  s.velocity_x = view.vx;
-  s.velocity_y = view.vy;
-  s.mass = view.mass;
-  s.temperature = view.temperature;
-  s.flags = view.flags;
-  s.held_temperature_flag = held_temperature_flag;
-  return s;
-}
 
 // The solver's per-particle load arrays (device pointers): the contact adds to them.
 template <class Real>
@@ -80,7 +60,7 @@ class SolverContact {
             InterfaceAccumulator* accumulator);
 
   // The step split for a solver that runs the contact inside its own position loop
-  // (sph::Solver::set_loop_contact): double, the friction history in the solver's order and a
+  // (a solver's own loops): double, the friction history in the solver's order and a
   // motion bound only (InternalError otherwise). plan_loop_step takes the particles at the step's
   // start (it may rebuild the near list from them) and gives what the loop passes to
   // particle_contact for each listed particle, with the values at the step's end;
