@@ -26,7 +26,7 @@ target_link_libraries(cosim_fem PUBLIC cosim_core cosim_io cosim_coupling_scene
 # The tool partner mode needs the coupling protocol (coupling/protocol).
 add_library(cosim_fem_partner src/partner_run.cpp)
 cosim_target_defaults(cosim_fem_partner)
-target_link_libraries(cosim_fem_partner PUBLIC cosim_fem cosim_protocol PRIVATE spdlog::spdlog)
+target_link_libraries(cosim_fem_partner PUBLIC cosim_fem cosim_protocol cosim_schemes PRIVATE spdlog::spdlog)
 
 add_executable(fem_solver app/fem_solver_main.cpp)
 cosim_target_defaults(fem_solver)

@@ -29,7 +29,7 @@ add_test(NAME launch_meshes COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/la
 set_tests_properties(launch_meshes PROPERTIES FIXTURES_SETUP launch_meshes TIMEOUT 300
                      LABELS "launch;contact;reference")
 
-foreach(area core protocol fem sph contact reference launch cutting)
+foreach(area core protocol schemes fem sph contact reference launch cutting)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

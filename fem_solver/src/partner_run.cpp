@@ -1,12 +1,15 @@
 // fem_solver as the tool partner of the coupling protocol: one solve per window.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/units.hpp"
 #include "cosim/coupling/session.hpp"
+#include "cosim/coupling/window_scheme.hpp"
 #include "cosim/fem/run_outputs.hpp"
 #include "cosim/fem/runs.hpp"
 #include "cosim/fem/thermal_solver.hpp"
@@ -76,16 +79,36 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
             ? std::max<std::size_t>(1, std::size_t(std::llround(config.frame_interval / dt)))
             : 0;
     std::uint64_t next_frame_step = frame_every;
-    for (;;) {
-      coupling::ToolEvent event = session.receive_window();
-      if (event.kind == coupling::ToolEvent::Kind::finish) break;
-      if (event.kind == coupling::ToolEvent::Kind::checkpoint) {
-        // No restart files yet: the state is written as a frame, and the partner is told.
-        outputs.frame(solver, solver.temperature());
-        session.confirm_checkpoint();
-        continue;
+    // The window scheme's tool side (coupling/schemes): each window solved and answered in
+    // order, checkpoints written as frames.
+    struct Session : coupling::WorkpieceLink {
+      coupling::ToolSession& session;
+      explicit Session(coupling::ToolSession& s) : session(s) {}
+      coupling::WorkpieceEvent receive() override {
+        coupling::ToolEvent event = session.receive_window();
+        coupling::WorkpieceEvent out;
+        using Kind = coupling::WorkpieceEvent::Kind;
+        out.kind = event.kind == coupling::ToolEvent::Kind::window       ? Kind::window
+                   : event.kind == coupling::ToolEvent::Kind::checkpoint ? Kind::checkpoint
+                                                                         : Kind::finish;
+        out.window = std::move(event.window);
+        return out;
       }
-      const coupling::WorkpieceToTool& window = event.window;
+      void send_window_result(const coupling::ToolToWorkpiece& result) override {
+        session.send_window_result(result);
+      }
+      void confirm_checkpoint() override { session.confirm_checkpoint(); }
+    } link(session);
+    struct Tool : coupling::ToolWindows {
+      std::function<coupling::ToolToWorkpiece(const coupling::WorkpieceToTool&)> solve;
+      std::function<void()> write_frame;
+      coupling::ToolToWorkpiece answer(const coupling::WorkpieceToTool& window) override {
+        return solve(window);
+      }
+      void checkpoint() override { write_frame(); }  // no restart files yet: the state as a frame
+    } tool;
+    tool.write_frame = [&] { outputs.frame(solver, solver.temperature()); };
+    tool.solve = [&](const coupling::WorkpieceToTool& window) {
       const std::size_t steps = steps_in_window(window, dt, config.max_steps_per_window);
       solver.set_interface_data(window);
       const auto start = std::chrono::steady_clock::now();
@@ -94,16 +117,13 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
       solve_seconds +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       coupling::ToolToWorkpiece result;
-      result.window_index = event.window_index;
       result.boundary_temperature = solver.boundary_temperature();
       for (double t : result.boundary_temperature)
         if (!std::isfinite(t))
           throw NumericalError("tool temperature not finite after window " +
-                               std::to_string(event.window_index));
+                               std::to_string(window.window_index));
       result.heat_into_tool = solver.take_heat_in();
       result.tool_internal_energy = solver.internal_energy();
-      session.send_window_result(result);
-      ++windows;
       heat_in += result.heat_into_tool;
       friction_in += window.length * friction_power(window);
       claimed_out_of_workpiece += window.heat_out_of_workpiece;
@@ -114,7 +134,9 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
         outputs.frame(solver, temperature);
         next_frame_step += frame_every;
       }
-    }
+      return result;
+    };
+    windows = coupling::run_tool_windows(link, tool);
   } catch (const std::exception& error) {
     session.abort(std::string("fem_solver: ") + error.what());
     throw;

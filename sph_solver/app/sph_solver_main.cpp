@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
         self.solver_version = "0.1.0";
         self.role = cosim::coupling::SolverRole::workpiece;
         self.scene_hash = scene.canonical_hash();
-        self.capabilities = {coupled::to_string(coupling->scheme),
+        self.capabilities = {cosim::coupling::to_string(coupling->scheme),
                              backend.is_cuda() ? "cuda" : "cpu"};
         tool = coupled::remote_tool(coupling->channel, self);
       } else {

@@ -11,18 +11,6 @@
 
 namespace cosim::sph::coupled {
 
-const char* to_string(Scheme scheme) {
-  switch (scheme) {
-    case Scheme::serial_explicit:
-      return "serial_explicit";
-    case Scheme::parallel_explicit:
-      return "parallel_explicit";
-    case Scheme::subcycling:
-      return "subcycling";
-  }
-  return "?";
-}
-
 CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
                                   const std::string& endpoint_override, ToolKind tool) {
   CoupledConfig c;
@@ -40,9 +28,7 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
   };
   const std::string scheme =
       choice("scheme", {"serial_explicit", "parallel_explicit", "subcycling"}, "serial_explicit");
-  c.scheme = scheme == "serial_explicit"     ? Scheme::serial_explicit
-             : scheme == "parallel_explicit" ? Scheme::parallel_explicit
-                                             : Scheme::subcycling;
+  c.scheme = *coupling::scheme_from_string(scheme);  // choice() admits only the three
   c.window_steps = integer("window_steps", 1, 1000000, 1);
   c.conservative = table ? table->boolean("conservative", true) : true;
   const SceneSection& coupling = table ? *table : root;  // for messages

@@ -15,12 +15,12 @@
 #include "cosim/contact/contact_parameters.hpp"
 #include "cosim/core/scene.hpp"
 #include "cosim/coupling/channel.hpp"
+#include "cosim/coupling/window_scheme.hpp"
 #include "cosim/sph/config.hpp"
 
 namespace cosim::sph::coupled {
 
-enum class Scheme { serial_explicit, parallel_explicit, subcycling };
-const char* to_string(Scheme scheme);
+using coupling::Scheme;  // the window scheme (cosim/coupling/window_scheme.hpp)
 
 struct CoupledConfig {
   Scheme scheme = Scheme::serial_explicit;

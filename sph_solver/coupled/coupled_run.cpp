@@ -10,12 +10,15 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <optional>
 
 #include "contact_driver.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/primitives.hpp"
 #include "cosim/core/units.hpp"
+#include "cosim/coupling/window_scheme.hpp"
 #include "cosim/io/output_folder.hpp"
 #include "cosim/io/summary_json.hpp"
 #include "cosim/sph/particle_outputs.hpp"
@@ -67,7 +70,7 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
 
   nlohmann::json summary = io::summary_header("sph_solver", config.name, scene_hash);
   summary["mode"] = tool.rigid() ? "rigid_tool" : "workpiece_partner";
-  summary["scheme"] = to_string(coupled.scheme);
+  summary["scheme"] = coupling::to_string(coupled.scheme);
   summary["backend"] = backend.description();
   summary["device"] = backend.device_name();
   summary["placement"] = io::placement_record(backend);
@@ -115,15 +118,14 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     summary["last_window_cutting_force_N_per_m"] = record.last_forces().cutting;
     summary["last_window_passive_force_N_per_m"] = record.last_forces().passive;
     summary["energy"] = {
-        {"heat_out_of_workpiece_J_per_m", books.heat_out_of_workpiece},
-        {"friction_heat_to_tool_J_per_m", books.friction_heat_to_tool},
-        {"heat_into_tool_J_per_m", books.heat_into_tool},
-        {"heat_returned_to_workpiece_J_per_m", books.heat_returned},
-        {"book_difference_J_per_m", books.heat_out_of_workpiece + books.friction_heat_to_tool -
-                                        books.heat_returned - books.heat_into_tool},
+        {"heat_out_of_workpiece_J_per_m", books.interface.heat_out_of_workpiece},
+        {"friction_heat_to_tool_J_per_m", books.interface.friction_heat_to_tool},
+        {"heat_into_tool_J_per_m", books.interface.heat_into_tool},
+        {"heat_returned_to_workpiece_J_per_m", books.interface.heat_returned},
+        {"book_difference_J_per_m", books.interface.book_difference()},
         {"workpiece_thermal_change_J_per_m", books.workpiece.thermal},
-        {"tool_internal_change_J_per_m", books.tool_change},
-        {"total_change_J_per_m", books.workpiece.thermal + books.tool_change},
+        {"tool_internal_change_J_per_m", books.interface.tool_change},
+        {"total_change_J_per_m", books.workpiece.thermal + books.interface.tool_change},
         {"conservative", coupled.conservative}};
     summary["results"] = record.results(books);
     io::write_json_file((fs::path(out_dir) / "summary.json").string(), summary);
@@ -150,11 +152,6 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     const double cutting_direction[2] = {speed > 0 ? definition.velocity[0] / speed : 1.0,
                                          speed > 0 ? definition.velocity[1] / speed : 0.0};
     const Energies workpiece_initial = solver.energies();
-    double tool_initial = 0;
-    bool have_tool_energy = false;
-    // The workpiece's books of the windows whose results are in (parallel: one window behind).
-    double given_answered = 0;
-    std::vector<double> given_by_window;
     std::vector<double> tool_temperature(definition.node_count(), definition.initial_temperature);
     const double end_time = double(coupled.windows) * coupled.window_length;
     Cadence frames(config.output.frame_interval, config.output.frame_interval);
@@ -200,9 +197,7 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
                           (f.normal_y + f.friction_y) * definition.velocity[1]) *
                          coupled.window_length;
       books.friction_heat += driver.accumulator.window_friction_heat();
-      books.heat_out_of_workpiece += loads.heat_out_of_workpiece;
-      books.friction_heat_to_tool += loads.friction_heat_to_tool;
-      given_by_window.push_back(loads.heat_out_of_workpiece + loads.friction_heat_to_tool);
+      books.interface.window_sent(k, loads);
       return WindowOut{std::move(loads), f};
     };
     // `out`: the window's message and forces; `temperatures_used`: the tool temperatures it was
@@ -210,9 +205,8 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     auto log_window = [&](std::int64_t k, double wait, const WindowOut& out,
                           const std::vector<double>& temperatures_used) {
       // The workpiece's books of the answered windows, before returns, against the tool's.
-      if (coupled.conservative)
-        driver.pending_return = given_answered - driver.returned - books.heat_into_tool;
-      books.heat_returned = driver.returned;
+      if (coupled.conservative) driver.pending_return = books.interface.defect(driver.returned);
+      books.interface.heat_returned = driver.returned;
       const Energies now = solver.energies();
       books.workpiece = {now.kinetic - workpiece_initial.kinetic,
                          now.elastic - workpiece_initial.elastic,
@@ -263,61 +257,45 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     auto take_result = [&](std::int64_t k, const coupling::ToolToWorkpiece& result) {
       tool_temperature = result.boundary_temperature;
       driver.set_tool_temperature(tool_temperature);
-      if (!have_tool_energy) {
-        tool_initial = result.tool_internal_energy - result.heat_into_tool;
-        have_tool_energy = true;
-      }
-      books.heat_into_tool += result.heat_into_tool;
-      given_answered += given_by_window.at(std::size_t(k));
-      books.tool_change = result.tool_internal_energy - tool_initial;
-      books.tool_dirichlet_loss = books.heat_into_tool - books.tool_change;
+      books.interface.result_taken(k, result);
     };
 
-    const bool parallel = coupled.scheme == Scheme::parallel_explicit;
-    std::optional<WindowOut> in_flight;
-    std::vector<double> temperatures_of_flight;
-    for (std::int64_t k = 0; k < coupled.windows; ++k) {
-      const std::vector<double> used = tool_temperature;
-      WindowOut window = advance_window(k);
-      double wait = 0;
-      if (parallel) {
-        // Window k was computed with the tool temperatures of window k - 2 while the tool worked
-        // on window k - 1: collect that result now, then hand window k over.
-        if (in_flight) {
-          const auto start = Clock::now();
-          const coupling::ToolToWorkpiece result = tool.receive_window_result();
-          wait = seconds_since(start);
-          take_result(k - 1, result);
-        }
-        const auto start = Clock::now();
-        tool.send_window(window.loads);
-        wait += seconds_since(start);
-        if (in_flight) log_window(k - 1, wait, *in_flight, temperatures_of_flight);
-        in_flight = std::move(window);
-        temperatures_of_flight = used;
-      } else {
-        const auto start = Clock::now();
-        tool.send_window(window.loads);
-        const coupling::ToolToWorkpiece result = tool.receive_window_result();
-        wait = seconds_since(start);
-        take_result(k, result);
-        log_window(k, wait, window, used);
+    // The windows in the scheme's order (coupling/schemes): each window's message and forces,
+    // and the tool temperatures it was computed with, kept until its answer is in.
+    struct Windows : coupling::WorkpieceWindows {
+      std::function<WindowOut(std::int64_t)> advance_window;
+      std::function<void(std::int64_t, const coupling::ToolToWorkpiece&)> take;
+      std::function<void(std::int64_t, double, const WindowOut&, const std::vector<double>&)> log;
+      const std::vector<double>* tool_temperature = nullptr;
+      std::map<std::int64_t, std::pair<WindowOut, std::vector<double>>> open;
+      coupling::WorkpieceToTool advance(std::int64_t k) override {
+        const std::vector<double> used = *tool_temperature;
+        WindowOut out = advance_window(k);
+        coupling::WorkpieceToTool loads = out.loads;
+        open.emplace(k, std::make_pair(std::move(out), used));
+        return loads;
       }
-      exchange_seconds += wait;
-    }
-    if (parallel && in_flight) {
-      const auto start = Clock::now();
-      take_result(coupled.windows - 1, tool.receive_window_result());
-      const double wait = seconds_since(start);
-      exchange_seconds += wait;
-      log_window(coupled.windows - 1, wait, *in_flight, temperatures_of_flight);
-    }
+      void take_result(std::int64_t k, const coupling::ToolToWorkpiece& result) override {
+        take(k, result);
+      }
+      void complete(std::int64_t k, double wait_s) override {
+        const auto window = open.find(k);
+        log(k, wait_s, window->second.first, window->second.second);
+        open.erase(window);
+      }
+    } windows;
+    windows.advance_window = advance_window;
+    windows.take = take_result;
+    windows.log = log_window;
+    windows.tool_temperature = &tool_temperature;
+    exchange_seconds =
+        coupling::run_workpiece_windows(coupled.scheme, coupled.windows, windows, tool);
     // The last window's defect: one closing step carries it into the particles (no contact).
     if (coupled.conservative && driver.pending_return != 0) {
       driver.closing = true;
       solver.step();
       driver.closing = false;
-      books.heat_returned = driver.returned;
+      books.interface.heat_returned = driver.returned;
       books.workpiece.thermal = solver.energies().thermal - workpiece_initial.thermal;
     }
     tool.finish();
@@ -330,8 +308,8 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     spdlog::info(
         "sph: {} run ({}) of {} windows x {} steps done in {}, exchange wait {} ({} per "
         "window); forces on the tool over the steady part: Fc {} N/mm, Fp {} N/mm",
-        tool.rigid() ? "rigid-tool" : "coupled", to_string(coupled.scheme), coupled.windows,
-        coupled.window_steps, with_unit(seconds_since(wall_start), "s"),
+        tool.rigid() ? "rigid-tool" : "coupled", coupling::to_string(coupled.scheme),
+        coupled.windows, coupled.window_steps, with_unit(seconds_since(wall_start), "s"),
         with_unit(exchange_seconds, "s"),
         with_unit(exchange_seconds / double(coupled.windows), "s"), 1e-3 * steady.cutting,
         1e-3 * steady.passive);

@@ -156,7 +156,7 @@ Balance balance_of(const Books& b, double taylor_quinney) {
   r.plastic_work = b.workpiece.plastic_work + b.removed.plastic_work;
   r.heat_made = taylor_quinney * r.plastic_work + b.friction_heat;
   r.workpiece_heat = b.workpiece.thermal + b.removed.thermal;
-  r.tool_heat = b.tool_change + b.tool_dirichlet_loss;
+  r.tool_heat = b.interface.tool_change + b.interface.tool_dirichlet_loss;
   r.kinetic = b.workpiece.kinetic + b.removed.kinetic;
   r.elastic = b.workpiece.elastic + b.removed.elastic;
   r.stored = (1 - taylor_quinney) * r.plastic_work;
@@ -177,11 +177,11 @@ void CutRecord::window(std::int64_t k, double time, double cut_length, double to
   forces_.write_row({double(k), time, tool_position_x, cut_length, -(f.normal_x + f.friction_x),
                      -(f.normal_y + f.friction_y), last_.cutting, last_.passive});
   const Balance r = balance_of(b, taylor_quinney_);
-  energy_.write_row(
-      {time, b.tool_work, r.heat_made, r.plastic_work, b.friction_heat, r.workpiece_heat,
-       r.tool_heat, b.tool_dirichlet_loss, r.kinetic, r.elastic, r.stored, r.removed, r.residual,
-       b.heat_out_of_workpiece, b.friction_heat_to_tool, b.heat_into_tool, b.heat_returned,
-       b.heat_out_of_workpiece + b.friction_heat_to_tool - b.heat_returned - b.heat_into_tool});
+  energy_.write_row({time, b.tool_work, r.heat_made, r.plastic_work, b.friction_heat,
+                     r.workpiece_heat, r.tool_heat, b.interface.tool_dirichlet_loss, r.kinetic,
+                     r.elastic, r.stored, r.removed, r.residual, b.interface.heat_out_of_workpiece,
+                     b.interface.friction_heat_to_tool, b.interface.heat_into_tool,
+                     b.interface.heat_returned, b.interface.book_difference()});
   windows_.write_row({double(k), time, wait, interface.workpiece, interface.tool, interface.gap,
                       tool_peak, tool_min, workpiece_min, workpiece_max});
   rows_.push_back({cut_length, last_.cutting, last_.passive, interface.gap});
@@ -240,7 +240,7 @@ nlohmann::json CutRecord::results(const Books& b) const {
       {"friction_heat_J_per_m", b.friction_heat},
       {"workpiece_heat_J_per_m", r.workpiece_heat},
       {"tool_heat_J_per_m", r.tool_heat},
-      {"tool_dirichlet_loss_J_per_m", b.tool_dirichlet_loss},
+      {"tool_dirichlet_loss_J_per_m", b.interface.tool_dirichlet_loss},
       {"kinetic_J_per_m", r.kinetic},
       {"elastic_J_per_m", r.elastic},
       {"stored_plastic_work_J_per_m", r.stored},

@@ -14,6 +14,7 @@
 
 #include "cosim/contact/contact_forces.hpp"
 #include "cosim/coupling/cutting_scene.hpp"
+#include "cosim/coupling/interface_books.hpp"
 #include "cosim/coupling/interface_data.hpp"
 #include "cosim/cutting/chip_geometry.hpp"
 #include "cosim/io/csv_writer.hpp"
@@ -44,16 +45,11 @@ class CutGauge {
 
 // The energy books of a window [J/m], cumulative from t = 0.
 struct Books {
-  double tool_work = 0;              // int F . v_tool dt, the work of the tool on the particles
-  double friction_heat = 0;          // eta |f . v_s| dt, both shares
-  double heat_out_of_workpiece = 0;  // conduction, as the particles computed it
-  double friction_heat_to_tool = 0;
-  double heat_into_tool = 0;       // what the tool booked
-  double heat_returned = 0;        // the conservative scheme's returns
-  double tool_change = 0;          // the tool's internal energy less its initial
-  double tool_dirichlet_loss = 0;  // heat_into_tool less tool_change: out through Dirichlet faces
-  Energies workpiece;              // now, less at t = 0 (thermal, kinetic, elastic), plastic work
-  Energies removed;                // what the removed particles took
+  double tool_work = 0;                // int F . v_tool dt, the work of the tool on the particles
+  double friction_heat = 0;            // eta |f . v_s| dt, both shares
+  coupling::InterfaceBooks interface;  // heat across the interface, both sides' books
+  Energies workpiece;  // now, less at t = 0 (thermal, kinetic, elastic), plastic work
+  Energies removed;    // what the removed particles took
 };
 
 class CutRecord {

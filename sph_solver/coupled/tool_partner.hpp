@@ -12,10 +12,11 @@
 #include "cosim/coupling/interface_data.hpp"
 #include "cosim/coupling/session.hpp"
 #include "cosim/coupling/tool_shape.hpp"
+#include "cosim/coupling/window_scheme.hpp"
 
 namespace cosim::sph::coupled {
 
-class ToolPartner {
+class ToolPartner : public coupling::ToolLink {
  public:
   virtual ~ToolPartner() = default;
   // The handshake (with a partner) and the tool's boundary, once.
@@ -24,8 +25,7 @@ class ToolPartner {
   virtual std::string description() const = 0;
   virtual std::string name() const = 0;  // "fem_solver", "rigid_tool", ...
   virtual bool rigid() const = 0;
-  virtual void send_window(const coupling::WorkpieceToTool& loads) = 0;
-  virtual coupling::ToolToWorkpiece receive_window_result() = 0;
+  // send_window, receive_window_result: coupling::ToolLink's (the window scheme's view).
   virtual void finish() = 0;
   // Best effort, never throws: tells a partner why the run stops.
   virtual void abort(const std::string& reason) noexcept = 0;
