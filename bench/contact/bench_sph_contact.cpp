@@ -314,9 +314,9 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
     std::tie(f.in_loop, f.in_loop_interleaved) =
         timed_loop_contact(Placement::in_position_loop, false);
     std::tie(f.beside, f.beside_interleaved) =
-        timed_loop_contact(Placement::beside_velocity_loop, false);
+        timed_loop_contact(Placement::beside_force_loop, false);
     std::tie(f.beside_update, f.beside_update_interleaved) =
-        timed_loop_contact(Placement::beside_velocity_loop, true);
+        timed_loop_contact(Placement::beside_force_loop, true);
   }
 
   // The SPH step alone again (the same state, contact off), to show the timing noise and as

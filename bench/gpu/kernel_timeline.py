@@ -14,10 +14,10 @@ import statistics
 import sys
 
 KINDS = [  # (short name, a substring of the demangled kernel name); the first match wins
-    ("A+contact", "update_positions_and_stress<"),  # refined below by its contact type
-    ("B", "update_velocities_and_temperatures<"),
-    ("side contact", "contact_beside_velocity_loop"),
-    ("side contact+update", "contact_and_velocity_update"),  # with the listed particles' loop B
+    ("A+contact", "position_loop<"),  # refined below by its contact type
+    ("B", "force_loop<"),
+    ("side contact", "contact_beside_force_loop"),
+    ("side contact+update", "contact_and_force_loop_update"),  # with the listed particles' loop B
     ("apply", "apply_contact_loads"),
     ("ordered sum", "sum_pairs_by_segment"),
     ("contact pass", "contact_pass"),

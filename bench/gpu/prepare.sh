@@ -3,6 +3,8 @@
 # binaries with their libraries, scenes, the FEM bench meshes and the placement scene), so that
 # one device call (carry [".device", "launch/meshes"]) runs the whole GPU check.
 # usage: bench/gpu/prepare.sh [BUILD_DIR (default build/release, CUDA on)]
+#   BEFORE=DIR: also packs DIR/bin's bench_sph and bench_sph_contact (another build, e.g. of a
+#   tag) as bundle/before/, for a before-and-after comparison in one call (run.sh's before-after)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
 build=${1:-build/release}
@@ -26,6 +28,11 @@ COSIM_MESH_CACHE=bundle/m "$build/bin/fem_solver" --scene launch/scenes/cutting_
 # Left out to stay under the 64 MiB a call carries (CPU-only or host-side programs).
 (cd bundle/bin && rm -f fenicsx_partner coupling_keygen protocol_fuzz_decoder bench_primitives \
    protocol_tests fem_partner_tests bench_contact && strip --strip-unneeded ./*)
+if [ -n "${BEFORE:-}" ]; then
+  mkdir -p bundle/before
+  cp "$BEFORE/bin/bench_sph" "$BEFORE/bin/bench_sph_contact" bundle/before/
+  strip --strip-unneeded bundle/before/*
+fi
 cp bench/gpu/run.sh .device/run.sh
 tar -cf - bundle | xz -T0 -6 > .device/bundle.tar.xz
 du -h .device/bundle.tar.xz | awk '{print "prepare.sh: .device/bundle.tar.xz is " $1}'

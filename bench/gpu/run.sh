@@ -9,7 +9,10 @@
 #                                  shorter sph-default (the default loops only), contact-ordered;
 #                                  trace: the contact bench's kernel timeline, not in the default;
 #                                  cut: the paper's 1 mm cut at CUT_ROWS (default 60 120 210) rows
-#                                  through the launcher, GPU on both sides, not in the default)
+#                                  through the launcher, GPU on both sides, not in the default;
+#                                  before-after: bench_sph and bench_sph_contact of the build
+#                                  packed with BEFORE=DIR prepare.sh against this build's, in
+#                                  turn, not in the default)
 set -u
 SECTIONS=" ${SECTIONS:-sizes sph contact resources tests fem protocol placement} "
 want() { [[ "$SECTIONS" == *" $1 "* ]]; }
@@ -33,6 +36,15 @@ timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double -
 echo "-- the same default loops with checks every 20 and 50 steps (the cost of a check)"
 timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 --check-interval 20 2>&1 | grep us/step | sed 's/  */ /g'
 timeout 60 bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 --check-interval 50 2>&1 | grep us/step | sed 's/  */ /g'
+fi
+if want before-after && [ -d bundle/before ]; then
+echo "== before and after: the SPH step at 4k and 150k, the contact in the step (bundle/before = the packed earlier build)"
+for round in 1 2; do for side in before after; do
+  dir=bundle/bin; [ $side = before ] && dir=bundle/before
+  echo "-- $side (round $round)"
+  timeout 60 $dir/bench_sph --backend cuda --particles 4000,150000 --precision double --steps 500 --cpu-steps 0 2>&1 | grep us/step | sed 's/  */ /g'
+  timeout 90 $dir/bench_sph_contact --backend cuda --particles 150000,4000 --steps 300 --precision double --history in_order --exchange-us 88.6 2>&1 | grep -E "^ +[0-9]" | sed 's/  */ /g'
+done; done
 fi
 if want contact || want contact-ordered; then
 echo "== contact (issue 6: contact + exposed channel < 5% of the SPH step at 150k)"

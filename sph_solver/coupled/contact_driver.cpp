@@ -14,7 +14,7 @@ void install_contact(Solver<double>& solver, ContactDriver& driver) {
                beside ? "beside the force loop" : "in the position loop", particles,
                beside ? ">=" : "<", contact_beside_force_loop_from);
   Solver<double>::LoopContactHook in_loop;
-  in_loop.placement = beside ? Solver<double>::LoopContactPlacement::beside_velocity_loop
+  in_loop.placement = beside ? Solver<double>::LoopContactPlacement::beside_force_loop
                              : Solver<double>::LoopContactPlacement::in_position_loop;
   in_loop.plan = [&driver, &solver, history_x, history_y](const ParticleView<double>& p,
                                                           const ExternalLoads<double>& l, double t,

@@ -24,11 +24,11 @@ contact::ParticleMotionBound motion_bound(const Solver<Real>& solver) {
 }
 
 // The solver's particles (device pointers of its view) as the contact takes them;
-// held_temperature_flag: the flag bit of a particle whose temperature the solver holds (0: none
+// fixed_flag: the flag bit of a particle whose temperature the solver holds (0: none
 // is held for the contact).
 template <class Real>
 contact::SolverParticles<Real> contact_particles(const ParticleView<Real>& view,
-                                                 std::uint8_t held_temperature_flag = 0) {
+                                                 std::uint8_t fixed_flag = 0) {
   contact::SolverParticles<Real> s;
   s.count = view.count;
   s.id = view.id;
@@ -39,7 +39,7 @@ contact::SolverParticles<Real> contact_particles(const ParticleView<Real>& view,
   s.mass = view.mass;
   s.temperature = view.temperature;
   s.flags = view.flags;
-  s.held_temperature_flag = held_temperature_flag;
+  s.fixed_temperature_flag = fixed_flag;
   return s;
 }
 

@@ -41,9 +41,9 @@ void Solver<Real>::State::finish_loop_contact() {
   }
 }
 
-// LoopContactPlacement::beside_velocity_loop, after loop A: the plan, and the contact of the
+// LoopContactPlacement::beside_force_loop, after loop A: the plan, and the contact of the
 // listed particles launched on the side stream: with their loop B update when the loads are
-// final at the contact (contact_and_velocity_update), else alone (contact_beside_velocity_loop,
+// final at the contact (contact_and_force_loop_update), else alone (contact_beside_force_loop,
 // its loads applied after loop B and finish).
 template <class Real>
 contact::LoopContact Solver<Real>::State::start_contact_beside_loop_b(
@@ -59,12 +59,12 @@ contact::LoopContact Solver<Real>::State::start_contact_beside_loop_b(
       // stream does not wait for them.
       if (contact.sums) contact.sums->join_into(contact_stream->side());
       if (contact.loads_final)
-        loops.contact_and_velocity_update(contact_stream->side(), prm, fields(), lists(),
-                                          records(packed_b), records(packed_a), contact,
-                                          load_arrays.force_x, load_arrays.force_y,
-                                          load_arrays.heat, failure.data(), step_dt, lanes);
+        loops.contact_and_force_loop_update(contact_stream->side(), prm, fields(), lists(),
+                                            records(packed_b), records(packed_a), contact,
+                                            load_arrays.force_x, load_arrays.force_y,
+                                            load_arrays.heat, failure.data(), step_dt, lanes);
       else
-        contact_beside_velocity_loop(contact_stream->side(), contact, records(packed_b));
+        contact_beside_force_loop(contact_stream->side(), contact, records(packed_b));
     }
     return contact;
   }

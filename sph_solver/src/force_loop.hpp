@@ -61,11 +61,12 @@ COSIM_HD inline void write_velocity_and_temperature(const Parameters<Real>& prm,
 // neighbours, then its velocity and temperature with the external loads (arrays or null), stored
 // in the state and in `out`. Loop B's body, and the contact beside it for the listed particles.
 template <class Variant, class Real>
-COSIM_HD inline void update_velocity_and_temperature(
-    const Parameters<Real>& prm, const Fields<Real>& f, const NeighbourLists& lists,
-    const PackedRecords<Real>& in, const PackedRecords<Real>& out, Real* external_fx,
-    Real* external_fy, Real* external_heat, unsigned long long* failure, std::size_t i,
-    Real dt_velocity, Real dt_temperature, const Lanes& lanes) {
+COSIM_HD inline void force_loop_update(const Parameters<Real>& prm, const Fields<Real>& f,
+                                       const NeighbourLists& lists, const PackedRecords<Real>& in,
+                                       const PackedRecords<Real>& out, Real* external_fx,
+                                       Real* external_fy, Real* external_heat,
+                                       unsigned long long* failure, std::size_t i, Real dt_velocity,
+                                       Real dt_temperature, const Lanes& lanes) {
   const PackedParticle<Real> pi = in.load(i);
   Real ax = 0, ay = 0, heat = 0;
   const bool conduction = prm.modules.heat_conduction;
@@ -161,32 +162,29 @@ COSIM_HD inline void update_velocity_and_temperature(
 }
 
 // Loop B: forces and heat conduction; velocities and temperatures. skip (null: none): particles
-// with skip[i] != 0 are left to the contact beside the loop (contact_and_velocity_update).
+// with skip[i] != 0 are left to the contact beside the loop (contact_and_force_loop_update).
 template <class Variant, class Real>
-void update_velocities_and_temperatures(const Backend& backend, const Parameters<Real> prm,
-                                        Fields<Real> f, const NeighbourLists lists,
-                                        const PackedRecords<Real> in, const PackedRecords<Real> out,
-                                        Real* external_fx, Real* external_fy, Real* external_heat,
-                                        const std::uint32_t* skip, unsigned long long* failure,
-                                        std::size_t n, Real dt_velocity, Real dt_temperature,
-                                        unsigned lanes_per_particle) {
+void force_loop(const Backend& backend, const Parameters<Real> prm, Fields<Real> f,
+                const NeighbourLists lists, const PackedRecords<Real> in,
+                const PackedRecords<Real> out, Real* external_fx, Real* external_fy,
+                Real* external_heat, const std::uint32_t* skip, unsigned long long* failure,
+                std::size_t n, Real dt_velocity, Real dt_temperature, unsigned lanes_per_particle) {
   forall_lanes<neighbour_loop_min_blocks>(
       backend, n, lanes_per_particle,
       [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {
         if (skip && skip[i]) return;  // the same i on every lane of the group
-        update_velocity_and_temperature<Variant>(prm, f, lists, in, out, external_fx, external_fy,
-                                                 external_heat, failure, i, dt_velocity,
-                                                 dt_temperature, lanes);
+        force_loop_update<Variant>(prm, f, lists, in, out, external_fx, external_fy, external_heat,
+                                   failure, i, dt_velocity, dt_temperature, lanes);
       },
       neighbour_loop_serial_below);
 }
 
-// The contact beside loop B (LoopContactPlacement::beside_velocity_loop), on the side stream:
+// The contact beside loop B (LoopContactPlacement::beside_force_loop), on the side stream:
 // particle_contact for each listed particle with the values loop A left in its records (loop B
 // only reads them; it writes the other records and the state arrays, which the contact does not
 // read), adding to the contact's load arrays (loop B does not read them either).
-inline void contact_beside_velocity_loop(const Backend& side, const contact::LoopContact contact,
-                                         const PackedRecords<double> after_positions) {
+inline void contact_beside_force_loop(const Backend& side, const contact::LoopContact contact,
+                                      const PackedRecords<double> after_positions) {
   forall_lanes(side, contact.size, contact.lanes, [=] COSIM_LAMBDA(std::size_t k, Lanes lanes) {
     const std::size_t i = contact.indices[k];
     const PackedParticle<double> p = after_positions.load(i);
@@ -201,12 +199,12 @@ inline void contact_beside_velocity_loop(const Backend& side, const contact::Loo
 // lanes, then loop B's update with its first lanes_per_particle (Lanes::first: loop B's sums to
 // the bit), the loads added and zeroed as loop B adds a hook's. No pass after loop B.
 template <class Variant>
-void contact_and_velocity_update(const Backend& side, const Parameters<double> prm,
-                                 Fields<double> f, const NeighbourLists lists,
-                                 const PackedRecords<double> in, const PackedRecords<double> out,
-                                 const contact::LoopContact contact, double* load_x, double* load_y,
-                                 double* load_heat, unsigned long long* failure, double dt,
-                                 unsigned lanes_per_particle) {
+void contact_and_force_loop_update(const Backend& side, const Parameters<double> prm,
+                                   Fields<double> f, const NeighbourLists lists,
+                                   const PackedRecords<double> in, const PackedRecords<double> out,
+                                   const contact::LoopContact contact, double* load_x,
+                                   double* load_y, double* load_heat, unsigned long long* failure,
+                                   double dt, unsigned lanes_per_particle) {
   const unsigned group = std::max(contact.lanes, lanes_per_particle);
   forall_lanes(side, contact.size, group, [=] COSIM_LAMBDA(std::size_t k, Lanes lanes) {
     const std::size_t i = contact.indices[k];
@@ -214,8 +212,8 @@ void contact_and_velocity_update(const Backend& side, const Parameters<double> p
     const contact::ParticleFromValues particle{p.x, p.y, p.vx, p.vy, p.mass, p.temperature};
     contact::particle_contact(contact.inputs, k, i, particle, lanes);
     if (lanes.rank >= lanes_per_particle) return;
-    update_velocity_and_temperature<Variant>(prm, f, lists, in, out, load_x, load_y, load_heat,
-                                             failure, i, dt, dt, lanes.first(lanes_per_particle));
+    force_loop_update<Variant>(prm, f, lists, in, out, load_x, load_y, load_heat, failure, i, dt,
+                               dt, lanes.first(lanes_per_particle));
   });
 }
 

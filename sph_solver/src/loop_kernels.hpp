@@ -17,35 +17,32 @@ namespace cosim::sph::detail {
 // The two loops of one compiled variant.
 template <class Real>
 struct LoopKernels {
-  void (*positions_and_stress)(const Backend&, Parameters<Real>, Fields<Real>, NeighbourLists,
-                               PackedRecords<Real>, PackedRecords<Real>, Real*, Real*,
-                               unsigned long long*, std::size_t, Real, unsigned, NoLoopContact);
+  void (*position_loop)(const Backend&, Parameters<Real>, Fields<Real>, NeighbourLists,
+                        PackedRecords<Real>, PackedRecords<Real>, Real*, Real*, unsigned long long*,
+                        std::size_t, Real, unsigned, NoLoopContact);
   // The same with the loop contact (double only; null for float).
-  void (*positions_stress_and_contact)(const Backend&, Parameters<Real>, Fields<Real>,
-                                       NeighbourLists, PackedRecords<Real>, PackedRecords<Real>,
-                                       Real*, Real*, unsigned long long*, std::size_t, Real,
-                                       unsigned, contact::LoopContact);
-  void (*velocities_and_temperatures)(const Backend&, Parameters<Real>, Fields<Real>,
-                                      NeighbourLists, PackedRecords<Real>, PackedRecords<Real>,
-                                      Real*, Real*, Real*, const std::uint32_t*,
-                                      unsigned long long*, std::size_t, Real, Real, unsigned);
+  void (*position_loop_with_contact)(const Backend&, Parameters<Real>, Fields<Real>, NeighbourLists,
+                                     PackedRecords<Real>, PackedRecords<Real>, Real*, Real*,
+                                     unsigned long long*, std::size_t, Real, unsigned,
+                                     contact::LoopContact);
+  void (*force_loop)(const Backend&, Parameters<Real>, Fields<Real>, NeighbourLists,
+                     PackedRecords<Real>, PackedRecords<Real>, Real*, Real*, Real*,
+                     const std::uint32_t*, unsigned long long*, std::size_t, Real, Real, unsigned);
   // The contact beside loop B with the listed particles' loop B update (double only; null for
   // float).
-  void (*contact_and_velocity_update)(const Backend&, Parameters<double>, Fields<double>,
-                                      NeighbourLists, PackedRecords<double>, PackedRecords<double>,
-                                      contact::LoopContact, double*, double*, double*,
-                                      unsigned long long*, double, unsigned);
+  void (*contact_and_force_loop_update)(const Backend&, Parameters<double>, Fields<double>,
+                                        NeighbourLists, PackedRecords<double>,
+                                        PackedRecords<double>, contact::LoopContact, double*,
+                                        double*, double*, unsigned long long*, double, unsigned);
 };
 
 template <class Real, class V>
 LoopKernels<Real> kernels_of() {
   if constexpr (std::is_same_v<Real, double>)
-    return {&update_positions_and_stress<V, Real, NoLoopContact>,
-            &update_positions_and_stress<V, Real, contact::LoopContact>,
-            &update_velocities_and_temperatures<V, Real>, &contact_and_velocity_update<V>};
+    return {&position_loop<V, Real, NoLoopContact>, &position_loop<V, Real, contact::LoopContact>,
+            &force_loop<V, Real>, &contact_and_force_loop_update<V>};
   else
-    return {&update_positions_and_stress<V, Real, NoLoopContact>, nullptr,
-            &update_velocities_and_temperatures<V, Real>, nullptr};
+    return {&position_loop<V, Real, NoLoopContact>, nullptr, &force_loop<V, Real>, nullptr};
 }
 
 // The loops numerics.loop_variant names: "lean" or "reference" (compiled_loop_variants()).

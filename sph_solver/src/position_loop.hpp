@@ -43,11 +43,11 @@ COSIM_HD inline void loop_contact(const contact::LoopContact& contact, std::size
 // particle's v^2 and squared displacement since the neighbour build. Contact: NoLoopContact or
 // contact::LoopContact (loop_contact above).
 template <class Variant, class Real, class Contact>
-void update_positions_and_stress(const Backend& backend, const Parameters<Real> prm, Fields<Real> f,
-                                 const NeighbourLists lists, const PackedRecords<Real> in,
-                                 const PackedRecords<Real> out, Real* speed2, Real* displacement2,
-                                 unsigned long long* failure, std::size_t n, Real dt,
-                                 unsigned lanes_per_particle, const Contact contact) {
+void position_loop(const Backend& backend, const Parameters<Real> prm, Fields<Real> f,
+                   const NeighbourLists lists, const PackedRecords<Real> in,
+                   const PackedRecords<Real> out, Real* speed2, Real* displacement2,
+                   unsigned long long* failure, std::size_t n, Real dt, unsigned lanes_per_particle,
+                   const Contact contact) {
   forall_lanes<neighbour_loop_min_blocks>(
       backend, n, lanes_per_particle,
       [=] COSIM_LAMBDA(std::size_t i, Lanes lanes) {

@@ -55,18 +55,18 @@ void Solver<Real>::State::one_step(double step_dt, bool before_check) {
   Real* const check_speed2 = before_check ? speed2.data() : nullptr;
   Real* const check_displacement2 = before_check ? displacement2.data() : nullptr;
   const bool beside =
-      loop_contact.plan && loop_contact.placement == LoopContactPlacement::beside_velocity_loop;
+      loop_contact.plan && loop_contact.placement == LoopContactPlacement::beside_force_loop;
   if (loop_contact.plan && !beside) {
     const contact::LoopContact contact =
         loop_contact.plan(view(), load_arrays, time + step_dt, step_dt);
     if (contact.sums) contact.sums->join();  // loop A rewrites the pair records
-    loops.positions_stress_and_contact(backend, prm, fields(), lists(), records(packed_a),
-                                       records(packed_b), check_speed2, check_displacement2,
-                                       failure.data(), count, dt_real, lanes, contact);
+    loops.position_loop_with_contact(backend, prm, fields(), lists(), records(packed_a),
+                                     records(packed_b), check_speed2, check_displacement2,
+                                     failure.data(), count, dt_real, lanes, contact);
   } else
-    loops.positions_and_stress(backend, prm, fields(), lists(), records(packed_a),
-                               records(packed_b), check_speed2, check_displacement2, failure.data(),
-                               count, dt_real, lanes, NoLoopContact{});
+    loops.position_loop(backend, prm, fields(), lists(), records(packed_a), records(packed_b),
+                        check_speed2, check_displacement2, failure.data(), count, dt_real, lanes,
+                        NoLoopContact{});
   // Beside loop B: the plan now (the view as the hook's), the contact on the side stream.
   const contact::LoopContact side_contact =
       beside ? start_contact_beside_loop_b(load_arrays, step_dt) : contact::LoopContact{};
@@ -84,11 +84,10 @@ void Solver<Real>::State::one_step(double step_dt, bool before_check) {
   // listed particles) or after loop B.
   const bool loads = hook || (loop_contact.plan && !beside);
   const bool fused = side_contact.active && side_contact.loads_final;
-  loops.velocities_and_temperatures(
-      backend, prm, fields(), lists(), records(packed_b), records(packed_a),
-      loads ? external_fx.data() : nullptr, loads ? external_fy.data() : nullptr,
-      loads ? external_heat.data() : nullptr, fused ? side_contact.listed : nullptr, failure.data(),
-      count, dt_real, dt_real, lanes);
+  loops.force_loop(backend, prm, fields(), lists(), records(packed_b), records(packed_a),
+                   loads ? external_fx.data() : nullptr, loads ? external_fy.data() : nullptr,
+                   loads ? external_heat.data() : nullptr, fused ? side_contact.listed : nullptr,
+                   failure.data(), count, dt_real, dt_real, lanes);
   if (beside) {
     if (side_contact.active) contact_stream->join();
     finish_loop_contact();
@@ -328,8 +327,8 @@ void Solver<Real>::set_loop_contact(LoopContactHook contact) {
         "other)");
   s.loop_contact = std::move(contact);
   if (s.loop_contact.plan) s.allocate_loads();
-  if (s.loop_contact.plan &&
-      s.loop_contact.placement == LoopContactPlacement::beside_velocity_loop && !s.contact_stream)
+  if (s.loop_contact.plan && s.loop_contact.placement == LoopContactPlacement::beside_force_loop &&
+      !s.contact_stream)
     s.contact_stream = std::make_unique<StreamFork>(s.backend);
 }
 

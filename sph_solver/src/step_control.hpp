@@ -120,9 +120,9 @@ template <class Real>
 void Solver<Real>::State::start() {
   rebuild_neighbours();
   pack_state(backend, prm, fields(), records(packed_b), count);
-  loops.velocities_and_temperatures(backend, prm, fields(), lists(), records(packed_b),
-                                    records(packed_a), nullptr, nullptr, nullptr, nullptr,
-                                    failure.data(), count, Real(0.5 * dt), Real(0), lanes);
+  loops.force_loop(backend, prm, fields(), lists(), records(packed_b), records(packed_a), nullptr,
+                   nullptr, nullptr, nullptr, failure.data(), count, Real(0.5 * dt), Real(0),
+                   lanes);
   last_kick_dt = dt;  // v is ahead by half of this dt
   started = true;
   if (read_failure() != ~0ull)

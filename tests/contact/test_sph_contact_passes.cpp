@@ -72,13 +72,13 @@ coupling::InterfaceDefinition paper_tool() {
   return make_tool_outline(spec);
 }
 
-// beside_velocity_loop: the loads applied after the force loop (a finish that may change them);
+// beside_force_loop: the loads applied after the force loop (a finish that may change them);
 // beside_with_update: final at the contact (LoopContact::loads_final), the listed particles'
 // force-loop update on the side stream; beside_alternating: final on two steps of three.
 enum class Pass {
   hook,
   in_position_loop,
-  beside_velocity_loop,
+  beside_force_loop,
   beside_with_update,
   beside_alternating
 };
@@ -89,7 +89,7 @@ const char* pass_name(Pass pass) {
       return "as the hook";
     case Pass::in_position_loop:
       return "in the position loop";
-    case Pass::beside_velocity_loop:
+    case Pass::beside_force_loop:
       return "beside the force loop, loads applied after it";
     case Pass::beside_with_update:
       return "beside the force loop, with the listed particles' update";
@@ -176,7 +176,7 @@ struct Cut {
     sph::Solver<double>::LoopContactHook loop;
     loop.placement = pass == Pass::in_position_loop
                          ? sph::Solver<double>::LoopContactPlacement::in_position_loop
-                         : sph::Solver<double>::LoopContactPlacement::beside_velocity_loop;
+                         : sph::Solver<double>::LoopContactPlacement::beside_force_loop;
     loop.plan = [this, pass, planned = 0](const sph::ParticleView<double>& p,
                                           const sph::ExternalLoads<double>& l, double time,
                                           double dt) mutable {
@@ -240,8 +240,8 @@ TEST_P(SphContactPasses, HookPositionLoopAndBesideTheForceLoopGiveTheSameCut) {
   // The CPU runs the same code on the same values in the same order: the same bits. On the GPU
   // the contact and the loads' addition are compiled into other kernels: round-off.
   const double tolerance = GetParam() == BackendKind::cpu ? 0.0 : 1e-10;
-  for (const Pass pass : {Pass::in_position_loop, Pass::beside_velocity_loop,
-                          Pass::beside_with_update, Pass::beside_alternating}) {
+  for (const Pass pass : {Pass::in_position_loop, Pass::beside_force_loop, Pass::beside_with_update,
+                          Pass::beside_alternating}) {
     const CutRun other = run_cut(backend(), pass, steps);
     const char* name = pass_name(pass);
     SCOPED_TRACE(std::string("the contact ") + name + " against the hook");
@@ -271,7 +271,7 @@ TEST_P(SphContactPasses, APartnerThatFailsLeavesNoLoadsBehind) {
   COSIM_SKIP_WITHOUT_GPU();
   const Backend b = backend();
   for (const Pass pass :
-       {Pass::hook, Pass::in_position_loop, Pass::beside_velocity_loop, Pass::beside_with_update}) {
+       {Pass::hook, Pass::in_position_loop, Pass::beside_force_loop, Pass::beside_with_update}) {
     SCOPED_TRACE(pass_name(pass));
     Cut cut(b);
     const std::size_t n = cut.solver.particle_count();

@@ -232,7 +232,7 @@ TEST_P(ThermalContact, HeldParticlesConductTheFullFluxUnderTheExponentialUpdate)
                                       std::vector<double>(n, mass), std::vector<double>(n, 1000.0));
       ContactParticles view = particles.view();
       view.flags = device_flags.data();
-      view.held_temperature_flag = held_flag;
+      view.fixed_temperature_flag = held_flag;
       InterfaceAccumulator accumulator(b, definition.segment_count());
       model.step(view, ToolMotion{}, dt, tool_temperature.data(), &accumulator);
       const auto rate = particles.contact_heat_rate.to_host();

@@ -88,7 +88,7 @@ ContactParticles fields_in_place(const SolverParticles<double>& particles) {
   v.mass = particles.mass;
   v.temperature = particles.temperature;
   v.flags = particles.flags;
-  v.held_temperature_flag = particles.held_temperature_flag;
+  v.fixed_temperature_flag = particles.fixed_temperature_flag;
   return v;
 }
 
@@ -120,7 +120,7 @@ void SolverContact<Real>::step(const SolverParticles<Real>& particles,
   } else {
     v.count = particles.count;
     v.flags = particles.flags;
-    v.held_temperature_flag = particles.held_temperature_flag;
+    v.fixed_temperature_flag = particles.fixed_temperature_flag;
     convert(b, particles,
             Converted{x_.data(), y_.data(), velocity_x_.data(), velocity_y_.data(), mass_.data(),
                       temperature_.data()});

@@ -105,7 +105,7 @@ class Solver {
   // are used (the ordered interface sums; a partner may change the loads there). Where:
   // - in_position_loop: plan before the position loop (view at the step's start); the position
   //   loop evaluates the contact; finish; the force loop applies the loads as the hook's.
-  // - beside_velocity_loop: plan after the position loop (view as the hook's); the contact runs
+  // - beside_force_loop: plan after the position loop (view as the hook's); the contact runs
   //   on a side stream beside the force loop (which it does not wait for); finish; then one small
   //   pass adds the listed particles' loads as the force loop would have. finish may change the
   //   loads of listed particles only (the others' are not applied). When the plan says its loads
@@ -113,7 +113,7 @@ class Solver {
   //   stream's pass also does the listed particles' force-loop update with them (the force loop
   //   skips those particles), and there is no pass after the force loop.
   // Set either this or the hook, not both (InputError).
-  enum class LoopContactPlacement { in_position_loop, beside_velocity_loop };
+  enum class LoopContactPlacement { in_position_loop, beside_force_loop };
   struct LoopContactHook {
     std::function<contact::LoopContact(const ParticleView<Real>&, const ExternalLoads<Real>&,
                                        double time, double dt)>

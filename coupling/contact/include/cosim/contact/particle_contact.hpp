@@ -28,10 +28,10 @@ struct ContactParticles {
   const double* mass = nullptr;         // [kg/m] per unit depth
   const double* temperature = nullptr;  // [K]; may be null when the conductance is 0
   // In, optional (null: none held): particle i's temperature is held (a reservoir, a region held
-  // at a temperature) where flags[i] & held_temperature_flag. Such a particle's capacity is in
+  // at a temperature) where flags[i] & fixed_temperature_flag. Such a particle's capacity is in
   // effect infinite, so it takes the full conductance hc l_p under either thermal update.
   const std::uint8_t* flags = nullptr;
-  std::uint8_t held_temperature_flag = 0;
+  std::uint8_t fixed_temperature_flag = 0;
   // In: last step's friction force (the trial force's history); out: this step's [N/m].
   double* friction_force_x = nullptr;
   double* friction_force_y = nullptr;
@@ -127,7 +127,7 @@ COSIM_HD inline void particle_contact(const ContactStepInputs& in, std::size_t k
     const std::size_t s = std::size_t(c.thermal_segment);
     // The exponential update's effective conductance is the exact heat of the particle's own
     // relaxation over the step; a held particle does not relax, so it conducts hc l_p.
-    const bool held = q.flags && (q.flags[i] & q.held_temperature_flag) != 0;
+    const bool held = q.flags && (q.flags[i] & q.fixed_temperature_flag) != 0;
     const double conductance =
         in.exponential && !held ? effective_conductance(in.hc, in.contact_length, dt, mass, in.cp)
                                 : in.hc * in.contact_length;

@@ -22,9 +22,9 @@ struct SolverParticles {
   const Real *velocity_x = nullptr, *velocity_y = nullptr;  // [m/s]
   const Real* mass = nullptr;                               // [kg/m]
   const Real* temperature = nullptr;                        // [K]; may be null when hc = 0
-  // Optional: temperature held where flags[i] & held_temperature_flag (ContactParticles).
+  // Optional: temperature held where flags[i] & fixed_temperature_flag (ContactParticles).
   const std::uint8_t* flags = nullptr;
-  std::uint8_t held_temperature_flag = 0;
+  std::uint8_t fixed_temperature_flag = 0;
   // Optional, double only: the friction history [N/m] in the solver's current order, which the
   // solver itself carries through its reorderings (a per-particle array of the solver, zeroed at
   // the start), read and written in place. Null: SolverContact keeps the history by particle id and
