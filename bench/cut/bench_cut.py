@@ -53,8 +53,9 @@ def main(argv: list[str]) -> int:
           f"launcher wall {wall:.1f} s; FEM {fem.get('device', '-')} {1e6 * fem.get('time_per_step_s', 0):.1f} us/step; "
           f"Fc {results.get('cutting_force_N_per_mm', float('nan')):.1f} N/mm, "
           f"Fp {results.get('passive_force_N_per_mm', float('nan')):.1f} N/mm, chip "
-          f"{chip.get('thickness_max_um')} / {chip.get('thickness_min_um')} um, tool peak "
-          f"{fem.get('peak_tool_temperature_K', results.get('tool_peak_temperature_K'))} K")
+          f"{chip.get('thickness_max_um', float('nan')):.1f} / {chip.get('thickness_min_um', float('nan')):.1f} um "
+          f"(max / min), tool peak "
+          f"{fem.get('peak_tool_temperature_K', results.get('tool_peak_temperature_K', float('nan'))):.1f} K")
     return 0
 
 
