@@ -23,6 +23,7 @@
 
 #include "contact_seam.hpp"
 #include "cosim/core/errors.hpp"
+#include "cosim/core/units.hpp"
 #include "log.hpp"
 #include "neighbour_search.hpp"
 #include "particle_state.hpp"
@@ -259,8 +260,7 @@ void Solver<Real>::advance_to(double target) {
     ++s.steps_since_check;
     if (check_due) s.check(target);
     if (++guard > s.config.max_steps)
-      throw NumericalError("sph: more than max_steps steps to reach t = " + std::to_string(target) +
-                           " s");
+      throw NumericalError("sph: more than max_steps steps to reach t = " + with_unit(target, "s"));
   }
 }
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/units.hpp"
 
 namespace cosim::contact {
 
@@ -12,8 +13,8 @@ namespace {
 
 void check(const char* name, double value, Range range, const char* unit) {
   if (!std::isfinite(value) || !range.contains(value))
-    throw InputError(std::string("contact parameter ") + name + " = " + std::to_string(value) +
-                     " " + unit + " is outside " + range.describe());
+    throw InputError(std::string("contact parameter ") + name + " = " + with_unit(value, unit) +
+                     " is outside " + range.describe());
 }
 
 const Range penalty_range{0.0, 1.0, false, true};

@@ -12,6 +12,7 @@
 #include "cosim/core/forall.hpp"
 #include "cosim/core/memory.hpp"
 #include "cosim/core/primitives.hpp"
+#include "cosim/core/units.hpp"
 
 namespace cosim::contact {
 
@@ -43,7 +44,7 @@ NearList::NearList(const Backend& backend, double tool_allowance)
     : backend_(backend), tool_allowance_(tool_allowance) {
   if (!(tool_allowance > 0) || !std::isfinite(tool_allowance))
     throw InputError("contact near list: the tool allowance must be positive and finite, got " +
-                     std::to_string(tool_allowance) + " m");
+                     with_unit(tool_allowance, "m"));
 }
 
 std::vector<std::uint32_t> NearList::indices_to_host() const {
