@@ -4,6 +4,7 @@ add_library(cosim_fem
   src/msh_reader.cpp
   src/tool_mesh.cpp
   src/assembly.cpp
+  src/temperature_bounds.cpp
   src/direct_solver.cpp
   src/dense_inverse.cpp
   src/dense_solver.cpp

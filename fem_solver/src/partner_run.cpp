@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <optional>
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/units.hpp"
@@ -12,6 +13,7 @@
 #include "cosim/coupling/window_scheme.hpp"
 #include "cosim/fem/run_outputs.hpp"
 #include "cosim/fem/runs.hpp"
+#include "cosim/fem/temperature_bounds.hpp"
 #include "cosim/fem/thermal_solver.hpp"
 #include "cosim/io/summary_json.hpp"
 
@@ -108,8 +110,14 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
       void checkpoint() override { write_frame(); }  // no restart files yet: the state as a frame
     } tool;
     tool.write_frame = [&] { outputs.frame(solver, solver.temperature()); };
+    // The maximum principle, checked after every window (temperature_bounds.hpp).
+    TemperatureBounds bounds(config.initial_temperature,
+                             config.dirichlet_groups.empty()
+                                 ? std::nullopt
+                                 : std::optional<double>(config.dirichlet_temperature));
     tool.solve = [&](const coupling::WorkpieceToTool& window) {
       const std::size_t steps = steps_in_window(window, dt, config.max_steps_per_window);
+      bounds.add_window(window);
       solver.set_interface_data(window);
       const auto start = std::chrono::steady_clock::now();
       solver.advance(steps);
@@ -127,7 +135,14 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
       heat_in += result.heat_into_tool;
       friction_in += window.length * friction_power(window);
       claimed_out_of_workpiece += window.heat_out_of_workpiece;
-      temperature = solver.temperature();
+      std::vector<double> after = solver.temperature();
+      try {
+        bounds.check(window.window_index, after);
+      } catch (const NumericalError&) {
+        outputs.last_good_frame(temperature);  // the state before this window
+        throw;
+      }
+      temperature = std::move(after);
       peak = std::max(peak, *std::max_element(temperature.begin(), temperature.end()));
       outputs.record(solver, temperature, heat_in, friction_in);
       if (frame_every > 0 && solver.steps_done() >= next_frame_step) {

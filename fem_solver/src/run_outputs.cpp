@@ -71,6 +71,13 @@ void RunOutputs::frame(const ThermalSolver& solver, const std::vector<double>& t
   series_.add(solver.time(), name);
 }
 
+void RunOutputs::last_good_frame(const std::vector<double>& temperature) {
+  io::write_triangle_mesh_vtu(folder_ + "/tool_last_good.vtu", model_.mesh.x, model_.mesh.y,
+                              model_.mesh.triangles, {{"temperature", "K", 1, temperature}});
+  probes_.flush();
+  energy_.flush();
+}
+
 void RunOutputs::write_summary(const nlohmann::json& extra) const {
   io::write_json_file(folder_ + "/summary.json", extra);
 }

@@ -228,6 +228,28 @@ class CoupledRuns(unittest.TestCase):
         self.assertEqual(result.returncode, 2, result.stdout + result.stderr)
         self.assertIn("contact_pass", result.stderr + result.stdout)
 
+    def test_a_ringing_tool_is_stopped_as_a_numerical_failure(self):
+        # Sub-cycling (one FEM step a window of 5 us) with the scene's Crank-Nicolson at hc = 1e8
+        # rings: the tool went to 1766 K between bodies at 20 and 1000 K and the run exited 0.
+        # The tool partner's maximum-principle guard now stops it at the first window: exit 4,
+        # naming the node and the bounds, the tool's last good state written.
+        out = self.scratch / "ringing"
+        command = [sys.executable, str(ROOT / "launch" / "cosim.py"), str(ROOT / "launch" / "scenes" / "two_body.toml"),
+                   "--fem", "cpu", "--backend", "cpu", "--out", str(out), "--set", 'coupling.scheme="subcycling"',
+                   "--set", "contact.conductance=1e8", "--set", "fem.time_step=5e-6", "--set", 'fem.solver="direct"']
+        result = subprocess.run(command, capture_output=True, text=True, timeout=120,
+                                env=dict(os.environ, COSIM_BIN=str(BIN)))
+        self.assertEqual(result.returncode, 4, result.stderr[-2000:])
+        self.assertIn("after window 0", result.stderr)
+        self.assertIn("maximum principle", result.stderr)
+        self.assertTrue((out / "fem" / "tool_last_good.vtu").exists())
+        # The same case with backward Euler stays within the range and completes.
+        good = self.run_pair(ROOT / "launch" / "scenes" / "two_body.toml", "backward_euler",
+                             'coupling.scheme="subcycling"', "contact.conductance=1e8",
+                             "fem.time_step=5e-6", 'fem.scheme="backward_euler"', 'fem.mass="lumped"',
+                             "sph.time.end=2e-4")
+        self.assertTrue((good / "fem" / "summary.json").exists())
+
     @staticmethod
     def rows_of_text(text):
         return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(text.splitlines())]

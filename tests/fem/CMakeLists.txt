@@ -6,7 +6,7 @@ cosim_add_test(NAME io_tests LABEL fem
 cosim_add_test(NAME fem_tests LABEL fem
   SOURCES fem_cases.cpp test_rectangle.cpp test_slab.cpp test_stability.cpp
           test_energy.cpp test_backends.cpp test_mesh.cpp test_dense.cpp
-          test_symmetric_tiles.cpp
+          test_symmetric_tiles.cpp test_temperature_bounds.cpp
   KERNEL_SOURCES test_team_pcg.cpp
   LIBRARIES cosim_fem Eigen3::Eigen)
 

@@ -27,6 +27,9 @@ class RunOutputs {
               double heat_into_tool, double friction_heat_to_tool);
   // One .vtu frame of the tool temperature, added to tool.pvd.
   void frame(const ThermalSolver& solver, const std::vector<double>& temperature);
+  // The last good state of a failed run: tool_last_good.vtu (the temperatures before the failing
+  // window), and the CSV rows so far flushed.
+  void last_good_frame(const std::vector<double>& temperature);
   // Writes summary.json: `extra` merged into the common fields.
   void write_summary(const nlohmann::json& extra) const;
   double initial_energy() const noexcept { return initial_energy_; }
