@@ -3,18 +3,10 @@
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
+#include "input_error.hpp"
 
 namespace cosim {
 namespace {
-
-std::string error_of(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  return "(no error)";
-}
 
 const char* text = R"(name = "block"
 [time]
@@ -52,8 +44,8 @@ TEST(Scene, ReadsTypedValuesWithRanges) {
 
 TEST(Scene, OutOfRangeNamesFileLineKeyAndRange) {
   Scene scene = Scene::from_string(text, "block.toml");
-  const auto message =
-      error_of([&] { scene.root().section("time").number("dt", "s", Range::closed(0, 1e-7)); });
+  const auto message = testing::input_error_of(
+      [&] { scene.root().section("time").number("dt", "s", Range::closed(0, 1e-7)); });
   EXPECT_NE(message.find("block.toml:3"), std::string::npos) << message;
   EXPECT_NE(message.find("time.dt"), std::string::npos) << message;
   EXPECT_NE(message.find("[0, 1e-07]"), std::string::npos) << message;
@@ -64,7 +56,7 @@ TEST(Scene, UnknownKeysAreRejectedWithTheirLines) {
   const auto root = scene.root();
   root.string("name");
   root.section("time").number("dt", "s", Range::positive());
-  const auto message = error_of([&] { scene.check_all_keys_known(); });
+  const auto message = testing::input_error_of([&] { scene.check_all_keys_known(); });
   EXPECT_NE(message.find("block.toml:4: unknown key 'time.steps'"), std::string::npos) << message;
   EXPECT_NE(message.find("unknown key 'material'"), std::string::npos) << message;
   EXPECT_NE(message.find("unknown key 'probe'"), std::string::npos) << message;
@@ -76,7 +68,7 @@ TEST(Scene, SkippedSectionsBelongToThePartner) {
   const auto root = scene.root();
   root.skip("fem");
   root.section("sph").number("dx", "m", Range::positive());
-  const auto message = error_of([&] { scene.check_all_keys_known(); });
+  const auto message = testing::input_error_of([&] { scene.check_all_keys_known(); });
   EXPECT_NE(message.find("pair.toml:7: unknown key 'sph.typo'"), std::string::npos) << message;
   EXPECT_EQ(message.find("fem"), std::string::npos) << message;
 }
@@ -84,25 +76,31 @@ TEST(Scene, SkippedSectionsBelongToThePartner) {
 TEST(Scene, WrongTypesAndBadChoicesAreErrors) {
   Scene scene = Scene::from_string("a = \"x\"\nb = 1.5\nc = \"implicit\"\n", "t.toml");
   const auto root = scene.root();
-  EXPECT_NE(error_of([&] { root.number("a", "m", Range::any()); }).find("expected a number"),
+  EXPECT_NE(testing::input_error_of([&] {
+              root.number("a", "m", Range::any());
+            }).find("expected a number"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { root.integer("b", 0, 10); }).find("expected an integer"),
+  EXPECT_NE(testing::input_error_of([&] { root.integer("b", 0, 10); }).find("expected an integer"),
             std::string::npos);
-  EXPECT_NE(error_of([&] {
+  EXPECT_NE(testing::input_error_of([&] {
               root.choice("c", {"explicit", "backward_euler"});
             }).find("explicit, backward_euler"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { root.number("missing", "m", Range::any()); }).find("missing"),
-            std::string::npos);
+  EXPECT_NE(
+      testing::input_error_of([&] { root.number("missing", "m", Range::any()); }).find("missing"),
+      std::string::npos);
 }
 
 TEST(Scene, SyntaxErrorNamesLineAndColumn) {
-  const auto message = error_of([] { Scene::from_string("a = 1\nb = = 2\n", "bad.toml"); });
+  const auto message =
+      testing::input_error_of([] { Scene::from_string("a = 1\nb = = 2\n", "bad.toml"); });
   EXPECT_NE(message.find("bad.toml:2:"), std::string::npos) << message;
 }
 
 TEST(Scene, MissingFileIsAnInputError) {
-  EXPECT_NE(error_of([] { Scene::from_file("/nonexistent/scene.toml"); }).find("cannot open"),
+  EXPECT_NE(testing::input_error_of([] {
+              Scene::from_file("/nonexistent/scene.toml");
+            }).find("cannot open"),
             std::string::npos);
 }
 
@@ -168,12 +166,12 @@ TEST(Scene, DerivedKeysAreInsertedOrMustAgree) {
   EXPECT_EQ(root.section("tool").numbers("velocity", "m/s", Range::any(), 2),
             (std::vector<double>{4.0, 0.0}));
   // A value the scene sets otherwise: refused, naming the line, both values and the origin.
-  const auto message = error_of([&] { scene.derive("sph.dx", 3e-6, origin); });
+  const auto message = testing::input_error_of([&] { scene.derive("sph.dx", 3e-6, origin); });
   EXPECT_NE(message.find("cut.toml:2: sph.dx = 2e-06 differs from 3e-06"), std::string::npos)
       << message;
   EXPECT_NE(message.find(origin), std::string::npos) << message;
   // A derived value out of its reader's range is reported where it came from.
-  const auto range = error_of(
+  const auto range = testing::input_error_of(
       [&] { root.section("sph").section("time").number("end", "s", Range::closed(0, 1e-5)); });
   EXPECT_NE(range.find(origin + ": sph.time.end"), std::string::npos) << range;
 }
@@ -204,7 +202,7 @@ TEST(Scene, DerivedArraysOfTablesAndTheRoundTrip) {
   EXPECT_NO_THROW(back.derive_records("sph.body", bodies, "derived"));
   EXPECT_EQ(back.canonical_hash(), scene.canonical_hash());
   const std::vector<SceneRecord> other = {{{"shape", std::string("ring")}}};
-  EXPECT_NE(error_of([&] {
+  EXPECT_NE(testing::input_error_of([&] {
               back.derive_records("sph.body", other, "derived");
             }).find("[[sph.body]] differs"),
             std::string::npos);
@@ -214,10 +212,10 @@ TEST(Scene, OverriddenValuesAreNamedByTheirSetInMessages) {
   Scene scene = Scene::from_string(text, "block.toml");
   scene.apply_override("time.dt=-1");
   scene.apply_override("time.typo=3");
-  const auto message =
-      error_of([&] { scene.root().section("time").number("dt", "s", Range::positive()); });
+  const auto message = testing::input_error_of(
+      [&] { scene.root().section("time").number("dt", "s", Range::positive()); });
   EXPECT_NE(message.find("--set time.dt=-1: time.dt"), std::string::npos) << message;
-  const auto unknown = error_of([&] { scene.check_all_keys_known(); });
+  const auto unknown = testing::input_error_of([&] { scene.check_all_keys_known(); });
   EXPECT_NE(unknown.find("--set time.typo=3: unknown key 'time.typo'"), std::string::npos)
       << unknown;
 }

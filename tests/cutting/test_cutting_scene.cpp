@@ -14,6 +14,7 @@
 #include "cosim/fem/fem_config.hpp"
 #include "cosim/sph/config.hpp"
 #include "cosim/sph/solver.hpp"
+#include "input_error.hpp"
 #include "test_paths.hpp"
 
 namespace cosim {
@@ -40,15 +41,6 @@ edge_radius = 5e-6
 [fem]
 scheme = "backward_euler"
 )";
-
-std::string error_of(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  return "(no error)";
-}
 
 coupling::CuttingPlan derived(Scene& scene) {
   const auto plan = coupling::derive_cutting_scene(scene);
@@ -159,7 +151,7 @@ TEST(CuttingScene, RefusesImpossibleCutsAndConflictingKeys) {
   auto with = [](const std::string& setting) {
     Scene scene = Scene::from_string(cut_scene, "cut.toml");
     scene.apply_override(setting);
-    return error_of([&] { coupling::derive_cutting_scene(scene); });
+    return testing::input_error_of([&] { coupling::derive_cutting_scene(scene); });
   };
   EXPECT_NE(with("cutting.spacing=1e-5").find("exactly one of them"), std::string::npos);
   EXPECT_NE(with("cutting.uncut_chip_thickness=0.2e-3").find("below half the workpiece height"),
