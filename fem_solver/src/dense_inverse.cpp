@@ -11,6 +11,7 @@
 #include <chrono>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/wall_clock.hpp"
 
 #if defined(_OPENMP)
 #include <omp.h>
@@ -23,7 +24,7 @@ std::vector<double> dense_inverse(std::span<const std::int32_t> row_start,
                                   std::span<const double> values, std::size_t row_stride) {
   const std::size_t n = row_start.size() - 1;
   if (row_stride < n) throw InternalError("dense_inverse: row stride below the row count");
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = WallClock::now();
   std::vector<Eigen::Triplet<double>> entries;
   entries.reserve(values.size());
   for (std::size_t i = 0; i < n; ++i)
@@ -66,8 +67,7 @@ std::vector<double> dense_inverse(std::span<const std::int32_t> row_start,
   threads = omp_get_max_threads();
 #endif
   spdlog::info("dense solver: inverse of the {}-row system in {:.3f} s on {} host threads", n,
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-               threads);
+               seconds_since(start), threads);
   return inverse;
 }
 

@@ -11,6 +11,7 @@
 #include "cosim/core/errors.hpp"
 #include "cosim/core/forall.hpp"
 #include "cosim/core/team.hpp"
+#include "cosim/core/wall_clock.hpp"
 #include "cosim/fem/dense_inverse.hpp"
 
 #if defined(__CUDACC__)
@@ -209,10 +210,10 @@ DenseSolver::DenseSolver(const Backend& backend, std::span<const std::int32_t> r
                   1e-6 * double(bytes), n_, 2 * k_max_, 1e-6 * double(memory_limit));
     throw InputError(message);
   }
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = WallClock::now();
   const std::vector<double> inverse = dense_inverse(row_start, column, values, n_);
   const std::vector<double> packed = pack_symmetric_tiles(inverse, n_, n_, edge_);
-  setup_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  setup_seconds_ = seconds_since(start);
   tiles_ = DeviceArray<double>(backend, std::span<const double>(packed.data(), packed.size()));
   correction_ = DeviceArray<double>(backend, 2 * k_max_ * n_);
   partial_ = DeviceArray<double>(backend, symmetric_tile_partials(n_, edge_));

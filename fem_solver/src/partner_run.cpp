@@ -9,6 +9,7 @@
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/units.hpp"
+#include "cosim/core/wall_clock.hpp"
 #include "cosim/coupling/session.hpp"
 #include "cosim/coupling/window_scheme.hpp"
 #include "cosim/fem/run_outputs.hpp"
@@ -86,16 +87,7 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
     struct Session : coupling::WorkpieceLink {
       coupling::ToolSession& session;
       explicit Session(coupling::ToolSession& s) : session(s) {}
-      coupling::WorkpieceEvent receive() override {
-        coupling::ToolEvent event = session.receive_window();
-        coupling::WorkpieceEvent out;
-        using Kind = coupling::WorkpieceEvent::Kind;
-        out.kind = event.kind == coupling::ToolEvent::Kind::window       ? Kind::window
-                   : event.kind == coupling::ToolEvent::Kind::checkpoint ? Kind::checkpoint
-                                                                         : Kind::finish;
-        out.window = std::move(event.window);
-        return out;
-      }
+      coupling::ToolEvent receive() override { return session.receive_window(); }
       void send_window_result(const coupling::ToolToWorkpiece& result) override {
         session.send_window_result(result);
       }
@@ -119,11 +111,10 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
       const std::size_t steps = steps_in_window(window, dt, config.max_steps_per_window);
       bounds.add_window(window);
       solver.set_interface_data(window);
-      const auto start = std::chrono::steady_clock::now();
+      const auto start = WallClock::now();
       solver.advance(steps);
       backend.synchronize();
-      solve_seconds +=
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      solve_seconds += seconds_since(start);
       coupling::ToolToWorkpiece result;
       result.boundary_temperature = solver.boundary_temperature();
       for (double t : result.boundary_temperature)

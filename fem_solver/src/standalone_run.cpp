@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/wall_clock.hpp"
 #include "cosim/fem/run_outputs.hpp"
 #include "cosim/fem/runs.hpp"
 #include "cosim/fem/thermal_solver.hpp"
@@ -51,11 +52,10 @@ int run_standalone(const ToolModel& model, const Backend& backend, const std::st
     const std::size_t next_record = std::min(total, (done / record_every + 1) * record_every);
     const std::size_t next_frame = std::min(total, (done / frame_every + 1) * frame_every);
     const std::size_t until = std::min(next_record, next_frame);
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = WallClock::now();
     solver.advance(until - done);
     backend.synchronize();
-    solve_seconds +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    solve_seconds += seconds_since(start);
     done = until;
     temperature = solver.temperature();
     for (double t : temperature)

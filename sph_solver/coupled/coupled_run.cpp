@@ -18,6 +18,7 @@
 #include "cosim/core/errors.hpp"
 #include "cosim/core/primitives.hpp"
 #include "cosim/core/units.hpp"
+#include "cosim/core/wall_clock.hpp"
 #include "cosim/coupling/window_scheme.hpp"
 #include "cosim/io/output_folder.hpp"
 #include "cosim/io/summary_json.hpp"
@@ -27,13 +28,8 @@
 namespace cosim::sph::coupled {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 
 namespace {
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // A window's message to the tool and the contact forces on the particles averaged over it.
 struct WindowOut {
@@ -59,7 +55,7 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
   if (config.precision != "double")
     throw InputError("sph.precision = \"" + config.precision +
                      "\": a run with a tool runs in double (the contact library's arrays)");
-  const auto wall_start = Clock::now();
+  const auto wall_start = WallClock::now();
   io::make_output_folder(out_dir);
   Solver<double> solver(config, backend);
   const double fixed_dt = config.numerics.max_dt;
@@ -159,10 +155,10 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
                    config.output.interval > 0 ? config.output.interval : end_time / 200);
     particles.write_probes(0, initial);
     particles.write_frame(0, initial);
-    auto last_progress = Clock::now();
+    auto last_progress = WallClock::now();
 
     auto advance_window = [&](std::int64_t k) {
-      const auto start = Clock::now();
+      const auto start = WallClock::now();
       const double end = double(k + 1) * coupled.window_length;
       const bool frame_at_end = frames.due(end) || k + 1 == coupled.windows;
       // The window's steps: the fixed step, or, where a particle has outrun what it allows, as
@@ -251,7 +247,7 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
             1e-3 * forces.passive, peak, solver.statistics().removed_particles);
         record.flush();
         particles.flush();
-        last_progress = Clock::now();
+        last_progress = WallClock::now();
       }
     };
     auto take_result = [&](std::int64_t k, const coupling::ToolToWorkpiece& result) {

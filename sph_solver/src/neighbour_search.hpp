@@ -8,6 +8,7 @@
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/primitives.hpp"
+#include "cosim/core/wall_clock.hpp"
 #include "log.hpp"
 #include "particle_state.hpp"
 #include "solver_state.hpp"
@@ -16,7 +17,7 @@ namespace cosim::sph {
 
 template <class Real>
 void Solver<Real>::State::rebuild_neighbours() {
-  const auto begin = std::chrono::steady_clock::now();
+  const auto begin = WallClock::now();
   const std::size_t inside = neighbours->sort(particles.x.data(), particles.y.data(), count);
   if (inside < count) {
     if (!config.domain.remove_leaving) {
@@ -55,8 +56,7 @@ void Solver<Real>::State::rebuild_neighbours() {
   reordered_since_snapshot = true;
   statistics.neighbour_builds += 1;
   statistics.neighbour_pairs = neighbours->pair_count();
-  statistics.neighbour_seconds +=
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  statistics.neighbour_seconds += seconds_since(begin);
 }
 
 // Takes the near lists from the Verlet list at the current positions (no host wait).

@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/wall_clock.hpp"
 #include "cosim/io/csv_writer.hpp"
 #include "cosim/io/output_folder.hpp"
 #include "cosim/io/summary_json.hpp"
@@ -26,7 +27,7 @@ int run(const Config& config, const Backend& backend, const std::string& out_dir
         std::uint64_t scene_hash) {
   namespace fs = std::filesystem;
   io::make_output_folder(out_dir);
-  const auto wall_start = std::chrono::steady_clock::now();
+  const auto wall_start = WallClock::now();
   Solver<Real> solver(config, backend);
 
   ParticleOutputs particles(config, solver.to_host(), out_dir);
@@ -55,11 +56,10 @@ int run(const Config& config, const Backend& backend, const std::string& out_dir
   double next_row = row_interval, next_frame = frame_interval;
   record(true);
   double solver_seconds = 0;
-  auto last_progress = std::chrono::steady_clock::now();
+  auto last_progress = WallClock::now();
   nlohmann::json summary = io::summary_header("sph_solver", config.name, scene_hash);
   auto finish = [&](const std::string& status) {
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    const double wall = seconds_since(wall_start);
     const SolverStatistics& st = solver.statistics();
     const Energies e = solver.energies();
     summary["status"] = status;
@@ -88,20 +88,19 @@ int run(const Config& config, const Backend& backend, const std::string& out_dir
   try {
     while (solver.time() < end * (1 - 1e-12)) {
       const double target = std::min({next_row, next_frame, end});
-      const auto begin = std::chrono::steady_clock::now();
+      const auto begin = WallClock::now();
       // A frame's plastic strain rate is that of its last step (recorded over the interval).
       const bool frame_next = target >= next_frame * (1 - 1e-12) || target >= end * (1 - 1e-12);
       solver.record_plastic_strain_rate(frame_next);
       solver.advance_to(target);
       solver.record_plastic_strain_rate(false);
-      solver_seconds +=
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+      solver_seconds += seconds_since(begin);
       const bool frame_due =
           solver.time() >= next_frame * (1 - 1e-12) || solver.time() >= end * (1 - 1e-12);
       record(frame_due);
       while (next_row <= solver.time() * (1 + 1e-12)) next_row += row_interval;
       while (next_frame <= solver.time() * (1 + 1e-12)) next_frame += frame_interval;
-      const auto now = std::chrono::steady_clock::now();
+      const auto now = WallClock::now();
       if (now - last_progress > std::chrono::seconds(2)) {
         spdlog::info("progress time_s={:.6e} steps={} particles={}", solver.time(),
                      solver.step_count(), solver.particle_count());

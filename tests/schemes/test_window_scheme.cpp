@@ -139,12 +139,12 @@ TEST(WindowScheme, NamesRoundTrip) {
 // The tool side: answers in order, a checkpoint in between, the finish; a window out of order is
 // the partner's fault.
 struct ScriptedWorkpieceLink : WorkpieceLink {
-  std::vector<WorkpieceEvent> events;
+  std::vector<ToolEvent> events;
   std::vector<std::uint64_t> answered;
   int checkpoints_confirmed = 0;
-  WorkpieceEvent receive() override {
+  ToolEvent receive() override {
     if (events.empty()) throw InternalError("the tool side reads past the finish");
-    WorkpieceEvent e = events.front();
+    ToolEvent e = events.front();
     events.erase(events.begin());
     return e;
   }
@@ -164,18 +164,24 @@ struct CountingTool : ToolWindows {
   void checkpoint() override { ++checkpoints; }
 };
 
-WorkpieceEvent window_event(std::uint64_t k) {
-  WorkpieceEvent e;
-  e.kind = WorkpieceEvent::Kind::window;
+ToolEvent finish_event() {
+  ToolEvent e;
+  e.kind = ToolEvent::Kind::finish;
+  return e;
+}
+
+ToolEvent window_event(std::uint64_t k) {
+  ToolEvent e;
+  e.kind = ToolEvent::Kind::window;
   e.window.window_index = k;
   return e;
 }
 
 TEST(ToolWindows, AnswersEachWindowInOrderUntilTheFinish) {
   ScriptedWorkpieceLink link;
-  WorkpieceEvent checkpoint;
-  checkpoint.kind = WorkpieceEvent::Kind::checkpoint;
-  link.events = {window_event(0), window_event(1), checkpoint, window_event(2), WorkpieceEvent{}};
+  ToolEvent checkpoint;
+  checkpoint.kind = ToolEvent::Kind::checkpoint;
+  link.events = {window_event(0), window_event(1), checkpoint, window_event(2), finish_event()};
   CountingTool tool;
   EXPECT_EQ(run_tool_windows(link, tool), 3u);
   EXPECT_EQ(tool.solved, (std::vector<std::uint64_t>{0, 1, 2}));
@@ -186,7 +192,7 @@ TEST(ToolWindows, AnswersEachWindowInOrderUntilTheFinish) {
 
 TEST(ToolWindows, AWindowOutOfOrderIsThePartnersFault) {
   ScriptedWorkpieceLink link;
-  link.events = {window_event(0), window_event(2), WorkpieceEvent{}};
+  link.events = {window_event(0), window_event(2), finish_event()};
   CountingTool tool;
   EXPECT_THROW(run_tool_windows(link, tool), PartnerError);
   EXPECT_EQ(tool.solved, (std::vector<std::uint64_t>{0}));  // window 2 was not solved

@@ -2,20 +2,14 @@
 // exchanges and answers, and the tool side's answers.
 #include "cosim/coupling/window_scheme.hpp"
 
-#include <chrono>
 #include <string>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/wall_clock.hpp"
 
 namespace cosim::coupling {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // The answer must be to window k.
 void expect_answer_to(std::int64_t k, const ToolToWorkpiece& result) {
@@ -55,7 +49,7 @@ double run_workpiece_windows(Scheme scheme, std::int64_t windows, WorkpieceWindo
   if (scheme != Scheme::parallel_explicit) {
     for (std::int64_t k = 0; k < windows; ++k) {
       const WorkpieceToTool loads = workpiece.advance(k);
-      const auto start = Clock::now();
+      const auto start = WallClock::now();
       tool.send_window(loads);
       receive(k);
       const double wait = seconds_since(start);
@@ -67,7 +61,7 @@ double run_workpiece_windows(Scheme scheme, std::int64_t windows, WorkpieceWindo
   // Parallel: window k is computed while the tool solves window k - 1.
   for (std::int64_t k = 0; k < windows; ++k) {
     const WorkpieceToTool loads = workpiece.advance(k);
-    const auto start = Clock::now();
+    const auto start = WallClock::now();
     if (k > 0) receive(k - 1);
     tool.send_window(loads);
     const double wait = seconds_since(start);
@@ -75,7 +69,7 @@ double run_workpiece_windows(Scheme scheme, std::int64_t windows, WorkpieceWindo
     if (k > 0) workpiece.complete(k - 1, wait);
   }
   if (windows > 0) {
-    const auto start = Clock::now();
+    const auto start = WallClock::now();
     receive(windows - 1);
     const double wait = seconds_since(start);
     total_wait += wait;
@@ -87,9 +81,9 @@ double run_workpiece_windows(Scheme scheme, std::int64_t windows, WorkpieceWindo
 std::uint64_t run_tool_windows(WorkpieceLink& workpiece, ToolWindows& tool) {
   std::uint64_t answered = 0;
   for (;;) {
-    const WorkpieceEvent event = workpiece.receive();
-    if (event.kind == WorkpieceEvent::Kind::finish) return answered;
-    if (event.kind == WorkpieceEvent::Kind::checkpoint) {
+    const ToolEvent event = workpiece.receive();
+    if (event.kind == ToolEvent::Kind::finish) return answered;
+    if (event.kind == ToolEvent::Kind::checkpoint) {
       tool.checkpoint();
       workpiece.confirm_checkpoint();
       continue;

@@ -16,13 +16,13 @@ namespace cosim::coupling {
 // boundary): the outward normal of a segment (dx, dy) is (dy, -dx) / length.
 struct InterfaceDefinition {
   std::vector<std::uint32_t> node_ids;
-  std::vector<double> node_x;                    // [m], tool frame
-  std::vector<double> node_y;                    // [m], tool frame
-  std::vector<std::uint32_t> segment_nodes;      // 2 per segment
-  std::vector<std::uint8_t> segment_may_contact; // 1: rake, flank or edge arc; 0: elsewhere
-  double initial_position[2] = {0, 0};           // [m] tool-frame origin in the workpiece frame
-  double velocity[2] = {0, 0};                   // [m/s] tool velocity in the workpiece frame
-  double initial_temperature = 300.0;            // [K] tool temperature at t = 0
+  std::vector<double> node_x;                     // [m], tool frame
+  std::vector<double> node_y;                     // [m], tool frame
+  std::vector<std::uint32_t> segment_nodes;       // 2 per segment
+  std::vector<std::uint8_t> segment_may_contact;  // 1: rake, flank or edge arc; 0: elsewhere
+  double initial_position[2] = {0, 0};            // [m] tool-frame origin in the workpiece frame
+  double velocity[2] = {0, 0};                    // [m/s] tool velocity in the workpiece frame
+  double initial_temperature = 300.0;             // [K] tool temperature at t = 0
 
   std::size_t node_count() const { return node_ids.size(); }
   std::size_t segment_count() const { return segment_nodes.size() / 2; }
@@ -39,9 +39,9 @@ struct InterfaceDefinition {
 // so the heat into the tool, H-terms against the tool's own nodal temperatures, equals what the
 // particles lose, to round-off.
 struct WorkpieceToTool {
-  std::uint64_t window_index = 0;  // 0, 1, 2, ... (must be the next one)
-  double start_time = 0;           // [s]
-  double length = 0;               // [s] window length
+  std::uint64_t window_index = 0;    // 0, 1, 2, ... (must be the next one)
+  double start_time = 0;             // [s]
+  double length = 0;                 // [s] window length
   double tool_position[2] = {0, 0};  // [m] tool-frame origin at the window's end
   std::vector<double> conductance_aa, conductance_ab, conductance_bb;  // [W/(m K)] per segment
   std::vector<double> weighted_temperature_a, weighted_temperature_b;  // [W/m] per segment
@@ -50,12 +50,20 @@ struct WorkpieceToTool {
   double friction_heat_to_tool = 0;  // [J/m] friction heat given to the tool in the window
 };
 
+// What the tool side receives between its windows (ToolSession::receive_window, the window
+// scheme's WorkpieceLink::receive).
+struct ToolEvent {
+  enum class Kind { window, checkpoint, finish } kind = Kind::window;
+  WorkpieceToTool window;          // kind == window
+  std::uint64_t window_index = 0;  // the window's index, or the next window for checkpoint/finish
+};
+
 // FEM -> SPH, once per window: the tool boundary at the window's end, and the tool's energy books.
 struct ToolToWorkpiece {
   std::uint64_t window_index = 0;
   std::vector<double> boundary_temperature;  // [K] per boundary node, at the window's end
-  double heat_into_tool = 0;          // [J/m] conduction + friction heat the tool took in the window
-  double tool_internal_energy = 0;    // [J/m] int rho cp (T - T_ref) over the tool, T_ref = 0 K
+  double heat_into_tool = 0;        // [J/m] conduction + friction heat the tool took in the window
+  double tool_internal_energy = 0;  // [J/m] int rho cp (T - T_ref) over the tool, T_ref = 0 K
 };
 
 }  // namespace cosim::coupling

@@ -56,12 +56,7 @@ struct Control {
   std::string reason;              // abort: why
 };
 
-// What the tool side receives between its windows.
-struct ToolEvent {
-  enum class Kind { window, checkpoint, finish } kind = Kind::window;
-  WorkpieceToTool window;          // kind == window
-  std::uint64_t window_index = 0;  // the window's index, or the next window for checkpoint/finish
-};
+// ToolEvent, what the tool side receives between its windows: interface_data.hpp.
 
 class ToolSession {
  public:

@@ -58,18 +58,11 @@ class ToolWindows {
   virtual void checkpoint() = 0;
 };
 
-// What the workpiece sends the tool side next.
-struct WorkpieceEvent {
-  enum class Kind { window, checkpoint, finish };
-  Kind kind = Kind::finish;
-  WorkpieceToTool window;  // Kind::window
-};
-
 // The workpiece as the tool side sees it (the channel's ToolSession, a test script).
 class WorkpieceLink {
  public:
   virtual ~WorkpieceLink() = default;
-  virtual WorkpieceEvent receive() = 0;
+  virtual ToolEvent receive() = 0;  // the next window, checkpoint or finish
   virtual void send_window_result(const ToolToWorkpiece& result) = 0;
   virtual void confirm_checkpoint() = 0;
 };
