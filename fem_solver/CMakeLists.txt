@@ -5,6 +5,7 @@ add_library(cosim_fem
   src/tool_mesh.cpp
   src/assembly.cpp
   src/temperature_bounds.cpp
+  src/explicit_bound.cpp
   src/direct_solver.cpp
   src/dense_inverse.cpp
   src/dense_solver.cpp

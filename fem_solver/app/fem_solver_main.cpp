@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -10,8 +11,10 @@
 #include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
+#include "cosim/core/units.hpp"
 #include "cosim/coupling/channel.hpp"
 #include "cosim/coupling/cutting_scene.hpp"
+#include "cosim/fem/explicit_bound.hpp"
 #include "cosim/fem/fem_config.hpp"
 #include "cosim/fem/runs.hpp"
 #include "cosim/fem/tool_model.hpp"
@@ -76,6 +79,12 @@ int main(int argc, char** argv) {
       // The mesh as the run will read it (made by gmsh into the cache when it is not there yet):
       // its groups, the probes inside it, the interface.
       const cosim::fem::ToolModel model = cosim::fem::build_tool_model(config);
+      const double bound = cosim::fem::check_explicit_time_step(model);
+      if (std::isfinite(bound))
+        spdlog::info(
+            "forward Euler: fem.time_step = {} within the stability bound {} (full "
+            "contact at the scene's conductance)",
+            cosim::with_unit(config.time.time_step, "s"), cosim::with_unit(bound, "s"));
       spdlog::info(
           "{}: the scene is valid for fem_solver (tool mesh: {} nodes, {} triangles, {} "
           "boundary segments)",
@@ -103,6 +112,7 @@ int main(int argc, char** argv) {
     const cosim::Backend backend =
         cosim::select_backend(backend_request.empty() ? config.backend : backend_request, device);
     const cosim::fem::ToolModel model = cosim::fem::build_tool_model(config);
+    cosim::fem::check_explicit_time_step(model);
     if (!channel.endpoint.empty())
       return cosim::fem::run_tool_partner(model, backend, channel, out_dir, scene.canonical_hash());
     return cosim::fem::run_standalone(model, backend, out_dir, scene.canonical_hash());

@@ -146,6 +146,10 @@ FemConfig read_fem_config(const Scene& scene) {
     p.friction_flux = contact.number("friction_flux", "W/m2", Range::closed(-1e12, 1e12), 0.0);
     c.prescribed_contact.push_back(p);
   }
+  // The workpiece's contact conductance (its table; the SPH side checks the rest of it): the
+  // forward-Euler bound at the door takes the contact groups in full contact at this hc.
+  if (const auto contact = root.optional_section("contact"); contact && contact->has("conductance"))
+    c.contact_conductance = contact->number("conductance", "W/(m2 K)", Range::closed(0, 1e12));
   for (const SceneSection& probe : fem.sections("probe")) {
     ProbeConfig p;
     p.name = probe.string("name");

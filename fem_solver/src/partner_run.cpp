@@ -110,7 +110,14 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
     tool.solve = [&](const coupling::WorkpieceToTool& window) {
       const std::size_t steps = steps_in_window(window, dt, config.max_steps_per_window);
       bounds.add_window(window);
+      const std::size_t substeps_before = solver.explicit_substeps();
       solver.set_interface_data(window);
+      if (solver.explicit_substeps() != substeps_before)
+        spdlog::warn(
+            "window {}: forward Euler takes {} sub-steps a step (this window's contact "
+            "terms put its stability bound at {}, fem.time_step = {})",
+            window.window_index, solver.explicit_substeps(),
+            with_unit(solver.explicit_stability_bound(), "s"), with_unit(dt, "s"));
       const auto start = WallClock::now();
       solver.advance(steps);
       backend.synchronize();

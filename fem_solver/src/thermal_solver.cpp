@@ -12,6 +12,7 @@
 #include "cosim/core/forall.hpp"
 #include "cosim/core/primitives.hpp"
 #include "cosim/core/team.hpp"
+#include "cosim/core/units.hpp"
 #include "cosim/fem/dense_solver.hpp"
 #include "cosim/fem/direct_solver.hpp"
 #include "cosim/fem/pcg.hpp"
@@ -489,15 +490,25 @@ void ThermalSolver::set_interface_data(const coupling::WorkpieceToTool& data) {
   }
   const double dt = options_.time_step;
   if (options_.scheme == TimeScheme::forward_euler) {
+    // The door checked dt against full contact at the scene's hc (explicit_bound.hpp); the
+    // particles' sums can still exceed those integrals a little (a particle's length on a segment
+    // shorter than it): then this window's steps are taken in equal sub-steps that are stable.
     const double bound = explicit_stability_bound();
-    if (dt > bound) {
-      char message[400];
-      std::snprintf(message, sizeof message,
-                    "time step %.6g s exceeds the forward-Euler stability bound %.6g s of this "
-                    "mesh and contact data (window %llu); choose dt <= %.6g s or an implicit "
-                    "scheme (backward_euler, crank_nicolson)",
-                    dt, bound, static_cast<unsigned long long>(data.window_index), bound);
-      throw InputError(message);
+    const double ratio = dt / bound;
+    const std::size_t substeps = ratio > 1 ? std::size_t(std::ceil(ratio)) : 1;
+    if (substeps > max_explicit_substeps)
+      throw NumericalError("window " + std::to_string(data.window_index) +
+                           ": the contact terms make the forward-Euler bound " +
+                           with_unit(bound, "s") + ", " + count_text(ratio) +
+                           " times below fem.time_step = " + with_unit(dt, "s") +
+                           ": too stiff for an explicit scheme (a numerical failure); use an "
+                           "implicit fem.scheme");
+    if (substeps != explicit_substeps_) {
+      explicit_substeps_ = substeps;
+#if defined(__CUDACC__)
+      if (s.explicit_pair) COSIM_CUDA_CHECK(cudaGraphExecDestroy(s.explicit_pair));
+      s.explicit_pair = nullptr;  // captured with the old sub-step
+#endif
     }
     return;
   }
@@ -586,72 +597,80 @@ void ThermalSolver::advance(std::size_t steps) {
   State& s = *state_;
   const double dt = options_.time_step;
   if (options_.scheme == TimeScheme::forward_euler) {
-    double* a = s.temperature.data();
-    double* b = s.next_temperature.data();
-    std::size_t pairs = steps / 2;
-#if defined(__CUDACC__)
-    if (s.backend.is_cuda() && options_.cuda_graphs && pairs > 0) {
-      auto stream = static_cast<cudaStream_t>(s.backend.stream());
-      if (!s.explicit_pair) {
-        cudaGraph_t graph = nullptr;
-        COSIM_CUDA_CHECK(cudaStreamBeginCapture(stream, cudaStreamCaptureModeThreadLocal));
-        s.explicit_step(a, b, dt);
-        s.explicit_step(b, a, dt);
-        COSIM_CUDA_CHECK(cudaStreamEndCapture(stream, &graph));
-        COSIM_CUDA_CHECK(cudaGraphInstantiate(&s.explicit_pair, graph, 0));
-        COSIM_CUDA_CHECK(cudaGraphDestroy(graph));
-      }
-      for (; pairs > 0; --pairs) COSIM_CUDA_CHECK(cudaGraphLaunch(s.explicit_pair, stream));
+    advance_explicit(steps * explicit_substeps_, dt / double(explicit_substeps_));
+    steps_ += steps;
+    time_ += double(steps) * dt;
+    return;
+  }
+  const double theta = theta_of(options_.scheme);
+  if (s.team) {
+    advance_on_team(steps);
+    return;
+  }
+  if (s.dense) {
+    advance_dense(steps);
+    return;
+  }
+  const thermal_detail::ThetaRhs rhs_operator = s.rhs_operator();
+  for (std::size_t step = 0; step < steps; ++step) {
+    s.accumulate_heat(s.temperature.data(), (1 - theta) * dt);
+    const double* T = s.temperature.data();
+    double *rhs = s.rhs.data(), *guess = s.next_temperature.data(),
+           *previous = s.previous_temperature.data();
+    // The right-hand side, and the solve's initial guess by linear extrapolation in time.
+    forall(s.backend, s.n, [=] COSIM_LAMBDA(std::size_t i) {
+      guess[i] = 2 * T[i] - previous[i];
+      rhs[i] = thermal_detail::theta_rhs_row(rhs_operator, i, T);
+    });
+    if (s.direct) {
+      s.backend.synchronize();
+      s.direct->solve(std::span<const double>(s.rhs.data(), s.n), std::span<double>(guess, s.n));
+    } else {
+      const PcgResult result =
+          s.pcg->solve(s.system_values.data(), s.inverse_diagonal.data(), s.rhs.data(), guess,
+                       options_.cg_tolerance, options_.cg_max_iterations);
+      linear_iterations_ += std::uint64_t(result.iterations);
     }
-#endif
-    for (; pairs > 0; --pairs) {
-      s.explicit_step(a, b, dt);
-      s.explicit_step(b, a, dt);
-    }
-    if (steps % 2 == 1) {
-      s.explicit_step(a, b, dt);
-      s.temperature.copy_from(s.next_temperature);
-    }
-  } else {
-    const double theta = theta_of(options_.scheme);
-    if (s.team) {
-      advance_on_team(steps);
-      return;
-    }
-    if (s.dense) {
-      advance_dense(steps);
-      return;
-    }
-    const thermal_detail::ThetaRhs rhs_operator = s.rhs_operator();
-    for (std::size_t step = 0; step < steps; ++step) {
-      s.accumulate_heat(s.temperature.data(), (1 - theta) * dt);
-      const double* T = s.temperature.data();
-      double *rhs = s.rhs.data(), *guess = s.next_temperature.data(),
-             *previous = s.previous_temperature.data();
-      // The right-hand side, and the solve's initial guess by linear extrapolation in time.
-      forall(s.backend, s.n, [=] COSIM_LAMBDA(std::size_t i) {
-        guess[i] = 2 * T[i] - previous[i];
-        rhs[i] = thermal_detail::theta_rhs_row(rhs_operator, i, T);
-      });
-      if (s.direct) {
-        s.backend.synchronize();
-        s.direct->solve(std::span<const double>(s.rhs.data(), s.n), std::span<double>(guess, s.n));
-      } else {
-        const PcgResult result =
-            s.pcg->solve(s.system_values.data(), s.inverse_diagonal.data(), s.rhs.data(), guess,
-                         options_.cg_tolerance, options_.cg_max_iterations);
-        linear_iterations_ += std::uint64_t(result.iterations);
-      }
-      double* current = s.temperature.data();
-      forall(s.backend, s.n, [=] COSIM_LAMBDA(std::size_t i) {
-        previous[i] = current[i];
-        current[i] = guess[i];
-      });
-      s.accumulate_heat(s.temperature.data(), theta * dt);
-    }
+    double* current = s.temperature.data();
+    forall(s.backend, s.n, [=] COSIM_LAMBDA(std::size_t i) {
+      previous[i] = current[i];
+      current[i] = guess[i];
+    });
+    s.accumulate_heat(s.temperature.data(), theta * dt);
   }
   steps_ += steps;
   time_ += double(steps) * dt;
+}
+
+// `steps` forward-Euler steps of dt (two per CUDA graph launch on the GPU).
+void ThermalSolver::advance_explicit(std::size_t steps, double dt) {
+  State& s = *state_;
+  double* a = s.temperature.data();
+  double* b = s.next_temperature.data();
+  std::size_t pairs = steps / 2;
+#if defined(__CUDACC__)
+  if (s.backend.is_cuda() && options_.cuda_graphs && pairs > 0) {
+    auto stream = static_cast<cudaStream_t>(s.backend.stream());
+    if (!s.explicit_pair) {
+      cudaGraph_t graph = nullptr;
+      COSIM_CUDA_CHECK(cudaStreamBeginCapture(stream, cudaStreamCaptureModeThreadLocal));
+      s.explicit_step(a, b, dt);
+      s.explicit_step(b, a, dt);
+      COSIM_CUDA_CHECK(cudaStreamEndCapture(stream, &graph));
+      COSIM_CUDA_CHECK(cudaGraphInstantiate(&s.explicit_pair, graph, 0));
+      COSIM_CUDA_CHECK(cudaGraphDestroy(graph));
+    }
+    for (; pairs > 0; --pairs) COSIM_CUDA_CHECK(cudaGraphLaunch(s.explicit_pair, stream));
+  }
+#endif
+  for (; pairs > 0; --pairs) {
+    s.explicit_step(a, b, dt);
+    s.explicit_step(b, a, dt);
+  }
+  if (steps % 2 == 1) {
+    s.explicit_step(a, b, dt);
+    s.temperature.copy_from(s.next_temperature);
+  }
 }
 
 void ThermalSolver::advance_dense(std::size_t steps) {

@@ -105,6 +105,42 @@ TEST(FemSolverCli, ExplicitAboveTheBoundExitsWithCode2AndTheBound) {
   EXPECT_NE(r.output.find("stability bound"), std::string::npos) << r.output;
 }
 
+// The door's bound takes the contact groups in full contact at the workpiece's hc, so --check
+// refuses a step that a window with contact would make unstable, naming that bound, and a step
+// below it passes; the stiffer contact gives the smaller bound.
+TEST(FemSolverCli, CheckRefusesAnExplicitStepAboveTheFullContactBound) {
+  if (!have_gmsh()) GTEST_SKIP() << "gmsh not installed";
+  auto bound_in = [](const std::string& output) {  // [s] from "stability bound 22.71 ns"
+    const auto at = output.find("stability bound ");
+    if (at == std::string::npos) return -1.0;
+    std::istringstream text(output.substr(at + 16));
+    double value = 0;
+    std::string unit;
+    text >> value >> unit;
+    const double scale = unit == "ns" ? 1e-9 : unit == "us" ? 1e-6 : unit == "ms" ? 1e-3 : 1.0;
+    return value * scale;
+  };
+  auto check = [&](const std::string& dt, const std::string& hc) {
+    return run("--check --scene " +
+               write_scene("explicit_" + hc + ".toml",
+                           scene("time_step = " + dt, "[contact]\nconductance = " + hc + "\n")));
+  };
+  const ProcessResult soft = check("1e-5", "1e6"), stiff = check("1e-5", "1e8");
+  EXPECT_EQ(soft.code, 2) << soft.output;
+  EXPECT_EQ(stiff.code, 2) << stiff.output;
+  EXPECT_NE(stiff.output.find("full contact at contact.conductance = 100.0e6 W/(m2 K)"),
+            std::string::npos)
+      << stiff.output;
+  const double soft_bound = bound_in(soft.output), stiff_bound = bound_in(stiff.output);
+  EXPECT_GT(stiff_bound, 0);
+  EXPECT_LT(stiff_bound, soft_bound) << soft.output << stiff.output;
+  // Just below the stiff bound: valid.
+  char below[32];
+  std::snprintf(below, sizeof below, "%.6g", 0.99 * stiff_bound);
+  const ProcessResult fine = check(below, "1e8");
+  EXPECT_EQ(fine.code, 0) << fine.output;
+}
+
 TEST(FemSolverCli, MissingGroupExitsWithCode2) {
   if (!have_gmsh()) GTEST_SKIP() << "gmsh not installed";
   const std::string text = scene("time_step = 1e-7\n[fem.boundary]\ndirichlet = \"top, bottom\"");

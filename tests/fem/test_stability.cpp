@@ -1,5 +1,6 @@
-// Stability: forward Euler just above its computed bound is refused (the bound in the message),
-// the bound is safe and not far from the true limit 2 / lambda_max (power iteration, here), and
+// Stability: the forward-Euler bound is safe and not far from the true limit 2 / lambda_max (power
+// iteration, here); a window above it is sub-stepped and stays bounded, one far above it is a
+// numerical failure; and
 // backward Euler at 1000x the bound keeps the discrete maximum principle on a non-obtuse mesh
 // with lumped mass and a lumped contact term: every temperature within the data's bounds.
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 
 #include "cosim/core/backend.hpp"
 #include "cosim/core/errors.hpp"
+#include "cosim/fem/assembly.hpp"
 #include "cosim/fem/thermal_solver.hpp"
 #include "fem_cases.hpp"
 
@@ -84,7 +86,7 @@ double power_iteration_limit(const Case& c, const cosim::coupling::WorkpieceToTo
 
 }  // namespace
 
-TEST(Stability, ExplicitAboveTheBoundIsRefusedWithTheBound) {
+TEST(Stability, ExplicitAboveTheBoundSubStepsAndStaysBounded) {
   const Case c = plate();
   const auto data = lumped_contact(c, 1e7);
   const double bound = explicit_bound(c, data);
@@ -93,25 +95,59 @@ TEST(Stability, ExplicitAboveTheBoundIsRefusedWithTheBound) {
   EXPECT_LE(bound, limit * (1 + 1e-9)) << "the bound must be safe";
   EXPECT_GE(bound, 0.5 * limit) << "the bound should not be needlessly small";
 
-  ThermalSolver above(cosim::Backend::cpu(), c.mesh, c.system, c.interface,
-                      explicit_options(bound * 1.001), cold);
-  try {
-    above.set_interface_data(data);
-    FAIL() << "a time step above the bound was accepted";
-  } catch (const cosim::InputError& error) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.6g s", bound);
-    EXPECT_NE(std::string(error.what()).find(text), std::string::npos) << error.what();
+  // A window whose contact puts the bound below the step (the door let the step through with
+  // full contact at the scene's hc; a particle's sums can exceed it a little): its steps are
+  // taken in equal stable sub-steps, and the run stays within the data's bounds. At 3x the power
+  // iteration's limit, a run of whole steps would grow without bound.
+  const double dt = 3 * limit;
+  ThermalSolver above(cosim::Backend::cpu(), c.mesh, c.system, c.interface, explicit_options(dt),
+                      cold);
+  above.set_interface_data(data);
+  EXPECT_EQ(above.explicit_substeps(), std::size_t(std::ceil(dt / bound)));
+  above.advance(2000);
+  EXPECT_NEAR(above.time(), 2000 * dt, 1e-12 * 2000 * dt) << "the step stays the scene's";
+  for (double t : above.temperature()) {
+    ASSERT_GE(t, cold - 1e-6);
+    ASSERT_LE(t, hot_workpiece + 1e-6);
   }
-  // Just below: accepted, and the run stays bounded (the energy norm does not grow).
+  // Without contact the bound is the mesh's alone: fewer sub-steps.
+  above.set_interface_data(empty_interface_data(c.interface));
+  EXPECT_LT(above.explicit_substeps(), std::size_t(std::ceil(dt / bound)));
+
+  // Far too stiff for an explicit scheme (more than 1000 sub-steps): a numerical failure.
+  ThermalSolver stiff(cosim::Backend::cpu(), c.mesh, c.system, c.interface,
+                      explicit_options(2000 * bound), cold);
+  try {
+    stiff.set_interface_data(data);
+    FAIL() << "a step of 2000x the bound was taken";
+  } catch (const cosim::NumericalError& error) {
+    EXPECT_NE(std::string(error.what()).find("numerical failure"), std::string::npos)
+        << error.what();
+  }
+  // Just below the bound: one step a step, bounded.
   ThermalSolver below(cosim::Backend::cpu(), c.mesh, c.system, c.interface,
                       explicit_options(bound * 0.999), cold);
   below.set_interface_data(data);
+  EXPECT_EQ(below.explicit_substeps(), 1u);
   below.advance(4000);
   for (double t : below.temperature()) {
-    EXPECT_GE(t, cold - 200);
-    EXPECT_LE(t, hot_workpiece + 200);
+    EXPECT_GE(t, cold - 1e-6);
+    EXPECT_LE(t, hot_workpiece + 1e-6);
   }
+}
+
+// The door's data (explicit_bound.hpp): every contact edge in full contact at hc by the exact P1
+// integrals (H_ab included). Its Gershgorin bound is safe against the power iteration's limit.
+TEST(Stability, ExplicitBoundWithFullConsistentContactIsSafe) {
+  const Case c = plate();
+  auto data = empty_interface_data(c.interface);
+  add_prescribed_contact(c.mesh, c.interface, c.mesh.require_group("bottom"), 1e8, hot_workpiece,
+                         0.0, data);
+  const double bound = explicit_bound(c, data), limit = power_iteration_limit(c, data);
+  std::printf("full contact at 1e8: bound %.6g s, power-iteration limit %.6g s\n", bound, limit);
+  EXPECT_LE(bound, limit * (1 + 1e-9));
+  EXPECT_GE(bound, 0.5 * limit);
+  EXPECT_LT(bound, explicit_bound(c, lumped_contact(c, 1e7))) << "a stiffer contact";
 }
 
 class ImplicitMaximumPrinciple : public ::testing::TestWithParam<LinearSolverKind> {};

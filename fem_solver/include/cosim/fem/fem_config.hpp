@@ -77,6 +77,9 @@ struct FemConfig {
   double dirichlet_temperature = 300;  // [K]
   std::vector<ConvectionConfig> convection;
   std::vector<PrescribedContactConfig> prescribed_contact;
+  // [W/(m2 K)] the contact's conductance hc ([contact] conductance, the workpiece's table) for
+  // the forward-Euler bound at the door; 0 when the scene has none.
+  double contact_conductance = 0;
   std::vector<ProbeConfig> probes;
 };
 

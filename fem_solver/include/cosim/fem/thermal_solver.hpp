@@ -80,6 +80,9 @@ class ThermalSolver {
   // The forward-Euler stability bound [s] for the current H: 2 / max_i sum_j |A_ij| / m_i over
   // the free rows (Gershgorin: every eigenvalue of M_L^-1 A lies below that maximum).
   double explicit_stability_bound() const;
+  // Forward Euler: the sub-steps each step of the current window takes (1 unless this window's
+  // contact terms put the bound below the time step; at most 1000, else NumericalError).
+  std::size_t explicit_substeps() const noexcept { return explicit_substeps_; }
 
   // Replaces the nodal temperatures (n values [K]; Dirichlet nodes keep their prescribed value).
   void set_temperature(const std::vector<double>& temperature);
@@ -98,6 +101,7 @@ class ThermalSolver {
   const Backend& backend() const noexcept;
 
  private:
+  void advance_explicit(std::size_t steps, double dt);  // forward-Euler steps of dt
   void advance_on_team(std::size_t steps);              // the implicit steps by the team CG
   void advance_dense(std::size_t steps);                // the implicit steps by the dense solver
   void update_dense(const std::vector<double>& terms);  // its contact correction per window
@@ -107,6 +111,10 @@ class ThermalSolver {
   double time_ = 0;
   std::uint64_t steps_ = 0;
   std::uint64_t linear_iterations_ = 0;
+  // Forward Euler: sub-steps per step, more than one where a window's contact terms put the
+  // stability bound below the time step (set_interface_data).
+  std::size_t explicit_substeps_ = 1;
+  static constexpr std::size_t max_explicit_substeps = 1000;
 };
 
 }  // namespace cosim::fem
