@@ -190,6 +190,13 @@ void check_endpoint_security(const ChannelOptions& options) {
                      "[coupling.channel]");
 }
 
+std::chrono::milliseconds window_receive_deadline(double sph_steps_per_window,
+                                                  double fem_steps_per_window) {
+  const double seconds =
+      std::min(86400.0, std::max(5.0, 0.02 * (sph_steps_per_window + fem_steps_per_window)));
+  return milliseconds(static_cast<long long>(seconds * 1000.0 + 0.5));
+}
+
 ChannelOptions channel_options_from_scene(const SceneSection& channel, ChannelRole role) {
   ChannelOptions options;
   options.role = role;
@@ -203,6 +210,7 @@ ChannelOptions channel_options_from_scene(const SceneSection& channel, ChannelRo
     return milliseconds(static_cast<long long>(value * 1000.0 + 0.5));
   };
   options.connect_deadline = seconds("connect_deadline", options.connect_deadline);
+  options.receive_deadline_from_scene = channel.has("receive_deadline");
   options.receive_deadline = seconds("receive_deadline", options.receive_deadline);
   options.heartbeat_interval = seconds("heartbeat_interval", options.heartbeat_interval);
   options.heartbeat_timeout = seconds("heartbeat_timeout", options.heartbeat_timeout);

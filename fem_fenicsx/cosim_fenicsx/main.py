@@ -115,7 +115,8 @@ def serve(args, scene, settings, mesh, boundary, endpoint) -> int:
     from .protocol import ToolSession
 
     scene_hash = scene.canonical_hash()
-    outputs = RunOutputs(args.out, [p.name for p in settings.probes])
+    outputs = RunOutputs(args.out, [p.name for p in settings.probes],
+                         bool(settings.dirichlet_groups) or bool(settings.convection))
     session = None
     state = dict(windows=0, heat=0.0, friction=0.0, claimed=0.0, claimed_friction=0.0, peak=settings.initial_temperature,
                  solve_time=0.0, model=None)

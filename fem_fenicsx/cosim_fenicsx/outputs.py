@@ -9,8 +9,9 @@ import os
 
 
 class RunOutputs:
-    def __init__(self, folder: str, probe_names: list[str]):
+    def __init__(self, folder: str, probe_names: list[str], other_faces_carry_heat: bool):
         self.folder = folder
+        self.other_faces_carry_heat = other_faces_carry_heat
         try:
             os.makedirs(folder, exist_ok=True)
             self.probes = open(os.path.join(folder, "probes.csv"), "w", encoding="utf-8")
@@ -22,7 +23,8 @@ class RunOutputs:
         columns = ["time [s]"] + [f"{name} [K]" for name in probe_names] + ["peak_tool_temperature [K]"]
         self.probes.write(",".join(columns) + "\n")
         self.energy.write("time [s],heat_into_tool [J/m],friction_heat_to_tool [J/m],tool_internal_energy [J/m],"
-                          "tool_internal_energy_change [J/m],heat_through_other_faces [J/m]\n")
+                          "tool_internal_energy_change [J/m],heat_through_other_faces [J/m],"
+                          "energy_balance_defect [J/m]\n")
         self.vtk = None
 
     @staticmethod
@@ -32,11 +34,12 @@ class RunOutputs:
     def row(self, time: float, probes: list[float], peak: float, heat_into_tool: float, friction: float,
             energy: float, initial_energy: float) -> None:
         """Cumulative heat since t = 0; the rest of the stored change came through Dirichlet and
-        convection faces."""
+        convection faces, or, with every other face insulated, is the books' defect."""
         change = energy - initial_energy
+        rest = change - heat_into_tool
+        other, defect = (rest, 0.0) if self.other_faces_carry_heat else (0.0, rest)
         self.probes.write(self._numbers([time] + probes + [peak]) + "\n")
-        self.energy.write(self._numbers([time, heat_into_tool, friction, energy, change, change - heat_into_tool])
-                          + "\n")
+        self.energy.write(self._numbers([time, heat_into_tool, friction, energy, change, other, defect]) + "\n")
         self.probes.flush()
         self.energy.flush()
 

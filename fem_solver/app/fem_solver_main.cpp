@@ -19,6 +19,19 @@
 #include "cosim/fem/runs.hpp"
 #include "cosim/fem/tool_model.hpp"
 
+namespace {
+
+// The SPH steps of a coupling window (coupling.window_steps; 1 when the scene has none), for the
+// receive deadline; the workpiece side checks the key.
+double sph_steps_per_window(const cosim::Scene& scene) {
+  const auto coupling = scene.root().optional_section("coupling");
+  return coupling && coupling->has("window_steps")
+             ? double(coupling->integer("window_steps", 1, 1000000))
+             : 1.0;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   return cosim::run_guarded("fem_solver", [&]() -> int {
     CLI::App app{"fem_solver: transient heat conduction in the cutting tool (P1 FEM)"};
@@ -100,6 +113,9 @@ int main(int argc, char** argv) {
       if (const auto section = coupling->optional_section("channel"))
         if (partner || !endpoint.empty())
           channel = cosim::coupling::channel_options_from_scene(*section, role);
+    if (!channel.receive_deadline_from_scene)  // the workpiece's next window: its SPH steps
+      channel.receive_deadline =
+          cosim::coupling::window_receive_deadline(sph_steps_per_window(scene), 1.0);
     if (!endpoint.empty()) {
       channel.endpoint = endpoint;
       channel.address_named_by_scene = false;

@@ -173,8 +173,10 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
   summary["heat_into_tool_J_per_m"] = heat_in;
   summary["friction_heat_to_tool_J_per_m"] = friction_in;
   summary["heat_out_of_workpiece_claimed_by_partner_J_per_m"] = claimed_out_of_workpiece;
-  summary["tool_internal_energy_change_J_per_m"] =
-      solver.internal_energy() - outputs.initial_energy();
+  const double stored = solver.internal_energy() - outputs.initial_energy();
+  summary["tool_internal_energy_change_J_per_m"] = stored;
+  summary["energy_balance_defect_J_per_m"] =
+      outputs.other_faces_carry_heat() ? 0.0 : stored - heat_in;
   outputs.write_summary(summary);
   spdlog::info("finished after {} windows ({} steps), heat into the tool {:.6g} J/m", windows,
                solver.steps_done(), heat_in);

@@ -45,8 +45,13 @@ RunOutputs::RunOutputs(const ToolModel& model, const std::string& out_dir, doubl
                                         {"friction_heat_to_tool", "J/m"},
                                         {"tool_internal_energy", "J/m"},
                                         {"tool_internal_energy_change", "J/m"},
-                                        {"heat_through_other_faces", "J/m"}}),
-      series_(folder_ + "/tool.pvd") {}
+                                        {"heat_through_other_faces", "J/m"},
+                                        {"energy_balance_defect", "J/m"}}),
+      series_(folder_ + "/tool.pvd"),
+      other_faces_carry_heat_(!model.config.convection.empty() ||
+                              std::any_of(model.system.dirichlet.begin(),
+                                          model.system.dirichlet.end(),
+                                          [](std::uint8_t fixed) { return fixed != 0; })) {}
 
 void RunOutputs::record(const ThermalSolver& solver, const std::vector<double>& temperature,
                         double heat_into_tool, double friction_heat_to_tool) {
@@ -56,9 +61,11 @@ void RunOutputs::record(const ThermalSolver& solver, const std::vector<double>& 
   probes_.write_row(row);
   const double energy = solver.internal_energy();
   const double change = energy - initial_energy_;
-  // Dirichlet and convection faces: what the contact did not bring, by difference.
+  // What the contact did not bring: through Dirichlet and convection faces, by difference; with
+  // every other face insulated it is the books' defect (the linear solver's residual, round-off).
+  const double rest = change - heat_into_tool;
   energy_.write_row({solver.time(), heat_into_tool, friction_heat_to_tool, energy, change,
-                     change - heat_into_tool});
+                     other_faces_carry_heat_ ? rest : 0.0, other_faces_carry_heat_ ? 0.0 : rest});
   probes_.flush();
   energy_.flush();
 }

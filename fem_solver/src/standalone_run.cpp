@@ -86,7 +86,10 @@ int run_standalone(const ToolModel& model, const Backend& backend, const std::st
   summary["heat_into_tool_J_per_m"] = heat_in;
   summary["friction_heat_to_tool_J_per_m"] = friction_power * solver.time();
   summary["tool_internal_energy_change_J_per_m"] = energy_change;
-  summary["heat_through_other_faces_J_per_m"] = energy_change - heat_in;
+  summary["heat_through_other_faces_J_per_m"] =
+      outputs.other_faces_carry_heat() ? energy_change - heat_in : 0.0;
+  summary["energy_balance_defect_J_per_m"] =
+      outputs.other_faces_carry_heat() ? 0.0 : energy_change - heat_in;
   nlohmann::json probes = nlohmann::json::object();
   for (const auto& probe : model.probes) probes[probe.name + "_K"] = probe.value(temperature);
   summary["final_probe_temperatures"] = probes;

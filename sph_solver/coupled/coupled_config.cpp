@@ -46,10 +46,12 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
                       " must be a whole number (>= 1) of windows of " +
                       with_unit(c.window_length, "s") + " (window_steps x sph.time.max_dt)");
   // The FEM's step must divide the window (sub-cycling: be the window).
+  double fem_steps_per_window = 1;
   if (root.has("fem") && partner) {
     const SceneSection fem = root.section("fem");
     const double fem_dt = fem.number("time_step", "s", Range{0.0, 1e3, false, true});
     const double ratio = c.window_length / fem_dt;
+    fem_steps_per_window = std::max(1.0, std::round(ratio));
     if (c.scheme == Scheme::subcycling && std::abs(ratio - 1) > 1e-9)
       fem.fail("time_step",
                "coupling.scheme = \"subcycling\" takes one FEM step per window: "
@@ -77,6 +79,9 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
   if (auto channel = coupling.optional_section("channel"))
     c.channel = coupling::channel_options_from_scene(*channel, coupling::ChannelRole::connect);
   c.channel.role = coupling::ChannelRole::connect;
+  if (!c.channel.receive_deadline_from_scene)  // the tool's answer takes its window's FEM steps
+    c.channel.receive_deadline =
+        coupling::window_receive_deadline(double(c.window_steps), fem_steps_per_window);
   if (!endpoint_override.empty()) {
     c.channel.endpoint = endpoint_override;
     c.channel.address_named_by_scene = false;

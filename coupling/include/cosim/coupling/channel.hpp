@@ -34,6 +34,8 @@ struct ChannelOptions {
   std::chrono::milliseconds connect_deadline{10000};
   // Time allowed for every later receive (must exceed the partner's compute time per window).
   std::chrono::milliseconds receive_deadline{5000};
+  // True when the scene gave receive_deadline; else the solvers set window_receive_deadline.
+  bool receive_deadline_from_scene = false;
   // ZeroMQ heartbeats (ZMQ_HEARTBEAT_IVL / _TIMEOUT): a silent connection is dropped.
   std::chrono::milliseconds heartbeat_interval{500};
   std::chrono::milliseconds heartbeat_timeout{2000};
@@ -50,6 +52,12 @@ struct ChannelOptions {
 // curve_partner_public_key_file. The role is not in the scene (both sides read the same scene);
 // it is given by the caller.
 ChannelOptions channel_options_from_scene(const SceneSection& channel, ChannelRole role);
+
+// The receive deadline of a scene that names none: 5 s, or 20 ms for each SPH step and each FEM
+// step of a window when that is longer (the partner's work between two messages, with room for a
+// slow machine; a partner that died is noticed sooner, by the ZeroMQ heartbeats).
+std::chrono::milliseconds window_receive_deadline(double sph_steps_per_window,
+                                                  double fem_steps_per_window);
 
 // Throws cosim::InputError (exit 2) when the endpoint is malformed or breaks the security rules.
 void check_endpoint_security(const ChannelOptions& options);

@@ -33,6 +33,7 @@ class RunOutputs {
   // Writes summary.json: `extra` merged into the common fields.
   void write_summary(const nlohmann::json& extra) const;
   double initial_energy() const noexcept { return initial_energy_; }
+  bool other_faces_carry_heat() const noexcept { return other_faces_carry_heat_; }
   const std::string& folder() const noexcept { return folder_; }
 
  private:
@@ -41,6 +42,9 @@ class RunOutputs {
   double initial_energy_;
   io::CsvWriter probes_, energy_;
   io::PvdSeries series_;
+  // A Dirichlet node or a convection face: energy.csv's heat_through_other_faces is the stored
+  // change minus the contact heat (the defect inside it); else that is the energy_balance_defect.
+  bool other_faces_carry_heat_;
   std::size_t frames_ = 0;
 };
 
