@@ -65,13 +65,21 @@ FemConfig read_fem_config(const Scene& scene) {
     c.velocity[0] = v[0];
     c.velocity[1] = v[1];
   }
-  if (auto material = tool.optional_section("material")) {
+  // Required: a tool of unstated material is a scene error, not a silent WC/Co. Its keys default
+  // to WC/Co (PHYSICS.md), so `[tool.material]` alone takes that material knowingly.
+  if (!tool.has("material"))
+    tool.fail("material",
+              "the tool's material table [tool.material] is missing (density "
+              "[kg/m3], specific_heat [J/(kg K)], conductivity [W/(m K)]; an empty "
+              "table takes WC/Co of PHYSICS.md)");
+  {
+    const SceneSection material = tool.section("material");
     namespace d = coupling::defaults;
-    c.material.density = material->number("density", "kg/m3", Range::positive(), d::tool_density);
+    c.material.density = material.number("density", "kg/m3", Range::positive(), d::tool_density);
     c.material.specific_heat =
-        material->number("specific_heat", "J/(kg K)", Range::positive(), d::tool_specific_heat);
+        material.number("specific_heat", "J/(kg K)", Range::positive(), d::tool_specific_heat);
     c.material.conductivity =
-        material->number("conductivity", "W/(m K)", Range::positive(), d::tool_conductivity);
+        material.number("conductivity", "W/(m K)", Range::positive(), d::tool_conductivity);
   }
 
   const SceneSection fem = root.section("fem");

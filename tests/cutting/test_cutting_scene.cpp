@@ -38,6 +38,7 @@ conductance = 1e8
 rake_angle = 0.0
 clearance_angle = 11.0
 edge_radius = 5e-6
+[tool.material]
 [fem]
 scheme = "backward_euler"
 )";

@@ -48,6 +48,7 @@ std::string scene(const std::string& fem_extra, const std::string& tail = "") {
          "[tool]\nmesh_size_edge = 20e-6\nmesh_size_far = 150e-6\nmesh_cache = \"" +
          (scratch() / "cache").string() +
          "\"\n"
+         "[tool.material]\n"
          "[fem]\nbackend = \"cpu\"\nend_time = 2e-5\noutput_interval = 5e-6\n" +
          fem_extra +
          "\n[[fem.prescribed_contact]]\ngroups = \"rake, edge\"\nconductance = 1e6\n"

@@ -99,6 +99,7 @@ fs::path write_partner_scene(const fs::path& dir, const std::string& fem_extra,
                          "mesh_cache = \""
                       << (dir / "cache").string()
                       << "\"\n"
+                         "[tool.material]\n"
                          "[fem]\nbackend = \"cpu\"\nscheme = \"backward_euler\"\n"
                          "solver = \"direct\"\n"
                       << fem_extra << "time_step = " << dt << "\n"
