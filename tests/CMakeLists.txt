@@ -27,9 +27,9 @@ endfunction()
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME launch_meshes COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/launch/make_meshes.py)
 set_tests_properties(launch_meshes PROPERTIES FIXTURES_SETUP launch_meshes TIMEOUT 300
-                     LABELS "launch;contact;reference")
+                     LABELS "launch;contact;reference;stability;stability-full")
 
-foreach(area core protocol schemes fem sph contact reference launch cutting)
+foreach(area core protocol schemes fem sph contact reference launch cutting stability)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
