@@ -47,6 +47,33 @@ struct Cadence {
   }
 };
 
+// A tool that starts inside the workpiece would throw the particles it holds out at the penalty's
+// kappa g_N / dt per step (the run stopped a few steps later on a particle that "moved more than
+// half the skin"): refused at the door. A cut's derivation keeps it outside (cutting.gap >= 0).
+constexpr double penetration_allowance = 0.01;  // [1] of the spacing: placement round-off
+
+void refuse_initial_penetration(const contact::ContactModel& model, const Solver<double>& solver,
+                                const HostParticles& initial, const contact::ToolMotion& motion,
+                                double dx) {
+  const ParticleView<double> p = solver.view();
+  if (p.count == 0) return;
+  DeviceArray<contact::ContactPoint> points(model.backend(), p.count);
+  model.find_contacts(p.x, p.y, p.count, motion, points.data());
+  const std::vector<contact::ContactPoint> host = points.to_host();
+  std::size_t deepest = 0;
+  for (std::size_t i = 1; i < host.size(); ++i)
+    if (host[i].penetration() > host[deepest].penetration()) deepest = i;
+  const double depth = host[deepest].penetration();
+  if (!(depth > penetration_allowance * dx)) return;
+  throw InputError(
+      "tool.initial_position: the tool starts inside the workpiece: particle id " +
+      std::to_string(initial.id[deepest]) + " at (" + with_unit(initial.x[deepest], "m") + ", " +
+      with_unit(initial.y[deepest], "m") + ") lies " + with_unit(depth, "m") +
+      " inside it (at most " + with_unit(penetration_allowance * dx, "m") +
+      ", 1% of the spacing, is allowed); place the tool outside the particles (a [cutting] "
+      "scene: cutting.gap >= 0)");
+}
+
 }  // namespace
 
 int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner& tool,
@@ -72,6 +99,10 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
   summary["placement"] = io::placement_record(backend);
   summary["precision"] = config.precision;
   const HostParticles initial = solver.to_host();
+  TemperatureRange temperature_range = solver.temperature_range();
+  // Set when a guard finds the state itself past the last good one (the heat budget): the
+  // state written on failure is then the kept one.
+  bool state_past_last_good = false;
   ParticleOutputs particles(config, initial, out_dir);
   CutRecord record(out_dir, config.taylor_quinney, cut);
   std::int64_t windows_done = 0, windows_with_smaller_steps = 0;
@@ -142,7 +173,18 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     };
     const contact::ContactModel model = contact_model();
     ContactDriver driver(backend, model, definition, solver.particle_count());
+    refuse_initial_penetration(model, solver, initial, driver.motion(0), config.dx);
     install_contact(solver, driver);
+    // The maximum principle's range (Solver::set_temperature_range): the workpiece's own, the
+    // tool's initial temperature and then those it sends; friction heat into the particles is a
+    // source (the upper bound off).
+    temperature_range.widen(definition.initial_temperature, definition.initial_temperature);
+    const contact::ContactParameters& law = coupled.contact;
+    if (law.friction_coefficient > 0 && law.friction_heat_fraction > 0 &&
+        law.friction_heat_to_tool < 1)
+      temperature_range.heated = true;
+    solver.set_temperature_range(temperature_range);
+    solver.keep_state();  // the last good state for the heat budget's guard
     const CutGauge gauge(definition, initial);
     const double speed = std::hypot(definition.velocity[0], definition.velocity[1]);
     const double cutting_direction[2] = {speed > 0 ? definition.velocity[0] / speed : 1.0,
@@ -165,7 +207,13 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
       // many equal smaller steps as the stable step asks (Solver::advance_to lands on the end).
       solver.record_plastic_strain_rate(frame_at_end);
       const std::int64_t steps_before = solver.step_count();
-      solver.advance_to(end);
+      try {
+        solver.advance_to(end);
+      } catch (const NumericalError& error) {
+        throw NumericalError("window " + std::to_string(k) + " (" +
+                             with_unit(double(k) * coupled.window_length, "s") + " .. " +
+                             with_unit(end, "s") + "): " + error.what());
+      }
       solver.record_plastic_strain_rate(false);
       const contact::NearList& listed = driver.contact.near_list();
       contact_list = {listed.builds(), listed.mean_size(), listed.largest_size()};
@@ -219,6 +267,30 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
                     interface_temperatures(definition, out.loads, temperatures_used), peak, lowest,
                     reduce_min(backend, p.temperature, p.count),
                     reduce_max(backend, p.temperature, p.count));
+      // The first law (HeatBudget): else the state of the last window that passed is written.
+      const HeatBudget budget = heat_budget(books, config.taylor_quinney);
+      if (budget.exceeded()) {
+        state_past_last_good = true;
+        const HostParticles host = solver.to_host();
+        std::size_t hottest = 0;
+        for (std::size_t i = 1; i < host.size(); ++i)
+          if (!(host.temperature[i] <= host.temperature[hottest])) hottest = i;
+        throw NumericalError(
+            "window " + std::to_string(k) + " (t = " + with_unit(solver.time(), "s") +
+            "): the heat made " + with_unit(budget.heat_made, "J/m") + " exceeds the tool's work " +
+            with_unit(budget.tool_work, "J/m") + " by more than " +
+            with_unit(budget.allowed() - budget.tool_work, "J/m") +
+            " (5% of it): a numerical failure (the first law: the tool's work is the only energy "
+            "put in); the hottest particle is id " +
+            (host.size()
+                 ? std::to_string(host.id[hottest]) + " at (" + with_unit(host.x[hottest], "m") +
+                       ", " + with_unit(host.y[hottest], "m") + ") at " +
+                       with_unit(host.temperature[hottest], "K")
+                 : std::string("none")) +
+            "; the state at t = " + with_unit(solver.kept_time(), "s") +
+            ", the last that passed, is written as particles_last_good.vtu");
+      }
+      solver.keep_state();
       windows_done = k + 1;
       const bool last = k + 1 == coupled.windows;
       const bool frame = frames.due(solver.time()) || last, probe = probes.due(solver.time());
@@ -253,6 +325,12 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     auto take_result = [&](std::int64_t k, const coupling::ToolToWorkpiece& result) {
       tool_temperature = result.boundary_temperature;
       driver.set_tool_temperature(tool_temperature);
+      if (!tool_temperature.empty()) {
+        const auto [coolest, hottest] =
+            std::minmax_element(tool_temperature.begin(), tool_temperature.end());
+        temperature_range.widen(*coolest, *hottest);
+        solver.set_temperature_range(temperature_range);
+      }
       books.interface.result_taken(k, result);
     };
 
@@ -311,7 +389,10 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
         1e-3 * steady.passive);
   } catch (const NumericalError& error) {
     spdlog::error("{}", error.what());
-    particles.write_last_good(solver.time(), solver.to_host());
+    if (state_past_last_good)
+      particles.write_last_good(solver.kept_time(), solver.kept_state());
+    else
+      particles.write_last_good(solver.time(), solver.to_host());
     record.flush();
     particles.flush();
     summary["failure"] = error.what();

@@ -167,6 +167,14 @@ Balance balance_of(const Books& b, double taylor_quinney) {
 
 }  // namespace
 
+double HeatBudget::allowed() const {
+  return tool_work + std::max(relative_slack * std::abs(tool_work), minimum_slack);
+}
+
+HeatBudget heat_budget(const Books& books, double taylor_quinney) {
+  return {books.tool_work, balance_of(books, taylor_quinney).heat_made};
+}
+
 void CutRecord::window(std::int64_t k, double time, double cut_length, double tool_position_x,
                        const contact::ContactForces& f, const double cutting_direction[2],
                        const Books& b, double wait, const InterfaceTemperatures& interface,

@@ -52,6 +52,19 @@ struct Books {
   Energies removed;    // what the removed particles took
 };
 
+// The first law as the coupled run's runtime guard (docs/stability.md): the heat made (chi W_p +
+// Q_fri, the books' sources) cannot exceed the work the tool put in, the only energy that enters
+// the bodies (a held particle gives heat, never work). Slack: a share of the work, at least
+// minimum_slack (no work, no heat: the bodies at rest).
+struct HeatBudget {
+  static constexpr double relative_slack = 0.05;
+  static constexpr double minimum_slack = 1e-12;  // [J/m]
+  double tool_work = 0, heat_made = 0;            // [J/m] cumulative
+  double allowed() const;                         // [J/m] the most heat made the work allows
+  bool exceeded() const { return !(heat_made <= allowed()); }  // NaN: exceeded
+};
+HeatBudget heat_budget(const Books& books, double taylor_quinney);
+
 class CutRecord {
  public:
   // Opens forces.csv, energy.csv and windows.csv in out_dir.

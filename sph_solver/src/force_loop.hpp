@@ -37,7 +37,8 @@ COSIM_HD inline void add_external_load(const Parameters<Real>& prm, bool tempera
 }
 
 // The end of a particle's update in loop B (and after it, apply_contact_loads): velocity,
-// acceleration and temperature checked (a NaN or an infinity fails the step) and stored.
+// acceleration and temperature checked (a NaN or an infinity fails the step, and so does a
+// temperature beyond the maximum principle's bounds) and stored.
 template <class Real>
 COSIM_HD inline void write_velocity_and_temperature(const Parameters<Real>& prm,
                                                     const Fields<Real>& f, std::size_t i,
@@ -52,7 +53,10 @@ COSIM_HD inline void write_velocity_and_temperature(const Parameters<Real>& prm,
     f.ay[i] = ay;
   }
   if (f.temperature && !(flag & fixed_temperature_flag)) {
-    if (!is_finite(next.temperature)) record_failure(failure, i, temperature_not_finite);
+    if (!is_finite(next.temperature))
+      record_failure(failure, i, temperature_not_finite);
+    else if (next.temperature < prm.temperature_floor || next.temperature > prm.temperature_ceiling)
+      record_failure(failure, i, temperature_out_of_range);
     f.temperature[i] = next.temperature;
   }
 }

@@ -26,6 +26,7 @@ enum Failure : unsigned {
   moved_more_than_h,
   left_domain,
   skin_exceeded,
+  temperature_out_of_range,  // beyond the maximum principle's bounds (TemperatureRange)
 };
 
 inline const char* describe(unsigned code) {
@@ -46,6 +47,8 @@ inline const char* describe(unsigned code) {
       return "left the domain [sph.domain]";
     case skin_exceeded:
       return "moved more than half the skin since the neighbour list was built";
+    case temperature_out_of_range:
+      return "temperature is outside the range the maximum principle allows";
   }
   return "unknown failure";
 }
@@ -69,6 +72,8 @@ struct Parameters {
   int as_exponent;
   Real viscosity_alpha, viscosity_beta, xsph_epsilon, xsph_velocity_filter;
   Real conductivity, specific_heat;
+  // The maximum principle's bounds with their slack (TemperatureRange; -inf / +inf: unchecked).
+  Real temperature_floor, temperature_ceiling;
   Real body_x, body_y;
   Real domain_min_x, domain_min_y, domain_max_x, domain_max_y;
   bool domain_is_error;

@@ -195,6 +195,17 @@ Solver<Real>::Solver(const Config& config, const Backend& backend)
   prm.jc = c.johnson_cook;
   prm.modules = m;
   prm.groups = groups;
+  // The maximum principle's range: the initial temperatures (held particles' included).
+  TemperatureRange& range = s.temperature_range;
+  range.guarded = m.temperature() && n > 0;
+  range.heated = m.plastic_heat;
+  if (range.guarded) {
+    const auto [coolest, hottest] =
+        std::minmax_element(host.temperature.begin(), host.temperature.end());
+    range.lowest = *coolest;
+    range.highest = *hottest;
+  }
+  s.apply_temperature_range();
 
   CellGrid<Real> grid;
   grid.cell = Real(2 * h + c.numerics.skin_over_dx * c.dx) * Real(1.0001);
@@ -310,6 +321,10 @@ void Solver<Real>::set_external_load_hook(Hook hook) {
         "other)");
   s.hook = std::move(hook);
   if (s.hook) s.allocate_loads();
+  if (s.hook) {  // its heat is the hook's owner's to bound (set_temperature_range)
+    s.temperature_range.guarded = false;
+    s.apply_temperature_range();
+  }
 }
 
 template <class Real>
@@ -327,6 +342,10 @@ void Solver<Real>::set_loop_contact(LoopContactHook contact) {
         "other)");
   s.loop_contact = std::move(contact);
   if (s.loop_contact.plan) s.allocate_loads();
+  if (s.loop_contact.plan) {  // as for a hook: the contact's owner sets the range
+    s.temperature_range.guarded = false;
+    s.apply_temperature_range();
+  }
   if (s.loop_contact.plan && s.loop_contact.placement == LoopContactPlacement::beside_force_loop &&
       !s.contact_stream)
     s.contact_stream = std::make_unique<StreamFork>(s.backend);
@@ -354,8 +373,54 @@ Real* Solver<Real>::particle_array(std::size_t index) {
 template <class Real>
 HostParticles Solver<Real>::to_host() const {
   const State& s = *state_;
-  const std::size_t n = s.count;
-  const ParticleArrays<Real>& p = s.particles;
+  return s.host_of(s.particles, s.count, s.last_kick_dt, true);
+}
+
+template <class Real>
+void Solver<Real>::keep_state() {
+  State& s = *state_;
+  if (!s.has_kept)
+    for_each_array_pair(s.kept, s.particles, [&](auto& a, auto& b) {
+      a = std::remove_reference_t<decltype(a)>(s.backend, b.size());
+    });
+  for_each_array_pair(s.kept, s.particles, [](auto& a, auto& b) { a.copy_from(b); });
+  s.has_kept = true;
+  s.kept_count = s.count;
+  s.kept_time = s.time;
+  s.kept_kick_dt = s.last_kick_dt;
+}
+
+template <class Real>
+HostParticles Solver<Real>::kept_state() const {
+  const State& s = *state_;
+  if (!s.has_kept) throw InternalError("sph: kept_state() before keep_state()");
+  return s.host_of(s.kept, s.kept_count, s.kept_kick_dt, false);
+}
+
+template <class Real>
+double Solver<Real>::kept_time() const {
+  return state_->kept_time;
+}
+
+template <class Real>
+const TemperatureRange& Solver<Real>::temperature_range() const {
+  return state_->temperature_range;
+}
+
+template <class Real>
+void Solver<Real>::set_temperature_range(const TemperatureRange& range) {
+  State& s = *state_;
+  s.temperature_range = range;
+  if (s.particles.temperature.empty()) s.temperature_range.guarded = false;
+  s.apply_temperature_range();
+}
+
+// The state of arrays p (the particles or a kept copy) on the host, velocities at the positions'
+// time (p's last kick was kick_dt).
+template <class Real>
+HostParticles Solver<Real>::State::host_of(const ParticleArrays<Real>& p, std::size_t n,
+                                           double kick_dt, bool with_rate) const {
+  const State& s = *this;
   HostParticles h;
   h.id = p.id.to_host();
   h.id.resize(n);
@@ -367,8 +432,8 @@ HostParticles Solver<Real>::to_host() const {
   h.vy = download_as_double(p.vy, n);
   const auto ax = download_as_double(p.ax, n), ay = download_as_double(p.ay, n);
   for (std::size_t i = 0; i < n; ++i) {  // velocities back to the time of the positions
-    h.vx[i] -= 0.5 * s.last_kick_dt * ax[i];
-    h.vy[i] -= 0.5 * s.last_kick_dt * ay[i];
+    h.vx[i] -= 0.5 * kick_dt * ax[i];
+    h.vy[i] -= 0.5 * kick_dt * ay[i];
   }
   h.density = download_as_double(p.density, n);
   h.mass = download_as_double(p.mass, n);
@@ -380,7 +445,7 @@ HostParticles Solver<Real>::to_host() const {
   h.plastic_work = download_as_double(p.plastic_work, n);
   h.temperature = download_as_double(p.temperature, n);
   if (p.temperature.empty()) h.temperature.assign(n, s.config.initial_temperature);
-  h.plastic_strain_rate = download_as_double(s.plastic_strain_rate, n);
+  if (with_rate) h.plastic_strain_rate = download_as_double(s.plastic_strain_rate, n);
   const double c0 = s.config.material.sound_speed(), rho0 = s.config.material.density;
   h.pressure.resize(n);
   for (std::size_t i = 0; i < n; ++i)
@@ -402,6 +467,16 @@ void Solver<Real>::record_plastic_strain_rate(bool on) {
     s.plastic_strain_rate.set_zero();
   }
   s.record_rate = on;
+}
+
+double TemperatureRange::slack() const {
+  const double magnitude = std::max(std::abs(lowest), std::abs(highest));
+  return std::max({relative_slack * (highest - lowest), minimum_slack, rounding_slack * magnitude});
+}
+
+void TemperatureRange::widen(double low, double high) {
+  if (!std::isnan(low)) lowest = std::min(lowest, low);
+  if (!std::isnan(high)) highest = std::max(highest, high);
 }
 
 double HostParticles::von_mises(std::size_t i) const {

@@ -31,6 +31,12 @@ struct Solver<Real>::State {
   Backend backend;
   Parameters<Real> prm;
   ParticleArrays<Real> particles, scratch, snapshot;
+  // keep_state()'s copy (allocated at its first call), its count, time and kick.
+  ParticleArrays<Real> kept;
+  bool has_kept = false;
+  std::size_t kept_count = 0;
+  double kept_time = 0, kept_kick_dt = 0;
+  TemperatureRange temperature_range;    // the maximum principle's guard
   DeviceArray<Real> packed_a, packed_b;  // PackedRecords storage, packed_fields x particles
   DeviceArray<Real> speed2, displacement2;
   // Each particle's plastic strain rate of the last step that recorded it (record_rate), in the
@@ -141,6 +147,13 @@ struct Solver<Real>::State {
   void check(double limit_time);
   void schedule(double max_displacement, double max_speed);
   std::string particle_message(std::uint32_t index, const std::string& what) const;
+  // What a failure code says of particle `index` (the temperature and the bounds for the
+  // maximum principle's).
+  std::string failure_text(std::uint32_t index, unsigned code) const;
+  // The guard's bounds into the loops' parameters.
+  void apply_temperature_range();
+  HostParticles host_of(const ParticleArrays<Real>& p, std::size_t n, double kick_dt,
+                        bool with_rate) const;
 
   // The contact seam (contact_seam.hpp): the loads and the contact beside the force loop.
   void allocate_loads();

@@ -12,6 +12,7 @@
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/primitives.hpp"
+#include "cosim/core/units.hpp"
 #include "particle_state.hpp"
 #include "solver_state.hpp"
 
@@ -104,7 +105,8 @@ void Solver<Real>::State::fail_from_snapshot(double step_dt_limit_time) {
     const unsigned long long code = read_failure();
     if (code != ~0ull) {
       const std::uint32_t index = std::uint32_t(code >> 8);
-      const std::string message = particle_message(index, describe(unsigned(code & 0xff)));
+      const std::string message =
+          particle_message(index, failure_text(index, unsigned(code & 0xff)));
       restore_snapshot();
       throw NumericalError(message + "; the state is left at the last good step " +
                            std::to_string(steps));
@@ -191,6 +193,30 @@ std::string Solver<Real>::State::particle_message(std::uint32_t index,
   s << "sph: step " << steps << " (t = " << time << " s): particle id " << id << " at (" << x
     << ", " << y << ") m " << what;
   return s.str();
+}
+
+template <class Real>
+std::string Solver<Real>::State::failure_text(std::uint32_t index, unsigned code) const {
+  if (code != temperature_out_of_range) return describe(code);
+  Real t = 0;
+  copy_bytes(&t, MemorySpace::host, particles.temperature.data() + index, memory_space(backend),
+             sizeof(t), backend);
+  const TemperatureRange& r = temperature_range;
+  return "temperature " + with_unit(double(t), "K") + " is outside the range " +
+         with_unit(r.lowest, "K") + " .. " + with_unit(r.highest, "K") +
+         " of the temperatures that drive it (initial, held, the tool's" +
+         (r.heated ? "; a heat source lifts the upper bound" : "; no heat source") +
+         ") by more than " + with_unit(r.slack(), "K") +
+         ": a numerical failure of the heat conduction's time integration (the maximum "
+         "principle); is the step above the thermal bound (sph.time.thermal_safety)?";
+}
+
+template <class Real>
+void Solver<Real>::State::apply_temperature_range() {
+  const TemperatureRange& r = temperature_range;
+  const double infinity = std::numeric_limits<double>::infinity();
+  prm.temperature_floor = Real(r.guarded ? r.lowest - r.slack() : -infinity);
+  prm.temperature_ceiling = Real(r.guarded && !r.heated ? r.highest + r.slack() : infinity);
 }
 
 }  // namespace cosim::sph

@@ -4,8 +4,12 @@ cosim_add_test(NAME sph_kernel_tests LABEL sph
   SOURCES test_kernel.cpp test_johnson_cook.cpp
   LIBRARIES cosim_sph)
 cosim_add_test(NAME sph_physics_tests LABEL sph
-  SOURCES test_heat_conduction.cpp test_compression.cpp test_elastic_wave.cpp test_rings.cpp
+  SOURCES test_heat_conduction.cpp test_compression.cpp test_elastic_wave.cpp
           test_failures.cpp test_body_force.cpp test_velocity_filter.cpp
+  LIBRARIES cosim_sph)
+# The rubber rings are also one of the hard cases (docs/stability.md).
+cosim_add_test(NAME sph_rings_tests LABEL "sph;stability"
+  SOURCES test_rings.cpp
   LIBRARIES cosim_sph)
 cosim_add_test(NAME sph_backend_tests LABEL sph
   SOURCES test_backends.cpp

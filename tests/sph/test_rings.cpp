@@ -1,6 +1,7 @@
 // The colliding rubber rings of Gray, Monaghan and Swift (2001): with artificial stress the rings
 // bounce and stay whole with the total energy bounded; without it the tensile instability
-// breaks them (a documented hard case, asserted as such).
+// breaks them (a documented hard case, asserted as such), with the energy still bounded and every
+// value finite (docs/stability.md).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -72,6 +73,7 @@ RingState ring_state(const HostParticles& p, bool first_ring, std::uint32_t firs
 struct RunResult {
   RingState left, right;
   double initial_energy = 0, max_energy = 0;
+  bool stopped = false, finite = true;  // a NumericalError; every position and velocity finite
 };
 
 RunResult run(bool artificial_stress, double end) {
@@ -86,12 +88,16 @@ RunResult run(bool artificial_stress, double end) {
       solver.advance_to(end * k / 40);
     } catch (const NumericalError& error) {
       std::printf("rings (artificial stress %d): stopped: %s\n", artificial_stress, error.what());
+      r.stopped = true;
       break;
     }
     const Energies e = solver.energies();
     r.max_energy = std::max(r.max_energy, e.kinetic + e.elastic);
   }
   const HostParticles p = solver.to_host();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    r.finite = r.finite && std::isfinite(p.x[i]) && std::isfinite(p.y[i]) &&
+               std::isfinite(p.vx[i]) && std::isfinite(p.vy[i]);
   r.left = ring_state(p, true, first_count, config.dx);
   r.right = ring_state(p, false, first_count, config.dx);
   std::printf(
@@ -111,12 +117,19 @@ TEST(RubberRings, WithArtificialStressTheRingsBounceAndStayWhole) {
   EXPECT_EQ(r.left.largest_piece, r.left.particles);
   EXPECT_EQ(r.right.largest_piece, r.right.particles);
   EXPECT_LT(r.max_energy, 1.01 * r.initial_energy);
+  EXPECT_FALSE(r.stopped);
+  EXPECT_TRUE(r.finite);
 }
 
 TEST(RubberRings, WithoutArtificialStressTheTensileInstabilityShows) {
   const RunResult r = run(false, end_time);
   EXPECT_TRUE(r.left.largest_piece < r.left.particles || r.right.largest_piece < r.right.particles)
       << "expected the rings to fragment without artificial stress";
+  // Broken, but bounded: the run goes on (no failure), every value finite, the kinetic +
+  // elastic energy never above its initial value (the artificial viscosity only dissipates).
+  EXPECT_FALSE(r.stopped);
+  EXPECT_TRUE(r.finite);
+  EXPECT_LT(r.max_energy, 1.01 * r.initial_energy);
 }
 
 }  // namespace

@@ -55,6 +55,29 @@ struct SolverStatistics {
   std::int64_t near_fallbacks = 0;
 };
 
+// The maximum principle as the solver's runtime guard (docs/stability.md, "The workpiece and the
+// cut"): heat conduction (between particles, from held particles, from a tool at given
+// temperatures) cannot take a temperature outside the range of the temperatures that drive it;
+// with a heat source (plastic heat, friction) only the lower bound holds. The force loop checks
+// every particle's new temperature at every step against the bounds widened by slack(); one
+// beyond them fails the step like a non-finite value (NumericalError naming the step, the
+// particle, its temperature and the bounds; the state left at the last good step).
+struct TemperatureRange {
+  // Slack beyond the range: a share of its spread, at least minimum_slack (and a few float
+  // rounding steps of the temperatures themselves). The explicit Brookshaw update below the
+  // thermal bound is a convex combination of the neighbours' temperatures, so only round-off
+  // leaves the range; a step above the bound rings far beyond it (tests/stability).
+  static constexpr double relative_slack = 0.05;
+  static constexpr double minimum_slack = 1e-3;   // [K]
+  static constexpr double rounding_slack = 1e-5;  // [1] of the largest |temperature|
+  double lowest = 0, highest = 0;                 // [K] the driving temperatures
+  bool heated = false;                            // a heat source: the upper bound does not hold
+  bool guarded = false;  // false: not checked (sources the solver does not know)
+
+  double slack() const;
+  void widen(double low, double high);  // a NaN is ignored
+};
+
 // The names of the compiled neighbour-loop variants (numerics.loop_variant): "lean" and
 // "reference" (docs/sph.md, "Loop variants").
 const std::vector<std::string>& compiled_loop_variants();
@@ -87,6 +110,22 @@ class Solver {
   const SolverStatistics& statistics() const;
 
   HostParticles to_host() const;
+  // A copy of the whole state on the device, kept for a failure found after the state has moved
+  // on (the coupled run's energy guard: the state of the last window that passed it); the first
+  // call allocates it. kept_state() is that state as to_host() gives it (no plastic strain rate);
+  // InternalError before any keep_state().
+  void keep_state();
+  HostParticles kept_state() const;
+  double kept_time() const;
+
+  // The maximum-principle guard (TemperatureRange): at construction the range of the initial
+  // and held temperatures, heated with plastic heat, guarded where there is a temperature field.
+  // Setting an external load hook or a loop contact turns it off (their heat is not the
+  // solver's to know): its owner sets the range again (the coupled run: the tool's temperatures,
+  // friction heat).
+  const TemperatureRange& temperature_range() const;
+  void set_temperature_range(const TemperatureRange& range);
+
   // Summed on the backend (no copy of the state), at the positions' time.
   Energies energies() const;
   // While on, every step records each particle's plastic strain rate dEp/dt [1/s] (0 where the
