@@ -6,8 +6,7 @@ add_library(cosim_test_support INTERFACE)
 target_include_directories(cosim_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(cosim_test_support INTERFACE cosim_core GTest::gtest GTest::gtest_main)
 
-# cosim_add_test(NAME name LABEL label SOURCES ... [KERNEL_SOURCES ...] [LIBRARIES ...]); LABEL may be
-# a list ("sph;stability").
+# cosim_add_test(NAME name LABEL label SOURCES ... [KERNEL_SOURCES ...] [LIBRARIES ...])
 function(cosim_add_test)
   cmake_parse_arguments(T "" "NAME;LABEL;TIMEOUT" "SOURCES;KERNEL_SOURCES;LIBRARIES" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES} ${T_KERNEL_SOURCES})
@@ -19,7 +18,7 @@ function(cosim_add_test)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
-  gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABEL}" TIMEOUT ${T_TIMEOUT}
+  gtest_discover_tests(${T_NAME} PROPERTIES LABELS ${T_LABEL} TIMEOUT ${T_TIMEOUT}
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 

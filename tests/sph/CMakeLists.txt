@@ -7,8 +7,9 @@ cosim_add_test(NAME sph_physics_tests LABEL sph
   SOURCES test_heat_conduction.cpp test_compression.cpp test_elastic_wave.cpp
           test_failures.cpp test_body_force.cpp test_velocity_filter.cpp
   LIBRARIES cosim_sph)
-# The rubber rings are also one of the hard cases (docs/stability.md).
-cosim_add_test(NAME sph_rings_tests LABEL "sph;stability"
+# The rubber rings are also one of the hard cases (docs/stability.md; tests/stability runs this
+# binary under label stability).
+cosim_add_test(NAME sph_rings_tests LABEL sph
   SOURCES test_rings.cpp
   LIBRARIES cosim_sph)
 cosim_add_test(NAME sph_backend_tests LABEL sph

@@ -5,3 +5,23 @@ cosim_add_test(NAME stability_sph_tests LABEL stability
   LIBRARIES cosim_sph cosim_sph_run cosim_sph_coupled nlohmann_json::nlohmann_json)
 target_include_directories(stability_sph_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/sph)
 target_compile_definitions(stability_sph_tests PRIVATE COSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# The rubber rings with and without artificial stress (tests/sph/test_rings.cpp, label sph too).
+add_test(NAME stability.RubberRings COMMAND sph_rings_tests)
+set_tests_properties(stability.RubberRings PROPERTIES LABELS stability TIMEOUT 300
+                     ENVIRONMENT "OMP_NUM_THREADS=1")
+# The cut's hard cases through the launcher and sph_solver (test_hard_cases.py), one ctest test
+# per case; Debian's Python as the cut's tests use it.
+set(COSIM_STABILITY_PYTHON /usr/bin/python3)
+if(NOT EXISTS ${COSIM_STABILITY_PYTHON})
+  set(COSIM_STABILITY_PYTHON ${Python3_EXECUTABLE})
+endif()
+foreach(case CutAt1000MetresPerMinute ParticlesTenTimesCoarserThanTheToolMesh
+             ParticlesTenTimesFinerThanTheToolMesh EdgeRadiusBelowTheSpacing
+             ToolStartingInsideTheWorkpiece ParticleLeavingTheDomain ShippedScenesUntripped)
+  add_test(NAME stability.${case}
+           COMMAND ${COSIM_STABILITY_PYTHON} -m unittest -v test_hard_cases.${case}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(stability.${case} PROPERTIES LABELS stability TIMEOUT 300
+                       ENVIRONMENT "COSIM_BIN=${CMAKE_BINARY_DIR}/bin;OMP_NUM_THREADS=1"
+                       FIXTURES_REQUIRED launch_meshes)
+endforeach()
