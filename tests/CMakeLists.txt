@@ -1,5 +1,5 @@
 # The test suite: GoogleTest binaries run by ctest, labelled by area (core, protocol, fem, sph,
-# contact, reference). ./tests/run builds and runs it.
+# contact, reference, cutting, stability). ./tests/run builds and runs it.
 include(GoogleTest)
 
 add_library(cosim_test_support INTERFACE)
