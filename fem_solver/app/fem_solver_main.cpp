@@ -84,6 +84,25 @@ int main(int argc, char** argv) {
       for (const char* other : {"scene", "sph", "contact", "coupling", "cutting"})
         if (root.has(other)) root.skip(other);
     }
+    const auto role =
+        connect ? cosim::coupling::ChannelRole::connect : cosim::coupling::ChannelRole::bind;
+    cosim::coupling::ChannelOptions channel;
+    channel.role = role;
+    if (const auto coupling = scene.root().optional_section("coupling"))
+      if (const auto section = coupling->optional_section("channel"))
+        channel = cosim::coupling::channel_options_from_scene(*section, role);  // --check too
+    if (!partner) channel.endpoint.clear();    // the scene's endpoint serves --partner only
+    if (!channel.receive_deadline_from_scene)  // the workpiece's next window: its SPH steps
+      channel.receive_deadline =
+          cosim::coupling::window_receive_deadline(sph_steps_per_window(scene), 1.0);
+    if (!endpoint.empty()) {
+      channel.endpoint = endpoint;
+      channel.address_named_by_scene = false;
+      cosim::coupling::check_endpoint_security(channel);
+    }
+    if (partner && channel.endpoint.empty())
+      throw cosim::InputError(
+          "--partner: the scene has no coupling.channel.endpoint (or give --endpoint)");
     if (check) {
       scene.check_all_keys_known();
       if (!config.mesh_file.empty() && !std::filesystem::exists(config.mesh_file))
@@ -105,25 +124,6 @@ int main(int argc, char** argv) {
           model.interface.segment_count());
       return 0;
     }
-    const auto role =
-        connect ? cosim::coupling::ChannelRole::connect : cosim::coupling::ChannelRole::bind;
-    cosim::coupling::ChannelOptions channel;
-    channel.role = role;
-    if (const auto coupling = scene.root().optional_section("coupling"))
-      if (const auto section = coupling->optional_section("channel"))
-        if (partner || !endpoint.empty())
-          channel = cosim::coupling::channel_options_from_scene(*section, role);
-    if (!channel.receive_deadline_from_scene)  // the workpiece's next window: its SPH steps
-      channel.receive_deadline =
-          cosim::coupling::window_receive_deadline(sph_steps_per_window(scene), 1.0);
-    if (!endpoint.empty()) {
-      channel.endpoint = endpoint;
-      channel.address_named_by_scene = false;
-      cosim::coupling::check_endpoint_security(channel);
-    }
-    if (partner && channel.endpoint.empty())
-      throw cosim::InputError(
-          "--partner: the scene has no coupling.channel.endpoint (or give --endpoint)");
     scene.check_all_keys_known();
     const cosim::Backend backend =
         cosim::select_backend(backend_request.empty() ? config.backend : backend_request, device);

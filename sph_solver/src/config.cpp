@@ -59,6 +59,25 @@ Body read_body(const SceneSection& s) {
   return b;
 }
 
+// A body must lie inside [sph.domain] (the neighbour grid's extent): a particle placed outside
+// it would fail, or be removed, at the first step.
+void check_body_inside_domain(const SceneSection& s, const Body& b, const Domain& domain) {
+  const bool ring = b.shape == "ring";
+  const std::array<double, 2> lo =
+      ring ? std::array<double, 2>{b.center[0] - b.outer_radius, b.center[1] - b.outer_radius}
+           : b.min;
+  const std::array<double, 2> hi =
+      ring ? std::array<double, 2>{b.center[0] + b.outer_radius, b.center[1] + b.outer_radius}
+           : b.max;
+  for (int axis = 0; axis < 2; ++axis)
+    if (lo[axis] < domain.min[axis] || hi[axis] > domain.max[axis])
+      s.fail(ring ? "center" : (lo[axis] < domain.min[axis] ? "min" : "max"),
+             std::string("the body reaches ") + (axis == 0 ? "x" : "y") + " = " +
+                 with_unit(lo[axis] < domain.min[axis] ? lo[axis] : hi[axis], "m") +
+                 ", outside sph.domain (" + with_unit(domain.min[axis], "m") + " .. " +
+                 with_unit(domain.max[axis], "m") + "): widen [sph.domain] or move the body");
+}
+
 Boundary read_boundary(const SceneSection& s) {
   Boundary b;
   b.region = read_region(s.section("region"));
@@ -193,7 +212,10 @@ Config read_config(const SceneSection& root) {
     c.xsph_velocity_filter = xs->number("velocity_filter", "-", Range::closed(0, 0.5), 0.0);
   }
 
-  for (const auto& b : s.sections("body")) c.bodies.push_back(read_body(b));
+  for (const auto& b : s.sections("body")) {
+    c.bodies.push_back(read_body(b));
+    check_body_inside_domain(b, c.bodies.back(), c.domain);
+  }
   if (c.bodies.empty()) s.fail("body", "the scene has no [[sph.body]]");
   c.max_particles = s.integer("max_particles", 1, std::int64_t(1) << 31, c.max_particles);
   if (const double count = body_particle_count(c); count > double(c.max_particles))

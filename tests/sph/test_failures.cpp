@@ -175,6 +175,28 @@ TEST(Failures, BadScenesAreInputErrorsNamingTheKey) {
   EXPECT_THROW(testing::config_from(base + "[sph.xsph]\nepsilon = 0.5\nunknown = 1\n"), InputError);
 }
 
+// A body that reaches outside [sph.domain] is refused at the door naming the body's key and the
+// domain's extent (it failed at step 0); one that touches the domain's edge is fine.
+TEST(Failures, ABodyOutsideTheDomainIsRefusedAtTheDoor) {
+  const std::string inside = block("", "[0, 0]");  // the body [0, 0.01]^2 in [-0.02, 0.02]^2
+  EXPECT_NO_THROW(testing::config_from(inside));
+  std::string edge = inside;
+  edge.replace(edge.find("max = [0.01, 0.01]"), 18, "max = [0.02, 0.01]");
+  EXPECT_NO_THROW(testing::config_from(edge));
+  std::string outside = inside;
+  outside.replace(outside.find("max = [0.01, 0.01]"), 18, "max = [0.01, 0.03]");
+  try {
+    testing::config_from(outside);
+    FAIL() << "a body outside the domain was accepted";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what())
+                  .find("sph.body[0].max: the body reaches y = 30.00 mm, outside sph.domain "
+                        "(-20.00 mm .. 20.00 mm)"),
+              std::string::npos)
+        << error.what();
+  }
+}
+
 // A scene whose bodies hold more particles than sph.max_particles is refused at the door, naming
 // dx and the count, before any particle is made; the count is the one the solver makes.
 TEST(Failures, TooManyParticlesAreRefusedAtTheDoor) {
