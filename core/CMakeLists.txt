@@ -7,6 +7,8 @@ add_library(cosim_core
   src/memory.cpp
   src/primitives.cpp
   src/scene.cpp
+  src/stop_signals.cpp
+  src/progress_channel.cpp
   src/units.cpp
   src/stream_fork.cpp)
 cosim_kernel_sources(src/primitives.cpp)

@@ -51,6 +51,14 @@ inline void add_device_options(CLI::App& app, int& device) {
       "print the visible CUDA devices (number, name, PCI bus id) and exit");
 }
 
+// --progress-fd FD: the launcher's pipe for progress lines (progress_channel.hpp).
+inline void add_progress_option(CLI::App& app, int& fd) {
+  app.add_option("--progress-fd", fd,
+                 "write `progress key=value ...` lines to this open file descriptor (the "
+                 "launcher's pipe) as well as to the log")
+      ->check(CLI::Range(0, 1 << 20));
+}
+
 // Reads a scene file and applies "dotted.key=value" overrides in order, before any key is read.
 inline Scene load_scene(const std::string& file, const std::vector<std::string>& overrides) {
   Scene scene = Scene::from_file(file);
