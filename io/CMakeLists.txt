@@ -1,5 +1,6 @@
 # io: the output files every run writes (CSV with units, summary.json, VTK XML for ParaView).
 add_library(cosim_io
+  src/atomic_file.cpp
   src/csv_writer.cpp
   src/output_folder.cpp
   src/summary_json.cpp

@@ -1,9 +1,15 @@
 // CSV files with the unit of every column in its header.
 #include "cosim/io/csv_writer.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
 #include <utility>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/io/atomic_file.hpp"
 
 namespace cosim::io {
 
@@ -26,31 +32,47 @@ std::string column_header(const Column& column) {
 CsvWriter::CsvWriter(const std::string& path, std::vector<Column> columns)
     : path_(path), columns_(std::move(columns)) {
   if (columns_.empty()) throw InternalError("CSV file " + path + " given no columns");
-  std::string header;
   for (std::size_t c = 0; c < columns_.size(); ++c) {
-    if (c) header += ',';
-    header += column_header(columns_[c]);
+    if (c) pending_ += ',';
+    pending_ += column_header(columns_[c]);
   }
-  file_ = std::fopen(path.c_str(), "w");
-  if (!file_) throw InputError("cannot open " + path + " for writing");
-  std::fprintf(file_, "%s\n", header.c_str());
+  pending_ += '\n';
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw InputError("cannot open " + write_failure(path, errno) + " for writing");
+  try {
+    flush();
+  } catch (...) {
+    ::close(fd_);
+    fd_ = -1;
+    ::unlink(path.c_str());  // absent rather than empty
+    throw;
+  }
 }
 
 CsvWriter::~CsvWriter() {
-  if (file_) std::fclose(file_);
+  if (fd_ < 0) return;
+  try {
+    flush();
+  } catch (...) {  // cut back to whole lines already; the run reports its own failure
+  }
+  ::close(fd_);
 }
 
 CsvWriter::CsvWriter(CsvWriter&& other) noexcept
     : path_(std::move(other.path_)),
       columns_(std::move(other.columns_)),
-      file_(std::exchange(other.file_, nullptr)) {}
+      fd_(std::exchange(other.fd_, -1)),
+      pending_(std::move(other.pending_)),
+      written_(other.written_) {}
 
 CsvWriter& CsvWriter::operator=(CsvWriter&& other) noexcept {
   if (this != &other) {
-    if (file_) std::fclose(file_);
+    if (fd_ >= 0) ::close(fd_);
     path_ = std::move(other.path_);
     columns_ = std::move(other.columns_);
-    file_ = std::exchange(other.file_, nullptr);
+    fd_ = std::exchange(other.fd_, -1);
+    pending_ = std::move(other.pending_);
+    written_ = other.written_;
   }
   return *this;
 }
@@ -59,13 +81,38 @@ void CsvWriter::write_row(std::span<const double> values) {
   if (values.size() != columns_.size())
     throw InternalError("CSV row for " + path_ + " has " + std::to_string(values.size()) +
                         " values, the file has " + std::to_string(columns_.size()) + " columns");
-  for (std::size_t c = 0; c < values.size(); ++c)
-    std::fprintf(file_, c ? ",%.17g" : "%.17g", values[c]);
-  std::fputc('\n', file_);
+  char number[32];
+  for (std::size_t c = 0; c < values.size(); ++c) {
+    if (c) pending_ += ',';
+    pending_.append(number, std::size_t(std::snprintf(number, sizeof number, "%.17g", values[c])));
+  }
+  pending_ += '\n';
+  if (pending_.size() > (std::size_t(1) << 20) || fd_ < 0) flush();
 }
 
 void CsvWriter::flush() {
-  if (std::fflush(file_) != 0) throw InputError("cannot write " + path_);
+  if (fd_ < 0) {  // failed before (and said so) or moved from: nothing more reaches the file
+    pending_.clear();
+    return;
+  }
+  std::size_t done = 0;
+  while (done < pending_.size()) {
+    const ssize_t n = ::write(fd_, pending_.data() + done, pending_.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int error = n < 0 ? errno : ENOSPC;
+      // Whole lines only: what part of the rows reached the file goes again.
+      [[maybe_unused]] const int cut = ::ftruncate(fd_, off_t(written_));
+      ::lseek(fd_, off_t(written_), SEEK_SET);
+      pending_.clear();
+      ::close(fd_);
+      fd_ = -1;
+      throw InputError("cannot write " + write_failure(path_, error));
+    }
+    done += std::size_t(n);
+  }
+  written_ += pending_.size();
+  pending_.clear();
 }
 
 }  // namespace cosim::io

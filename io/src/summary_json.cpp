@@ -5,10 +5,11 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
 
 #include "cosim/core/backend.hpp"
 #include "cosim/core/errors.hpp"
+#include "cosim/core/stop_signals.hpp"
+#include "cosim/io/atomic_file.hpp"
 
 namespace cosim::io {
 
@@ -53,18 +54,22 @@ nlohmann::json placement_record(const Backend& backend) {
   return record;
 }
 
+void record_failure(nlohmann::json& summary, const std::exception& error) {
+  const auto* known = dynamic_cast<const Error*>(&error);
+  const auto* stop = dynamic_cast<const StopRequested*>(&error);
+  summary["status"] = stop                                          ? "stopped"
+                      : dynamic_cast<const NumericalError*>(&error) ? "numerical_failure"
+                                                                    : "failed";
+  summary["exit_code"] = known ? known->exit_code() : int(ExitCode::internal_error);
+  summary["reason"] = error.what();
+  if (stop) summary["signal"] = signal_name(stop->signal());
+}
+
 void write_json_file(const std::string& path, const nlohmann::json& value) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream file(temporary);
-    if (!file) throw InputError("cannot open " + temporary + " for writing");
-    file << value.dump(2) << '\n';
-    if (!file) throw InputError("cannot write " + temporary);
-  }
-  std::error_code error;
-  std::filesystem::rename(temporary, path, error);
-  if (error)
-    throw InputError("cannot rename " + temporary + " to " + path + ": " + error.message());
+  AtomicFile file(path);
+  const std::string text = value.dump(2) + "\n";
+  std::fwrite(text.data(), 1, text.size(), file.get());
+  file.commit();
 }
 
 }  // namespace cosim::io

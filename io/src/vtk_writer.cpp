@@ -10,37 +10,11 @@
 #include <utility>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/io/atomic_file.hpp"
 
 namespace cosim::io {
 
 namespace {
-
-struct FileCloser {
-  void operator()(std::FILE* file) const { std::fclose(file); }
-};
-using File = std::unique_ptr<std::FILE, FileCloser>;
-
-// Writes to `path + ".tmp"` and renames into place when done, so readers never see half a file.
-class AtomicFile {
- public:
-  explicit AtomicFile(std::string path) : path_(std::move(path)), temporary_(path_ + ".tmp") {
-    file_.reset(std::fopen(temporary_.c_str(), "w"));
-    if (!file_) throw InputError("cannot open " + temporary_ + " for writing");
-  }
-  std::FILE* get() const { return file_.get(); }
-  void commit() {
-    const bool failed = std::ferror(file_.get()) != 0;
-    file_.reset();
-    if (failed) throw InputError("cannot write " + temporary_);
-    std::error_code error;
-    std::filesystem::rename(temporary_, path_, error);
-    if (error) throw InputError("cannot rename " + temporary_ + " to " + path_);
-  }
-
- private:
-  std::string path_, temporary_;
-  File file_;
-};
 
 std::string xml_escape(const std::string& text) {
   std::string out;

@@ -1,11 +1,16 @@
 // Tests of io/: the VTU and PVD files parse as XML with the right counts (checked by Python's
-// own XML parser, an independent reader), CSV headers carry units, bad fields are refused.
+// own XML parser, an independent reader), CSV headers carry units, bad fields are refused, a
+// write that fails leaves whole files or none.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -151,4 +156,80 @@ TEST(VtkWriter, RefusesInconsistentFields) {
   EXPECT_THROW(
       cosim::io::write_triangle_mesh_vtu(scratch("bad2.vtu").string(), x, y, bad_triangle, {}),
       cosim::InternalError);
+}
+
+// Writes that fail (a full disk, here a file-size limit: EFBIG once SIGXFSZ is ignored) leave
+// whole files or none: a CSV cut back to its last whole line, no .tmp, no empty file; the error
+// names the file and the cause.
+class FullDisk : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    getrlimit(RLIMIT_FSIZE, &saved_);
+    previous_ = std::signal(SIGXFSZ, SIG_IGN);
+  }
+  void TearDown() override {
+    setrlimit(RLIMIT_FSIZE, &saved_);
+    std::signal(SIGXFSZ, previous_);
+  }
+  void limit(rlim_t bytes) {
+    rlimit now = saved_;
+    now.rlim_cur = bytes;
+    ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &now), 0);
+  }
+  rlimit saved_{};
+  void (*previous_)(int) = SIG_DFL;
+};
+
+std::string error_of(const std::function<void()>& body) {
+  try {
+    body();
+  } catch (const cosim::InputError& error) {
+    return error.what();
+  }
+  return "(no InputError)";
+}
+
+TEST_F(FullDisk, CsvKeepsWholeLinesAndNamesTheFile) {
+  const fs::path file = scratch("full.csv");
+  limit(1000);
+  cosim::io::CsvWriter csv(file.string(), {{"time", "s"}, {"temperature", "K"}});
+  const std::string message = error_of([&] {
+    for (int row = 0; row < 100; ++row) {
+      csv.write_row({row * 1e-3, 300.0 + row / 3.0});
+      csv.flush();
+    }
+  });
+  EXPECT_EQ(message, "cannot write " + file.string() + ": File too large");
+  csv.write_row({1.0, 2.0});  // after the failure: taken, never written
+  csv.flush();
+  const std::string text = read_all(file);
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n');
+  EXPECT_LE(text.size(), 1000u);
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);)
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 1) << line;
+}
+
+TEST_F(FullDisk, CsvWhoseHeaderCannotBeWrittenIsAbsent) {
+  const fs::path file = scratch("no_room.csv");
+  limit(4);  // less than the header "time [s]\n"
+  const std::string message = error_of([&] {
+    cosim::io::CsvWriter csv(file.string(), {{"time", "s"}});
+  });
+  EXPECT_EQ(message, "cannot write " + file.string() + ": File too large");
+  EXPECT_FALSE(fs::exists(file));
+}
+
+TEST_F(FullDisk, JsonIsWholeOrAbsentWithNoTemporaryLeft) {
+  const fs::path file = scratch("summary_full.json");
+  nlohmann::json big;
+  big["text"] = std::string(100000, 'x');
+  limit(4096);
+  const std::string message = error_of([&] { cosim::io::write_json_file(file.string(), big); });
+  EXPECT_EQ(message, "cannot write " + file.string() + ": File too large");
+  EXPECT_FALSE(fs::exists(file));
+  EXPECT_FALSE(fs::exists(file.string() + ".tmp"));
+  cosim::io::write_json_file(file.string(), {{"status", "failed"}});  // a small one fits
+  EXPECT_EQ(nlohmann::json::parse(read_all(file))["status"], "failed");
 }

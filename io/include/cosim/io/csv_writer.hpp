@@ -4,10 +4,12 @@
 //   probes.write_row({t, temperature});
 //
 // Dimensionless columns take the unit "1". Numbers are written with 17 significant digits, so a
-// double read back is the double written.
+// double read back is the double written. The file holds whole lines only: rows are kept until
+// flush() writes them, and a write that fails (a full disk) is cut back to the last whole line;
+// a file whose header cannot be written is removed, never left empty.
 #pragma once
 
-#include <cstdio>
+#include <cstddef>
 #include <initializer_list>
 #include <span>
 #include <string>
@@ -27,7 +29,8 @@ std::string column_header(const Column& column);
 class CsvWriter {
  public:
   // Creates (truncates) the file and writes the header line. Throws cosim::InputError when the
-  // file cannot be opened (naming it), cosim::InternalError for a bad column name or unit.
+  // file cannot be opened or written (naming it and why; the file removed),
+  // cosim::InternalError for a bad column name or unit.
   CsvWriter(const std::string& path, std::vector<Column> columns);
   ~CsvWriter();
   CsvWriter(const CsvWriter&) = delete;
@@ -40,7 +43,9 @@ class CsvWriter {
   void write_row(std::initializer_list<double> values) {
     write_row(std::span<const double>(values.begin(), values.size()));
   }
-  // Pushes buffered rows to the file (a run that dies keeps what was flushed).
+  // Writes the rows kept so far (a run that dies keeps what was flushed). InputError "cannot
+  // write PATH: reason" when the write fails, the file cut back to its last whole line; after
+  // that the file takes no more rows (later calls do nothing).
   void flush();
 
   const std::vector<Column>& columns() const noexcept { return columns_; }
@@ -49,7 +54,9 @@ class CsvWriter {
  private:
   std::string path_;
   std::vector<Column> columns_;
-  std::FILE* file_ = nullptr;
+  int fd_ = -1;
+  std::string pending_;      // rows not yet written
+  std::size_t written_ = 0;  // bytes of whole lines in the file
 };
 
 }  // namespace cosim::io

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <exception>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -32,6 +33,11 @@ nlohmann::json placement_record(const Backend& backend);
 
 // The scene hash as the summary and the logs write it: 16 lower-case hex digits.
 std::string hash_hex(std::uint64_t hash);
+
+// A failed run's fields: status ("stopped" for a stop signal, "numerical_failure" for a
+// NumericalError, else "failed"), exit_code (the one the process ends with), reason (the error's
+// message) and, when stopped, signal ("SIGTERM"). The run adds its last complete window.
+void record_failure(nlohmann::json& summary, const std::exception& error);
 
 // Writes `value` pretty-printed to `path`, atomically (a temporary file renamed into place),
 // so a reader never sees half a file. Throws cosim::InputError naming the file on failure.
