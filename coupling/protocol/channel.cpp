@@ -22,6 +22,7 @@
 #include "cosim/core/errors.hpp"
 #include "cosim/core/input_file.hpp"
 #include "cosim/core/scene.hpp"
+#include "cosim/core/stop_signals.hpp"
 #include "cosim/coupling/protocol_errors.hpp"
 
 namespace cosim::coupling {
@@ -487,6 +488,7 @@ std::span<const std::byte> Channel::receive(milliseconds deadline, const std::st
   std::span<const std::byte> view;
   for (;;) {
     if (take(view)) return view;
+    throw_if_stop_requested(("while waiting for " + waiting_for).c_str());
     s.drain_monitor();
     if (!s.handshake_failure.empty()) {
       // A connecting side was refused by the partner: no use waiting. A binding side keeps

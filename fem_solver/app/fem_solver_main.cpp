@@ -10,6 +10,7 @@
 #include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
+#include "cosim/core/stop_signals.hpp"
 #include "cosim/coupling/channel.hpp"
 #include "cosim/coupling/cutting_scene.hpp"
 #include "cosim/fem/fem_config.hpp"
@@ -100,6 +101,8 @@ int main(int argc, char** argv) {
       throw cosim::InputError(
           "--partner: the scene has no coupling.channel.endpoint (or give --endpoint)");
     scene.check_all_keys_known();
+    // From here on a stop signal ends the run by its failure path (stop_signals.hpp).
+    cosim::install_stop_handlers();
     const cosim::Backend backend =
         cosim::select_backend(backend_request.empty() ? config.backend : backend_request, device);
     const cosim::fem::ToolModel model = cosim::fem::build_tool_model(config);

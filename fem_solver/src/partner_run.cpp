@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/stop_signals.hpp"
 #include "cosim/core/units.hpp"
 #include "cosim/core/wall_clock.hpp"
 #include "cosim/coupling/session.hpp"
@@ -69,6 +70,37 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
   coupling::ToolSession session(channel, self);
   std::uint64_t windows = 0;
   double heat_in = 0, friction_in = 0, claimed_out_of_workpiece = 0, solve_seconds = 0, peak = 0;
+  nlohmann::json summary = io::summary_header("fem_solver", config.scene_name, scene_hash);
+  // The run's record, on every way out: status "completed", or the failure's (io::record_failure
+  // has set status, exit code and reason).
+  auto write_summary = [&](const std::string& status) {
+    summary["status"] = status;
+    if (status == "completed") summary["exit_code"] = 0;
+    summary["mode"] = "tool_partner";
+    summary["endpoint"] = channel.endpoint;
+    summary.update(solver_settings(config, backend));
+    summary["nodes"] = model.mesh.node_count();
+    summary["triangles"] = model.mesh.triangle_count();
+    summary["interface_segments"] = model.interface.segment_count();
+    summary["windows"] = windows;
+    summary["steps"] = solver.steps_done();
+    summary["time_step_s"] = dt;
+    summary["end_time_s"] = solver.time();
+    summary["linear_iterations"] = solver.linear_iterations();
+    summary["solve_wall_time_s"] = solve_seconds;
+    summary["time_per_step_s"] =
+        solver.steps_done() ? solve_seconds / double(solver.steps_done()) : 0.0;
+    summary["peak_tool_temperature_K"] = peak;
+    summary["heat_into_tool_J_per_m"] = heat_in;
+    summary["friction_heat_to_tool_J_per_m"] = friction_in;
+    summary["heat_out_of_workpiece_claimed_by_partner_J_per_m"] = claimed_out_of_workpiece;
+    summary["tool_internal_energy_change_J_per_m"] =
+        solver.internal_energy() - outputs.initial_energy();
+    summary["windows_completed"] = windows;
+    summary["last_complete_window"] =
+        windows > 0 ? nlohmann::json(windows - 1) : nlohmann::json(nullptr);
+    outputs.write_summary(summary);
+  };
   try {
     const coupling::SolverIdentity partner = session.handshake();
     spdlog::info("partner {} {} (protocol {}.{}) on {}", partner.solver_name,
@@ -86,13 +118,15 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
     // order, checkpoints written as frames.
     struct Session : coupling::WorkpieceLink {
       coupling::ToolSession& session;
-      explicit Session(coupling::ToolSession& s) : session(s) {}
+      std::uint64_t& answered;  // the windows answered, for the summary of a failed run too
+      Session(coupling::ToolSession& s, std::uint64_t& count) : session(s), answered(count) {}
       coupling::ToolEvent receive() override { return session.receive_window(); }
       void send_window_result(const coupling::ToolToWorkpiece& result) override {
         session.send_window_result(result);
+        ++answered;
       }
       void confirm_checkpoint() override { session.confirm_checkpoint(); }
-    } link(session);
+    } link(session, windows);
     struct Tool : coupling::ToolWindows {
       std::function<coupling::ToolToWorkpiece(const coupling::WorkpieceToTool&)> solve;
       std::function<void()> write_frame;
@@ -142,33 +176,26 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
       }
       return result;
     };
-    windows = coupling::run_tool_windows(link, tool);
+    coupling::run_tool_windows(link, tool);
   } catch (const std::exception& error) {
-    session.abort(std::string("fem_solver: ") + error.what());
+    // The partner first (it stops waiting), then the record of why and how far.
+    auto fail = [&](const std::exception& cause) {
+      session.abort(std::string("fem_solver: ") + cause.what());
+      io::record_failure(summary, cause);
+      try {
+        write_summary(summary["status"].get<std::string>());
+      } catch (const std::exception& also) {
+        spdlog::warn("summary.json after the failure: {}", also.what());
+      }
+    };
+    if (const auto stop = stop_behind(error)) {
+      fail(*stop);
+      throw *stop;
+    }
+    fail(error);
     throw;
   }
-  nlohmann::json summary = io::summary_header("fem_solver", config.scene_name, scene_hash);
-  summary["mode"] = "tool_partner";
-  summary["endpoint"] = channel.endpoint;
-  summary.update(solver_settings(config, backend));
-  summary["nodes"] = model.mesh.node_count();
-  summary["triangles"] = model.mesh.triangle_count();
-  summary["interface_segments"] = model.interface.segment_count();
-  summary["windows"] = windows;
-  summary["steps"] = solver.steps_done();
-  summary["time_step_s"] = dt;
-  summary["end_time_s"] = solver.time();
-  summary["linear_iterations"] = solver.linear_iterations();
-  summary["solve_wall_time_s"] = solve_seconds;
-  summary["time_per_step_s"] =
-      solver.steps_done() ? solve_seconds / double(solver.steps_done()) : 0.0;
-  summary["peak_tool_temperature_K"] = peak;
-  summary["heat_into_tool_J_per_m"] = heat_in;
-  summary["friction_heat_to_tool_J_per_m"] = friction_in;
-  summary["heat_out_of_workpiece_claimed_by_partner_J_per_m"] = claimed_out_of_workpiece;
-  summary["tool_internal_energy_change_J_per_m"] =
-      solver.internal_energy() - outputs.initial_energy();
-  outputs.write_summary(summary);
+  write_summary("completed");
   spdlog::info("finished after {} windows ({} steps), heat into the tool {:.6g} J/m", windows,
                solver.steps_done(), heat_in);
   return 0;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/stop_signals.hpp"
 #include "cosim/core/wall_clock.hpp"
 #include "cosim/fem/run_outputs.hpp"
 #include "cosim/fem/runs.hpp"
@@ -40,37 +41,56 @@ int run_standalone(const ToolModel& model, const Backend& backend, const std::st
                to_string(config.time.scheme), backend.description(), dt, total, bound);
 
   RunOutputs outputs(model, out_dir, solver.internal_energy());
+  // A failed run's record: why, how far (io::record_failure), as summary.json.
+  auto failed = [&](const std::exception& error) {
+    nlohmann::json summary = io::summary_header("fem_solver", config.scene_name, scene_hash);
+    summary["mode"] = "standalone";
+    io::record_failure(summary, error);
+    summary["steps"] = solver.steps_done();
+    summary["end_time_s"] = solver.time();
+    try {
+      outputs.write_summary(summary);
+    } catch (const std::exception& also) {
+      spdlog::warn("summary.json after the failure: {}", also.what());
+    }
+  };
   const std::size_t record_every = steps_in(config.output_interval, dt, 1);
   const std::size_t frame_every = steps_in(config.frame_interval, dt, total);
   std::vector<double> temperature = solver.temperature();
-  double heat_in = 0;
-  outputs.record(solver, temperature, 0, 0);
-  outputs.frame(solver, temperature);
-  double peak = config.initial_temperature;
-  double solve_seconds = 0;
-  for (std::size_t done = 0; done < total;) {
-    const std::size_t next_record = std::min(total, (done / record_every + 1) * record_every);
-    const std::size_t next_frame = std::min(total, (done / frame_every + 1) * frame_every);
-    const std::size_t until = std::min(next_record, next_frame);
-    const auto start = WallClock::now();
-    solver.advance(until - done);
-    backend.synchronize();
-    solve_seconds += seconds_since(start);
-    done = until;
-    temperature = solver.temperature();
-    for (double t : temperature)
-      if (!std::isfinite(t))
-        throw NumericalError(
-            "tool temperature is not finite at t = " + std::to_string(solver.time()) + " s");
-    heat_in += solver.take_heat_in();
-    peak = std::max(peak, *std::max_element(temperature.begin(), temperature.end()));
-    if (done == next_record)
-      outputs.record(solver, temperature, heat_in, friction_power * solver.time());
-    if (done == next_frame) outputs.frame(solver, temperature);
+  double heat_in = 0, peak = config.initial_temperature, solve_seconds = 0;
+  try {
+    outputs.record(solver, temperature, 0, 0);
+    outputs.frame(solver, temperature);
+    for (std::size_t done = 0; done < total;) {
+      throw_if_stop_requested(("at step " + std::to_string(done)).c_str());
+      const std::size_t next_record = std::min(total, (done / record_every + 1) * record_every);
+      const std::size_t next_frame = std::min(total, (done / frame_every + 1) * frame_every);
+      const std::size_t until = std::min(next_record, next_frame);
+      const auto start = WallClock::now();
+      solver.advance(until - done);
+      backend.synchronize();
+      solve_seconds += seconds_since(start);
+      done = until;
+      temperature = solver.temperature();
+      for (double t : temperature)
+        if (!std::isfinite(t))
+          throw NumericalError(
+              "tool temperature is not finite at t = " + std::to_string(solver.time()) + " s");
+      heat_in += solver.take_heat_in();
+      peak = std::max(peak, *std::max_element(temperature.begin(), temperature.end()));
+      if (done == next_record)
+        outputs.record(solver, temperature, heat_in, friction_power * solver.time());
+      if (done == next_frame) outputs.frame(solver, temperature);
+    }
+  } catch (const std::exception& error) {
+    failed(error);
+    throw;
   }
   const double energy_change = solver.internal_energy() - outputs.initial_energy();
   nlohmann::json summary = io::summary_header("fem_solver", config.scene_name, scene_hash);
   summary["mode"] = "standalone";
+  summary["status"] = "completed";
+  summary["exit_code"] = 0;
   summary.update(solver_settings(config, backend));
   summary["nodes"] = model.mesh.node_count();
   summary["triangles"] = model.mesh.triangle_count();

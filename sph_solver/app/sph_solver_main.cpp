@@ -4,7 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
-#include <fstream>
+#include <cstdio>
 #include <optional>
 #include <sstream>
 
@@ -12,9 +12,12 @@
 #include "cosim/core/backend.hpp"
 #include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
+#include "cosim/core/progress_channel.hpp"
 #include "cosim/core/scene.hpp"
+#include "cosim/core/stop_signals.hpp"
 #include "cosim/core/units.hpp"
 #include "cosim/coupling/cutting_scene.hpp"
+#include "cosim/io/atomic_file.hpp"
 #include "cosim/sph/config.hpp"
 #include "cosim/sph/run.hpp"
 #include "coupled_run.hpp"
@@ -26,12 +29,13 @@ int main(int argc, char** argv) {
     std::string scene_file, out_dir = "out/sph", backend_request = "auto", endpoint,
                             log_level = "info", scene_record;
     std::vector<std::string> overrides;
-    int device = 0;
+    int device = 0, progress_fd = -1;
     app.add_option("--scene", scene_file, "scene file (TOML)")->required();
     app.add_option("--out", out_dir, "output folder");
     app.add_option("--backend", backend_request, "cpu, cuda or auto")
         ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
     cosim::add_device_options(app, device);
+    cosim::add_progress_option(app, progress_fd);
     app.add_option("--endpoint", endpoint,
                    "run as the workpiece partner of the FEM tool on this endpoint (connects)");
     bool check = false, partner = false, rigid_tool = false;
@@ -86,10 +90,12 @@ int main(int argc, char** argv) {
       for (std::string line; std::getline(lines, line);) spdlog::info("{}", line);
     }
     if (!scene_record.empty()) {
-      std::ofstream file(scene_record);
-      file << "# " << scene_file << " as run: --set overrides and derived keys included\n"
-           << scene.toml_text() << "\n";
-      if (!file) throw cosim::InputError("--write-scene " + scene_record + ": cannot write");
+      cosim::io::AtomicFile file(scene_record);
+      const std::string text = "# " + scene_file +
+                               " as run: --set overrides and derived keys included\n" +
+                               scene.toml_text() + "\n";
+      std::fputs(text.c_str(), file.get());
+      file.commit();
     }
     if (check) {
       spdlog::info("{}: the scene is valid for sph_solver ({})", scene_file,
@@ -98,6 +104,9 @@ int main(int argc, char** argv) {
                                 : "the workpiece alone");
       return 0;
     }
+    // From here on a stop signal ends the run by its failure path (stop_signals.hpp).
+    cosim::install_stop_handlers();
+    cosim::open_progress_channel(progress_fd);
     const cosim::Backend backend = cosim::select_backend(backend_request, device);
     if (coupling) {
       std::unique_ptr<coupled::ToolPartner> tool;

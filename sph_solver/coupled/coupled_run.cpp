@@ -17,6 +17,8 @@
 #include "contact_driver.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/primitives.hpp"
+#include "cosim/core/progress_channel.hpp"
+#include "cosim/core/stop_signals.hpp"
 #include "cosim/core/units.hpp"
 #include "cosim/core/wall_clock.hpp"
 #include "cosim/coupling/window_scheme.hpp"
@@ -83,9 +85,11 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     double mean = 0;
     std::size_t largest = 0;
   } contact_list;
+  // status: "completed", or the failure's (io::record_failure has set it with its reason).
   auto write_summary = [&](const std::string& status) {
     const SolverStatistics& st = solver.statistics();
     summary["status"] = status;
+    if (status == "completed") summary["exit_code"] = 0;
     summary["particles"] = solver.particle_count();
     summary["removed_particles"] = st.removed_particles;
     summary["neighbour_builds"] = st.neighbour_builds;
@@ -100,6 +104,8 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     summary["steps"] = solver.step_count();
     summary["windows"] = coupled.windows;
     summary["windows_completed"] = windows_done;
+    summary["last_complete_window"] =
+        windows_done > 0 ? nlohmann::json(windows_done - 1) : nlohmann::json(nullptr);
     summary["windows_with_smaller_steps"] = windows_with_smaller_steps;
     summary["window_steps"] = coupled.window_steps;
     summary["window_length_s"] = coupled.window_length;
@@ -238,13 +244,15 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
         const double elapsed = seconds_since(wall_start);
         const double done = double(k + 1) / double(coupled.windows);
         const contact::CuttingForces forces = record.last_forces();
-        spdlog::info(
-            "progress time_s={:.4e} steps={} steps_per_s={:.0f} eta_s={:.0f} "
+        const std::string fields = fmt::format(
+            "time_s={:.4e} steps={} steps_per_s={:.0f} eta_s={:.0f} "
             "cut_length_mm={:.4f} Fc_N_per_mm={:.2f} Fp_N_per_mm={:.2f} tool_peak_K={:.1f} "
             "removed={}",
             solver.time(), solver.step_count(), double(solver.step_count()) / elapsed,
             elapsed * (1 - done) / done, 1e3 * gauge.cut_length(position_x), 1e-3 * forces.cutting,
             1e-3 * forces.passive, peak, solver.statistics().removed_particles);
+        spdlog::info("progress {}", fields);
+        report_progress(fields);  // the launcher's channel (the log may carry partner text)
         record.flush();
         particles.flush();
         last_progress = WallClock::now();
@@ -309,23 +317,29 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
         with_unit(exchange_seconds, "s"),
         with_unit(exchange_seconds / double(coupled.windows), "s"), 1e-3 * steady.cutting,
         1e-3 * steady.passive);
-  } catch (const NumericalError& error) {
-    spdlog::error("{}", error.what());
-    particles.write_last_good(solver.time(), solver.to_host());
-    record.flush();
-    particles.flush();
-    summary["failure"] = error.what();
-    write_summary("numerical_failure");
+  } catch (const std::exception& failure) {
+    // What failed after a stop signal is the stop's consequence: the run ends as stopped.
+    const std::optional<StopRequested> stop = stop_behind(failure);
+    const std::exception& error = stop ? *stop : failure;
+    // The partner first (it stops waiting), then what this side has: the last good state of a
+    // numerical failure, the rows kept, summary.json with the reason and the last whole window.
     tool.abort(std::string("sph_solver: ") + error.what());
-    throw;
-  } catch (const std::exception& error) {
-    tool.abort(std::string("sph_solver: ") + error.what());
-    record.flush();
-    summary["failure"] = error.what();
+    const bool numerical = dynamic_cast<const NumericalError*>(&error) != nullptr;
+    if (numerical) spdlog::error("{}", error.what());
+    io::record_failure(summary, error);
     try {
-      write_summary("failed");
-    } catch (...) {
+      if (numerical) particles.write_last_good(solver.time(), solver.to_host());
+      record.flush();
+      particles.flush();
+    } catch (const std::exception& also) {
+      spdlog::warn("outputs after the failure: {}", also.what());
     }
+    try {
+      write_summary(summary["status"].get<std::string>());
+    } catch (const std::exception& also) {
+      spdlog::warn("summary.json after the failure: {}", also.what());
+    }
+    if (stop) throw *stop;
     throw;
   }
   return 0;

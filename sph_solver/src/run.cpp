@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/progress_channel.hpp"
 #include "cosim/core/wall_clock.hpp"
 #include "cosim/io/csv_writer.hpp"
 #include "cosim/io/output_folder.hpp"
@@ -54,7 +55,6 @@ int run(const Config& config, const Backend& backend, const std::string& out_dir
   const double frame_interval =
       config.output.frame_interval > 0 ? config.output.frame_interval : end;
   double next_row = row_interval, next_frame = frame_interval;
-  record(true);
   double solver_seconds = 0;
   auto last_progress = WallClock::now();
   nlohmann::json summary = io::summary_header("sph_solver", config.name, scene_hash);
@@ -86,6 +86,7 @@ int run(const Config& config, const Backend& backend, const std::string& out_dir
     io::write_json_file((fs::path(out_dir) / "summary.json").string(), summary);
   };
   try {
+    record(true);
     while (solver.time() < end * (1 - 1e-12)) {
       const double target = std::min({next_row, next_frame, end});
       const auto begin = WallClock::now();
@@ -102,18 +103,29 @@ int run(const Config& config, const Backend& backend, const std::string& out_dir
       while (next_frame <= solver.time() * (1 + 1e-12)) next_frame += frame_interval;
       const auto now = WallClock::now();
       if (now - last_progress > std::chrono::seconds(2)) {
-        spdlog::info("progress time_s={:.6e} steps={} particles={}", solver.time(),
-                     solver.step_count(), solver.particle_count());
+        const std::string fields = fmt::format("time_s={:.6e} steps={} particles={}", solver.time(),
+                                               solver.step_count(), solver.particle_count());
+        spdlog::info("progress {}", fields);
+        report_progress(fields);
         last_progress = now;
       }
     }
-  } catch (const NumericalError& error) {
-    spdlog::error("{}", error.what());
-    particles.write_last_good(solver.time(), solver.to_host());
-    summary["failure"] = error.what();
-    finish("numerical_failure");
+  } catch (const std::exception& error) {
+    // The last good state of a numerical failure, the rows kept, summary.json with the reason.
+    const bool numerical = dynamic_cast<const NumericalError*>(&error) != nullptr;
+    if (numerical) spdlog::error("{}", error.what());
+    io::record_failure(summary, error);
+    try {
+      if (numerical) particles.write_last_good(solver.time(), solver.to_host());
+      particles.flush();
+      energy.flush();
+      finish(summary["status"].get<std::string>());
+    } catch (const std::exception& also) {
+      spdlog::warn("outputs after the failure: {}", also.what());
+    }
     throw;
   }
+  summary["exit_code"] = 0;
   finish("completed");
   spdlog::info("sph: {} steps to t = {:.6e} s in {:.3f} s ({:.3f} us/step); outputs in {}",
                solver.step_count(), solver.time(), solver_seconds,

@@ -23,6 +23,7 @@
 
 #include "contact_seam.hpp"
 #include "cosim/core/errors.hpp"
+#include "cosim/core/stop_signals.hpp"
 #include "cosim/core/units.hpp"
 #include "log.hpp"
 #include "neighbour_search.hpp"
@@ -250,6 +251,7 @@ void Solver<Real>::advance_to(double target) {
   State& s = *state_;
   std::int64_t guard = 0;
   while (s.time < target * (1 - 1e-14)) {
+    throw_if_stop_requested("in an SPH step");
     if (!s.started) s.start();
     const double step_dt = s.step_toward(target);
     const bool last = s.time + step_dt >= target * (1 - 1e-12);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/stop_signals.hpp"
 #include "cosim/core/wall_clock.hpp"
 
 namespace cosim::coupling {
@@ -48,6 +49,7 @@ double run_workpiece_windows(Scheme scheme, std::int64_t windows, WorkpieceWindo
   };
   if (scheme != Scheme::parallel_explicit) {
     for (std::int64_t k = 0; k < windows; ++k) {
+      throw_if_stop_requested(("before window " + std::to_string(k)).c_str());
       const WorkpieceToTool loads = workpiece.advance(k);
       const auto start = WallClock::now();
       tool.send_window(loads);
@@ -60,6 +62,7 @@ double run_workpiece_windows(Scheme scheme, std::int64_t windows, WorkpieceWindo
   }
   // Parallel: window k is computed while the tool solves window k - 1.
   for (std::int64_t k = 0; k < windows; ++k) {
+    throw_if_stop_requested(("before window " + std::to_string(k)).c_str());
     const WorkpieceToTool loads = workpiece.advance(k);
     const auto start = WallClock::now();
     if (k > 0) receive(k - 1);
@@ -88,6 +91,7 @@ std::uint64_t run_tool_windows(WorkpieceLink& workpiece, ToolWindows& tool) {
       workpiece.confirm_checkpoint();
       continue;
     }
+    throw_if_stop_requested(("before answering window " + std::to_string(answered)).c_str());
     if (event.window.window_index != answered)
       throw PartnerError("window " + std::to_string(event.window.window_index) +
                          " came where window " + std::to_string(answered) + " was due");
