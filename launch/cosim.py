@@ -3,23 +3,24 @@
 on a fresh private endpoint, shows progress, and stops both cleanly if either fails.
 
 Called by launch/cosim after the build. Exit codes are the project's: 0 success, 1 internal
-error, 2 bad input, 3 partner or protocol failure, 4 numerical failure.
+error, 2 bad input, 3 partner or protocol failure, 4 numerical failure; 128 + N when stopped by
+signal N (SIGINT, SIGTERM, SIGHUP), which is forwarded to both sides.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import re
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
 import time
 import tomllib
-from dataclasses import dataclass, field
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from supervision import Side, Stopped, Supervisor, Watchdog  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENES = ROOT / "launch" / "scenes"
@@ -45,10 +46,6 @@ SPH_SIDES = {
     "solver": ("sph_solver", []),
     "mock": ("mock_sph", []),
 }
-PROGRESS = re.compile(r"progress\s+(.*)$")
-KEY_VALUE = re.compile(r"(\w+)=(\S+)")
-PLAIN_PROGRESS_EVERY_S = 10.0  # when not on a terminal: one progress line this often
-CAUSE_WAIT_S = 5.0  # after a side fails, how long the other may take to end by itself (and say why)
 # With no scene: the paper's cut at its coarsest spacing, long enough for a chip to form (the
 # tool's first 0.4 mm: about 6 minutes on 2 CPU cores, docs/validation.md).
 DEFAULT_SCENE, DEFAULT_SETTINGS = "cutting_ti6al4v", ["cutting.cut_length=0.4e-3"]
@@ -161,7 +158,7 @@ def ensure_fenicsx() -> None:
                           f"(tools/install-deps {FENICSX_PACKAGES.relative_to(ROOT)})")
 
 
-def check_scene(path: Path, sides: list["Side"], overrides: list[str], record: Path | None,
+def check_scene(path: Path, sides: list[Side], overrides: list[str], record: Path | None,
                 endpoint: str | None) -> list[str]:
     """Runs `--check` of each real solver on the scene before anything starts (exit 2 + reason).
     A FEniCSx side also gets fem_solver's check: the scene's FEM tables are one contract. The SPH
@@ -205,149 +202,6 @@ def list_scenes() -> int:
         also = f" (also: {', '.join(aliases)})" if aliases else ""
         print(f"{path.stem:32s} {description}{also}")
     return 0
-
-
-@dataclass
-class Side:
-    """One process of the pair: its command, log file and state."""
-
-    name: str
-    command: list[str]
-    log_path: Path
-    process: subprocess.Popen | None = None
-    log: object = None
-    progress: dict = field(default_factory=dict)
-    log_offset: int = 0
-
-    def start(self) -> None:
-        self.log = self.log_path.open("w")
-        # A session of its own, so stopping it stops whatever it started too.
-        # Two OpenMP processes spin-waiting on shared cores slow each other down 25x (docs/sph.md).
-        env = dict(os.environ)
-        env.setdefault("OMP_WAIT_POLICY", "passive")
-        self.process = subprocess.Popen(self.command, env=env, stdout=self.log, stderr=subprocess.STDOUT,
-                                        stdin=subprocess.DEVNULL, start_new_session=True, cwd=ROOT)
-
-    def returncode(self) -> int | None:
-        code = self.process.poll() if self.process else None
-        # Killed by a signal: the shell's convention, 128 + the signal number.
-        return 128 - code if code is not None and code < 0 else code
-
-    def stop(self, grace_s: float = 3.0) -> None:
-        if not self.process or self.process.poll() is not None:
-            return
-        try:
-            os.killpg(self.process.pid, signal.SIGTERM)
-            self.process.wait(timeout=grace_s)
-        except subprocess.TimeoutExpired:
-            os.killpg(self.process.pid, signal.SIGKILL)
-            self.process.wait()
-        except ProcessLookupError:
-            pass
-
-    def read_progress(self) -> None:
-        """Picks up the latest `progress key=value ...` line of the log."""
-        try:
-            with self.log_path.open("r", errors="replace") as stream:
-                stream.seek(self.log_offset)
-                text = stream.read()
-                self.log_offset = stream.tell()
-        except OSError:
-            return
-        for line in text.splitlines():
-            match = PROGRESS.search(line)
-            if match:
-                self.progress = dict(KEY_VALUE.findall(match.group(1)))
-
-    def last_error(self) -> str:
-        try:
-            lines = self.log_path.read_text(errors="replace").splitlines()
-        except OSError:
-            return "(no log)"
-        for line in reversed(lines):
-            if "error" in line.lower():
-                return line.strip()
-        return lines[-1].strip() if lines else "(empty log)"
-
-
-def format_progress(sides: list[Side], started: float) -> str:
-    parts = [f"wall {time.monotonic() - started:7.1f} s"]
-    for side in sides:
-        p = side.progress
-        if not p:
-            continue
-        if "cut_length_mm" in p:  # a cut: what a machining engineer watches
-            parts.append(f"cut {p['cut_length_mm']} mm | Fc {p.get('Fc_N_per_mm', '?')} N/mm | "
-                         f"Fp {p.get('Fp_N_per_mm', '?')} N/mm | tool peak {p.get('tool_peak_K', '?')} K | "
-                         f"ETA {p.get('eta_s', '?')} s")
-        else:
-            parts.append(side.name + ": " + " ".join(f"{k}={v}" for k, v in p.items()))
-    return " | ".join(parts)
-
-
-def supervise(sides: list[Side], interactive: bool, partner_grace_s: float) -> int:
-    """Waits for both sides; if one fails, stops the other and returns the failing side's code."""
-    started = time.monotonic()
-    last_plain_line = started
-    finished_at: float | None = None
-    ended_at: dict[str, float] = {}
-    while True:
-        codes = {side.name: side.returncode() for side in sides}
-        for side in sides:
-            side.read_progress()
-            if codes[side.name] is not None:
-                ended_at.setdefault(side.name, time.monotonic())
-        failed = sorted((s for s in sides if codes[s.name] not in (None, 0)),
-                        key=lambda s: (ended_at[s.name], codes[s.name] == EXIT_PARTNER))
-        if failed and len(failed) < len(sides):
-            # The other side sees its partner gone within seconds, writes its outputs (its
-            # summary.json says why) and exits by itself: give it that time before stopping it.
-            # And "partner failed" is often the echo of the other side's own failure (it aborts,
-            # then writes its outputs and exits): then that side is the cause.
-            deadline = time.monotonic() + CAUSE_WAIT_S
-            others = [s for s in sides if s is not failed[0]]
-            while time.monotonic() < deadline and any(s.returncode() is None for s in others):
-                time.sleep(0.05)
-            for other in others:
-                code = other.returncode()
-                if codes[failed[0].name] == EXIT_PARTNER and code not in (None, 0, EXIT_PARTNER):
-                    failed = [other] + failed
-                    codes[other.name] = code
-        if failed:
-            # The side that failed first (a partner failure after a failure of the other side's
-            # own) is the cause.
-            first = failed[0]
-            for side in sides:
-                side.stop()
-            if interactive:
-                sys.stderr.write("\n")
-            print(f"cosim: {first.name} failed with exit code {codes[first.name]}: {first.last_error()}"
-                  f" (logs: {first.log_path.parent})", file=sys.stderr)
-            return codes[first.name]
-        if all(code == 0 for code in codes.values()):
-            if interactive:
-                sys.stderr.write("\n")
-            print(format_progress(sides, started), file=sys.stderr)
-            return 0
-        if any(code == 0 for code in codes.values()):
-            # One side finished; the other must follow within the protocol's deadline.
-            finished_at = finished_at or time.monotonic()
-            if time.monotonic() - finished_at > partner_grace_s:
-                waiting = [s for s in sides if s.returncode() is None]
-                for side in waiting:
-                    side.stop()
-                print(f"cosim: {waiting[0].name} did not finish within {partner_grace_s:.0f} s of its "
-                      f"partner; stopped it", file=sys.stderr)
-                return EXIT_PARTNER
-        now = time.monotonic()
-        line = format_progress(sides, started)
-        if interactive:
-            sys.stderr.write("\r\033[K" + line[: shutil.get_terminal_size().columns - 1])
-            sys.stderr.flush()
-        elif now - last_plain_line >= PLAIN_PROGRESS_EVERY_S:
-            print(line, file=sys.stderr)
-            last_plain_line = now
-        time.sleep(0.1)
 
 
 def report_two_body(out: Path, scene: dict, overrides: list[str]) -> None:
@@ -485,9 +339,14 @@ def main(argv: list[str]) -> int:
     coupled = needs_fem and needs_sph
     cutting = "cutting" in scene
 
+    # The stop signals are taken from here on: before the sides run they end the launch (the
+    # private folder removed), after they are forwarded to the sides (launch/supervision.py).
+    supervisor = Supervisor()
+    supervisor.install_handlers()
     private_dir = Path(tempfile.mkdtemp(prefix="cosim-"))  # mode 0700: the endpoint is ours alone
     endpoint = f"ipc://{private_dir}/channel"
-    sides: list[Side] = []
+    sides = supervisor.sides
+    watchdog: Watchdog | None = None
     try:
         if needs_fem:
             fem_side = args.fem or fem_side_of_scene(scene, args.set)
@@ -525,17 +384,15 @@ def main(argv: list[str]) -> int:
             print(f"cosim: {path.name} is valid", file=sys.stderr)
             return 0
         (out / "commands.txt").write_text("\n".join(" ".join(s.command) for s in sides) + "\n")
+        watchdog = Watchdog(private_dir)
+        supervisor.running = True  # a stop signal is forwarded from now on
         for side in sides:
-            side.start()
-
-        def stop_all(signum, _frame):
-            for side in sides:
-                side.stop()
-            raise SystemExit(128 + signum)
-
-        signal.signal(signal.SIGTERM, stop_all)
-        signal.signal(signal.SIGINT, stop_all)
-        code = supervise(sides, sys.stderr.isatty(), args.partner_grace)
+            # The SPH solver's progress comes through a pipe of its own, not from its log (where
+            # a partner's strings may be quoted).
+            side.start(progress_pipe=Path(side.command[0]).name == "sph_solver")
+            watchdog.watch(side)
+        code = supervisor.supervise(sys.stderr.isatty(), args.partner_grace)
+        supervisor.record(out / "summary.json", code)
         if code == 0:
             print(f"cosim: {name} finished; outputs in {out}", file=sys.stderr)
             if name == "two_body" and (out / "fem" / "probes.csv").exists():
@@ -543,13 +400,16 @@ def main(argv: list[str]) -> int:
             if cutting and (out / "sph" / "summary.json").exists():
                 report_cut(out)
         return code
+    except Stopped as stop:
+        print(f"cosim: {stop} before the run started", file=sys.stderr)
+        return 128 + stop.number
     finally:
         for side in sides:
             side.stop()
-            if side.log:
-                side.log.close()
+            side.close()
         shutil.rmtree(private_dir, ignore_errors=True)
-
+        if watchdog:
+            watchdog.release()
 
 if __name__ == "__main__":
     try:
@@ -557,6 +417,9 @@ if __name__ == "__main__":
     except LaunchError as error:
         print(f"launch/cosim: error: {error}", file=sys.stderr)
         sys.exit(error.code)
+    except Stopped as stop:
+        print(f"launch/cosim: {stop}", file=sys.stderr)
+        sys.exit(128 + stop.number)
     except BrokenPipeError:
         # The reader of our output went away (`launch/cosim --list | head`): not an error.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -17,3 +17,10 @@ add_test(NAME launcher_devices
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(launcher_devices PROPERTIES FIXTURES_REQUIRED launch_meshes LABELS launch TIMEOUT 120
                      ENVIRONMENT "COSIM_BIN=${CMAKE_BINARY_DIR}/bin;OMP_NUM_THREADS=1")
+# Hostile stops and faults with the built solvers: the launcher killed or stopped mid-run, a side
+# killed, a full disk (a tmpfs where one can be mounted, else skipped; a file-size limit).
+add_test(NAME launcher_hostile
+         COMMAND ${Python3_EXECUTABLE} -m unittest -v test_hostile
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(launcher_hostile PROPERTIES FIXTURES_REQUIRED launch_meshes LABELS "launch;hostile" TIMEOUT 300
+                     ENVIRONMENT "COSIM_BIN=${CMAKE_BINARY_DIR}/bin;OMP_NUM_THREADS=1")
