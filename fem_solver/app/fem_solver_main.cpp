@@ -16,6 +16,7 @@
 #include "cosim/fem/fem_config.hpp"
 #include "cosim/fem/runs.hpp"
 #include "cosim/fem/tool_model.hpp"
+#include "cosim/io/summary_json.hpp"
 
 int main(int argc, char** argv) {
   return cosim::run_guarded("fem_solver", [&]() -> int {
@@ -103,11 +104,16 @@ int main(int argc, char** argv) {
     scene.check_all_keys_known();
     // From here on a stop signal ends the run by its failure path (stop_signals.hpp).
     cosim::install_stop_handlers();
-    const cosim::Backend backend =
-        cosim::select_backend(backend_request.empty() ? config.backend : backend_request, device);
-    const cosim::fem::ToolModel model = cosim::fem::build_tool_model(config);
-    if (!channel.endpoint.empty())
-      return cosim::fem::run_tool_partner(model, backend, channel, out_dir, scene.canonical_hash());
-    return cosim::fem::run_standalone(model, backend, out_dir, scene.canonical_hash());
+    const std::uint64_t hash = scene.canonical_hash();
+    nlohmann::json header = cosim::io::summary_header("fem_solver", config.scene_name, hash);
+    header["mode"] = channel.endpoint.empty() ? "standalone" : "tool_partner";
+    return cosim::io::run_with_summary(out_dir, header, [&] {
+      const cosim::Backend backend =
+          cosim::select_backend(backend_request.empty() ? config.backend : backend_request, device);
+      const cosim::fem::ToolModel model = cosim::fem::build_tool_model(config);
+      if (!channel.endpoint.empty())
+        return cosim::fem::run_tool_partner(model, backend, channel, out_dir, hash);
+      return cosim::fem::run_standalone(model, backend, out_dir, hash);
+    });
   });
 }

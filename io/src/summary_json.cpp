@@ -65,6 +65,33 @@ void record_failure(nlohmann::json& summary, const std::exception& error) {
   if (stop) summary["signal"] = signal_name(stop->signal());
 }
 
+int run_with_summary(const std::string& out_dir, nlohmann::json header,
+                     const std::function<int()>& run) {
+  namespace fs = std::filesystem;
+  const fs::path path = fs::path(out_dir) / "summary.json";
+  auto written = [&path] {
+    std::error_code error;
+    const auto time = fs::last_write_time(path, error);
+    return error ? fs::file_time_type::min() : time;
+  };
+  const fs::file_time_type before = written();
+  try {
+    return run();
+  } catch (const std::exception& error) {
+    if (written() == before) {  // the run wrote none: its set-up failed
+      record_failure(header, error);
+      header["stage"] = "setup";
+      try {
+        std::error_code ignored;
+        fs::create_directories(out_dir, ignored);
+        write_json_file(path.string(), header);
+      } catch (...) {  // no folder to write into (a bad --out): the error message says why
+      }
+    }
+    throw;
+  }
+}
+
 void write_json_file(const std::string& path, const nlohmann::json& value) {
   AtomicFile file(path);
   const std::string text = value.dump(2) + "\n";

@@ -18,6 +18,7 @@
 #include "cosim/core/units.hpp"
 #include "cosim/coupling/cutting_scene.hpp"
 #include "cosim/io/atomic_file.hpp"
+#include "cosim/io/summary_json.hpp"
 #include "cosim/sph/config.hpp"
 #include "cosim/sph/run.hpp"
 #include "coupled_run.hpp"
@@ -107,24 +108,29 @@ int main(int argc, char** argv) {
     // From here on a stop signal ends the run by its failure path (stop_signals.hpp).
     cosim::install_stop_handlers();
     cosim::open_progress_channel(progress_fd);
-    const cosim::Backend backend = cosim::select_backend(backend_request, device);
-    if (coupling) {
-      std::unique_ptr<coupled::ToolPartner> tool;
-      if (with_partner) {
-        cosim::coupling::SolverIdentity self;
-        self.solver_name = "sph_solver";
-        self.solver_version = "0.1.0";
-        self.role = cosim::coupling::SolverRole::workpiece;
-        self.scene_hash = scene.canonical_hash();
-        self.capabilities = {cosim::coupling::to_string(coupling->scheme),
-                             backend.is_cuda() ? "cuda" : "cpu"};
-        tool = coupled::remote_tool(coupling->channel, self);
-      } else {
-        tool = coupled::rigid_tool(*rigid);
+    nlohmann::json header =
+        cosim::io::summary_header("sph_solver", config.name, scene.canonical_hash());
+    header["mode"] = with_partner ? "workpiece_partner" : with_tool ? "rigid_tool" : "standalone";
+    return cosim::io::run_with_summary(out_dir, header, [&]() -> int {
+      const cosim::Backend backend = cosim::select_backend(backend_request, device);
+      if (coupling) {
+        std::unique_ptr<coupled::ToolPartner> tool;
+        if (with_partner) {
+          cosim::coupling::SolverIdentity self;
+          self.solver_name = "sph_solver";
+          self.solver_version = "0.1.0";
+          self.role = cosim::coupling::SolverRole::workpiece;
+          self.scene_hash = scene.canonical_hash();
+          self.capabilities = {cosim::coupling::to_string(coupling->scheme),
+                               backend.is_cuda() ? "cuda" : "cpu"};
+          tool = coupled::remote_tool(coupling->channel, self);
+        } else {
+          tool = coupled::rigid_tool(*rigid);
+        }
+        return coupled::run_coupled(config, *coupling, *tool, plan, backend, out_dir,
+                                    scene.canonical_hash());
       }
-      return coupled::run_coupled(config, *coupling, *tool, plan, backend, out_dir,
-                                  scene.canonical_hash());
-    }
-    return cosim::sph::run_standalone(config, backend, out_dir, scene.canonical_hash());
+      return cosim::sph::run_standalone(config, backend, out_dir, scene.canonical_hash());
+    });
   });
 }

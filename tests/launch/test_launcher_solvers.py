@@ -1,8 +1,9 @@
 """launch/cosim.py with the real, built solvers and mocks (COSIM_BIN): every shipped scene
 validates with both solvers' --check; a bad scene exits 2 naming the file, the line and the
 allowed range; a failing partner (mock_fem misbehaving) makes the launcher exit with the failing
-side's code and leaves no process behind."""
+side's code and leaves no process behind; a solver whose set-up fails still writes summary.json."""
 
+import json
 import os
 import shutil
 import subprocess
@@ -53,6 +54,23 @@ class LauncherWithSolvers(unittest.TestCase):
                                      "--out", str(out)], capture_output=True, text=True, timeout=120, cwd=ROOT)
             self.assertEqual(result.returncode, 2, f"{program}: {result.stderr}")
             self.assertIn(f"--out {out}: cannot make the output folder", result.stderr, program)
+
+    def test_a_failure_in_set_up_leaves_a_summary(self):
+        # The FEM side cannot bind its endpoint, the SPH side refuses a float run with a tool:
+        # both before their run's own records begin, both leave summary.json saying why.
+        scene = str(ROOT / "launch" / "scenes" / "two_body.toml")
+        for program, extra, words in (
+                ("fem_solver", ["--endpoint", f"ipc://{self.dir}/nowhere/channel"], "cannot bind the coupling endpoint"),
+                ("sph_solver", ["--endpoint", f"ipc://{self.dir}/channel", "--set", "sph.precision=float"],
+                 'sph.precision = "float"')):
+            out = self.dir / program
+            result = subprocess.run([str(BIN / program), "--scene", scene, "--out", str(out), "--backend", "cpu",
+                                     *extra], capture_output=True, text=True, timeout=120, cwd=ROOT)
+            self.assertEqual(result.returncode, 2, f"{program}: {result.stderr}")
+            summary = json.loads((out / "summary.json").read_text())
+            self.assertEqual((summary["status"], summary["exit_code"], summary["stage"]), ("failed", 2, "setup"))
+            self.assertIn(words, summary["reason"])
+            self.assertEqual(summary["program"], program)
 
     def test_bad_scene_exits_2_naming_the_line_and_range(self):
         text = (ROOT / "launch" / "scenes" / "two_body.toml").read_text()

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <exception>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -38,6 +39,13 @@ std::string hash_hex(std::uint64_t hash);
 // NumericalError, else "failed"), exit_code (the one the process ends with), reason (the error's
 // message) and, when stopped, signal ("SIGTERM"). The run adds its last complete window.
 void record_failure(nlohmann::json& summary, const std::exception& error);
+
+// Runs a solver's run, which writes OUT/summary.json on its own ways out; when it throws without
+// having written one (a failure in its set-up: the channel, the model, the output folder), writes
+// `header` with the failure's fields and "stage": "setup" there (when the folder can be made),
+// then rethrows. So every run that got this far leaves a summary.json.
+int run_with_summary(const std::string& out_dir, nlohmann::json header,
+                     const std::function<int()>& run);
 
 // Writes `value` pretty-printed to `path`, atomically (a temporary file renamed into place),
 // so a reader never sees half a file. Throws cosim::InputError naming the file on failure.
