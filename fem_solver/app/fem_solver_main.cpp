@@ -107,9 +107,10 @@ int main(int argc, char** argv) {
     const std::uint64_t hash = scene.canonical_hash();
     nlohmann::json header = cosim::io::summary_header("fem_solver", config.scene_name, hash);
     header["mode"] = channel.endpoint.empty() ? "standalone" : "tool_partner";
+    // A device that is not there is refused at the door, as the command line is: no summary.
+    const cosim::Backend backend =
+        cosim::select_backend(backend_request.empty() ? config.backend : backend_request, device);
     return cosim::io::run_with_summary(out_dir, header, [&] {
-      const cosim::Backend backend =
-          cosim::select_backend(backend_request.empty() ? config.backend : backend_request, device);
       const cosim::fem::ToolModel model = cosim::fem::build_tool_model(config);
       if (!channel.endpoint.empty())
         return cosim::fem::run_tool_partner(model, backend, channel, out_dir, hash);

@@ -111,8 +111,9 @@ int main(int argc, char** argv) {
     nlohmann::json header =
         cosim::io::summary_header("sph_solver", config.name, scene.canonical_hash());
     header["mode"] = with_partner ? "workpiece_partner" : with_tool ? "rigid_tool" : "standalone";
+    // A device that is not there is refused at the door, as the command line is: no summary.
+    const cosim::Backend backend = cosim::select_backend(backend_request, device);
     return cosim::io::run_with_summary(out_dir, header, [&]() -> int {
-      const cosim::Backend backend = cosim::select_backend(backend_request, device);
       if (coupling) {
         std::unique_ptr<coupled::ToolPartner> tool;
         if (with_partner) {
