@@ -11,6 +11,7 @@
 #include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
+#include "cosim/core/stop_signals.hpp"
 #include "cosim/core/units.hpp"
 #include "cosim/coupling/channel.hpp"
 #include "cosim/coupling/cutting_scene.hpp"
@@ -18,6 +19,7 @@
 #include "cosim/fem/fem_config.hpp"
 #include "cosim/fem/runs.hpp"
 #include "cosim/fem/tool_model.hpp"
+#include "cosim/io/summary_json.hpp"
 
 namespace {
 
@@ -125,12 +127,20 @@ int main(int argc, char** argv) {
       return 0;
     }
     scene.check_all_keys_known();
+    // From here on a stop signal ends the run by its failure path (stop_signals.hpp).
+    cosim::install_stop_handlers();
+    const std::uint64_t hash = scene.canonical_hash();
+    nlohmann::json header = cosim::io::summary_header("fem_solver", config.scene_name, hash);
+    header["mode"] = channel.endpoint.empty() ? "standalone" : "tool_partner";
+    // A device that is not there is refused at the door, as the command line is: no summary.
     const cosim::Backend backend =
         cosim::select_backend(backend_request.empty() ? config.backend : backend_request, device);
-    const cosim::fem::ToolModel model = cosim::fem::build_tool_model(config);
-    cosim::fem::check_explicit_time_step(model);
-    if (!channel.endpoint.empty())
-      return cosim::fem::run_tool_partner(model, backend, channel, out_dir, scene.canonical_hash());
-    return cosim::fem::run_standalone(model, backend, out_dir, scene.canonical_hash());
+    return cosim::io::run_with_summary(out_dir, header, [&] {
+      const cosim::fem::ToolModel model = cosim::fem::build_tool_model(config);
+      cosim::fem::check_explicit_time_step(model);
+      if (!channel.endpoint.empty())
+        return cosim::fem::run_tool_partner(model, backend, channel, out_dir, hash);
+      return cosim::fem::run_standalone(model, backend, out_dir, hash);
+    });
   });
 }
