@@ -3,15 +3,17 @@ backward Euler, Crank-Nicolson; lumped and consistent mass) x window (1, 10, 100
 x hc (1e4 .. 1e8 W/(m2 K)) on the two-body scene, and the same at perfect contact (hc = 1e8) on
 the perfect-contact scene, both processes started by launch/cosim.py on the CPU.
 
-Each case must end in one of three documented ways: it runs (exit 0) and every temperature stays
-within the initial temperatures (the maximum principle, 1e-6 K), finite, with the error against
-the analytic answer reported (the Robin-slab series of launch/analytic.py; the effusivity formula
-of two semi-infinite bodies); or it is refused at the door (exit 2, the message naming the key);
-or it is stopped as a numerical failure (exit 4, the message calling it numerical). Anything else
-(exit 0 out of bounds, another exit code, a crash) fails. The choice docs/stability.md recommends
-for a stiff contact, the serial scheme with windows of at most 10 SPH steps and an implicit FEM,
-must also be accurate: within 1 K of the series (two-body) and 1% of the contact temperature
-(perfect contact); the others' errors are reported.
+Each case must end in one of three documented ways: it runs (exit 0), finite, every temperature
+within the initial temperatures up to the guards' stated slack (5% of their spread; backward Euler
+with lumped mass, monotone by construction, to 1e-6 K), with the error against the analytic answer
+reported (the Robin-slab series of launch/analytic.py from t = 5 us, the first window of the
+shipped scene, when the front is 10 um deep: before it the series' front is thinner than the
+mesh's 1.18 um face cells; the effusivity formula of two semi-infinite bodies from t = 10 us); or
+it is refused at the door (exit 2, the message naming the key); or it is stopped as a numerical
+failure (exit 4, the message calling it numerical). Anything else (exit 0 out of bounds, another
+exit code, a crash) fails. The choice docs/stability.md recommends for a stiff contact (RECOMMENDED
+below) must also be accurate: within 0.2 K of the series (two-body) and 1% of the contact
+temperature (perfect contact).
 
   python3 tests/stability/coupling_matrix.py              # the representative part (ctest -L stability)
   python3 tests/stability/coupling_matrix.py --full --markdown runs/stability.md   (-L stability-full)
@@ -52,11 +54,14 @@ FEM_SCHEMES = [("forward_euler", "lumped"), ("backward_euler", "lumped"), ("back
                ("crank_nicolson", "lumped"), ("crank_nicolson", "consistent")]
 WINDOWS = [1, 10, 100, 1000]
 CONDUCTANCES = [1e4, 1e5, 1e6, 1e7, 1e8]
-BOUND_K = 1e-6  # [K] the maximum principle's slack for a run that goes through
-# [K] the largest error against the analytic answer of the recommended choice (serial, window <= 10
-# SPH steps, implicit FEM): two-body both probes; perfect contact the interface node from 1e-5 s,
-# 1% of the contact temperature (417.2 K).
-RECOMMENDED_TOLERANCE_K = {"two_body": 1.0, "perfect_contact": 4.17}
+GUARD_SLACK = 0.05   # [1] of the initial temperatures' spread: the guards' (docs/stability.md)
+MONOTONE_K = 1e-6    # [K] backward Euler with lumped mass: the discrete maximum principle holds
+COMPARED_FROM_S = {"two_body": 5e-6, "perfect_contact": 1e-5}  # [s] the analytic comparison's start
+# The choice for a stiff contact (docs/stability.md): serial windows of 1 to 10 SPH steps, the FEM
+# by Crank-Nicolson with lumped mass; its largest error against the analytic answer [K]: two-body
+# both probes; perfect contact the interface node, 1% of the contact temperature (417.2 K).
+RECOMMENDED = dict(coupling="serial_explicit", fem_scheme="crank_nicolson", mass="lumped", windows=(1, 10))
+RECOMMENDED_TOLERANCE_K = {"two_body": 0.2, "perfect_contact": 4.17}
 
 
 @dataclass
@@ -70,6 +75,8 @@ class Case:
     fem_time_step: float = 0.0
     outcome: str = ""       # "ran", "refused", "stopped", or "FAILED: ..."
     error_K: float = math.nan
+    end_error_K: float = math.nan  # at the end time, common to every window length
+    beyond_K: float = math.nan     # the farthest any temperature went beyond the initial range
     peak_K: float = math.nan
     message: str = ""
     problems: list[str] = field(default_factory=list)
@@ -126,16 +133,26 @@ def rows(path: Path) -> list[dict]:
         return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(stream)]
 
 
-def analytic_error(case: Case, out: Path) -> float:
-    probes = rows(out / "fem" / "probes.csv")
+def analytic_errors(case: Case, out: Path) -> tuple[float, float]:
+    """[K] the largest error from COMPARED_FROM_S on, and the error at the end time."""
+    probes = [p for p in rows(out / "fem" / "probes.csv") if p["time [s]"] >= COMPARED_FROM_S[case.scene] * (1 - 1e-9)]
+    if not probes:
+        return math.nan, math.nan
     if case.scene == "two_body":
         slab = RobinSlab(PATCH, WC["conductivity"], WC["conductivity"] / (WC["density"] * WC["specific_heat"]),
                          case.conductance, 20.0, 1000.0)
-        return max(abs(p[f"{name} [K]"] - slab.temperature(depth, p["time [s]"]))
-                   for p in probes[1:] for name, depth in (("interface", 0.0), ("interior", PATCH / 2)))
-    expected = contact_temperature(effusivity(**TI), 1000.0, effusivity(**WC), 300.0)
-    late = [p for p in probes if p["time [s]"] >= 1e-5]
-    return max(abs(p["interface [K]"] - expected) for p in late) if late else math.nan
+        errors = [max(abs(p[f"{name} [K]"] - slab.temperature(depth, p["time [s]"]))
+                      for name, depth in (("interface", 0.0), ("interior", PATCH / 2))) for p in probes]
+    else:
+        expected = contact_temperature(effusivity(**TI), 1000.0, effusivity(**WC), 300.0)
+        errors = [abs(p["interface [K]"] - expected) for p in probes]
+    return max(errors), errors[-1]
+
+
+def is_recommended(case: Case) -> bool:
+    r = RECOMMENDED
+    return (case.coupling == r["coupling"] and case.fem_scheme == r["fem_scheme"] and case.mass == r["mass"]
+            and case.window in r["windows"])
 
 
 def judge(case: Case, result: subprocess.CompletedProcess, out: Path) -> None:
@@ -159,21 +176,25 @@ def judge(case: Case, result: subprocess.CompletedProcess, out: Path) -> None:
         case.problems.append(f"exit code {code}")
         return
     case.outcome = "ran"
-    lo, hi = tool_initial - BOUND_K, workpiece_initial + BOUND_K
+    monotone = case.fem_scheme == "backward_euler" and case.mass == "lumped"
+    slack = MONOTONE_K if monotone else GUARD_SLACK * (workpiece_initial - tool_initial)
+    peaks = [p["peak_tool_temperature [K]"] for p in rows(out / "fem" / "probes.csv")]
+    values = list(peaks)
     for w in rows(out / "sph" / "windows.csv"):
-        for key in ("tool_boundary_temperature_min [K]", "tool_boundary_temperature_max [K]",
-                    "workpiece_temperature_min [K]", "workpiece_temperature_max [K]"):
-            if not (lo <= w[key] <= hi):
-                case.problems.append(f"window {int(w['window [1]'])}: {key} = {w[key]:.6g} outside [{lo}, {hi}]")
-    probes = rows(out / "fem" / "probes.csv")
-    case.peak_K = max(p["peak_tool_temperature [K]"] for p in probes)
-    if not (lo <= case.peak_K <= hi):
-        case.problems.append(f"peak tool temperature {case.peak_K:.6g} K outside [{lo}, {hi}]")
-    case.error_K = analytic_error(case, out)
+        values += [w[key] for key in ("tool_boundary_temperature_min [K]", "tool_boundary_temperature_max [K]",
+                                      "workpiece_temperature_min [K]", "workpiece_temperature_max [K]")]
+    if not all(math.isfinite(v) for v in values):
+        case.problems.append("a temperature that is not finite")
+        return
+    case.peak_K = max(peaks)
+    case.beyond_K = max(0.0, max(tool_initial - v for v in values), max(v - workpiece_initial for v in values))
+    if case.beyond_K > slack:
+        case.problems.append(f"a temperature {case.beyond_K:.4g} K beyond [{tool_initial}, {workpiece_initial}] K "
+                             f"(allowed {slack:.3g} K)")
+    case.error_K, case.end_error_K = analytic_errors(case, out)
     if not math.isfinite(case.error_K):
         case.problems.append("no finite error against the analytic answer")
-    elif (case.coupling == "serial_explicit" and case.window <= 10 and case.fem_scheme != "forward_euler"
-          and case.error_K > RECOMMENDED_TOLERANCE_K[case.scene]):
+    elif is_recommended(case) and case.error_K > RECOMMENDED_TOLERANCE_K[case.scene]:
         case.problems.append(f"error {case.error_K:.4g} K above {RECOMMENDED_TOLERANCE_K[case.scene]} K "
                              "for the recommended choice")
 
@@ -204,7 +225,10 @@ def representative_cases() -> list[Case]:
     """Every coupling and FEM scheme once, the stiff contact, short and long windows, the cases
     the issue found: CN sub-cycling at hc = 1e8, perfect contact at one-step windows, 1000-step
     serial windows."""
-    picks = [("two_body", "serial_explicit", "backward_euler", "lumped", 10, 1e8),
+    picks = [("two_body", "serial_explicit", "crank_nicolson", "lumped", 1, 1e8),
+             ("two_body", "serial_explicit", "crank_nicolson", "lumped", 10, 1e7),
+             ("perfect_contact", "serial_explicit", "crank_nicolson", "lumped", 10, 1e8),
+             ("two_body", "serial_explicit", "backward_euler", "lumped", 10, 1e8),
              ("two_body", "serial_explicit", "crank_nicolson", "consistent", 1000, 1e6),
              ("two_body", "parallel_explicit", "forward_euler", "lumped", 10, 1e7),
              ("two_body", "parallel_explicit", "crank_nicolson", "lumped", 100, 1e4),
@@ -220,14 +244,14 @@ def representative_cases() -> list[Case]:
 
 def markdown(cases: list[Case]) -> str:
     lines = ["| scene | coupling | FEM scheme, mass | window [SPH steps] | hc [W/(m2 K)] | FEM step [s] | "
-             "outcome | max error vs analytic [K] | peak tool T [K] | message |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "outcome | largest error [K] | error at the end [K] | beyond the range [K] | message |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    number = lambda v, f: format(v, f) if math.isfinite(v) else ""
     for c in cases:
-        error = f"{c.error_K:.4g}" if math.isfinite(c.error_K) else ""
-        peak = f"{c.peak_K:.2f}" if math.isfinite(c.peak_K) else ""
         message = "" if c.outcome == "ran" else c.message.replace("|", "/")[:160]
         lines.append(f"| {c.scene} | {c.coupling} | {c.fem_scheme}, {c.mass} | {c.window} | {c.conductance:.0e} | "
-                     f"{c.fem_time_step:.4g} | {c.outcome} | {error} | {peak} | {message} |")
+                     f"{c.fem_time_step:.4g} | {c.outcome} | {number(c.error_K, '.4g')} | "
+                     f"{number(c.end_error_K, '.4g')} | {number(c.beyond_K, '.3g')} | {message} |")
     return "\n".join(lines) + "\n"
 
 
@@ -235,6 +259,7 @@ def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--full", action="store_true", help="the whole matrix (360 cases)")
     parser.add_argument("--jobs", type=int, default=2, help="cases run at once")
+    parser.add_argument("--scene", choices=sorted(SCENES), help="only this scene's cases")
     parser.add_argument("--markdown", help="write the table of results to this file")
     parser.add_argument("--skip-unless-asked", action="store_true",
                         help="exit 77 (ctest: skipped) unless COSIM_STABILITY_FULL is set (tests/run -L stability-full)")
@@ -243,6 +268,7 @@ def main(argv: list[str]) -> int:
         print("the whole matrix runs by ./tests/run -L stability-full", file=sys.stderr)
         return 77
     cases = all_cases() if args.full else representative_cases()
+    cases = [c for c in cases if args.scene in (None, c.scene)]
     scratch = Path(tempfile.mkdtemp(prefix="cosim-stability-"))
     try:
         bounds = {(scene, hc): explicit_bound(scene, hc, scratch)
