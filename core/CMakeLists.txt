@@ -7,6 +7,7 @@ add_library(cosim_core
   src/memory.cpp
   src/primitives.cpp
   src/scene.cpp
+  src/scene_keys.cpp
   src/units.cpp
   src/stream_fork.cpp)
 cosim_kernel_sources(src/primitives.cpp)

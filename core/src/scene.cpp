@@ -45,8 +45,10 @@ std::string Range::describe() const {
 struct Scene::State {
   std::string source_name;
   toml::table root;
-  mutable std::set<std::string> read_keys;     // full dotted paths that the program asked for
-  mutable std::set<std::string> skipped_keys;  // subtrees that belong to another program
+  mutable std::set<std::string> read_keys;         // full dotted paths that the program asked for
+  mutable std::set<std::string> skipped_keys;      // subtrees that belong to another program
+  mutable std::set<std::string> undeclared_reads;  // keys read by name, not by declaration
+  mutable std::set<std::string> declared_reads;    // the paths of the declarations read
   // Where a value that has no line in the file came from: "--set key=value", or what a derived
   // key was derived from; by full dotted path (an array of tables by its own path).
   std::map<std::string, std::string> origins;
@@ -319,7 +321,17 @@ void Scene::check_all_keys_known() const {
   if (problems.empty()) return;
   std::string message;
   for (const auto& problem : problems) message += (message.empty() ? "" : "\n") + problem;
-  throw InputError(message + "\n(see the scene reference in the README; misspelt keys are errors)");
+  throw InputError(message +
+                   "\n(every key, its unit, range and default: docs/scene_keys.md, or the solver's "
+                   "--print-keys; misspelt keys are errors)");
+}
+
+std::vector<std::string> Scene::keys_read_without_declaration() const {
+  return {state_->undeclared_reads.begin(), state_->undeclared_reads.end()};
+}
+
+std::vector<std::string> Scene::declarations_read() const {
+  return {state_->declared_reads.begin(), state_->declared_reads.end()};
 }
 
 namespace {
@@ -441,9 +453,49 @@ namespace {
 const toml::node* find(const void* table, std::string_view key) { return as_table(table).get(key); }
 }  // namespace
 
+void SceneSection::note_undeclared(std::string_view key) const {
+  scene_->state_->undeclared_reads.insert(full_key(key));
+}
+
+std::string_view SceneSection::declared(std::string_view path) const {
+  // An array of tables is declared as "sph.body[]".
+  const bool array = path.size() > 2 && path.substr(path.size() - 2) == "[]";
+  const std::string_view bare = array ? path.substr(0, path.size() - 2) : path;
+  const auto dot = bare.find_last_of('.');
+  const std::string_view key = dot == std::string_view::npos ? bare : bare.substr(dot + 1);
+  // This table's path with its array indices as [] ("sph.body[2]" -> "sph.body[]").
+  std::string generic;
+  for (std::size_t i = 0; i < path_.size(); ++i) {
+    generic += path_[i];
+    if (path_[i] == '[') {
+      while (i + 1 < path_.size() && path_[i + 1] != ']') ++i;
+    }
+  }
+  const std::string expected =
+      (generic.empty() ? std::string(key) : generic + "." + std::string(key)) + (array ? "[]" : "");
+  if (expected != path)
+    throw InternalError("scene: the key " + full_key(key) + " read with the declaration of " +
+                        std::string(path));
+  scene_->state_->declared_reads.insert(std::string(path));
+  return key;
+}
+
 double SceneSection::number(std::string_view key, std::string_view unit, Range range) const {
+  note_undeclared(key);
+  return number_at(key, unit, range, std::nullopt);
+}
+
+double SceneSection::number(std::string_view key, std::string_view unit, Range range,
+                            double fallback) const {
+  note_undeclared(key);
+  return number_at(key, unit, range, fallback);
+}
+
+double SceneSection::number_at(std::string_view key, std::string_view unit, Range range,
+                               std::optional<double> fallback) const {
   mark(key);
   const toml::node* node = find(table_, key);
+  if (!node && fallback) return *fallback;
   if (!node)
     fail(key, "required number [" + std::string(unit) + "] is missing, allowed range " +
                   range.describe());
@@ -460,18 +512,22 @@ double SceneSection::number(std::string_view key, std::string_view unit, Range r
   return value;
 }
 
-double SceneSection::number(std::string_view key, std::string_view unit, Range range,
-                            double fallback) const {
-  if (!find(table_, key)) {
-    mark(key);
-    return fallback;
-  }
-  return number(key, unit, range);
+std::int64_t SceneSection::integer(std::string_view key, std::int64_t min, std::int64_t max) const {
+  note_undeclared(key);
+  return integer_at(key, min, max, std::nullopt);
 }
 
-std::int64_t SceneSection::integer(std::string_view key, std::int64_t min, std::int64_t max) const {
+std::int64_t SceneSection::integer(std::string_view key, std::int64_t min, std::int64_t max,
+                                   std::int64_t fallback) const {
+  note_undeclared(key);
+  return integer_at(key, min, max, fallback);
+}
+
+std::int64_t SceneSection::integer_at(std::string_view key, std::int64_t min, std::int64_t max,
+                                      std::optional<std::int64_t> fallback) const {
   mark(key);
   const toml::node* node = find(table_, key);
+  if (!node && fallback) return *fallback;
   if (!node)
     fail(key, "required integer is missing, allowed range [" + std::to_string(min) + ", " +
                   std::to_string(max) + "]");
@@ -483,47 +539,45 @@ std::int64_t SceneSection::integer(std::string_view key, std::int64_t min, std::
   return *value;
 }
 
-std::int64_t SceneSection::integer(std::string_view key, std::int64_t min, std::int64_t max,
-                                   std::int64_t fallback) const {
-  if (!find(table_, key)) {
-    mark(key);
-    return fallback;
-  }
-  return integer(key, min, max);
+bool SceneSection::boolean(std::string_view key) const {
+  note_undeclared(key);
+  return boolean_at(key, std::nullopt);
 }
 
-bool SceneSection::boolean(std::string_view key) const {
+bool SceneSection::boolean(std::string_view key, bool fallback) const {
+  note_undeclared(key);
+  return boolean_at(key, fallback);
+}
+
+bool SceneSection::boolean_at(std::string_view key, std::optional<bool> fallback) const {
   mark(key);
   const toml::node* node = find(table_, key);
+  if (!node && fallback) return *fallback;
   if (!node) fail(key, "required boolean (true/false) is missing");
   auto value = node->value_exact<bool>();
   if (!value) fail(key, "expected true or false");
   return *value;
 }
 
-bool SceneSection::boolean(std::string_view key, bool fallback) const {
-  if (!find(table_, key)) {
-    mark(key);
-    return fallback;
-  }
-  return boolean(key);
+std::string SceneSection::string(std::string_view key) const {
+  note_undeclared(key);
+  return string_at(key, std::nullopt);
 }
 
-std::string SceneSection::string(std::string_view key) const {
+std::string SceneSection::string(std::string_view key, std::string_view fallback) const {
+  note_undeclared(key);
+  return string_at(key, fallback);
+}
+
+std::string SceneSection::string_at(std::string_view key,
+                                    std::optional<std::string_view> fallback) const {
   mark(key);
   const toml::node* node = find(table_, key);
+  if (!node && fallback) return std::string(*fallback);
   if (!node) fail(key, "required string is missing");
   auto value = node->value_exact<std::string>();
   if (!value) fail(key, "expected a string");
   return *value;
-}
-
-std::string SceneSection::string(std::string_view key, std::string_view fallback) const {
-  if (!find(table_, key)) {
-    mark(key);
-    return std::string(fallback);
-  }
-  return string(key);
 }
 
 namespace {
@@ -536,23 +590,36 @@ std::string join(const std::vector<std::string>& words) {
 
 std::string SceneSection::choice(std::string_view key,
                                  const std::vector<std::string>& choices) const {
-  const std::string value = string(key);
+  note_undeclared(key);
+  return choice_at(key, choices, std::nullopt);
+}
+
+std::string SceneSection::choice(std::string_view key, const std::vector<std::string>& choices,
+                                 std::string_view fallback) const {
+  note_undeclared(key);
+  return choice_at(key, choices, fallback);
+}
+
+std::string SceneSection::choice_at(std::string_view key, const std::vector<std::string>& choices,
+                                    std::optional<std::string_view> fallback) const {
+  if (!find(table_, key) && fallback) {
+    mark(key);
+    return std::string(*fallback);
+  }
+  const std::string value = string_at(key, std::nullopt);
   if (std::find(choices.begin(), choices.end(), value) == choices.end())
     fail(key, "'" + value + "' is not allowed; allowed values: " + join(choices));
   return value;
 }
 
-std::string SceneSection::choice(std::string_view key, const std::vector<std::string>& choices,
-                                 std::string_view fallback) const {
-  if (!find(table_, key)) {
-    mark(key);
-    return std::string(fallback);
-  }
-  return choice(key, choices);
-}
-
 std::vector<double> SceneSection::numbers(std::string_view key, std::string_view unit, Range range,
                                           std::size_t length) const {
+  note_undeclared(key);
+  return numbers_at(key, unit, range, length);
+}
+
+std::vector<double> SceneSection::numbers_at(std::string_view key, std::string_view unit,
+                                             Range range, std::size_t length) const {
   mark(key);
   const toml::node* node = find(table_, key);
   if (!node) fail(key, "required array of numbers [" + std::string(unit) + "] is missing");
@@ -586,6 +653,11 @@ SceneSection SceneSection::section(std::string_view key) const {
 }
 
 std::optional<SceneSection> SceneSection::optional_section(std::string_view key) const {
+  note_undeclared(key);
+  return optional_section_at(key);
+}
+
+std::optional<SceneSection> SceneSection::optional_section_at(std::string_view key) const {
   mark(key);
   const toml::node* node = find(table_, key);
   if (!node) return std::nullopt;
@@ -595,6 +667,11 @@ std::optional<SceneSection> SceneSection::optional_section(std::string_view key)
 }
 
 std::vector<SceneSection> SceneSection::sections(std::string_view key) const {
+  note_undeclared(key);
+  return sections_at(key);
+}
+
+std::vector<SceneSection> SceneSection::sections_at(std::string_view key) const {
   mark(key);
   std::vector<SceneSection> result;
   const toml::node* node = find(table_, key);

@@ -20,15 +20,31 @@ struct Range {
   double max = std::numeric_limits<double>::infinity();
   bool min_inclusive = true;
   bool max_inclusive = true;
-  static Range positive() { return {0.0, std::numeric_limits<double>::infinity(), false, true}; }
-  static Range non_negative() { return {0.0, std::numeric_limits<double>::infinity(), true, true}; }
-  static Range closed(double lo, double hi) { return {lo, hi, true, true}; }
-  static Range any() { return {}; }
+  static constexpr Range positive() {
+    return {0.0, std::numeric_limits<double>::infinity(), false, true};
+  }
+  static constexpr Range non_negative() {
+    return {0.0, std::numeric_limits<double>::infinity(), true, true};
+  }
+  static constexpr Range closed(double lo, double hi) { return {lo, hi, true, true}; }
+  static constexpr Range open_closed(double lo, double hi) { return {lo, hi, false, true}; }
+  static constexpr Range open(double lo, double hi) { return {lo, hi, false, false}; }
+  static constexpr Range any() { return {}; }
   bool contains(double value) const;
   std::string describe() const;  // "(0, inf)", "[0, 1]"
 };
 
 class Scene;
+
+namespace keys {  // the declarations of scene keys (cosim/core/scene_keys.hpp)
+struct NumberKey;
+struct IntegerKey;
+struct BooleanKey;
+struct StringKey;
+struct ChoiceKey;
+struct NumbersKey;
+struct TableKey;
+}  // namespace keys
 
 // A value the program derives into a scene from higher-level keys (Scene::derive).
 using SceneValue = std::variant<double, std::int64_t, bool, std::string, std::vector<double>>;
@@ -37,9 +53,36 @@ using SceneRecord = std::vector<std::pair<std::string, SceneValue>>;
 
 // One [table] of a scene. Reading a key marks it as known; Scene::check_all_keys_known() then
 // reports every key nobody read. Errors are cosim::InputError "file:line: what".
+//
+// The solvers read every key through its declaration (cosim/core/scene_keys.hpp), which gives
+// its unit, range and default; the declaration's path must be this table's (an InternalError
+// otherwise). The reads by name below are the scene API's own (its tests); a key read by name is
+// noted (Scene::keys_read_without_declaration) so that a test finds a solver doing so.
 class SceneSection {
  public:
   bool has(std::string_view key) const;
+
+  // Reads by declaration. A key with a constant default falls back to it; one with a derived
+  // default takes the value computed at the read site (`derived`); an optional one is read only
+  // where has() says it is there; a required one must be there.
+  double number(const keys::NumberKey& key) const;
+  double number(const keys::NumberKey& key, double derived) const;
+  std::int64_t integer(const keys::IntegerKey& key) const;
+  std::int64_t integer(const keys::IntegerKey& key, std::int64_t derived) const;
+  bool boolean(const keys::BooleanKey& key) const;
+  std::string string(const keys::StringKey& key) const;
+  std::string choice(const keys::ChoiceKey& key) const;
+  std::string choice(const keys::ChoiceKey& key, std::string_view derived) const;
+  std::vector<double> numbers(const keys::NumbersKey& key) const;
+  bool has(const keys::NumberKey& key) const;
+  bool has(const keys::StringKey& key) const;
+  bool has(const keys::NumbersKey& key) const;
+  bool has(const keys::IntegerKey& key) const;
+  bool has(const keys::TableKey& key) const;
+  SceneSection section(const keys::TableKey& key) const;
+  std::optional<SceneSection> optional_section(const keys::TableKey& key) const;
+  std::vector<SceneSection> sections(const keys::TableKey& key) const;
+
   // A required number (int or float in the file) in `unit` (SI) within `range`.
   double number(std::string_view key, std::string_view unit, Range range) const;
   // An optional number with a default used when the key is absent.
@@ -81,6 +124,22 @@ class SceneSection {
       : scene_(scene), table_(table), path_(std::move(path)) {}
   std::string full_key(std::string_view key) const;
   void mark(std::string_view key) const;
+  // Checks that `path` is the declaration of a key of this table, notes it as read by
+  // declaration and returns the key's name within the table.
+  std::string_view declared(std::string_view path) const;
+  void note_undeclared(std::string_view key) const;
+  double number_at(std::string_view key, std::string_view unit, Range range,
+                   std::optional<double> fallback) const;
+  std::int64_t integer_at(std::string_view key, std::int64_t min, std::int64_t max,
+                          std::optional<std::int64_t> fallback) const;
+  bool boolean_at(std::string_view key, std::optional<bool> fallback) const;
+  std::string string_at(std::string_view key, std::optional<std::string_view> fallback) const;
+  std::string choice_at(std::string_view key, const std::vector<std::string>& choices,
+                        std::optional<std::string_view> fallback) const;
+  std::vector<double> numbers_at(std::string_view key, std::string_view unit, Range range,
+                                 std::size_t length) const;
+  std::optional<SceneSection> optional_section_at(std::string_view key) const;
+  std::vector<SceneSection> sections_at(std::string_view key) const;
   const Scene* scene_;
   const void* table_;  // a toml::table, kept opaque so toml++ stays out of this header
   std::string path_;
@@ -119,6 +178,10 @@ class Scene {
   SceneSection root() const;
   // Throws InputError listing every key present in the file that no part of the program read.
   void check_all_keys_known() const;
+  // The keys (full paths) read by name rather than by declaration, and the declarations read
+  // (their paths, "sph.body[].min"), for the tests that hold the solvers to their registries.
+  std::vector<std::string> keys_read_without_declaration() const;
+  std::vector<std::string> declarations_read() const;
   // The scene in canonical form (keys sorted, one format) and its FNV-1a 64-bit hash, so two
   // processes can check they run the same scene.
   std::string canonical_text() const;
