@@ -21,6 +21,7 @@
 #include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
+#include "cosim/coupling/coupling_keys.hpp"
 #include "cosim/coupling/cutting_scene.hpp"
 #include "cosim/coupling/session.hpp"
 #include "cosim/coupling/wire_codec.hpp"
@@ -425,8 +426,8 @@ void finish_command_line(MockOptions& o, const ChannelCommandLine& c, ChannelRol
     for (const auto& assignment : c.overrides) scene.apply_override(assignment);
     derive_cutting_scene(scene);  // the solvers hash a cutting scene with its derived keys
     o.scene_hash = scene.canonical_hash();
-    if (const auto coupling = scene.root().optional_section("coupling")) {
-      if (const auto channel = coupling->optional_section("channel"))
+    if (const auto coupling = scene.root().optional_section(keys::coupling::table)) {
+      if (const auto channel = coupling->optional_section(keys::coupling::channel_table))
         o.channel = channel_options_from_scene(*channel, role);
     }
   }

@@ -22,6 +22,7 @@
 #include "cosim/core/errors.hpp"
 #include "cosim/core/input_file.hpp"
 #include "cosim/core/scene.hpp"
+#include "cosim/coupling/coupling_keys.hpp"
 #include "cosim/coupling/protocol_errors.hpp"
 
 namespace cosim::coupling {
@@ -195,27 +196,25 @@ ChannelOptions channel_options_from_scene(const SceneSection& channel, ChannelRo
   options.role = role;
   // The endpoint may come from the command line instead (the launcher's private one); the other
   // keys of the table apply either way.
-  options.endpoint = channel.string("endpoint", "");
+  namespace k = keys::channel;
+  options.endpoint = channel.string(k::endpoint);
   options.address_named_by_scene = !options.endpoint.empty();
-  auto seconds = [&](const char* key, milliseconds fallback) {
-    const double value = channel.number(key, "s", Range::closed(1e-3, 86400.0),
-                                        static_cast<double>(fallback.count()) / 1000.0);
-    return milliseconds(static_cast<long long>(value * 1000.0 + 0.5));
+  auto seconds = [&](const keys::NumberKey& key) {
+    return milliseconds(static_cast<long long>(channel.number(key) * 1000.0 + 0.5));
   };
-  options.connect_deadline = seconds("connect_deadline", options.connect_deadline);
-  options.receive_deadline = seconds("receive_deadline", options.receive_deadline);
-  options.heartbeat_interval = seconds("heartbeat_interval", options.heartbeat_interval);
-  options.heartbeat_timeout = seconds("heartbeat_timeout", options.heartbeat_timeout);
-  options.max_message_bytes =
-      channel.integer("max_message_bytes", 1024, std::int64_t(1) << 34, options.max_message_bytes);
-  const bool has_secret = channel.has("curve_secret_key_file");
-  const bool has_partner = channel.has("curve_partner_public_key_file");
+  options.connect_deadline = seconds(k::connect_deadline);
+  options.receive_deadline = seconds(k::receive_deadline);
+  options.heartbeat_interval = seconds(k::heartbeat_interval);
+  options.heartbeat_timeout = seconds(k::heartbeat_timeout);
+  options.max_message_bytes = channel.integer(k::max_message_bytes);
+  const bool has_secret = channel.has(k::curve_secret_key_file);
+  const bool has_partner = channel.has(k::curve_partner_public_key_file);
   if (has_secret || has_partner) {
     if (!has_secret || !has_partner)
       channel.fail(has_secret ? "curve_partner_public_key_file" : "curve_secret_key_file",
                    "CURVE needs both curve_secret_key_file and curve_partner_public_key_file");
-    options.curve = CurveKeys{channel.string("curve_secret_key_file"),
-                              channel.string("curve_partner_public_key_file")};
+    options.curve = CurveKeys{channel.string(k::curve_secret_key_file),
+                              channel.string(k::curve_partner_public_key_file)};
   }
   if (options.endpoint.empty()) return options;
   try {

@@ -9,7 +9,9 @@
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
 #include "cosim/core/units.hpp"
-#include "cosim/coupling/scene_defaults.hpp"
+#include "cosim/coupling/coupling_keys.hpp"
+#include "cosim/coupling/fem_keys.hpp"
+#include "cosim/coupling/sph_keys.hpp"
 #include "cosim/coupling/tool_shape.hpp"
 
 namespace cosim::coupling {
@@ -28,34 +30,26 @@ struct SphFigures {
 };
 
 SphFigures read_sph_figures(const SceneSection& root) {
-  namespace d = defaults;
+  namespace k = keys::sph;
   SphFigures f{};
-  const auto sph = root.optional_section("sph");
+  const auto sph = root.optional_section(k::table);
   if (!sph) root.fail("sph", "a cutting scene needs the workpiece's [sph] table (its physics)");
-  f.h_over_dx = sph->number("h_over_dx", "-", Range::closed(1.0, 3.0), d::h_over_dx);
-  const auto time = sph->optional_section("time");
-  f.cfl = time ? time->number("cfl", "-", {0.0, 1.0, false, true}, d::cfl) : d::cfl;
-  f.thermal_safety =
-      time ? time->number("thermal_safety", "-", {0.0, 1.0, false, true}, d::thermal_safety)
-           : d::thermal_safety;
-  const auto domain = sph->optional_section("domain");
-  f.skin_over_dx =
-      domain ? domain->number("skin_over_dx", "-", Range::closed(0.01, 2.0), d::skin_over_dx)
-             : d::skin_over_dx;
-  const auto mat = sph->optional_section("material");
-  auto material = [&](const char* key, const char* unit, Range range, double fallback) {
-    return mat ? mat->number(key, unit, range, fallback) : fallback;
+  f.h_over_dx = sph->number(k::h_over_dx);
+  // A key of an absent table takes its declared default.
+  auto number = [](const std::optional<SceneSection>& table, const keys::NumberKey& key) {
+    return table ? table->number(key) : *key.fallback;
   };
-  f.density = material("density", "kg/m3", Range::positive(), d::workpiece_density);
-  f.youngs_modulus =
-      material("youngs_modulus", "Pa", Range::positive(), d::workpiece_youngs_modulus);
-  f.poisson_ratio =
-      material("poisson_ratio", "-", {-1.0, 0.5, false, false}, d::workpiece_poisson_ratio);
-  f.specific_heat =
-      material("specific_heat", "J/(kg K)", Range::positive(), d::workpiece_specific_heat);
-  f.conductivity =
-      material("conductivity", "W/(m K)", Range::non_negative(), d::workpiece_conductivity);
-  f.heat_conduction = sph->has("heat_conduction") && f.conductivity > 0;
+  const auto time = sph->optional_section(k::time::table);
+  f.cfl = number(time, k::time::cfl);
+  f.thermal_safety = number(time, k::time::thermal_safety);
+  f.skin_over_dx = number(sph->optional_section(k::domain::table), k::domain::skin_over_dx);
+  const auto mat = sph->optional_section(k::material::table);
+  f.density = number(mat, k::material::density);
+  f.youngs_modulus = number(mat, k::material::youngs_modulus);
+  f.poisson_ratio = number(mat, k::material::poisson_ratio);
+  f.specific_heat = number(mat, k::material::specific_heat);
+  f.conductivity = number(mat, k::material::conductivity);
+  f.heat_conduction = sph->has(k::heat_conduction::table) && f.conductivity > 0;
   return f;
 }
 
@@ -74,27 +68,27 @@ constexpr double seconds_per_particle_step = 2e-6;
 
 std::optional<CuttingPlan> derive_cutting_scene(Scene& scene) {
   const SceneSection root = scene.root();
-  const auto cutting = root.optional_section("cutting");
+  namespace k = keys::cutting;
+  const auto cutting = root.optional_section(k::table);
   if (!cutting) return std::nullopt;
   const SceneSection& c = *cutting;
   const std::string origin = "derived from [cutting] at " + c.where();
   CuttingPlan plan;
 
-  plan.cutting_speed = c.number("cutting_speed", "m/min", {0.0, 6e4, false, true}) / 60.0;
-  const double h = plan.uncut_chip_thickness =
-      c.number("uncut_chip_thickness", "m", {0.0, 0.01, false, true});
-  const double length_asked = c.number("workpiece_length", "m", {0.0, 1.0, false, true}, 1.25e-3);
-  const double height_asked = c.number("workpiece_height", "m", {0.0, 1.0, false, true}, 3 * h);
-  const bool has_spacing = c.has("spacing"), has_rows = c.has("rows");
+  plan.cutting_speed = c.number(k::cutting_speed) / 60.0;
+  const double h = plan.uncut_chip_thickness = c.number(k::uncut_chip_thickness);
+  const double length_asked = c.number(k::workpiece_length);
+  const double height_asked = c.number(k::workpiece_height, 3 * h);
+  const bool has_spacing = c.has(k::spacing), has_rows = c.has(k::rows);
   if (has_spacing == has_rows)
     c.fail(has_rows ? "rows" : "spacing",
            "give the particle spacing either as spacing [m] or as rows (particles across the "
            "workpiece's height), exactly one of them");
   if (has_rows) {
-    plan.rows = c.integer("rows", 3, 100000);
+    plan.rows = c.integer(k::rows);
     plan.spacing = height_asked / double(plan.rows - 1);
   } else {
-    plan.spacing = c.number("spacing", "m", {0.0, 1e-3, false, true});
+    plan.spacing = c.number(k::spacing);
     plan.rows = std::int64_t(std::floor(height_asked / plan.spacing + 0.5)) + 1;
     if (plan.rows < 3)
       c.fail("spacing", "spacing " + with_unit(plan.spacing, "m") +
@@ -118,25 +112,23 @@ std::optional<CuttingPlan> derive_cutting_scene(Scene& scene) {
                " must stay below half the workpiece height less a spacing (" +
                with_unit(0.5 * plan.workpiece_height - dx, "m") +
                "): the left column below mid-height is held fixed");
-  plan.gap = c.number("gap", "m", Range::closed(0, 1e-2), dx);
-  const double cut_asked = c.number("cut_length", "m", {0.0, 1.0, false, true});
+  plan.gap = c.number(k::gap, dx);
+  const double cut_asked = c.number(k::cut_length);
   if (!(cut_asked <= plan.workpiece_length - 2 * h))
     c.fail("cut_length", "the cut length " + with_unit(cut_asked, "m") +
                              " would take the tool within two uncut chip thicknesses of the "
                              "workpiece's fixed far end (at most " +
                              with_unit(plan.workpiece_length - 2 * h, "m") + ")");
-  plan.initial_temperature =
-      c.number("initial_temperature", "K", Range::positive(), defaults::temperature);
-  plan.fem_steps_per_window = c.integer("fem_steps_per_window", 1, 1000000, 1);
-  plan.particle_speed_limit =
-      c.number("particle_speed_limit", "m/s", {0.0, 1e5, false, true}, 10 * plan.cutting_speed);
+  plan.initial_temperature = c.number(k::initial_temperature);
+  plan.fem_steps_per_window = c.integer(k::fem_steps_per_window);
+  plan.particle_speed_limit = c.number(k::particle_speed_limit, 10 * plan.cutting_speed);
   if (!(plan.particle_speed_limit > plan.cutting_speed))
     c.fail("particle_speed_limit",
            "must exceed the cutting speed " + with_unit(plan.cutting_speed, "m/s"));
 
   // The tool: its lowest point at the depth of cut, its foremost point `gap` before the
   // workpiece's left face.
-  const auto tool = root.optional_section("tool");
+  const auto tool = root.optional_section(keys::tool::table);
   const ToolShape shape = tool ? read_tool_shape(*tool) : ToolShape{};
   const auto lowest = lowest_point(shape);
   plan.tool_position[1] = surface_y - h - lowest[1];
@@ -157,10 +149,10 @@ std::optional<CuttingPlan> derive_cutting_scene(Scene& scene) {
 
   // Windows: [coupling] window_steps if given, else 100 SPH steps; the run a whole number of
   // them covering the gap and the cut.
-  const auto coupling_table = root.optional_section("coupling");
-  plan.window_steps = coupling_table && coupling_table->has("window_steps")
-                          ? coupling_table->integer("window_steps", 1, 1000000)
-                          : 100;
+  const auto coupling_table = root.optional_section(keys::coupling::table);
+  plan.window_steps = coupling_table && coupling_table->has(keys::coupling::window_steps)
+                          ? coupling_table->integer(keys::coupling::window_steps)
+                          : k::window_steps;
   const double travel = plan.gap + cut_asked;
   const double steps_needed = std::ceil(travel / (plan.cutting_speed * plan.time_step) - 1e-9);
   plan.windows = std::int64_t(std::ceil(steps_needed / double(plan.window_steps)));
@@ -175,9 +167,9 @@ std::optional<CuttingPlan> derive_cutting_scene(Scene& scene) {
                                              double(plan.particles()) * seconds_per_particle_step);
   plan.receive_deadline = std::min(plan.receive_deadline, 86400.0);
   if (coupling_table)  // the scene's own deadline, when it gives one
-    if (const auto channel = coupling_table->optional_section("channel"))
-      plan.receive_deadline = channel->number("receive_deadline", "s", Range::closed(1e-3, 86400.0),
-                                              plan.receive_deadline);
+    if (const auto channel = coupling_table->optional_section(keys::coupling::channel_table))
+      if (channel->has(keys::channel::receive_deadline))
+        plan.receive_deadline = channel->number(keys::channel::receive_deadline);
 
   // The domain: the workpiece, room behind the tool's start for a chip that curls back, and
   // above the surface for the chip; a particle that leaves it is removed and counted.
@@ -226,7 +218,7 @@ std::optional<CuttingPlan> derive_cutting_scene(Scene& scene) {
   scene.derive("tool.velocity", std::vector<double>{plan.cutting_speed, 0.0}, origin);
   scene.derive("tool.initial_temperature", T0, origin);
   scene.derive("coupling.window_steps", plan.window_steps, origin);
-  if (root.has("fem")) {
+  if (root.has(keys::fem::table)) {
     scene.derive("fem.time_step", plan.fem_time_step, origin);
     // A default the scene may give otherwise (the plan then reports the scene's).
     scene.derive_default("coupling.channel.receive_deadline", plan.receive_deadline, origin);

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "cosim/core/scene.hpp"
+#include "cosim/coupling/coupling_keys.hpp"
 
 namespace cosim::coupling {
 
@@ -35,11 +36,12 @@ bool on_arc(double a, double start, double sweep) {
 
 ToolShape read_tool_shape(const SceneSection& tool) {
   ToolShape s;
-  s.rake_angle = tool.number("rake_angle", "deg", Range::closed(-45, 45), 0.0) * degree;
-  s.clearance_angle = tool.number("clearance_angle", "deg", Range::closed(0, 45), 11.0) * degree;
-  s.edge_radius = tool.number("edge_radius", "m", Range::closed(0, 1e-3), s.edge_radius);
-  s.height = tool.number("height", "m", Range{1e-5, 1.0}, s.height);
-  s.width = tool.number("width", "m", Range{1e-5, 1.0}, s.width);
+  namespace k = keys::tool;
+  s.rake_angle = tool.number(k::rake_angle) * degree;
+  s.clearance_angle = tool.number(k::clearance_angle) * degree;
+  s.edge_radius = tool.number(k::edge_radius);
+  s.height = tool.number(k::height);
+  s.width = tool.number(k::width);
   return s;
 }
 

@@ -11,7 +11,9 @@
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
 #include "cosim/coupling/channel.hpp"
+#include "cosim/coupling/coupling_keys.hpp"
 #include "cosim/coupling/cutting_scene.hpp"
+#include "cosim/coupling/print_keys_option.hpp"
 #include "cosim/fem/fem_config.hpp"
 #include "cosim/fem/runs.hpp"
 #include "cosim/fem/tool_model.hpp"
@@ -28,6 +30,7 @@ int main(int argc, char** argv) {
     app.add_option("--backend", backend_request, "cpu, cuda or auto (overrides fem.backend)")
         ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
     cosim::add_device_options(app, device);
+    cosim::keys::add_print_keys_option(app, "fem_solver");
     app.add_option("--endpoint", endpoint,
                    "run as the tool partner of the coupling on this endpoint (ipc://... or "
                    "tcp://...; overrides the scene's coupling.channel.endpoint)");
@@ -87,8 +90,8 @@ int main(int argc, char** argv) {
         connect ? cosim::coupling::ChannelRole::connect : cosim::coupling::ChannelRole::bind;
     cosim::coupling::ChannelOptions channel;
     channel.role = role;
-    if (const auto coupling = scene.root().optional_section("coupling"))
-      if (const auto section = coupling->optional_section("channel"))
+    if (const auto coupling = scene.root().optional_section(cosim::keys::coupling::table))
+      if (const auto section = coupling->optional_section(cosim::keys::coupling::channel_table))
         if (partner || !endpoint.empty())
           channel = cosim::coupling::channel_options_from_scene(*section, role);
     if (!endpoint.empty()) {

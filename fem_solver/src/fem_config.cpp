@@ -5,18 +5,18 @@
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/units.hpp"
-#include "cosim/coupling/scene_defaults.hpp"
+#include "cosim/coupling/coupling_keys.hpp"
+#include "cosim/coupling/fem_keys.hpp"
 #include "cosim/coupling/tool_shape.hpp"
 
 namespace cosim::fem {
 
 namespace {
 
-std::vector<std::string> string_list(const SceneSection& section, std::string_view key,
-                                     std::vector<std::string> fallback) {
-  if (!section.has(key)) return fallback;
-  // The scene API has no arrays of strings, so a list is a comma-separated string "a, b, c".
-  const std::string text = section.string(key);
+// A comma-separated list of mesh group names ("a, b, c"; the scene API has no arrays of strings).
+std::vector<std::string> split_list(std::string_view text_view, const SceneSection& section,
+                                    std::string_view key) {
+  const std::string text(text_view);
   std::vector<std::string> out;
   if (text.find_first_not_of(' ') == std::string::npos) return out;  // "": no groups
   std::string item;
@@ -33,14 +33,27 @@ std::vector<std::string> string_list(const SceneSection& section, std::string_vi
   return out;
 }
 
+// A list key: its declared default where absent (none for a required one).
+std::vector<std::string> string_list(const SceneSection& section, const keys::StringKey& decl) {
+  const std::string_view key = decl.path.substr(decl.path.find_last_of('.') + 1);
+  if (!section.has(decl)) {
+    if (decl.fallback.presence == keys::Presence::constant)
+      return split_list(*decl.fallback, section, key);
+    return {};
+  }
+  return split_list(section.string(decl), section, key);
+}
+
 }  // namespace
 
 FemConfig read_fem_config(const Scene& scene) {
+  namespace t = keys::tool;
+  namespace k = keys::fem;
   FemConfig c;
   const SceneSection root = scene.root();
-  c.scene_name = root.string("name", "unnamed");
+  c.scene_name = root.string(keys::scene::name);
   c.where = scene.source_name();
-  const SceneSection tool = root.section("tool");
+  const SceneSection tool = root.section(t::table);
   ToolGeometry& g = c.geometry;
   const coupling::ToolShape shape = coupling::read_tool_shape(tool);
   g.rake_angle = shape.rake_angle;
@@ -48,111 +61,104 @@ FemConfig read_fem_config(const Scene& scene) {
   g.edge_radius = shape.edge_radius;
   g.height = shape.height;
   g.width = shape.width;
-  g.mesh_size_edge = tool.number("mesh_size_edge", "m", Range{1e-8, 1e-2}, 10e-6);
-  g.mesh_size_far = tool.number("mesh_size_far", "m", Range{1e-8, 1e-1}, 100e-6);
-  g.mesh_grading = tool.number("mesh_grading", "1", Range{0.01, 2.0}, 0.25);
-  c.mesh_file = tool.string("mesh", "");
-  c.mesh_cache = tool.string("mesh_cache", "");
+  g.mesh_size_edge = tool.number(t::mesh_size_edge);
+  g.mesh_size_far = tool.number(t::mesh_size_far);
+  g.mesh_grading = tool.number(t::mesh_grading);
+  c.mesh_file = tool.string(t::mesh);
+  c.mesh_cache = tool.string(t::mesh_cache);
   if (c.mesh_file.empty()) check_tool_geometry(g, tool.where());
-  c.initial_temperature = tool.number("initial_temperature", "K", Range::positive(), 300.0);
-  if (tool.has("initial_position")) {
-    const auto p = tool.numbers("initial_position", "m", Range::any(), 2);
+  c.initial_temperature = tool.number(t::initial_temperature);
+  if (tool.has(t::initial_position)) {
+    const auto p = tool.numbers(t::initial_position);
     c.initial_position[0] = p[0];
     c.initial_position[1] = p[1];
   }
-  if (tool.has("velocity")) {
-    const auto v = tool.numbers("velocity", "m/s", Range::any(), 2);
+  if (tool.has(t::velocity)) {
+    const auto v = tool.numbers(t::velocity);
     c.velocity[0] = v[0];
     c.velocity[1] = v[1];
   }
-  if (auto material = tool.optional_section("material")) {
-    namespace d = coupling::defaults;
-    c.material.density = material->number("density", "kg/m3", Range::positive(), d::tool_density);
-    c.material.specific_heat =
-        material->number("specific_heat", "J/(kg K)", Range::positive(), d::tool_specific_heat);
-    c.material.conductivity =
-        material->number("conductivity", "W/(m K)", Range::positive(), d::tool_conductivity);
+  if (auto material = tool.optional_section(t::material_table)) {
+    namespace m = keys::tool_material;
+    c.material.density = material->number(m::density);
+    c.material.specific_heat = material->number(m::specific_heat);
+    c.material.conductivity = material->number(m::conductivity);
   }
 
-  const SceneSection fem = root.section("fem");
-  c.side = fem.choice("side", {"fem_solver", "reference", "fenicsx"}, "fem_solver");
-  c.backend = fem.choice("backend", {"cpu", "cuda", "auto"}, "auto");
-  const std::string scheme =
-      fem.choice("scheme", {"forward_euler", "backward_euler", "crank_nicolson"}, "forward_euler");
+  const SceneSection fem = root.section(k::table);
+  c.side = fem.choice(k::side);
+  c.backend = fem.choice(k::backend);
+  const std::string scheme = fem.choice(k::scheme);
   c.time.scheme = scheme == "forward_euler"    ? TimeScheme::forward_euler
                   : scheme == "backward_euler" ? TimeScheme::backward_euler
                                                : TimeScheme::crank_nicolson;
-  c.time.mass = fem.choice("mass", {"lumped", "consistent"}, "lumped") == "lumped"
-                    ? MassMatrix::lumped
-                    : MassMatrix::consistent;
+  c.time.mass = fem.choice(k::mass) == "lumped" ? MassMatrix::lumped : MassMatrix::consistent;
   if (c.time.scheme == TimeScheme::forward_euler && c.time.mass == MassMatrix::consistent)
     fem.fail("mass", "forward_euler needs the lumped mass (mass = \"lumped\")");
-  const std::string solver = fem.choice("solver", {"cg", "direct", "dense"}, "cg");
+  const std::string solver = fem.choice(k::solver);
   c.time.solver = solver == "cg"       ? LinearSolverKind::cg
                   : solver == "direct" ? LinearSolverKind::direct
                                        : LinearSolverKind::dense;
-  c.time.dense_memory_limit = std::size_t(
-      fem.number("dense_memory_limit", "B", Range{1.0, 1e12}, double(c.time.dense_memory_limit)));
-  c.time.time_step = fem.number("time_step", "s", Range{0.0, 1e3, false, true});
-  c.time.cg_tolerance = fem.number("cg_tolerance", "1", Range{1e-16, 1e-2}, 1e-12);
-  c.time.cg_max_iterations = int(fem.integer("cg_max_iterations", 1, 1000000, 5000));
-  c.time.cuda_graphs = fem.boolean("cuda_graphs", true);
+  c.time.dense_memory_limit = std::size_t(fem.number(k::dense_memory_limit));
+  c.time.time_step = fem.number(k::time_step);
+  c.time.cg_tolerance = fem.number(k::cg_tolerance);
+  c.time.cg_max_iterations = int(fem.integer(k::cg_max_iterations));
+  c.time.cuda_graphs = fem.boolean(k::cuda_graphs);
   c.reference_scheme =
       c.time.scheme == TimeScheme::forward_euler ? TimeScheme::crank_nicolson : c.time.scheme;
-  if (const auto reference = fem.optional_section("reference")) {
+  if (const auto reference = fem.optional_section(k::reference_table)) {
     const std::string name = reference->choice(
-        "scheme", {"backward_euler", "crank_nicolson"},
+        k::reference_scheme,
         c.reference_scheme == TimeScheme::backward_euler ? "backward_euler" : "crank_nicolson");
     c.reference_scheme =
         name == "backward_euler" ? TimeScheme::backward_euler : TimeScheme::crank_nicolson;
   }
-  c.end_time = fem.number("end_time", "s", Range::non_negative(), 0.0);
-  c.max_steps = fem.integer("max_steps", 1, std::int64_t(1) << 50, c.max_steps);
-  c.max_steps_per_window =
-      fem.integer("max_steps_per_window", 1, std::int64_t(1) << 40, c.max_steps_per_window);
+  c.end_time = fem.number(k::end_time);
+  c.max_steps = fem.integer(k::max_steps);
+  c.max_steps_per_window = fem.integer(k::max_steps_per_window);
   if (const double steps = c.end_time / c.time.time_step; steps > double(c.max_steps))
     fem.fail("time_step", with_unit(c.time.time_step, "s") + " makes " + count_text(steps) +
                               " steps to fem.end_time = " + with_unit(c.end_time, "s") +
                               ", more than fem.max_steps = " + count_text(double(c.max_steps)));
-  c.output_interval = fem.number("output_interval", "s", Range::non_negative(), 0.0);
-  c.frame_interval = fem.number("frame_interval", "s", Range::non_negative(), 0.0);
+  c.output_interval = fem.number(k::output_interval);
+  c.frame_interval = fem.number(k::frame_interval);
 
-  const auto boundary = fem.optional_section("boundary");
-  c.contact_groups = {"rake", "edge", "flank"};
-  c.dirichlet_groups = {"top", "back"};
+  namespace b = k::boundary;
+  const auto boundary = fem.optional_section(k::boundary_table);
+  c.contact_groups = split_list(*b::contact.fallback, fem, "boundary");
+  c.dirichlet_groups = split_list(*b::dirichlet.fallback, fem, "boundary");
   if (boundary) {
-    c.contact_groups = string_list(*boundary, "contact", c.contact_groups);
-    c.dirichlet_groups = string_list(*boundary, "dirichlet", c.dirichlet_groups);
-    c.dirichlet_temperature =
-        boundary->number("dirichlet_temperature", "K", Range::positive(), c.initial_temperature);
-    for (const SceneSection& face : boundary->sections("convection")) {
+    c.contact_groups = string_list(*boundary, b::contact);
+    c.dirichlet_groups = string_list(*boundary, b::dirichlet);
+    c.dirichlet_temperature = boundary->number(b::dirichlet_temperature, c.initial_temperature);
+    for (const SceneSection& face : boundary->sections(b::convection)) {
       ConvectionConfig conv;
-      conv.groups = string_list(face, "groups", {});
+      conv.groups = string_list(face, b::convection_groups);
       if (conv.groups.empty()) face.fail("groups", "required list of groups is missing");
-      conv.coefficient = face.number("coefficient", "W/(m2 K)", Range::non_negative());
-      conv.ambient_temperature = face.number("ambient_temperature", "K", Range::positive());
+      conv.coefficient = face.number(b::convection_coefficient);
+      conv.ambient_temperature = face.number(b::convection_ambient_temperature);
       c.convection.push_back(conv);
     }
   } else {
     c.dirichlet_temperature = c.initial_temperature;
   }
-  for (const SceneSection& contact : fem.sections("prescribed_contact")) {
-    PrescribedContactConfig p;
-    p.groups = string_list(contact, "groups", {});
-    if (p.groups.empty()) contact.fail("groups", "required list of groups is missing");
-    p.conductance = contact.number("conductance", "W/(m2 K)", Range::closed(0, 1e12));
-    p.workpiece_temperature =
-        contact.number("workpiece_temperature", "K", Range::positive(), 300.0);
-    p.friction_flux = contact.number("friction_flux", "W/m2", Range::closed(-1e12, 1e12), 0.0);
-    c.prescribed_contact.push_back(p);
+  for (const SceneSection& contact : fem.sections(k::prescribed_contact)) {
+    namespace p = k::prescribed;
+    PrescribedContactConfig pc;
+    pc.groups = string_list(contact, p::groups);
+    if (pc.groups.empty()) contact.fail("groups", "required list of groups is missing");
+    pc.conductance = contact.number(p::conductance);
+    pc.workpiece_temperature = contact.number(p::workpiece_temperature);
+    pc.friction_flux = contact.number(p::friction_flux);
+    c.prescribed_contact.push_back(pc);
   }
-  for (const SceneSection& probe : fem.sections("probe")) {
+  for (const SceneSection& probe : fem.sections(k::probe)) {
     ProbeConfig p;
-    p.name = probe.string("name");
+    p.name = probe.string(k::probe_keys::name);
     if (p.name.empty() || p.name.find_first_of(",[]\" ") != std::string::npos)
       probe.fail("name",
                  "probe name must be non-empty, without spaces, commas, brackets or quotes");
-    const auto position = probe.numbers("position", "m", Range::any(), 2);
+    const auto position = probe.numbers(k::probe_keys::position);
     p.x = position[0];
     p.y = position[1];
     c.probes.push_back(p);

@@ -15,6 +15,7 @@
 #include "cosim/core/scene.hpp"
 #include "cosim/core/units.hpp"
 #include "cosim/coupling/cutting_scene.hpp"
+#include "cosim/coupling/print_keys_option.hpp"
 #include "cosim/sph/config.hpp"
 #include "cosim/sph/run.hpp"
 #include "coupled_run.hpp"
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
     app.add_option("--backend", backend_request, "cpu, cuda or auto")
         ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
     cosim::add_device_options(app, device);
+    cosim::keys::add_print_keys_option(app, "sph_solver");
     app.add_option("--endpoint", endpoint,
                    "run as the workpiece partner of the FEM tool on this endpoint (connects)");
     bool check = false, partner = false, rigid_tool = false;

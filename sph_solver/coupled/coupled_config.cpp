@@ -8,6 +8,9 @@
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/units.hpp"
+#include "cosim/coupling/coupling_keys.hpp"
+#include "cosim/coupling/fem_keys.hpp"
+#include "cosim/coupling/sph_keys.hpp"
 
 namespace cosim::sph::coupled {
 
@@ -16,27 +19,22 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
   CoupledConfig c;
   const bool partner = tool == ToolKind::partner;
   // A rigid tool needs no [coupling] table (windows of one step then); a partner does.
+  namespace k = keys::coupling;
   const std::optional<SceneSection> table =
-      partner ? std::optional<SceneSection>(root.section("coupling"))
-              : root.optional_section("coupling");
-  auto choice = [&](const char* key, const std::vector<std::string>& choices,
-                    const char* fallback) {
-    return table ? table->choice(key, choices, fallback) : std::string(fallback);
-  };
-  auto integer = [&](const char* key, std::int64_t min, std::int64_t max, std::int64_t fallback) {
-    return table ? table->integer(key, min, max, fallback) : fallback;
-  };
-  const std::string scheme =
-      choice("scheme", {"serial_explicit", "parallel_explicit", "subcycling"}, "serial_explicit");
+      partner ? std::optional<SceneSection>(root.section(k::table))
+              : root.optional_section(k::table);
+  // Without the table, every key's default.
+  const std::string scheme = table ? table->choice(k::scheme) : std::string(*k::scheme.fallback);
   c.scheme = *coupling::scheme_from_string(scheme);  // choice() admits only the three
-  c.window_steps = integer("window_steps", 1, 1000000, 1);
-  c.conservative = table ? table->boolean("conservative", true) : true;
+  c.window_steps = table ? table->integer(k::window_steps) : *k::window_steps.fallback;
+  c.conservative = table ? table->boolean(k::conservative) : *k::conservative.fallback;
   const SceneSection& coupling = table ? *table : root;  // for messages
   if (!(sph.numerics.max_dt < 1e299))
-    root.section("sph").section("time").fail(
-        "max_dt",
-        "a coupled run needs a fixed SPH step: set [sph.time] max_dt below the "
-        "solver's stability bounds");
+    root.section(keys::sph::table)
+        .section(keys::sph::time::table)
+        .fail("max_dt",
+              "a coupled run needs a fixed SPH step: set [sph.time] max_dt below the "
+              "solver's stability bounds");
   c.window_length = double(c.window_steps) * sph.numerics.max_dt;
   const double windows = sph.end_time / c.window_length;
   c.windows = std::int64_t(std::llround(windows));
@@ -46,9 +44,9 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
                       " must be a whole number (>= 1) of windows of " +
                       with_unit(c.window_length, "s") + " (window_steps x sph.time.max_dt)");
   // The FEM's step must divide the window (sub-cycling: be the window).
-  if (root.has("fem") && partner) {
-    const SceneSection fem = root.section("fem");
-    const double fem_dt = fem.number("time_step", "s", Range{0.0, 1e3, false, true});
+  if (root.has(keys::fem::table) && partner) {
+    const SceneSection fem = root.section(keys::fem::table);
+    const double fem_dt = fem.number(keys::fem::time_step);
     const double ratio = c.window_length / fem_dt;
     if (c.scheme == Scheme::subcycling && std::abs(ratio - 1) > 1e-9)
       fem.fail("time_step",
@@ -61,20 +59,22 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
     root.skip("fem");
   }
   if (!partner) {
-    if (table && table->has("channel")) {
+    if (table && table->has(k::channel_table)) {
       // Derived for a partner (receive_deadline) or written by the scene: no channel here.
       table->skip("channel");
       spdlog::info("rigid tool: [coupling.channel] is not used without a FEM partner");
     }
-    if (!sph.modules.temperature() && root.section("contact").has("conductance"))
-      root.section("sph").fail("heat_conduction",
-                               "the contact conducts heat: the workpiece needs a temperature "
-                               "([sph.heat_conduction] or plasticity)");
-    c.contact = contact::read_contact_parameters(root.section("contact"), sph.dx,
+    if (!sph.modules.temperature() &&
+        root.section(keys::contact::table).has(keys::contact::conductance))
+      root.section(keys::sph::table)
+          .fail("heat_conduction",
+                "the contact conducts heat: the workpiece needs a temperature "
+                "([sph.heat_conduction] or plasticity)");
+    c.contact = contact::read_contact_parameters(root.section(keys::contact::table), sph.dx,
                                                  sph.material.specific_heat);
     return c;
   }
-  if (auto channel = coupling.optional_section("channel"))
+  if (auto channel = coupling.optional_section(k::channel_table))
     c.channel = coupling::channel_options_from_scene(*channel, coupling::ChannelRole::connect);
   c.channel.role = coupling::ChannelRole::connect;
   if (!endpoint_override.empty()) {
@@ -85,11 +85,12 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
     coupling.fail("channel", "no endpoint: give --endpoint or [coupling.channel] endpoint");
   coupling::check_endpoint_security(c.channel);
   if (!sph.modules.temperature())
-    root.section("sph").fail("heat_conduction",
-                             "a coupled run exchanges heat: the workpiece needs a temperature "
-                             "([sph.heat_conduction] or plasticity)");
-  c.contact =
-      contact::read_contact_parameters(root.section("contact"), sph.dx, sph.material.specific_heat);
+    root.section(keys::sph::table)
+        .fail("heat_conduction",
+              "a coupled run exchanges heat: the workpiece needs a temperature "
+              "([sph.heat_conduction] or plasticity)");
+  c.contact = contact::read_contact_parameters(root.section(keys::contact::table), sph.dx,
+                                               sph.material.specific_heat);
   return c;
 }
 

@@ -10,6 +10,7 @@
 #include "cosim/contact/tool_outline.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/core/units.hpp"
+#include "cosim/coupling/coupling_keys.hpp"
 
 namespace cosim::sph::coupled {
 
@@ -113,17 +114,18 @@ std::unique_ptr<ToolPartner> rigid_tool(const RigidToolConfig& config) {
 RigidToolConfig read_rigid_tool(const SceneSection& root, double particle_spacing,
                                 bool partner_tables_unused) {
   RigidToolConfig c;
-  const SceneSection tool = root.section("tool");
+  namespace k = keys::tool;
+  const SceneSection tool = root.section(k::table);
   c.shape = coupling::read_tool_shape(tool);
-  if (tool.has("initial_position")) {
-    const auto p = tool.numbers("initial_position", "m", Range::any(), 2);
+  if (tool.has(k::initial_position)) {
+    const auto p = tool.numbers(k::initial_position);
     c.initial_position = {p[0], p[1]};
   }
-  if (tool.has("velocity")) {
-    const auto v = tool.numbers("velocity", "m/s", Range::any(), 2);
+  if (tool.has(k::velocity)) {
+    const auto v = tool.numbers(k::velocity);
     c.velocity = {v[0], v[1]};
   }
-  c.temperature = tool.number("initial_temperature", "K", Range::positive(), 300.0);
+  c.temperature = tool.number(k::initial_temperature);
   c.segment_length = particle_spacing;
   // What a FEM partner would have used.
   std::vector<std::pair<SceneSection, std::string>> unused;
@@ -131,7 +133,8 @@ RigidToolConfig read_rigid_tool(const SceneSection& root, double particle_spacin
        {"mesh", "mesh_cache", "mesh_size_edge", "mesh_size_far", "mesh_grading", "material"})
     if (tool.has(key)) unused.emplace_back(tool, key);
   if (root.has("fem")) unused.emplace_back(root, "fem");
-  if (const auto coupling = root.optional_section("coupling"); coupling && coupling->has("channel"))
+  if (const auto coupling = root.optional_section(keys::coupling::table);
+      coupling && coupling->has(keys::coupling::channel_table))
     unused.emplace_back(*coupling, "channel");
   std::string names;
   for (const auto& [section, key] : unused) {

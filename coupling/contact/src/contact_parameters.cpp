@@ -6,6 +6,7 @@
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/units.hpp"
+#include "cosim/coupling/coupling_keys.hpp"
 
 namespace cosim::contact {
 
@@ -17,42 +18,33 @@ void check(const char* name, double value, Range range, const char* unit) {
                      " is outside " + range.describe());
 }
 
-const Range penalty_range{0.0, 1.0, false, true};
-const Range friction_range = Range::closed(0.0, 10.0);
-const Range fraction_range = Range::closed(0.0, 1.0);
-const Range conductance_range = Range::closed(0.0, 1e12);
-
 }  // namespace
 
 void validate(const ContactParameters& p) {
-  check("penalty_stiffness", p.penalty_stiffness, penalty_range, "[-]");
-  check("friction_coefficient", p.friction_coefficient, friction_range, "[-]");
-  check("friction_heat_fraction", p.friction_heat_fraction, fraction_range, "[-]");
-  check("friction_heat_to_tool", p.friction_heat_to_tool, fraction_range, "[-]");
-  check("conductance", p.contact_conductance, conductance_range, "W/(m2 K)");
+  namespace k = keys::contact;
+  check("penalty_stiffness", p.penalty_stiffness, k::penalty_stiffness.range, "[-]");
+  check("friction_coefficient", p.friction_coefficient, k::friction_coefficient.range, "[-]");
+  check("friction_heat_fraction", p.friction_heat_fraction, k::friction_heat_fraction.range, "[-]");
+  check("friction_heat_to_tool", p.friction_heat_to_tool, k::friction_heat_to_tool.range, "[-]");
+  check("conductance", p.contact_conductance, k::conductance.range, "W/(m2 K)");
   check("contact_length", p.contact_length, Range::positive(), "m");
-  check("thermal_contact_distance", p.thermal_contact_distance, Range::non_negative(), "m");
+  check("thermal_contact_distance", p.thermal_contact_distance, k::thermal_contact_distance.range,
+        "m");
   check("specific_heat", p.specific_heat, Range::positive(), "J/(kg K)");
 }
 
 ContactParameters read_contact_parameters(const SceneSection& contact, double particle_spacing,
                                           double specific_heat) {
+  namespace k = keys::contact;
   ContactParameters p;
-  p.penalty_stiffness =
-      contact.number("penalty_stiffness", "-", penalty_range, p.penalty_stiffness);
-  p.friction_coefficient =
-      contact.number("friction_coefficient", "-", friction_range, p.friction_coefficient);
-  p.friction_heat_fraction =
-      contact.number("friction_heat_fraction", "-", fraction_range, p.friction_heat_fraction);
-  p.friction_heat_to_tool =
-      contact.number("friction_heat_to_tool", "-", fraction_range, p.friction_heat_to_tool);
-  p.contact_conductance = contact.number("conductance", "W/(m2 K)", conductance_range, 0.0);
-  p.thermal_contact_distance = contact.number("thermal_contact_distance", "m",
-                                              Range::non_negative(), 0.5 * particle_spacing);
-  const std::string update =
-      contact.choice("thermal_update", {"exponential", "explicit"}, "exponential");
-  p.thermal_update =
-      update == "explicit" ? ThermalUpdate::explicit_rate : ThermalUpdate::exponential;
+  p.penalty_stiffness = contact.number(k::penalty_stiffness);
+  p.friction_coefficient = contact.number(k::friction_coefficient);
+  p.friction_heat_fraction = contact.number(k::friction_heat_fraction);
+  p.friction_heat_to_tool = contact.number(k::friction_heat_to_tool);
+  p.contact_conductance = contact.number(k::conductance);
+  p.thermal_contact_distance = contact.number(k::thermal_contact_distance, 0.5 * particle_spacing);
+  p.thermal_update = contact.choice(k::thermal_update) == "explicit" ? ThermalUpdate::explicit_rate
+                                                                     : ThermalUpdate::exponential;
   p.contact_length = particle_spacing;
   p.specific_heat = specific_heat;
   validate(p);

@@ -6,18 +6,18 @@
 #include <cstdint>
 #include <vector>
 
+#include "cosim/coupling/coupling_keys.hpp"
 #include "cosim/coupling/interface_data.hpp"
 #include "cosim/coupling/interface_terms.hpp"
-#include "cosim/coupling/scene_defaults.hpp"
 #include "cosim/fem/mesh.hpp"
 
 namespace cosim::fem {
 
 // The heat-conduction properties of the tool (constant in this model).
 struct ThermalMaterial {
-  double density = coupling::defaults::tool_density;              // [kg/m3]
-  double specific_heat = coupling::defaults::tool_specific_heat;  // [J/(kg K)]
-  double conductivity = coupling::defaults::tool_conductivity;    // [W/(m K)]
+  double density = *keys::tool_material::density.fallback;              // [kg/m3]
+  double specific_heat = *keys::tool_material::specific_heat.fallback;  // [J/(kg K)]
+  double conductivity = *keys::tool_material::conductivity.fallback;    // [W/(m K)]
 };
 
 // -k dT/dn = coefficient (T - ambient_temperature) on the edges of one physical group.

@@ -1,28 +1,14 @@
 // What a scene asks of the FEM tool solver, read and checked at the door: tool geometry or mesh,
 // material, boundary roles of the mesh's groups, time integration, prescribed contact data
 // (standalone runs), probes and outputs.
-//
-// Tables read (units in brackets; see launch/scenes/fem_ibvp.toml for a full example):
-//   [tool]  rake_angle [deg], clearance_angle [deg], edge_radius [m], height [m], width [m],
-//           mesh_size_edge [m], mesh_size_far [m], mesh_grading [1], mesh (a .msh file instead),
-//           mesh_cache (folder), initial_temperature [K], initial_position [m, m], velocity [m/s,
-//           m/s]
-//   [tool.material] density [kg/m3], specific_heat [J/(kg K)], conductivity [W/(m K)]
-//   [fem]   side, backend, scheme, mass, solver, time_step [s], end_time [s], cg_tolerance [1],
-//           cg_max_iterations, cuda_graphs, output_interval [s], frame_interval [s],
-//           dense_memory_limit [B] (solver = "dense": the most bytes its operator may take)
-//   [fem.reference] scheme (the reference solver's: backward_euler or crank_nicolson)
-//   [fem.boundary] contact = [groups], dirichlet = [groups], dirichlet_temperature [K]
-//   [[fem.boundary.convection]] groups, coefficient [W/(m2 K)], ambient_temperature [K]
-//   [[fem.prescribed_contact]] groups, conductance [W/(m2 K)], workpiece_temperature [K],
-//                              friction_flux [W/m2]
-//   [[fem.probe]] name, position [m, m] (tool frame)
+// The keys, their units, ranges and defaults: cosim/coupling/fem_keys.hpp, docs/scene_keys.md.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "cosim/core/scene.hpp"
+#include "cosim/coupling/fem_keys.hpp"
 #include "cosim/fem/assembly.hpp"
 #include "cosim/fem/thermal_solver.hpp"
 #include "cosim/fem/tool_mesh.hpp"
@@ -69,8 +55,8 @@ struct FemConfig {
   double end_time = 0;  // [s] standalone run length
   // Step limits ([fem] max_steps, max_steps_per_window): a standalone run of more steps is
   // refused at the door; a partner's window of more steps is a protocol error (exit 3).
-  std::int64_t max_steps = 100000000;
-  std::int64_t max_steps_per_window = 100000;
+  std::int64_t max_steps = *keys::fem::max_steps.fallback;
+  std::int64_t max_steps_per_window = *keys::fem::max_steps_per_window.fallback;
   double output_interval = 0;  // [s] between probes.csv/energy.csv rows (0: every step)
   double frame_interval = 0;   // [s] between .vtu frames (0: first and last only)
   std::vector<std::string> contact_groups, dirichlet_groups;

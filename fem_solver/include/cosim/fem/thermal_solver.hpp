@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cosim/core/backend.hpp"
+#include "cosim/coupling/fem_keys.hpp"
 #include "cosim/coupling/interface_data.hpp"
 #include "cosim/fem/assembly.hpp"
 #include "cosim/fem/mesh.hpp"
@@ -25,11 +26,12 @@ struct TimeOptions {
   TimeScheme scheme = TimeScheme::forward_euler;
   MassMatrix mass = MassMatrix::lumped;  // forward Euler always uses the lumped mass
   LinearSolverKind solver = LinearSolverKind::cg;
-  double time_step = 1e-3;      // [s]
-  double cg_tolerance = 1e-12;  // [1] relative residual
-  int cg_max_iterations = 2000;
-  int cg_check_every = 8;   // iterations between host checks of the residual (multi-kernel CG)
-  bool cuda_graphs = true;  // capture repeated work into CUDA graphs on the GPU
+  double time_step = 1e-3;  // [s]
+  // The members that are scene keys ([fem]) default to the keys' defaults.
+  double cg_tolerance = *keys::fem::cg_tolerance.fallback;  // [1] relative residual
+  int cg_max_iterations = int(*keys::fem::cg_max_iterations.fallback);
+  int cg_check_every = 8;  // iterations between host checks of the residual (multi-kernel CG)
+  bool cuda_graphs = *keys::fem::cuda_graphs.fallback;  // capture repeated work into CUDA graphs
   // Systems of up to this many rows run every implicit step of an advance() in one team
   // launch (team_pcg.hpp: one CUDA block, the CG loop inside); larger ones take the
   // multi-kernel PCG (pcg.hpp). automatic_team_rows: every size on the CPU (the team CG was
@@ -48,7 +50,7 @@ struct TimeOptions {
   // Dense solver: refused when its arrays (DenseSolver::memory_bytes: about n^2 / 2 + 2 n k_max
   // doubles, k_max the free boundary nodes) would exceed this many bytes; the edge of the tiles
   // of its inverse, 16, 32 or 64 (0: the default, 64: the fastest on the H100, docs/benchmarks.md).
-  std::size_t dense_memory_limit = std::size_t(512) << 20;
+  std::size_t dense_memory_limit = std::size_t(*keys::fem::dense_memory_limit.fallback);
   unsigned dense_tile = 0;
   // Dense solver on CUDA: keep its inverse in persisting L2 (DenseSolver::persist_in_l2).
   bool dense_l2_persisting = false;

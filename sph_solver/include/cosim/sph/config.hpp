@@ -10,17 +10,18 @@
 #include <vector>
 
 #include "cosim/core/scene.hpp"
-#include "cosim/coupling/scene_defaults.hpp"
+#include "cosim/coupling/sph_keys.hpp"
 #include "cosim/sph/johnson_cook.hpp"
 
 namespace cosim::sph {
 
+// The defaults of the members that are scene keys are the keys' (cosim/coupling/sph_keys.hpp).
 struct Material {
-  double density = coupling::defaults::workpiece_density;                // rho0 [kg/m3]
-  double youngs_modulus = coupling::defaults::workpiece_youngs_modulus;  // E [Pa]
-  double poisson_ratio = coupling::defaults::workpiece_poisson_ratio;    // nu [-]
-  double specific_heat = coupling::defaults::workpiece_specific_heat;    // cp [J/(kg K)]
-  double conductivity = coupling::defaults::workpiece_conductivity;      // k [W/(m K)]
+  double density = *keys::sph::material::density.fallback;                // rho0 [kg/m3]
+  double youngs_modulus = *keys::sph::material::youngs_modulus.fallback;  // E [Pa]
+  double poisson_ratio = *keys::sph::material::poisson_ratio.fallback;    // nu [-]
+  double specific_heat = *keys::sph::material::specific_heat.fallback;    // cp [J/(kg K)]
+  double conductivity = *keys::sph::material::conductivity.fallback;      // k [W/(m K)]
   double bulk_modulus() const { return youngs_modulus / (3 * (1 - 2 * poisson_ratio)); }
   double shear_modulus() const { return youngs_modulus / (2 * (1 + poisson_ratio)); }
   double sound_speed() const;  // c0 = sqrt(K / rho0) [m/s]
@@ -41,11 +42,13 @@ struct Modules {
 };
 
 struct Numerics {
-  double cfl = coupling::defaults::cfl;                        // dt = cfl h / (c0 + max|v|)
-  double thermal_safety = coupling::defaults::thermal_safety;  // dt <= it 0.25 dx^2 rho cp / k
-  double max_dt = 1e300;                                       // [s] an upper bound from the scene
-  int dt_interval = 10;  // steps between dt / neighbour-list checks (one device sync)
-  double skin_over_dx = coupling::defaults::skin_over_dx;  // Verlet skin as a multiple of dx
+  double cfl = *keys::sph::time::cfl.fallback;  // dt = cfl h / (c0 + max|v|)
+  double thermal_safety =
+      *keys::sph::time::thermal_safety.fallback;      // dt <= it 0.25 dx^2 rho cp / k
+  double max_dt = *keys::sph::time::max_dt.fallback;  // [s] an upper bound from the scene
+  // Steps between dt / neighbour-list checks (one device sync).
+  int dt_interval = int(*keys::sph::time::check_interval.fallback);
+  double skin_over_dx = *keys::sph::domain::skin_over_dx.fallback;  // Verlet skin / dx
   // GPU threads per particle in the neighbour loops (a power of two up to 32; 0: chosen from the
   // particle count so that small problems still fill the GPU). The CPU always uses one.
   int lanes_per_particle = 0;
@@ -79,7 +82,7 @@ struct Body {
   double inner_radius = 0, outer_radius = 0;  // ring [m]
   std::array<double, 2> velocity{};           // [m/s] initial: v = velocity + G x
   std::array<double, 4> velocity_gradient{};  // G: Gxx, Gxy, Gyx, Gyy [1/s]
-  double temperature = 300;                   // [K] initial
+  double temperature = *keys::sph::body_keys::temperature.fallback;  // [K] initial
 };
 
 // Prescribed velocity v = v0 + G x (fixed particles: v0 = 0, G = 0) and/or fixed temperature
@@ -111,25 +114,27 @@ struct Output {
 
 struct Config {
   std::string name;
-  std::string precision = "double";  // "double" or "float"
-  double dx = 0;                     // [m] lattice spacing
-  double h_over_dx = coupling::defaults::h_over_dx;
+  std::string precision{*keys::sph::precision.fallback};  // "double" or "float"
+  double dx = 0;                                          // [m] lattice spacing
+  double h_over_dx = *keys::sph::h_over_dx.fallback;
   double end_time = 0;  // [s]
-  std::int64_t max_steps = 100000000;
+  std::int64_t max_steps = *keys::sph::time::max_steps.fallback;
   // [1] the most particles the bodies may hold ([sph] max_particles): a scene over it is refused
   // at the door (about 1.6 kB each on the device), not found out by a failed allocation.
-  std::int64_t max_particles = 20000000;
-  double initial_temperature = 300;  // [K] reference for the thermal energy
+  std::int64_t max_particles = *keys::sph::max_particles.fallback;
+  // [K] reference for the thermal energy
+  double initial_temperature = *keys::sph::reference_temperature.fallback;
   Material material;
   JohnsonCook johnson_cook;
   double taylor_quinney = 0.9;
-  double viscosity_alpha = 1, viscosity_beta = 1;
-  double artificial_stress_epsilon = 0.3;
-  int artificial_stress_exponent = 4;
-  double xsph_epsilon = 0.5;
+  double viscosity_alpha = *keys::sph::artificial_viscosity::alpha.fallback;
+  double viscosity_beta = *keys::sph::artificial_viscosity::beta.fallback;
+  double artificial_stress_epsilon = *keys::sph::artificial_stress::epsilon.fallback;
+  int artificial_stress_exponent = int(*keys::sph::artificial_stress::exponent.fallback);
+  double xsph_epsilon = *keys::sph::xsph::epsilon.fallback;
   // [sph.xsph] velocity_filter: the share of the XSPH mean relative velocity added to each
   // particle's velocity every step (0: positions only, Monaghan's XSPH), docs/sph.md.
-  double xsph_velocity_filter = 0.0;
+  double xsph_velocity_filter = *keys::sph::xsph::velocity_filter.fallback;
   std::array<double, 2> body_force{};  // [m/s2]
   Modules modules;
   Numerics numerics;
