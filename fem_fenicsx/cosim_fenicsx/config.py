@@ -10,11 +10,48 @@ from .errors import InputError
 from .scene import NON_NEGATIVE, POSITIVE, Range, Scene
 
 THETA = {"backward_euler": 1.0, "crank_nicolson": 0.5, "forward_euler": 0.0}
+MASS_CHOICES = ("consistent", "lumped")
 OWNED_TABLES = ["tool", "fem", "coupling.channel"]
 # Keys fem_solver reads for its own numerics or geometry mesher; accepted, not used here.
 FEM_SOLVER_ONLY = ["side", "backend", "solver", "cg_tolerance", "cg_max_iterations", "end_time", "output_interval",
                    "frame_interval", "max_steps"]
-MAX_STEPS_PER_WINDOW = 100000  # fem_solver's default of fem.max_steps_per_window
+# The defaults and ranges of the keys this partner reads: fem_solver's (docs/scene_keys.md), so
+# that a scene runs the same on either FEM side; tests/reference/test_fenicsx_keys.py compares
+# them with `fem_solver --print-keys json`.
+CHANNEL_SECONDS = Range(1e-3, 86400.0)
+DEFAULTS = {
+    "tool.initial_temperature": 300.0,
+    "tool.material.density": 15250.0,
+    "tool.material.specific_heat": 292.0,
+    "tool.material.conductivity": 88.0,
+    "fem.scheme": "forward_euler",
+    "fem.mass": "lumped",
+    "fem.max_steps_per_window": 100000,
+    "fem.boundary.contact": "rake, edge, flank",
+    "fem.boundary.dirichlet": "top, back",
+    "coupling.channel.connect_deadline": 10.0,
+    "coupling.channel.receive_deadline": 5.0,
+    "coupling.channel.heartbeat_interval": 0.5,
+    "coupling.channel.heartbeat_timeout": 2.0,
+    "coupling.channel.max_message_bytes": 268435456,
+}
+RANGES = {
+    "tool.initial_temperature": POSITIVE,
+    "tool.material.density": POSITIVE,
+    "tool.material.specific_heat": POSITIVE,
+    "tool.material.conductivity": POSITIVE,
+    "fem.time_step": Range(0.0, 1e3, low_inclusive=False),
+    "fem.max_steps_per_window": Range(1, 2.0**40),
+    "fem.boundary.dirichlet_temperature": POSITIVE,
+    "fem.boundary.convection[].coefficient": NON_NEGATIVE,
+    "fem.boundary.convection[].ambient_temperature": POSITIVE,
+    "coupling.channel.connect_deadline": CHANNEL_SECONDS,
+    "coupling.channel.receive_deadline": CHANNEL_SECONDS,
+    "coupling.channel.heartbeat_interval": CHANNEL_SECONDS,
+    "coupling.channel.heartbeat_timeout": CHANNEL_SECONDS,
+    "coupling.channel.max_message_bytes": Range(1024, 2.0**34),
+}
+MAX_STEPS_PER_WINDOW = DEFAULTS["fem.max_steps_per_window"]
 TOOL_GEOMETRY = ["rake_angle", "clearance_angle", "edge_radius", "height", "width", "mesh_size_edge",
                  "mesh_size_far", "mesh_grading", "mesh_cache"]
 
@@ -36,11 +73,11 @@ class Probe:
 class ChannelSettings:
     endpoint: str | None
     endpoint_named_by_scene: bool
-    connect_deadline: float = 10.0  # [s]
-    receive_deadline: float = 5.0  # [s]
-    heartbeat_interval: float = 0.5  # [s]
-    heartbeat_timeout: float = 2.0  # [s]
-    max_message_bytes: int = 268435456
+    connect_deadline: float = DEFAULTS["coupling.channel.connect_deadline"]  # [s]
+    receive_deadline: float = DEFAULTS["coupling.channel.receive_deadline"]  # [s]
+    heartbeat_interval: float = DEFAULTS["coupling.channel.heartbeat_interval"]  # [s]
+    heartbeat_timeout: float = DEFAULTS["coupling.channel.heartbeat_timeout"]  # [s]
+    max_message_bytes: int = DEFAULTS["coupling.channel.max_message_bytes"]
 
 
 @dataclass
@@ -83,11 +120,18 @@ def read_settings(scene: Scene, mesh_override: str | None = None) -> ToolSetting
     for key in TOOL_GEOMETRY:
         tool.skip(key)
     mesh_file = tool.string("mesh") if tool.has("mesh") else None
+    def number(section, key: str, unit: str, path: str, **default) -> float:
+        return section.number(key, unit, RANGES[path], **default)
+
     material = tool.section("material")
-    density = material.number("density", "kg/m3", POSITIVE)
-    specific_heat = material.number("specific_heat", "J/(kg K)", POSITIVE)
-    conductivity = material.number("conductivity", "W/(m K)", POSITIVE)
-    initial_temperature = tool.number("initial_temperature", "K", POSITIVE, default=300.0)
+    density = number(material, "density", "kg/m3", "tool.material.density",
+                     default=DEFAULTS["tool.material.density"])
+    specific_heat = number(material, "specific_heat", "J/(kg K)", "tool.material.specific_heat",
+                           default=DEFAULTS["tool.material.specific_heat"])
+    conductivity = number(material, "conductivity", "W/(m K)", "tool.material.conductivity",
+                          default=DEFAULTS["tool.material.conductivity"])
+    initial_temperature = number(tool, "initial_temperature", "K", "tool.initial_temperature",
+                                 default=DEFAULTS["tool.initial_temperature"])
     initial_position = tool.vector2("initial_position", "m", default=(0.0, 0.0))
     velocity = tool.vector2("velocity", "m/s", default=(0.0, 0.0))
 
@@ -95,23 +139,26 @@ def read_settings(scene: Scene, mesh_override: str | None = None) -> ToolSetting
     for key in FEM_SOLVER_ONLY:
         fem.skip(key)
     fem.skip_table("reference")  # fem_solver --reference's own settings ([fem.reference] scheme)
-    scheme = fem.string("scheme", default="backward_euler", choices=tuple(THETA))
-    mass = fem.string("mass", default="lumped" if scheme == "forward_euler" else "consistent",
-                      choices=("consistent", "lumped"))
+    scheme = fem.string("scheme", default=DEFAULTS["fem.scheme"], choices=tuple(THETA))
+    mass = fem.string("mass", default=DEFAULTS["fem.mass"], choices=MASS_CHOICES)
     if scheme == "forward_euler" and mass != "lumped":
         fem.fail("mass", "forward_euler needs fem.mass = \"lumped\" (an explicit step with a consistent "
                  "mass matrix is a solve)")
-    time_step = fem.number("time_step", "s", POSITIVE)
-    max_steps_per_window = fem.number("max_steps_per_window", "1", Range(1, 2.0**40), default=MAX_STEPS_PER_WINDOW)
+    time_step = number(fem, "time_step", "s", "fem.time_step")
+    max_steps_per_window = number(fem, "max_steps_per_window", "1", "fem.max_steps_per_window",
+                                  default=MAX_STEPS_PER_WINDOW)
     if max_steps_per_window != int(max_steps_per_window):
         fem.fail("max_steps_per_window", "must be a whole number")
     boundary = fem.section("boundary")
-    contact_groups = boundary.group_list("contact", default="rake, edge, flank")
-    dirichlet_groups = boundary.group_list("dirichlet", default="")
-    dirichlet_temperature = boundary.number("dirichlet_temperature", "K", POSITIVE, default=initial_temperature)
+    contact_groups = boundary.group_list("contact", default=DEFAULTS["fem.boundary.contact"])
+    dirichlet_groups = boundary.group_list("dirichlet", default=DEFAULTS["fem.boundary.dirichlet"])
+    dirichlet_temperature = number(boundary, "dirichlet_temperature", "K", "fem.boundary.dirichlet_temperature",
+                                   default=initial_temperature)
     convection = [Convection(groups=entry.group_list("groups"),
-                             coefficient=entry.number("coefficient", "W/(m2 K)", NON_NEGATIVE),
-                             ambient_temperature=entry.number("ambient_temperature", "K", POSITIVE))
+                             coefficient=number(entry, "coefficient", "W/(m2 K)",
+                                                "fem.boundary.convection[].coefficient"),
+                             ambient_temperature=number(entry, "ambient_temperature", "K",
+                                                        "fem.boundary.convection[].ambient_temperature"))
                   for entry in boundary.tables("convection")]
     for entry in fem.tables("prescribed_contact"):  # standalone runs only: the partner gets its
         for key in ("groups", "conductance", "workpiece_temperature", "friction_flux"):  # contact
@@ -124,14 +171,18 @@ def read_settings(scene: Scene, mesh_override: str | None = None) -> ToolSetting
 
     coupling = root.section("coupling")
     channel = coupling.section("channel")
+    def channel_number(key: str, unit: str) -> float:
+        path = "coupling.channel." + key
+        return number(channel, key, unit, path, default=DEFAULTS[path])
+
     settings_channel = ChannelSettings(
         endpoint=channel.string("endpoint") if channel.has("endpoint") else None,
         endpoint_named_by_scene=channel.has("endpoint"),
-        connect_deadline=channel.number("connect_deadline", "s", POSITIVE, default=10.0),
-        receive_deadline=channel.number("receive_deadline", "s", POSITIVE, default=5.0),
-        heartbeat_interval=channel.number("heartbeat_interval", "s", POSITIVE, default=0.5),
-        heartbeat_timeout=channel.number("heartbeat_timeout", "s", POSITIVE, default=2.0),
-        max_message_bytes=int(channel.number("max_message_bytes", "B", Range(1024, 2**40), default=268435456)))
+        connect_deadline=channel_number("connect_deadline", "s"),
+        receive_deadline=channel_number("receive_deadline", "s"),
+        heartbeat_interval=channel_number("heartbeat_interval", "s"),
+        heartbeat_timeout=channel_number("heartbeat_timeout", "s"),
+        max_message_bytes=int(channel_number("max_message_bytes", "B")))
     for key in ("curve_secret_key_file", "curve_partner_public_key_file"):
         if channel.has(key):
             channel.fail(key, "CURVE encryption is not supported by the FEniCSx partner: run it over "

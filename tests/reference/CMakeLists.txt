@@ -26,3 +26,10 @@ add_test(NAME fem_sides_cross_check
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(fem_sides_cross_check PROPERTIES FIXTURES_REQUIRED launch_meshes LABELS reference TIMEOUT 600
                      ENVIRONMENT "COSIM_BIN=${CMAKE_BINARY_DIR}/bin;OMP_NUM_THREADS=1")
+# The FEniCSx partner's defaults, ranges and choices against fem_solver's key declarations (only
+# the standard library: runs without dolfinx).
+add_test(NAME fenicsx_keys_same_as_fem_solver
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_fenicsx_keys.py
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(fenicsx_keys_same_as_fem_solver PROPERTIES LABELS "reference;core" TIMEOUT 60
+                     ENVIRONMENT "COSIM_BIN=${CMAKE_BINARY_DIR}/bin")

@@ -135,7 +135,7 @@ class BadInput(unittest.TestCase):
         line = 1 + text.split("\n").index('mass = "consistent"')
         self.assert_input_error(self.run_partner("--scene", bad, "--check"), f"{bad}:{line}: unknown key 'fem.mas'")
         self.assert_input_error(self.run_partner("--scene", SCENE, "--check", "--set", "fem.time_step=-1.0"),
-                                "--set: fem.time_step: -1 [s] is outside the allowed range (0, inf)")
+                                "--set: fem.time_step: -1 [s] is outside the allowed range (0, 1000]")
         self.assert_input_error(self.run_partner("--scene", SCENE, "--check", "--set", 'fem.boundary.contact="rake"'),
                                 "fem.boundary.contact: group 'rake' is not in the mesh (its line groups: contact, sides, top)")
         self.assert_input_error(self.run_partner("--scene", SCENE, "--check", "--set", "fem.scheme=leapfrog"),
