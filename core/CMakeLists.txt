@@ -9,6 +9,7 @@ add_library(cosim_core
   src/scene.cpp
   src/stop_signals.cpp
   src/progress_channel.cpp
+  src/scene_keys.cpp
   src/units.cpp
   src/stream_fork.cpp)
 cosim_kernel_sources(src/primitives.cpp)

@@ -14,7 +14,9 @@
 #include "cosim/core/stop_signals.hpp"
 #include "cosim/core/units.hpp"
 #include "cosim/coupling/channel.hpp"
+#include "cosim/coupling/coupling_keys.hpp"
 #include "cosim/coupling/cutting_scene.hpp"
+#include "cosim/coupling/print_keys_option.hpp"
 #include "cosim/fem/explicit_bound.hpp"
 #include "cosim/fem/fem_config.hpp"
 #include "cosim/fem/runs.hpp"
@@ -26,10 +28,10 @@ namespace {
 // The SPH steps of a coupling window (coupling.window_steps; 1 when the scene has none), for the
 // receive deadline; the workpiece side checks the key.
 double sph_steps_per_window(const cosim::Scene& scene) {
-  const auto coupling = scene.root().optional_section("coupling");
-  return coupling && coupling->has("window_steps")
-             ? double(coupling->integer("window_steps", 1, 1000000))
-             : 1.0;
+  namespace k = cosim::keys::coupling;
+  const auto coupling = scene.root().optional_section(k::table);
+  return coupling && coupling->has(k::window_steps) ? double(coupling->integer(k::window_steps))
+                                                    : 1.0;
 }
 
 }  // namespace
@@ -46,6 +48,7 @@ int main(int argc, char** argv) {
     app.add_option("--backend", backend_request, "cpu, cuda or auto (overrides fem.backend)")
         ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
     cosim::add_device_options(app, device);
+    cosim::keys::add_print_keys_option(app, "fem_solver");
     app.add_option("--endpoint", endpoint,
                    "run as the tool partner of the coupling on this endpoint (ipc://... or "
                    "tcp://...; overrides the scene's coupling.channel.endpoint)");
@@ -90,8 +93,8 @@ int main(int argc, char** argv) {
         connect ? cosim::coupling::ChannelRole::connect : cosim::coupling::ChannelRole::bind;
     cosim::coupling::ChannelOptions channel;
     channel.role = role;
-    if (const auto coupling = scene.root().optional_section("coupling"))
-      if (const auto section = coupling->optional_section("channel"))
+    if (const auto coupling = scene.root().optional_section(cosim::keys::coupling::table))
+      if (const auto section = coupling->optional_section(cosim::keys::coupling::channel_table))
         channel = cosim::coupling::channel_options_from_scene(*section, role);  // --check too
     if (!partner) channel.endpoint.clear();    // the scene's endpoint serves --partner only
     if (!channel.receive_deadline_from_scene)  // the workpiece's next window: its SPH steps

@@ -17,6 +17,7 @@
 #include "cosim/core/stop_signals.hpp"
 #include "cosim/core/units.hpp"
 #include "cosim/coupling/cutting_scene.hpp"
+#include "cosim/coupling/print_keys_option.hpp"
 #include "cosim/io/atomic_file.hpp"
 #include "cosim/io/summary_json.hpp"
 #include "cosim/sph/config.hpp"
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
     cosim::add_device_options(app, device);
     cosim::add_progress_option(app, progress_fd);
+    cosim::keys::add_print_keys_option(app, "sph_solver");
     app.add_option("--endpoint", endpoint,
                    "run as the workpiece partner of the FEM tool on this endpoint (connects)");
     bool check = false, partner = false, rigid_tool = false;
