@@ -67,7 +67,8 @@ class FenicsxKeys(unittest.TestCase):
             self.assertIn("tool." + key, self.keys)
 
     def test_a_scene_without_them_reads_with_the_defaults(self):
-        scene_text = ('[tool]\nmesh = "tool.msh"\n[fem]\ntime_step = 1e-6\n'
+        # An empty [tool.material] (required, as in fem_solver) takes the material's defaults.
+        scene_text = ('[tool]\nmesh = "tool.msh"\n[tool.material]\n[fem]\ntime_step = 1e-6\n'
                       '[coupling.channel]\nendpoint = "ipc:///tmp/cosim-keys-test"\n')
         with tempfile.TemporaryDirectory() as folder:
             file = Path(folder) / "scene.toml"
