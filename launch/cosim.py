@@ -106,12 +106,24 @@ def scene_path(name: str) -> Path:
     raise LaunchError(EXIT_BAD_INPUT, f"unknown scene '{name}': not a .toml file and not one of: {known}")
 
 
+MAX_SCENE_BYTES = 16 << 20  # as the solvers (cosim::Scene::max_scene_bytes): more is not a scene
+
+
 def read_scene(path: Path) -> dict:
     try:
         with path.open("rb") as stream:
-            return tomllib.load(stream)
+            data = stream.read(MAX_SCENE_BYTES + 1)
+        if len(data) > MAX_SCENE_BYTES:
+            raise LaunchError(EXIT_BAD_INPUT, f"{path}: larger than {MAX_SCENE_BYTES} bytes: not a scene")
+        return tomllib.loads(data.decode("utf-8"))
+    except UnicodeDecodeError as error:
+        line = data[:error.start].count(b"\n") + 1
+        raise LaunchError(EXIT_BAD_INPUT, f"{path}:{line}: not UTF-8 text (byte {error.start}: "
+                                          f"{error.reason})") from None
     except tomllib.TOMLDecodeError as error:
         raise LaunchError(EXIT_BAD_INPUT, f"{path}: {error}") from None
+    except OSError as error:
+        raise LaunchError(EXIT_BAD_INPUT, f"{path}: cannot read: {error.strerror}") from None
 
 
 def mesh_if_missing(scene: dict) -> None:

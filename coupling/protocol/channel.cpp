@@ -512,7 +512,10 @@ std::span<const std::byte> Channel::receive(milliseconds deadline, const std::st
       if (take(view)) return view;
       throw PartnerGone("the connection to the partner was lost while waiting for " + waiting_for +
                         " (the partner process ended, or stopped answering ZeroMQ heartbeats for " +
-                        std::to_string(options_.heartbeat_timeout.count()) + " ms)");
+                        std::to_string(options_.heartbeat_timeout.count()) +
+                        " ms, or sent a message over max_message_bytes = " +
+                        std::to_string(options_.max_message_bytes) +
+                        " B, on which ZeroMQ closes the connection)");
     }
     const auto now = Clock::now();
     if (now >= end) {

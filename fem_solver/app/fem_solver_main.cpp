@@ -77,12 +77,16 @@ int main(int argc, char** argv) {
           "runs on the CPU: --backend " +
           backend_request + " cannot be combined with it");
     // The tables of the other programs (the launcher's [scene], the workpiece's [sph] and
-    // [contact], the coupling's, which sph_solver checks) are theirs to check; every key of
-    // fem_solver's own tables has been read by now, so a misspelt one is an error here.
+    // [contact], the coupling's but its channel, which sph_solver checks) are theirs to check;
+    // every key of fem_solver's own tables has been read by now, so a misspelt one is an error.
+    // [coupling.channel] is fem_solver's too (read below): a misspelt key there is refused.
     {
       const cosim::SceneSection root = scene.root();
-      for (const char* other : {"scene", "sph", "contact", "coupling", "cutting"})
+      for (const char* other : {"scene", "sph", "contact", "cutting"})
         if (root.has(other)) root.skip(other);
+      if (const auto coupling = root.optional_section("coupling"))
+        for (const std::string& key : coupling->keys())
+          if (key != "channel") coupling->skip(key);
     }
     const auto role =
         connect ? cosim::coupling::ChannelRole::connect : cosim::coupling::ChannelRole::bind;

@@ -1,6 +1,8 @@
 // Reading the FEM part of a scene, every value with its unit and range.
 #include "cosim/fem/fem_config.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <numbers>
 
 #include "cosim/core/errors.hpp"
@@ -122,6 +124,20 @@ FemConfig read_fem_config(const Scene& scene) {
     fem.fail("time_step", with_unit(c.time.time_step, "s") + " makes " + count_text(steps) +
                               " steps to fem.end_time = " + with_unit(c.end_time, "s") +
                               ", more than fem.max_steps = " + count_text(double(c.max_steps)));
+  // The windows the workpiece will send (its keys, read as sph_solver reads them): a coupled
+  // scene states sph.time.max_dt; a scene without it (a test's tool alone) bounds the windows by
+  // fem.max_steps_per_window only.
+  if (const auto sph = root.optional_section("sph"))
+    if (const auto time = sph->optional_section("time"); time && time->has("max_dt")) {
+      const double max_dt = time->number("max_dt", "s", Range::positive());
+      const double end = time->number("end", "s", Range::positive());
+      const auto coupling = root.optional_section("coupling");
+      FemConfig::SceneWindows w;
+      w.steps = coupling ? coupling->integer("window_steps", 1, 1000000, 1) : 1;
+      w.length = double(w.steps) * max_dt;
+      w.count = std::max<std::int64_t>(1, std::int64_t(std::llround(end / w.length)));
+      c.scene_windows = w;
+    }
   c.output_interval = fem.number("output_interval", "s", Range::non_negative(), 0.0);
   c.frame_interval = fem.number("frame_interval", "s", Range::non_negative(), 0.0);
 

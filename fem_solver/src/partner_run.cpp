@@ -10,6 +10,7 @@
 #include "cosim/core/errors.hpp"
 #include "cosim/core/units.hpp"
 #include "cosim/core/wall_clock.hpp"
+#include "cosim/coupling/protocol_errors.hpp"
 #include "cosim/coupling/session.hpp"
 #include "cosim/coupling/window_scheme.hpp"
 #include "cosim/fem/run_outputs.hpp"
@@ -39,6 +40,37 @@ std::size_t steps_in_window(const coupling::WorkpieceToTool& window, double dt,
     throw PartnerError(which + ", not a whole number of the tool's time steps fem.time_step = " +
                        with_unit(dt, "s"));
   return std::size_t(steps);
+}
+
+// The window against the scene both sides read (FemConfig::scene_windows): its length is the
+// scene's, its start index x length, its index below the scene's count; else a protocol error
+// naming the field, the value received and the scene's.
+void check_scene_window(const coupling::WorkpieceToTool& window,
+                        const FemConfig::SceneWindows& scene) {
+  // Ten digits where the values are close (else both would print alike), else four.
+  auto digits = [](double a, double b) { return std::abs(a - b) < 1e-3 * std::abs(b) ? 10 : 4; };
+  const std::string rule =
+      "coupling.window_steps x sph.time.max_dt = " + std::to_string(scene.steps) + " x " +
+      with_unit(scene.length / double(scene.steps), "s");
+  if (!(window.window_index < std::uint64_t(scene.count)))
+    throw coupling::ProtocolError("window.window_index",
+                                  "below the scene's window count " + std::to_string(scene.count) +
+                                      " (sph.time.end / window length " +
+                                      with_unit(scene.length, "s") + ")",
+                                  std::to_string(window.window_index));
+  if (!(std::abs(window.length - scene.length) <= 1e-9 * scene.length))
+    throw coupling::ProtocolError(
+        "window.length", "the scene's window " + with_unit(scene.length, "s") + " (" + rule + ")",
+        with_unit(window.length, "s", digits(window.length, scene.length)),
+        "window " + std::to_string(window.window_index));
+  const double start = double(window.window_index) * scene.length;
+  if (!(std::abs(window.start_time - start) <= 1e-9 * (start + scene.length)))
+    throw coupling::ProtocolError(
+        "window.start_time",
+        "window_index x the scene's window length = " +
+            with_unit(start, "s", digits(start + scene.length, window.start_time)),
+        with_unit(window.start_time, "s", digits(window.start_time, start + scene.length)),
+        "window " + std::to_string(window.window_index));
 }
 
 double friction_power(const coupling::WorkpieceToTool& window) {
@@ -108,6 +140,7 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
                                  ? std::nullopt
                                  : std::optional<double>(config.dirichlet_temperature));
     tool.solve = [&](const coupling::WorkpieceToTool& window) {
+      if (config.scene_windows) check_scene_window(window, *config.scene_windows);
       const std::size_t steps = steps_in_window(window, dt, config.max_steps_per_window);
       bounds.add_window(window);
       const std::size_t substeps_before = solver.explicit_substeps();

@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
         self.scene_hash = scene.canonical_hash();
         self.capabilities = {cosim::coupling::to_string(coupling->scheme),
                              backend.is_cuda() ? "cuda" : "cpu"};
-        tool = coupled::remote_tool(coupling->channel, self);
+        tool = coupled::remote_tool(coupling->channel, self, coupling->reply);
       } else {
         tool = coupled::rigid_tool(*rigid);
       }

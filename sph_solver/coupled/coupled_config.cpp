@@ -45,6 +45,7 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
                   "sph.time.end = " + with_unit(sph.end_time, "s") +
                       " must be a whole number (>= 1) of windows of " +
                       with_unit(c.window_length, "s") + " (window_steps x sph.time.max_dt)");
+  if (partner) c.reply = read_reply_bounds(root, sph);
   // The FEM's step must divide the window (sub-cycling: be the window).
   double fem_steps_per_window = 1;
   if (root.has("fem") && partner) {
@@ -63,6 +64,8 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
     root.skip("fem");
   }
   if (!partner) {
+    if (table && table->has("max_tool_temperature"))
+      table->skip("max_tool_temperature");  // a partner's bound: no partner here
     if (table && table->has("channel")) {
       // Derived for a partner (receive_deadline) or written by the scene: no channel here.
       table->skip("channel");

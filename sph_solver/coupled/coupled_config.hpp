@@ -5,6 +5,8 @@
 //              window_steps = N            SPH steps per coupling window, 1 .. 1e6
 //              conservative = true         the workpiece takes back the heat the tool did not
 //                                          book (see docs/coupling.md), so both books agree
+//              max_tool_temperature = T    [K] the hottest tool temperature a partner may
+//                                          answer (default: reply_bounds.hpp)
 //   [coupling.channel] ...                 see cosim/coupling/channel.hpp
 //   [contact] ...                          see cosim/contact/contact_parameters.hpp
 #pragma once
@@ -17,6 +19,7 @@
 #include "cosim/coupling/channel.hpp"
 #include "cosim/coupling/window_scheme.hpp"
 #include "cosim/sph/config.hpp"
+#include "reply_bounds.hpp"
 
 namespace cosim::sph::coupled {
 
@@ -30,6 +33,7 @@ struct CoupledConfig {
   bool conservative = true;
   contact::ContactParameters contact;
   coupling::ChannelOptions channel;  // role connect; endpoint from the scene or the command line
+  ReplyBounds reply;  // a partner's replies are checked against these (reply_bounds.hpp)
 };
 
 // Which tool the run has: the FEM partner over the channel, or a rigid tool in this process.

@@ -17,8 +17,9 @@ namespace {
 
 class RemoteTool final : public ToolPartner {
  public:
-  RemoteTool(const coupling::ChannelOptions& channel, const coupling::SolverIdentity& self)
-      : endpoint_(channel.endpoint), session_(channel, self) {}
+  RemoteTool(const coupling::ChannelOptions& channel, const coupling::SolverIdentity& self,
+             const ReplyBounds& bounds)
+      : endpoint_(channel.endpoint), session_(channel, self), check_(bounds) {}
   coupling::InterfaceDefinition start() override {
     const coupling::SolverIdentity partner = session_.handshake();
     name_ = partner.solver_name;
@@ -26,14 +27,22 @@ class RemoteTool final : public ToolPartner {
                    std::to_string(partner.major) + "." + std::to_string(partner.minor) + ") on " +
                    endpoint_;
     spdlog::info("partner {}", description_);
-    return session_.receive_interface();
+    coupling::InterfaceDefinition definition = session_.receive_interface();
+    check_.interface(definition);
+    return definition;
   }
   std::string description() const override { return description_; }
   std::string name() const override { return name_; }
   bool rigid() const override { return false; }
-  void send_window(const coupling::WorkpieceToTool& loads) override { session_.send_window(loads); }
+  void send_window(const coupling::WorkpieceToTool& loads) override {
+    check_.window_sent(loads);
+    session_.send_window(loads);
+  }
+  // Bounded by the scene before anything of it is used (the particles, the temperature range).
   coupling::ToolToWorkpiece receive_window_result() override {
-    return session_.receive_window_result();
+    coupling::ToolToWorkpiece result = session_.receive_window_result();
+    check_.check(result);
+    return result;
   }
   void finish() override { session_.finish(); }
   void abort(const std::string& reason) noexcept override { session_.abort(reason); }
@@ -41,6 +50,7 @@ class RemoteTool final : public ToolPartner {
  private:
   std::string endpoint_, name_, description_;
   coupling::WorkpieceSession session_;
+  ReplyCheck check_;
 };
 
 class RigidTool final : public ToolPartner {
@@ -102,8 +112,9 @@ class RigidTool final : public ToolPartner {
 }  // namespace
 
 std::unique_ptr<ToolPartner> remote_tool(const coupling::ChannelOptions& channel,
-                                         const coupling::SolverIdentity& self) {
-  return std::make_unique<RemoteTool>(channel, self);
+                                         const coupling::SolverIdentity& self,
+                                         const ReplyBounds& bounds) {
+  return std::make_unique<RemoteTool>(channel, self, bounds);
 }
 
 std::unique_ptr<ToolPartner> rigid_tool(const RigidToolConfig& config) {

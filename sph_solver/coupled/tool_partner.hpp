@@ -13,6 +13,7 @@
 #include "cosim/coupling/session.hpp"
 #include "cosim/coupling/tool_shape.hpp"
 #include "cosim/coupling/window_scheme.hpp"
+#include "reply_bounds.hpp"
 
 namespace cosim::sph::coupled {
 
@@ -31,8 +32,10 @@ class ToolPartner : public coupling::ToolLink {
   virtual void abort(const std::string& reason) noexcept = 0;
 };
 
+// The FEM partner over the channel; its replies are checked against `bounds` (exit 3 beyond).
 std::unique_ptr<ToolPartner> remote_tool(const coupling::ChannelOptions& channel,
-                                         const coupling::SolverIdentity& self);
+                                         const coupling::SolverIdentity& self,
+                                         const ReplyBounds& bounds);
 
 // A rigid tool of the scene's [tool] shape, placed and moving as [tool] says, held at its
 // initial temperature: it takes every joule the particles give it (an isothermal sink; its

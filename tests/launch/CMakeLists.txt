@@ -17,3 +17,10 @@ add_test(NAME launcher_devices
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(launcher_devices PROPERTIES FIXTURES_REQUIRED launch_meshes LABELS launch TIMEOUT 120
                      ENVIRONMENT "COSIM_BIN=${CMAKE_BINARY_DIR}/bin;OMP_NUM_THREADS=1")
+# The scene-fuzz corpus (label hostile): mutations of every shipped scene from a fixed seed through
+# sph_solver --check, fem_solver --check and the launcher's --check: 0 or 2 naming the file and a
+# line or key, never 1, a signal or a hang.
+add_test(NAME launch_scene_fuzz
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_scene_fuzz.py)
+set_tests_properties(launch_scene_fuzz PROPERTIES FIXTURES_REQUIRED launch_meshes LABELS "launch;hostile" TIMEOUT 300
+                     ENVIRONMENT "COSIM_BIN=${CMAKE_BINARY_DIR}/bin;OMP_NUM_THREADS=1")

@@ -44,3 +44,16 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME protocol_interface_terms
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_interface_terms.py)
 set_tests_properties(protocol_interface_terms PROPERTIES LABELS "protocol" TIMEOUT 30)
+
+# A hostile partner written from docs/protocol.md alone (hostile_partner.py, Debian's python3 with
+# python3-zmq and python3-flatbuffers, flatc --python at test time) against the real solvers:
+# sph_solver against a hostile tool, fem_solver against a hostile workpiece (labels protocol and
+# hostile): every case ends with exit 3 and a message naming the field or fault within seconds.
+find_program(COSIM_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(COSIM_SYSTEM_PYTHON)
+  add_test(NAME protocol_hostile_partner
+           COMMAND ${COSIM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile_partner.py)
+  set_tests_properties(protocol_hostile_partner PROPERTIES FIXTURES_REQUIRED launch_meshes
+                       LABELS "protocol;hostile" TIMEOUT 180
+                       ENVIRONMENT "COSIM_BIN=${CMAKE_BINARY_DIR}/bin;COSIM_SYSTEM_PYTHON=${COSIM_SYSTEM_PYTHON};OMP_NUM_THREADS=1")
+endif()

@@ -19,6 +19,7 @@
 //   [[fem.probe]] name, position [m, m] (tool frame)
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,15 @@ struct FemConfig {
   // refused at the door; a partner's window of more steps is a protocol error (exit 3).
   std::int64_t max_steps = 100000000;
   std::int64_t max_steps_per_window = 100000;
+  // The coupling windows the scene agrees on, when it states them (sph.time.max_dt present):
+  // length coupling.window_steps x sph.time.max_dt, count sph.time.end / length. A partner's
+  // window of another length, start time or an index beyond the count is a protocol error.
+  struct SceneWindows {
+    double length = 0;       // [s]
+    std::int64_t count = 0;  // [1]
+    std::int64_t steps = 1;  // coupling.window_steps, for messages
+  };
+  std::optional<SceneWindows> scene_windows;
   double output_interval = 0;  // [s] between probes.csv/energy.csv rows (0: every step)
   double frame_interval = 0;   // [s] between .vtu frames (0: first and last only)
   std::vector<std::string> contact_groups, dirichlet_groups;
