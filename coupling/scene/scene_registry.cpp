@@ -145,7 +145,7 @@ std::vector<KeyTable> make_registry() {
                "The coupling's windows (docs/coupling.md).",
                sph_only,
                {info(coupling::scheme), info(coupling::window_steps), info(coupling::conservative),
-                info(coupling::channel_table)}});
+                info(coupling::max_tool_temperature), info(coupling::channel_table)}});
   t.push_back(
       {"coupling.channel",
        "The channel (docs/protocol.md).",

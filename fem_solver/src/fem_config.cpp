@@ -1,12 +1,15 @@
 // Reading the FEM part of a scene, every value with its unit and range.
 #include "cosim/fem/fem_config.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <numbers>
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/units.hpp"
 #include "cosim/coupling/coupling_keys.hpp"
 #include "cosim/coupling/fem_keys.hpp"
+#include "cosim/coupling/sph_keys.hpp"
 #include "cosim/coupling/tool_shape.hpp"
 
 namespace cosim::fem {
@@ -128,6 +131,21 @@ FemConfig read_fem_config(const Scene& scene) {
     fem.fail("time_step", with_unit(c.time.time_step, "s") + " makes " + count_text(steps) +
                               " steps to fem.end_time = " + with_unit(c.end_time, "s") +
                               ", more than fem.max_steps = " + count_text(double(c.max_steps)));
+  // The windows the workpiece will send (its keys, read as sph_solver reads them): a coupled
+  // scene states sph.time.max_dt; a scene without it (a test's tool alone) bounds the windows by
+  // fem.max_steps_per_window only.
+  if (const auto sph = root.optional_section(keys::sph::table))
+    if (const auto time = sph->optional_section(keys::sph::time::table);
+        time && time->has(keys::sph::time::max_dt)) {
+      const double max_dt = time->number(keys::sph::time::max_dt);
+      const double end = time->number(keys::sph::time::end);
+      const auto coupling = root.optional_section(keys::coupling::table);
+      FemConfig::SceneWindows w;
+      w.steps = coupling ? coupling->integer(keys::coupling::window_steps) : 1;
+      w.length = double(w.steps) * max_dt;
+      w.count = std::max<std::int64_t>(1, std::int64_t(std::llround(end / w.length)));
+      c.scene_windows = w;
+    }
   c.output_interval = fem.number(k::output_interval);
   c.frame_interval = fem.number(k::frame_interval);
 

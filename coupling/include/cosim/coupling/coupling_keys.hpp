@@ -98,6 +98,11 @@ inline constexpr IntegerKey window_steps{"coupling.window_steps", 1, 1000000, 1,
                                          "derives 100)"};
 inline constexpr BooleanKey conservative{"coupling.conservative", true,
                                          "the interface's energy books balanced window by window"};
+inline constexpr NumberKey max_tool_temperature{
+    "coupling.max_tool_temperature", "K", Range{0.0, 1e6, false, true},
+    Derived{"twice the scene's highest temperature (the Johnson-Cook melting temperature with "
+            "plasticity)"},
+    "the hottest tool temperature a partner's reply may hold (docs/protocol.md)"};
 inline constexpr TableKey channel_table{"coupling.channel", Optional{"the defaults below"},
                                         "the ZeroMQ channel between the partners"};
 }  // namespace coupling
