@@ -22,7 +22,22 @@ void install_contact(Solver<double>& solver, ContactDriver& driver) {
     return driver.plan(p, l, t, dt, solver.particle_array(history_x),
                        solver.particle_array(history_y), motion_bound(solver));
   };
-  in_loop.finish = [&driver] { driver.finish(); };
+  // The heat given back is a source the maximum principle does not bound: the range widens by
+  // the most it changed one particle's temperature (round-off is in the range's slack).
+  in_loop.finish = [&driver, &solver] {
+    driver.finish();
+    const double change = driver.spread_temperature_change;
+    if (change == 0) return;
+    TemperatureRange range = solver.temperature_range();
+    if (change > 0)
+      range.highest += change;
+    else
+      range.lowest += change;
+    range.given_back = true;
+    solver.set_temperature_range(range);
+  };
+  in_loop.save = [&driver] { driver.save(); };
+  in_loop.restore = [&driver] { driver.restore(); };
   solver.set_loop_contact(std::move(in_loop));
 }
 

@@ -34,6 +34,10 @@ struct ContactDriver {
   // given back to the particles in contact at the next step; and what was given back so far.
   double pending_return = 0, returned = 0;
   bool closing = false;  // the last step: only the pending heat, no contact
+  // The most the last step's spread of that heat changed one particle's temperature [K]
+  // (signed as the heat; 0: none spread): the maximum principle's range widens by it.
+  double spread_temperature_change = 0;
+  double specific_heat = 0;  // [J/(kg K)] the particles' (the contact law's)
 
   ContactDriver(const Backend& b, const contact::ContactModel& m,
                 const coupling::InterfaceDefinition& d, std::size_t particles)
@@ -42,7 +46,8 @@ struct ContactDriver {
         accumulator(b, d.segment_count()),
         definition(d),
         tool_temperature(b, d.node_count()),
-        weight(b, particles) {
+        weight(b, particles),
+        specific_heat(m.parameters().specific_heat) {
     set_tool_temperature(std::vector<double>(d.node_count(), d.initial_temperature));
   }
 
@@ -69,6 +74,8 @@ struct ContactDriver {
                             const contact::ParticleMotionBound& bound) {
     const contact::SolverParticles<double> particles = particles_of(p, history_x, history_y, bound);
     step_accumulator = closing ? nullptr : &accumulator;
+    step_view = p;
+    spread_temperature_change = 0;
     step_loads = loads;
     step_count = p.count;
     step_dt = dt;
@@ -84,6 +91,15 @@ struct ContactDriver {
   void finish() {
     contact.finish_loop_step(step_accumulator);
     after_contact(step_loads, step_count, step_dt);
+  }
+
+  // The heat still to give back and the heat given back, kept with the solver's last good state
+  // (LoopContactHook::save, restore) so that a replay gives back what the first pass gave. The
+  // window's interface sums are not: a replay ends the run.
+  void save() { saved = {pending_return, returned}; }
+  void restore() {
+    pending_return = saved.pending_return;
+    returned = saved.returned;
   }
 
  private:
@@ -109,6 +125,10 @@ struct ContactDriver {
       if (sum > 0) {
         add_spread_heat(backend, count, loads.heat, weight.data(), sum, pending_return / dt,
                         !closing);
+        // Particle i warms by dt (rate w_i / sum) / (m_i cp) = pending w_i / (sum m_i cp).
+        const double per_mass = largest_weight_per_mass(
+            backend, count, weight.data(), step_view.mass, step_view.flags, fixed_temperature_flag);
+        spread_temperature_change = pending_return * per_mass / (sum * specific_heat);
         returned += pending_return;
         pending_return = 0;
       } else if (closing) {
@@ -119,9 +139,13 @@ struct ContactDriver {
 
   // The planned step's, for finish().
   contact::InterfaceAccumulator* step_accumulator = nullptr;
+  ParticleView<double> step_view;
   ExternalLoads<double> step_loads;
   std::size_t step_count = 0;
   double step_dt = 0;
+  struct {
+    double pending_return = 0, returned = 0;
+  } saved;  // save()'s
 };
 
 // From this many particles up the contact runs beside the force loop on a side stream, below it

@@ -24,4 +24,15 @@ void add_spread_heat(const Backend& backend, std::size_t n, double* heat, const 
          [=] COSIM_LAMBDA(std::size_t i) { heat[i] = (keep ? heat[i] : 0.0) + scale * weight[i]; });
 }
 
+double largest_weight_per_mass(const Backend& backend, std::size_t n, double* weight,
+                               const double* mass, const std::uint8_t* flags,
+                               std::uint8_t fixed_flag) {
+  if (n == 0) return 0.0;
+  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
+    const bool held = flags && (flags[i] & fixed_flag) != 0;
+    weight[i] = held ? 0.0 : weight[i] / mass[i];
+  });
+  return reduce_max(backend, weight, n);
+}
+
 }  // namespace cosim::sph::coupled

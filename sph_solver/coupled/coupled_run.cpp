@@ -190,6 +190,12 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     const double cutting_direction[2] = {speed > 0 ? definition.velocity[0] / speed : 1.0,
                                          speed > 0 ? definition.velocity[1] / speed : 0.0};
     const Energies workpiece_initial = solver.energies();
+    books.initial_mechanical = workpiece_initial.kinetic + workpiece_initial.elastic;
+    const bool budget_on = budget_applies(config);
+    if (!budget_on)
+      spdlog::warn(
+          "the heat budget is not checked in this run: a [[sph.boundary]] prescribes a nonzero "
+          "velocity, whose work no energy book holds (docs/stability.md)");
     std::vector<double> tool_temperature(definition.node_count(), definition.initial_temperature);
     const double end_time = double(coupled.windows) * coupled.window_length;
     Cadence frames(config.output.frame_interval, config.output.frame_interval);
@@ -257,6 +263,8 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
                          now.plastic_work - workpiece_initial.plastic_work,
                          now.thermal - workpiece_initial.thermal};
       books.removed = solver.statistics().removed_energy;
+      books.body_force_work = workpiece_initial.body_force_potential - now.body_force_potential -
+                              books.removed.body_force_potential;
       const double position_x =
           definition.initial_position[0] + definition.velocity[0] * solver.time();
       const ParticleView<double> p = solver.view();
@@ -269,7 +277,7 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
                     reduce_max(backend, p.temperature, p.count));
       // The first law (HeatBudget): else the state of the last window that passed is written.
       const HeatBudget budget = heat_budget(books, config.taylor_quinney);
-      if (budget.exceeded()) {
+      if (budget_on && budget.exceeded()) {
         state_past_last_good = true;
         const HostParticles host = solver.to_host();
         std::size_t hottest = 0;
@@ -277,11 +285,14 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
           if (!(host.temperature[i] <= host.temperature[hottest])) hottest = i;
         throw NumericalError(
             "window " + std::to_string(k) + " (t = " + with_unit(solver.time(), "s") +
-            "): the heat made " + with_unit(budget.heat_made, "J/m") + " exceeds the tool's work " +
-            with_unit(budget.tool_work, "J/m") + " by more than " +
-            with_unit(budget.allowed() - budget.tool_work, "J/m") +
-            " (5% of it): a numerical failure (the first law: the tool's work is the only energy "
-            "put in); the hottest particle is id " +
+            "): the heat made " + with_unit(budget.heat_made, "J/m") +
+            " exceeds the energy put in, " + with_unit(budget.energy_in, "J/m") +
+            " (the tool's work " + with_unit(budget.tool_work, "J/m") + ", the body force's " +
+            with_unit(budget.body_force_work, "J/m") +
+            ", the kinetic and elastic energy at t = 0 " +
+            with_unit(budget.initial_mechanical, "J/m") + "), by more than " +
+            with_unit(budget.allowed() - budget.energy_in, "J/m") +
+            " (5% of it): a numerical failure (the first law); the hottest particle is id " +
             (host.size()
                  ? std::to_string(host.id[hottest]) + " at (" + with_unit(host.x[hottest], "m") +
                        ", " + with_unit(host.y[hottest], "m") + ") at " +
@@ -325,11 +336,18 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     auto take_result = [&](std::int64_t k, const coupling::ToolToWorkpiece& result) {
       tool_temperature = result.boundary_temperature;
       driver.set_tool_temperature(tool_temperature);
-      if (!tool_temperature.empty()) {
+      // The maximum principle from here on: the particles' temperatures now (held ones
+      // included) and the tool's that the next steps use bound every later temperature, until
+      // heat is given back (which widens the range in its step: install_contact).
+      const ParticleView<double> p = solver.view();
+      if (!tool_temperature.empty() && p.temperature && p.count > 0) {
         const auto [coolest, hottest] =
             std::minmax_element(tool_temperature.begin(), tool_temperature.end());
-        temperature_range.widen(*coolest, *hottest);
-        solver.set_temperature_range(temperature_range);
+        TemperatureRange range = solver.temperature_range();
+        range.lowest = std::min(*coolest, reduce_min(backend, p.temperature, p.count));
+        range.highest = std::max(*hottest, reduce_max(backend, p.temperature, p.count));
+        range.given_back = false;
+        solver.set_temperature_range(range);
       }
       books.interface.result_taken(k, result);
     };

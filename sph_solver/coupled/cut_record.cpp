@@ -145,7 +145,8 @@ void CutRecord::write_chip_profile(const std::string& out_dir) const {
 
 namespace {
 
-// The balance of the tool's work [J/m]: what it went into, and what is left unaccounted for
+// The balance of the tool's (and the body force's) work [J/m]: what it went into, and what is left
+// unaccounted for
 // (numerical dissipation: artificial viscosity, the penalty; heat into held particles).
 struct Balance {
   double plastic_work, heat_made, workpiece_heat, tool_heat, kinetic, elastic, stored, removed,
@@ -161,18 +162,36 @@ Balance balance_of(const Books& b, double taylor_quinney) {
   r.elastic = b.workpiece.elastic + b.removed.elastic;
   r.stored = (1 - taylor_quinney) * r.plastic_work;
   r.removed = b.removed.kinetic + b.removed.elastic + b.removed.thermal;
-  r.residual = b.tool_work - (r.workpiece_heat + r.tool_heat + r.kinetic + r.elastic + r.stored);
+  r.residual = b.tool_work + b.body_force_work -
+               (r.workpiece_heat + r.tool_heat + r.kinetic + r.elastic + r.stored);
   return r;
 }
 
 }  // namespace
 
 double HeatBudget::allowed() const {
-  return tool_work + std::max(relative_slack * std::abs(tool_work), minimum_slack);
+  return energy_in + std::max(relative_slack * std::abs(energy_in), minimum_slack);
 }
 
 HeatBudget heat_budget(const Books& books, double taylor_quinney) {
-  return {books.tool_work, balance_of(books, taylor_quinney).heat_made};
+  HeatBudget budget;
+  budget.tool_work = books.tool_work;
+  budget.body_force_work = books.body_force_work;
+  budget.initial_mechanical = books.initial_mechanical;
+  budget.energy_in = books.tool_work + books.body_force_work + books.initial_mechanical;
+  budget.heat_made = balance_of(books, taylor_quinney).heat_made;
+  return budget;
+}
+
+bool budget_applies(const Config& config) {
+  for (const Boundary& b : config.boundaries) {
+    if (!b.prescribe_velocity) continue;
+    const bool moves = b.velocity[0] != 0 || b.velocity[1] != 0;
+    const bool deforms = b.velocity_gradient[0] != 0 || b.velocity_gradient[1] != 0 ||
+                         b.velocity_gradient[2] != 0 || b.velocity_gradient[3] != 0;
+    if (moves || deforms) return false;
+  }
+  return true;
 }
 
 void CutRecord::window(std::int64_t k, double time, double cut_length, double tool_position_x,
@@ -242,6 +261,8 @@ nlohmann::json CutRecord::results(const Books& b) const {
   const Balance r = balance_of(b, taylor_quinney_);
   out["energy_balance"] = {
       {"tool_work_J_per_m", b.tool_work},
+      {"body_force_work_J_per_m", b.body_force_work},
+      {"initial_kinetic_and_elastic_J_per_m", b.initial_mechanical},
       {"heat_made_J_per_m", r.heat_made},
       {"heat_made_over_tool_work", b.tool_work > 0 ? r.heat_made / b.tool_work : nan},
       {"plastic_work_J_per_m", r.plastic_work},

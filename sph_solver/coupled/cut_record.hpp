@@ -46,6 +46,8 @@ class CutGauge {
 // The energy books of a window [J/m], cumulative from t = 0.
 struct Books {
   double tool_work = 0;                // int F . v_tool dt, the work of the tool on the particles
+  double body_force_work = 0;          // sum m g . (x - x0) (Energies::body_force_potential)
+  double initial_mechanical = 0;       // the particles' kinetic + elastic energy at t = 0
   double friction_heat = 0;            // eta |f . v_s| dt, both shares
   coupling::InterfaceBooks interface;  // heat across the interface, both sides' books
   Energies workpiece;  // now, less at t = 0 (thermal, kinetic, elastic), plastic work
@@ -53,17 +55,23 @@ struct Books {
 };
 
 // The first law as the coupled run's runtime guard (docs/stability.md): the heat made (chi W_p +
-// Q_fri, the books' sources) cannot exceed the work the tool put in, the only energy that enters
-// the bodies (a held particle gives heat, never work). Slack: a share of the work, at least
-// minimum_slack (no work, no heat: the bodies at rest).
+// Q_fri, the books' sources) cannot exceed the mechanical energy put in: the tool's work, the
+// body force's work and the kinetic and elastic energy the particles start with (a held particle
+// gives heat, never work). The work of a prescribed velocity has no book: a scene that moves one
+// is not checked (budget_applies). Slack: a share of the energy put in, at least minimum_slack
+// (none put in, no heat: the bodies at rest).
 struct HeatBudget {
   static constexpr double relative_slack = 0.05;
-  static constexpr double minimum_slack = 1e-12;  // [J/m]
-  double tool_work = 0, heat_made = 0;            // [J/m] cumulative
-  double allowed() const;                         // [J/m] the most heat made the work allows
+  static constexpr double minimum_slack = 1e-12;                      // [J/m]
+  double energy_in = 0, heat_made = 0;                                // [J/m] cumulative
+  double tool_work = 0, body_force_work = 0, initial_mechanical = 0;  // [J/m] energy_in's parts
+  double allowed() const;  // [J/m] the most heat made the energy put in allows
   bool exceeded() const { return !(heat_made <= allowed()); }  // NaN: exceeded
 };
 HeatBudget heat_budget(const Books& books, double taylor_quinney);
+// Whether the books hold every energy the scene puts in: not where a prescribed velocity
+// ([[sph.boundary]] velocity_kind = "prescribed") is nonzero (its work is not booked).
+bool budget_applies(const Config& config);
 
 class CutRecord {
  public:

@@ -1,5 +1,5 @@
 // The particles' energies summed on the backend (energies.hpp): one pass writes each particle's
-// four terms, four reductions sum them.
+// five terms, five reductions sum them.
 #include "energies.hpp"
 
 #include "cosim/core/forall.hpp"
@@ -13,7 +13,7 @@ Energies sum_energies(const Backend& backend, const EnergyInputs<Real>& in, std:
   Energies e;
   if (end <= begin) return e;
   const std::size_t n = end - begin;
-  if (scratch.size() < 4 * n) scratch = DeviceArray<double>(backend, 4 * n);
+  if (scratch.size() < 5 * n) scratch = DeviceArray<double>(backend, 5 * n);
   double* out = scratch.data();
   forall(backend, n, [=] COSIM_LAMBDA(std::size_t k) {
     const std::size_t i = begin + k;
@@ -36,11 +36,16 @@ Energies sum_energies(const Backend& backend, const EnergyInputs<Real>& in, std:
     out[3 * n + k] = in.temperature ? mass * in.specific_heat *
                                           (double(in.temperature[i]) - in.reference_temperature)
                                     : 0.0;
+    const bool pulled =
+        (in.body_x != 0 || in.body_y != 0) && !(in.flags[i] & prescribed_velocity_flag);
+    out[4 * n + k] =
+        pulled ? -mass * (in.body_x * double(in.x[i]) + in.body_y * double(in.y[i])) : 0.0;
   });
   e.kinetic = reduce_sum(backend, out, n);
   e.elastic = reduce_sum(backend, out + n, n);
   e.plastic_work = reduce_sum(backend, out + 2 * n, n);
   e.thermal = reduce_sum(backend, out + 3 * n, n);
+  e.body_force_potential = reduce_sum(backend, out + 4 * n, n);
   return e;
 }
 

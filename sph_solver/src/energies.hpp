@@ -1,5 +1,6 @@
 // The particles' energies summed on the backend (no copy of the state to the host): kinetic,
-// elastic, plastic work and thermal, over a range of particles (all, or those being removed).
+// elastic, plastic work, thermal and the body force's potential, over a range of particles (all, or
+// those being removed).
 #pragma once
 
 #include <cstddef>
@@ -18,6 +19,9 @@ template <class Real>
 struct EnergyInputs {
   const Real *mass, *density, *vx, *vy, *ax, *ay;
   const Real *sxx, *syy, *sxy, *szz, *plastic_work, *temperature;
+  const Real *x, *y;             // positions [m]
+  const std::uint8_t* flags;     // prescribed_velocity_flag: no body force
+  double body_x, body_y;         // [m/s2] the body force g (0: none)
   double kick_dt;                // [s] the last kick's step
   double shear_modulus;          // G [Pa]
   double bulk_modulus;           // K [Pa]
@@ -28,7 +32,7 @@ struct EnergyInputs {
   bool mechanics;                // the pressure's elastic energy p^2 / (2 K) counts
 };
 
-// Sums over particles [begin, end) [J/m]; `scratch` grows to 4 (end - begin) doubles.
+// Sums over particles [begin, end) [J/m]; `scratch` grows to 5 (end - begin) doubles.
 template <class Real>
 Energies sum_energies(const Backend& backend, const EnergyInputs<Real>& in, std::size_t begin,
                       std::size_t end, DeviceArray<double>& scratch);

@@ -42,6 +42,7 @@ void Solver<Real>::State::rebuild_neighbours() {
     statistics.removed_energy.elastic += gone.elastic;
     statistics.removed_energy.plastic_work += gone.plastic_work;
     statistics.removed_energy.thermal += gone.thermal;
+    statistics.removed_energy.body_force_potential += gone.body_force_potential;
   }
   count = inside;
   neighbours->build(particles.x.data(), particles.y.data(), count,

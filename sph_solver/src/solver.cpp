@@ -40,6 +40,7 @@ const std::vector<std::string>& compiled_loop_variants() {
 // before_check: the step after which check() runs (loop A then writes speed2, displacement2).
 template <class Real>
 void Solver<Real>::State::one_step(double step_dt, bool before_check) {
+  if (!step_start_saved) save_step_start();
   const Real dt_real = Real(step_dt);
   if (config.modules.mechanics && step_dt != last_kick_dt)
     correct_kick(backend, fields(), records(packed_a), count, Real(0.5 * (step_dt - last_kick_dt)));
@@ -334,8 +335,11 @@ void Solver<Real>::set_loop_contact(LoopContactHook contact) {
     throw InputError(
         "sph: the loop contact (in the position loop or beside the force loop) needs double "
         "precision");
-  if (bool(contact.plan) != bool(contact.finish))
-    throw InternalError("sph: set_loop_contact takes both plan and finish, or neither");
+  if (bool(contact.plan) != bool(contact.finish) || bool(contact.save) != bool(contact.restore) ||
+      (contact.save && !contact.plan))
+    throw InternalError(
+        "sph: set_loop_contact takes both plan and finish (and save and restore, or neither of "
+        "those), or none");
   if (contact.plan && s.hook)
     throw InputError(
         "sph: an external load hook is set: clear it before setting a loop contact (one or the "

@@ -71,6 +71,10 @@ struct Solver<Real>::State {
   std::size_t snapshot_count = 0;
   double snapshot_time = 0, snapshot_dt = 0, snapshot_kick_dt = 0;
   std::int64_t snapshot_steps = 0;
+  // What the first step after the snapshot started with (save_step_start): the guard's range and
+  // (LoopContactHook::save) the loop contact owner's state; false until that step.
+  bool step_start_saved = false;
+  TemperatureRange snapshot_range;
 
   Fields<Real> fields() {
     Fields<Real> f = fields_of(particles);
@@ -98,6 +102,11 @@ struct Solver<Real>::State {
                                 f.szz,
                                 f.plastic_work,
                                 f.temperature,
+                                f.x,
+                                f.y,
+                                f.flags,
+                                c.modules.mechanics && c.modules.body_force ? c.body_force[0] : 0.0,
+                                c.modules.mechanics && c.modules.body_force ? c.body_force[1] : 0.0,
                                 last_kick_dt,
                                 c.material.shear_modulus(),
                                 c.material.bulk_modulus(),
@@ -134,6 +143,7 @@ struct Solver<Real>::State {
   // Step control and failure replay (step_control.hpp): checks, snapshots, the replay.
   void take_snapshot();
   void restore_snapshot();
+  void save_step_start();
   void clear_failure() {  // and lower the fallback flag (after a restore the lists are refreshed)
     const unsigned long long words[check_word_count] = {~0ull, 0ull, 0ull, 0ull};
     failure.copy_from_host(std::span<const unsigned long long>(words, check_word_count));

@@ -33,6 +33,17 @@ void Solver<Real>::State::take_snapshot() {
   snapshot_dt = dt;
   snapshot_kick_dt = last_kick_dt;
   snapshot_steps = steps;
+  step_start_saved = false;
+}
+
+// At the start of the first step after the snapshot: the range and the loop contact owner's
+// state as the owner left them between the steps (the coupled run sets both after a window's
+// last check), so that a replay from the snapshot starts where that step started.
+template <class Real>
+void Solver<Real>::State::save_step_start() {
+  snapshot_range = temperature_range;
+  if (loop_contact.save) loop_contact.save();
+  step_start_saved = true;
 }
 
 template <class Real>
@@ -48,6 +59,11 @@ void Solver<Real>::State::restore_snapshot() {
   pack_state(backend, prm, fields(), records(packed_a), count);
   near_travel = std::numeric_limits<double>::infinity();  // refresh at the next step
   clear_failure();
+  if (step_start_saved) {  // else no step since: the range and the owner's state are as then
+    temperature_range = snapshot_range;
+    apply_temperature_range();
+    if (loop_contact.restore) loop_contact.restore();
+  }
 }
 
 template <class Real>
@@ -205,6 +221,7 @@ std::string Solver<Real>::State::failure_text(std::uint32_t index, unsigned code
   return "temperature " + with_unit(double(t), "K") + " is outside the range " +
          with_unit(r.lowest, "K") + " .. " + with_unit(r.highest, "K") +
          " of the temperatures that drive it (initial, held, the tool's" +
+         (r.given_back ? ", widened by the heat the coupling gave back" : "") +
          (r.heated ? "; a heat source lifts the upper bound" : "; no heat source") +
          ") by more than " + with_unit(r.slack(), "K") +
          ": a numerical failure of the heat conduction's time integration (the maximum "

@@ -2,8 +2,9 @@
 contact): sph_solver and fem_solver started by launch/cosim.py on a private ipc endpoint.
 
 Independent answers: the Robin-slab series (two-body test), conservation of the two bodies'
-total energy, the initial temperature bounds (maximum principle) for hard windows (the error of
-longer windows against the one-step window is printed for the log), the load M g a pressed block
+total energy, the initial temperature bounds (maximum principle) for hard windows or their stop
+as a numerical failure naming the particle (the error of longer windows against the one-step
+window is printed for the log), the load M g a pressed block
 puts on a tool placed over the channel, Coulomb's mu N under a tool dragged over it, and the
 hold-back load a sticking block's friction carries."""
 
@@ -42,7 +43,7 @@ class CoupledRuns(unittest.TestCase):
     def tearDown(self):
         shutil.rmtree(self.scratch, ignore_errors=True)
 
-    def run_pair(self, scene, name, *settings, fem="cpu", solver="direct"):
+    def run_pair(self, scene, name, *settings, fem="cpu", solver="direct", fails=False):
         # The scenes use CG (it runs on both backends); on the CPU the direct solver is faster.
         settings = settings + (f"fem.solver={solver}",)
         out = self.scratch / name
@@ -52,6 +53,9 @@ class CoupledRuns(unittest.TestCase):
             command += ["--set", item]
         env = dict(os.environ, COSIM_BIN=str(BIN))
         result = subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)
+        if fails:  # sph_solver's numerical failure (exit 4; fem_solver then exits 3 on its abort)
+            self.assertIn(result.returncode, (3, 4), result.stderr[-3000:])
+            return out
         self.assertEqual(result.returncode, 0, result.stderr[-3000:])
         return out
 
@@ -285,8 +289,16 @@ class CoupledRuns(unittest.TestCase):
 
     def test_hard_windows_and_schemes(self):
         # x = hc dt / (rho cp dx) = 6.4 per SPH step: the explicit bound is broken 6.4x per step,
-        # and 6,400x over a window of 1000 steps.
+        # and 6,400x over a window of 1000 steps. Each case runs within the initial temperatures
+        # or is stopped as a numerical failure naming the step and the particle (docs/stability.md:
+        # the conservative scheme gives a window's unbooked heat back in one step; the corner
+        # particle it lifts by thousands of kelvin is then thrown past the tool's temperature by
+        # the next step's stiff contact with the conduction added to it).
         results = {}
+        stopped = {("serial_explicit", 100): "step 102 (t = 5.1e-05 s): particle id 600",
+                   ("parallel_explicit", 10): "step 282 (t = 0.000141 s): particle id 714",
+                   ("parallel_explicit", 100): "step 202 (t = 0.000101 s): particle id 600",
+                   ("subcycling", 10): "step 22 (t = 1.1e-05 s): particle id 600"}
         cases = [("serial_explicit", 1), ("serial_explicit", 10), ("serial_explicit", 100),
                  ("serial_explicit", 1000), ("parallel_explicit", 10), ("parallel_explicit", 100),
                  ("subcycling", 10), ("subcycling", 1000)]
@@ -294,7 +306,16 @@ class CoupledRuns(unittest.TestCase):
             settings = [f"coupling.scheme={scheme}", f"coupling.window_steps={steps}"]
             if scheme == "subcycling":
                 settings.append(f"fem.time_step={steps * 5e-7:.17g}")
-            out = self.run_pair(PAIR, f"{scheme}_{steps}", *settings)
+            failure = stopped.get((scheme, steps))
+            out = self.run_pair(PAIR, f"{scheme}_{steps}", *settings, fails=failure is not None)
+            if failure is not None:
+                summary = json.loads((out / "sph" / "summary.json").read_text())
+                self.assertEqual(summary["status"], "numerical_failure", f"{scheme} {steps}")
+                self.assertIn(failure, summary["failure"])
+                self.assertIn("is outside the range", summary["failure"])
+                self.assertTrue((out / "sph" / "particles_last_good.vtu").exists())
+                print(f"hc = 1e8, {scheme:17s} window {steps:4d} steps: stopped: {summary['failure'][:160]}")
+                continue
             results[(scheme, steps)] = self.bounded(out, f"{scheme} window {steps}")
             total, e = self.total_energy(out)
             self.assertLess(abs(e["total_change_J_per_m"]) / total, 1e-10, f"{scheme} {steps}")

@@ -7,7 +7,11 @@ add_test(NAME stability_coupling_matrix
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/coupling_matrix.py)
 add_test(NAME stability_coupling_hard_cases
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_coupling_hard_cases.py)
-set_tests_properties(stability_coupling_matrix stability_coupling_hard_cases PROPERTIES
+# The workpiece's guards in coupled runs: the heat given back, its replay, the body force's work.
+add_test(NAME stability_workpiece_guards
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_workpiece_guards.py)
+set_tests_properties(stability_coupling_matrix stability_coupling_hard_cases
+                     stability_workpiece_guards PROPERTIES
                      FIXTURES_REQUIRED launch_meshes LABELS stability TIMEOUT 300
                      ENVIRONMENT "${stability_env}")
 add_test(NAME stability_coupling_matrix_full

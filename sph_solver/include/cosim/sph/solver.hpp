@@ -39,6 +39,9 @@ struct Energies {
   double elastic = 0;       // [J/m] sum V (S:S / (4G) + p^2 / (2K))
   double plastic_work = 0;  // [J/m]
   double thermal = 0;       // [J/m] sum m cp (T - T_ref)
+  // [J/m] -sum m g . x over the particles the body force g accelerates (not those of a
+  // prescribed velocity; 0 without [sph] body_force): its drop is the body force's work.
+  double body_force_potential = 0;
 };
 
 struct SolverStatistics {
@@ -73,6 +76,9 @@ struct TemperatureRange {
   double lowest = 0, highest = 0;                 // [K] the driving temperatures
   bool heated = false;                            // a heat source: the upper bound does not hold
   bool guarded = false;  // false: not checked (sources the solver does not know)
+  // Widened by heat its owner spreads over the particles in a step (the conservative coupling's
+  // return of the tool's unbooked heat): named in the failure's message.
+  bool given_back = false;
 
   double slack() const;
   void widen(double low, double high);  // a NaN is ignored
@@ -122,7 +128,10 @@ class Solver {
   // and held temperatures, heated with plastic heat, guarded where there is a temperature field.
   // Setting an external load hook or a loop contact turns it off (their heat is not the
   // solver's to know): its owner sets the range again (the coupled run: the tool's temperatures,
-  // friction heat).
+  // friction heat, the heat it gives back). Between steps, or from a hook or the loop contact's
+  // finish for the step under way and those after it (its force loop checks against it). A replay
+  // of a failure starts with the range of the first step after the last good state and sets it
+  // again where the steps set it.
   const TemperatureRange& temperature_range() const;
   void set_temperature_range(const TemperatureRange& range);
 
@@ -152,6 +161,11 @@ class Solver {
   //   stream's pass also does the listed particles' force-loop update with them (the force loop
   //   skips those particles), and there is no pass after the force loop.
   // Set either this or the hook, not both (InputError).
+  // save and restore (optional, both or neither): the owner's own state that decides the loads
+  // (the coupled run's heat still to give back), kept with the last good state so that a replay
+  // of a failure takes the steps the first pass took. save: at the start of the first step after
+  // each last good state (what the owner set between the steps is part of it); restore: when the
+  // solver goes back to that state.
   enum class LoopContactPlacement { in_position_loop, beside_force_loop };
   struct LoopContactHook {
     std::function<contact::LoopContact(const ParticleView<Real>&, const ExternalLoads<Real>&,
@@ -159,6 +173,7 @@ class Solver {
         plan;
     std::function<void()> finish;
     LoopContactPlacement placement = LoopContactPlacement::in_position_loop;
+    std::function<void()> save, restore;
   };
   void set_loop_contact(LoopContactHook contact);
   ParticleView<Real> view() const;
