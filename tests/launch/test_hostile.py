@@ -19,6 +19,8 @@ import time
 import unittest
 from pathlib import Path
 
+from process_watch import running, wait_for  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[2]
 LAUNCHER = ROOT / "launch" / "cosim.py"
 BIN = Path(os.environ.get("COSIM_BIN", ROOT / "build" / "cpu" / "bin"))
@@ -39,24 +41,6 @@ def processes_of(text: str) -> dict[str, int]:
         if name in ("fem_solver", "sph_solver") and any(text.encode() in w for w in words) and running(int(entry.name)):
             found[name] = int(entry.name)
     return found
-
-
-def running(pid: int) -> bool:
-    """Whether process `pid` runs (a zombie waiting for its reaper does not)."""
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return False
-    return stat[stat.rindex(")") + 2] != "Z"
-
-
-def wait_for(condition, seconds: float) -> bool:
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.05)
-    return condition()
 
 
 def lines(path: Path) -> int:

@@ -17,6 +17,8 @@ import time
 import unittest
 from pathlib import Path
 
+from process_watch import running, wait_for  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[2]
 LAUNCHER = ROOT / "launch" / "cosim.py"
 
@@ -29,24 +31,6 @@ def write_script(folder: Path, name: str, body: str) -> None:
 
 def alive(pattern: str) -> bool:
     return subprocess.run(["pgrep", "-f", pattern], capture_output=True).returncode == 0
-
-
-def running(pid: int) -> bool:
-    """Whether process `pid` runs (a zombie waiting for its reaper does not)."""
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return False
-    return stat[stat.rindex(")") + 2] != "Z"
-
-
-def wait_for(condition, seconds: float) -> bool:
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.05)
-    return condition()
 
 
 # A stand-in that records its pid and arguments, runs until stopped and says by which signal
