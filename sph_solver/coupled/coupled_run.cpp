@@ -344,16 +344,18 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     auto take_result = [&](std::int64_t k, const coupling::ToolToWorkpiece& result) {
       tool_temperature = result.boundary_temperature;
       driver.set_tool_temperature(tool_temperature);
-      // The maximum principle from here on: the particles' temperatures now (held ones
-      // included) and the tool's that the next steps use bound every later temperature, until
-      // heat is given back (which widens the range in its step: install_contact).
-      const ParticleView<double> p = solver.view();
-      if (!tool_temperature.empty() && p.temperature && p.count > 0) {
+      // The maximum principle from here on: the temperatures that drive the workpiece (its
+      // initial and held ones, the tool's initial one and every one it has sent) bound every
+      // later temperature, until heat is given back (which widens the range for the rest of
+      // its window: install_contact). Anchored to the driving temperatures, not to the
+      // particles' own: an excursion within one window's slack is not carried into the next.
+      if (!tool_temperature.empty()) {
         const auto [coolest, hottest] =
             std::minmax_element(tool_temperature.begin(), tool_temperature.end());
+        temperature_range.widen(*coolest, *hottest);
         TemperatureRange range = solver.temperature_range();
-        range.lowest = std::min(*coolest, reduce_min(backend, p.temperature, p.count));
-        range.highest = std::max(*hottest, reduce_max(backend, p.temperature, p.count));
+        range.lowest = temperature_range.lowest;
+        range.highest = temperature_range.highest;
         range.given_back = false;
         solver.set_temperature_range(range);
       }

@@ -296,7 +296,6 @@ class CoupledRuns(unittest.TestCase):
         # the next step's stiff contact with the conduction added to it).
         results = {}
         stopped = {("serial_explicit", 100): "step 102 (t = 5.1e-05 s): particle id 600",
-                   ("parallel_explicit", 10): "step 282 (t = 0.000141 s): particle id 714",
                    ("parallel_explicit", 100): "step 202 (t = 0.000101 s): particle id 600",
                    ("subcycling", 10): "step 22 (t = 1.1e-05 s): particle id 600"}
         cases = [("serial_explicit", 1), ("serial_explicit", 10), ("serial_explicit", 100),
@@ -311,10 +310,10 @@ class CoupledRuns(unittest.TestCase):
             if failure is not None:
                 summary = json.loads((out / "sph" / "summary.json").read_text())
                 self.assertEqual(summary["status"], "numerical_failure", f"{scheme} {steps}")
-                self.assertIn(failure, summary["failure"])
-                self.assertIn("is outside the range", summary["failure"])
+                self.assertIn(failure, summary["reason"])
+                self.assertIn("is outside the range", summary["reason"])
                 self.assertTrue((out / "sph" / "particles_last_good.vtu").exists())
-                print(f"hc = 1e8, {scheme:17s} window {steps:4d} steps: stopped: {summary['failure'][:160]}")
+                print(f"hc = 1e8, {scheme:17s} window {steps:4d} steps: stopped: {summary['reason'][:160]}")
                 continue
             results[(scheme, steps)] = self.bounded(out, f"{scheme} window {steps}")
             total, e = self.total_energy(out)

@@ -56,7 +56,7 @@ class WorkpieceGuards(unittest.TestCase):
         self.assertIn(run.returncode, (3, 4), run.stderr[-3000:])
         summary = self.summary("replayed")
         self.assertEqual(summary["status"], "numerical_failure", run.stderr[-3000:])
-        failure = summary["failure"]
+        failure = summary["reason"]
         self.assertNotIn("did not reproduce", (self.scratch / "replayed" / "sph.log").read_text())
         self.assertIn("step 102 (t = 5.1e-05 s): particle id 600", failure)
         self.assertIn("temperature -21.", failure)
