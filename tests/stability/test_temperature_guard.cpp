@@ -112,7 +112,7 @@ TEST(TemperatureGuard, TheStandaloneRunWritesTheLastGoodStateOnFailure) {
   std::ifstream file(out / "summary.json");
   const nlohmann::json summary = nlohmann::json::parse(file);
   EXPECT_EQ(summary.value("status", ""), "numerical_failure");
-  EXPECT_NE(summary.value("failure", "").find("maximum principle"), std::string::npos);
+  EXPECT_NE(summary.value("reason", "").find("maximum principle"), std::string::npos);
   fs::remove_all(out);
 }
 
