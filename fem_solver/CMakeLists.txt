@@ -11,6 +11,7 @@ add_library(cosim_fem
   src/dense_solver.cpp
   src/symmetric_tiles.cpp
   src/pcg.cpp
+  src/time_schemes.cpp
   src/thermal_solver.cpp
   src/fem_config.cpp
   src/tool_model.cpp
