@@ -23,19 +23,6 @@
 #include "cosim/fem/tool_model.hpp"
 #include "cosim/io/summary_json.hpp"
 
-namespace {
-
-// The SPH steps of a coupling window (coupling.window_steps; 1 when the scene has none), for the
-// receive deadline; the workpiece side checks the key.
-double sph_steps_per_window(const cosim::Scene& scene) {
-  namespace k = cosim::keys::coupling;
-  const auto coupling = scene.root().optional_section(k::table);
-  return coupling && coupling->has(k::window_steps) ? double(coupling->integer(k::window_steps))
-                                                    : 1.0;
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   return cosim::run_guarded("fem_solver", [&]() -> int {
     CLI::App app{"fem_solver: transient heat conduction in the cutting tool (P1 FEM)"};
@@ -103,7 +90,7 @@ int main(int argc, char** argv) {
     if (!partner) channel.endpoint.clear();    // the scene's endpoint serves --partner only
     if (!channel.receive_deadline_from_scene)  // the workpiece's next window: its SPH steps
       channel.receive_deadline =
-          cosim::coupling::window_receive_deadline(sph_steps_per_window(scene), 1.0);
+          cosim::coupling::window_receive_deadline(double(config.window_steps), 1.0);
     if (!endpoint.empty()) {
       channel.endpoint = endpoint;
       channel.address_named_by_scene = false;

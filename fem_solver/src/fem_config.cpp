@@ -134,14 +134,15 @@ FemConfig read_fem_config(const Scene& scene) {
   // The windows the workpiece will send (its keys, read as sph_solver reads them): a coupled
   // scene states sph.time.max_dt; a scene without it (a test's tool alone) bounds the windows by
   // fem.max_steps_per_window only.
+  if (const auto coupling = root.optional_section(keys::coupling::table))
+    c.window_steps = coupling->integer(keys::coupling::window_steps);
   if (const auto sph = root.optional_section(keys::sph::table))
     if (const auto time = sph->optional_section(keys::sph::time::table);
         time && time->has(keys::sph::time::max_dt)) {
       const double max_dt = time->number(keys::sph::time::max_dt);
       const double end = time->number(keys::sph::time::end);
-      const auto coupling = root.optional_section(keys::coupling::table);
       FemConfig::SceneWindows w;
-      w.steps = coupling ? coupling->integer(keys::coupling::window_steps) : 1;
+      w.steps = c.window_steps;
       w.length = double(w.steps) * max_dt;
       w.count = std::max<std::int64_t>(1, std::int64_t(std::llround(end / w.length)));
       c.scene_windows = w;

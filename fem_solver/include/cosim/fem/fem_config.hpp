@@ -67,6 +67,9 @@ struct FemConfig {
     std::int64_t steps = 1;  // coupling.window_steps, for messages
   };
   std::optional<SceneWindows> scene_windows;
+  // SPH steps of a coupling window (coupling.window_steps; 1 without [coupling]): the windows
+  // above, the receive deadline.
+  std::int64_t window_steps = 1;
   double output_interval = 0;  // [s] between probes.csv/energy.csv rows (0: every step)
   double frame_interval = 0;   // [s] between .vtu frames (0: first and last only)
   std::vector<std::string> contact_groups, dirichlet_groups;
