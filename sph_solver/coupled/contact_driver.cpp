@@ -3,6 +3,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <limits>
+
 namespace cosim::sph::coupled {
 
 void install_contact(Solver<double>& solver, ContactDriver& driver) {
@@ -19,26 +21,24 @@ void install_contact(Solver<double>& solver, ContactDriver& driver) {
   in_loop.plan = [&driver, &solver, history_x, history_y](const ParticleView<double>& p,
                                                           const ExternalLoads<double>& l, double t,
                                                           double dt) {
+    take_returned_heat(solver, driver);
+    const TemperatureRange& range = solver.temperature_range();
+    const double infinity = std::numeric_limits<double>::infinity();
+    driver.set_return_bounds(range.guarded ? range.lowest : -infinity,
+                             range.guarded && !range.heated ? range.highest : infinity);
     return driver.plan(p, l, t, dt, solver.particle_array(history_x),
                        solver.particle_array(history_y), motion_bound(solver));
   };
-  // The heat given back is a source the maximum principle does not bound: the range widens by
-  // the most it changed one particle's temperature (round-off is in the range's slack).
   in_loop.finish = [&driver, &solver] {
-    driver.finish();
-    const double change = driver.spread_temperature_change;
-    if (change == 0) return;
-    TemperatureRange range = solver.temperature_range();
-    if (change > 0)
-      range.highest += change;
-    else
-      range.lowest += change;
-    range.given_back = true;
-    solver.set_temperature_range(range);
+    driver.finish([&solver] { return solver.bounded_heat(); });
   };
   in_loop.save = [&driver] { driver.save(); };
   in_loop.restore = [&driver] { driver.restore(); };
   solver.set_loop_contact(std::move(in_loop));
+}
+
+void take_returned_heat(Solver<double>& solver, ContactDriver& driver) {
+  if (driver.return_spread) driver.taken(solver.take_bounded_heat());
 }
 
 double mean_contact_temperature(const coupling::InterfaceDefinition& d,

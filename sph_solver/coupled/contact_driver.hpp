@@ -3,7 +3,9 @@
 // not book given back to the particles (the conservative scheme, docs/coupling.md).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "contact_loads.hpp"
@@ -32,11 +34,14 @@ struct ContactDriver {
   DeviceArray<double> weight;            // per particle, for spreading the returned heat
   // Heat [J/m] the tool did not book of what the particles gave (the scheme's defect), to be
   // given back to the particles in contact at the next step; and what was given back so far.
+  // It goes in as the solver's bounded heat (Solver::bounded_heat: no particle is taken beyond
+  // the maximum principle's range); what the bounds hold back waits for the next step.
   double pending_return = 0, returned = 0;
-  bool closing = false;  // the last step: only the pending heat, no contact
-  // The most the last step's spread of that heat changed one particle's temperature [K]
-  // (signed as the heat; 0: none spread): the maximum principle's range widens by it.
-  double spread_temperature_change = 0;
+  bool return_spread = false;  // shares handed to the solver, not yet taken (taken())
+  // [K] the range the solver's bounded heat keeps the particles in (its TemperatureRange).
+  double return_floor = -std::numeric_limits<double>::infinity();
+  double return_ceiling = std::numeric_limits<double>::infinity();
+  bool closing = false;      // the last step: only the pending heat, no contact
   double specific_heat = 0;  // [J/(kg K)] the particles' (the contact law's)
 
   ContactDriver(const Backend& b, const contact::ContactModel& m,
@@ -52,6 +57,22 @@ struct ContactDriver {
   }
 
   void set_tool_temperature(const std::vector<double>& t) { tool_temperature.copy_from_host(t); }
+
+  // The range the heat given back keeps the particles in (the solver's TemperatureRange).
+  void set_return_bounds(double floor, double ceiling) {
+    return_floor = floor;
+    return_ceiling = ceiling;
+  }
+
+  // The heat the particles took of the last shares [J/m] (Solver::take_bounded_heat), booked as
+  // given back; the rest stays pending.
+  void taken(double heat) {
+    return_spread = false;
+    // Every share taken whole (equal up to round-off): all given, none left to carry.
+    const bool whole = std::abs(pending_return - heat) <= 1e-12 * std::abs(pending_return);
+    returned += whole ? pending_return : heat;
+    pending_return = whole ? 0.0 : pending_return - heat;
+  }
 
   contact::ToolMotion motion(double time) const {
     contact::ToolMotion m;
@@ -75,10 +96,8 @@ struct ContactDriver {
     const contact::SolverParticles<double> particles = particles_of(p, history_x, history_y, bound);
     step_accumulator = closing ? nullptr : &accumulator;
     step_view = p;
-    spread_temperature_change = 0;
     step_loads = loads;
     step_count = p.count;
-    step_dt = dt;
     contact::LoopContact planned = contact.plan_loop_step(
         particles, contact::SolverLoads<double>{loads.force_x, loads.force_y, loads.heat},
         motion(time), dt, tool_temperature.data(), step_accumulator);
@@ -88,18 +107,21 @@ struct ContactDriver {
     return planned;
   }
 
-  void finish() {
+  // bounded_heat: the solver's (Solver::bounded_heat), asked for only when heat is to be spread.
+  template <class BoundedHeat>
+  void finish(BoundedHeat&& bounded_heat) {
     contact.finish_loop_step(step_accumulator);
-    after_contact(step_loads, step_count, step_dt);
+    after_contact(step_loads, step_count, bounded_heat);
   }
 
   // The heat still to give back and the heat given back, kept with the solver's last good state
   // (LoopContactHook::save, restore) so that a replay gives back what the first pass gave. The
   // window's interface sums are not: a replay ends the run.
-  void save() { saved = {pending_return, returned}; }
+  void save() { saved = {pending_return, returned, return_spread}; }
   void restore() {
     pending_return = saved.pending_return;
     returned = saved.returned;
+    return_spread = saved.return_spread;
   }
 
  private:
@@ -113,27 +135,30 @@ struct ContactDriver {
     return particles;
   }
 
-  // After the contact of a step: a closing step's forces dropped, the pending heat spread.
-  void after_contact(const ExternalLoads<double>& loads, std::size_t count, double dt) {
+  // After the contact of a step: a closing step's loads dropped, the pending heat handed to the
+  // solver: in a window, as shares of the particles' contact heat rates (the pairs that carried
+  // it); on the closing step, the last chance, in proportion to each particle's room within the
+  // range, so that all of it fits wherever the whole body has room.
+  template <class BoundedHeat>
+  void after_contact(const ExternalLoads<double>& loads, std::size_t count,
+                     BoundedHeat&& bounded_heat) {
+    if (pending_return == 0 && !closing) return;
+    double sum = 0;
     if (closing) {
-      // Forces of a step that is not part of any window: none.
+      // Loads of a step that is not part of any window: none.
       fill_zero(backend, count, loads.force_x);
       fill_zero(backend, count, loads.force_y);
+      fill_zero(backend, count, loads.heat);
+      if (pending_return != 0 && step_view.temperature)
+        sum = room_weights(backend, count, step_view.temperature, step_view.mass, step_view.flags,
+                           fixed_temperature_flag, specific_heat, return_floor, return_ceiling,
+                           pending_return > 0, weight.data());
+    } else {
+      sum = contact_weights(backend, count, loads.heat, weight.data());
     }
-    if (pending_return != 0 || closing) {
-      const double sum = contact_weights(backend, count, loads.heat, weight.data());
-      if (sum > 0) {
-        add_spread_heat(backend, count, loads.heat, weight.data(), sum, pending_return / dt,
-                        !closing);
-        // Particle i warms by dt (rate w_i / sum) / (m_i cp) = pending w_i / (sum m_i cp).
-        const double per_mass = largest_weight_per_mass(
-            backend, count, weight.data(), step_view.mass, step_view.flags, fixed_temperature_flag);
-        spread_temperature_change = pending_return * per_mass / (sum * specific_heat);
-        returned += pending_return;
-        pending_return = 0;
-      } else if (closing) {
-        fill_zero(backend, count, loads.heat);  // nobody in contact: the defect stays booked
-      }
+    if (sum > 0 && pending_return != 0) {
+      spread_by_weight(backend, count, weight.data(), sum, pending_return, bounded_heat());
+      return_spread = true;
     }
   }
 
@@ -142,9 +167,9 @@ struct ContactDriver {
   ParticleView<double> step_view;
   ExternalLoads<double> step_loads;
   std::size_t step_count = 0;
-  double step_dt = 0;
   struct {
     double pending_return = 0, returned = 0;
+    bool return_spread = false;
   } saved;  // save()'s
 };
 
@@ -156,6 +181,10 @@ inline constexpr std::size_t contact_beside_force_loop_from = 50000;
 // Sets the driver's contact on the solver, in the place its particle count picks, with the
 // friction history in two of the solver's particle arrays; logs the place and why.
 void install_contact(Solver<double>& solver, ContactDriver& driver);
+
+// Books what the particles took of the heat the driver last spread (after the step that added
+// it: before a window's defect is worked out, and at the next step's plan).
+void take_returned_heat(Solver<double>& solver, ContactDriver& driver);
 
 // The mean of the tool temperatures [K] over the nodes of segments that may contact.
 double mean_contact_temperature(const coupling::InterfaceDefinition& d,

@@ -17,22 +17,25 @@ double contact_weights(const Backend& backend, std::size_t n, const double* heat
   return reduce_sum(backend, weight, n);
 }
 
-void add_spread_heat(const Backend& backend, std::size_t n, double* heat, const double* weight,
-                     double weight_sum, double rate, bool keep) {
-  const double scale = rate / weight_sum;
-  forall(backend, n,
-         [=] COSIM_LAMBDA(std::size_t i) { heat[i] = (keep ? heat[i] : 0.0) + scale * weight[i]; });
-}
-
-double largest_weight_per_mass(const Backend& backend, std::size_t n, double* weight,
-                               const double* mass, const std::uint8_t* flags,
-                               std::uint8_t fixed_flag) {
-  if (n == 0) return 0.0;
+double room_weights(const Backend& backend, std::size_t n, const double* temperature,
+                    const double* mass, const std::uint8_t* flags, std::uint8_t fixed_flag,
+                    double specific_heat, double floor, double ceiling, bool heat_in,
+                    double* weight) {
+  const double bound = heat_in ? ceiling : floor;
+  const bool unbounded = std::isinf(bound);
   forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
     const bool held = flags && (flags[i] & fixed_flag) != 0;
-    weight[i] = held ? 0.0 : weight[i] / mass[i];
+    const double room =
+        unbounded ? 1.0 : fmax(0.0, heat_in ? bound - temperature[i] : temperature[i] - bound);
+    weight[i] = held ? 0.0 : mass[i] * specific_heat * room;
   });
-  return reduce_max(backend, weight, n);
+  return reduce_sum(backend, weight, n);
+}
+
+void spread_by_weight(const Backend& backend, std::size_t n, const double* weight,
+                      double weight_sum, double amount, double* share) {
+  const double per_weight = amount / weight_sum;
+  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) { share[i] = per_weight * weight[i]; });
 }
 
 }  // namespace cosim::sph::coupled

@@ -261,6 +261,7 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
     auto log_window = [&](std::int64_t k, double wait, const WindowOut& out,
                           const std::vector<double>& temperatures_used) {
       // The workpiece's books of the answered windows, before returns, against the tool's.
+      take_returned_heat(solver, driver);
       if (coupled.conservative) driver.pending_return = books.interface.defect(driver.returned);
       books.interface.heat_returned = driver.returned;
       const Energies now = solver.energies();
@@ -346,9 +347,9 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
       driver.set_tool_temperature(tool_temperature);
       // The maximum principle from here on: the temperatures that drive the workpiece (its
       // initial and held ones, the tool's initial one and every one it has sent) bound every
-      // later temperature, until heat is given back (which widens the range for the rest of
-      // its window: install_contact). Anchored to the driving temperatures, not to the
-      // particles' own: an excursion within one window's slack is not carried into the next.
+      // later temperature (the heat given back is spread within it: ContactDriver). Anchored to the
+      // driving temperatures, not to the particles' own: an excursion within one window's slack is
+      // not carried into the next.
       if (!tool_temperature.empty()) {
         const auto [coolest, hottest] =
             std::minmax_element(tool_temperature.begin(), tool_temperature.end());
@@ -356,7 +357,6 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
         TemperatureRange range = solver.temperature_range();
         range.lowest = temperature_range.lowest;
         range.highest = temperature_range.highest;
-        range.given_back = false;
         solver.set_temperature_range(range);
       }
       books.interface.result_taken(k, result);
@@ -397,6 +397,7 @@ int run_coupled(const Config& config, const CoupledConfig& coupled, ToolPartner&
       driver.closing = true;
       solver.step();
       driver.closing = false;
+      take_returned_heat(solver, driver);
       books.interface.heat_returned = driver.returned;
       books.workpiece.thermal = solver.energies().thermal - workpiece_initial.thermal;
     }

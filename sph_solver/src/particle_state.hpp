@@ -1,5 +1,5 @@
 // Kernels over the whole particle state: packing the records, permuting after a sort, the
-// snapshot copy, the kick correction, and moving arrays between host and backend.
+// snapshot copy, the kick correction, the bounded heat, and moving arrays between host and backend.
 // Included by the solver's own sources only (sph_solver/src).
 #pragma once
 
@@ -42,6 +42,33 @@ void pack_state(const Backend& backend, const Parameters<Real> prm, Fields<Real>
               make_packed(prm, f.x[i], f.y[i], f.vx[i], f.vy[i], f.mass[i], f.density[i],
                           stress ? f.sxx[i] : Real(0), stress ? f.syy[i] : Real(0),
                           stress ? f.sxy[i] : Real(0), f.temperature ? f.temperature[i] : Real(0)));
+  });
+}
+
+// The bounded heat (Solver::bounded_heat): heat[i] [J/m] added to particle i's temperature after
+// the step, as far as [lowest, highest] [K] lets it (a particle already beyond a bound is not moved
+// further); a held temperature takes its heat whole and does not move. heat[i] becomes what the
+// particle took; the temperature goes into the state array and the record the next loop reads.
+// After a failure flagged in the step (failure[0] set), nothing is added: the step is replayed,
+// and its failure names the temperature the loops made.
+template <class Real>
+void add_bounded_heat(const Backend& backend, Fields<Real> f, const PackedRecords<Real> records,
+                      Real* heat, Real specific_heat, Real lowest, Real highest,
+                      const unsigned long long* failure, std::size_t n) {
+  forall(backend, n, [=] COSIM_LAMBDA(std::size_t i) {
+    const Real q = heat[i];
+    if (q == Real(0) || failure[0] != ~0ull) return;
+    if (!f.temperature || (f.flags[i] & fixed_temperature_flag)) return;  // taken whole
+    const Real capacity = f.mass[i] * specific_heat;                      // [J/(m K)]
+    const Real t = f.temperature[i];
+    const Real wanted = t + q / capacity;
+    const Real next = q > Real(0) ? (wanted > highest ? (t > highest ? t : highest) : wanted)
+                                  : (wanted < lowest ? (t < lowest ? t : lowest) : wanted);
+    heat[i] = (next - t) * capacity;
+    f.temperature[i] = next;
+    PackedParticle<Real> record = records.load(i);
+    record.temperature = next;
+    records.store(i, record);
   });
 }
 

@@ -96,6 +96,15 @@ void Solver<Real>::State::one_step(double step_dt, bool before_check) {
     finish_loop_contact();
     if (side_contact.active && !fused) apply_contact_loads_beside(side_contact, step_dt);
   }
+  if (bounded_heat_armed) {
+    const TemperatureRange& r = temperature_range;
+    const double infinity = std::numeric_limits<double>::infinity();
+    add_bounded_heat(backend, fields(), records(packed_a),
+                     partner_arrays[bounded_heat_array].data(), prm.specific_heat,
+                     Real(r.guarded ? r.lowest : -infinity),
+                     Real(r.guarded && !r.heated ? r.highest : infinity), failure.data(), count);
+    bounded_heat_armed = false;
+  }
   last_kick_dt = step_dt;
   time += step_dt;
   steps += 1;
@@ -374,6 +383,24 @@ Real* Solver<Real>::particle_array(std::size_t index) {
   if (index >= s.partner_arrays.size())
     throw InternalError("sph: no particle array " + std::to_string(index));
   return s.partner_arrays[index].data();
+}
+
+template <class Real>
+Real* Solver<Real>::bounded_heat() {
+  State& s = *state_;
+  if (s.bounded_heat_array == State::no_array) s.bounded_heat_array = add_particle_array();
+  s.bounded_heat_armed = true;
+  return s.partner_arrays[s.bounded_heat_array].data();
+}
+
+template <class Real>
+double Solver<Real>::take_bounded_heat() {
+  State& s = *state_;
+  if (s.bounded_heat_array == State::no_array) return 0.0;
+  DeviceArray<Real>& heat = s.partner_arrays[s.bounded_heat_array];
+  const double taken = double(reduce_sum(s.backend, heat.data(), s.count));
+  heat.set_zero();
+  return taken;
 }
 
 template <class Real>

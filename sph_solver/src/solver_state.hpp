@@ -56,6 +56,11 @@ struct Solver<Real>::State {
   double near_travel = 0;  // [m] bound on any particle's displacement since the refresh
   double near_speed = 0;   // [m/s] the largest speed at the last check
   std::vector<DeviceArray<Real>> partner_arrays, partner_scratch, partner_snapshot;
+  // Solver::bounded_heat's partner array (none until asked for) and whether the step under way
+  // adds it (set when handed out, cleared by the step that adds it).
+  static constexpr std::size_t no_array = ~std::size_t(0);
+  std::size_t bounded_heat_array = no_array;
+  bool bounded_heat_armed = false;
   Hook hook;
   LoopContactHook loop_contact;                // plan and finish, or neither
   std::unique_ptr<StreamFork> contact_stream;  // the side stream of a contact beside loop B

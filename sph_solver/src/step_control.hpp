@@ -221,7 +221,6 @@ std::string Solver<Real>::State::failure_text(std::uint32_t index, unsigned code
   return "temperature " + with_unit(double(t), "K") + " is outside the range " +
          with_unit(r.lowest, "K") + " .. " + with_unit(r.highest, "K") +
          " of the temperatures that drive it (initial, held, the tool's" +
-         (r.given_back ? ", widened by the heat the coupling gave back" : "") +
          (r.heated ? "; a heat source lifts the upper bound" : "; no heat source") +
          ") by more than " + with_unit(r.slack(), "K") +
          ": a numerical failure of the heat conduction's time integration (the maximum "

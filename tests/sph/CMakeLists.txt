@@ -6,6 +6,7 @@ cosim_add_test(NAME sph_kernel_tests LABEL sph
 cosim_add_test(NAME sph_physics_tests LABEL sph
   SOURCES test_heat_conduction.cpp test_compression.cpp test_elastic_wave.cpp
           test_failures.cpp test_body_force.cpp test_velocity_filter.cpp
+          test_bounded_heat.cpp
   LIBRARIES cosim_sph)
 # The rubber rings are also one of the hard cases (docs/stability.md; tests/stability runs this
 # binary under label stability).

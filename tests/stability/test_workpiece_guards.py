@@ -1,10 +1,13 @@
 """The workpiece's runtime guards in coupled runs (ctest label stability, docs/stability.md): the
-maximum principle's range takes in the heat the conservative coupling gives back, a flag raised
-in a step that gives heat back is replayed to its step and particle (never "did not reproduce"),
-and the heat budget books the body force's work (a block pressed onto a resting tool)."""
+heat the conservative coupling gives back keeps every particle within the maximum principle's
+range and the books closed, a flag raised after a step that gives heat back is replayed to its
+step and particle (never "did not reproduce"), and the heat budget books the body force's work
+(a block pressed onto a resting tool)."""
 
+import csv
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -35,23 +38,36 @@ class WorkpieceGuards(unittest.TestCase):
     def summary(self, name):
         return json.loads((self.scratch / name / "sph" / "summary.json").read_text())
 
-    def test_the_heat_given_back_widens_the_range(self):
-        # The insulated pair (hc = 1e8) in 10-step windows: the first step of window 1 gives back
-        # the 1.14 J/m the tool did not book, which lifts the particles in contact from 355 K to
-        # about 1090 K, above the 1000 K they started at. That is the scheme's heat, not a failure:
-        # the range widens by the most the return changes one particle's temperature.
+    def test_the_heat_given_back_stays_within_the_range(self):
+        # The insulated pair (hc = 1e8, bodies at 1000 and 300 K) in 10-step windows: the first
+        # step of window 1 gives back the 1.14 J/m the tool did not book to the particles in
+        # contact, which had cooled to about 355 K. Spread by their contact heat alone it lifts
+        # them to about 1090 K, above the 1000 K they started at; as the solver's bounded heat no
+        # particle passes 1000 K, what the bound holds back goes in at later steps, and the
+        # books close: the particles lose exactly what the tool gains.
         run = self.cosim("insulated_pair.toml", "given_back", "coupling.window_steps=10", "sph.time.end=2e-5")
         self.assertEqual(run.returncode, 0, run.stderr[-3000:])
         summary = self.summary("given_back")
         self.assertEqual(summary["status"], "completed")
-        self.assertGreater(summary["energy"]["heat_returned_to_workpiece_J_per_m"], 1.0)
+        energy = summary["energy"]
+        self.assertGreater(energy["heat_returned_to_workpiece_J_per_m"], 1.0)
+        self.assertLess(abs(energy["total_change_J_per_m"]), 1e-10 * energy["heat_into_tool_J_per_m"])
+        with open(self.scratch / "given_back" / "sph" / "windows.csv") as stream:
+            windows = list(csv.DictReader(stream))
+        hottest = max(float(w["workpiece_temperature_max [K]"]) for w in windows)
+        coolest = min(float(w["workpiece_temperature_min [K]"]) for w in windows)
+        self.assertLessEqual(hottest, 1000.0 * (1 + 1e-12))
+        self.assertGreaterEqual(coolest, 300.0 * (1 - 1e-12))
 
-    def test_a_flag_in_a_step_that_gives_heat_back_is_replayed(self):
-        # In 100-step windows the return at step 101 lifts the corner particle (id 600) to about
-        # 3,300 K; at step 102 the stiff contact (x = 6.4) and the conduction together take it to
-        # -21.7 K, a true failure. The replay gives back the same heat (the driver's state is kept
-        # with the last good state), so the failure is named: sph_solver's numerical failure
-        # (exit 4; the launcher reports whichever process ends first), step 102, particle 600.
+    def test_a_flag_after_a_step_that_gives_heat_back_is_replayed(self):
+        # In 100-step windows the return at step 101 (the first of window 1) fills the particles
+        # in contact up to 1000 K; at step 102 the stiff contact (x = 6.4) and the conduction
+        # together take the corner particle (id 600) to about 255 K, a true failure of these
+        # 100-step windows at hc = 1e8. The replay gives back the same heat (the driver's state
+        # is kept with the last good state), so the failure is named: sph_solver's numerical
+        # failure (exit 4; the launcher reports whichever process ends first), step 102,
+        # particle 600, with the temperature the loops made (the bounded heat is not added after
+        # a flagged step).
         run = self.cosim("insulated_pair.toml", "replayed", "coupling.window_steps=100", "sph.time.end=1e-4")
         self.assertIn(run.returncode, (3, 4), run.stderr[-3000:])
         summary = self.summary("replayed")
@@ -59,8 +75,9 @@ class WorkpieceGuards(unittest.TestCase):
         failure = summary["reason"]
         self.assertNotIn("did not reproduce", (self.scratch / "replayed" / "sph.log").read_text())
         self.assertIn("step 102 (t = 5.1e-05 s): particle id 600", failure)
-        self.assertIn("temperature -21.", failure)
-        self.assertIn("widened by the heat the coupling gave back", failure)
+        match = re.search(r"temperature ([0-9.e+-]+) K is outside the range 300\.0 K", failure)
+        self.assertIsNotNone(match, failure)
+        self.assertLess(float(match.group(1)), 300.0 - 35.0)
 
     def test_the_body_force_work_is_booked(self):
         # The pressed block: a body force pushes it onto a resting tool (no tool work); the

@@ -76,9 +76,6 @@ struct TemperatureRange {
   double lowest = 0, highest = 0;                 // [K] the driving temperatures
   bool heated = false;                            // a heat source: the upper bound does not hold
   bool guarded = false;  // false: not checked (sources the solver does not know)
-  // Widened by heat its owner spreads over the particles in a step (the conservative coupling's
-  // return of the tool's unbooked heat): named in the failure's message.
-  bool given_back = false;
 
   double slack() const;
   void widen(double low, double high);  // a NaN is ignored
@@ -182,6 +179,15 @@ class Solver {
   // on failure replay. The pointer changes at builds: fetch it in each hook call.
   std::size_t add_particle_array();
   Real* particle_array(std::size_t index);
+  // Heat [J/m] per particle that its owner adds to the temperatures at the end of the step under
+  // way (filled from the loop contact's finish or a hook), each particle's as far as the maximum
+  // principle's range lets it (TemperatureRange's bounds, without slack; unbounded where it is
+  // not guarded; a held temperature takes it whole): an energy correction that cannot break the
+  // bound (the conservative coupling's return). bounded_heat(): the array, zeroed, in the
+  // particles' order (fetch it in each call); take_bounded_heat(): the heat the particles took
+  // since the last call [J/m] (one reduction; the array zeroed again).
+  Real* bounded_heat();
+  double take_bounded_heat();
 
  private:
   struct State;
