@@ -348,7 +348,7 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
         accumulator.finish_window(std::uint64_t(k), solver.time(), motion.position);
     tool_temperature.copy_from_host(node_temperature);
     window_seconds += seconds_since(start);
-    if (message.conductance_aa.size() != tool.segment_count())
+    if (message.contact_matrix_aa.size() != tool.segment_count())
       throw InternalError("bench: the window message has the wrong size");
   }
   f.window_us = 1e6 * window_seconds / windows;

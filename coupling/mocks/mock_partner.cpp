@@ -233,9 +233,9 @@ WorkpieceToTool prescribed_loads(std::uint64_t window, std::size_t segments, dou
     const double x = static_cast<double>(s);
     const double aa = 10.1 + static_cast<double>(s % 7) + 0.25 * k,
                  bb = 9.7 + static_cast<double>(s % 5) + 0.5 * k;
-    loads.conductance_aa.push_back(aa);
-    loads.conductance_ab.push_back(5.3 + static_cast<double>(s % 3) / 3.0);
-    loads.conductance_bb.push_back(bb);
+    loads.contact_matrix_aa.push_back(aa);
+    loads.contact_matrix_ab.push_back(5.3 + static_cast<double>(s % 3) / 3.0);
+    loads.contact_matrix_bb.push_back(bb);
     loads.weighted_temperature_a.push_back(aa * (900.1 + static_cast<double>(s % 11) + 0.1 * k));
     loads.weighted_temperature_b.push_back(bb * (950.3 + static_cast<double>(s % 13) / 7.0));
     loads.friction_heat_a.push_back(1e3 / 3.0 + x + k);
@@ -248,24 +248,24 @@ WorkpieceToTool prescribed_loads(std::uint64_t window, std::size_t segments, dou
 
 ToolToWorkpiece tool_answer(const WorkpieceToTool& loads, const InterfaceDefinition& boundary) {
   const std::size_t nodes = boundary.node_count();
-  std::vector<double> load(nodes, 0.0), conductance(nodes, 0.0);
+  std::vector<double> load(nodes, 0.0), contact_matrix(nodes, 0.0);
   double friction_power = 0;
   for (std::size_t s = 0; s < boundary.segment_count(); ++s) {
     const std::uint32_t a = boundary.segment_nodes[2 * s], b = boundary.segment_nodes[2 * s + 1];
     load[a] += loads.weighted_temperature_a[s] + 1e-3 * loads.friction_heat_a[s];
     load[b] += loads.weighted_temperature_b[s] + 1e-3 * loads.friction_heat_b[s];
-    conductance[a] += loads.conductance_aa[s] + 1e-6 * loads.conductance_ab[s];
-    conductance[b] += loads.conductance_bb[s] + 1e-6 * loads.conductance_ab[s];
+    contact_matrix[a] += loads.contact_matrix_aa[s] + 1e-6 * loads.contact_matrix_ab[s];
+    contact_matrix[b] += loads.contact_matrix_bb[s] + 1e-6 * loads.contact_matrix_ab[s];
     friction_power += loads.friction_heat_a[s] + loads.friction_heat_b[s];
   }
   ToolToWorkpiece answer;
   answer.window_index = loads.window_index;
   answer.boundary_temperature.resize(nodes);
-  // The steady temperature of a node held by conductance 1 W/(m K) to the initial temperature
-  // and by the contact terms to the workpiece.
+  // The steady temperature of a node held by 1 W/(m K) to the initial temperature and by its
+  // entries of the contact matrix (summed over its segments) to the workpiece.
   for (std::size_t j = 0; j < nodes; ++j)
     answer.boundary_temperature[j] =
-        (boundary.initial_temperature + load[j]) / (1.0 + conductance[j]);
+        (boundary.initial_temperature + load[j]) / (1.0 + contact_matrix[j]);
   answer.heat_into_tool =
       loads.heat_out_of_workpiece + loads.friction_heat_to_tool + loads.length * friction_power;
   answer.tool_internal_energy = 1e3 + static_cast<double>(loads.window_index) +
@@ -352,7 +352,7 @@ int run_mock_workpiece(const MockOptions& options) {
     if (k == options.at) {
       const int code = misbehave_at_window(
           session, options, self, loads, &Encoder::workpiece_to_tool,
-          &WorkpieceToTool::conductance_bb, &WorkpieceToTool::weighted_temperature_a);
+          &WorkpieceToTool::contact_matrix_bb, &WorkpieceToTool::weighted_temperature_a);
       if (code >= 0) return code;
     }
     session.send_window(loads);

@@ -181,10 +181,10 @@ void decode_interface(const wire::InterfaceDefinition& in, InterfaceDefinition& 
 }
 
 // The window's segment terms on the wire, in SegmentTerm order (interface_terms.hpp), and their
-// field names in messages ("window.conductance_aa").
+// field names in messages ("window.contact_matrix_aa").
 std::array<const flatbuffers::Vector<double>*, segment_term_count> wire_segment_terms(
     const wire::WorkpieceToTool& in) {
-  return {in.conductance_aa(),         in.conductance_ab(),         in.conductance_bb(),
+  return {in.contact_matrix_aa(),      in.contact_matrix_ab(),      in.contact_matrix_bb(),
           in.weighted_temperature_a(), in.weighted_temperature_b(), in.friction_heat_a(),
           in.friction_heat_b()};
 }
@@ -203,7 +203,7 @@ void decode_loads(const wire::WorkpieceToTool& in, const InterfaceSize& size,
   out.tool_position[0] = in.tool_position_x();
   out.tool_position[1] = in.tool_position_y();
   std::size_t segments = size.segments;
-  if (segments == 0 && in.conductance_aa() != nullptr) segments = in.conductance_aa()->size();
+  if (segments == 0 && in.contact_matrix_aa() != nullptr) segments = in.contact_matrix_aa()->size();
   const auto arrays = wire_segment_terms(in);
   for (std::size_t k = 0; k < segment_term_count; ++k)
     copy_finite(arrays[k], window_field_names[k].c_str(), segments, out.*segment_term_fields[k]);
@@ -320,7 +320,7 @@ std::array<std::pair<const char*, const std::vector<double>*>, segment_term_coun
 
 // Everything of check_workpiece_to_tool but the arrays' values (lengths, scalars).
 void check_workpiece_to_tool_shape(const WorkpieceToTool& w, const InterfaceSize& size) {
-  const std::size_t n = size.segments != 0 ? size.segments : w.conductance_aa.size();
+  const std::size_t n = size.segments != 0 ? size.segments : w.contact_matrix_aa.size();
   for (const auto& [field, values] : load_arrays(w)) require_length(field, n, values->size());
   require_finite("window.start_time", w.start_time);
   if (!std::isfinite(w.length) || !(w.length > 0))
@@ -464,7 +464,7 @@ std::span<const std::byte> Encoder::workpiece_to_tool(const WorkpieceToTool& w) 
     terms[k] = b.CreateVector(w.*segment_term_fields[k]);
   const auto loads = wire::CreateWorkpieceToTool(
       b, w.window_index, w.start_time, w.length, w.tool_position[0], w.tool_position[1],
-      terms[term_conductance_aa], terms[term_conductance_ab], terms[term_conductance_bb],
+      terms[term_contact_matrix_aa], terms[term_contact_matrix_ab], terms[term_contact_matrix_bb],
       terms[term_weighted_temperature_a], terms[term_weighted_temperature_b],
       terms[term_friction_heat_a], terms[term_friction_heat_b], w.heat_out_of_workpiece,
       w.friction_heat_to_tool);

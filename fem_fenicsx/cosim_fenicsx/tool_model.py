@@ -154,11 +154,11 @@ class ToolModel:
 
     # ------------------------------------------------------------------------------ windows
     def contact_terms(self, window: dict) -> tuple[PETSc.Mat, PETSc.Vec, PETSc.Vec]:
-        """H (conductance_aa/ab/bb into the 2x2 block of each segment), F (weighted temperature)
-        and G (friction heat), all as nodal terms on the segment's two nodes."""
+        """H, the contact matrix (contact_matrix_aa/ab/bb into the 2x2 block of each segment), F
+        (weighted temperature) and G (friction heat), all as nodal terms on the segment's two nodes."""
         H = self.K.duplicate(copy=False)
         H.zeroEntries()
-        aa, ab, bb = window["conductance_aa"], window["conductance_ab"], window["conductance_bb"]
+        aa, ab, bb = window["contact_matrix_aa"], window["contact_matrix_ab"], window["contact_matrix_bb"]
         for s, (a, b) in enumerate(self.segment_dofs):
             H.setValues([a, b], [a, b], [aa[s], ab[s], ab[s], bb[s]], addv=PETSc.InsertMode.ADD_VALUES)
         H.assemble()

@@ -39,16 +39,17 @@ TABLES = {
         ("initial_temperature", "d")]),
     Payload.WorkpieceToTool: ("window", [
         ("window_index", "Q"), ("start_time", "d"), ("length", "d"), ("tool_position_x", "d"),
-        ("tool_position_y", "d"), ("conductance_aa", ("vector", "d")), ("conductance_ab", ("vector", "d")),
-        ("conductance_bb", ("vector", "d")), ("weighted_temperature_a", ("vector", "d")),
+        ("tool_position_y", "d"), ("contact_matrix_aa", ("vector", "d")),
+        ("contact_matrix_ab", ("vector", "d")), ("contact_matrix_bb", ("vector", "d")),
+        ("weighted_temperature_a", ("vector", "d")),
         ("weighted_temperature_b", ("vector", "d")), ("friction_heat_a", ("vector", "d")),
         ("friction_heat_b", ("vector", "d")), ("heat_out_of_workpiece", "d"), ("friction_heat_to_tool", "d")]),
     Payload.ToolToWorkpiece: ("result", [("window_index", "Q"), ("boundary_temperature", ("vector", "d")),
                                          ("heat_into_tool", "d"), ("tool_internal_energy", "d")]),
     Payload.Control: ("control", [("kind", "B"), ("window_index", "Q"), ("reason", "string")]),
 }
-WINDOW_SEGMENT_ARRAYS = ["conductance_aa", "conductance_ab", "conductance_bb", "weighted_temperature_a",
-                         "weighted_temperature_b", "friction_heat_a", "friction_heat_b"]
+WINDOW_SEGMENT_ARRAYS = ["contact_matrix_aa", "contact_matrix_ab", "contact_matrix_bb",
+                         "weighted_temperature_a", "weighted_temperature_b", "friction_heat_a", "friction_heat_b"]
 
 
 def _camel(name: str) -> str:

@@ -130,10 +130,10 @@ ToolInterface make_interface(const TriangleMesh& mesh, const CsrPattern& pattern
       return base + std::int32_t(t);
     };
     using namespace coupling;
-    terms_at[pattern.position(e.a, e.a)].push_back(term(term_conductance_aa));
-    terms_at[pattern.position(e.a, e.b)].push_back(term(term_conductance_ab));
-    terms_at[pattern.position(e.b, e.a)].push_back(term(term_conductance_ab));
-    terms_at[pattern.position(e.b, e.b)].push_back(term(term_conductance_bb));
+    terms_at[pattern.position(e.a, e.a)].push_back(term(term_contact_matrix_aa));
+    terms_at[pattern.position(e.a, e.b)].push_back(term(term_contact_matrix_ab));
+    terms_at[pattern.position(e.b, e.a)].push_back(term(term_contact_matrix_ab));
+    terms_at[pattern.position(e.b, e.b)].push_back(term(term_contact_matrix_bb));
     for (SegmentTerm t : {term_weighted_temperature_a, term_friction_heat_a})
       loads_at[interface_index.at(e.a)].push_back(term(t));
     for (SegmentTerm t : {term_weighted_temperature_b, term_friction_heat_b})
@@ -173,11 +173,11 @@ std::vector<double> pack_segment_terms(std::size_t segment_count,
                          " values for " + std::to_string(n) + " segments");
     for (std::size_t s = 0; s < n; ++s) {
       const double value = field[s];
-      if (!std::isfinite(value) || (coupling::is_diagonal_conductance(f) && value < 0))
+      if (!std::isfinite(value) || (coupling::is_contact_matrix_diagonal(f) && value < 0))
         throw PartnerError("interface data of window " + std::to_string(data.window_index) +
                            ": field " + name + "[" + std::to_string(s) +
                            "] = " + with_unit(value, coupling::segment_term_units[f], 6) +
-                           " is not finite or a negative conductance");
+                           " is not finite or a negative diagonal entry of the contact matrix");
       terms[s * segment_term_count + f] = value;
     }
   }
@@ -190,9 +190,9 @@ void add_prescribed_contact(const TriangleMesh& mesh, const ToolInterface& inter
   for (std::size_t s = 0; s < interface.segment_count(); ++s) {
     if (mesh.boundary[s].group != group) continue;
     const double length = edge_length(mesh, interface.segment_a[s], interface.segment_b[s]);
-    data.conductance_aa[s] += hc * length / 3;
-    data.conductance_ab[s] += hc * length / 6;
-    data.conductance_bb[s] += hc * length / 3;
+    data.contact_matrix_aa[s] += hc * length / 3;
+    data.contact_matrix_ab[s] += hc * length / 6;
+    data.contact_matrix_bb[s] += hc * length / 3;
     data.weighted_temperature_a[s] += hc * workpiece_temperature * length / 2;
     data.weighted_temperature_b[s] += hc * workpiece_temperature * length / 2;
     data.friction_heat_a[s] += friction_flux * length / 2;

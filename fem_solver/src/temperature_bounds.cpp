@@ -20,11 +20,11 @@ TemperatureBounds::TemperatureBounds(double initial_temperature,
 }
 
 void TemperatureBounds::add_window(const coupling::WorkpieceToTool& w) {
-  const std::size_t n = w.conductance_aa.size();
+  const std::size_t n = w.contact_matrix_aa.size();
   for (std::size_t s = 0; s < n; ++s) {
     // Node a's and node b's weighted means of the particle temperatures (where they conduct).
-    const double weight_a = w.conductance_aa[s] + w.conductance_ab[s];
-    const double weight_b = w.conductance_bb[s] + w.conductance_ab[s];
+    const double weight_a = w.contact_matrix_aa[s] + w.contact_matrix_ab[s];
+    const double weight_b = w.contact_matrix_bb[s] + w.contact_matrix_ab[s];
     if (weight_a > 0) {
       const double t = w.weighted_temperature_a[s] / weight_a;
       lowest_ = std::min(lowest_, t);

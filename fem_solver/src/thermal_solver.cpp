@@ -426,7 +426,8 @@ const Backend& ThermalSolver::backend() const noexcept { return state_->backend;
 
 void ThermalSolver::set_interface_data(const coupling::WorkpieceToTool& data) {
   State& s = *state_;
-  // Terms are checked on the host (sizes, finite, conductances >= 0), then gathered on the device.
+  // Terms are checked on the host (sizes, finite, the contact matrix's diagonal >= 0), then
+  // gathered on the device.
   const std::vector<double> terms = pack_segment_terms(s.segments, data);
   s.segment_terms.copy_from_host(terms);
   const double* t = s.segment_terms.data();

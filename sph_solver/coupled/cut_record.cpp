@@ -17,16 +17,17 @@ constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 InterfaceTemperatures interface_temperatures(const coupling::InterfaceDefinition& d,
                                              const coupling::WorkpieceToTool& w,
                                              const std::vector<double>& t) {
-  double conductance = 0, workpiece = 0, tool = 0;
+  double weight = 0, workpiece = 0, tool = 0;
   for (std::size_t s = 0; s < d.segment_count(); ++s) {
     const double ta = t[d.segment_nodes[2 * s]], tb = t[d.segment_nodes[2 * s + 1]];
-    // (phi_a + phi_b)^2 = 1: the pair conductances sum to aa + 2 ab + bb.
-    conductance += w.conductance_aa[s] + 2 * w.conductance_ab[s] + w.conductance_bb[s];
+    // (phi_a + phi_b)^2 = 1: the contact matrix's aa + 2 ab + bb sums the pairs' conductances.
+    weight += w.contact_matrix_aa[s] + 2 * w.contact_matrix_ab[s] + w.contact_matrix_bb[s];
     workpiece += w.weighted_temperature_a[s] + w.weighted_temperature_b[s];
-    tool += w.conductance_aa[s] * ta + w.conductance_ab[s] * (ta + tb) + w.conductance_bb[s] * tb;
+    tool += w.contact_matrix_aa[s] * ta + w.contact_matrix_ab[s] * (ta + tb) +
+            w.contact_matrix_bb[s] * tb;
   }
-  if (!(conductance > 0)) return {nan, nan, nan};
-  return {workpiece / conductance, tool / conductance, (workpiece - tool) / conductance};
+  if (!(weight > 0)) return {nan, nan, nan};
+  return {workpiece / weight, tool / weight, (workpiece - tool) / weight};
 }
 
 CutGauge::CutGauge(const coupling::InterfaceDefinition& d, const HostParticles& initial) {

@@ -89,15 +89,15 @@ void ReplyCheck::interface(const coupling::InterfaceDefinition& definition) {
 }
 
 void ReplyCheck::window_sent(const coupling::WorkpieceToTool& w) {
-  // The tool's heat rate at nodal temperatures T: sum of the loads minus the conductance terms
-  // (interface_data.hpp), linear in each T in [0, max_temperature].
+  // The tool's heat rate at nodal temperatures T: sum of the loads minus the contact matrix's
+  // terms H T (interface_data.hpp), linear in each T in [0, max_temperature].
   const double t_max = bounds_.max_temperature;
   double loads = 0, low = 0, high = 0;
-  for (std::size_t s = 0; s < w.conductance_aa.size(); ++s) {
+  for (std::size_t s = 0; s < w.contact_matrix_aa.size(); ++s) {
     loads += w.weighted_temperature_a[s] + w.weighted_temperature_b[s] + w.friction_heat_a[s] +
              w.friction_heat_b[s];
-    for (const double c :
-         {w.conductance_aa[s] + w.conductance_ab[s], w.conductance_ab[s] + w.conductance_bb[s]}) {
+    for (const double c : {w.contact_matrix_aa[s] + w.contact_matrix_ab[s],
+                           w.contact_matrix_ab[s] + w.contact_matrix_bb[s]}) {
       low += std::min(0.0, -c * t_max);
       high += std::max(0.0, -c * t_max);
     }

@@ -98,9 +98,9 @@ TEST_P(BackendAgreement, ContactStepMatchesTheCpuBackend) {
   expect_close(device.friction_x, host.friction_x, "friction x");
   expect_close(device.friction_y, host.friction_y, "friction y");
   expect_close(device.heat_rate, host.heat_rate, "heat rate");
-  expect_close(device.message.conductance_aa, host.message.conductance_aa, "H_aa");
-  expect_close(device.message.conductance_ab, host.message.conductance_ab, "H_ab");
-  expect_close(device.message.conductance_bb, host.message.conductance_bb, "H_bb");
+  expect_close(device.message.contact_matrix_aa, host.message.contact_matrix_aa, "H_aa");
+  expect_close(device.message.contact_matrix_ab, host.message.contact_matrix_ab, "H_ab");
+  expect_close(device.message.contact_matrix_bb, host.message.contact_matrix_bb, "H_bb");
   expect_close(device.message.weighted_temperature_a, host.message.weighted_temperature_a, "F_a");
   expect_close(device.message.weighted_temperature_b, host.message.weighted_temperature_b, "F_b");
   expect_close(device.message.friction_heat_a, host.message.friction_heat_a, "G_a");

@@ -209,7 +209,7 @@ CutRun run_cut(const Backend& backend, Pass pass, int steps) {
   run.state = cut.solver.to_host();
   const coupling::WorkpieceToTool message =
       cut.accumulator.finish_window(0, 0.0, cut.motion(cut.solver.time()).position);
-  for (const auto* terms : {&message.conductance_aa, &message.conductance_bb,
+  for (const auto* terms : {&message.contact_matrix_aa, &message.contact_matrix_bb,
                             &message.weighted_temperature_a, &message.friction_heat_a})
     run.interface_terms.insert(run.interface_terms.end(), terms->begin(), terms->end());
   return run;

@@ -44,8 +44,9 @@ long double heat_received_by_tool(const coupling::WorkpieceToTool& m,
   for (std::size_t s = 0; s < d.segment_count(); ++s) {
     const long double ta = node_temperature[d.segment_nodes[2 * s]];
     const long double tb = node_temperature[d.segment_nodes[2 * s + 1]];
-    total += (m.weighted_temperature_a[s] - m.conductance_aa[s] * ta - m.conductance_ab[s] * tb) +
-             (m.weighted_temperature_b[s] - m.conductance_ab[s] * ta - m.conductance_bb[s] * tb);
+    total +=
+        (m.weighted_temperature_a[s] - m.contact_matrix_aa[s] * ta - m.contact_matrix_ab[s] * tb) +
+        (m.weighted_temperature_b[s] - m.contact_matrix_ab[s] * ta - m.contact_matrix_bb[s] * tb);
   }
   return total * m.length;
 }

@@ -161,8 +161,8 @@ double contact_heat_rate(const Case& c, const coupling::WorkpieceToTool& d,
   for (std::size_t s = 0; s < c.interface.segment_count(); ++s) {
     const double ta = T[c.interface.segment_a[s]], tb = T[c.interface.segment_b[s]];
     q += d.weighted_temperature_a[s] + d.weighted_temperature_b[s] + d.friction_heat_a[s] +
-         d.friction_heat_b[s] - (d.conductance_aa[s] * ta + d.conductance_ab[s] * tb) -
-         (d.conductance_ab[s] * ta + d.conductance_bb[s] * tb);
+         d.friction_heat_b[s] - (d.contact_matrix_aa[s] * ta + d.contact_matrix_ab[s] * tb) -
+         (d.contact_matrix_ab[s] * ta + d.contact_matrix_bb[s] * tb);
   }
   return q;
 }

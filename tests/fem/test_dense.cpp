@@ -36,16 +36,17 @@ WorkpieceToTool contact(const Case& c, const std::vector<std::string>& groups, d
 }
 
 // Four windows, each with different contact: rake and edge at 1e6; none; edge and flank at 1e8
-// (conductance far above the conduction scale k / h); every face at 1e7 with the conductance of
-// every third segment zero (friction heat still coming in there), as in a cut.
+// (conductance far above the conduction scale k / h); every face at 1e7 with every third segment
+// out of thermal contact (its contact-matrix entries and weighted temperatures zero, friction heat
+// still coming in there), as in a cut.
 std::vector<WorkpieceToTool> changing_contact(const Case& c) {
   std::vector<WorkpieceToTool> windows;
   windows.push_back(contact(c, {"rake", "edge"}, 1e6, 900, 2e7));
   windows.push_back(empty_interface_data(c.interface));
   windows.push_back(contact(c, {"edge", "flank"}, 1e8, 1100, 5e7));
   WorkpieceToTool partial = contact(c, {"rake", "edge", "flank"}, 1e7, 800, 1e7);
-  for (std::size_t s = 0; s < partial.conductance_aa.size(); s += 3) {
-    partial.conductance_aa[s] = partial.conductance_ab[s] = partial.conductance_bb[s] = 0;
+  for (std::size_t s = 0; s < partial.contact_matrix_aa.size(); s += 3) {
+    partial.contact_matrix_aa[s] = partial.contact_matrix_ab[s] = partial.contact_matrix_bb[s] = 0;
     partial.weighted_temperature_a[s] = partial.weighted_temperature_b[s] = 0;
   }
   windows.push_back(partial);

@@ -66,9 +66,9 @@ WorkpieceToTool loads_for(const InterfaceDefinition& d, std::uint64_t window) {
     const std::uint32_t a = d.segment_nodes[2 * s], b = d.segment_nodes[2 * s + 1];
     const double length = std::hypot(d.node_x[b] - d.node_x[a], d.node_y[b] - d.node_y[a]);
     const double on = d.segment_may_contact[s] ? 1.0 : 0.0;
-    w.conductance_aa.push_back(on * hc * length / 3);
-    w.conductance_ab.push_back(on * hc * length / 6);
-    w.conductance_bb.push_back(on * hc * length / 3);
+    w.contact_matrix_aa.push_back(on * hc * length / 3);
+    w.contact_matrix_ab.push_back(on * hc * length / 6);
+    w.contact_matrix_bb.push_back(on * hc * length / 3);
     w.weighted_temperature_a.push_back(on * hc * workpiece_temperature * length / 2);
     w.weighted_temperature_b.push_back(on * hc * workpiece_temperature * length / 2);
     w.friction_heat_a.push_back(on * friction_flux * length / 2);
@@ -83,8 +83,8 @@ double heat_rate(const InterfaceDefinition& d, const WorkpieceToTool& w,
   for (std::size_t s = 0; s < d.segment_count(); ++s) {
     const double ta = T[d.segment_nodes[2 * s]], tb = T[d.segment_nodes[2 * s + 1]];
     q += w.weighted_temperature_a[s] + w.weighted_temperature_b[s] + w.friction_heat_a[s] +
-         w.friction_heat_b[s] - (w.conductance_aa[s] * ta + w.conductance_ab[s] * tb) -
-         (w.conductance_ab[s] * ta + w.conductance_bb[s] * tb);
+         w.friction_heat_b[s] - (w.contact_matrix_aa[s] * ta + w.contact_matrix_ab[s] * tb) -
+         (w.contact_matrix_ab[s] * ta + w.contact_matrix_bb[s] * tb);
   }
   return q;
 }

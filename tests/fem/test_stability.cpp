@@ -36,7 +36,7 @@ cosim::coupling::WorkpieceToTool lumped_contact(const Case& c, double hc) {
     if (c.mesh.boundary[s].group != bottom) continue;
     const std::uint32_t a = c.interface.segment_a[s], b = c.interface.segment_b[s];
     const double length = std::hypot(c.mesh.x[b] - c.mesh.x[a], c.mesh.y[b] - c.mesh.y[a]);
-    data.conductance_aa[s] = data.conductance_bb[s] = hc * length / 2;
+    data.contact_matrix_aa[s] = data.contact_matrix_bb[s] = hc * length / 2;
     data.weighted_temperature_a[s] = data.weighted_temperature_b[s] =
         hc * hot_workpiece * length / 2;
   }
@@ -55,10 +55,10 @@ double power_iteration_limit(const Case& c, const cosim::coupling::WorkpieceToTo
   std::vector<double> A = s.stiffness;
   for (std::size_t k = 0; k < c.interface.segment_count(); ++k) {
     const std::uint32_t a = c.interface.segment_a[k], b = c.interface.segment_b[k];
-    A[s.pattern.position(a, a)] += data.conductance_aa[k];
-    A[s.pattern.position(a, b)] += data.conductance_ab[k];
-    A[s.pattern.position(b, a)] += data.conductance_ab[k];
-    A[s.pattern.position(b, b)] += data.conductance_bb[k];
+    A[s.pattern.position(a, a)] += data.contact_matrix_aa[k];
+    A[s.pattern.position(a, b)] += data.contact_matrix_ab[k];
+    A[s.pattern.position(b, a)] += data.contact_matrix_ab[k];
+    A[s.pattern.position(b, b)] += data.contact_matrix_bb[k];
   }
   const std::size_t n = c.mesh.node_count();
   std::vector<double> v(n), w(n);

@@ -17,9 +17,9 @@ namespace {
 coupling::WorkpieceToTool one_segment(double particle_temperature, double friction = 0) {
   coupling::WorkpieceToTool w;
   const double g = 2.0, pa = 0.25, pb = 0.75;
-  w.conductance_aa = {g * pa * pa};
-  w.conductance_ab = {g * pa * pb};
-  w.conductance_bb = {g * pb * pb};
+  w.contact_matrix_aa = {g * pa * pa};
+  w.contact_matrix_ab = {g * pa * pb};
+  w.contact_matrix_bb = {g * pb * pb};
   w.weighted_temperature_a = {g * pa * particle_temperature};
   w.weighted_temperature_b = {g * pb * particle_temperature};
   w.friction_heat_a = {friction};

@@ -43,7 +43,7 @@ void write_seed_corpus(const std::filesystem::path& dir) {
   WorkpieceToTool loads;
   loads.window_index = 2;
   loads.length = 1e-6;
-  for (auto* v : {&loads.conductance_aa, &loads.conductance_ab, &loads.conductance_bb,
+  for (auto* v : {&loads.contact_matrix_aa, &loads.contact_matrix_ab, &loads.contact_matrix_bb,
                   &loads.weighted_temperature_a, &loads.weighted_temperature_b,
                   &loads.friction_heat_a, &loads.friction_heat_b})
     v->assign(5, 1.5);
@@ -53,8 +53,8 @@ void write_seed_corpus(const std::filesystem::path& dir) {
 }
 
 bool same(const WorkpieceToTool& a, const WorkpieceToTool& b) {
-  return a.window_index == b.window_index && a.conductance_aa == b.conductance_aa &&
-         a.conductance_ab == b.conductance_ab && a.conductance_bb == b.conductance_bb &&
+  return a.window_index == b.window_index && a.contact_matrix_aa == b.contact_matrix_aa &&
+         a.contact_matrix_ab == b.contact_matrix_ab && a.contact_matrix_bb == b.contact_matrix_bb &&
          a.weighted_temperature_a == b.weighted_temperature_a &&
          a.weighted_temperature_b == b.weighted_temperature_b &&
          a.friction_heat_a == b.friction_heat_a && a.friction_heat_b == b.friction_heat_b &&

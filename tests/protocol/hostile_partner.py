@@ -28,8 +28,8 @@ WORKPIECE_ONLY = ["length-huge", "length-long", "length-double", "start-time", "
 INTERFACE_DOUBLES = ["node_x", "node_y", "initial_position_x", "initial_position_y", "velocity_x",
                      "velocity_y", "initial_temperature"]
 RESULT_DOUBLES = ["boundary_temperature", "heat_into_tool", "tool_internal_energy"]
-WINDOW_DOUBLES = ["start_time", "length", "tool_position_x", "tool_position_y", "conductance_aa",
-                  "conductance_ab", "conductance_bb", "weighted_temperature_a",
+WINDOW_DOUBLES = ["start_time", "length", "tool_position_x", "tool_position_y", "contact_matrix_aa",
+                  "contact_matrix_ab", "contact_matrix_bb", "weighted_temperature_a",
                   "weighted_temperature_b", "friction_heat_a", "friction_heat_b",
                   "heat_out_of_workpiece", "friction_heat_to_tool"]
 
@@ -125,8 +125,8 @@ def result(r):
     return _finish(b, W.Payload.Payload.ToolToWorkpiece, R.End(b))
 
 
-WINDOW_ARRAYS = ["conductance_aa", "conductance_ab", "conductance_bb", "weighted_temperature_a",
-                 "weighted_temperature_b", "friction_heat_a", "friction_heat_b"]
+WINDOW_ARRAYS = ["contact_matrix_aa", "contact_matrix_ab", "contact_matrix_bb",
+                 "weighted_temperature_a", "weighted_temperature_b", "friction_heat_a", "friction_heat_b"]
 
 
 def window(w):
@@ -276,10 +276,10 @@ def honest_result(w, d, temperature, capacity):
     """The answer of a tool held at `temperature`: the heat the window's terms give it."""
     n = len(d["node_ids"])
     heat = 0.0
-    for s in range(w.ConductanceAaLength()):
+    for s in range(w.ContactMatrixAaLength()):
         heat += (w.WeightedTemperatureA(s) + w.WeightedTemperatureB(s) + w.FrictionHeatA(s)
-                 + w.FrictionHeatB(s) - temperature * (w.ConductanceAa(s) + 2 * w.ConductanceAb(s)
-                                                       + w.ConductanceBb(s)))
+                 + w.FrictionHeatB(s) - temperature * (w.ContactMatrixAa(s) + 2 * w.ContactMatrixAb(s)
+                                                       + w.ContactMatrixBb(s)))
     area = d["node_x"][1] * d["node_y"][2]
     return dict(window_index=w.WindowIndex(), boundary_temperature=[temperature] * n,
                 heat_into_tool=w.Length() * heat, tool_internal_energy=capacity * temperature * area)
@@ -326,7 +326,7 @@ def play_workpiece(p, args):
                  tool_position_y=0.0, heat_out_of_workpiece=0.0, friction_heat_to_tool=0.0)
         for name in WINDOW_ARRAYS:
             w[name] = [0.0] * segments
-        w["conductance_aa"] = [1e-3] * segments  # some contact: every array has a non-zero term
+        w["contact_matrix_aa"] = [1e-3] * segments  # some contact: every array has a non-zero term
         w["weighted_temperature_a"] = [0.3] * segments
         if k == 0:
             if args.case == "length-huge":

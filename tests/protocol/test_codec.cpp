@@ -30,9 +30,9 @@ void expect_same_loads(const WorkpieceToTool& received, const WorkpieceToTool& s
   EXPECT_EQ(received.start_time, sent.start_time);
   EXPECT_EQ(received.tool_position[0], sent.tool_position[0]);
   EXPECT_EQ(received.tool_position[1], sent.tool_position[1]);
-  EXPECT_EQ(received.conductance_aa, sent.conductance_aa);
-  EXPECT_EQ(received.conductance_ab, sent.conductance_ab);
-  EXPECT_EQ(received.conductance_bb, sent.conductance_bb);
+  EXPECT_EQ(received.contact_matrix_aa, sent.contact_matrix_aa);
+  EXPECT_EQ(received.contact_matrix_ab, sent.contact_matrix_ab);
+  EXPECT_EQ(received.contact_matrix_bb, sent.contact_matrix_bb);
   EXPECT_EQ(received.weighted_temperature_a, sent.weighted_temperature_a);
   EXPECT_EQ(received.weighted_temperature_b, sent.weighted_temperature_b);
   EXPECT_EQ(received.friction_heat_a, sent.friction_heat_a);
@@ -119,7 +119,7 @@ TEST(Codec, InterfaceAndWindowRoundTripsAreBitExact) {
   EXPECT_EQ(d.initial_temperature, ring.initial_temperature);
 
   WorkpieceToTool loads = mock::prescribed_loads(12, 37, 2.5e-6);
-  loads.conductance_ab[5] = std::numeric_limits<double>::denorm_min();  // extremes survive too
+  loads.contact_matrix_ab[5] = std::numeric_limits<double>::denorm_min();  // extremes survive too
   loads.friction_heat_b[6] = -0.0;
   loads.weighted_temperature_a[7] = std::numeric_limits<double>::max();
   const auto w = decode(copy_of(encoder.workpiece_to_tool(loads)), {37, 37});
@@ -190,7 +190,8 @@ TEST(Codec, WrongIdentifierIsNamed) {
 TEST(Codec, WrongArrayLengthsAreNamed) {
   Encoder encoder;
   WorkpieceToTool loads = mock::prescribed_loads(0, 8, 1e-6);
-  expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.conductance_aa.length", {9, 9});
+  expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.contact_matrix_aa.length",
+                 {9, 9});
   loads.friction_heat_b.pop_back();
   expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.friction_heat_b.length",
                  {8, 8});
@@ -202,8 +203,9 @@ TEST(Codec, NonFiniteValuesAreNamedWithTheirIndex) {
   Encoder encoder;
   for (const double bad : {nan_value, std::numeric_limits<double>::infinity()}) {
     WorkpieceToTool loads = mock::prescribed_loads(0, 8, 1e-6);
-    loads.conductance_ab[6] = bad;
-    expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.conductance_ab[6]", {8, 8});
+    loads.contact_matrix_ab[6] = bad;
+    expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.contact_matrix_ab[6]",
+                   {8, 8});
     loads = mock::prescribed_loads(0, 8, 1e-6);
     loads.heat_out_of_workpiece = bad;
     expect_refused(copy_of(encoder.workpiece_to_tool(loads)), "window.heat_out_of_workpiece",
@@ -250,9 +252,9 @@ TEST(Codec, CheckedEncodersMatchThePlainOnesAndRefuseWhatTheDecoderRefuses) {
   EXPECT_EQ(r.tool_internal_energy, 2.5);
 
   WorkpieceToTool loads = good;
-  loads.conductance_ab[6] = nan_value;
+  loads.contact_matrix_ab[6] = nan_value;
   EXPECT_EQ(refused_field([&] { checked.checked_workpiece_to_tool(loads, size); }),
-            "window.conductance_ab[6]");
+            "window.contact_matrix_ab[6]");
   loads = good;
   loads.friction_heat_b[7] =
       std::numeric_limits<double>::infinity();  // the last element: the scalar tail

@@ -456,7 +456,7 @@ const Malformed malformed_cases[] = {
     {"bad-identifier", true, "buffer.file_identifier: expected \"CSM1\", received \"XXXX\""},
     {"bad-identifier", false, "buffer.file_identifier"},
     {"wrong-length", true, "result.boundary_temperature.length: expected 2000, received 1999"},
-    {"wrong-length", false, "window.conductance_bb.length: expected 2000, received 1999"},
+    {"wrong-length", false, "window.contact_matrix_bb.length: expected 2000, received 1999"},
     {"nan", true, "result.boundary_temperature[3]: expected a finite number > 0, received nan"},
     {"nan", false, "window.weighted_temperature_a[3]: expected a finite number, received nan"},
     {"skip-window", true, "result.window_index: expected 3, received 4"},

@@ -145,9 +145,10 @@ void expect_ring_answer(const WorkpieceToTool& loads, const InterfaceDefinition&
     const std::size_t before = (j + n - 1) % n;
     const double load = loads.weighted_temperature_a[j] + 1e-3 * loads.friction_heat_a[j] +
                         loads.weighted_temperature_b[before] + 1e-3 * loads.friction_heat_b[before];
-    const double conductance = loads.conductance_aa[j] + 1e-6 * loads.conductance_ab[j] +
-                               loads.conductance_bb[before] + 1e-6 * loads.conductance_ab[before];
-    const double expected = (ring.initial_temperature + load) / (1.0 + conductance);
+    const double contact_matrix = loads.contact_matrix_aa[j] + 1e-6 * loads.contact_matrix_ab[j] +
+                                  loads.contact_matrix_bb[before] +
+                                  1e-6 * loads.contact_matrix_ab[before];
+    const double expected = (ring.initial_temperature + load) / (1.0 + contact_matrix);
     EXPECT_NEAR(result.boundary_temperature[j], expected, 1e-12 * expected) << "node " << j;
   }
   EXPECT_NEAR(result.heat_into_tool,
@@ -213,13 +214,13 @@ TEST(InProcessSession, CallsOutOfOrderAndOwnNaNAreTypedErrors) {
   WorkpieceToTool loads = mock::prescribed_loads(1, ring.segment_count(), 1e-5);
   EXPECT_THROW(session.send_window(loads), InternalError);  // window 1 before window 0
   loads = mock::prescribed_loads(0, ring.segment_count(), 1e-5);
-  loads.conductance_aa[3] = std::numeric_limits<double>::quiet_NaN();
+  loads.contact_matrix_aa[3] = std::numeric_limits<double>::quiet_NaN();
   try {
     session.send_window(loads);
     ADD_FAILURE() << "sent a NaN";
   } catch (const NumericalError& error) {  // our own NaN: exit code 4, and the tool is told
     EXPECT_EQ(error.exit_code(), 4);
-    EXPECT_NE(std::string(error.what()).find("window.conductance_aa[3]"), std::string::npos);
+    EXPECT_NE(std::string(error.what()).find("window.contact_matrix_aa[3]"), std::string::npos);
   }
   tool.join();
 }

@@ -183,8 +183,9 @@ class RobinWorkpiece:
         results = []
         for k in range(windows):
             fields = dict(window_index=k, start_time=k * window_length, length=window_length, tool_position_x=0.0,
-                          tool_position_y=0.0, conductance_aa=self.hc * length / 3, conductance_ab=self.hc * length / 6,
-                          conductance_bb=self.hc * length / 3, weighted_temperature_a=self.hc * self.ambient * length / 2,
+                          tool_position_y=0.0, contact_matrix_aa=self.hc * length / 3,
+                          contact_matrix_ab=self.hc * length / 6, contact_matrix_bb=self.hc * length / 3,
+                          weighted_temperature_a=self.hc * self.ambient * length / 2,
                           weighted_temperature_b=self.hc * self.ambient * length / 2,
                           friction_heat_a=0 * length, friction_heat_b=0 * length, heat_out_of_workpiece=0.0,
                           friction_heat_to_tool=0.0)

@@ -74,7 +74,7 @@ class FailingPartner(unittest.TestCase):
 
     def test_malformed_windows_name_the_field(self):
         for kind, field in (("nan", "window.weighted_temperature_a[3]: expected a finite number, received nan"),
-                            ("wrong-length", "window.conductance_bb.length: expected 160, received 159"),
+                            ("wrong-length", "window.contact_matrix_bb.length: expected 160, received 159"),
                             ("bad-identifier", 'buffer.file_identifier: expected "CSM1", received "XXXX"'),
                             ("truncated", "buffer: expected a valid FlatBuffers Message"),
                             ("skip-window", "window.window_index: expected 3, received 4")):

@@ -23,8 +23,8 @@ SEGMENTS = 5
 def window(index=0):
     s = np.arange(SEGMENTS, dtype=float)
     return dict(window_index=index, start_time=1e-5 * index, length=1e-5, tool_position_x=1e-3, tool_position_y=-2e-3,
-                conductance_aa=1 + s, conductance_ab=0.5 + s, conductance_bb=2 + s, weighted_temperature_a=900 + s,
-                weighted_temperature_b=950 + s, friction_heat_a=3 * s, friction_heat_b=4 * s,
+                contact_matrix_aa=1 + s, contact_matrix_ab=0.5 + s, contact_matrix_bb=2 + s,
+                weighted_temperature_a=900 + s, weighted_temperature_b=950 + s, friction_heat_a=3 * s, friction_heat_b=4 * s,
                 heat_out_of_workpiece=0.25, friction_heat_to_tool=0.125)
 
 
@@ -83,11 +83,11 @@ class Refusals(unittest.TestCase):
 
     def test_finiteness_names_the_element(self):
         fields = window()
-        fields["conductance_ab"] = fields["conductance_ab"].copy()
-        fields["conductance_ab"][2] = np.inf
+        fields["contact_matrix_ab"] = fields["contact_matrix_ab"].copy()
+        fields["contact_matrix_ab"][2] = np.inf
         with self.assertRaises(ProtocolError) as caught:
             wire.check_window(wire.decode(wire.encode(wire.Payload.WorkpieceToTool, fields)).fields, SEGMENTS)
-        self.assertIn("window.conductance_ab[2]: expected a finite number, received inf", str(caught.exception))
+        self.assertIn("window.contact_matrix_ab[2]: expected a finite number, received inf", str(caught.exception))
         fields = dict(window(), length=0.0)
         with self.assertRaises(ProtocolError) as caught:
             wire.check_window(wire.decode(wire.encode(wire.Payload.WorkpieceToTool, fields)).fields, SEGMENTS)

@@ -30,12 +30,13 @@ struct InterfaceDefinition {
 
 // SPH -> FEM, once per window: what the particles in contact put on each boundary segment,
 // averaged over the window (sub-cycling). With a particle p in contact with segment s = (a, b)
-// at the projection point xi (linear weights phi_a, phi_b), contact length l_p and conductance hc:
-//   conductance_aa[s] += hc l_p phi_a phi_a   [W/(m K)]   (the Robin matrix H of the FEM)
-//   conductance_ab[s] += hc l_p phi_a phi_b
-//   conductance_bb[s] += hc l_p phi_b phi_b
-//   weighted_temperature_a[s] += hc l_p phi_a T_p [W/m]   (the load F)
-//   friction_heat_a[s] += beta_fri Q_fri phi_a    [W/m]   (the load G)
+// at the projection point xi (linear weights phi_a, phi_b), contact length l_p and contact
+// conductance hc [W/(m2 K)]:
+//   contact_matrix_aa[s] += hc l_p phi_a phi_a   [W/(m K)]   (the FEM's contact matrix H,
+//   contact_matrix_ab[s] += hc l_p phi_a phi_b               its entries H_aa, H_ab = H_ba,
+//   contact_matrix_bb[s] += hc l_p phi_b phi_b               H_bb on segment s)
+//   weighted_temperature_a[s] += hc l_p phi_a T_p [W/m]      (the load F)
+//   friction_heat_a[s] += beta_fri Q_fri phi_a    [W/m]      (the load G)
 // so the heat into the tool, H-terms against the tool's own nodal temperatures, equals what the
 // particles lose, to round-off.
 struct WorkpieceToTool {
@@ -43,7 +44,8 @@ struct WorkpieceToTool {
   double start_time = 0;             // [s]
   double length = 0;                 // [s] window length
   double tool_position[2] = {0, 0};  // [m] tool-frame origin at the window's end
-  std::vector<double> conductance_aa, conductance_ab, conductance_bb;  // [W/(m K)] per segment
+  // [W/(m K)] per segment: the segment's entries of the contact matrix H
+  std::vector<double> contact_matrix_aa, contact_matrix_ab, contact_matrix_bb;
   std::vector<double> weighted_temperature_a, weighted_temperature_b;  // [W/m] per segment
   std::vector<double> friction_heat_a, friction_heat_b;                // [W/m] per segment
   double heat_out_of_workpiece = 0;  // [J/m] conduction heat the particles lost in the window

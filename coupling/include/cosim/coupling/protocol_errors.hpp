@@ -11,7 +11,7 @@ namespace cosim::coupling {
 
 // A message that breaks the contract: malformed buffer, wrong kind, wrong window index, wrong
 // array length, non-finite value, or a handshake field that differs from ours. `field` names the
-// message field ("hello.scene_hash", "window.conductance_aa[17]"), `expected` and `received` the
+// message field ("hello.scene_hash", "window.contact_matrix_aa[17]"), `expected` and `received` the
 // values (as text).
 class ProtocolError : public PartnerError {
  public:

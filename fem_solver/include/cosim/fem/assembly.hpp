@@ -77,7 +77,8 @@ ToolInterface make_interface(const TriangleMesh& mesh, const CsrPattern& pattern
                              const std::vector<int>& contact_groups);
 
 // Packs a message's arrays into segment terms, checking them: lengths equal to the segment
-// count, finite values, conductances aa and bb >= 0 (PartnerError naming field and segment).
+// count, finite values, the contact matrix's diagonal entries aa and bb >= 0 (PartnerError
+// naming field and segment).
 std::vector<double> pack_segment_terms(std::size_t segment_count,
                                        const coupling::WorkpieceToTool& data);
 

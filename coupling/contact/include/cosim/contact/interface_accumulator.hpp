@@ -26,9 +26,9 @@ namespace cosim::contact {
 // window's seven terms in coupling::SegmentTerm's order (cosim/coupling/interface_terms.hpp),
 // integrated over time (int G phi_a phi_a dt [J/(m K)], int G phi_a T_p dt [J/m], int beta Q_fri
 // phi_a dt [J/m], ...: the window's message holds them over its length), then the rest.
-using coupling::term_conductance_aa;
-using coupling::term_conductance_ab;
-using coupling::term_conductance_bb;
+using coupling::term_contact_matrix_aa;
+using coupling::term_contact_matrix_ab;
+using coupling::term_contact_matrix_bb;
 using coupling::term_friction_heat_a;
 using coupling::term_friction_heat_b;
 using coupling::term_weighted_temperature_a;
@@ -55,9 +55,9 @@ COSIM_HD inline bool is_thermal_term(std::size_t k) {
 COSIM_HD inline void conduction_terms(double* term, double conductance_dt, double weight_b,
                                       double particle_temperature, double heat_out) {
   const double wa = 1.0 - weight_b, wb = weight_b;
-  term[term_conductance_aa] = conductance_dt * wa * wa;
-  term[term_conductance_ab] = conductance_dt * wa * wb;
-  term[term_conductance_bb] = conductance_dt * wb * wb;
+  term[term_contact_matrix_aa] = conductance_dt * wa * wa;
+  term[term_contact_matrix_ab] = conductance_dt * wa * wb;
+  term[term_contact_matrix_bb] = conductance_dt * wb * wb;
   term[term_weighted_temperature_a] = conductance_dt * wa * particle_temperature;
   term[term_weighted_temperature_b] = conductance_dt * wb * particle_temperature;
   term[term_heat_out] = heat_out;
