@@ -2,6 +2,7 @@
 add_library(cosim_protocol
   protocol_errors.cpp
   wire_codec.cpp
+  ipc_socket_file.cpp
   channel.cpp
   session.cpp)
 cosim_target_defaults(cosim_protocol)

@@ -3,10 +3,8 @@
 #include "cosim/coupling/channel.hpp"
 
 #include <spdlog/spdlog.h>
-#include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
-#include <unistd.h>
 #include <zmq.h>
 
 #include <algorithm>
@@ -25,6 +23,7 @@
 #include "cosim/core/stop_signals.hpp"
 #include "cosim/coupling/coupling_keys.hpp"
 #include "cosim/coupling/protocol_errors.hpp"
+#include "ipc_socket_file.hpp"
 
 namespace cosim::coupling {
 namespace {
@@ -119,45 +118,6 @@ void set_int(void* socket, int option, int value) {
     throw InternalError(std::string("zmq_setsockopt: ") + zmq_strerror(zmq_errno()));
 }
 
-// What lies at an ipc path: nothing, something that is not a socket, a socket nobody listens on
-// (left by a killed process), or a socket a process listens on.
-enum class SocketFile { none, not_a_socket, stale, live };
-SocketFile socket_file(const std::string& path) {
-  struct stat info {};
-  if (::lstat(path.c_str(), &info) != 0) return SocketFile::none;
-  if (!S_ISSOCK(info.st_mode)) return SocketFile::not_a_socket;
-  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
-  if (fd < 0) return SocketFile::live;  // cannot tell: not ours to remove
-  sockaddr_un address{};
-  address.sun_family = AF_UNIX;
-  std::strncpy(address.sun_path, path.c_str(), sizeof(address.sun_path) - 1);
-  const bool connected = ::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
-  const bool refused = !connected && errno == ECONNREFUSED;
-  ::close(fd);
-  return refused ? SocketFile::stale : SocketFile::live;
-}
-bool is_stale_socket_file(const std::string& path) {
-  return socket_file(path) == SocketFile::stale;
-}
-
-// Before binding an ipc path: a file that is not a socket is refused (ZeroMQ would delete it), a
-// live socket is refused (another run listens there), a stale one is removed.
-void prepare_ipc_bind(const std::string& endpoint, const std::string& path) {
-  switch (socket_file(path)) {
-    case SocketFile::not_a_socket:
-      throw InputError("coupling endpoint '" + endpoint + "': " + path +
-                       " exists and is not a socket: refused (binding would delete it)");
-    case SocketFile::live:
-      throw PartnerError("coupling endpoint '" + endpoint +
-                         "': another process listens on it: refused (another run uses it?)");
-    case SocketFile::stale:
-      ::unlink(path.c_str());
-      break;
-    case SocketFile::none:
-      break;
-  }
-}
-
 std::atomic<int> monitor_counter{0};
 
 }  // namespace
@@ -244,6 +204,11 @@ struct Channel::State {
   bool message_open = false;
   std::vector<std::uint64_t> aligned;
   ParsedEndpoint endpoint;
+  std::string endpoint_text;
+  // A connecting side of an ipc endpoint connects once the socket file is there and has passed
+  // ipc::check_socket_file (ZeroMQ would connect to whatever appears at the path, retrying).
+  bool connect_pending = false;
+  std::string address;  // what ZeroMQ connects to
   int partner_fd = -1;  // the fd of the first connection whose ZMTP handshake succeeded
   int last_fd = -1;     // the fd of the latest connection made
   bool partner_lost = false;
@@ -267,18 +232,41 @@ struct Channel::State {
     zap_stop = true;
     if (zap_thread.joinable()) zap_thread.join();
     if (context != nullptr) zmq_ctx_term(context);
-    // A binding socket removes its own file; a file whose listener was killed is removed here.
-    // A partner that just died may close its connection a moment before its listening socket,
-    // so after a lost connection the check is repeated for up to 0.2 s.
-    if (endpoint.ipc) {
+    // A binding socket removes its own file; a file of ours whose listener was killed is removed
+    // here (a side that never connected, or refused the file, leaves it alone). A partner that
+    // just died may close its connection a moment before its listening socket, so after a lost
+    // connection the check is repeated for up to 0.2 s.
+    if (endpoint.ipc && !connect_pending) {
       const int attempts = partner_lost ? 20 : 1;
       for (int attempt = 0; attempt < attempts; ++attempt) {
-        if (is_stale_socket_file(endpoint.path)) {
-          ::unlink(endpoint.path.c_str());
-          break;
-        }
+        if (ipc::remove_if_stale_and_ours(endpoint.path)) break;
         if (attempt + 1 < attempts) std::this_thread::sleep_for(std::chrono::milliseconds(10));
       }
+    }
+  }
+
+  // Connects a pending ipc side once its socket file is there and passes the checks; false while
+  // there is none. Throws InputError for a socket the rules refuse.
+  bool connect_if_present() {
+    if (!connect_pending) return true;
+    if (ipc::check_socket_file(endpoint_text, endpoint.path, ChannelRole::connect) ==
+        ipc::Found::nothing)
+      return false;
+    if (zmq_connect(socket, address.c_str()) != 0)
+      throw InputError("cannot connect the coupling endpoint '" + endpoint_text +
+                       "': " + zmq_strerror(zmq_errno()));
+    connect_pending = false;
+    return true;
+  }
+
+  // Waits until a pending ipc side has connected (its socket file checked), until `end`.
+  void wait_for_socket_file(Clock::time_point end, milliseconds deadline) {
+    while (!connect_if_present()) {
+      if (Clock::now() >= end)
+        throw PartnerTimeout("a partner to connect to " + endpoint_text, deadline,
+                             "the partner never connected (no socket file " + endpoint.path + ")");
+      throw_if_stop_requested(("while waiting for the socket file " + endpoint.path).c_str());
+      std::this_thread::sleep_for(milliseconds(10));
     }
   }
 
@@ -405,14 +393,26 @@ Channel::Channel(ChannelOptions options)
   s.monitor = zmq_socket(s.context, ZMQ_PAIR);
   set_int(s.monitor, ZMQ_LINGER, 0);
   zmq_connect(s.monitor, monitor_endpoint.c_str());
-  const ParsedEndpoint parsed = parse_endpoint(options_.endpoint);
-  if (parsed.ipc && options_.role == ChannelRole::bind)
-    prepare_ipc_bind(options_.endpoint, parsed.path);
+  const ParsedEndpoint& parsed = s.endpoint;
+  s.endpoint_text = options_.endpoint;
   bool ipv6 = false;
   const std::string address = zmq_address(options_.endpoint, parsed, ipv6);
   if (ipv6) set_int(s.socket, ZMQ_IPV6, 1);
+  if (parsed.ipc && options_.role == ChannelRole::connect) {
+    // Checked before ZeroMQ connects: now when the file is there, else at the first send or
+    // receive, once it appears (within that call's deadline).
+    s.address = address;
+    s.connect_pending = true;
+    s.connect_if_present();
+    return;
+  }
+  if (parsed.ipc) ipc::prepare_bind(options_.endpoint, parsed.path);
+  // An ipc socket file is created owner-only (0600): ZeroMQ binds in this thread, so the umask
+  // covers the file and no partner ever sees it with a looser mode.
+  const mode_t mask = parsed.ipc ? ::umask(0177) : 0;
   const int rc = options_.role == ChannelRole::bind ? zmq_bind(s.socket, address.c_str())
                                                     : zmq_connect(s.socket, address.c_str());
+  if (parsed.ipc) ::umask(mask);
   if (rc != 0) {
     const std::string why = zmq_strerror(zmq_errno());
     const bool in_use = zmq_errno() == EADDRINUSE;
@@ -424,18 +424,20 @@ Channel::Channel(ChannelOptions options)
     throw InputError(text);
   }
   // The socket file is the owner's only, whatever the umask: another user cannot connect.
-  if (parsed.ipc && options_.role == ChannelRole::bind) ::chmod(parsed.path.c_str(), 0600);
+  if (parsed.ipc) ::chmod(parsed.path.c_str(), 0600);
 }
 
 Channel::~Channel() = default;
 
 bool Channel::partner_connected() const noexcept {
+  if (state_->connect_pending) return false;
   state_->drain_monitor();
   return state_->partner_fd >= 0 && !state_->partner_lost;
 }
 
 void Channel::send(std::span<const std::byte> bytes) {
   auto& s = *state_;
+  const auto start = Clock::now();
   s.drain_monitor();
   if (s.partner_lost)
     throw PartnerGone(
@@ -443,7 +445,10 @@ void Channel::send(std::span<const std::byte> bytes) {
         "or stopped answering ZeroMQ heartbeats)");
   const milliseconds deadline =
       s.partner_fd >= 0 ? options_.receive_deadline : options_.connect_deadline;
-  set_int(s.socket, ZMQ_SNDTIMEO, static_cast<int>(deadline.count()));
+  if (s.connect_pending) s.wait_for_socket_file(start + deadline, deadline);
+  const auto spent = std::chrono::duration_cast<milliseconds>(Clock::now() - start);
+  set_int(s.socket, ZMQ_SNDTIMEO,
+          static_cast<int>(std::max<long long>(1, (deadline - spent).count())));
   if (zmq_send(s.socket, bytes.data(), bytes.size(), 0) < 0) {
     if (zmq_errno() == EAGAIN) {
       s.drain_monitor();
@@ -458,6 +463,7 @@ void Channel::send(std::span<const std::byte> bytes) {
 
 bool Channel::try_send(std::span<const std::byte> bytes, milliseconds deadline) noexcept {
   auto& s = *state_;
+  if (s.connect_pending) return false;
   s.drain_monitor();
   if (s.partner_lost || s.partner_fd < 0) return false;
   const int timeout = static_cast<int>(deadline.count());
@@ -494,7 +500,8 @@ std::span<const std::byte> Channel::receive(milliseconds deadline, const std::st
   const auto end = Clock::now() + deadline;
   std::span<const std::byte> view;
   for (;;) {
-    if (take(view)) return view;
+    const bool connected = s.connect_if_present();  // a pending ipc side: once its file is there
+    if (connected && take(view)) return view;
     throw_if_stop_requested(("while waiting for " + waiting_for).c_str());
     s.drain_monitor();
     if (!s.handshake_failure.empty()) {
@@ -530,7 +537,7 @@ std::span<const std::byte> Channel::receive(milliseconds deadline, const std::st
     }
     const auto left = std::chrono::duration_cast<milliseconds>(end - now).count() + 1;
     zmq_pollitem_t items[] = {{s.socket, 0, ZMQ_POLLIN, 0}, {s.monitor, 0, ZMQ_POLLIN, 0}};
-    zmq_poll(items, 2, static_cast<long>(std::min<long long>(left, 1000)));
+    zmq_poll(items, 2, static_cast<long>(std::min<long long>(left, connected ? 1000 : 10)));
   }
 }
 

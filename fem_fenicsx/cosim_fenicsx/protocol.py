@@ -65,6 +65,9 @@ class ToolChannel:
         self.partner_fd: int | None = None
         self.partner_gone = False
         self.bound_file = None
+        # An ipc socket file is created owner-only (0600): the connecting side refuses a socket
+        # that group or others may write to (docs/protocol.md, Security).
+        mask = os.umask(0o177)
         try:
             self.socket.bind(endpoint)
             if endpoint.startswith("ipc://"):
@@ -72,6 +75,8 @@ class ToolChannel:
         except zmq.ZMQError as error:
             self.close()
             raise InputError(f"endpoint '{endpoint}': cannot bind: {error}") from None
+        finally:
+            os.umask(mask)
 
     def _read_monitor(self) -> None:
         while self.monitor.poll(0):

@@ -191,7 +191,11 @@ class Partner:
         self.socket.setsockopt(zmq.HEARTBEAT_IVL, 500)
         self.socket.setsockopt(zmq.HEARTBEAT_TIMEOUT, 2000)
         self.socket.setsockopt(zmq.HEARTBEAT_TTL, 2000)
-        (self.socket.bind if args.role == "tool" else self.socket.connect)(args.endpoint)
+        mask = os.umask(0o177)  # an ipc socket owner-only (0600), as a binding side makes it
+        try:
+            (self.socket.bind if args.role == "tool" else self.socket.connect)(args.endpoint)
+        finally:
+            os.umask(mask)
 
     def send(self, data):
         if not self.socket.poll(20000, zmq.POLLOUT):

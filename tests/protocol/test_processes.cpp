@@ -7,8 +7,11 @@
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -55,6 +58,7 @@ class Processes : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("cosim-" + std::to_string(::getpid()) + "-" + name);
     fs::remove_all(dir_);
     fs::create_directories(dir_);
+    fs::permissions(dir_, fs::perms::owner_all);  // a private folder whatever the umask
     socket_file_ = (dir_ / "c.sock").string();
     ipc_ = "ipc://" + socket_file_;
   }
@@ -297,6 +301,140 @@ TEST_F(Processes, IpcBindKeepsOthersFilesRefusesALiveEndpointAndIsPrivate) {
   auto workpiece = start(mock_sph, common("ipc://" + path), {"--windows", "5"}, "sph.log");
   expect_ends(*workpiece, milliseconds(20000), 0, "mock_sph");
   expect_ends(*tool, milliseconds(3000), 0, "mock_fem");
+}
+
+// A Unix socket file made by this process at `path` with `mode`: listened on (a live endpoint)
+// or closed at once (a stale one, as a killed process leaves it). Closed when it goes.
+class SocketFile {
+ public:
+  SocketFile(const std::string& path, mode_t mode, bool listening) {
+    fd_ = ::socket(AF_UNIX, SOCK_STREAM, 0);
+    sockaddr_un address{};
+    address.sun_family = AF_UNIX;
+    std::strncpy(address.sun_path, path.c_str(), sizeof(address.sun_path) - 1);
+    ok_ = fd_ >= 0 && ::bind(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0 &&
+          ::chmod(path.c_str(), mode) == 0 && (!listening || ::listen(fd_, 4) == 0);
+    if (!listening) close();
+  }
+  ~SocketFile() { close(); }
+  bool ok() const { return ok_; }
+
+ private:
+  void close() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+  int fd_ = -1;
+  bool ok_ = false;
+};
+
+bool is_socket(const std::string& path) { return fs::is_socket(fs::symlink_status(path)); }
+
+// The connecting side checks the socket file before ZeroMQ connects: one of ours in a private
+// folder or a sticky shared one is accepted, also when it appears after the connecting side
+// started (checked when it comes, within the connect deadline).
+TEST_F(Processes, IpcConnectAcceptsOursAlsoWhenLate) {
+  const fs::path shared = dir_ / "shared";
+  fs::create_directory(shared);
+  fs::permissions(shared, fs::perms::all | fs::perms::sticky_bit);
+  for (const fs::path& folder : {dir_, shared}) {
+    const std::string endpoint = "ipc://" + (folder / "late.sock").string();
+    auto workpiece = start(mock_sph, common(endpoint), {"--windows", "5"}, "sph.log");
+    std::this_thread::sleep_for(milliseconds(300));
+    auto tool = start(mock_fem, common(endpoint), {}, "fem.log");
+    expect_ends(*workpiece, milliseconds(10000), 0, ("mock_sph on " + endpoint).c_str());
+    expect_ends(*tool, milliseconds(3000), 0, ("mock_fem on " + endpoint).c_str());
+    EXPECT_FALSE(fs::exists(fs::symlink_status(folder / "late.sock")));
+  }
+}
+
+// What is not a private socket of ours is refused at once by the connecting side (exit 2, the
+// path and the fault named) and left as it was: a regular file, a socket others may write to
+// (also when it appears late), a socket in a folder others may write in without the sticky bit;
+// the binding side refuses that folder too.
+TEST_F(Processes, IpcConnectRefusesWhatIsNotPrivate) {
+  const std::string file = (dir_ / "file.sock").string();
+  std::ofstream(file) << "precious";
+  auto over_a_file = start(mock_sph, common("ipc://" + file, "5"), {}, "sph-file.log");
+  expect_ends(*over_a_file, milliseconds(2500), 2, "mock_sph to a regular file");
+  expect_said(*over_a_file, file + " exists and is not a socket", "mock_sph to a regular file");
+  EXPECT_EQ(read_text(file), "precious");
+
+  const std::string loose = (dir_ / "loose.sock").string();
+  {
+    SocketFile listener(loose, 0666, true);
+    ASSERT_TRUE(listener.ok());
+    auto workpiece = start(mock_sph, common("ipc://" + loose, "5"), {}, "sph-loose.log");
+    expect_ends(*workpiece, milliseconds(2500), 2, "mock_sph to a socket of mode 0666");
+    expect_said(*workpiece, loose + " has mode 0666: group or others may connect to it",
+                "mock_sph to a socket of mode 0666");
+  }
+  EXPECT_TRUE(is_socket(loose));
+  fs::remove(loose);
+  {
+    auto workpiece = start(mock_sph, common("ipc://" + loose, "5"), {}, "sph-late.log");
+    std::this_thread::sleep_for(milliseconds(300));
+    SocketFile listener(loose, 0666, true);
+    ASSERT_TRUE(listener.ok());
+    expect_ends(*workpiece, milliseconds(2500), 2, "mock_sph to a late socket of mode 0666");
+    expect_said(*workpiece, "has mode 0666", "mock_sph to a late socket of mode 0666");
+    EXPECT_TRUE(is_socket(loose));
+  }
+
+  const fs::path open = dir_ / "open";
+  fs::create_directory(open);
+  fs::permissions(open, fs::perms::all);  // 0777, no sticky bit
+  const std::string inside = (open / "c.sock").string();
+  SocketFile listener(inside, 0600, true);
+  ASSERT_TRUE(listener.ok());
+  auto workpiece = start(mock_sph, common("ipc://" + inside, "5"), {}, "sph-open.log");
+  expect_ends(*workpiece, milliseconds(2500), 2, "mock_sph in a folder of mode 0777");
+  expect_said(*workpiece,
+              "the folder " + open.string() +
+                  " has mode 0777: group or others may write in it and it has no sticky bit",
+              "mock_sph in a folder of mode 0777");
+  auto tool = start(mock_fem, common("ipc://" + (open / "new.sock").string(), "5"), {}, "fem.log");
+  expect_ends(*tool, milliseconds(2500), 2, "mock_fem in a folder of mode 0777");
+  expect_said(*tool, "has no sticky bit", "mock_fem in a folder of mode 0777");
+  EXPECT_TRUE(is_socket(inside));
+  EXPECT_FALSE(fs::exists(fs::symlink_status(open / "new.sock")));
+}
+
+// Another user's socket or folder (made here by chown to nobody, uid 65534: root only): the
+// connecting side refuses it (exit 2) instead of waiting for it, and neither side removes a stale
+// socket that is not ours.
+TEST_F(Processes, IpcOtherUsersFilesAreRefusedAndKept) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to give a socket to another user (chown)";
+  const uid_t nobody = 65534;
+  const std::string squatter = (dir_ / "squatter.sock").string();
+  {
+    SocketFile stale(squatter, 0600, false);
+    ASSERT_TRUE(stale.ok());
+  }
+  ASSERT_EQ(::chown(squatter.c_str(), nobody, nobody), 0);
+  auto workpiece = start(mock_sph, common("ipc://" + squatter, "5"), {}, "sph.log");
+  expect_ends(*workpiece, milliseconds(2500), 2, "mock_sph to another user's socket");
+  expect_said(*workpiece, squatter + " is a socket of uid 65534, not of this user (uid 0)",
+              "mock_sph to another user's socket");
+  EXPECT_TRUE(is_socket(squatter));
+  auto tool = start(mock_fem, common("ipc://" + squatter, "5"), {}, "fem.log");
+  expect_ends(*tool, milliseconds(2500), 2, "mock_fem over another user's stale socket");
+  expect_said(*tool, "another user's socket is not ours to replace", "mock_fem");
+  EXPECT_TRUE(is_socket(squatter));
+
+  const fs::path theirs = dir_ / "theirs";
+  fs::create_directory(theirs);
+  fs::permissions(theirs, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                              fs::perms::others_read | fs::perms::others_exec);
+  const std::string inside = (theirs / "c.sock").string();
+  SocketFile listener(inside, 0600, true);
+  ASSERT_TRUE(listener.ok());
+  ASSERT_EQ(::chown(theirs.c_str(), nobody, nobody), 0);
+  auto in_theirs = start(mock_sph, common("ipc://" + inside, "5"), {}, "sph-theirs.log");
+  expect_ends(*in_theirs, milliseconds(2500), 2, "mock_sph in another user's folder");
+  expect_said(*in_theirs, "the folder " + theirs.string() + " belongs to uid 65534",
+              "mock_sph in another user's folder");
+  EXPECT_TRUE(is_socket(inside));
 }
 
 TEST_F(Processes, VersionMismatchBothRefuseNamingTheField) {

@@ -65,8 +65,11 @@ void check_endpoint_security(const ChannelOptions& options);
 // One connection to one partner. Not thread-safe; one per process side.
 class Channel {
  public:
-  explicit Channel(ChannelOptions options);  // binds or connects; throws InputError/PartnerError
-  ~Channel();                                // closes (LINGER 0), removes a stale ipc file
+  // Binds or connects; throws InputError/PartnerError. An ipc socket file is checked first
+  // (ipc_socket_file.hpp); a connecting side whose file is not there yet checks and connects it
+  // in the first send or receive, within that call's deadline (InputError when refused).
+  explicit Channel(ChannelOptions options);
+  ~Channel();  // closes (LINGER 0), removes a stale ipc socket file of this user's
   Channel(const Channel&) = delete;
   Channel& operator=(const Channel&) = delete;
 
