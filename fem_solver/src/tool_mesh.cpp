@@ -14,6 +14,7 @@
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
+#include "cosim/fem/mesh.hpp"
 
 namespace cosim::fem {
 
@@ -178,6 +179,15 @@ std::string generate_tool_mesh(const ToolGeometry& geometry, const std::string& 
   if (std::system(command.c_str()) != 0 || !fs::exists(partial))
     throw InputError("gmsh failed to mesh the tool geometry " + geo.string() + " (see " +
                      log.string() + ")");
+  // gmsh ends with 0 also when it could not write its output whole (a full disk, a file size
+  // limit): the mesh is read before it enters the cache, where a cut one would stay for good.
+  try {
+    (void)read_msh41(partial.string());
+  } catch (const Error& cut) {
+    fs::remove(partial, error);
+    throw InputError("gmsh wrote an unreadable mesh of " + geo.string() + " (" + cut.what() +
+                     "; a full disk?): not cached");
+  }
   fs::rename(partial, mesh, error);
   if (error) throw InputError("cannot move the mesh into the cache: " + error.message());
   return mesh.string();

@@ -4,7 +4,7 @@ private folder, and each side's summary.json records the stop; a side killed (SI
 stopped (SIGTERM, then it sends Abort to its partner) mid-run is the one the launcher names, with
 its exit code; a full disk (a small tmpfs where one can be mounted, and
 a file-size limit) ends a solver with exit 2 naming the file, leaving no .tmp, empty or
-half-written file."""
+half-written file, and a tool mesh that gmsh could not write whole is refused, not cached."""
 
 import csv
 import json
@@ -164,6 +164,15 @@ class FullDisk(unittest.TestCase):
     RUNS = (("fem_solver", "fem_ibvp", ["--backend", "cpu"]),
             ("sph_solver", "sph_heat_block", ["--backend", "cpu", "--set", "sph.output.frame_interval=1e-4"]))
 
+    @classmethod
+    def setUpClass(cls):
+        # The tool's mesh into the cache first (fem_solver --check meshes it): these runs are about
+        # the outputs, and gmsh under the same limits would fail first (refused, not cached).
+        for program, scene, extra in cls.RUNS:
+            if program == "fem_solver":
+                subprocess.run([str(BIN / program), "--scene", str(SCENES / f"{scene}.toml"), "--check"],
+                               capture_output=True, timeout=120, cwd=ROOT, check=True)
+
     def setUp(self):
         self.dir = Path(tempfile.mkdtemp(prefix="cosim-disk-"))
         self.addCleanup(shutil.rmtree, self.dir, ignore_errors=True)
@@ -213,6 +222,18 @@ class FullDisk(unittest.TestCase):
                 result = self.run_solver(program, scene, extra, out, preexec=limit_file_size(20000))
                 self.assertTrue(self.assert_failed_cleanly(result, out, "File too large", program),
                                 f"{program}: no summary.json")
+
+    def test_a_mesh_cut_short_by_a_file_size_limit_is_refused_and_not_cached(self):
+        if not shutil.which("gmsh"):
+            self.skipTest("gmsh not installed")
+        cache = self.dir / "mesh-cache"
+        result = subprocess.run([str(BIN / "fem_solver"), "--scene", str(SCENES / "fem_ibvp.toml"), "--check"],
+                                capture_output=True, text=True, timeout=120, cwd=ROOT,
+                                preexec_fn=limit_file_size(20000),
+                                env=dict(os.environ, COSIM_MESH_CACHE=str(cache), OMP_NUM_THREADS="1"))
+        self.assertEqual(result.returncode, 2, result.stderr[-2000:])
+        self.assertIn("gmsh wrote an unreadable mesh", result.stderr)
+        self.assertEqual(list(cache.glob("*.msh")), [], "a cut mesh was cached")
 
 
 if __name__ == "__main__":
