@@ -1,5 +1,6 @@
 """launch/cosim.py with the real, built solvers and mocks (COSIM_BIN): every shipped scene
-validates with both solvers' --check; a bad scene exits 2 naming the file, the line and the
+validates with both solvers' --check and names no endpoint (fem_partner, started by hand, runs
+on one given on its command line); a bad scene exits 2 naming the file, the line and the
 allowed range; a failing partner (mock_fem misbehaving) makes the launcher exit with the failing
 side's code and leaves no process behind; a solver whose set-up fails still writes summary.json."""
 
@@ -9,6 +10,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import tomllib
 import unittest
 from pathlib import Path
 
@@ -44,6 +46,34 @@ class LauncherWithSolvers(unittest.TestCase):
         self.assertEqual(listing.returncode, 0)
         for scene in scenes:
             self.assertIn(scene.stem, listing.stdout)
+
+    def test_no_shipped_scene_names_an_endpoint(self):
+        # The launcher gives each run a private endpoint (a mkdtemp folder, mode 0700); a scene
+        # started by hand takes --endpoint in a folder of the user's own.
+        for scene in sorted((ROOT / "launch" / "scenes").glob("*.toml")):
+            channel = tomllib.loads(scene.read_text()).get("coupling", {}).get("channel", {})
+            self.assertNotIn("endpoint", channel, f"{scene.name} names an endpoint")
+
+    def test_the_fem_partner_scene_runs_by_hand_on_a_private_endpoint(self):
+        # As the scene's comment says: fem_solver binds, mock_sph connects, the same scene file.
+        scene = str(ROOT / "launch" / "scenes" / "fem_partner.toml")
+        endpoint = f"ipc://{self.dir}/fem-partner.sock"
+        with open(self.dir / "fem.log", "w") as log:
+            tool = subprocess.Popen([str(BIN / "fem_solver"), "--scene", scene, "--endpoint", endpoint,
+                                     "--backend", "cpu", "--out", str(self.dir / "fem")],
+                                    stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
+            try:
+                workpiece = subprocess.run([str(BIN / "mock_sph"), "--scene", scene, "--endpoint", endpoint,
+                                            "--windows", "5", "--connect-deadline", "60"],
+                                           capture_output=True, text=True, timeout=90, cwd=ROOT)
+                code = tool.wait(timeout=30)
+            finally:
+                if tool.poll() is None:
+                    tool.kill()
+                    tool.wait()
+        self.assertEqual(workpiece.returncode, 0, workpiece.stderr)
+        self.assertEqual(code, 0, (self.dir / "fem.log").read_text())
+        self.assertFalse(os.path.lexists(endpoint[len("ipc://"):]), "the socket file was left behind")
 
     def test_an_output_folder_that_cannot_be_made_exits_2_naming_it(self):
         blocker = self.dir / "a_file"
