@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "cosim/core/units.hpp"
 namespace cosim::coupling {
 namespace {
 
@@ -25,9 +26,8 @@ ProtocolError::ProtocolError(std::string field, std::string expected, std::strin
 
 PartnerTimeout::PartnerTimeout(const std::string& waiting_for, std::chrono::milliseconds deadline,
                                const std::string& detail)
-    : PartnerError("partner timeout: waited " +
-                   std::to_string(deadline.count() / 1000.0).substr(0, 5) +
-                   " s (the deadline) for " + waiting_for + ": nothing came" +
+    : PartnerError("partner timeout: waited " + with_unit(1e-3 * double(deadline.count()), "s") +
+                   " (the deadline) for " + waiting_for + ": nothing came" +
                    (detail.empty() ? std::string() : "; " + detail)) {}
 
 PartnerAborted::PartnerAborted(std::string reason)

@@ -11,6 +11,7 @@
 #include <chrono>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/units.hpp"
 #include "cosim/core/wall_clock.hpp"
 
 #if defined(_OPENMP)
@@ -66,8 +67,8 @@ std::vector<double> dense_inverse(std::span<const std::int32_t> row_start,
 #if defined(_OPENMP)
   threads = omp_get_max_threads();
 #endif
-  spdlog::info("dense solver: inverse of the {}-row system in {:.3f} s on {} host threads", n,
-               seconds_since(start), threads);
+  spdlog::info("dense solver: inverse of the {}-row system in {} on {} host threads",
+               count_text(double(n)), with_unit(seconds_since(start), "s"), threads);
   return inverse;
 }
 

@@ -11,6 +11,7 @@
 #include "cosim/core/errors.hpp"
 #include "cosim/core/forall.hpp"
 #include "cosim/core/team.hpp"
+#include "cosim/core/units.hpp"
 #include "cosim/core/wall_clock.hpp"
 #include "cosim/fem/dense_inverse.hpp"
 
@@ -201,14 +202,12 @@ DenseSolver::DenseSolver(const Backend& backend, std::span<const std::int32_t> r
   check_symmetric_tile_edge(edge_);
   const std::size_t bytes = memory_bytes(n_, k_max_, unsigned(edge_));
   if (bytes > memory_limit) {
-    char message[600];
-    std::snprintf(message, sizeof message,
-                  "solver = \"dense\" needs %.1f MB for the dense operator of this mesh (%zu rows: "
-                  "the upper-triangular tiles of the inverse and %zu rows of the contact "
-                  "correction), above the limit fem.dense_memory_limit = %.1f MB; use solver = "
-                  "\"cg\" or raise the limit",
-                  1e-6 * double(bytes), n_, 2 * k_max_, 1e-6 * double(memory_limit));
-    throw InputError(message);
+    throw InputError(
+        "solver = \"dense\" needs " + with_unit(double(bytes), "B") +
+        " for the dense operator of this mesh (" + count_text(double(n_)) +
+        " rows: the upper-triangular tiles of the inverse and " + std::to_string(2 * k_max_) +
+        " rows of the contact correction), above the limit fem.dense_memory_limit = " +
+        with_unit(double(memory_limit), "B") + "; use solver = \"cg\" or raise the limit");
   }
   const auto start = WallClock::now();
   const std::vector<double> inverse = dense_inverse(row_start, column, values, n_);

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/units.hpp"
 
 namespace cosim::fem {
 
@@ -63,8 +64,8 @@ TriangleMesh make_mesh(std::string source, std::vector<double> x, std::vector<do
     const double longest = std::max({ax * ax + ay * ay, bx * bx + by * by, cx * cx + cy * cy});
     if (!(std::abs(area) > 1e-10 * longest))
       throw InputError(mesh.source + ": " + triangle_name(t) + " is degenerate (area " +
-                       std::to_string(area) + " m2 for a longest edge of " +
-                       std::to_string(std::sqrt(longest)) + " m)");
+                       with_unit(area, "m2") + " for a longest edge of " +
+                       with_unit(std::sqrt(longest), "m") + ")");
     if (area < 0)
       throw InputError(mesh.source + ": " + triangle_name(t) +
                        " is inverted (clockwise; its nodes must run counter-clockwise)");

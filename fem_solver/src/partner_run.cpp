@@ -238,8 +238,8 @@ int run_tool_partner(const ToolModel& model, const Backend& backend,
     throw;
   }
   write_summary("completed");
-  spdlog::info("finished after {} windows ({} steps), heat into the tool {:.6g} J/m", windows,
-               solver.steps_done(), heat_in);
+  spdlog::info("finished after {} windows ({} steps), heat into the tool {}", windows,
+               solver.steps_done(), with_unit(heat_in, "J/m"));
   return 0;
 }
 

@@ -17,6 +17,7 @@
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/forall.hpp"
+#include "cosim/core/units.hpp"
 
 #if defined(__CUDACC__)
 #include <cuda_runtime.h>
@@ -353,9 +354,9 @@ PcgResult PcgSolver::solve(const double* values, const double* inverse_diagonal,
       const double relative = host[bb] > 0 ? std::sqrt(host[rr] / host[bb]) : std::sqrt(host[rr]);
       if (host[converged_slot] == 0 || !(host[rr] <= host[threshold]))
         throw NumericalError(
-            "conjugate gradients did not converge: relative residual " + std::to_string(relative) +
+            "conjugate gradients did not converge: relative residual " + with_unit(relative, "") +
             " after " + std::to_string(int(host[iterations])) + " iterations (tolerance " +
-            std::to_string(tolerance) + ", limit " + std::to_string(max_iterations) + ")");
+            with_unit(tolerance, "") + ", limit " + std::to_string(max_iterations) + ")");
       return {int(host[iterations]), relative};
     }
   }

@@ -6,6 +6,7 @@
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/stop_signals.hpp"
+#include "cosim/core/units.hpp"
 #include "cosim/core/wall_clock.hpp"
 #include "cosim/fem/run_outputs.hpp"
 #include "cosim/fem/runs.hpp"
@@ -37,8 +38,9 @@ int run_standalone(const ToolModel& model, const Backend& backend, const std::st
   for (std::size_t s = 0; s < data.friction_heat_a.size(); ++s)
     friction_power += data.friction_heat_a[s] + data.friction_heat_b[s];
   const double bound = solver.explicit_stability_bound();
-  spdlog::info("{} on {}: dt = {:.4g} s, {} steps, forward-Euler bound {:.4g} s",
-               to_string(config.time.scheme), backend.description(), dt, total, bound);
+  spdlog::info("{} on {}: dt = {}, {} steps, forward-Euler bound {}", to_string(config.time.scheme),
+               backend.description(), with_unit(dt, "s"), count_text(double(total)),
+               with_unit(bound, "s"));
 
   RunOutputs outputs(model, out_dir, solver.internal_energy());
   // A failed run's record: why, how far (io::record_failure), as summary.json.
@@ -74,8 +76,8 @@ int run_standalone(const ToolModel& model, const Backend& backend, const std::st
       temperature = solver.temperature();
       for (double t : temperature)
         if (!std::isfinite(t))
-          throw NumericalError(
-              "tool temperature is not finite at t = " + std::to_string(solver.time()) + " s");
+          throw NumericalError("tool temperature is not finite at t = " +
+                               with_unit(solver.time(), "s"));
       heat_in += solver.take_heat_in();
       peak = std::max(peak, *std::max_element(temperature.begin(), temperature.end()));
       if (done == next_record)
@@ -114,8 +116,9 @@ int run_standalone(const ToolModel& model, const Backend& backend, const std::st
   for (const auto& probe : model.probes) probes[probe.name + "_K"] = probe.value(temperature);
   summary["final_probe_temperatures"] = probes;
   outputs.write_summary(summary);
-  spdlog::info("done: {} steps, {:.3g} s per step, peak {:.2f} K, heat in {:.6g} J/m", total,
-               solve_seconds / double(total), peak, heat_in);
+  spdlog::info("done: {} steps, {} per step, peak {}, heat in {}", count_text(double(total)),
+               with_unit(solve_seconds / double(total), "s"), with_unit(peak, "K"),
+               with_unit(heat_in, "J/m"));
   return 0;
 }
 

@@ -712,13 +712,12 @@ void ThermalSolver::advance_on_team(std::size_t steps) {
   steps_ += done;
   time_ += double(done) * options_.time_step;
   if (status[2] != 0) {
-    char message[400];
-    std::snprintf(message, sizeof message,
-                  "conjugate gradients did not converge at time step %llu (t = %.6g s): relative "
-                  "residual %.3e after %d iterations (tolerance %.3e, limit %d)",
-                  static_cast<unsigned long long>(steps_ + 1), time_ + options_.time_step,
-                  status[3], int(status[4]), options_.cg_tolerance, options_.cg_max_iterations);
-    throw NumericalError(message);
+    throw NumericalError(
+        "conjugate gradients did not converge at time step " + std::to_string(steps_ + 1) +
+        " (t = " + with_unit(time_ + options_.time_step, "s") + "): relative residual " +
+        with_unit(status[3], "") + " after " + std::to_string(int(status[4])) +
+        " iterations (tolerance " + with_unit(options_.cg_tolerance, "") + ", limit " +
+        std::to_string(options_.cg_max_iterations) + ")");
   }
 }
 

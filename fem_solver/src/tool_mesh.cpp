@@ -14,6 +14,7 @@
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
+#include "cosim/core/units.hpp"
 #include "cosim/fem/mesh.hpp"
 
 namespace cosim::fem {
@@ -73,14 +74,14 @@ void check_tool_geometry(const ToolGeometry& g, const std::string& where) {
   const double wedge = std::numbers::pi / 2 - g.rake_angle - g.clearance_angle;
   if (!(wedge > 0.05))
     throw InputError(where + ": rake angle + clearance angle must stay below 87 deg (wedge angle " +
-                     std::to_string(wedge * 180 / std::numbers::pi) + " deg)");
+                     with_unit(wedge * 180 / std::numbers::pi, "deg") + ")");
   const Corners c = corners_of(g);
   const double tangent = std::hypot(c.rake_tangent.x, c.rake_tangent.y);
   if (!(tangent < 0.5 * std::min(g.height, g.width)))
     throw InputError(where +
                      ": the edge radius is too large for the tool body (the arc meets "
                      "the faces " +
-                     std::to_string(tangent) + " m from the edge point)");
+                     with_unit(tangent, "m") + " from the edge point)");
   if (!(c.back_corner.x < c.rake_end.x - 0.1 * g.width &&
         c.back_corner.y > c.flank_end.y + 0.1 * g.height))
     throw InputError(where +

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/units.hpp"
 #include "cosim/fem/tool_mesh.hpp"
 
 namespace cosim::fem {
@@ -23,8 +24,8 @@ LocatedProbe locate_probe(const TriangleMesh& mesh, const std::string& name, dou
     const double slack = -1e-9;
     if (l0 >= slack && l1 >= slack && l2 >= slack) return {name, {v[0], v[1], v[2]}, {l0, l1, l2}};
   }
-  throw InputError(mesh.source + ": probe '" + name + "' at (" + std::to_string(x) + ", " +
-                   std::to_string(y) + ") m lies outside the tool mesh");
+  throw InputError(mesh.source + ": probe '" + name + "' at (" + with_unit(x, "m") + ", " +
+                   with_unit(y, "m") + ") lies outside the tool mesh");
 }
 
 ToolModel build_tool_model(const FemConfig& config) {

@@ -10,6 +10,7 @@
 
 #include "chip_internal.hpp"
 #include "cosim/core/errors.hpp"
+#include "cosim/core/units.hpp"
 
 namespace cosim::cutting {
 namespace {
@@ -282,15 +283,15 @@ void measure_thickness(const ChipInput& in, const RakeFrame& rake, ChipMeasure& 
   }
   if (chip.empty()) {
     out.reason = "no chip yet: no particle above the cut line y = surface_y + " +
-                 std::to_string(o.root_margin_fraction) + " h ahead of the rake face";
+                 with_unit(o.root_margin_fraction * h, "m") +
+                 " (root_margin_fraction x h) ahead of the rake face";
     return;
   }
   const Grid g = colour_grid(in, chip);
   if (g.cell > 0.5 * in.dx) {
-    out.reason = "the particles above the cut line spread over " +
-                 std::to_string((g.nx * g.cell) * 1e3) + " x " +
-                 std::to_string(g.ny * g.cell * 1e3) +
-                 " mm, more than options.max_grid_cells cells of dx / 2";
+    out.reason = "the particles above the cut line spread over " + with_unit(g.nx * g.cell, "m") +
+                 " x " + with_unit(g.ny * g.cell, "m") +
+                 ", more than options.max_grid_cells cells of dx / 2";
     return;
   }
   const std::vector<std::uint8_t> body = chip_body(g);
@@ -395,9 +396,9 @@ void measure_thickness(const ChipInput& in, const RakeFrame& rake, ChipMeasure& 
   }
   out.surface_points = formed.size();
   if (formed.size() < 2) {
-    out.reason = "no formed chip: the chip is " + std::to_string(out.chip_length * 1e6) +
-                 " um long from the cut line, the root and tip exclusions take " +
-                 std::to_string((lo_cut + hi_cut) * 1e6) + " um";
+    out.reason = "no formed chip: the chip is " + with_unit(out.chip_length, "m") +
+                 " long from the cut line, the root and tip exclusions take " +
+                 with_unit(lo_cut + hi_cut, "m");
     return;
   }
   std::sort(formed.begin(), formed.end());
@@ -430,15 +431,14 @@ void validate(const ChipInput& in) {
               ", y: " + std::to_string(in.y.size()) + ")");
   require(!in.x.empty(), "no particles (x and y are empty)");
   require(std::isfinite(in.dx) && in.dx > 0,
-          "dx must be a positive particle spacing [m], got " + std::to_string(in.dx));
-  require(
-      std::isfinite(in.uncut_chip_thickness) && in.uncut_chip_thickness > 0,
-      "uncut_chip_thickness must be positive [m], got " + std::to_string(in.uncut_chip_thickness));
+          "dx must be a positive particle spacing, got " + with_unit(in.dx, "m"));
+  require(std::isfinite(in.uncut_chip_thickness) && in.uncut_chip_thickness > 0,
+          "uncut_chip_thickness must be positive, got " + with_unit(in.uncut_chip_thickness, "m"));
   require(std::isfinite(in.surface_y), "surface_y is not finite");
   require(std::isfinite(in.rake_point.x) && std::isfinite(in.rake_point.y),
           "rake_point is not finite");
   require(std::isfinite(in.rake_angle) && std::abs(in.rake_angle) < 0.5 * M_PI,
-          "rake_angle must be in (-pi/2, pi/2) [rad], got " + std::to_string(in.rake_angle));
+          "rake_angle must be in (-pi/2, pi/2), got " + with_unit(in.rake_angle, "rad"));
   for (std::size_t p = 0; p < in.x.size(); ++p) {
     require(std::isfinite(in.x[p]), "x[" + std::to_string(p) + "] is not finite");
     require(std::isfinite(in.y[p]), "y[" + std::to_string(p) + "] is not finite");
@@ -470,7 +470,7 @@ void validate(const ChipInput& in) {
 double merchant_shear_angle(double compression_ratio, double rake_angle) {
   if (!(compression_ratio > 0) || !std::isfinite(compression_ratio)) {
     throw InputError("merchant_shear_angle: compression ratio r must be positive, got " +
-                     std::to_string(compression_ratio));
+                     with_unit(compression_ratio, ""));
   }
   if (!(std::abs(rake_angle) < 0.5 * M_PI)) {
     throw InputError("merchant_shear_angle: rake_angle must be in (-pi/2, pi/2) [rad]");

@@ -4,10 +4,10 @@
 #pragma once
 
 #include <chrono>
-#include <sstream>
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/primitives.hpp"
+#include "cosim/core/units.hpp"
 #include "cosim/core/wall_clock.hpp"
 #include "log.hpp"
 #include "particle_state.hpp"
@@ -25,10 +25,8 @@ void Solver<Real>::State::rebuild_neighbours() {
       throw NumericalError(particle_message(k, "left the domain [sph.domain]"));
     }
     statistics.removed_particles += count - inside;
-    std::ostringstream message;
-    message << "sph: removed " << count - inside
-            << " particle(s) that left the domain at t = " << time << " s";
-    log_info(message.str());
+    log_info("sph: removed " + count_text(double(count - inside)) +
+             " particle(s) that left the domain at t = " + with_unit(time, "s"));
   }
   const std::uint32_t* order = neighbours->order();
   for_each_array_pair(particles, scratch,

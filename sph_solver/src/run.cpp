@@ -12,6 +12,7 @@
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/progress_channel.hpp"
+#include "cosim/core/units.hpp"
 #include "cosim/core/wall_clock.hpp"
 #include "cosim/io/csv_writer.hpp"
 #include "cosim/io/output_folder.hpp"
@@ -127,9 +128,11 @@ int run(const Config& config, const Backend& backend, const std::string& out_dir
   }
   summary["exit_code"] = 0;
   finish("completed");
-  spdlog::info("sph: {} steps to t = {:.6e} s in {:.3f} s ({:.3f} us/step); outputs in {}",
-               solver.step_count(), solver.time(), solver_seconds,
-               1e6 * solver_seconds / std::max<double>(1, double(solver.step_count())), out_dir);
+  spdlog::info("sph: {} steps to t = {} in {} ({} a step); outputs in {}",
+               count_text(double(solver.step_count())), with_unit(solver.time(), "s"),
+               with_unit(solver_seconds, "s"),
+               with_unit(solver_seconds / std::max<double>(1, double(solver.step_count())), "s"),
+               out_dir);
   return 0;
 }
 

@@ -17,7 +17,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <type_traits>
 #include <vector>
 
@@ -237,12 +236,10 @@ Solver<Real>::Solver(const Config& config, const Backend& backend)
   s.near_speed = max_speed;
   if (!(s.dt < 1e299))
     throw InputError("sph: no module limits the time step: set [sph.time] max_dt");
-  std::ostringstream message;
-  message.precision(4);
-  message << "sph: " << n << " particles, dx = " << c.dx << " m, h = " << h
-          << " m, c0 = " << c.material.sound_speed() << " m/s, dt = " << s.dt << " s, "
-          << c.precision << " precision on " << backend.description();
-  log_info(message.str());
+  log_info("sph: " + count_text(double(n)) + " particles, dx = " + with_unit(c.dx, "m") +
+           ", h = " + with_unit(h, "m") + ", c0 = " + with_unit(c.material.sound_speed(), "m/s") +
+           ", dt = " + with_unit(s.dt, "s") + ", " + c.precision + " precision on " +
+           backend.description());
 }
 
 template <class Real>

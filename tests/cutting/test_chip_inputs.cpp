@@ -41,6 +41,11 @@ TEST(ChipValidity, ToolJustEnteredHasNoFormedChip) {
   const ChipMeasure s = measure_chip(short_chip.input());
   EXPECT_FALSE(s.valid);
   EXPECT_NE(s.reason.find("no formed chip"), std::string::npos) << s.reason;
+  // Lengths in engineering notation with their units (h = 100 um here).
+  EXPECT_NE(s.reason.find("the root and tip exclusions take 200.0 um"), std::string::npos)
+      << s.reason;
+  EXPECT_NE(b.reason.find("y = surface_y + 50.00 um (root_margin_fraction x h)"), std::string::npos)
+      << b.reason;
   EXPECT_GT(s.chip_particles, 0u);
   EXPECT_TRUE(std::isnan(s.thickness_min));
 }
@@ -77,13 +82,15 @@ TEST(ChipInputs, ImpossibleInputsAreInputErrorsNamingTheField) {
     };
   };
   expect_input_error(with([](ChipInput& in) { in.dx = 0; }), "dx");
-  expect_input_error(with([](ChipInput& in) { in.dx = -2.5e-6; }), "dx");
+  expect_input_error(with([](ChipInput& in) { in.dx = -2.5e-6; }),
+                     "dx must be a positive particle spacing, got -2.500 um");
   expect_input_error(with([](ChipInput& in) { in.dx = nan; }), "dx");
   expect_input_error(with([](ChipInput& in) { in.uncut_chip_thickness = 0; }),
                      "uncut_chip_thickness");
   expect_input_error(with([](ChipInput& in) { in.surface_y = nan; }), "surface_y");
   expect_input_error(with([](ChipInput& in) { in.rake_point.y = nan; }), "rake_point");
-  expect_input_error(with([](ChipInput& in) { in.rake_angle = 2.0; }), "rake_angle");
+  expect_input_error(with([](ChipInput& in) { in.rake_angle = 2.0; }),
+                     "rake_angle must be in (-pi/2, pi/2), got 2.000 rad");
   expect_input_error(with([](ChipInput& in) { in.y = in.y.first(in.y.size() - 1); }), "x and y");
   expect_input_error(with([](ChipInput& in) { in.x = {}, in.y = {}; }), "no particles");
   expect_input_error(with([](ChipInput& in) { in.options.grid_cell_factor = 0; }),

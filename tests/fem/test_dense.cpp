@@ -15,6 +15,7 @@
 #include "backend_params.hpp"
 #include "cosim/core/device_array.hpp"
 #include "cosim/core/errors.hpp"
+#include "cosim/core/units.hpp"
 #include "cosim/fem/dense_solver.hpp"
 #include "cosim/fem/thermal_solver.hpp"
 #include "fem_cases.hpp"
@@ -219,8 +220,7 @@ TEST_P(DenseSolverTest, RefusesAboveTheMemoryLimit) {
     ADD_FAILURE() << "a limit one byte below the operator should be refused";
   } catch (const cosim::InputError& error) {
     const std::string message = error.what();
-    char needed[32];
-    std::snprintf(needed, sizeof needed, "%.1f MB", 1e-6 * double(bytes));
+    const std::string needed = "needs " + cosim::with_unit(double(bytes), "B") + " for";
     EXPECT_NE(message.find("dense_memory_limit"), std::string::npos) << message;
     EXPECT_NE(message.find(needed), std::string::npos) << message << " (wanted " << needed << ")";
   }

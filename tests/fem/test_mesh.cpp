@@ -126,7 +126,9 @@ TEST(MshReader, BadMeshesAreRefusedNamingTheEntity) {
 
   SquareMsh degenerate;
   degenerate.nodes = "1 0 0 0\n2 1 0 0\n3 1 1 0\n4 0.5 0.5 0\n";
-  EXPECT_NE(error_reading(degenerate.text()).find("triangle element 11 is degenerate"),
+  EXPECT_NE(error_reading(degenerate.text())
+                .find("triangle element 11 is degenerate (area 0.000 m2 for a longest edge of "
+                      "1.414 m)"),
             std::string::npos)
       << error_reading(degenerate.text());
 

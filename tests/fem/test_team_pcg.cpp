@@ -110,6 +110,8 @@ TEST_P(TeamPcg, IterationLimitIsANumericalErrorNamingTheResidual) {
       EXPECT_NE(message.find("did not converge"), std::string::npos) << message;
       EXPECT_NE(message.find("relative residual"), std::string::npos) << message;
       EXPECT_NE(message.find("limit 4"), std::string::npos) << message;
+      // Engineering notation: the tolerance 1e-12 is not "0.000000".
+      EXPECT_NE(message.find("(tolerance 1.000e-12, limit 4)"), std::string::npos) << message;
     }
   }
 }

@@ -75,6 +75,24 @@ class LauncherWithSolvers(unittest.TestCase):
         self.assertEqual(code, 0, (self.dir / "fem.log").read_text())
         self.assertFalse(os.path.lexists(endpoint[len("ipc://"):]), "the socket file was left behind")
 
+    def test_standalone_runs_report_numbers_in_engineering_notation(self):
+        # Numbers with their units (cosim/core/units.hpp): "200.0 us", "5.253e3 m/s", never
+        # "2.677e-05 s" or "0.000000 s".
+        eng = r"-?[0-9]{1,3}\.[0-9]+"
+        runs = (("sph_solver", "sph_heat_block", "sph.time.end=2e-4",
+                 [rf"sph: 2,209 particles, dx = 25\.00 um, h = 37\.50 um, c0 = {eng}e3 m/s, dt = {eng} us, ",
+                  rf"sph: 8 steps to t = 200\.0 us in {eng} [mun]?s \({eng} [mun]?s a step\)"]),
+                ("fem_solver", "fem_ibvp", "fem.end_time=2e-5",
+                 [rf": dt = 200\.0 ns, 100 steps, forward-Euler bound {eng} ns",
+                  rf"done: 100 steps, {eng} [mun]?s per step, peak {eng}(e[0-9]+)? K, heat in {eng}(e-?[0-9]+)? J/m"]))
+        for program, scene, setting, lines in runs:
+            result = subprocess.run([str(BIN / program), "--scene", str(ROOT / "launch" / "scenes" / f"{scene}.toml"),
+                                     "--backend", "cpu", "--set", setting, "--out", str(self.dir / program)],
+                                    capture_output=True, text=True, timeout=120, cwd=ROOT)
+            self.assertEqual(result.returncode, 0, f"{program}: {result.stderr}")
+            for line in lines:
+                self.assertRegex(result.stdout + result.stderr, line, program)
+
     def test_an_output_folder_that_cannot_be_made_exits_2_naming_it(self):
         blocker = self.dir / "a_file"
         blocker.write_text("")

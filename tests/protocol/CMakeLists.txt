@@ -17,7 +17,8 @@ if(COSIM_CLANGXX AND NOT COSIM_SANITIZE)
   set(fuzz_sources
     ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_decoder.cpp
     ${PROJECT_SOURCE_DIR}/coupling/protocol/wire_codec.cpp
-    ${PROJECT_SOURCE_DIR}/coupling/protocol/protocol_errors.cpp)
+    ${PROJECT_SOURCE_DIR}/coupling/protocol/protocol_errors.cpp
+    ${PROJECT_SOURCE_DIR}/core/src/units.cpp)
   set(fuzzer ${CMAKE_BINARY_DIR}/bin/protocol_fuzz_decoder)
   add_custom_command(OUTPUT ${fuzzer}
     COMMAND ${COSIM_CLANGXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined

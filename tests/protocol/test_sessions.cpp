@@ -132,6 +132,18 @@ TEST(ChannelCurve, BadKeyFileIsBadInput) {
   std::filesystem::remove(file);
 }
 
+// The deadline of a timeout in engineering notation with its unit, whatever its size.
+TEST(ProtocolErrors, ATimeoutNamesItsDeadlineWithItsUnit) {
+  const auto text = [](long long ms) {
+    return std::string(PartnerTimeout("a reply", milliseconds(ms), "nothing").what());
+  };
+  EXPECT_NE(text(5).find("waited 5.000 ms (the deadline) for a reply"), std::string::npos)
+      << text(5);
+  EXPECT_NE(text(500).find("waited 500.0 ms"), std::string::npos) << text(500);
+  EXPECT_NE(text(1000).find("waited 1.000 s"), std::string::npos) << text(1000);
+  EXPECT_NE(text(120000).find("waited 120.0 s"), std::string::npos) << text(120000);
+}
+
 // The workpiece side, checked here against values computed independently of the mock tool:
 // node j of the ring closes segment j-1 (as its node b) and opens segment j (as its node a).
 void expect_ring_answer(const WorkpieceToTool& loads, const InterfaceDefinition& ring,

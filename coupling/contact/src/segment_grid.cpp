@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cosim/core/errors.hpp"
+#include "cosim/core/units.hpp"
 #include "cosim/core/forall.hpp"
 #include "cosim/core/primitives.hpp"
 
@@ -120,7 +121,7 @@ SegmentGrid::SegmentGrid(const ToolBoundary& boundary, double search_radius)
     : search_radius_(search_radius) {
   if (!(search_radius > 0) || !std::isfinite(search_radius))
     throw InputError("contact broad phase: the search radius must be positive and finite, got " +
-                     std::to_string(search_radius) + " m");
+                     with_unit(search_radius, "m"));
   const Backend& backend = boundary.backend();
   const BoundingBox& box = boundary.bounding_box();
   // A segment is listed in every cell its box grown by slightly more than the search radius

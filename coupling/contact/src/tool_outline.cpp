@@ -7,6 +7,7 @@
 
 #include "cosim/contact/segment_geometry.hpp"
 #include "cosim/core/errors.hpp"
+#include "cosim/core/units.hpp"
 
 namespace cosim::contact {
 
@@ -46,7 +47,7 @@ coupling::InterfaceDefinition make_tool_outline(const ToolOutlineSpec& spec) {
     throw InputError(
         "tool outline: the wedge angle 90 deg - rake - clearance must be in (3 deg, "
         "180 deg), got " +
-        std::to_string(wedge * 180 / pi) + " deg");
+        with_unit(wedge * 180 / pi, "deg"));
   if (!(spec.edge_radius >= 0) || !(spec.segment_length > 0) || spec.edge_segments < 1 ||
       !(spec.rake_length > 0) || !(spec.clearance_length > 0) || !(spec.body_length >= 0))
     throw InputError("tool outline: lengths must be positive (edge radius and body length >= 0)");
