@@ -14,6 +14,8 @@
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/scene.hpp"
+#include "cosim/core/units.hpp"
+#include "cosim/fem/mesh.hpp"
 
 namespace cosim::fem {
 
@@ -72,14 +74,14 @@ void check_tool_geometry(const ToolGeometry& g, const std::string& where) {
   const double wedge = std::numbers::pi / 2 - g.rake_angle - g.clearance_angle;
   if (!(wedge > 0.05))
     throw InputError(where + ": rake angle + clearance angle must stay below 87 deg (wedge angle " +
-                     std::to_string(wedge * 180 / std::numbers::pi) + " deg)");
+                     with_unit(wedge * 180 / std::numbers::pi, "deg") + ")");
   const Corners c = corners_of(g);
   const double tangent = std::hypot(c.rake_tangent.x, c.rake_tangent.y);
   if (!(tangent < 0.5 * std::min(g.height, g.width)))
     throw InputError(where +
                      ": the edge radius is too large for the tool body (the arc meets "
                      "the faces " +
-                     std::to_string(tangent) + " m from the edge point)");
+                     with_unit(tangent, "m") + " from the edge point)");
   if (!(c.back_corner.x < c.rake_end.x - 0.1 * g.width &&
         c.back_corner.y > c.flank_end.y + 0.1 * g.height))
     throw InputError(where +
@@ -178,6 +180,15 @@ std::string generate_tool_mesh(const ToolGeometry& geometry, const std::string& 
   if (std::system(command.c_str()) != 0 || !fs::exists(partial))
     throw InputError("gmsh failed to mesh the tool geometry " + geo.string() + " (see " +
                      log.string() + ")");
+  // gmsh ends with 0 also when it could not write its output whole (a full disk, a file size
+  // limit): the mesh is read before it enters the cache, where a cut one would stay for good.
+  try {
+    (void)read_msh41(partial.string());
+  } catch (const Error& cut) {
+    fs::remove(partial, error);
+    throw InputError("gmsh wrote an unreadable mesh of " + geo.string() + " (" + cut.what() +
+                     "; a full disk?): not cached");
+  }
   fs::rename(partial, mesh, error);
   if (error) throw InputError("cannot move the mesh into the cache: " + error.message());
   return mesh.string();
