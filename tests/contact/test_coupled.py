@@ -291,13 +291,12 @@ class CoupledRuns(unittest.TestCase):
         # x = hc dt / (rho cp dx) = 6.4 per SPH step: the explicit bound is broken 6.4x per step,
         # and 6,400x over a window of 1000 steps. Each case runs within the initial temperatures
         # or is stopped as a numerical failure naming the step and the particle (docs/stability.md:
-        # the conservative scheme gives a window's unbooked heat back in one step; the corner
-        # particle it lifts by thousands of kelvin is then thrown past the tool's temperature by
-        # the next step's stiff contact with the conduction added to it).
+        # the heat the conservative scheme gives back stays within the range, but at windows of
+        # 100 steps the corner particle's stiff contact with the conduction added to it, not a
+        # convex combination, throws it past the tool's temperature in the window's second step).
         results = {}
         stopped = {("serial_explicit", 100): "step 102 (t = 5.1e-05 s): particle id 600",
-                   ("parallel_explicit", 100): "step 202 (t = 0.000101 s): particle id 600",
-                   ("subcycling", 10): "step 22 (t = 1.1e-05 s): particle id 600"}
+                   ("parallel_explicit", 100): "step 202 (t = 0.000101 s): particle id 600"}
         cases = [("serial_explicit", 1), ("serial_explicit", 10), ("serial_explicit", 100),
                  ("serial_explicit", 1000), ("parallel_explicit", 10), ("parallel_explicit", 100),
                  ("subcycling", 10), ("subcycling", 1000)]

@@ -17,8 +17,8 @@ namespace cosim::sph {
 namespace {
 
 // Two uniform blocks far apart (no pair between them, so conduction moves nothing in the first
-// step): one at 300 K, one at 400 K; the range is 300 .. 400 K. Rows of the hot block held at
-// 350 K would widen nothing (inside the range).
+// step, and each block is uniform, held rows included): one at 300 K, one at 400 K with its
+// lowest rows held at 400 K; the range is 300 .. 400 K.
 std::string two_blocks() {
   return "name = \"bounded heat\"\n[sph]\ndx = 1e-5\n[sph.time]\nend = 1\n"
          "[sph.domain]\nmin = [-1e-4, -1e-4]\nmax = [1e-3, 2e-4]\n"
@@ -27,7 +27,7 @@ std::string two_blocks() {
          "temperature = 300.0\n"
          "[[sph.body]]\nshape = \"rectangle\"\nmin = [5e-4, 0.0]\nmax = [6e-4, 1e-4]\n"
          "temperature = 400.0\n"
-         "[[sph.boundary]]\ntemperature = 350.0\n[sph.boundary.region]\n"
+         "[[sph.boundary]]\ntemperature = 400.0\n[sph.boundary.region]\n"
          "min = [5e-4, 0.0]\nmax = [6e-4, 2e-5]\n";
 }
 
@@ -48,7 +48,7 @@ TEST(BoundedHeat, GoesInWithinTheRangeAndIsBookedAsTaken) {
     const bool left_half = cold ? before.x[i] < 5e-5 : before.x[i] < 5.5e-4;
     // Cold block: +150 K asked on its left half (100 K fits), -10 K on its right (none fits).
     // Hot block: -50 K asked on its left half (fits), +10 K on its right (none fits); held
-    // particles take any share whole and keep 350 K.
+    // particles take any share whole and keep 400 K.
     const double asked = cold ? (left_half ? 150.0 : -10.0) : (left_half ? -50.0 : 10.0);
     const double capacity = before.mass[i] * cp;
     share[i] = asked * capacity;
