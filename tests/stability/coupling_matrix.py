@@ -224,7 +224,8 @@ def all_cases() -> list[Case]:
 def representative_cases() -> list[Case]:
     """Every coupling and FEM scheme once, the stiff contact, short and long windows, the cases
     the issue found: CN sub-cycling at hc = 1e8, perfect contact at one-step windows, 1000-step
-    serial windows."""
+    serial windows; and the one that left the range most while the returned heat was not bounded
+    (parallel, CN lumped, one-step windows at perfect contact: 204 K below the tool's start)."""
     picks = [("two_body", "serial_explicit", "crank_nicolson", "lumped", 1, 1e8),
              ("two_body", "serial_explicit", "crank_nicolson", "lumped", 10, 1e7),
              ("perfect_contact", "serial_explicit", "crank_nicolson", "lumped", 10, 1e8),
@@ -238,6 +239,7 @@ def representative_cases() -> list[Case]:
              ("perfect_contact", "serial_explicit", "crank_nicolson", "consistent", 1, 1e8),
              ("perfect_contact", "serial_explicit", "backward_euler", "consistent", 10, 1e8),
              ("perfect_contact", "parallel_explicit", "backward_euler", "lumped", 10, 1e8),
+             ("perfect_contact", "parallel_explicit", "crank_nicolson", "lumped", 1, 1e8),
              ("perfect_contact", "subcycling", "crank_nicolson", "consistent", 100, 1e8)]
     return [Case(*p) for p in picks]
 
