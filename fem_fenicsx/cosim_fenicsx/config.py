@@ -3,6 +3,7 @@ ranged, into plain settings; the workpiece's tables are left to the workpiece.""
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 
@@ -51,6 +52,11 @@ RANGES = {
     "coupling.channel.heartbeat_timeout": CHANNEL_SECONDS,
     "coupling.channel.max_message_bytes": Range(1024, 2.0**34),
 }
+# The workpiece's keys that fix the coupling windows both sides agree on (read as sph_solver
+# reads them: its declarations' defaults and ranges, compared by test_fenicsx_keys.py).
+WINDOW_DEFAULTS = {"coupling.window_steps": 1}
+WINDOW_RANGES = {"coupling.window_steps": Range(1, 1000000), "sph.time.max_dt": POSITIVE,
+                 "sph.time.end": POSITIVE}
 MAX_STEPS_PER_WINDOW = DEFAULTS["fem.max_steps_per_window"]
 TOOL_GEOMETRY = ["rake_angle", "clearance_angle", "edge_radius", "height", "width", "mesh_size_edge",
                  "mesh_size_far", "mesh_grading", "mesh_cache"]
@@ -67,6 +73,16 @@ class Convection:
 class Probe:
     name: str
     position: tuple[float, float]  # [m] tool frame
+
+
+@dataclass
+class SceneWindows:
+    """The coupling windows of a scene that states them (sph.time.max_dt present): length
+    coupling.window_steps x sph.time.max_dt, count sph.time.end / length (fem_solver's rule)."""
+
+    length: float  # [s]
+    count: int  # [1]
+    steps: int  # coupling.window_steps, for messages
 
 
 @dataclass
@@ -101,6 +117,7 @@ class ToolSettings:
     probes: list[Probe] = field(default_factory=list)
     channel: ChannelSettings | None = None
     max_steps_per_window: int = MAX_STEPS_PER_WINDOW  # a partner's window of more is refused
+    scene_windows: SceneWindows | None = None  # None: windows bounded by their step count only
 
 
 def read_settings(scene: Scene, mesh_override: str | None = None) -> ToolSettings:
@@ -174,6 +191,7 @@ def read_settings(scene: Scene, mesh_override: str | None = None) -> ToolSetting
         fem.fail("probe", "two probes have the same name")
 
     coupling = root.section("coupling")
+    scene_windows = read_scene_windows(root, coupling)
     channel = coupling.section("channel")
     def channel_number(key: str, unit: str) -> float:
         path = "coupling.channel." + key
@@ -204,4 +222,23 @@ def read_settings(scene: Scene, mesh_override: str | None = None) -> ToolSetting
                         theta=THETA[scheme], lumped_mass=(mass == "lumped"), time_step=time_step,
                         contact_groups=contact_groups, dirichlet_groups=dirichlet_groups,
                         dirichlet_temperature=dirichlet_temperature, convection=convection, probes=probes,
-                        channel=settings_channel, max_steps_per_window=int(max_steps_per_window))
+                        channel=settings_channel, max_steps_per_window=int(max_steps_per_window),
+                        scene_windows=scene_windows)
+
+
+def read_scene_windows(root, coupling) -> SceneWindows | None:
+    """The windows the workpiece will send, when the scene states them (sph.time.max_dt); a scene
+    without it (a tool alone, a test's workpiece) bounds them by fem.max_steps_per_window only."""
+    steps = coupling.number("window_steps", "1", WINDOW_RANGES["coupling.window_steps"],
+                            default=WINDOW_DEFAULTS["coupling.window_steps"])
+    if steps != int(steps):
+        coupling.fail("window_steps", "must be a whole number")
+    if not root.has("sph"):
+        return None
+    time = root.section("sph").section("time")
+    if not time.has("max_dt"):
+        return None
+    max_dt = time.number("max_dt", "s", WINDOW_RANGES["sph.time.max_dt"])
+    end = time.number("end", "s", WINDOW_RANGES["sph.time.end"])
+    length = int(steps) * max_dt
+    return SceneWindows(length=length, count=max(1, math.floor(end / length + 0.5)), steps=int(steps))

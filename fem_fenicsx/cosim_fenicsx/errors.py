@@ -21,8 +21,9 @@ class PartnerError(CosimError):
 class ProtocolError(PartnerError):
     """A received message broke a rule: names the field, what was expected and what came."""
 
-    def __init__(self, field: str, expected: str, received: str):
-        super().__init__(f"protocol error: {field}: expected {expected}, received {received}")
+    def __init__(self, field: str, expected: str, received: str, context: str = ""):
+        text = f"protocol error in {field}: expected {expected}, received {received}"  # as the C++
+        super().__init__(text + (f" ({context})" if context else ""))  # sides word it
         self.field = field
 
 

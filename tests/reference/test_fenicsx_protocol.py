@@ -14,8 +14,14 @@ import fenicsx_support as support  # noqa: E402
 
 SCENE = "launch/scenes/two_body.toml"
 # On the uniform 40 x 40 patch (160 boundary segments) with fem.time_step 5e-7 s: mock windows of
-# 1e-5 s are 20 steps (the scene itself uses the graded patch and 1e-7 s).
-PATCH = ['tool.mesh="launch/meshes/two_body_patch.msh"', "fem.time_step=5e-7"]
+# 1e-5 s are 20 steps (the scene itself uses the graded patch and 1e-7 s), and the scene's window
+# is the mock's: 20 SPH steps of sph.time.max_dt = 5e-7 s (a window of another length is refused).
+PATCH = ['tool.mesh="launch/meshes/two_body_patch.msh"', "fem.time_step=5e-7", "coupling.window_steps=20"]
+
+
+def scene_window(length: str) -> list[str]:
+    """The scene's window `length` [s]: 10 SPH steps of a tenth of it."""
+    return PATCH + [f"sph.time.max_dt={float(length) / 10!r}", "coupling.window_steps=10"]
 
 
 class WholeRun(unittest.TestCase):
@@ -34,7 +40,7 @@ class WholeRun(unittest.TestCase):
 
         with open(os.path.join(pair.out, "summary.json")) as f:
             summary = json.load(f)
-        self.assertEqual((summary["windows"], summary["steps"], summary["status"]), (12, 240, "finished"))
+        self.assertEqual((summary["windows"], summary["steps"], summary["status"]), (12, 240, "completed"))
         self.assertTrue(os.path.exists(os.path.join(pair.out, "checkpoint.npz")))
         # What the mock received (its windows.csv) is what we booked (energy.csv), and with the
         # two-body tool's other faces insulated all of it is stored: the change of int rho cp T.
@@ -53,8 +59,8 @@ class WholeRun(unittest.TestCase):
 
 
 class FailingPartner(unittest.TestCase):
-    def run_misbehaving(self, kind: str, at: int = 3, extra=()):
-        pair = support.Pair(SCENE, ["--windows", "8", "--misbehave", kind, "--at", str(at), *extra], sets=PATCH)
+    def run_misbehaving(self, kind: str, at: int = 3, extra=(), sets=PATCH):
+        pair = support.Pair(SCENE, ["--windows", "8", "--misbehave", kind, "--at", str(at), *extra], sets=sets)
         try:
             return pair.wait(timeout=30)
         finally:
@@ -85,13 +91,14 @@ class FailingPartner(unittest.TestCase):
                 self.assertIn("the partner refused, as it should", mock_err)  # it got our abort
 
     def test_window_not_a_whole_number_of_steps(self):
-        partner, err, mock, _, _ = self.run_misbehaving("none", extra=("--window-length", "1.25e-6"))
+        partner, err, mock, _, _ = self.run_misbehaving("none", extra=("--window-length", "1.25e-6"),
+                                                        sets=scene_window("1.25e-6"))
         self.assertEqual((partner, mock), (3, 3), err)
         self.assertIn("window.length: expected a whole number of fem.time_step", err)
 
     def test_window_of_more_steps_than_the_scene_allows(self):
         pair = support.Pair(SCENE, ["--windows", "8", "--window-length", "1.5e-6"],
-                            sets=PATCH + ["fem.max_steps_per_window=2"])
+                            sets=scene_window("1.5e-6") + ["fem.max_steps_per_window=2"])
         try:
             partner, err, mock, _, _ = pair.wait(timeout=30)
         finally:
