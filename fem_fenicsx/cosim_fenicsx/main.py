@@ -8,7 +8,6 @@ import argparse
 import logging
 import math
 import os
-import signal
 import sys
 import time
 
@@ -20,6 +19,8 @@ from .config import read_settings
 from .errors import CosimError, InputError, InternalError, NumericalError, ProtocolError
 from .msh import read_msh
 from .scene import Scene
+from .stop import StopRequested, install_stop_handlers, raise_if_stop_requested, signal_name, stop_behind
+from .windows import check_scene_window, whole_steps
 
 PROGRAM = "fenicsx_partner"
 log = logging.getLogger(PROGRAM)
@@ -28,10 +29,6 @@ log = logging.getLogger(PROGRAM)
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line and exit 2, not argparse's usage block
         raise InputError(f"command line: {message} (see --help)")
-
-
-class Interrupted(CosimError):
-    exit_code = 1
 
 
 def parse(argv):
@@ -49,20 +46,6 @@ def parse(argv):
     parser.add_argument("--print-canonical-text", action="store_true", help="print the scene's canonical text, exit")
     parser.add_argument("--log-level", default="info", choices=["debug", "info", "warn", "error"])
     return parser.parse_args(argv)
-
-
-def whole_steps(length: float, time_step: float, max_steps: int) -> int:
-    """The window's number of FEM steps; a window that is not a whole number of them, or asks for
-    more than fem.max_steps_per_window (a window that does not fit the scene), is refused."""
-    count = length / time_step
-    if not count <= max_steps * (1 + 1e-9):
-        raise ProtocolError("window.length", f"at most fem.max_steps_per_window = {max_steps} steps of "
-                            f"fem.time_step = {time_step:.17g} s", f"{length:.17g} s ({count:.9g} steps)")
-    steps = int(round(count))
-    if steps < 1 or abs(steps * time_step - length) > 1e-9 * length:
-        raise ProtocolError("window.length", f"a whole number of fem.time_step = {time_step:.17g} s",
-                            f"{length:.17g} s ({count:.9g} steps)")
-    return steps
 
 
 def resolve_mesh(file: str, scene_file: str) -> str:
@@ -120,98 +103,133 @@ def serve(args, scene, settings, mesh, boundary, endpoint) -> int:
     session = None
     state = dict(windows=0, heat=0.0, friction=0.0, claimed=0.0, claimed_friction=0.0, peak=settings.initial_temperature,
                  solve_time=0.0, model=None)
-    status, code = "finished", 0
     try:
         session = ToolSession(settings.channel, endpoint, scene_hash)
-        hello = session.handshake(PROGRAM, __version__)
-        log.info(f"partner {hello['solver_name']} {hello['solver_version']} (protocol "
-                 f"{hello['protocol_major']}.{hello['protocol_minor']}) on {endpoint}")
-        from .tool_model import ToolModel  # dolfinx: imported after the handshake (a second or two)
-
-        model = ToolModel(settings, mesh, boundary)
-        state["model"] = model
-        log.info(f"tool mesh {settings.mesh_file}: {len(mesh.points)} nodes, {len(mesh.triangles)} triangles, "
-                 f"{len(boundary.segments)} boundary segments; {settings.scheme}, "
-                 f"{'lumped' if settings.lumped_mass else 'consistent'} mass, PETSc LU")
-        contact = segments_in(boundary, settings.contact_groups)
-        points = mesh.points[boundary.node_index]
-        session.send_interface(mesh.node_tags[boundary.node_index], points[:, 0], points[:, 1], boundary.segments,
-                               contact.astype(np.uint8), settings.initial_position, settings.velocity,
-                               settings.initial_temperature)
-        initial_energy = state["initial_energy"] = model.internal_energy()
-        outputs.row(0.0, model.probe_temperatures(), model.peak_temperature(), 0.0, 0.0, initial_energy,
-                    initial_energy)
-        outputs.frame(model, 0.0)
-        while True:
-            kind, message = session.receive_event()
-            if kind == "finish":
-                session.acknowledge_finish()
-                break
-            if kind == "checkpoint":
-                np.savez(os.path.join(args.out, "checkpoint.npz"), window_index=session.next_window,
-                         time=model.time, temperature=model.T.x.array, dof_of_node=model.dof_of_node)
-                session.confirm_checkpoint()
-                continue
-            window = message
-            steps = whole_steps(window["length"], settings.time_step, settings.max_steps_per_window)
-            if abs(window["start_time"] - model.time) > 1e-9 * max(window["length"], abs(model.time)):
-                log.warning(f"window {window['window_index']} starts at {window['start_time']:.17g} s, "
-                            f"the tool is at {model.time:.17g} s")
-            began = time.perf_counter()
-            heat, friction = model.advance(window, steps)
-            state["solve_time"] += time.perf_counter() - began
-            temperature = model.boundary_temperature()
-            bad = ~np.isfinite(temperature) | (temperature <= 0)
-            if bad.any():
-                k = int(np.argmax(bad))
-                raise NumericalError(f"result.boundary_temperature[{k}] = {temperature[k]} K (expected finite, > 0)")
-            energy = model.internal_energy()
-            if not (math.isfinite(heat) and math.isfinite(energy)):
-                raise NumericalError(f"window {window['window_index']}: heat into the tool {heat} J/m, "
-                                     f"internal energy {energy} J/m")
-            session.send_result(temperature, heat, energy)
-            state["windows"] += 1
-            state["heat"] += heat
-            state["friction"] += friction
-            state["claimed"] += window["heat_out_of_workpiece"]
-            state["claimed_friction"] += window["friction_heat_to_tool"]
-            state["peak"] = max(state["peak"], model.peak_temperature())
-            outputs.row(model.time, model.probe_temperatures(), model.peak_temperature(), state["heat"],
-                        state["friction"], energy, initial_energy)
-            log.debug(f"window {window['window_index']}: heat into the tool {heat:.9g} J/m, the workpiece "
-                      f"claims {window['heat_out_of_workpiece'] + window['friction_heat_to_tool']:.9g} J/m")
-        log.info(f"finished after {state['windows']} windows ({model.steps} steps), heat into the tool "
-                 f"{state['heat']:.6g} J/m")
-    except (CosimError, KeyboardInterrupt) as error:
-        failure = error if isinstance(error, CosimError) else Interrupted("interrupted")
-        status, code = f"failed: {failure}", failure.exit_code
+        answer_windows(args, session, settings, mesh, boundary, outputs, state)
+    except Exception as error:
+        # The partner first (it stops waiting), then the record of why and how far; a failure
+        # that follows a stop signal (the partner gone, a wait cut short) is recorded as the stop.
+        stop = stop_behind(error)
+        failure = stop or error
         if session is not None:
-            session.abort(f"{PROGRAM}: {failure}")
-        raise failure from None
-    except Exception as error:  # a bug: tell the partner, then report it as internal (exit 1)
-        status, code = f"failed: internal error: {error}", 1
-        if session is not None:
-            session.abort(f"{PROGRAM}: internal error: {error}")
-        raise
-    finally:
-        if session is not None:
+            session.abort(f"{PROGRAM}: {describe(failure)}")
             session.close()
-        model = state["model"]
         try:
-            if model is not None:
-                outputs.frame(model, model.time)
-            outputs.summary(summary_fields(args, scene, settings, mesh, boundary, endpoint, state, status, code))
-        finally:
-            outputs.close()
-    return code
+            finish_outputs(outputs, state, summary_fields(args, scene, settings, mesh, boundary, endpoint, state,
+                                                          failure_record(failure)))
+        except Exception as also:  # the failure is what the run ends with; this is a warning
+            log.warning(f"the outputs after the failure: {also}")
+        if stop is not None:
+            raise stop from None
+        raise
+    session.close()
+    finish_outputs(outputs, state, summary_fields(args, scene, settings, mesh, boundary, endpoint, state,
+                                                  {"status": "completed", "exit_code": 0}))
+    return 0
 
 
-def summary_fields(args, scene, settings, mesh, boundary, endpoint, state, status, code) -> dict:
+def answer_windows(args, session, settings, mesh, boundary, outputs, state) -> None:
+    """Handshake, interface, then every window until the workpiece's finish."""
+    hello = session.handshake(PROGRAM, __version__)
+    log.info(f"partner {hello['solver_name']} {hello['solver_version']} (protocol "
+             f"{hello['protocol_major']}.{hello['protocol_minor']}) on {session.channel.endpoint}")
+    from .tool_model import ToolModel  # dolfinx: imported after the handshake (a second or two)
+
+    model = ToolModel(settings, mesh, boundary)
+    state["model"] = model
+    log.info(f"tool mesh {settings.mesh_file}: {len(mesh.points)} nodes, {len(mesh.triangles)} triangles, "
+             f"{len(boundary.segments)} boundary segments; {settings.scheme}, "
+             f"{'lumped' if settings.lumped_mass else 'consistent'} mass, PETSc LU")
+    contact = segments_in(boundary, settings.contact_groups)
+    points = mesh.points[boundary.node_index]
+    session.send_interface(mesh.node_tags[boundary.node_index], points[:, 0], points[:, 1], boundary.segments,
+                           contact.astype(np.uint8), settings.initial_position, settings.velocity,
+                           settings.initial_temperature)
+    initial_energy = state["initial_energy"] = model.internal_energy()
+    outputs.row(0.0, model.probe_temperatures(), model.peak_temperature(), 0.0, 0.0, initial_energy,
+                initial_energy)
+    outputs.frame(model, 0.0)
+    while True:
+        raise_if_stop_requested(f"before answering window {session.next_window}")
+        kind, message = session.receive_event()
+        if kind == "finish":
+            session.acknowledge_finish()
+            break
+        if kind == "checkpoint":
+            outputs.checkpoint(window_index=session.next_window, time=model.time, temperature=model.T.x.array,
+                               dof_of_node=model.dof_of_node)
+            session.confirm_checkpoint()
+            continue
+        window = message
+        if settings.scene_windows is not None:
+            check_scene_window(window, settings.scene_windows)
+        steps = whole_steps(window["length"], settings.time_step, settings.max_steps_per_window)
+        if abs(window["start_time"] - model.time) > 1e-9 * max(window["length"], abs(model.time)):
+            log.warning(f"window {window['window_index']} starts at {window['start_time']:.17g} s, "
+                        f"the tool is at {model.time:.17g} s")
+        began = time.perf_counter()
+        heat, friction = model.advance(window, steps)
+        state["solve_time"] += time.perf_counter() - began
+        temperature = model.boundary_temperature()
+        bad = ~np.isfinite(temperature) | (temperature <= 0)
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise NumericalError(f"result.boundary_temperature[{k}] = {temperature[k]} K (expected finite, > 0)")
+        energy = model.internal_energy()
+        if not (math.isfinite(heat) and math.isfinite(energy)):
+            raise NumericalError(f"window {window['window_index']}: heat into the tool {heat} J/m, "
+                                 f"internal energy {energy} J/m")
+        session.send_result(temperature, heat, energy)
+        state["windows"] += 1
+        state["heat"] += heat
+        state["friction"] += friction
+        state["claimed"] += window["heat_out_of_workpiece"]
+        state["claimed_friction"] += window["friction_heat_to_tool"]
+        state["peak"] = max(state["peak"], model.peak_temperature())
+        outputs.row(model.time, model.probe_temperatures(), model.peak_temperature(), state["heat"],
+                    state["friction"], energy, initial_energy)
+        log.debug(f"window {window['window_index']}: heat into the tool {heat:.9g} J/m, the workpiece "
+                  f"claims {window['heat_out_of_workpiece'] + window['friction_heat_to_tool']:.9g} J/m")
+    log.info(f"finished after {state['windows']} windows ({model.steps} steps), heat into the tool "
+             f"{state['heat']:.6g} J/m")
+
+
+def describe(error: BaseException) -> str:
+    return str(error) if isinstance(error, CosimError) else f"internal error: {type(error).__name__}: {error}"
+
+
+def failure_record(error: BaseException) -> dict:
+    """status, exit code, reason (and the signal of a stop): fem_solver's io::record_failure."""
+    record = {"status": "stopped" if isinstance(error, StopRequested) else
+              "numerical_failure" if isinstance(error, NumericalError) else "failed",
+              "exit_code": error.exit_code if isinstance(error, CosimError) else InternalError.exit_code,
+              "reason": describe(error)}
+    if isinstance(error, StopRequested):
+        record["signal"] = signal_name(error.signal)
+    return record
+
+
+def finish_outputs(outputs, state, summary: dict) -> None:
+    """The last frame, summary.json, the files closed (the CSVs hold whole rows all along)."""
+    try:
+        model = state["model"]
+        if model is not None:
+            outputs.frame(model, model.time)
+        outputs.summary(summary)
+    finally:
+        outputs.close()
+
+
+def summary_fields(args, scene, settings, mesh, boundary, endpoint, state, outcome: dict) -> dict:
+    """fem_solver's summary keys: `outcome` (status, exit code, reason, signal), how far the run
+    came (windows_completed, last_complete_window: null before the first), the books."""
     model = state["model"]
     steps = model.steps if model else 0
     energy_change = model.internal_energy() - state["initial_energy"] if "initial_energy" in state else 0.0
     return {
-        "program": PROGRAM, "mode": "tool_partner", "status": status, "exit_code": code,
+        **outcome, "program": PROGRAM, "mode": "tool_partner",
+        "windows_completed": state["windows"],
+        "last_complete_window": state["windows"] - 1 if state["windows"] > 0 else None,
         "scene": settings.name, "scene_hash": f"{scene.canonical_hash():016x}", "endpoint": endpoint,
         "backend": "cpu", "device_name": "dolfinx 0.5 / PETSc LU, one MPI rank",
         "scheme": settings.scheme, "mass": "lumped" if settings.lumped_mass else "consistent",
@@ -238,17 +256,15 @@ def main(argv=None) -> int:
     log.addHandler(handler)
     log.propagate = False
     log.setLevel(logging.INFO)
-    signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
+    install_stop_handlers()
+    args = None
     try:
         args = parse(sys.argv[1:] if argv is None else argv)
         log.setLevel({"warn": "WARNING"}.get(args.log_level, args.log_level.upper()))
-        return run(args)
+        return run_with_summary(args)
     except CosimError as error:
         print(f"{PROGRAM}: error: {error}", file=sys.stderr)
         return error.exit_code
-    except KeyboardInterrupt:
-        print(f"{PROGRAM}: error: interrupted", file=sys.stderr)
-        return 1
     except Exception as error:  # a bug: one line, and the traceback only when asked for
         print(f"{PROGRAM}: internal error: {type(error).__name__}: {error}", file=sys.stderr)
         if log.isEnabledFor(logging.DEBUG):
@@ -256,3 +272,24 @@ def main(argv=None) -> int:
 
             traceback.print_exc()
         return InternalError.exit_code
+
+
+def run_with_summary(args) -> int:
+    """The run; when it fails before writing a summary.json of its own (its set-up: the scene,
+    the mesh, the endpoint) and --out names a folder, a summary.json of the failure there,
+    stage "setup" (fem_solver's io::run_with_summary)."""
+    from .outputs import summary_written_at, write_json
+
+    path = os.path.join(args.out, "summary.json") if args.out and not (
+        args.check or args.print_scene_hash or args.print_canonical_text) else None
+    before = summary_written_at(path) if path else None
+    try:
+        return run(args)
+    except Exception as error:
+        if path and summary_written_at(path) == before:
+            try:
+                os.makedirs(args.out, exist_ok=True)
+                write_json(path, {**failure_record(error), "program": PROGRAM, "stage": "setup"})
+            except (OSError, CosimError):  # no folder to write into: the error message says why
+                pass
+        raise

@@ -18,8 +18,10 @@ from zmq.utils.monitor import recv_monitor_message
 from . import wire
 from .config import ChannelSettings
 from .errors import InputError, PartnerAborted, PartnerError, ProtocolError
+from .stop import raise_if_stop_requested
 
 log = logging.getLogger("fenicsx_partner")
+STOP_CHECK_S = 0.1  # [s] the longest a wait goes without looking at the stop flag
 
 
 def check_endpoint(endpoint: str, named_by_scene: bool) -> None:
@@ -98,8 +100,9 @@ class ToolChannel:
         poller.register(self.socket, zmq.POLLIN)
         poller.register(self.monitor, zmq.POLLIN)
         while True:
+            raise_if_stop_requested(f"while waiting for {what}")
             remaining = deadline - time.monotonic()
-            events = dict(poller.poll(max(0, int(remaining * 1000)) if remaining > 0 else 0))
+            events = dict(poller.poll(int(min(remaining, STOP_CHECK_S) * 1000) if remaining > 0 else 0))
             if self.socket in events:
                 return self.socket.recv(copy=True)
             if self.monitor in events:
@@ -109,15 +112,19 @@ class ToolChannel:
                     return self.socket.recv(zmq.NOBLOCK)
                 except zmq.Again:
                     raise self._lost() from None
-            if remaining <= 0:
+            if deadline - time.monotonic() <= 0:
                 if self.partner_fd is None:
                     raise PartnerError(f"no {what} within {timeout:g} s: the partner never connected "
                                        f"to {self.endpoint}")
                 raise PartnerError(f"no {what} within {timeout:g} s: the partner stopped answering")
 
-    def send(self, data: bytes, timeout: float) -> None:
+    def send(self, data: bytes, timeout: float, stoppable: bool = True) -> None:
+        """Within `timeout` seconds; a stop signal ends the wait unless not `stoppable` (the abort
+        that tells the partner of the stop)."""
         deadline = time.monotonic() + timeout
         while True:
+            if stoppable:
+                raise_if_stop_requested("while waiting to send to the partner")
             self._read_monitor()
             if self.partner_gone:
                 raise self._lost()
@@ -133,13 +140,16 @@ class ToolChannel:
                 self.socket.poll(50, zmq.POLLOUT)
 
     def drain(self, seconds: float) -> None:
-        """Reads and drops whatever comes until the partner leaves or `seconds` pass."""
+        """Reads and drops whatever comes until the partner leaves or `seconds` pass (a stop
+        signal does not cut it short: this is the way out)."""
         deadline = time.monotonic() + seconds
         while not self.partner_gone and time.monotonic() < deadline:
-            try:
-                self.receive(max(0.0, deadline - time.monotonic()), "message")
-            except PartnerError:
-                return
+            if self.socket.poll(int(max(0.0, min(deadline - time.monotonic(), STOP_CHECK_S)) * 1000), zmq.POLLIN):
+                try:
+                    self.socket.recv(zmq.NOBLOCK)
+                except zmq.Again:
+                    pass
+            self._read_monitor()
 
     def close(self, linger_ms: int = 0) -> None:
         if self.socket.closed:
@@ -251,7 +261,8 @@ class ToolSession:
             return
         line = " ".join(reason.split())[:1000]
         try:
-            self.channel.send(wire.encode_control(wire.CONTROL_ABORT, self.next_window, line), 0.2)
+            self.channel.send(wire.encode_control(wire.CONTROL_ABORT, self.next_window, line), 0.2,
+                              stoppable=False)
         except PartnerError:
             return
         self.channel.drain(0.5)

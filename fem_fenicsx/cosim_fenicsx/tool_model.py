@@ -6,12 +6,18 @@ forward Euler with lumped mass) solved by PETSc's direct LU."""
 from __future__ import annotations
 
 import numpy as np
-import ufl
-from mpi4py import MPI
-from petsc4py import PETSc
+import petsc4py
 
-import dolfinx
-import dolfinx.fem.petsc
+# PETSc's own signal handler would take SIGHUP, SIGTERM and others when PETSc starts (and end the
+# process by MPI_Abort, exit 59, with no Abort to the partner and no summary): the stop signals
+# are the partner's (stop.py), a crash keeps its default action.
+petsc4py.init(["-no_signal_handler"])
+import ufl  # noqa: E402
+from mpi4py import MPI  # noqa: E402
+from petsc4py import PETSc  # noqa: E402
+
+import dolfinx  # noqa: E402
+import dolfinx.fem.petsc  # noqa: E402
 
 from .boundary import Boundary, segments_in
 from .config import ToolSettings
