@@ -25,6 +25,10 @@ COMMON = ["random-bytes", "truncated-hello", "bitflip-root", "bitflip-vtable", "
           "hostile-strings", "oversized", "die", "silent", "stopped"]
 TOOL_ONLY = ["hot-reply", "hot-reply-finite", "heat-huge", "energy-negative", "hot-interface"]
 WORKPIECE_ONLY = ["length-huge", "length-long", "length-double", "start-time", "index-beyond"]
+# Not a misbehaviour: an honest workpiece that sends --windows windows, prints "answered N" when
+# the tool has answered them, then waits (30 s) for what the tool sends when it is stopped by a
+# signal and prints "aborted: REASON" for an Abort (the stop test of test_hostile_partner.py).
+HOLD = "hold"
 INTERFACE_DOUBLES = ["node_x", "node_y", "initial_position_x", "initial_position_y", "velocity_x",
                      "velocity_y", "initial_temperature"]
 RESULT_DOUBLES = ["boundary_temperature", "heat_into_tool", "tool_internal_energy"]
@@ -317,6 +321,17 @@ def play_tool(p, args):
     p.linger()
 
 
+def honest_window(k, length, segments):
+    """Window k of the scene's windows, with some contact: every array has a non-zero term."""
+    w = dict(window_index=k, start_time=k * length, length=length, tool_position_x=0.0,
+             tool_position_y=0.0, heat_out_of_workpiece=0.0, friction_heat_to_tool=0.0)
+    for name in WINDOW_ARRAYS:
+        w[name] = [0.0] * segments
+    w["contact_matrix_aa"] = [1e-3] * segments
+    w["weighted_temperature_a"] = [0.3] * segments
+    return w
+
+
 def play_workpiece(p, args):
     greet(p, W.Role.Role.Workpiece, args)
     d = p.receive(W.Payload.Payload.InterfaceDefinition)
@@ -325,13 +340,21 @@ def play_workpiece(p, args):
         return
     L = args.window_length
     windows = args.windows + 1 if args.case == "index-beyond" else args.windows
+    if args.case == HOLD:
+        for k in range(windows):
+            p.send(window(honest_window(k, L, segments)))
+            p.receive(W.Payload.Payload.ToolToWorkpiece)
+        print(f"answered {windows}", flush=True)
+        if not p.socket.poll(30000, zmq.POLLIN):
+            sys.exit("hostile_partner: the tool sent nothing after it was stopped")
+        kind, obj = decode(p.socket.recv())
+        if kind != W.Payload.Payload.Control or obj.Kind() != 3:
+            sys.exit(f"hostile_partner: expected an Abort, received payload {kind}")
+        print(f"aborted: {obj.Reason().decode(errors='replace')}", flush=True)
+        p.socket.close()
+        return
     for k in range(windows):
-        w = dict(window_index=k, start_time=k * L, length=L, tool_position_x=0.0,
-                 tool_position_y=0.0, heat_out_of_workpiece=0.0, friction_heat_to_tool=0.0)
-        for name in WINDOW_ARRAYS:
-            w[name] = [0.0] * segments
-        w["contact_matrix_aa"] = [1e-3] * segments  # some contact: every array has a non-zero term
-        w["weighted_temperature_a"] = [0.3] * segments
+        w = honest_window(k, L, segments)
         if k == 0:
             if args.case == "length-huge":
                 w["length"] = 1e300
@@ -373,7 +396,7 @@ def main():
     if args.list:
         print("\n".join(all_cases(args.role)))
         return
-    if args.case not in all_cases(args.role):
+    if args.case not in all_cases(args.role) and not (args.role == "workpiece" and args.case == HOLD):
         sys.exit(f"hostile_partner: unknown case {args.case!r} for the {args.role}")
     p = Partner(args)
     (play_tool if args.role == "tool" else play_workpiece)(p, args)
