@@ -396,7 +396,7 @@ def main(argv: list[str]) -> int:
             print(f"cosim: {path.name} is valid", file=sys.stderr)
             return 0
         (out / "commands.txt").write_text("\n".join(" ".join(s.command) for s in sides) + "\n")
-        watchdog = Watchdog(private_dir)
+        watchdog = Watchdog(private_dir, out / "summary.json")
         supervisor.running = True  # a stop signal is forwarded from now on
         for side in sides:
             # The SPH solver's progress comes through a pipe of its own, not from its log (where
@@ -404,7 +404,8 @@ def main(argv: list[str]) -> int:
             side.start(progress_pipe=Path(side.command[0]).name == "sph_solver")
             watchdog.watch(side)
         code = supervisor.supervise(sys.stderr.isatty(), args.partner_grace)
-        supervisor.record(out / "summary.json", code)
+        supervisor.record(out / "summary.json", code, watchdog.since)
+        watchdog.recorded()
         if code == 0:
             print(f"cosim: {name} finished; outputs in {out}", file=sys.stderr)
             if name == "two_body" and (out / "fem" / "probes.csv").exists():

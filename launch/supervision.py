@@ -170,14 +170,44 @@ class Side:
         return lines[-1].strip() if lines else "(empty log)"
 
 
-class Watchdog:
-    """A process of its own session that outlives the launcher: told each side's process group
-    through a pipe, it waits for the pipe's end; the launcher's `release()` lets it go, the
-    launcher's death (the pipe closed without it) makes it wait STOP_GRACE_S for the sides to end
-    (their parent-death SIGTERM has them abort and write their outputs), kill what is left and
-    remove the private folder."""
+def side_record(name: str, exit_code: int | None, log_path: Path, since: float) -> dict:
+    """One side in the run's record: its exit code (None: not known), and its own summary.json
+    (status, and its exit code where the launcher could not see it) when written since `since`
+    [s, time.time()] (an older one is another run's)."""
+    summary = log_path.parent / name / "summary.json"
+    own: dict = {}
+    try:
+        if summary.stat().st_mtime >= since:
+            own = json.loads(summary.read_text())
+    except (OSError, ValueError):
+        pass
+    return {"exit_code": exit_code if exit_code is not None else own.get("exit_code"),
+            "status": own.get("status"), "log": log_path.name,
+            "summary": f"{name}/summary.json" if own else None}
 
-    def __init__(self, folder: Path):
+
+def write_run_record(path: Path, status: str, code: int | None, sides: dict, **fields) -> None:
+    """The run folder's summary.json (launch/cosim's record of the run as a whole, beside each
+    side's own), whole or not at all: written to a temporary name, then renamed."""
+    record = {"program": "launch/cosim", "status": status, "exit_code": code, **fields, "sides": sides}
+    temporary = path.with_name(path.name + ".tmp")
+    try:
+        temporary.write_text(json.dumps(record, indent=2) + "\n")
+        os.replace(temporary, path)
+    except OSError as error:
+        temporary.unlink(missing_ok=True)
+        say(f"cosim: cannot write {path}: {error.strerror}")
+
+
+class Watchdog:
+    """A process of its own session that outlives the launcher: told the run's record file and
+    each side (process group, name, log) through a pipe, it waits for the pipe's end; the
+    launcher's `release()` lets it go, the launcher's death (the pipe closed without it) makes it
+    wait STOP_GRACE_S for the sides to end (their parent-death SIGTERM has them abort and write
+    their outputs), kill what is left, write the run's summary.json (status "launcher_killed",
+    unless the launcher had written its own: `recorded()`) and remove the private folder."""
+
+    def __init__(self, folder: Path, record: Path):
         read_end, self.pipe = os.pipe()
         try:
             self.process = subprocess.Popen(
@@ -186,9 +216,18 @@ class Watchdog:
                 stderr=subprocess.DEVNULL, start_new_session=True)  # holds none of the launcher's pipes
         finally:
             os.close(read_end)
+        self.since = time.time()  # [s] the side summaries written from now on are this run's
+        self._tell({"record": str(record), "since": self.since})
+
+    def _tell(self, message: dict) -> None:
+        os.write(self.pipe, (json.dumps(message) + "\n").encode())
 
     def watch(self, side: Side) -> None:
-        os.write(self.pipe, f"{side.process.pid}\n".encode())
+        self._tell({"pid": side.process.pid, "name": side.name, "log": str(side.log_path)})
+
+    def recorded(self) -> None:
+        """The launcher wrote the run's summary.json itself: the watchdog must not replace it."""
+        self._tell({"recorded": True})
 
     def release(self) -> None:
         if self.pipe is None:
@@ -208,19 +247,35 @@ class Watchdog:
 def watchdog_main(fd: int, folder: Path) -> int:
     for number in (signal.SIGINT, signal.SIGHUP):
         signal.signal(number, signal.SIG_IGN)  # the terminal's signals are the launcher's to take
-    groups: list[int] = []
+    run: dict = {}
+    sides: list[dict] = []
     text = b""
     while chunk := os.read(fd, 4096):
         text += chunk
-    for line in text.decode().split():
+    for line in text.decode().splitlines():
         if line == "done":
             return 0
-        groups.append(int(line))
+        message = json.loads(line)
+        if "pid" in message:
+            sides.append(message)
+        else:
+            run.update(message)
+    # The launcher is gone without releasing us: its sides got their parent-death SIGTERM.
     deadline = time.monotonic() + STOP_GRACE_S
-    while time.monotonic() < deadline and any(group_alive(g) for g in groups):
+    while time.monotonic() < deadline and any(group_alive(s["pid"]) for s in sides):
         time.sleep(0.05)
-    for pgid in groups:
-        kill_group(pgid, signal.SIGKILL)
+    killed = [s["name"] for s in sides if group_alive(s["pid"])]
+    for side in sides:
+        kill_group(side["pid"], signal.SIGKILL)
+    if "record" in run and not run.get("recorded"):
+        reason = ("the launcher ended without recording the run (killed by SIGKILL, or it crashed); its "
+                  "watchdog found the sides stopped by their parent-death SIGTERM")
+        if killed:
+            reason += f", and killed {' and '.join(killed)} (SIGKILL) still running after {STOP_GRACE_S:.0f} s"
+        write_run_record(Path(run["record"]), "launcher_killed", None,
+                         {s["name"]: side_record(s["name"], 128 + signal.SIGKILL if s["name"] in killed else None,
+                                                 Path(s["log"]), run["since"]) for s in sides},
+                         reason=reason, recorded_by="launch/supervision.py watchdog")
     shutil.rmtree(folder, ignore_errors=True)
     return 0
 
@@ -260,25 +315,15 @@ class Supervisor:
         self.running = False
         self.outcome: dict = {}  # how the run ended, for the launcher's summary.json
 
-    def record(self, path: Path, code: int) -> None:
+    def record(self, path: Path, code: int, since: float) -> None:
         """The launcher's summary.json of the run (beside each side's own): status, exit code,
         the side that failed and why, each side's exit code; written whole or not at all."""
-        record = {"program": "launch/cosim", "status": "completed" if code == 0 else
-                  "stopped" if self.stop_signal is not None else "failed", "exit_code": code,
-                  **self.outcome,
-                  "sides": {s.name: {"exit_code": s.returncode(), "log": s.log_path.name,
-                                     "summary": f"{s.name}/summary.json"
-                                     if (s.log_path.parent / s.name / "summary.json").exists() else None}
-                            for s in self.sides}}
+        extra = dict(self.outcome)
         if self.stop_signal is not None:
-            record["signal"] = signal_name(self.stop_signal)
-        temporary = path.with_name(path.name + ".tmp")
-        try:
-            temporary.write_text(json.dumps(record, indent=2) + "\n")
-            os.replace(temporary, path)
-        except OSError as error:
-            temporary.unlink(missing_ok=True)
-            say(f"cosim: cannot write {path}: {error.strerror}")
+            extra["signal"] = signal_name(self.stop_signal)
+        write_run_record(path, "completed" if code == 0 else "stopped" if self.stop_signal is not None
+                         else "failed", code, {s.name: side_record(s.name, s.returncode(), s.log_path, since)
+                                               for s in self.sides}, **extra)
 
     def install_handlers(self) -> None:
         for number in STOP_SIGNALS:

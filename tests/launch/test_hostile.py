@@ -1,6 +1,7 @@
 """The launcher and the built solvers under stops and faults (labels launch, hostile): a launcher
 killed (SIGKILL) or stopped (SIGHUP, SIGTERM, SIGINT) mid-run leaves no solver process and no
-private folder, and each side's summary.json records the stop; a side killed (SIGKILL) or
+private folder, and each side's summary.json records the stop (a killed launcher's watchdog
+records the run as a whole: status launcher_killed, each side's exit code); a side killed (SIGKILL) or
 stopped (SIGTERM, then it sends Abort to its partner) mid-run is the one the launcher names, with
 its exit code; a full disk (a small tmpfs where one can be mounted, and
 a file-size limit) ends a solver with exit 2 naming the file, leaving no .tmp, empty or
@@ -107,11 +108,21 @@ class Stops(unittest.TestCase):
 
     def test_a_killed_launcher_leaves_no_solver_and_no_private_folder(self):
         launcher, out, pids, folder = self.start("SIGKILL")
+        self.assertFalse((out / "summary.json").exists())
         launcher.kill()
         launcher.wait(timeout=10)
         self.assert_nothing_left(pids, folder)
         # The sides' parent-death signal is SIGTERM: each stopped by its failure path.
         self.assert_stopped(out, "SIGTERM")
+        # The run as a whole, recorded by the launcher's watchdog (before it removes the folder).
+        record = json.loads((out / "summary.json").read_text())
+        self.assertEqual((record["program"], record["status"], record["exit_code"]),
+                         ("launch/cosim", "launcher_killed", None))
+        self.assertIn("the launcher ended without recording the run", record["reason"])
+        for side in ("fem", "sph"):
+            self.assertEqual(record["sides"][side], {"exit_code": 143, "status": "stopped", "log": f"{side}.log",
+                                                     "summary": f"{side}/summary.json"}, side)
+        self.assertEqual([p.name for p in out.iterdir() if p.name.endswith(".tmp")], [])
 
     def test_a_side_stopped_by_sigterm_tells_its_partner_why_and_is_named(self):
         for victim, survivor in (("fem", "sph"), ("sph", "fem")):
