@@ -175,9 +175,10 @@ def _read(buf: bytes, payload_type: int, position: int) -> dict:
                 values[name] = np.zeros(0)
         elif kind == "string":
             text = getattr(obj, _camel(name))()
-            values[name] = text.decode("utf-8", "replace") if text is not None else None
+            limit = REASON_LIMIT if name == "reason" else NAME_LIMIT
+            values[name] = partner_text(text, limit) if text is not None else None
         elif kind == "strings":
-            values[name] = [getattr(obj, _camel(name))(i).decode("utf-8", "replace")
+            values[name] = [partner_text(getattr(obj, _camel(name))(i), NAME_LIMIT)
                             for i in range(getattr(obj, _camel(name) + "Length")())]
         else:
             values[name] = getattr(obj, _camel(name))()
@@ -192,6 +193,17 @@ class Received:
     @property
     def kind_name(self) -> str:
         return PAYLOAD_NAMES[self.kind]
+
+
+NAME_LIMIT, REASON_LIMIT = 128, 1024  # [B] of a partner's Hello strings and of an Abort's reason
+
+
+def partner_text(raw: bytes, limit: int) -> str:
+    """A partner's free text as it may enter the logs (the C++ sides' partner_text): control
+    characters (a line break could forge a log line) as '?', at most `limit` bytes, the rest counted."""
+    cut = bytes(b if b >= 0x20 and b != 0x7F else 0x3F for b in raw[:limit])
+    text = cut.decode("utf-8", "replace")
+    return text + (f" ... ({len(raw)} bytes in all)" if len(raw) > limit else "")
 
 
 def decode(buf: bytes) -> Received:

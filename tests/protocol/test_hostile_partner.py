@@ -226,10 +226,10 @@ class HostilePartner(unittest.TestCase):
         subprocess.run([str(BIN / "fenicsx_partner"), "--scene", str(SCENE), "--check"], cwd=ROOT,
                        capture_output=True, timeout=120, check=True)
 
-    def test_fenicsx_partner_refuses_windows_that_do_not_fit_the_scene(self):
+    def test_fenicsx_partner_refuses_windows_that_do_not_fit_the_scene_and_escapes_strings(self):
         self.require_fenicsx()
-        self.check_side("workpiece", {case: WORKPIECE[case] for case in hostile_partner.WORKPIECE_ONLY},
-                        "fenicsx_partner")
+        cases = hostile_partner.WORKPIECE_ONLY + ["hostile-strings"]  # and its strings escaped, capped
+        self.check_side("workpiece", {case: WORKPIECE[case] for case in cases}, "fenicsx_partner")
 
     def test_a_stopped_tool_side_aborts_and_records_the_stop(self):
         solvers = ["fem_solver"]
