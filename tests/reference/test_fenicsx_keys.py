@@ -20,8 +20,8 @@ from cosim_fenicsx import config  # noqa: E402
 from cosim_fenicsx.scene import Scene  # noqa: E402
 
 
-def declared_keys() -> dict[str, dict]:
-    binary = Path(os.environ.get("COSIM_BIN", ROOT / "build" / "cpu" / "bin")) / "fem_solver"
+def declared_keys(program: str = "fem_solver") -> dict[str, dict]:
+    binary = Path(os.environ.get("COSIM_BIN", ROOT / "build" / "cpu" / "bin")) / program
     text = subprocess.run([str(binary), "--print-keys", "json"], check=True, capture_output=True,
                           text=True).stdout
     return {key["path"]: key for table in json.loads(text) for key in table["keys"]}
@@ -55,6 +55,17 @@ class FenicsxKeys(unittest.TestCase):
                     self.assertEqual((allowed.low, allowed.high), integer_bounds(key["range"]), path)
                 else:
                     self.assertEqual(allowed.describe(), key["range"], path)
+
+    def test_the_window_keys_are_read_as_sph_solver_declares_them(self):
+        keys = declared_keys("sph_solver")  # the workpiece's keys that fix the scene's windows
+        for path, value in config.WINDOW_DEFAULTS.items():
+            self.assertEqual(value, keys[path]["default"], path)
+        for path, allowed in config.WINDOW_RANGES.items():
+            with self.subTest(path=path):
+                if keys[path]["kind"] == "integer":
+                    self.assertEqual((allowed.low, allowed.high), integer_bounds(keys[path]["range"]), path)
+                else:
+                    self.assertEqual(allowed.describe(), keys[path]["range"], path)
 
     def test_choices_are_fem_solvers(self):
         self.assertEqual(sorted(config.THETA), sorted(self.keys["fem.scheme"]["range"].split(", ")))
