@@ -146,6 +146,22 @@ FemConfig read_fem_config(const Scene& scene) {
       w.length = double(w.steps) * max_dt;
       w.count = std::max<std::int64_t>(1, std::int64_t(std::llround(end / w.length)));
       c.scene_windows = w;
+      // The tool's steps in each of these windows, at the door (the run would refuse the first
+      // window): a whole number from 1 to fem.max_steps_per_window.
+      const double per_window = w.length / c.time.time_step;
+      const std::string window = "the scene's window of " + with_unit(w.length, "s") +
+                                 " (coupling.window_steps x sph.time.max_dt = " +
+                                 std::to_string(w.steps) + " x " + with_unit(max_dt, "s") + ")";
+      if (per_window > double(c.max_steps_per_window))
+        fem.fail("time_step", with_unit(c.time.time_step, "s") + " makes " +
+                                  count_text(per_window) + " steps in " + window +
+                                  ", more than fem.max_steps_per_window = " +
+                                  count_text(double(c.max_steps_per_window)));
+      const double whole = std::round(per_window);
+      if (whole < 1 || std::abs(per_window - whole) > 1e-9 * whole)
+        fem.fail("time_step", with_unit(c.time.time_step, "s") + " does not divide " + window +
+                                  " into a whole number of steps (" +
+                                  with_unit(per_window, "", 10) + ")");
     }
   c.output_interval = fem.number(k::output_interval);
   c.frame_interval = fem.number(k::frame_interval);

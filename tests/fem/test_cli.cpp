@@ -97,6 +97,24 @@ TEST(FemSolverCli, BadScenesExitWithCode2) {
                                 "fem.max_steps = 1,000"),
             std::string::npos)
       << endless.output;
+
+  // A tool step that makes the scene's windows (coupling.window_steps x sph.time.max_dt = 10 x
+  // 500 ns = 5 us) too many steps or no whole number of them: refused at the door, not at the
+  // first window.
+  const std::string windows = "[coupling]\nwindow_steps = 10\n[sph.time]\nmax_dt = 5e-7\nend = 1e-4\n";
+  const ProcessResult tiny = run(
+      "--check --scene " + write_scene("tiny_step.toml", scene("time_step = 1e-11") + windows));
+  EXPECT_EQ(tiny.code, 2) << tiny.output;
+  EXPECT_NE(tiny.output.find("fem.time_step: 10.00 ps makes 500,000 steps in the scene's window "
+                             "of 5.000 us (coupling.window_steps x sph.time.max_dt = 10 x 500.0 "
+                             "ns), more than fem.max_steps_per_window = 100,000"),
+            std::string::npos)
+      << tiny.output;
+  const ProcessResult uneven = run(
+      "--check --scene " + write_scene("uneven_step.toml", scene("time_step = 3e-7") + windows));
+  EXPECT_EQ(uneven.code, 2) << uneven.output;
+  EXPECT_NE(uneven.output.find("does not divide the scene's window of 5.000 us"), std::string::npos)
+      << uneven.output;
 }
 
 TEST(FemSolverCli, ExplicitAboveTheBoundExitsWithCode2AndTheBound) {
