@@ -115,16 +115,17 @@ def serve(args, scene, settings, mesh, boundary, endpoint) -> int:
             session.abort(f"{PROGRAM}: {describe(failure)}")
             session.close()
         try:
-            finish_outputs(outputs, state, summary_fields(args, scene, settings, mesh, boundary, endpoint, state,
-                                                          failure_record(failure)))
+            finish_outputs(outputs, state, failure_record(failure),
+                           lambda outcome: summary_fields(args, scene, settings, mesh, boundary, endpoint, state,
+                                                          outcome))
         except Exception as also:  # the failure is what the run ends with; this is a warning
             log.warning(f"the outputs after the failure: {also}")
         if stop is not None:
             raise stop from None
         raise
     session.close()
-    finish_outputs(outputs, state, summary_fields(args, scene, settings, mesh, boundary, endpoint, state,
-                                                  {"status": "completed", "exit_code": 0}))
+    finish_outputs(outputs, state, {"status": "completed", "exit_code": 0},
+                   lambda outcome: summary_fields(args, scene, settings, mesh, boundary, endpoint, state, outcome))
     return 0
 
 
@@ -209,15 +210,25 @@ def failure_record(error: BaseException) -> dict:
     return record
 
 
-def finish_outputs(outputs, state, summary: dict) -> None:
-    """The last frame, summary.json, the files closed (the CSVs hold whole rows all along)."""
+def finish_outputs(outputs, state, outcome: dict, summary_of) -> None:
+    """The last frame, summary.json (`summary_of(outcome)`), the files closed (the CSVs hold whole
+    rows all along). A last frame that cannot be written (a full disk) still leaves the summary,
+    which records that failure when the run had none, and is raised after it."""
+    failure = None
     try:
         model = state["model"]
         if model is not None:
-            outputs.frame(model, model.time)
-        outputs.summary(summary)
+            try:
+                outputs.frame(model, model.time)
+            except InputError as error:
+                failure = error
+                if outcome["status"] == "completed":
+                    outcome = failure_record(error)
+        outputs.summary(summary_of(outcome))
     finally:
         outputs.close()
+    if failure is not None:
+        raise failure
 
 
 def summary_fields(args, scene, settings, mesh, boundary, endpoint, state, outcome: dict) -> dict:

@@ -1,7 +1,9 @@
 """The run's files (DESIGN.md's output contract, the same names and CSV headers as fem_solver in
-partner mode): probes.csv and energy.csv one row per window, summary.json, tool.pvd (VTK). Each
-is whole or absent: the CSVs hold whole lines only (a failed write is cut back to the last one),
-summary.json and checkpoint.npz are written to a temporary name and renamed into place."""
+partner mode): probes.csv and energy.csv one row per window, summary.json, tool.pvd with its
+tool_NNNNN.vtu frames (VTK XML). Each is whole or absent: the CSVs hold whole lines only (a failed
+write is cut back to the last one); summary.json, checkpoint.npz, every .vtu frame and tool.pvd
+are written to a temporary name and renamed into place. A failed write (a full disk, a file-size
+limit) is an InputError (exit 2) naming the file."""
 
 from __future__ import annotations
 
@@ -82,6 +84,42 @@ def write_json(path: str, fields: dict) -> None:
     write_whole(path, lambda stream: stream.write(text.encode("utf-8")))
 
 
+def _xml_lines(values, form: str) -> str:
+    return "".join(form % v + "\n" for v in values)
+
+
+def triangle_mesh_vtu(points, triangles, temperature) -> bytes:
+    """A VTK XML UnstructuredGrid of P1 triangles with "temperature [K]" at the points, ASCII
+    (%.17g, exact), as fem_solver's io::write_triangle_mesh_vtu writes it."""
+    import numpy as np
+
+    xyz = np.zeros((len(points), 3))
+    xyz[:, :2] = points
+    cells = len(triangles)
+    text = ('<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" '
+            'header_type="UInt64">\n  <UnstructuredGrid>\n'
+            f'    <Piece NumberOfPoints="{len(points)}" NumberOfCells="{cells}">\n'
+            '      <Points>\n        <DataArray type="Float64" Name="Points [m]" NumberOfComponents="3" '
+            'format="ascii">\n' + _xml_lines(xyz.ravel(), "%.17g") + '        </DataArray>\n      </Points>\n'
+            '      <PointData>\n        <DataArray type="Float64" Name="temperature [K]" NumberOfComponents="1" '
+            'format="ascii">\n' + _xml_lines(temperature, "%.17g") + '        </DataArray>\n      </PointData>\n'
+            '      <Cells>\n        <DataArray type="Int64" Name="connectivity" format="ascii">\n'
+            + _xml_lines(np.asarray(triangles).ravel(), "%d")
+            + '        </DataArray>\n        <DataArray type="Int64" Name="offsets" format="ascii">\n'
+            + _xml_lines(range(3, 3 * cells + 1, 3), "%d")
+            + '        </DataArray>\n        <DataArray type="UInt8" Name="types" format="ascii">\n'
+            + "5\n" * cells + '        </DataArray>\n      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n'
+            '</VTKFile>\n')
+    return text.encode("ascii")
+
+
+def pvd_collection(frames) -> bytes:
+    """tool.pvd: one DataSet per (time [s], .vtu name relative to the .pvd's folder)."""
+    entries = "".join(f'    <DataSet timestep="{float(time):.17g}" part="0" file="{name}"/>\n' for time, name in frames)
+    return ('<?xml version="1.0"?>\n<VTKFile type="Collection" version="1.0">\n  <Collection>\n' + entries
+            + "  </Collection>\n</VTKFile>\n").encode("ascii")
+
+
 def summary_written_at(path: str):
     try:
         return os.stat(path).st_mtime_ns
@@ -103,7 +141,7 @@ class RunOutputs:
                                "time [s],heat_into_tool [J/m],friction_heat_to_tool [J/m],tool_internal_energy [J/m],"
                                "tool_internal_energy_change [J/m],heat_through_other_faces [J/m],"
                                "energy_balance_defect [J/m]")
-        self.vtk = None
+        self.frames: list[tuple[float, str]] = []  # (time [s], .vtu name) of tool.pvd
 
     @staticmethod
     def _numbers(values) -> str:
@@ -120,12 +158,24 @@ class RunOutputs:
         self.energy.write(self._numbers([time, heat_into_tool, friction, energy, change, other, defect]))
 
     def frame(self, model, time: float) -> None:
-        """The temperature field as a VTK frame of tool.pvd (dolfinx.io.VTKFile)."""
-        import dolfinx.io
-
-        if self.vtk is None:
-            self.vtk = dolfinx.io.VTKFile(model.mesh.comm, os.path.join(self.folder, "tool.pvd"), "w")
-        self.vtk.write_function(model.T, time)
+        """The temperature field as the next frame of tool.pvd: tool_NNNNN.vtu (the MSH nodes and
+        triangles, P1 values at the nodes, fem_solver's format), then tool.pvd listing it, each
+        whole or absent; a frame that tool.pvd could not take is removed again."""
+        name = f"tool_{len(self.frames):05d}.vtu"
+        path = os.path.join(self.folder, name)
+        text = triangle_mesh_vtu(model.msh.points, model.msh.triangles,
+                                 model.T.x.array[model.dof_of_node])
+        write_whole(path, lambda stream: stream.write(text))
+        try:
+            write_whole(os.path.join(self.folder, "tool.pvd"),
+                        lambda stream: stream.write(pvd_collection(self.frames + [(time, name)])))
+        except InputError:
+            try:
+                os.unlink(path)
+            except OSError:
+                pass
+            raise
+        self.frames.append((time, name))
 
     def checkpoint(self, **arrays) -> None:
         """checkpoint.npz (the state after the last window answered), whole or the previous one."""
@@ -139,6 +189,3 @@ class RunOutputs:
     def close(self) -> None:
         for stream in (self.probes, self.energy):
             stream.close()
-        if self.vtk is not None:
-            self.vtk.close()
-            self.vtk = None
