@@ -8,7 +8,8 @@ foreach(fenicsx_test
         "fenicsx_scene_hash_same_as_cpp|test_fenicsx_scene_hash.py|SameAsCpp"
         "fenicsx_wire_decoder|test_fenicsx_wire.py|"
         "fenicsx_protocol_with_mock_sph|test_fenicsx_protocol.py|"
-        "fenicsx_robin_slab_and_energy|test_fenicsx_physics.py|")
+        "fenicsx_robin_slab_and_energy|test_fenicsx_physics.py|"
+        "fenicsx_full_disk|test_fenicsx_full_disk.py|")
   string(REPLACE "|" ";" parts "${fenicsx_test}")
   list(GET parts 0 name)
   list(GET parts 1 file)
@@ -18,6 +19,9 @@ foreach(fenicsx_test
   set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED launch_meshes LABELS reference TIMEOUT 180 SKIP_RETURN_CODE 77
                        ENVIRONMENT "${COSIM_FENICSX_TEST_ENV}")
 endforeach()
+# The partner's outputs on a full disk (a small tmpfs where root can mount one, a file-size limit)
+# are also among the hostile cases.
+set_tests_properties(fenicsx_full_disk PROPERTIES LABELS "reference;hostile")
 # The cross-check of the FEM sides (cpu, gpu where present, reference, fenicsx) on the two-body
 # scene with the real sph_solver, through the launcher; prints the table of differences.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)

@@ -74,14 +74,17 @@ def scene_hash(scene: str, *sets: str) -> int:
 class Pair:
     """fenicsx_partner (binds) and mock_sph (connects) on a fresh ipc endpoint."""
 
-    def __init__(self, scene: str, mock_args: list[str], partner_args: list[str] = (), sets: list[str] = ()):
+    def __init__(self, scene: str, mock_args: list[str], partner_args: list[str] = (), sets: list[str] = (),
+                 out: str | None = None, partner_preexec=None):
+        """`out`: the partner's --out (default a folder of the pair's own); `partner_preexec`: run in
+        the partner's process before it starts (a resource limit)."""
         self.folder = scratch_folder("fenicsx-test-")
         self.endpoint = f"ipc://{self.folder}/channel.sock"
-        self.out = os.path.join(self.folder, "fem")
+        self.out = out or os.path.join(self.folder, "fem")
         set_args = [a for s in sets for a in ("--set", s)]
         self.partner = subprocess.Popen([str(PARTNER), "--scene", scene, "--endpoint", self.endpoint, "--out", self.out,
                                          *set_args, *partner_args], cwd=ROOT, stdout=subprocess.PIPE,
-                                        stderr=subprocess.PIPE, text=True)
+                                        stderr=subprocess.PIPE, text=True, preexec_fn=partner_preexec)
         self.mock = subprocess.Popen([str(MOCK_SPH), "--endpoint", self.endpoint, "--scene-hash",
                                       str(scene_hash(scene, *sets)), "--out", os.path.join(self.folder, "mock"),
                                       *mock_args], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
