@@ -27,9 +27,9 @@ SCENE = "launch/scenes/two_body.toml"
 PATCH = ['tool.mesh="launch/meshes/two_body_patch.msh"', "fem.time_step=5e-7", "coupling.window_steps=20"]
 FRAME = r"(tool_\d{5}\.vtu|tool\.pvd)"
 NO_SPACE, TOO_LARGE = "No space left on device", "File too large"
-# Open MPI's PMIx keeps its shared store in a file it sizes by ftruncate, which RLIMIT_FSIZE
-# refuses: MPI_Init (dolfinx's import) then aborts before the run. The hash store needs no file.
-os.environ["PMIX_MCA_gds"] = "hash"
+# Open MPI's PMIx store under RLIMIT_FSIZE: the partner sets PMIX_MCA_gds=hash itself
+# (cosim_fenicsx/__main__.py), so the test leaves the environment as a user's would be.
+os.environ.pop("PMIX_MCA_gds", None)
 
 
 def limit_file_size(size: int):
