@@ -1,7 +1,8 @@
 # The SPH side's runs with a tool (sph_solver --endpoint: the workpiece partner of the coupling;
 # sph_solver alone on a scene with a tool: a rigid tool in this process).
 add_library(cosim_sph_coupled coupled_config.cpp coupled_run.cpp contact_driver.cpp
-                              contact_loads.cpp cut_record.cpp reply_bounds.cpp tool_partner.cpp)
+                              contact_loads.cpp cut_record.cpp reply_bounds.cpp run_windows.cpp
+                              tool_partner.cpp)
 cosim_kernel_sources(contact_loads.cpp)
 cosim_target_defaults(cosim_sph_coupled)
 target_include_directories(cosim_sph_coupled PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
