@@ -149,9 +149,10 @@ FemConfig read_fem_config(const Scene& scene) {
       // The tool's steps in each of these windows, at the door (the run would refuse the first
       // window): a whole number from 1 to fem.max_steps_per_window.
       const double per_window = w.length / c.time.time_step;
-      const std::string window = "the scene's window of " + with_unit(w.length, "s") +
-                                 " (coupling.window_steps x sph.time.max_dt = " +
-                                 std::to_string(w.steps) + " x " + with_unit(max_dt, "s") + ")";
+      const std::string window =
+          "the scene's window of " + with_unit(w.length, "s") +
+          " (coupling.window_steps x sph.time.max_dt = " + std::to_string(w.steps) + " x " +
+          with_unit(max_dt, "s") + ")";
       if (per_window > double(c.max_steps_per_window))
         fem.fail("time_step", with_unit(c.time.time_step, "s") + " makes " +
                                   count_text(per_window) + " steps in " + window +

@@ -101,9 +101,10 @@ TEST(FemSolverCli, BadScenesExitWithCode2) {
   // A tool step that makes the scene's windows (coupling.window_steps x sph.time.max_dt = 10 x
   // 500 ns = 5 us) too many steps or no whole number of them: refused at the door, not at the
   // first window.
-  const std::string windows = "[coupling]\nwindow_steps = 10\n[sph.time]\nmax_dt = 5e-7\nend = 1e-4\n";
-  const ProcessResult tiny = run(
-      "--check --scene " + write_scene("tiny_step.toml", scene("time_step = 1e-11") + windows));
+  const std::string windows =
+      "[coupling]\nwindow_steps = 10\n[sph.time]\nmax_dt = 5e-7\nend = 1e-4\n";
+  const ProcessResult tiny =
+      run("--check --scene " + write_scene("tiny_step.toml", scene("time_step = 1e-11") + windows));
   EXPECT_EQ(tiny.code, 2) << tiny.output;
   EXPECT_NE(tiny.output.find("fem.time_step: 10.00 ps makes 500,000 steps in the scene's window "
                              "of 5.000 us (coupling.window_steps x sph.time.max_dt = 10 x 500.0 "

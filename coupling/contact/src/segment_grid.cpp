@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "cosim/core/errors.hpp"
-#include "cosim/core/units.hpp"
 #include "cosim/core/forall.hpp"
 #include "cosim/core/primitives.hpp"
+#include "cosim/core/units.hpp"
 
 namespace cosim::contact {
 
