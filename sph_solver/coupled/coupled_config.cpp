@@ -44,6 +44,16 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
                       " must be a whole number (>= 1) of windows of " +
                       with_unit(c.window_length, "s") + " (window_steps x sph.time.max_dt)");
   if (partner) c.reply = read_reply_bounds(root, sph);
+  // The contact law; heat crosses it with a partner always, with a rigid tool where the contact
+  // has a conductance: the workpiece then needs a temperature.
+  const SceneSection contact_table = root.section(keys::contact::table);
+  if (!sph.modules.temperature() && (partner || contact_table.has(keys::contact::conductance)))
+    root.section(keys::sph::table)
+        .fail("heat_conduction",
+              std::string(partner ? "a coupled run exchanges heat" : "the contact conducts heat") +
+                  ": the workpiece needs a temperature ([sph.heat_conduction] "
+                  "or plasticity)");
+  c.contact = contact::read_contact_parameters(contact_table, sph.dx, sph.material.specific_heat);
   // The FEM's step must divide the window (sub-cycling: be the window).
   double fem_steps_per_window = 1;
   if (root.has(keys::fem::table) && partner) {
@@ -69,14 +79,6 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
       table->skip("channel");
       spdlog::info("rigid tool: [coupling.channel] is not used without a FEM partner");
     }
-    if (!sph.modules.temperature() &&
-        root.section(keys::contact::table).has(keys::contact::conductance))
-      root.section(keys::sph::table)
-          .fail("heat_conduction",
-                "the contact conducts heat: the workpiece needs a temperature "
-                "([sph.heat_conduction] or plasticity)");
-    c.contact = contact::read_contact_parameters(root.section(keys::contact::table), sph.dx,
-                                                 sph.material.specific_heat);
     return c;
   }
   if (auto channel = coupling.optional_section(k::channel_table))
@@ -92,13 +94,6 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
   if (c.channel.endpoint.empty())
     coupling.fail("channel", "no endpoint: give --endpoint or [coupling.channel] endpoint");
   coupling::check_endpoint_security(c.channel);
-  if (!sph.modules.temperature())
-    root.section(keys::sph::table)
-        .fail("heat_conduction",
-              "a coupled run exchanges heat: the workpiece needs a temperature "
-              "([sph.heat_conduction] or plasticity)");
-  c.contact = contact::read_contact_parameters(root.section(keys::contact::table), sph.dx,
-                                               sph.material.specific_heat);
   return c;
 }
 

@@ -275,6 +275,22 @@ class CoupledRuns(unittest.TestCase):
         self.assertLess(abs(friction / drag - 1), 0.02)
         self.assertLess(max(ratios), 0.99 * mu)
 
+    def test_heat_across_the_contact_needs_a_workpiece_temperature(self):
+        # The pressed block without [sph.heat_conduction]: with a partner the run exchanges heat,
+        # with a rigid tool its contact names a conductance: both refused at the door (exit 2).
+        text = PRESSED_BLOCK.read_text()
+        self.assertIn("[sph.heat_conduction]\n", text)
+        scene = self.scratch / "no_temperature.toml"
+        scene.write_text(text.replace("[sph.heat_conduction]\n", ""))
+        for mode, extra, cause in (("partner", ["--endpoint", f"ipc://{self.scratch}/x.sock"],
+                                    "a coupled run exchanges heat"),
+                                   ("rigid tool", ["--rigid-tool"], "the contact conducts heat")):
+            result = subprocess.run([str(BIN / "sph_solver"), "--scene", str(scene), "--check", *extra],
+                                    capture_output=True, text=True, timeout=60, cwd=ROOT)
+            self.assertEqual(result.returncode, 2, f"{mode}: {result.stderr[-2000:]}")
+            self.assertIn(f"sph.heat_conduction: {cause}: the workpiece needs a temperature",
+                          result.stderr, mode)
+
     # --- hard cases: hc = 1e8 with long windows, all three schemes -------------------------------
     def bounded(self, out, label):
         windows = self.rows(out / "sph" / "windows.csv")
