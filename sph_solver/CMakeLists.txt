@@ -9,7 +9,7 @@ add_library(cosim_sph
 cosim_kernel_sources(src/neighbours.cpp src/energies.cpp src/solver.cpp)
 cosim_target_defaults(cosim_sph)
 target_include_directories(cosim_sph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(cosim_sph PUBLIC cosim_core cosim_contact)
+target_link_libraries(cosim_sph PUBLIC cosim_core cosim_coupling_headers)
 
 # The standalone run and its outputs (summary.json, CSV, VTU/PVD through cosim_io).
 add_library(cosim_sph_run src/run.cpp src/particle_outputs.cpp)

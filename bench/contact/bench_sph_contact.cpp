@@ -34,6 +34,7 @@
 #include "cosim/core/command_line.hpp"
 #include "cosim/core/errors.hpp"
 #include "cosim/sph/solver.hpp"
+#include "loop_contact.hpp"
 #include "sph_contact_adapter.hpp"
 
 namespace {
@@ -280,44 +281,45 @@ Figures measure(std::size_t n, const Backend& backend, int steps, double press,
   // The step with the contact inside the position loop, then beside the force loop, on the
   // state the hook phase left.
   solver.set_external_load_hook({});
-  if (in_order && near_list) {
-    using Placement = typename sph::Solver<Real>::LoopContactPlacement;
-    auto timed_loop_contact = [&](Placement placement, bool loads_final) {
-      typename sph::Solver<Real>::LoopContactHook loop;
-      loop.placement = placement;
-      loop.plan = [&, loads_final](const sph::ParticleView<Real>& p,
-                                   const sph::ExternalLoads<Real>& loads, double time,
-                                   double step_dt) {
-        motion.position[0] = start_x + cutting_speed * time;
-        contact::LoopContact plan = contact.plan_loop_step(
-            particles_of(p), contact::SolverLoads<Real>{loads.force_x, loads.force_y, loads.heat},
-            motion, step_dt, tool_temperature.data(), &accumulator);
-        plan.loads_final = loads_final;  // the finish below leaves the loads as they are
-        return plan;
-      };
-      loop.finish = [&] { contact.finish_loop_step(&accumulator); };
-      solver.set_loop_contact(loop);
-      for (int k = 0; k < 20; ++k) solver.step();
-      const SphPhase phase = timed_steps(solver, backend, steps);
-      Interleaved interleaved;
-      interleaved.with = interleaved.without = SphPhase{};
-      for (int done = 0; done < steps; done += interleave_block) {
+  if constexpr (std::is_same_v<Real, double>)
+    if (in_order && near_list) {
+      using Placement = sph::Solver<double>::LoopContactPlacement;
+      auto timed_loop_contact = [&](Placement placement, bool loads_final) {
+        sph::Solver<double>::LoopContactHook loop = sph::coupled::loop_contact_hook(
+            [&, loads_final](const sph::ParticleView<double>& p,
+                             const sph::ExternalLoads<double>& loads, double time, double step_dt) {
+              motion.position[0] = start_x + cutting_speed * time;
+              contact::LoopContact plan = contact.plan_loop_step(
+                  particles_of(p),
+                  contact::SolverLoads<double>{loads.force_x, loads.force_y, loads.heat}, motion,
+                  step_dt, tool_temperature.data(), &accumulator);
+              plan.loads_final = loads_final;  // the finish below leaves the loads as they are
+              return plan;
+            });
+        loop.placement = placement;
+        loop.finish = [&] { contact.finish_loop_step(&accumulator); };
         solver.set_loop_contact(loop);
-        interleaved.with.add(timed_steps(solver, backend, interleave_block), interleave_block,
-                             done);
-        solver.set_loop_contact({});
-        interleaved.without.add(timed_steps(solver, backend, interleave_block), interleave_block,
-                                done);
-      }
-      return std::make_pair(phase, interleaved);
-    };
-    std::tie(f.in_loop, f.in_loop_interleaved) =
-        timed_loop_contact(Placement::in_position_loop, false);
-    std::tie(f.beside, f.beside_interleaved) =
-        timed_loop_contact(Placement::beside_force_loop, false);
-    std::tie(f.beside_update, f.beside_update_interleaved) =
-        timed_loop_contact(Placement::beside_force_loop, true);
-  }
+        for (int k = 0; k < 20; ++k) solver.step();
+        const SphPhase phase = timed_steps(solver, backend, steps);
+        Interleaved interleaved;
+        interleaved.with = interleaved.without = SphPhase{};
+        for (int done = 0; done < steps; done += interleave_block) {
+          solver.set_loop_contact(loop);
+          interleaved.with.add(timed_steps(solver, backend, interleave_block), interleave_block,
+                               done);
+          solver.set_loop_contact({});
+          interleaved.without.add(timed_steps(solver, backend, interleave_block), interleave_block,
+                                  done);
+        }
+        return std::make_pair(phase, interleaved);
+      };
+      std::tie(f.in_loop, f.in_loop_interleaved) =
+          timed_loop_contact(Placement::in_position_loop, false);
+      std::tie(f.beside, f.beside_interleaved) =
+          timed_loop_contact(Placement::beside_force_loop, false);
+      std::tie(f.beside_update, f.beside_update_interleaved) =
+          timed_loop_contact(Placement::beside_force_loop, true);
+    }
 
   // The SPH step alone again (the same state, contact off), to show the timing noise and as
   // the in-loop contact's baseline.

@@ -5,6 +5,8 @@
 
 #include <limits>
 
+#include "loop_contact.hpp"
+
 namespace cosim::sph::coupled {
 
 void install_contact(Solver<double>& solver, ContactDriver& driver) {
@@ -15,20 +17,19 @@ void install_contact(Solver<double>& solver, ContactDriver& driver) {
   spdlog::info("contact pass: {} ({} particles, {} {})",
                beside ? "beside the force loop" : "in the position loop", particles,
                beside ? ">=" : "<", contact_beside_force_loop_from);
-  Solver<double>::LoopContactHook in_loop;
+  Solver<double>::LoopContactHook in_loop = loop_contact_hook(
+      [&driver, &solver, history_x, history_y](
+          const ParticleView<double>& p, const ExternalLoads<double>& l, double t, double dt) {
+        take_returned_heat(solver, driver);
+        const TemperatureRange& range = solver.temperature_range();
+        const double infinity = std::numeric_limits<double>::infinity();
+        driver.set_return_bounds(range.guarded ? range.lowest : -infinity,
+                                 range.guarded && !range.heated ? range.highest : infinity);
+        return driver.plan(p, l, t, dt, solver.particle_array(history_x),
+                           solver.particle_array(history_y), motion_bound(solver));
+      });
   in_loop.placement = beside ? Solver<double>::LoopContactPlacement::beside_force_loop
                              : Solver<double>::LoopContactPlacement::in_position_loop;
-  in_loop.plan = [&driver, &solver, history_x, history_y](const ParticleView<double>& p,
-                                                          const ExternalLoads<double>& l, double t,
-                                                          double dt) {
-    take_returned_heat(solver, driver);
-    const TemperatureRange& range = solver.temperature_range();
-    const double infinity = std::numeric_limits<double>::infinity();
-    driver.set_return_bounds(range.guarded ? range.lowest : -infinity,
-                             range.guarded && !range.heated ? range.highest : infinity);
-    return driver.plan(p, l, t, dt, solver.particle_array(history_x),
-                       solver.particle_array(history_y), motion_bound(solver));
-  };
   in_loop.finish = [&driver, &solver] {
     driver.finish([&solver] { return solver.bounded_heat(); });
   };

@@ -42,29 +42,29 @@ void Solver<Real>::State::finish_loop_contact() {
 }
 
 // LoopContactPlacement::beside_force_loop, after loop A: the plan, and the contact of the
-// listed particles launched on the side stream: with their loop B update when the loads are
-// final at the contact (contact_and_force_loop_update), else alone (contact_beside_force_loop,
-// its loads applied after loop B and finish).
+// listed particles launched on the side stream by the owner's kernels: with their loop B update
+// when the loads are final at the contact (contact_and_force_loop_update), else alone
+// (contact_beside_force_loop, its loads applied after loop B and finish).
 template <class Real>
-contact::LoopContact Solver<Real>::State::start_contact_beside_loop_b(
+LoopContactStep Solver<Real>::State::start_contact_beside_loop_b(
     const ExternalLoads<Real>& load_arrays, double step_dt) {
   if constexpr (!std::is_same_v<Real, double>) {
     throw InternalError("sph: the contact beside the force loop needs double precision");
   } else {
-    const contact::LoopContact contact =
-        loop_contact.plan(view(), load_arrays, time + step_dt, step_dt);
+    const LoopContactStep contact = loop_contact.plan(view(), load_arrays, time + step_dt, step_dt);
     if (contact.active) {
       contact_stream->fork();
-      // The last ordered sums before the side's contact rewrites the pair records; the main
-      // stream does not wait for them.
-      if (contact.sums) contact.sums->join_into(contact_stream->side());
+      // The last of what the contact must follow, joined into the side stream; the main stream
+      // does not wait for it.
+      if (contact.order_on) contact.order_on(contact.pending, contact_stream->side());
       if (contact.loads_final)
-        loops.contact_and_force_loop_update(contact_stream->side(), prm, fields(), lists(),
-                                            records(packed_b), records(packed_a), contact,
-                                            load_arrays.force_x, load_arrays.force_y,
-                                            load_arrays.heat, failure.data(), step_dt, lanes);
+        contact_kernels->contact_and_force_loop_update(
+            contact_stream->side(), prm, fields(), lists(), records(packed_b), records(packed_a),
+            contact.body, load_arrays.force_x, load_arrays.force_y, load_arrays.heat,
+            failure.data(), step_dt, lanes);
       else
-        contact_beside_force_loop(contact_stream->side(), contact, records(packed_b));
+        contact_kernels->contact_beside_force_loop(contact_stream->side(), contact.body,
+                                                   records(packed_b));
     }
     return contact;
   }
@@ -72,7 +72,7 @@ contact::LoopContact Solver<Real>::State::start_contact_beside_loop_b(
 
 // After loop B and the join: the listed particles' loads applied (apply_contact_loads).
 template <class Real>
-void Solver<Real>::State::apply_contact_loads_beside(const contact::LoopContact& contact,
+void Solver<Real>::State::apply_contact_loads_beside(const LoopContactStep& contact,
                                                      double step_dt) {
   if constexpr (std::is_same_v<Real, double>)
     apply_contact_loads(backend, prm, fields(), records(packed_a), contact, external_fx.data(),

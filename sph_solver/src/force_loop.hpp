@@ -1,15 +1,16 @@
 // Loop B, the force loop: forces from the stress (with viscosity and artificial stress) and heat
-// conduction, new velocities and temperatures; and the contact's passes beside it.
-// Included by the solver's own sources only (sph_solver/src).
+// conduction, new velocities and temperatures; and the loads of a contact beside it.
+// Included by the solver's own sources and by a loop contact's owner that compiles it with its
+// contact (sph_solver/coupled/loop_contact.cpp).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
-#include "cosim/contact/particle_contact.hpp"
 #include "cosim/core/backend.hpp"
 #include "cosim/core/forall.hpp"
 #include "cosim/core/forall_lanes.hpp"
+#include "cosim/sph/loop_contact.hpp"
 #include "loop_inputs.hpp"
 #include "neighbour_fetch.hpp"
 #include "neighbour_lists.hpp"
@@ -183,50 +184,12 @@ void force_loop(const Backend& backend, const Parameters<Real> prm, Fields<Real>
       neighbour_loop_serial_below);
 }
 
-// The contact beside loop B (LoopContactPlacement::beside_force_loop), on the side stream:
-// particle_contact for each listed particle with the values loop A left in its records (loop B
-// only reads them; it writes the other records and the state arrays, which the contact does not
-// read), adding to the contact's load arrays (loop B does not read them either).
-inline void contact_beside_force_loop(const Backend& side, const contact::LoopContact contact,
-                                      const PackedRecords<double> after_positions) {
-  forall_lanes(side, contact.size, contact.lanes, [=] COSIM_LAMBDA(std::size_t k, Lanes lanes) {
-    const std::size_t i = contact.indices[k];
-    const PackedParticle<double> p = after_positions.load(i);
-    const contact::ParticleFromValues particle{p.x, p.y, p.vx, p.vy, p.mass, p.temperature};
-    contact::particle_contact(contact.inputs, k, i, particle, lanes);
-  });
-}
-
-// The contact beside loop B with the listed particles' loop B update in the same pass (the
-// contact's loads final at the contact, LoopContact::loads_final; loop B skips these particles):
-// a group of max(contact lanes, loop B's) per listed particle does particle_contact with all its
-// lanes, then loop B's update with its first lanes_per_particle (Lanes::first: loop B's sums to
-// the bit), the loads added and zeroed as loop B adds a hook's. No pass after loop B.
-template <class Variant>
-void contact_and_force_loop_update(const Backend& side, const Parameters<double> prm,
-                                   Fields<double> f, const NeighbourLists lists,
-                                   const PackedRecords<double> in, const PackedRecords<double> out,
-                                   const contact::LoopContact contact, double* load_x,
-                                   double* load_y, double* load_heat, unsigned long long* failure,
-                                   double dt, unsigned lanes_per_particle) {
-  const unsigned group = std::max(contact.lanes, lanes_per_particle);
-  forall_lanes(side, contact.size, group, [=] COSIM_LAMBDA(std::size_t k, Lanes lanes) {
-    const std::size_t i = contact.indices[k];
-    const PackedParticle<double> p = in.load(i);
-    const contact::ParticleFromValues particle{p.x, p.y, p.vx, p.vy, p.mass, p.temperature};
-    contact::particle_contact(contact.inputs, k, i, particle, lanes);
-    if (lanes.rank >= lanes_per_particle) return;
-    force_loop_update<Variant>(prm, f, lists, in, out, load_x, load_y, load_heat, failure, i, dt,
-                               dt, lanes.first(lanes_per_particle));
-  });
-}
-
 // After loop B and the contact beside it: the loads of the listed particles added to their
 // velocities, accelerations and temperatures as loop B adds a hook's (add_external_load: the
 // same bits), in the state arrays and in the records loop B wrote; the loads zeroed.
 inline void apply_contact_loads(const Backend& backend, const Parameters<double> prm,
                                 Fields<double> f, const PackedRecords<double> records,
-                                const contact::LoopContact contact, double* load_x, double* load_y,
+                                const LoopContactStep contact, double* load_x, double* load_y,
                                 double* load_heat, unsigned long long* failure, double dt) {
   forall(backend, contact.size, [=] COSIM_LAMBDA(std::size_t k) {
     const std::size_t i = contact.indices[k];

@@ -5,7 +5,6 @@
 
 #include <cstddef>
 #include <string>
-#include <type_traits>
 
 #include "cosim/core/errors.hpp"
 #include "cosim/core/forall_lanes.hpp"
@@ -14,35 +13,21 @@
 
 namespace cosim::sph::detail {
 
-// The two loops of one compiled variant.
+// The two loops of one compiled variant (a loop contact's kernels are its owner's:
+// LoopContactKernels).
 template <class Real>
 struct LoopKernels {
   void (*position_loop)(const Backend&, Parameters<Real>, Fields<Real>, NeighbourLists,
                         PackedRecords<Real>, PackedRecords<Real>, Real*, Real*, unsigned long long*,
                         std::size_t, Real, unsigned, NoLoopContact);
-  // The same with the loop contact (double only; null for float).
-  void (*position_loop_with_contact)(const Backend&, Parameters<Real>, Fields<Real>, NeighbourLists,
-                                     PackedRecords<Real>, PackedRecords<Real>, Real*, Real*,
-                                     unsigned long long*, std::size_t, Real, unsigned,
-                                     contact::LoopContact);
   void (*force_loop)(const Backend&, Parameters<Real>, Fields<Real>, NeighbourLists,
                      PackedRecords<Real>, PackedRecords<Real>, Real*, Real*, Real*,
                      const std::uint32_t*, unsigned long long*, std::size_t, Real, Real, unsigned);
-  // The contact beside loop B with the listed particles' loop B update (double only; null for
-  // float).
-  void (*contact_and_force_loop_update)(const Backend&, Parameters<double>, Fields<double>,
-                                        NeighbourLists, PackedRecords<double>,
-                                        PackedRecords<double>, contact::LoopContact, double*,
-                                        double*, double*, unsigned long long*, double, unsigned);
 };
 
 template <class Real, class V>
 LoopKernels<Real> kernels_of() {
-  if constexpr (std::is_same_v<Real, double>)
-    return {&position_loop<V, Real, NoLoopContact>, &position_loop<V, Real, contact::LoopContact>,
-            &force_loop<V, Real>, &contact_and_force_loop_update<V>};
-  else
-    return {&position_loop<V, Real, NoLoopContact>, nullptr, &force_loop<V, Real>, nullptr};
+  return {&position_loop<V, Real, NoLoopContact>, &force_loop<V, Real>};
 }
 
 // The loops numerics.loop_variant names: "lean" or "reference" (compiled_loop_variants()).

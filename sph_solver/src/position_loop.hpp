@@ -1,12 +1,12 @@
 // Loop A, the position loop: velocity gradient, continuity, the Jaumann stress rate and the
 // Johnson-Cook return, plastic heat, new positions; and the contact evaluated inside it.
-// Included by the solver's own sources only (sph_solver/src).
+// Included by the solver's own sources and by a loop contact's owner that compiles it with its
+// contact (sph_solver/coupled/loop_contact.cpp).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
-#include "cosim/contact/particle_contact.hpp"
 #include "cosim/core/backend.hpp"
 #include "cosim/core/forall_lanes.hpp"
 #include "loop_inputs.hpp"
@@ -16,32 +16,19 @@
 namespace cosim::sph::detail {
 
 // Loop A's contact: none (the plain kernel, which compiles no contact code), or the loop
-// contact's (set_loop_contact), evaluated for a listed particle at its new position with all
-// lanes of its group.
+// contact's (set_loop_contact): its owner's loop_contact overload for its own type, found by
+// argument-dependent lookup where it instantiates the loop (sph_solver/coupled), evaluated for a
+// listed particle at its new position with all lanes of its group.
 struct NoLoopContact {};
 
 template <class Real>
 COSIM_HD inline void loop_contact(const NoLoopContact&, std::size_t, Real, Real, Real,
                                   const PackedParticle<Real>&, const Lanes&) {}
 
-template <class Real>
-COSIM_HD inline void loop_contact(const contact::LoopContact& contact, std::size_t i, Real x,
-                                  Real y, Real temperature, const PackedParticle<Real>& pi,
-                                  const Lanes& lanes) {
-  if (!contact.active || !contact.listed[i]) return;  // the same i on every lane of the group
-  const contact::ParticleFromValues particle{double(lanes.from_leader(x)),
-                                             double(lanes.from_leader(y)),
-                                             double(pi.vx),
-                                             double(pi.vy),
-                                             double(pi.mass),
-                                             double(lanes.from_leader(temperature))};
-  contact::particle_contact(contact.inputs, contact.slot[i], i, particle, lanes);
-}
-
 // Loop A: velocity gradient, continuity, stress and plasticity, positions. speed2 and
 // displacement2 (set only for the step before a check, which reduces them; null otherwise): each
 // particle's v^2 and squared displacement since the neighbour build. Contact: NoLoopContact or
-// contact::LoopContact (loop_contact above).
+// the owner's contact (loop_contact above).
 template <class Variant, class Real, class Contact>
 void position_loop(const Backend& backend, const Parameters<Real> prm, Fields<Real> f,
                    const NeighbourLists lists, const PackedRecords<Real> in,

@@ -59,19 +59,21 @@ void Solver<Real>::State::one_step(double step_dt, bool before_check) {
   const bool beside =
       loop_contact.plan && loop_contact.placement == LoopContactPlacement::beside_force_loop;
   if (loop_contact.plan && !beside) {
-    const contact::LoopContact contact =
-        loop_contact.plan(view(), load_arrays, time + step_dt, step_dt);
-    if (contact.sums) contact.sums->join();  // loop A rewrites the pair records
-    loops.position_loop_with_contact(backend, prm, fields(), lists(), records(packed_a),
+    if constexpr (std::is_same_v<Real, double>) {  // set_loop_contact refuses float
+      const LoopContactStep contact =
+          loop_contact.plan(view(), load_arrays, time + step_dt, step_dt);
+      if (contact.order) contact.order(contact.pending);  // loop A rewrites what it reads
+      contact_kernels->position_loop(backend, prm, fields(), lists(), records(packed_a),
                                      records(packed_b), check_speed2, check_displacement2,
-                                     failure.data(), count, dt_real, lanes, contact);
+                                     failure.data(), count, dt_real, lanes, contact.body);
+    }
   } else
     loops.position_loop(backend, prm, fields(), lists(), records(packed_a), records(packed_b),
                         check_speed2, check_displacement2, failure.data(), count, dt_real, lanes,
                         NoLoopContact{});
   // Beside loop B: the plan now (the view as the hook's), the contact on the side stream.
-  const contact::LoopContact side_contact =
-      beside ? start_contact_beside_loop_b(load_arrays, step_dt) : contact::LoopContact{};
+  const LoopContactStep side_contact =
+      beside ? start_contact_beside_loop_b(load_arrays, step_dt) : LoopContactStep{};
   if (loop_contact.finish && !beside) finish_loop_contact();
   if (hook) {
     try {
@@ -352,6 +354,9 @@ void Solver<Real>::set_loop_contact(LoopContactHook contact) {
     throw InputError(
         "sph: an external load hook is set: clear it before setting a loop contact (one or the "
         "other)");
+  if (contact.plan && !contact.kernels)
+    throw InternalError("sph: set_loop_contact needs the owner's kernels with its plan");
+  s.contact_kernels = contact.plan ? &contact.kernels(s.config.numerics.loop_variant) : nullptr;
   s.loop_contact = std::move(contact);
   if (s.loop_contact.plan) s.allocate_loads();
   if (s.loop_contact.plan) {  // as for a hook: the contact's owner sets the range

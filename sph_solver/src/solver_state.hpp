@@ -14,6 +14,7 @@
 #include "cosim/sph/neighbours.hpp"
 #include "cosim/sph/solver.hpp"
 #include "energies.hpp"
+#include "loop_contact_kernels.hpp"
 #include "loop_inputs.hpp"
 #include "loop_kernels.hpp"
 #include "neighbour_lists.hpp"
@@ -63,6 +64,7 @@ struct Solver<Real>::State {
   bool bounded_heat_armed = false;
   Hook hook;
   LoopContactHook loop_contact;                // plan and finish, or neither
+  const LoopContactKernels* contact_kernels = nullptr;  // the loop contact's, for the variant
   std::unique_ptr<StreamFork> contact_stream;  // the side stream of a contact beside loop B
   SolverStatistics statistics;
   std::size_t count = 0;
@@ -174,9 +176,9 @@ struct Solver<Real>::State {
   void allocate_loads();
   void zero_loads();
   void finish_loop_contact();
-  contact::LoopContact start_contact_beside_loop_b(const ExternalLoads<Real>& load_arrays,
+  LoopContactStep start_contact_beside_loop_b(const ExternalLoads<Real>& load_arrays,
                                                    double step_dt);
-  void apply_contact_loads_beside(const contact::LoopContact& contact, double step_dt);
+  void apply_contact_loads_beside(const LoopContactStep& contact, double step_dt);
 
   // The step itself (solver.cpp).
   // before_check: the step after which check() runs (loop A then writes speed2, displacement2).

@@ -7,6 +7,7 @@
 #include "contact_test_support.hpp"
 #include "cosim/core/forall.hpp"
 #include "cosim/core/primitives.hpp"
+#include "loop_contact.hpp"
 #include "sph_contact_adapter.hpp"
 
 namespace cosim::contact::test {
@@ -101,16 +102,15 @@ BlockOnTool::BlockOnTool(const Backend& backend, const BlockOnToolSpec& spec)
   };
   if (spec_.loop_contact) {
     // The contact inside the solver's position loop; the block's own loads after it.
-    sph::Solver<double>::LoopContactHook in_loop;
-    in_loop.plan = [this, particles_of](const sph::ParticleView<double>& p,
-                                        const sph::ExternalLoads<double>& loads, double time,
-                                        double dt) {
-      planned_loads_ = loads;
-      planned_time_ = time;
-      return contact_->plan_loop_step(particles_of(p),
-                                      SolverLoads<double>{loads.force_x, loads.force_y, nullptr},
-                                      ToolMotion{}, dt, nullptr, nullptr);
-    };
+    sph::Solver<double>::LoopContactHook in_loop = sph::coupled::loop_contact_hook(
+        [this, particles_of](const sph::ParticleView<double>& p,
+                             const sph::ExternalLoads<double>& loads, double time, double dt) {
+          planned_loads_ = loads;
+          planned_time_ = time;
+          return contact_->plan_loop_step(
+              particles_of(p), SolverLoads<double>{loads.force_x, loads.force_y, nullptr},
+              ToolMotion{}, dt, nullptr, nullptr);
+        });
     in_loop.finish = [this] {
       contact_->finish_loop_step(nullptr);
       sample_and_load(solver_->view(), planned_loads_, planned_time_);

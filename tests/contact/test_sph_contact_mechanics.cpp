@@ -8,10 +8,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <type_traits>
 #include <vector>
 
 #include "backend_params.hpp"
 #include "cosim/core/errors.hpp"
+#include "loop_contact.hpp"
 #include "sph_block_on_tool.hpp"
 
 namespace cosim::contact {
@@ -294,9 +296,14 @@ sph::Config small_block() {
 template <class Real>
 typename sph::Solver<Real>::LoopContactHook no_contact() {
   typename sph::Solver<Real>::LoopContactHook h;
-  h.plan = [](const sph::ParticleView<Real>&, const sph::ExternalLoads<Real>&, double, double) {
-    return LoopContact{};
-  };
+  if constexpr (std::is_same_v<Real, double>)
+    h = sph::coupled::loop_contact_hook([](const sph::ParticleView<double>&,
+                                           const sph::ExternalLoads<double>&, double,
+                                           double) { return LoopContact{}; });
+  else
+    h.plan = [](const sph::ParticleView<Real>&, const sph::ExternalLoads<Real>&, double, double) {
+      return sph::LoopContactStep{};
+    };
   h.finish = [] {};
   return h;
 }
@@ -318,6 +325,9 @@ TEST(SphLoopContact, IsRefusedByAFloatSolverAndBesideAHook) {
   sph::Solver<double>::LoopContactHook half = no_contact<double>();
   half.finish = nullptr;
   EXPECT_THROW(solver.set_loop_contact(half), InternalError);
+  sph::Solver<double>::LoopContactHook without_kernels = no_contact<double>();
+  without_kernels.kernels = nullptr;  // a plan whose owner compiled no loops with its contact
+  EXPECT_THROW(solver.set_loop_contact(without_kernels), InternalError);
   solver.step();  // a loop contact that finds nobody: the plain step
   EXPECT_EQ(solver.step_count(), 1);
 }

@@ -22,6 +22,7 @@
 #include "cosim/core/device_array.hpp"
 #include "cosim/core/memory.hpp"
 #include "cosim/sph/solver.hpp"
+#include "loop_contact.hpp"
 #include "sph_contact_adapter.hpp"
 
 namespace cosim::contact {
@@ -173,22 +174,22 @@ struct Cut {
       });
       return;
     }
-    sph::Solver<double>::LoopContactHook loop;
+    sph::Solver<double>::LoopContactHook loop = sph::coupled::loop_contact_hook(
+        [this, pass, planned = 0](const sph::ParticleView<double>& p,
+                                  const sph::ExternalLoads<double>& l, double time,
+                                  double dt) mutable {
+          loads = l;
+          LoopContact plan = contact.plan_loop_step(
+              particles_of(p), SolverLoads<double>{l.force_x, l.force_y, l.heat}, motion(time), dt,
+              tool_temperature.data(), &accumulator);
+          plan.loads_final = pass == Pass::beside_with_update ||
+                             (pass == Pass::beside_alternating && planned % 3 != 0);
+          ++planned;
+          return plan;
+        });
     loop.placement = pass == Pass::in_position_loop
                          ? sph::Solver<double>::LoopContactPlacement::in_position_loop
                          : sph::Solver<double>::LoopContactPlacement::beside_force_loop;
-    loop.plan = [this, pass, planned = 0](const sph::ParticleView<double>& p,
-                                          const sph::ExternalLoads<double>& l, double time,
-                                          double dt) mutable {
-      loads = l;
-      LoopContact plan =
-          contact.plan_loop_step(particles_of(p), SolverLoads<double>{l.force_x, l.force_y, l.heat},
-                                 motion(time), dt, tool_temperature.data(), &accumulator);
-      plan.loads_final = pass == Pass::beside_with_update ||
-                         (pass == Pass::beside_alternating && planned % 3 != 0);
-      ++planned;
-      return plan;
-    };
     loop.finish = [this, after_contact] {
       contact.finish_loop_step(&accumulator);
       after_contact();

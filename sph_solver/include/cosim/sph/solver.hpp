@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "cosim/contact/particle_contact.hpp"
 #include "cosim/core/backend.hpp"
 #include "cosim/sph/config.hpp"
+#include "cosim/sph/loop_contact.hpp"
 #include "cosim/sph/particles.hpp"
 
 namespace cosim::sph {
@@ -143,9 +143,10 @@ class Solver {
   void set_external_load_hook(Hook hook);
 
   // The contact in the solver's own loops (double only; InputError for float), faster seams for
-  // contact::SolverContact than the hook, with the same results (docs/sph.md "The contact
-  // seam"). plan(view, the loads, time at the step's end, dt) gives the step's
-  // contact::LoopContact; contact::particle_contact runs for each listed particle at its new
+  // a contact than the hook, with the same results (docs/sph.md "The contact seam"). plan(view,
+  // the loads, time at the step's end, dt) gives the step's LoopContactStep; the owner's kernels
+  // (kernels(numerics.loop_variant): the loops compiled with its contact, e.g.
+  // sph::coupled::loop_contact_hook) evaluate the contact for each listed particle at its new
   // position, adding to the loads; finish() runs once the contact is done and before its loads
   // are used (the ordered interface sums; a partner may change the loads there). Where:
   // - in_position_loop: plan before the position loop (view at the step's start); the position
@@ -154,9 +155,9 @@ class Solver {
   //   on a side stream beside the force loop (which it does not wait for); finish; then one small
   //   pass adds the listed particles' loads as the force loop would have. finish may change the
   //   loads of listed particles only (the others' are not applied). When the plan says its loads
-  //   are final at the contact (LoopContact::loads_final: finish will not change them), the side
-  //   stream's pass also does the listed particles' force-loop update with them (the force loop
-  //   skips those particles), and there is no pass after the force loop.
+  //   are final at the contact (LoopContactStep::loads_final: finish will not change them), the
+  //   side stream's pass also does the listed particles' force-loop update with them (the force
+  //   loop skips those particles), and there is no pass after the force loop.
   // Set either this or the hook, not both (InputError).
   // save and restore (optional, both or neither): the owner's own state that decides the loads
   // (the coupled run's heat still to give back), kept with the last good state so that a replay
@@ -165,12 +166,14 @@ class Solver {
   // solver goes back to that state.
   enum class LoopContactPlacement { in_position_loop, beside_force_loop };
   struct LoopContactHook {
-    std::function<contact::LoopContact(const ParticleView<Real>&, const ExternalLoads<Real>&,
-                                       double time, double dt)>
+    std::function<LoopContactStep(const ParticleView<Real>&, const ExternalLoads<Real>&,
+                                  double time, double dt)>
         plan;
     std::function<void()> finish;
     LoopContactPlacement placement = LoopContactPlacement::in_position_loop;
     std::function<void()> save, restore;
+    // The owner's kernels for the named loop variant (InputError for one it has not compiled).
+    std::function<const detail::LoopContactKernels&(const std::string& loop_variant)> kernels;
   };
   void set_loop_contact(LoopContactHook contact);
   ParticleView<Real> view() const;
