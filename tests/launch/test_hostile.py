@@ -10,7 +10,6 @@ half-written file, and a tool mesh that gmsh could not write whole is refused, n
 import csv
 import json
 import os
-import resource
 import shutil
 import signal
 import subprocess
@@ -20,7 +19,9 @@ import time
 import unittest
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "support"))
 from process_watch import running, wait_for  # noqa: E402
+from disk_limits import limit_file_size, mount_tmpfs  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 LAUNCHER = ROOT / "launch" / "cosim.py"
@@ -153,20 +154,6 @@ class Stops(unittest.TestCase):
                 summary = self.summary(out, survivor)  # the survivor: its partner gone, exit 3
                 self.assertEqual((summary["status"], summary["exit_code"]), ("failed", 3), summary["reason"])
                 self.assertIn("partner", summary["reason"])
-
-
-def mount_tmpfs(folder: Path, size: str) -> bool:
-    if os.geteuid() != 0 or not shutil.which("mount"):
-        return False
-    return subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size},mode=0700", "tmpfs", str(folder)],
-                          capture_output=True).returncode == 0
-
-
-def limit_file_size(size: int):
-    def apply():
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # writes past the limit fail with EFBIG
-        resource.setrlimit(resource.RLIMIT_FSIZE, (size, size))
-    return apply
 
 
 class FullDisk(unittest.TestCase):

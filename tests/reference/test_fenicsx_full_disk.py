@@ -9,9 +9,7 @@ import csv
 import json
 import os
 import re
-import resource
 import shutil
-import signal
 import subprocess
 import sys
 import unittest
@@ -19,7 +17,9 @@ import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
 sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "support"))
 import fenicsx_support as support  # noqa: E402
+from disk_limits import limit_file_size, mount_tmpfs  # noqa: E402
 
 SCENE = "launch/scenes/two_body.toml"
 # The uniform 40 x 40 patch (1,681 nodes): a frame is about 150 to 175 kB of ASCII, the CSVs a
@@ -32,13 +32,6 @@ NO_SPACE, TOO_LARGE = "No space left on device", "File too large"
 os.environ.pop("PMIX_MCA_gds", None)
 
 
-def limit_file_size(size: int):
-    def apply():
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # writes past the limit fail with EFBIG
-        resource.setrlimit(resource.RLIMIT_FSIZE, (size, size))
-    return apply
-
-
 class FullDisk(unittest.TestCase):
     def setUp(self):
         self.dir = Path(support.scratch_folder("fenicsx-disk-"))
@@ -49,9 +42,7 @@ class FullDisk(unittest.TestCase):
         where none can be mounted (not root, or no mount)."""
         disk = self.dir / f"disk-{size}"
         disk.mkdir()
-        if os.geteuid() != 0 or not shutil.which("mount") or subprocess.run(
-                ["mount", "-t", "tmpfs", "-o", f"size={size},mode=0700", "tmpfs", str(disk)],
-                capture_output=True).returncode != 0:
+        if not mount_tmpfs(disk, size):
             self.skipTest("cannot mount a tmpfs here (needs root)")
         self.addCleanup(subprocess.run, ["umount", str(disk)], capture_output=True)
         return disk

@@ -1,0 +1,25 @@
+"""A disk that fills up, for the tests of outputs on a full disk: a small tmpfs (root only) and a
+file-size limit for a child process (RLIMIT_FSIZE, writes past it fail with EFBIG)."""
+
+import os
+import resource
+import shutil
+import signal
+import subprocess
+from pathlib import Path
+
+
+def mount_tmpfs(folder: Path, size: str) -> bool:
+    """Mounts a tmpfs of `size` (e.g. "160k") on `folder`; False where none can be (not root)."""
+    if os.geteuid() != 0 or not shutil.which("mount"):
+        return False
+    return subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size},mode=0700", "tmpfs", str(folder)],
+                          capture_output=True).returncode == 0
+
+
+def limit_file_size(size: int):
+    """A preexec_fn for subprocess: files of the child may not grow past `size` bytes."""
+    def apply():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # writes past the limit fail with EFBIG
+        resource.setrlimit(resource.RLIMIT_FSIZE, (size, size))
+    return apply
