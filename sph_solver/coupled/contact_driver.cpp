@@ -3,8 +3,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include <limits>
-
 #include "loop_contact.hpp"
 
 namespace cosim::sph::coupled {
@@ -21,17 +19,13 @@ void install_contact(Solver<double>& solver, ContactDriver& driver) {
       [&driver, &solver, history_x, history_y](
           const ParticleView<double>& p, const ExternalLoads<double>& l, double t, double dt) {
         take_returned_heat(solver, driver);
-        const TemperatureRange& range = solver.temperature_range();
-        const double infinity = std::numeric_limits<double>::infinity();
-        driver.set_return_bounds(range.guarded ? range.lowest : -infinity,
-                                 range.guarded && !range.heated ? range.highest : infinity);
         return driver.plan(p, l, t, dt, solver.particle_array(history_x),
                            solver.particle_array(history_y), motion_bound(solver));
       });
   in_loop.placement = beside ? Solver<double>::LoopContactPlacement::beside_force_loop
                              : Solver<double>::LoopContactPlacement::in_position_loop;
   in_loop.finish = [&driver, &solver] {
-    driver.finish([&solver] { return solver.bounded_heat(); });
+    driver.finish([&solver] { return solver.bounded_heat(); }, solver.temperature_range());
   };
   in_loop.save = [&driver] { driver.save(); };
   in_loop.restore = [&driver] { driver.restore(); };

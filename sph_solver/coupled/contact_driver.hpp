@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <cstddef>
-#include <limits>
 #include <vector>
 
 #include "contact_loads.hpp"
@@ -38,11 +37,8 @@ struct ContactDriver {
   // the maximum principle's range); what the bounds hold back waits for the next step.
   double pending_return = 0, returned = 0;
   bool return_spread = false;  // shares handed to the solver, not yet taken (taken())
-  // [K] the range the solver's bounded heat keeps the particles in (its TemperatureRange).
-  double return_floor = -std::numeric_limits<double>::infinity();
-  double return_ceiling = std::numeric_limits<double>::infinity();
-  bool closing = false;      // the last step: only the pending heat, no contact
-  double specific_heat = 0;  // [J/(kg K)] the particles' (the contact law's)
+  bool closing = false;        // the last step: only the pending heat, no contact
+  double specific_heat = 0;    // [J/(kg K)] the particles' (the contact law's)
 
   ContactDriver(const Backend& b, const contact::ContactModel& m,
                 const coupling::InterfaceDefinition& d, std::size_t particles)
@@ -57,12 +53,6 @@ struct ContactDriver {
   }
 
   void set_tool_temperature(const std::vector<double>& t) { tool_temperature.copy_from_host(t); }
-
-  // The range the heat given back keeps the particles in (the solver's TemperatureRange).
-  void set_return_bounds(double floor, double ceiling) {
-    return_floor = floor;
-    return_ceiling = ceiling;
-  }
 
   // The heat the particles took of the last shares [J/m] (Solver::take_bounded_heat), booked as
   // given back; the rest stays pending.
@@ -107,11 +97,12 @@ struct ContactDriver {
     return planned;
   }
 
-  // bounded_heat: the solver's (Solver::bounded_heat), asked for only when heat is to be spread.
+  // bounded_heat: the solver's (Solver::bounded_heat), asked for only when heat is to be spread;
+  // range: the solver's, which its bounded heat keeps the particles in.
   template <class BoundedHeat>
-  void finish(BoundedHeat&& bounded_heat) {
+  void finish(BoundedHeat&& bounded_heat, const TemperatureRange& range) {
     contact.finish_loop_step(step_accumulator);
-    after_contact(step_loads, step_count, bounded_heat);
+    after_contact(step_loads, step_count, bounded_heat, range);
   }
 
   // The heat still to give back and the heat given back, kept with the solver's last good state
@@ -141,7 +132,7 @@ struct ContactDriver {
   // range, so that all of it fits wherever the whole body has room.
   template <class BoundedHeat>
   void after_contact(const ExternalLoads<double>& loads, std::size_t count,
-                     BoundedHeat&& bounded_heat) {
+                     BoundedHeat&& bounded_heat, const TemperatureRange& range) {
     if (pending_return == 0 && !closing) return;
     double sum = 0;
     if (closing) {
@@ -151,7 +142,7 @@ struct ContactDriver {
       fill_zero(backend, count, loads.heat);
       if (pending_return != 0 && step_view.temperature)
         sum = room_weights(backend, count, step_view.temperature, step_view.mass, step_view.flags,
-                           fixed_temperature_flag, specific_heat, return_floor, return_ceiling,
+                           fixed_temperature_flag, specific_heat, range.floor(), range.ceiling(),
                            pending_return > 0, weight.data());
     } else {
       sum = contact_weights(backend, count, loads.heat, weight.data());

@@ -98,12 +98,10 @@ void Solver<Real>::State::one_step(double step_dt, bool before_check) {
     if (side_contact.active && !fused) apply_contact_loads_beside(side_contact, step_dt);
   }
   if (bounded_heat_armed) {
-    const TemperatureRange& r = temperature_range;
-    const double infinity = std::numeric_limits<double>::infinity();
     add_bounded_heat(backend, fields(), records(packed_a),
                      partner_arrays[bounded_heat_array].data(), prm.specific_heat,
-                     Real(r.guarded ? r.lowest : -infinity),
-                     Real(r.guarded && !r.heated ? r.highest : infinity), failure.data(), count);
+                     Real(temperature_range.floor()), Real(temperature_range.ceiling()),
+                     failure.data(), count);
     bounded_heat_armed = false;
   }
   last_kick_dt = step_dt;
@@ -507,6 +505,14 @@ void Solver<Real>::record_plastic_strain_rate(bool on) {
 double TemperatureRange::slack() const {
   const double magnitude = std::max(std::abs(lowest), std::abs(highest));
   return std::max({relative_slack * (highest - lowest), minimum_slack, rounding_slack * magnitude});
+}
+
+double TemperatureRange::floor(double margin) const {
+  return guarded ? lowest - margin : -std::numeric_limits<double>::infinity();
+}
+
+double TemperatureRange::ceiling(double margin) const {
+  return guarded && !heated ? highest + margin : std::numeric_limits<double>::infinity();
 }
 
 void TemperatureRange::widen(double low, double high) {

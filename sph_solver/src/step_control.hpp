@@ -230,9 +230,8 @@ std::string Solver<Real>::State::failure_text(std::uint32_t index, unsigned code
 template <class Real>
 void Solver<Real>::State::apply_temperature_range() {
   const TemperatureRange& r = temperature_range;
-  const double infinity = std::numeric_limits<double>::infinity();
-  prm.temperature_floor = Real(r.guarded ? r.lowest - r.slack() : -infinity);
-  prm.temperature_ceiling = Real(r.guarded && !r.heated ? r.highest + r.slack() : infinity);
+  prm.temperature_floor = Real(r.floor(r.slack()));
+  prm.temperature_ceiling = Real(r.ceiling(r.slack()));
 }
 
 }  // namespace cosim::sph

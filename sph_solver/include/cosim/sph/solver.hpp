@@ -79,6 +79,10 @@ struct TemperatureRange {
 
   double slack() const;
   void widen(double low, double high);  // a NaN is ignored
+  // [K] the lowest and highest temperature the range allows, `margin` beyond it: -infinity and
+  // infinity where the bound does not hold (not guarded; the ceiling also when heated).
+  double floor(double margin = 0) const;
+  double ceiling(double margin = 0) const;
 };
 
 // The names of the compiled neighbour-loop variants (numerics.loop_variant): "lean" and
