@@ -7,7 +7,6 @@
 #include <memory>
 #include <string>
 
-#include "cosim/core/errors.hpp"
 #include "cosim/core/forall_lanes.hpp"
 #include "force_loop.hpp"
 #include "loop_contact_kernels.hpp"
@@ -96,12 +95,10 @@ const LoopContactKernels kernels{&position_loop_with_contact<Variant>,
                                  &contact_and_force_loop_update<Variant>,
                                  &contact_beside_force_loop};
 
-// The kernels for numerics.loop_variant (the solver's own loops: select_loops).
+// The kernels for numerics.loop_variant (as the solver's own loops: select_loops).
 const LoopContactKernels& kernels_for(const std::string& variant) {
-  if (variant == "lean") return kernels<LeanLoops>;
-  if (variant == "reference") return kernels<ReferenceLoops>;
-  throw InputError("sph: loop variant '" + variant +
-                   "' is not one of the compiled ones: lean (the default) or reference");
+  return with_loop_variant(
+      variant, [](auto v) -> const LoopContactKernels& { return kernels<decltype(v)>; });
 }
 
 }  // namespace

@@ -5,8 +5,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 #include "cosim/core/device_array.hpp"
+#include "cosim/core/errors.hpp"
 #include "cosim/core/host_device.hpp"
 #include "cosim/sph/atomics.hpp"
 #include "cosim/sph/config.hpp"
@@ -110,6 +112,17 @@ struct LoopVariant {
 };
 using LeanLoops = LoopVariant<true, 0>;
 using ReferenceLoops = LoopVariant<false, 1>;
+
+// f(LeanLoops{}) or f(ReferenceLoops{}) for the variant numerics.loop_variant names ("lean",
+// "reference": compiled_loop_variants()); InputError for another name. One dispatch for every
+// table of kernels compiled per variant (the solver's loops, a loop contact's).
+template <class F>
+decltype(auto) with_loop_variant(const std::string& name, F&& f) {
+  if (name == "lean") return f(LeanLoops{});
+  if (name == "reference") return f(ReferenceLoops{});
+  throw InputError("sph: loop variant '" + name +
+                   "' is not one of the compiled ones: lean (the default) or reference");
+}
 
 // The kernel terms of one pair at squared distance r2: (dW/dr)/r, and W when asked.
 template <bool Lean, class Real>

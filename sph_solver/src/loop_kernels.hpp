@@ -33,10 +33,8 @@ LoopKernels<Real> kernels_of() {
 // The loops numerics.loop_variant names: "lean" or "reference" (compiled_loop_variants()).
 template <class Real>
 LoopKernels<Real> select_loops(const std::string& name) {
-  if (name == "lean") return kernels_of<Real, LeanLoops>();
-  if (name == "reference") return kernels_of<Real, ReferenceLoops>();
-  throw InputError("sph: loop variant '" + name +
-                   "' is not one of the compiled ones: lean (the default) or reference");
+  return with_loop_variant(name,
+                           [](auto variant) { return kernels_of<Real, decltype(variant)>(); });
 }
 
 // Lanes per particle: on the GPU enough that n x lanes threads fill it (about 2^18 threads:
