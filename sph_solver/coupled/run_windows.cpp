@@ -17,6 +17,16 @@
 
 namespace cosim::sph::coupled {
 
+namespace {
+
+// [s] between probe rows: the scene's, else 200 rows over the run.
+double probe_interval(const RunParts& parts) {
+  const double end_time = double(parts.coupled.windows) * parts.coupled.window_length;
+  return parts.config.output.interval > 0 ? parts.config.output.interval : end_time / 200;
+}
+
+}  // namespace
+
 RunWindows::RunWindows(const RunParts& parts, RunTally& tally, TemperatureRange& temperature_range,
                        const HostParticles& initial)
     : parts_(parts),
@@ -27,16 +37,12 @@ RunWindows::RunWindows(const RunParts& parts, RunTally& tally, TemperatureRange&
       budget_on_(budget_applies(parts.config)),
       tool_temperature_(parts.definition.node_count(), parts.definition.initial_temperature),
       frames_(parts.config.output.frame_interval, parts.config.output.frame_interval),
-      probes_(0, 0),
+      probes_(probe_interval(parts), probe_interval(parts)),
       last_progress_(WallClock::now()) {
   const double* v = parts.definition.velocity;
   const double speed = std::hypot(v[0], v[1]);
   cutting_direction_[0] = speed > 0 ? v[0] / speed : 1.0;
   cutting_direction_[1] = speed > 0 ? v[1] / speed : 0.0;
-  const double end_time = double(parts.coupled.windows) * parts.coupled.window_length;
-  const double probe_interval =
-      parts.config.output.interval > 0 ? parts.config.output.interval : end_time / 200;
-  probes_ = Cadence(probe_interval, probe_interval);
   tally_.books.initial_mechanical = workpiece_initial_.kinetic + workpiece_initial_.elastic;
   if (!budget_on_)
     spdlog::warn(
