@@ -7,7 +7,6 @@ its exit code; a full disk (a small tmpfs where one can be mounted, and
 a file-size limit) ends a solver with exit 2 naming the file, leaving no .tmp, empty or
 half-written file, and a tool mesh that gmsh could not write whole is refused, not cached."""
 
-import csv
 import json
 import os
 import shutil
@@ -21,7 +20,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "support"))
 from process_watch import running, wait_for  # noqa: E402
-from disk_limits import limit_file_size, mount_tmpfs  # noqa: E402
+from disk_limits import assert_outputs_whole, limit_file_size, mount_tmpfs  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 LAUNCHER = ROOT / "launch" / "cosim.py"
@@ -183,16 +182,7 @@ class FullDisk(unittest.TestCase):
     def assert_failed_cleanly(self, result, out: Path, cause: str, program: str):
         self.assertEqual(result.returncode, 2, f"{program}: {result.stderr[-2000:]}")
         self.assertRegex(result.stderr, rf"cannot write {out}/\S+: {cause}")
-        files = [p for p in out.rglob("*") if p.is_file()]
-        self.assertTrue(files, program)
-        for path in files:
-            self.assertFalse(path.name.endswith(".tmp"), f"{program}: {path} left behind")
-            self.assertGreater(path.stat().st_size, 0, f"{program}: {path} is empty")
-            if path.suffix == ".csv":
-                text = path.read_text()
-                self.assertTrue(text.endswith("\n"), f"{program}: {path} ends in half a line")
-                rows = list(csv.reader(text.splitlines()))
-                self.assertEqual({len(row) for row in rows}, {len(rows[0])}, f"{program}: {path} has a cut row")
+        self.assertTrue(assert_outputs_whole(self, out, program), program)
         summary = out / "summary.json"
         if summary.exists():  # written when the failed file's space was given back
             record = json.loads(summary.read_text())

@@ -19,7 +19,7 @@ from pathlib import Path
 sys.path.insert(0, os.path.dirname(__file__))
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "support"))
 import fenicsx_support as support  # noqa: E402
-from disk_limits import limit_file_size, mount_tmpfs  # noqa: E402
+from disk_limits import assert_outputs_whole, limit_file_size, mount_tmpfs  # noqa: E402
 
 SCENE = "launch/scenes/two_body.toml"
 # The uniform 40 x 40 patch (1,681 nodes): a frame is about 150 to 175 kB of ASCII, the CSVs a
@@ -59,16 +59,10 @@ class FullDisk(unittest.TestCase):
         self.assertEqual(code, 2, err[-3000:])
         self.assertNotIn("Traceback", err)
         self.assertRegex(err, rf"fenicsx_partner: error: cannot write {re.escape(str(out))}/{file}: {cause}")
-        files = sorted(p for p in out.rglob("*") if p.is_file())
-        for path in files:
-            self.assertFalse(path.name.endswith(".tmp"), f"{path} left behind")
-            self.assertGreater(path.stat().st_size, 0, f"{path} is empty")
+        for path in assert_outputs_whole(self, out):
             if path.suffix == ".csv":
-                text = path.read_text()
-                self.assertTrue(text.endswith("\n"), f"{path} ends in half a line")
-                rows = list(csv.reader(text.splitlines()))
+                rows = list(csv.reader(path.read_text().splitlines()))
                 self.assertGreater(len(rows), 1, f"{path} has no row after its header")
-                self.assertEqual({len(row) for row in rows}, {len(rows[0])}, f"{path} has a cut row")
             if path.suffix in (".vtu", ".pvd"):
                 ElementTree.parse(path)  # whole XML, or this raises
         pvd = out / "tool.pvd"
