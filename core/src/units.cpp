@@ -69,4 +69,10 @@ std::string count_text(double count, int digits) {
   return with_unit(count, "", digits);
 }
 
+std::int64_t whole_count(double ratio) {
+  if (!std::isfinite(ratio) || ratio < 0.5 || ratio > 9e15) return 0;
+  const double whole = std::round(ratio);
+  return std::abs(ratio - whole) <= 1e-9 * whole ? std::int64_t(whole) : 0;
+}
+
 }  // namespace cosim

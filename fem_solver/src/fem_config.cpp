@@ -158,8 +158,7 @@ FemConfig read_fem_config(const Scene& scene) {
                                   count_text(per_window) + " steps in " + window +
                                   ", more than fem.max_steps_per_window = " +
                                   count_text(double(c.max_steps_per_window)));
-      const double whole = std::round(per_window);
-      if (whole < 1 || std::abs(per_window - whole) > 1e-9 * whole)
+      if (whole_count(per_window) == 0)
         fem.fail("time_step", with_unit(c.time.time_step, "s") + " does not divide " + window +
                                   " into a whole number of steps (" +
                                   with_unit(per_window, "", 10) + ")");

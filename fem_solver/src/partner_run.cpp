@@ -36,8 +36,8 @@ std::size_t steps_in_window(const coupling::WorkpieceToTool& window, double dt,
         which + ": " + count_text(ratio) + " steps of fem.time_step = " + with_unit(dt, "s") +
         ", outside 1 .. fem.max_steps_per_window = " + count_text(double(max_steps)) +
         " (the window does not fit this scene)");
-  const double steps = std::round(ratio);
-  if (steps < 1 || std::abs(ratio - steps) > 1e-9 * steps)
+  const std::int64_t steps = whole_count(ratio);
+  if (steps == 0)
     throw PartnerError(which + ", not a whole number of the tool's time steps fem.time_step = " +
                        with_unit(dt, "s"));
   return std::size_t(steps);

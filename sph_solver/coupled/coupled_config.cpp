@@ -36,9 +36,8 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
               "a coupled run needs a fixed SPH step: set [sph.time] max_dt below the "
               "solver's stability bounds");
   c.window_length = double(c.window_steps) * sph.numerics.max_dt;
-  const double windows = sph.end_time / c.window_length;
-  c.windows = std::int64_t(std::llround(windows));
-  if (c.windows < 1 || std::abs(windows - double(c.windows)) > 1e-9 * windows)
+  c.windows = whole_count(sph.end_time / c.window_length);
+  if (c.windows == 0)
     coupling.fail(table ? "window_steps" : "coupling",
                   "sph.time.end = " + with_unit(sph.end_time, "s") +
                       " must be a whole number (>= 1) of windows of " +
@@ -60,13 +59,13 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
     const SceneSection fem = root.section(keys::fem::table);
     const double fem_dt = fem.number(keys::fem::time_step);
     const double ratio = c.window_length / fem_dt;
-    fem_steps_per_window = std::max(1.0, std::round(ratio));
+    fem_steps_per_window = double(std::max<std::int64_t>(1, whole_count(ratio)));
     if (c.scheme == Scheme::subcycling && std::abs(ratio - 1) > 1e-9)
       fem.fail("time_step",
                "coupling.scheme = \"subcycling\" takes one FEM step per window: "
                "fem.time_step must equal window_steps * sph.time.max_dt = " +
                    with_unit(c.window_length, "s"));
-    if (std::abs(ratio - std::round(ratio)) > 1e-9 * ratio || ratio < 0.5)
+    if (whole_count(ratio) == 0)
       fem.fail("time_step", "the coupling window (" + with_unit(c.window_length, "s") +
                                 ") must be a whole number of FEM steps");
     root.skip("fem");

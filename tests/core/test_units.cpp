@@ -1,5 +1,5 @@
 // Engineering notation with units in messages (cosim/core/units.hpp): SI prefixes for base units,
-// powers of ten in threes otherwise, thousands grouped in counts; never "0.000000 s".
+// powers of ten in threes otherwise, thousands grouped in counts; never "0.000000 s"; whole counts of steps.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -36,6 +36,21 @@ TEST(Units, CountsAreGroupedOrEngineering) {
   EXPECT_EQ(count_text(182700), "182,700");
   EXPECT_EQ(count_text(2024640), "2,024,640");
   EXPECT_EQ(count_text(2.4e9), "2.400e9");
+}
+
+TEST(Units, WholeCountsWithinOnePartInABillion) {
+  EXPECT_EQ(whole_count(100.0), 100);
+  EXPECT_EQ(whole_count(1.0), 1);
+  EXPECT_EQ(whole_count(2.5e-6 / 2.5e-8), 100);  // 99.999999999... by division
+  EXPECT_EQ(whole_count(100.0 * (1 + 5e-10)), 100);
+  EXPECT_EQ(whole_count(100.0 * (1 + 2e-9)), 0);
+  EXPECT_EQ(whole_count(99.5), 0);
+  EXPECT_EQ(whole_count(0.999999), 0);
+  EXPECT_EQ(whole_count(0.0), 0);
+  EXPECT_EQ(whole_count(-3.0), 0);
+  EXPECT_EQ(whole_count(std::numeric_limits<double>::quiet_NaN()), 0);
+  EXPECT_EQ(whole_count(std::numeric_limits<double>::infinity()), 0);
+  EXPECT_EQ(whole_count(1e300), 0);
 }
 
 }  // namespace

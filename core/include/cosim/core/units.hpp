@@ -2,6 +2,7 @@
 // "1.250 mm", "182.7e3 particles", never "0.000000 s".
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -15,5 +16,10 @@ std::string with_unit(double value, std::string_view unit, int digits = 4);
 // A count: a whole number below 1e9 with its thousands grouped (182700 -> "182,700"), else in
 // engineering notation (2.4e9 -> "2.400e9").
 std::string count_text(double count, int digits = 4);
+
+// The whole number `ratio` is (a count of steps or windows that must fit exactly): its rounded
+// value when that is at least 1 and within 1e-9 of ratio relatively, else 0 (also for a ratio
+// that is not finite). The one rule of every "a whole number of steps / windows" check.
+std::int64_t whole_count(double ratio);
 
 }  // namespace cosim
