@@ -10,6 +10,8 @@
 #                                  trace: the contact bench's kernel timeline, not in the default;
 #                                  cut: the paper's 1 mm cut at CUT_ROWS (default 60 120 210) rows
 #                                  through the launcher, GPU on both sides, not in the default;
+#                                  loops-profile: the neighbour loops under Nsight Compute,
+#                                  not in the default;
 #                                  before-after: bench_sph and bench_sph_contact of the build
 #                                  packed with BEFORE=DIR prepare.sh against this build's, in
 #                                  turn, not in the default)
@@ -91,6 +93,17 @@ for t in $OUT/cut-trace-*.csv; do echo "-- $t"; python3 bench/gpu/trace_summary.
 rm -rf $OUT/trace-run $OUT/cut-trace-*.csv
 echo "== the SPH alone at the cut's sizes (bench_sph, double)"
 timeout 120 bench_sph --backend cuda --particles 14700,59400,182700 --precision double --steps 300 --cpu-steps 0 2>&1 | grep us/step | sed 's/  */ /g'
+fi
+if want loops-profile; then
+echo "== the two neighbour loops at the cut's size under Nsight Compute (stall reasons, memory, occupancy)"
+ncu=$(command -v ncu || ls /opt/nvidia/nsight-compute/*/ncu 2>/dev/null | head -1)
+if [ -n "$ncu" ]; then
+  timeout 240 "$ncu" --kernel-name-base demangled --kernel-name "regex:position_loop|force_loop" --launch-skip 40 --launch-count 4 \
+    --section SpeedOfLight --section MemoryWorkloadAnalysis --section MemoryWorkloadAnalysis_Tables --section WarpStateStats --section Occupancy --section LaunchStats --section SchedulerStats \
+    --metrics $(for r in long_scoreboard short_scoreboard wait math_pipe_throttle mio_throttle lg_throttle tex_throttle not_selected selected no_instruction dispatch_stall branch_resolving barrier; do printf "smsp__average_warps_issue_stalled_%s_per_issue_active.ratio," $r; done | sed 's/,$//') \
+    bench_sph --backend cuda --particles ${PROFILE_PARTICLES:-182700} --precision double --steps 40 --cpu-steps 0 > $OUT/loops-profile.txt 2>&1
+  echo "ncu rc=$?"; sed -E 's/.*(position_loop|force_loop).*/-- \1/' $OUT/loops-profile.txt | grep -E "^-- |Duration|Memory Throughput|L1/TEX Hit|L2 Hit|Achieved Occupancy|Registers Per|Stall|Warp Cycles Per Issued|Issued Warp|Eligible|DRAM Throughput|L1/TEX Cache Throughput|L2 Cache Throughput|Compute \(SM\)|issue_stalled" | sed 's/  */ /g' | cut -c1-160 | head -150
+else echo "no ncu on this machine"; fi
 fi
 if want cut; then
 echo "== the cut (issue 17: the coupled 1.44 um cut <= 150 us per step, the 1 mm cut under 10 minutes)"
