@@ -58,16 +58,16 @@ CoupledConfig read_coupled_config(const SceneSection& root, const Config& sph,
   if (root.has(keys::fem::table) && partner) {
     const SceneSection fem = root.section(keys::fem::table);
     const double fem_dt = fem.number(keys::fem::time_step);
-    const double ratio = c.window_length / fem_dt;
-    fem_steps_per_window = double(std::max<std::int64_t>(1, whole_count(ratio)));
-    if (c.scheme == Scheme::subcycling && std::abs(ratio - 1) > 1e-9)
+    const std::int64_t steps = whole_count(c.window_length / fem_dt);
+    if (c.scheme == Scheme::subcycling && steps != 1)
       fem.fail("time_step",
                "coupling.scheme = \"subcycling\" takes one FEM step per window: "
                "fem.time_step must equal window_steps * sph.time.max_dt = " +
                    with_unit(c.window_length, "s"));
-    if (whole_count(ratio) == 0)
+    if (steps == 0)
       fem.fail("time_step", "the coupling window (" + with_unit(c.window_length, "s") +
                                 ") must be a whole number of FEM steps");
+    fem_steps_per_window = double(steps);
     root.skip("fem");
   }
   if (!partner) {

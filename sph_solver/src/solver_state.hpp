@@ -63,7 +63,7 @@ struct Solver<Real>::State {
   std::size_t bounded_heat_array = no_array;
   bool bounded_heat_armed = false;
   Hook hook;
-  LoopContactHook loop_contact;                // plan and finish, or neither
+  LoopContactHook loop_contact;                         // plan and finish, or neither
   const LoopContactKernels* contact_kernels = nullptr;  // the loop contact's, for the variant
   std::unique_ptr<StreamFork> contact_stream;  // the side stream of a contact beside loop B
   SolverStatistics statistics;
@@ -177,7 +177,7 @@ struct Solver<Real>::State {
   void zero_loads();
   void finish_loop_contact();
   LoopContactStep start_contact_beside_loop_b(const ExternalLoads<Real>& load_arrays,
-                                                   double step_dt);
+                                              double step_dt);
   void apply_contact_loads_beside(const LoopContactStep& contact, double step_dt);
 
   // The step itself (solver.cpp).

@@ -1,5 +1,6 @@
 // Engineering notation with units in messages (cosim/core/units.hpp): SI prefixes for base units,
-// powers of ten in threes otherwise, thousands grouped in counts; never "0.000000 s"; whole counts of steps.
+// powers of ten in threes otherwise, thousands grouped in counts; never "0.000000 s"; whole counts
+// of steps.
 #include <gtest/gtest.h>
 
 #include <cmath>
